@@ -1,0 +1,16 @@
+# Domain code, one library per area (core, scene, render, synth, learn, fusion, eval, ipt), plus
+# one `iif_nodes` library holding every node recipe. Executables link iif_nodes whole-archive
+# (iif::nodes_whole) so that the static node registrations are kept by the linker.
+add_library(iif_nodes STATIC builtin.cpp)
+target_include_directories(iif_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(iif_nodes PUBLIC iif_engine PRIVATE iif_warnings)
+
+add_library(iif_nodes_whole INTERFACE)
+target_link_libraries(iif_nodes_whole INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,iif_nodes>")
+add_library(iif::nodes_whole ALIAS iif_nodes_whole)
+
+foreach(area core scene render synth learn fusion eval ipt io)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

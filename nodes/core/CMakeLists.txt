@@ -1,0 +1,5 @@
+iif_find_openimageio()
+add_library(iif_core STATIC rng.cpp image_io.cpp)
+target_include_directories(iif_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_core PUBLIC iif_engine TBB::tbb PRIVATE OpenImageIO::OpenImageIO iif_warnings)
+target_link_libraries(iif_nodes PUBLIC iif_core)

@@ -1,0 +1,37 @@
+// K single-view PBR candidates per view, 8 bits per channel as the estimator writes them.
+// Channel layout per pixel: albedo R, G, B, roughness, metallic (5 bytes).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "iif/value.h"
+
+namespace iif {
+
+constexpr int kCandidateChannels = 5;
+
+class Candidates final : public TypedValue<Candidates> {
+ public:
+  static constexpr const char* kTypeName = "Candidates";
+  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr const char* kTypeDoc = "K 8-bit albedo/roughness/metallic candidates per view";
+
+  struct PerView {
+    int width = 0, height = 0;
+    std::vector<uint8_t> data;  // [K][H][W][5]
+  };
+  int K = 0;
+  std::vector<PerView> views;
+
+  const uint8_t* pixel(size_t view, int k, int x, int y) const {
+    const auto& v = views[view];
+    return &v.data[((size_t(k) * v.height + y) * v.width + x) * kCandidateChannels];
+  }
+  // Linear value in [0, 1] (stored linear, no gamma: METHOD §1).
+  static float decode(uint8_t b) { return b * (1.0f / 255.0f); }
+
+  void serialize(Writer& w) const override;
+  static std::shared_ptr<const Candidates> deserialize(Reader& r);
+};
+
+}  // namespace iif

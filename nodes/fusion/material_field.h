@@ -1,0 +1,40 @@
+// A material field: base albedo / roughness / metallic (and their Laplace scales) at 3D surface
+// points. The NGP fusion, the baselines and the per-object fit all produce one; rendering,
+// evaluation, the lighting solve and export query it.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/math.h"
+#include "iif/value.h"
+
+namespace iif {
+
+struct MaterialSample {
+  Vec3f albedo{0.5f};
+  float roughness = 1.0f, metallic = 0.0f;
+  Vec3f albedo_scale{0.01f};  // Laplace scale heads (uncertainty); 0.01 is the floor
+  float roughness_scale = 0.01f, metallic_scale = 0.01f;
+};
+
+class MaterialField : public TypedValue<MaterialField> {
+ public:
+  static constexpr const char* kTypeName = "MaterialField";
+  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr const char* kTypeDoc = "material (base albedo/roughness/metallic + scales) queryable at 3D points";
+
+  // Queries n points. `view` is the index of the view being rendered, or -1 for a novel camera;
+  // 3D fields ignore it (only the per-view raw-candidate baseline uses it). object may be -1.
+  virtual void query(int view, const Vec3f* points, const int32_t* objects, size_t n,
+                     MaterialSample* out) const = 0;
+  virtual std::string kind() const = 0;  // "ngp", "per_object_mean", ... (serialised tag)
+
+  // Implementations serialise their kind() first; deserialize() dispatches on it.
+  static std::shared_ptr<const MaterialField> deserialize(Reader& r);
+  using Loader = std::shared_ptr<const MaterialField> (*)(Reader&);
+  static void register_kind(const std::string& kind, Loader loader);  // call from a static initialiser
+};
+
+}  // namespace iif

@@ -1,0 +1,29 @@
+// Segments: one object as seen in one view, s = (view, object) (METHOD notation). Alignment
+// transforms and assignment logits are indexed by segment.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "iif/value.h"
+
+namespace iif {
+
+class Segments final : public TypedValue<Segments> {
+ public:
+  static constexpr const char* kTypeName = "Segments";
+  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr const char* kTypeDoc = "(view, object) segments and the per-pixel segment index";
+
+  struct Segment {
+    int32_t view = 0, object = 0;
+    int64_t pixels = 0;
+  };
+  std::vector<Segment> segments;
+  std::vector<std::vector<int32_t>> pixel_segment;  // per view, H*W, -1 = background
+  size_t size() const { return segments.size(); }
+
+  void serialize(Writer& w) const override;
+  static std::shared_ptr<const Segments> deserialize(Reader& r);
+};
+
+}  // namespace iif

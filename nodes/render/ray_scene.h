@@ -1,0 +1,50 @@
+// Embree 3 acceleration structure over the scene mesh: closest-hit and occlusion queries.
+// Thread-safe for queries after construction. Worker threads should call enable_ftz_daz()
+// once (Embree's recommendation for speed with denormals).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+
+#include "core/math.h"
+#include "scene/scene.h"
+
+namespace iif {
+
+struct Hit {
+  bool valid = false;
+  float t = 0;
+  uint32_t prim = 0;  // triangle index into Mesh::triangles
+  float u = 0, v = 0;  // barycentrics as Embree reports them
+  Vec3f ng;            // unit geometric normal (not flipped)
+};
+
+void enable_ftz_daz();  // sets MXCSR flush-to-zero / denormals-are-zero on the calling thread
+
+class RayScene {
+ public:
+  explicit RayScene(const Mesh& mesh);  // throws on an empty mesh
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+
+  Hit intersect(const Ray& ray, float tnear = 0.0f, float tfar = std::numeric_limits<float>::infinity()) const;
+  bool occluded(const Vec3f& origin, const Vec3f& dir, float tfar, float tnear = 0.0f) const;
+  // n rays at once (rtcIntersect16 under the hood where it pays).
+  void intersect_many(const Ray* rays, Hit* hits, size_t n, float tnear = 0.0f) const;
+
+  const Mesh& mesh() const { return mesh_; }
+  Vec3f bounds_min() const { return lo_; }
+  Vec3f bounds_max() const { return hi_; }
+  float scene_epsilon() const { return eps_; }  // ray offset for secondary rays, scaled to the scene
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  const Mesh& mesh_;
+  Vec3f lo_, hi_;
+  float eps_ = 1e-4f;
+};
+
+}  // namespace iif

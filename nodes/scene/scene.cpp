@@ -1,0 +1,78 @@
+#include "scene/scene.h"
+
+#include "iif/registry.h"
+
+namespace iif {
+namespace {
+
+void write_image(Writer& w, const Image& im) {
+  w.pod<int32_t>(im.width);
+  w.pod<int32_t>(im.height);
+  w.pod<int32_t>(im.channels);
+  w.vec(im.data);
+}
+Image read_image(Reader& r) {
+  Image im;
+  im.width = r.pod<int32_t>();
+  im.height = r.pod<int32_t>();
+  im.channels = r.pod<int32_t>();
+  im.data = r.vec<float>();
+  if (im.data.size() != size_t(std::max(im.width, 0)) * std::max(im.height, 0) * std::max(im.channels, 0))
+    throw FormatError("Scene: image size does not match its extents");
+  return im;
+}
+
+}  // namespace
+
+void Scene::serialize(Writer& w) const {
+  w.vec(mesh.positions);
+  w.vec(mesh.triangles);
+  w.vec(mesh.object_id);
+  w.pod<uint64_t>(mesh.object_names.size());
+  for (const auto& n : mesh.object_names) w.str(n);
+  w.pod<uint8_t>(ldr ? 1 : 0);
+  for (const auto& c : truth_crf.curve) w.vec(c);
+  w.pod<uint64_t>(views.size());
+  for (const auto& v : views) {
+    w.str(v.name);
+    w.pod(v.camera);
+    write_image(w, v.image);
+    w.pod(v.exposure);
+    w.vec(v.object_index);
+    write_image(w, v.truth.albedo);
+    write_image(w, v.truth.roughness);
+    write_image(w, v.truth.metallic);
+    write_image(w, v.truth.emission);
+  }
+}
+
+std::shared_ptr<const Scene> Scene::deserialize(Reader& r) {
+  auto s = std::make_shared<Scene>();
+  s->mesh.positions = r.vec<Vec3f>();
+  s->mesh.triangles = r.vec<std::array<uint32_t, 3>>();
+  s->mesh.object_id = r.vec<int32_t>();
+  auto n = r.pod<uint64_t>();
+  if (n > r.remaining()) throw FormatError("Scene: object count exceeds data");
+  for (uint64_t i = 0; i < n; ++i) s->mesh.object_names.push_back(r.str());
+  s->ldr = r.pod<uint8_t>() != 0;
+  for (auto& c : s->truth_crf.curve) c = r.vec<float>();
+  auto nv = r.pod<uint64_t>();
+  if (nv > r.remaining()) throw FormatError("Scene: view count exceeds data");
+  s->views.resize(nv);
+  for (auto& v : s->views) {
+    v.name = r.str();
+    v.camera = r.pod<Camera>();
+    v.image = read_image(r);
+    v.exposure = r.pod<float>();
+    v.object_index = r.vec<int32_t>();
+    v.truth.albedo = read_image(r);
+    v.truth.roughness = read_image(r);
+    v.truth.metallic = read_image(r);
+    v.truth.emission = read_image(r);
+  }
+  return s;
+}
+
+IIF_REGISTER_TYPE(Scene);
+
+}  // namespace iif

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs every Debian package iif needs to build, test and benchmark. Idempotent: packages
+# already present are skipped by apt-get. Used by .ci/run and by the README's commands.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
+  nlohmann-json3-dev libtbb-dev libtinyobjloader-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-torch python3-skimage python3-openimageio
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: installed ${missing[*]}"

@@ -38,3 +38,11 @@ macro(iif_find_openimageio)
     endforeach()
   endif()
 endmacro()
+
+# iif_add_bench(<name> SOURCES <files...> LIBS <targets...>): a benchmark program in build/bench.
+function(iif_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} iif_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()

@@ -2,6 +2,7 @@
 // assignment logits of the Laplace fit (METHOD §3). Shapes follow the published code.
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "iif/value.h"
@@ -20,7 +21,23 @@ class Alignment final : public TypedValue<Alignment> {
   std::vector<float> metallic;   // [S][K][2]
   std::vector<float> logits;     // [S][K][3]   groups: albedo, roughness, metallic; init 0
 
+  Alignment() = default;
+  // Values are not copyable in general (the cached hash); an Alignment is copied before it is
+  // shared (e.g. make_shared<Alignment>(Alignment::identity(S, K))), so copies start unhashed.
+  Alignment(const Alignment& o)
+      : TypedValue<Alignment>(), S(o.S), K(o.K), albedo(o.albedo), roughness(o.roughness), metallic(o.metallic),
+        logits(o.logits) {}
+  Alignment(Alignment&& o) noexcept
+      : TypedValue<Alignment>(), S(o.S), K(o.K), albedo(std::move(o.albedo)), roughness(std::move(o.roughness)),
+        metallic(std::move(o.metallic)), logits(std::move(o.logits)) {}
+
   static Alignment identity(int S, int K);
+  float* roughness_at(int s, int k) { return &roughness[(size_t(s) * K + k) * 2]; }
+  const float* roughness_at(int s, int k) const { return &roughness[(size_t(s) * K + k) * 2]; }
+  float* metallic_at(int s, int k) { return &metallic[(size_t(s) * K + k) * 2]; }
+  const float* metallic_at(int s, int k) const { return &metallic[(size_t(s) * K + k) * 2]; }
+  float* logits_at(int s, int k) { return &logits[(size_t(s) * K + k) * 3]; }
+  const float* logits_at(int s, int k) const { return &logits[(size_t(s) * K + k) * 3]; }
   float* albedo_at(int s, int k) { return &albedo[(size_t(s) * K + k) * 12]; }
   const float* albedo_at(int s, int k) const { return &albedo[(size_t(s) * K + k) * 12]; }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/rng.h"
 #include "render/brdf.h"
 #include "render/ray_scene.h"
 
@@ -33,21 +34,43 @@ struct PathTracerOptions {
   uint64_t seed = 0;
   Vec3f background{0.0f};   // radiance of rays that escape (a uniform sky)
   float clamp_radiance = 0;  // > 0 clamps each sample's contribution (fireflies); 0 = unbiased
+  // Light-sampling strategy; Mis is the renderer, the others exist to test it (they must agree).
+  enum class Strategy { Mis, NeeOnly, BrdfOnly };
+  Strategy strategy = Strategy::Mis;
+};
+
+// Rays traced by a render (closest-hit and shadow rays), for throughput measurements.
+struct RenderStats {
+  uint64_t closest_rays = 0;
+  uint64_t shadow_rays = 0;
+  uint64_t total() const { return closest_rays + shadow_rays; }
 };
 
 class PathTracer {
  public:
   PathTracer(const RayScene& rays, const MaterialSource& materials, const Emitters& emitters);
   // Linear HDR radiance image of one camera.
-  Image render(const Camera& camera, const PathTracerOptions& options, int view_index = 0) const;
+  // Pixel (x, y) averages options.spp box-filtered sub-pixel samples drawn from its own PCG32
+  // stream mix_seed(seed, view_index, pixel): identical for any thread count.
+  Image render(const Camera& camera, const PathTracerOptions& options, int view_index = 0,
+               RenderStats* stats = nullptr) const;
   // Radiance along one primary ray (for tests and custom integrators).
   Vec3f radiance(const Ray& ray, const PathTracerOptions& options, uint64_t stream) const;
+  // One path sample with the caller's generator; counts the rays it traces into stats.
+  Vec3f trace(const Ray& ray, const PathTracerOptions& options, Pcg32& rng, RenderStats& stats) const;
 
  private:
   const RayScene& rays_;
   const MaterialSource& materials_;
   const Emitters& emitters_;
-  std::vector<float> emitter_cdf_;   // power x area
+  // Next-event estimation: picks an emitter (power x area) and a uniform point on it. Returns the
+  // emitted radiance and sets the direction, distance and solid-angle pdf; zero when none.
+  Vec3f sample_emitter(const Vec3f& origin, float u_pick, float u1, float u2, Vec3f& wi, float& dist,
+                       float& pdf) const;
+  float emitter_pdf(int32_t emitter, float dist2, float cos_light) const;
+
+  std::vector<float> emitter_cdf_;   // power x area, normalised, last entry 1
+  std::vector<float> emitter_pmf_;   // probability of each emitter
   std::vector<int32_t> emitter_of_prim_;  // -1 for non-emitters
   std::vector<float> emitter_area_;
   float emitter_total_ = 0;

@@ -22,6 +22,19 @@ struct Hit {
 
 void enable_ftz_daz();  // sets MXCSR flush-to-zero / denormals-are-zero on the calling thread
 
+// FTZ/DAZ on the calling thread while alive; the previous MXCSR is restored afterwards, so a
+// parallel body can use it without changing the floating-point mode of the thread it borrowed.
+class FtzDazScope {
+ public:
+  FtzDazScope();
+  ~FtzDazScope();
+  FtzDazScope(const FtzDazScope&) = delete;
+  FtzDazScope& operator=(const FtzDazScope&) = delete;
+
+ private:
+  unsigned saved_ = 0;
+};
+
 class RayScene {
  public:
   explicit RayScene(const Mesh& mesh);  // throws on an empty mesh
@@ -33,6 +46,11 @@ class RayScene {
   bool occluded(const Vec3f& origin, const Vec3f& dir, float tfar, float tnear = 0.0f) const;
   // n rays at once (rtcIntersect16 under the hood where it pays).
   void intersect_many(const Ray* rays, Hit* hits, size_t n, float tnear = 0.0f) const;
+
+  // Unit normal of a triangle from its winding, (p1 - p0) x (p2 - p0); Hit::ng is this value.
+  const Vec3f& triangle_normal(uint32_t prim) const;
+  // Hit point from the barycentrics (more accurate than origin + t * dir far from the origin).
+  Vec3f hit_position(const Hit& hit) const;
 
   const Mesh& mesh() const { return mesh_; }
   Vec3f bounds_min() const { return lo_; }

@@ -1,0 +1,12 @@
+# Rendering substrate: Embree 3 ray casting, G-buffers, the shared BRDF, the path tracer and the
+# camera response. Nodes (render.*) join iif_nodes; the domain code is the iif_render library.
+find_package(embree 3 REQUIRED)
+
+add_library(iif_render STATIC ray_scene.cpp gbuffer.cpp brdf.cpp path_tracer.cpp crf.cpp)
+target_include_directories(iif_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_render PUBLIC iif_scene embree TBB::tbb PRIVATE iif_warnings)
+target_link_libraries(iif_nodes PUBLIC iif_render)
+
+if(IIF_BUILD_TESTS)
+  iif_add_test(render_ray_scene_test SOURCES ray_scene_test.cpp LIBS iif_render)
+endif()

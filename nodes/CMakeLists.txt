@@ -9,7 +9,7 @@ add_library(iif_nodes_whole INTERFACE)
 target_link_libraries(iif_nodes_whole INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,iif_nodes>")
 add_library(iif::nodes_whole ALIAS iif_nodes_whole)
 
-foreach(area core scene render synth learn fusion eval ipt io)
+foreach(area core scene render synth learn fusion eval ipt io export relight)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

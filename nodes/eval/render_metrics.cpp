@@ -1,0 +1,97 @@
+#include "eval/render_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/image_io.h"
+
+namespace iif {
+
+EmissionScores emission_scores(const std::vector<Image>& pred, const std::vector<Image>& truth, float threshold) {
+  if (pred.size() != truth.size())
+    throw std::invalid_argument("emission_scores: " + std::to_string(pred.size()) + " predicted views vs " +
+                                std::to_string(truth.size()) + " true views");
+  double inter = 0, uni = 0, sq = 0;
+  size_t count = 0;
+  for (size_t v = 0; v < pred.size(); ++v) {
+    const Image& p = pred[v];
+    const Image& t = truth[v];
+    if (!p.same_size(t) || p.channels < 1 || t.channels < 1)
+      throw std::invalid_argument("emission_scores: view " + std::to_string(v) + " has mismatched image sizes");
+    int pc = std::min(p.channels, 3), tc = std::min(t.channels, 3);
+    int channels = std::max(pc, tc);
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        float pmax = 0, tmax = 0;
+        for (int c = 0; c < channels; ++c) {
+          // A one-channel map stands for grey radiance in every channel.
+          float pv = p.at(x, y, std::min(c, pc - 1));
+          float tv = t.at(x, y, std::min(c, tc - 1));
+          pv = std::isfinite(pv) ? std::max(pv, 0.0f) : 0.0f;
+          tv = std::isfinite(tv) ? std::max(tv, 0.0f) : 0.0f;
+          pmax = std::max(pmax, pv);
+          tmax = std::max(tmax, tv);
+          double d = std::log1p(double(pv)) - std::log1p(double(tv));
+          sq += d * d;
+          ++count;
+        }
+        bool pe = pmax > threshold, te = tmax > threshold;
+        inter += (pe && te) ? 1 : 0;
+        uni += (pe || te) ? 1 : 0;
+      }
+  }
+  EmissionScores s;
+  s.intersection = inter;
+  s.uni = uni;
+  s.iou = uni > 0 ? inter / uni : 1.0;
+  s.log_l2 = count ? sq / double(count) : 0.0;
+  return s;
+}
+
+float crf_table_at(const std::vector<float>& curve, float x) {
+  if (curve.empty()) throw std::invalid_argument("crf_table_at: empty curve");
+  if (curve.size() == 1) return curve[0];
+  x = std::clamp(std::isfinite(x) ? x : 0.0f, 0.0f, 1.0f);
+  float f = x * float(curve.size() - 1);
+  size_t i = std::min(size_t(f), curve.size() - 2);
+  float w = f - float(i);
+  return curve[i] * (1 - w) + curve[i + 1] * w;
+}
+
+double crf_l2(const CrfTable& fitted, const CrfTable& truth, int samples) {
+  if (fitted.empty() || truth.empty()) throw std::invalid_argument("crf_l2: a camera-response table is empty");
+  if (samples < 2) samples = 2;
+  double sum = 0;
+  for (int c = 0; c < 3; ++c) {
+    const auto& a = fitted.curve[c].empty() ? fitted.curve[0] : fitted.curve[c];
+    const auto& b = truth.curve[c].empty() ? truth.curve[0] : truth.curve[c];
+    for (int i = 0; i < samples; ++i) {
+      float x = float(i) / float(samples - 1);
+      double d = double(crf_table_at(a, x)) - double(crf_table_at(b, x));
+      sum += d * d;
+    }
+  }
+  return sum / (3.0 * samples);
+}
+
+Image ldr_from_radiance(const Image& radiance, float exposure, const CrfTable& crf) {
+  Image out(radiance.width, radiance.height, 3);
+  for (int y = 0; y < radiance.height; ++y)
+    for (int x = 0; x < radiance.width; ++x) {
+      Vec3f l = rgb_at(radiance, x, y);
+      for (int c = 0; c < 3; ++c) {
+        float v = clamp01(std::isfinite(l[c]) ? l[c] * exposure : 0.0f);
+        if (!crf.empty()) v = crf_table_at(crf.curve[c].empty() ? crf.curve[0] : crf.curve[c], v);
+        out.at(x, y, c) = quantize8(v) / 255.0f;
+      }
+    }
+  return out;
+}
+
+Image hdr_for_comparison(const Image& radiance, float exposure) {
+  return ldr_from_radiance(radiance, exposure, CrfTable{});
+}
+
+}  // namespace iif

@@ -1,0 +1,49 @@
+// Extended evaluation (METHOD §9, the part after the material maps): emission masks and
+// log-radiance error, re-rendered LDR/HDR images, and the camera-response error.
+//
+// Conventions, so that numbers from different runs are comparable:
+//  - Emission images are linear RGB radiance, background 0. A pixel "emits" when its largest
+//    channel exceeds `threshold` (default 1e-3: well above the 8-bit/half noise floor of a
+//    zero map, far below any light's radiance).
+//  - IoU is pooled over all pixels of all views (sum of intersections / sum of unions), so a
+//    view without emitters does not count as a perfect 1. Both masks empty -> IoU 1.
+//  - log-L2 is MSE(ln(1 + E_pred), ln(1 + E_true)) over every pixel and channel of all views.
+//  - crf_l2 is the mean squared difference of the two curves sampled at 1024 points of [0, 1],
+//    over the three channels (both tables are resampled by linear interpolation first, so
+//    tables of different lengths compare).
+#pragma once
+#include <vector>
+
+#include "core/image.h"
+#include "scene/scene.h"
+
+namespace iif {
+
+struct EmissionScores {
+  double iou = 0;
+  double log_l2 = 0;
+  double intersection = 0, uni = 0;  // pooled pixel counts behind the IoU
+};
+
+// pred[i] and truth[i] are the same view; images must have equal size and >= 1 channel.
+// Throws std::invalid_argument on a size mismatch.
+EmissionScores emission_scores(const std::vector<Image>& pred, const std::vector<Image>& truth,
+                               float threshold = 1e-3f);
+
+// Mean squared difference of two camera-response tables (see above). Throws when either is empty.
+double crf_l2(const CrfTable& fitted, const CrfTable& truth, int samples = 1024);
+
+// Linear-interpolated value of a table curve at x in [0, 1].
+float crf_table_at(const std::vector<float>& curve, float x);
+
+// The LDR a camera with response `crf` (a table) records for linear radiance `radiance` at
+// `exposure`: crf(clip(exposure * L, 0, 1)), quantised to 8 bits (returned as bytes / 255),
+// the same formula the synthetic generator uses (METHOD §0, render/crf.h).
+Image ldr_from_radiance(const Image& radiance, float exposure, const CrfTable& crf);
+
+// HDR image as compared by rgb_hdr_psnr: clip(exposure * L, 0, 1), quantised to 8 bits. The
+// exposure puts predicted and true radiance on the camera's [0, 1] scale; values above 1 are
+// saturated in both, which keeps the PSNR's data range at 1 like every other metric.
+Image hdr_for_comparison(const Image& radiance, float exposure);
+
+}  // namespace iif

@@ -1,0 +1,28 @@
+# Export (JSON, EXR maps, glTF 2.0) and the extended render evaluation (nodes/eval/render_*,
+# emission / re-render / CRF metrics), which lives beside the fusion metrics in nodes/eval/ but
+# is built from here.
+find_package(TinyGLTF REQUIRED)  # Debian: libtinygltf-dev (shared library build of tinygltf)
+iif_find_openimageio()
+
+add_library(iif_render_metrics STATIC ../eval/render_metrics.cpp)
+target_include_directories(iif_render_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_render_metrics PUBLIC iif_scene iif_core PRIVATE iif_warnings)
+
+add_library(iif_export STATIC
+  triangle_atlas.cpp
+  gltf_writer.cpp
+  material_maps.cpp
+  export_json.cpp)
+target_include_directories(iif_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core PRIVATE TinyGLTF::TinyGLTF iif_warnings)
+if(TARGET iif_render)
+  target_link_libraries(iif_export PUBLIC iif_render)
+endif()
+target_link_libraries(iif_nodes PUBLIC iif_export iif_render_metrics)
+
+if(IIF_BUILD_TESTS)
+  iif_add_test(render_metrics_test SOURCES ../eval/render_metrics_test.cpp LIBS iif_render_metrics)
+  iif_add_test(triangle_atlas_test SOURCES triangle_atlas_test.cpp LIBS iif_export)
+  iif_add_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS iif_export TinyGLTF::TinyGLTF)
+  iif_add_test(export_json_test SOURCES export_json_test.cpp LIBS iif_export)
+endif()

@@ -1,0 +1,21 @@
+# Learning: hash-grid encoding, MLP, Adam, the Laplace losses, and the NGP distribution-matching
+# trainer (METHOD §3-4). The fusion.ngp_match node file lives with the other fusion nodes.
+add_library(iif_learn STATIC
+  hash_grid.cpp
+  mlp.cpp
+  adam.cpp
+  laplace.cpp
+  ngp_model.cpp
+  ngp_trainer.cpp)
+target_include_directories(iif_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_learn PUBLIC iif_core iif_fusion TBB::tbb PRIVATE iif_warnings)
+# Let the compiler fuse multiply-adds where the target has FMA (results stay deterministic for a
+# given build and thread count). No -march: shipped builds must run on any x86-64.
+target_compile_options(iif_learn PRIVATE -ffp-contract=fast)
+target_link_libraries(iif_nodes PUBLIC iif_learn)
+
+if(IIF_BUILD_TESTS)
+  foreach(t hash_grid mlp adam laplace ngp_trainer)
+    iif_add_test(learn_${t}_test SOURCES ${t}_test.cpp LIBS iif_learn)
+  endforeach()
+endif()

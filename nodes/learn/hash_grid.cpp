@@ -1,0 +1,117 @@
+#include "learn/hash_grid.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/rng.h"
+
+namespace iif {
+
+HashGrid::HashGrid(const HashGridConfig& config, uint64_t seed) : config_(config) {
+  if (config.levels < 1 || config.levels > 64) throw std::invalid_argument("hash grid: levels must be in [1, 64]");
+  if (config.log2_table < 4 || config.log2_table > 26)
+    throw std::invalid_argument("hash grid: log2_table must be in [4, 26]");
+  if (config.base_resolution < 1) throw std::invalid_argument("hash grid: base_resolution must be >= 1");
+  if (!(config.per_level_scale >= 1.0f)) throw std::invalid_argument("hash grid: per_level_scale must be >= 1");
+  const uint64_t table = uint64_t(1) << config.log2_table;
+  size_t offset = 0;
+  for (int l = 0; l < config.levels; ++l) {
+    Level lv;
+    lv.scale = float(config.base_resolution * std::pow(double(config.per_level_scale), double(l)));
+    const uint64_t res = uint64_t(std::floor(lv.scale)) + 2;
+    lv.resolution = uint32_t(std::min<uint64_t>(res, 0xffffffffu));
+    const uint64_t dense_entries = res * res * res;
+    lv.dense = res < (1u << 21) && dense_entries <= table;
+    lv.entries = uint32_t(lv.dense ? dense_entries : table);
+    lv.offset = offset;
+    // Levels start on 64-float boundaries so that per-level tasks never share a word of the lazy
+    // optimiser's touched bitmap (one bit per float).
+    offset += (size_t(lv.entries) * HashGridConfig::kFeatures + 63) / 64 * 64;
+    levels_.push_back(lv);
+  }
+  params_.resize(offset);
+  Pcg32 rng(seed, 0x6861736867726964ull);  // "hashgrid"
+  for (float& p : params_) p = (rng.uniform() * 2.0f - 1.0f) * 1e-4f;
+}
+
+void HashGrid::corners(const Level& level, uint32_t table_mask, Vec3f x, uint32_t idx[8], float w[8]) {
+  float pos[3], frac[3];
+  uint32_t cell[3];
+  for (int a = 0; a < 3; ++a) {
+    float v = x[a];
+    v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;  // also maps NaN to 0
+    pos[a] = v * level.scale;
+    const float fl = std::floor(pos[a]);
+    cell[a] = uint32_t(fl);
+    frac[a] = pos[a] - fl;
+  }
+  for (int c = 0; c < 8; ++c) {
+    const uint32_t dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const uint32_t X = cell[0] + dx, Y = cell[1] + dy, Z = cell[2] + dz;
+    w[c] = (dx ? frac[0] : 1.0f - frac[0]) * (dy ? frac[1] : 1.0f - frac[1]) * (dz ? frac[2] : 1.0f - frac[2]);
+    if (level.dense)
+      idx[c] = X + level.resolution * (Y + level.resolution * Z);
+    else
+      idx[c] = (X * 1u ^ Y * 2654435761u ^ Z * 805459861u) & table_mask;
+  }
+}
+
+void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
+  const int dim = output_dim();
+  const uint32_t mask = table_mask();
+  for (int l = 0; l < config_.levels; ++l) {
+    const Level& lv = levels_[l];
+    const float* table = params_.data() + lv.offset;
+    for (size_t i = 0; i < n; ++i) {
+      uint32_t idx[8];
+      float w[8];
+      corners(lv, mask, x[i], idx, w);
+      float f0 = 0, f1 = 0;
+      for (int c = 0; c < 8; ++c) {
+        f0 += w[c] * table[2 * size_t(idx[c])];
+        f1 += w[c] * table[2 * size_t(idx[c]) + 1];
+      }
+      out[i * dim + 2 * l] = f0;
+      out[i * dim + 2 * l + 1] = f1;
+    }
+  }
+}
+
+void HashGrid::backward_level(int level, const Vec3f* x, size_t n, const float* dout, float* grad,
+                              uint64_t* touched) const {
+  const int dim = output_dim();
+  const uint32_t mask = table_mask();
+  const Level& lv = levels_[level];
+  float* g = grad + lv.offset;
+  for (size_t i = 0; i < n; ++i) {
+    const float d0 = dout[i * dim + 2 * level], d1 = dout[i * dim + 2 * level + 1];
+    if (d0 == 0.0f && d1 == 0.0f) continue;  // masked ray
+    uint32_t idx[8];
+    float w[8];
+    corners(lv, mask, x[i], idx, w);
+    for (int c = 0; c < 8; ++c) {
+      g[2 * size_t(idx[c])] += w[c] * d0;
+      g[2 * size_t(idx[c]) + 1] += w[c] * d1;
+    }
+    if (touched)
+      for (int c = 0; c < 8; ++c) {
+        const size_t f = lv.offset + 2 * size_t(idx[c]);
+        touched[f >> 6] |= uint64_t(3) << (f & 63);  // f even: both features share the word
+      }
+  }
+}
+
+void HashGrid::backward(const Vec3f* x, size_t n, const float* dout, float* grad, uint64_t* touched) const {
+  // Fine levels cost the most (cache misses): hand them out first.
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, config_.levels, 1),
+      [&](const tbb::blocked_range<int>& r) {
+        for (int j = r.begin(); j < r.end(); ++j) backward_level(config_.levels - 1 - j, x, n, dout, grad, touched);
+      },
+      tbb::simple_partitioner());
+}
+
+}  // namespace iif

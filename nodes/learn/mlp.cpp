@@ -1,0 +1,134 @@
+#include "learn/mlp.h"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "core/rng.h"
+
+namespace iif {
+
+namespace {
+constexpr int H = Mlp::kHidden;
+constexpr int O = Mlp::kOut;
+
+void transpose(const float* w, int rows, int cols, std::vector<float>& out) {
+  out.resize(size_t(rows) * cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) out[size_t(c) * rows + r] = w[size_t(r) * cols + c];
+}
+
+// y[j] = relu(sum_i x[i] w[i][j]) for j < 64.
+inline void dense_relu(const float* __restrict x, int in, const float* __restrict w, float* __restrict y) {
+  float acc[H] = {};
+  for (int i = 0; i < in; ++i) {
+    const float xi = x[i];
+    const float* wi = w + size_t(i) * H;
+    for (int j = 0; j < H; ++j) acc[j] += xi * wi[j];
+  }
+  for (int j = 0; j < H; ++j) y[j] = acc[j] > 0.0f ? acc[j] : 0.0f;
+}
+}  // namespace
+
+Mlp::Mlp(int in_dim, uint64_t seed) : in_(in_dim) {
+  if (in_dim < 1) throw std::invalid_argument("mlp: input dimension must be >= 1");
+  params_.resize(size_t(in_) * H + size_t(H) * H + size_t(H) * O);
+  Pcg32 rng(seed, 0x6d6c70ull);  // "mlp"
+  auto init = [&](size_t off, int fan_in, int fan_out) {
+    const float s = std::sqrt(6.0f / float(fan_in + fan_out));
+    for (size_t i = 0; i < size_t(fan_in) * fan_out; ++i) params_[off + i] = (rng.uniform() * 2.0f - 1.0f) * s;
+  };
+  init(w1_offset(), in_, H);
+  init(w2_offset(), H, H);
+  init(w3_offset(), H, O);
+  refresh_transposes();
+}
+
+void Mlp::refresh_transposes() {
+  transpose(params_.data() + w1_offset(), in_, H, w1t_);
+  transpose(params_.data() + w2_offset(), H, H, w2t_);
+  transpose(params_.data() + w3_offset(), H, O, w3t_);
+}
+
+void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
+  const float* w1 = params_.data() + w1_offset();
+  const float* w2 = params_.data() + w2_offset();
+  const float* w3t = w3t_.data();
+  for (int b = 0; b < B; ++b) {
+    dense_relu(x + size_t(b) * in_, in_, w1, h1 + size_t(b) * H);
+    dense_relu(h1 + size_t(b) * H, H, w2, h2 + size_t(b) * H);
+    const float* hb = h2 + size_t(b) * H;
+    for (int o = 0; o < O; ++o) {
+      float acc = 0;
+      const float* wo = w3t + size_t(o) * H;
+      for (int j = 0; j < H; ++j) acc += hb[j] * wo[j];
+      out[size_t(b) * O + o] = acc;
+    }
+  }
+}
+
+void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+                   float* dx) const {
+  float* g1 = grad + w1_offset();
+  float* g2 = grad + w2_offset();
+  float* g3 = grad + w3_offset();
+  const float* w3t = w3t_.data();
+  const float* w2t = w2t_.data();
+  const float* w1t = w1t_.data();
+  float dh2[H], dh1[H];
+  for (int b = 0; b < B; ++b) {
+    const float* xb = x + size_t(b) * in_;
+    const float* h1b = h1 + size_t(b) * H;
+    const float* h2b = h2 + size_t(b) * H;
+    const float* db = dout + size_t(b) * O;
+    // layer 3: out = h2 W3
+    for (int j = 0; j < H; ++j) dh2[j] = 0;
+    for (int o = 0; o < O; ++o) {
+      const float d = db[o];
+      if (d == 0.0f) continue;
+      const float* wo = w3t + size_t(o) * H;
+      for (int j = 0; j < H; ++j) dh2[j] += d * wo[j];
+    }
+    for (int j = 0; j < H; ++j) {
+      const float hj = h2b[j];
+      if (hj == 0.0f) continue;
+      float* g = g3 + size_t(j) * O;
+      for (int o = 0; o < O; ++o) g[o] += hj * db[o];
+    }
+    for (int j = 0; j < H; ++j) dh2[j] = h2b[j] > 0.0f ? dh2[j] : 0.0f;
+    // layer 2: h2 = relu(h1 W2)
+    for (int j = 0; j < H; ++j) dh1[j] = 0;
+    for (int k = 0; k < H; ++k) {
+      const float d = dh2[k];
+      if (d == 0.0f) continue;
+      const float* wk = w2t + size_t(k) * H;
+      for (int j = 0; j < H; ++j) dh1[j] += d * wk[j];
+    }
+    for (int i = 0; i < H; ++i) {
+      const float hi = h1b[i];
+      if (hi == 0.0f) continue;
+      float* g = g2 + size_t(i) * H;
+      for (int j = 0; j < H; ++j) g[j] += hi * dh2[j];
+    }
+    for (int j = 0; j < H; ++j) dh1[j] = h1b[j] > 0.0f ? dh1[j] : 0.0f;
+    // layer 1: h1 = relu(x W1)
+    for (int i = 0; i < in_; ++i) {
+      const float xi = xb[i];
+      if (xi == 0.0f) continue;
+      float* g = g1 + size_t(i) * H;
+      for (int j = 0; j < H; ++j) g[j] += xi * dh1[j];
+    }
+    if (dx) {
+      float* dxb = dx + size_t(b) * in_;
+      for (int i = 0; i < in_; ++i) dxb[i] = 0;
+      for (int k = 0; k < H; ++k) {
+        const float d = dh1[k];
+        if (d == 0.0f) continue;
+        const float* wk = w1t + size_t(k) * in_;
+        for (int i = 0; i < in_; ++i) dxb[i] += d * wk[i];
+      }
+    }
+  }
+}
+
+}  // namespace iif

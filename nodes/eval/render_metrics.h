@@ -47,3 +47,12 @@ Image ldr_from_radiance(const Image& radiance, float exposure, const CrfTable& c
 Image hdr_for_comparison(const Image& radiance, float exposure);
 
 }  // namespace iif
+
+namespace iif {
+// Whole-frame PSNR (data range 1) and mean SSIM (Wang 2004: 11x11 Gaussian window, sigma 1.5,
+// C1 = 0.01^2, C2 = 0.03^2, per channel, valid window positions only, mean over channels) of two
+// equally sized images, after 8-bit quantisation of both (METHOD §9).
+// TODO(lead): fold into the fusion evaluation's PSNR/SSIM once both exist in nodes/eval.
+double render_psnr(const Image& pred, const Image& truth);
+double render_ssim(const Image& pred, const Image& truth);
+}  // namespace iif

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/image_io.h"
+
 namespace iif {
 namespace {
 
@@ -87,5 +89,22 @@ TEST(LdrFromRadiance, AppliesExposureClipCurveAndQuantisation) {
   EXPECT_FLOAT_EQ(h.at(0, 0, 1), quantize8(0.25f) / 255.0f);
 }
 
+}  // namespace
+}  // namespace iif
+
+namespace iif {
+namespace {
+TEST(RenderPsnrSsim, KnownValues) {
+  Image a(16, 16, 1, 0.5f), b(16, 16, 1, 0.5f);
+  EXPECT_DOUBLE_EQ(render_psnr(a, b), 100.0);
+  EXPECT_NEAR(render_ssim(a, b), 1.0, 1e-12);
+  // Constant offset of 10/255: MSE = (10/255)^2 -> PSNR = 20 log10(25.5).
+  for (auto& v : b.data) v = 0.5f + 10.0f / 255.0f;
+  EXPECT_NEAR(render_psnr(a, b), 20.0 * std::log10(25.5), 1e-9);
+  // Constant images: SSIM reduces to the luminance term (2 ma mb + C1) / (ma^2 + mb^2 + C1).
+  double ma = quantize8(0.5f) / 255.0, mb = quantize8(0.5f + 10.0f / 255.0f) / 255.0;
+  EXPECT_NEAR(render_ssim(a, b), (2 * ma * mb + 1e-4) / (ma * ma + mb * mb + 1e-4), 1e-9);
+  EXPECT_THROW(render_ssim(Image(4, 4, 1), Image(4, 4, 1)), std::invalid_argument);
+}
 }  // namespace
 }  // namespace iif

@@ -11,7 +11,7 @@ target_link_libraries(iif_render_metrics PUBLIC iif_scene iif_core PRIVATE iif_w
 add_library(iif_export STATIC
   triangle_atlas.cpp
   gltf_writer.cpp
-  material_maps.cpp
+  surface_maps.cpp
   export_json.cpp)
 target_include_directories(iif_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core PRIVATE TinyGLTF::TinyGLTF iif_warnings)

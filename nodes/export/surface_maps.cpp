@@ -1,4 +1,4 @@
-#include "export/material_maps.h"
+#include "export/surface_maps.h"
 
 #include <unordered_map>
 
@@ -31,8 +31,8 @@ Image render_emission_map(const GBuffer& g, const Emitters& emitters) {
   return out;
 }
 
-ViewMaps render_view_maps(const GBuffer& g, const MaterialField& field, int view, const Emitters& emitters) {
-  ViewMaps m;
+SurfaceMaps render_surface_maps(const GBuffer& g, const MaterialField& field, int view, const Emitters& emitters) {
+  SurfaceMaps m;
   m.albedo = Image(g.width, g.height, 3, 0.0f);
   m.roughness = Image(g.width, g.height, 1, 0.0f);
   m.metallic = Image(g.width, g.height, 1, 0.0f);

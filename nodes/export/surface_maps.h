@@ -8,7 +8,7 @@
 
 namespace iif {
 
-struct ViewMaps {
+struct SurfaceMaps {
   Image albedo;     // RGB, linear
   Image roughness;  // 1 channel
   Image metallic;   // 1 channel
@@ -16,7 +16,7 @@ struct ViewMaps {
 };
 
 // `view` is passed to the field (the per-view raw-candidate baseline needs it; -1 = novel camera).
-ViewMaps render_view_maps(const GBuffer& gbuffer, const MaterialField& field, int view, const Emitters& emitters);
+SurfaceMaps render_surface_maps(const GBuffer& gbuffer, const MaterialField& field, int view, const Emitters& emitters);
 
 // Emission only (no field queries): the emitter radiance of each sample's triangle, averaged.
 Image render_emission_map(const GBuffer& gbuffer, const Emitters& emitters);

@@ -1,0 +1,54 @@
+// Emitter edits for relighting: switch off, rescale or set the emitters of an object, or add
+// an area light or a point light. Edits are JSON (the relight node's `edits` parameter):
+//
+//   {"op": "off",   "object": "lamp"}               object: name, id, or "all"
+//   {"op": "scale", "object": "ceiling_panel_0", "factor": 2.5}
+//   {"op": "set",   "object": 4, "radiance": [3, 2, 1]}
+//   {"op": "area_light",  "center": [x,y,z], "normal": [0,0,-1], "size": [w, h], "radiance": [r,g,b]}
+//   {"op": "point_light", "position": [x,y,z], "intensity": [r,g,b], "radius": 0.02}
+//
+// Added lights are new geometry appended to a copy of the mesh (new objects named
+// "relight_area_<i>" / "relight_point_<i>"), so the unchanged path tracer renders them:
+//  - an area light is a w x h rectangle (two triangles) centred at `center`, facing `normal`;
+//    like every emitter of the path tracer it emits from both sides with radiance `radiance`;
+//  - a point light is a small icosphere (320 triangles, `radius`) whose constant radiance is
+//    Le = I / (A / 4): by Cauchy's formula a convex body's mean projected area is a quarter
+//    of its surface area A, so its mean radiant intensity is I (direction-dependent within
+//    about 1% for this tessellation). Explicit delta lights would need a path-tracer change and
+//    cannot be hit by BRDF samples; a small sphere keeps MIS working unchanged.
+// Added geometry is black (albedo 0): it emits but reflects nothing.
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "render/path_tracer.h"
+#include "scene/scene.h"
+
+namespace iif {
+
+struct EmitterEdit {
+  enum class Op { Off, Scale, Set, AreaLight, PointLight };
+  Op op = Op::Scale;
+  int32_t object = -1;  // -1: all objects (Off / Scale / Set)
+  float factor = 1;
+  Vec3f radiance{0.0f};  // Set, AreaLight; PointLight: intensity
+  Vec3f center{0.0f}, normal{0, 0, -1};
+  float width = 0.5f, height = 0.5f, radius = 0.02f;
+};
+
+// Parses and checks an edit list against the mesh (object names/ids); throws
+// std::invalid_argument naming the entry ("edits[2].factor: expected a number >= 0").
+std::vector<EmitterEdit> parse_emitter_edits(const nlohmann::json& edits, const Mesh& mesh);
+
+struct EditedLighting {
+  Mesh mesh;                     // the input mesh plus any added light geometry
+  Emitters emitters;             // edited emitters, indices into `mesh`
+  uint32_t original_triangles = 0;
+  int32_t original_objects = 0;  // objects >= this are added lights
+};
+
+EditedLighting apply_emitter_edits(const Mesh& mesh, const Emitters& emitters, const std::vector<EmitterEdit>& edits);
+
+}  // namespace iif

@@ -1,0 +1,217 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "export/analytic_field_test_util.h"
+#include "relight/baked_materials.h"
+#include "relight/emitter_edit.h"
+#include "render/path_tracer.h"
+#include "render/ray_scene.h"
+#include "render/test_meshes.h"
+
+namespace iif {
+namespace {
+
+// Constant material per object, as field and as a plain MaterialSource.
+class ConstantField final : public MaterialField {
+ public:
+  explicit ConstantField(float albedo) : albedo_(albedo) {}
+  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
+    for (size_t i = 0; i < n; ++i) {
+      out[i] = MaterialSample{};
+      out[i].albedo = Vec3f(albedo_);
+      out[i].roughness = 1.0f;
+    }
+  }
+  std::string kind() const override { return "test_constant"; }
+  void serialize(Writer& w) const override { w.str(kind()); }
+
+ private:
+  float albedo_;
+};
+class ConstantSource final : public MaterialSource {
+ public:
+  explicit ConstantSource(float albedo) : albedo_(albedo) {}
+  BrdfParams at(const Vec3f&, uint32_t, int32_t) const override {
+    BrdfParams p;
+    p.albedo = Vec3f(albedo_);
+    p.roughness = 1.0f;
+    p.metallic = 0.0f;
+    return p;
+  }
+
+ private:
+  float albedo_;
+};
+
+Mesh floor_mesh() {
+  Mesh m;
+  test_meshes::add_quad(m, {-20, -20, 0}, {40, 0, 0}, {0, 40, 0}, 0);
+  return m;
+}
+
+// Mean radiance of the floor point at the origin, seen along a slanted ray (diffuse: any view).
+Vec3f radiance_at_origin(const EditedLighting& lit, const MaterialSource& mats, int samples) {
+  RayScene rays(lit.mesh);
+  PathTracer pt(rays, mats, lit.emitters);
+  PathTracerOptions o;
+  o.max_depth = 1;  // direct light only: the floor sees nothing else
+  Vec3f eye{3, 0, 2};
+  Ray r{eye, normalize(Vec3f(0, 0, 0) - eye)};
+  Vec3f sum(0.0f);
+  for (int i = 0; i < samples; ++i) sum += pt.radiance(r, o, uint64_t(i));
+  return sum / float(samples);
+}
+
+TEST(Relight, PointLightGivesInverseSquareIrradiance) {
+  Mesh m = floor_mesh();
+  const float h = 1.5f, I = 2.0f, rho = 0.5f;
+  auto edits = parse_emitter_edits(
+      nlohmann::json::parse(R"([{"op": "point_light", "position": [0, 0, 1.5], "intensity": [2, 2, 2], "radius": 0.01}])"), m);
+  EditedLighting lit = apply_emitter_edits(m, Emitters{}, edits);
+  EXPECT_EQ(lit.mesh.num_objects(), 2u);
+  EXPECT_EQ(lit.emitters.triangles.size(), 320u);
+  ConstantField field(rho);
+  BakedMaterials mats(m, field);
+  Vec3f L = radiance_at_origin(lit, mats, 4000);
+  float want = rho / kPi * I / (h * h);
+  EXPECT_NEAR(L.x, want, 0.02f * want);
+  EXPECT_NEAR(L.z, want, 0.02f * want);
+}
+
+// Irradiance at the origin (normal +z) from a polygon of constant radiance Le (Lambert 1760).
+double lambert_polygon_irradiance(const std::vector<Vec3f>& poly, double Le) {
+  double sum = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    Vec3f a = normalize(poly[i]), b = normalize(poly[(i + 1) % poly.size()]);
+    double theta = std::acos(std::clamp(double(dot(a, b)), -1.0, 1.0));
+    Vec3f c = normalize(cross(a, b));
+    sum += theta * c.z;
+  }
+  return 0.5 * Le * std::abs(sum);
+}
+
+TEST(Relight, AreaLightMatchesLambertsPolygonFormula) {
+  Mesh m = floor_mesh();
+  auto edits = parse_emitter_edits(nlohmann::json::parse(
+      R"([{"op": "area_light", "center": [0.3, 0.1, 1.0], "normal": [0, 0, -1], "size": [1.0, 0.6], "radiance": [4, 4, 4]}])"), m);
+  EditedLighting lit = apply_emitter_edits(m, Emitters{}, edits);
+  ASSERT_EQ(lit.emitters.triangles.size(), 2u);
+  // Corners as built: centre -/+ half extents along the normal's frame.
+  std::vector<Vec3f> poly;
+  for (uint32_t v = 4; v < 8; ++v) poly.push_back(lit.mesh.positions[v]);
+  EXPECT_NEAR(length(poly[1] - poly[0]) * length(poly[3] - poly[0]), 0.6f, 1e-5f);
+  double E = lambert_polygon_irradiance(poly, 4.0);
+  ConstantSource mats(0.5f);
+  Vec3f L = radiance_at_origin(lit, mats, 4000);
+  double want = 0.5 / kPi * E;
+  EXPECT_NEAR(L.y, want, 0.02 * want);
+}
+
+struct BoxRoom {
+  Mesh mesh;
+  Emitters emitters;
+  Camera camera;
+  BoxRoom() {
+    test_meshes::add_box(mesh, {-1, -1, 0}, {1, 1, 2}, 0);         // the room
+    uint32_t t = test_meshes::add_quad(mesh, {-0.3f, -0.3f, 1.95f}, {0, 0.6f, 0}, {0.6f, 0, 0}, 1);  // panel
+    test_meshes::add_box(mesh, {-0.4f, -0.2f, 0}, {0.2f, 0.4f, 0.5f}, 2);  // a crate
+    emitters.triangles = {t, t + 1};
+    emitters.radiance = {Vec3f(5, 4, 3), Vec3f(5, 4, 3)};
+    camera = test_meshes::look_at({0.8f, -0.8f, 1.2f}, {0, 0, 0.4f}, {0, 0, 1}, 24, 18, 1.3f);
+  }
+};
+
+Image render(const Mesh& mesh, const MaterialSource& mats, const Emitters& em, const Camera& cam, uint64_t seed) {
+  RayScene rays(mesh);
+  PathTracer pt(rays, mats, em);
+  PathTracerOptions o;
+  o.spp = 64;
+  o.max_depth = 3;
+  o.seed = seed;
+  return pt.render(cam, o);
+}
+
+double rmse(const Image& a, const Image& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) s += double(a.data[i] - b.data[i]) * (a.data[i] - b.data[i]);
+  return std::sqrt(s / double(a.data.size()));
+}
+double mean(const Image& a) {
+  double s = 0;
+  for (float v : a.data) s += v;
+  return s / double(a.data.size());
+}
+
+TEST(Relight, UnchangedEmittersReproduceTheOriginalRender) {
+  BoxRoom room;
+  ConstantSource truth(0.6f);
+  ConstantField field(0.6f);
+  BakedMaterials baked(room.mesh, field);
+  EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, {});
+  EXPECT_EQ(lit.mesh.triangles.size(), room.mesh.triangles.size());
+  Image reference = render(room.mesh, truth, room.emitters, room.camera, 1);
+  Image same_seed = render(lit.mesh, baked, lit.emitters, room.camera, 1);
+  EXPECT_LT(rmse(reference, same_seed), 1e-5);  // same paths, same materials: the same image
+  // Another seed: the difference is Monte-Carlo noise, as between two references.
+  Image other = render(lit.mesh, baked, lit.emitters, room.camera, 2);
+  Image reference3 = render(room.mesh, truth, room.emitters, room.camera, 3);
+  EXPECT_LT(rmse(reference, other), 1.5 * rmse(reference, reference3));
+  EXPECT_NEAR(mean(other), mean(reference), 0.03 * mean(reference));
+}
+
+TEST(Relight, ScalingAndSwitchingAreLinear) {
+  BoxRoom room;
+  ConstantSource mats(0.6f);
+  auto scale = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "scale", "object": 1, "factor": 2.5}])"), room.mesh);
+  EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, scale);
+  Image base = render(room.mesh, mats, room.emitters, room.camera, 4);
+  Image scaled = render(lit.mesh, mats, lit.emitters, room.camera, 4);
+  for (size_t i = 0; i < base.data.size(); ++i) EXPECT_NEAR(scaled.data[i], 2.5f * base.data[i], 1e-4f + 1e-5f * base.data[i]);
+  auto off = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "off", "object": "all"}])"), room.mesh);
+  EditedLighting dark = apply_emitter_edits(room.mesh, room.emitters, off);
+  EXPECT_TRUE(dark.emitters.empty());
+  EXPECT_EQ(mean(render(dark.mesh, mats, dark.emitters, room.camera, 4)), 0.0);
+  auto set = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "set", "object": "object1", "radiance": [1, 0, 0]}])"), room.mesh);
+  EditedLighting red = apply_emitter_edits(room.mesh, room.emitters, set);
+  EXPECT_EQ(red.emitters.radiance[0], Vec3f(1, 0, 0));
+}
+
+TEST(Relight, BadEditsNameTheirEntry) {
+  Mesh m = floor_mesh();
+  auto expect_error = [&](const char* text, const std::string& path) {
+    try {
+      parse_emitter_edits(nlohmann::json::parse(text), m);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"([{"op": "scale", "object": 0, "factor": -1}])", "edits[0].factor");
+  expect_error(R"([{"op": "off", "object": 0}, {"op": "off", "object": "sofa"}])", "edits[1].object");
+  expect_error(R"([{"op": "explode"}])", "edits[0].op");
+  expect_error(R"([{"op": "area_light", "center": [0,0,1], "normal": [0,0,0], "size": 1, "radiance": [1,1,1]}])",
+               "edits[0].normal");
+  expect_error(R"([{"op": "off", "object": 0, "colour": 1}])", "edits[0].colour");
+}
+
+TEST(BakedMaterials, ReproducesASmoothFieldAndBlackensAddedGeometry) {
+  Mesh m = testing_util::two_squares();
+  testing_util::AnalyticField field;
+  BakedMaterials baked(m, field);
+  for (float x : {0.1f, 0.45f, 0.9f})
+    for (float y : {0.2f, 0.7f}) {
+      Vec3f p{x, y, 0};
+      uint32_t prim = x > y ? 0 : 1;  // floor: (0,1,2) below the diagonal, (0,2,3) above
+      BrdfParams b = baked.at(p, prim, 0);
+      EXPECT_NEAR(b.albedo.x, x, 0.01f);  // linear field: bilinear lookup is exact up to texel edges
+      EXPECT_NEAR(b.albedo.y, y, 0.01f);
+      EXPECT_NEAR(b.roughness, 0.2f, 1e-6f);
+    }
+  EXPECT_NEAR(baked.at({1.5f, 0.2f, 0}, 2, 1).metallic, 1.0f, 1e-6f);
+  BrdfParams added = baked.at({0, 0, 5}, 99, 7);
+  EXPECT_EQ(added.albedo, Vec3f(0.0f));
+}
+
+}  // namespace
+}  // namespace iif

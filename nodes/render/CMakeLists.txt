@@ -8,5 +8,7 @@ target_link_libraries(iif_render PUBLIC iif_scene embree TBB::tbb PRIVATE iif_wa
 target_link_libraries(iif_nodes PUBLIC iif_render)
 
 if(IIF_BUILD_TESTS)
-  iif_add_test(render_ray_scene_test SOURCES ray_scene_test.cpp LIBS iif_render)
+  foreach(t ray_scene gbuffer brdf path_tracer crf)
+    iif_add_test(render_${t}_test SOURCES ${t}_test.cpp LIBS iif_render)
+  endforeach()
 endif()

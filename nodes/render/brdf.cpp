@@ -7,23 +7,32 @@ constexpr float kMinRoughness = 0.02f;
 inline float clamp_roughness(float r) { return std::clamp(std::isfinite(r) ? r : 1.0f, kMinRoughness, 1.0f); }
 
 // Both lobes' densities (solid angle) for a pair of directions above the horizon.
-inline float lobe_pdf(float nl, float nh, float vh, float r) {
+inline float sin2_between(const Vec3f& n, const Vec3f& h) {
+  Vec3f c = cross(n, h);
+  return dot(c, c);
+}
+
+inline float lobe_pdf(float nl, float nh, float sin2h, float vh, float r) {
   float pdf_cos = nl * kInvPi;
-  float pdf_ggx = vh > 0 ? ggx_D(nh, r) * nh / (4.0f * vh) : 0.0f;
+  float pdf_ggx = vh > 0 ? ggx_D_sin2(nh, sin2h, r) * nh / (4.0f * vh) : 0.0f;
   return 0.5f * pdf_cos + 0.5f * pdf_ggx;
 }
 
 }  // namespace
 
-float ggx_D(float n_dot_h, float roughness) {
+float ggx_D_sin2(float n_dot_h, float sin2_h, float roughness) {
   if (n_dot_h <= 0) return 0;
   float r = clamp_roughness(roughness);
   float a2 = r * r * r * r;  // alpha = r^2
   float c = std::min(n_dot_h, 1.0f);
-  // (n.h)^2 (a^2 - 1) + 1 written as sin^2 + cos^2 a^2, with sin^2 = (1 - c)(1 + c): exact for c
-  // near 1, where the narrow peak of small roughness lives.
-  float d = (1.0f - c) * (1.0f + c) + c * c * a2;
+  // (n.h)^2 (a^2 - 1) + 1 written as sin^2 + cos^2 a^2: no cancellation near the peak.
+  float d = std::max(sin2_h, 0.0f) + c * c * a2;
   return a2 / (kPi * d * d);
+}
+
+float ggx_D(float n_dot_h, float roughness) {
+  float c = std::min(n_dot_h, 1.0f);
+  return ggx_D_sin2(c, (1.0f - c) * (1.0f + c), roughness);  // (1 - c) is exact for c near 1
 }
 
 float smith_G1(float n_dot_x, float roughness) {
@@ -49,17 +58,17 @@ Vec3f brdf_eval(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3
   Vec3f f0 = Vec3f(0.04f * (1.0f - m)) + p.albedo * m;
   Vec3f h = normalize(wi + wo);
   float nh = dot(n, h), vh = dot(wo, h);
-  float D = ggx_D(nh, r);
+  float D = ggx_D_sin2(nh, sin2_between(n, h), r);
   float G = smith_G1(nl, r) * smith_G1(nv, r);
   Vec3f F = schlick_F(f0, vh);
-  return kd * kInvPi + F * (D * G / (4.0f * nl * nv));
+  return kd * kInvPi + F * (std::max(p.specular, 0.0f) * D * G / (4.0f * nl * nv));
 }
 
 float brdf_pdf(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
   float nl = dot(n, wi), nv = dot(n, wo);
   if (nl <= 0 || nv <= 0) return 0;
   Vec3f h = normalize(wi + wo);
-  return lobe_pdf(nl, dot(n, h), dot(wo, h), clamp_roughness(p.roughness));
+  return lobe_pdf(nl, dot(n, h), sin2_between(n, h), dot(wo, h), clamp_roughness(p.roughness));
 }
 
 Vec3f sample_cosine_hemisphere(float u1, float u2) {

@@ -10,9 +10,15 @@ struct BrdfParams {
   Vec3f albedo{0.5f};
   float roughness = 0.5f;  // clamped to [0.02, 1] by the functions below
   float metallic = 0.0f;
+  // Scale of the specular lobe: 1 is METHOD §8 (the default everywhere); 0 leaves the pure
+  // Lambert lobe kd/pi, which closed-form tests (furnace boxes) and diffuse-only stages need.
+  float specular = 1.0f;
 };
 
 float ggx_D(float n_dot_h, float roughness);
+// The same D from cos and sin^2 of the half-vector angle. For small roughness the peak is
+// narrower than float spacing of cos near 1; sin^2 = |n x h|^2 keeps full precision there.
+float ggx_D_sin2(float n_dot_h, float sin2_h, float roughness);
 float smith_G1(float n_dot_x, float roughness);
 Vec3f schlick_F(const Vec3f& f0, float v_dot_h);
 

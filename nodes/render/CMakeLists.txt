@@ -12,3 +12,9 @@ if(IIF_BUILD_TESTS)
     iif_add_test(render_${t}_test SOURCES ${t}_test.cpp LIBS iif_render)
   endforeach()
 endif()
+
+iif_add_nodes(${CMAKE_CURRENT_SOURCE_DIR}/gbuffer_node.cpp)
+if(IIF_BUILD_TESTS)
+  # The node file is compiled into the test too, so the test does not depend on every other area.
+  iif_add_test(render_gbuffer_node_test SOURCES gbuffer_node_test.cpp gbuffer_node.cpp LIBS iif_render)
+endif()

@@ -1,2 +1,89 @@
+// MLP forward against a naive implementation and backward against finite differences.
+#include "learn/mlp.h"
+
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) { SUCCEED(); }
+
+#include <cmath>
+#include <vector>
+
+#include "core/rng.h"
+
+namespace iif {
+namespace {
+
+std::vector<double> naive_forward(const Mlp& m, const float* x) {
+  const int in = m.in_dim(), H = Mlp::kHidden, O = Mlp::kOut;
+  const float* w = m.params().data();
+  std::vector<double> h1(H), h2(H), o(O);
+  for (int j = 0; j < H; ++j) {
+    double a = 0;
+    for (int i = 0; i < in; ++i) a += double(x[i]) * w[m.w1_offset() + size_t(i) * H + j];
+    h1[j] = std::max(a, 0.0);
+  }
+  for (int j = 0; j < H; ++j) {
+    double a = 0;
+    for (int i = 0; i < H; ++i) a += h1[i] * w[m.w2_offset() + size_t(i) * H + j];
+    h2[j] = std::max(a, 0.0);
+  }
+  for (int j = 0; j < O; ++j) {
+    double a = 0;
+    for (int i = 0; i < H; ++i) a += h2[i] * w[m.w3_offset() + size_t(i) * O + j];
+    o[j] = a;
+  }
+  return o;
+}
+
+TEST(Mlp, ForwardMatchesNaive) {
+  Mlp m(12, 3);
+  Pcg32 rng(1, 1);
+  const int B = 5;
+  std::vector<float> x(B * 12), h1(B * 64), h2(B * 64), o(B * 10);
+  for (float& v : x) v = rng.uniform() - 0.3f;
+  m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+  for (int b = 0; b < B; ++b) {
+    auto ref = naive_forward(m, x.data() + b * 12);
+    for (int j = 0; j < 10; ++j) EXPECT_NEAR(o[b * 10 + j], ref[j], 1e-5);
+  }
+}
+
+TEST(Mlp, BackwardMatchesFiniteDifferences) {
+  Mlp m(8, 4);
+  Pcg32 rng(2, 2);
+  const int B = 3;
+  std::vector<float> x(B * 8), h1(B * 64), h2(B * 64), o(B * 10), dout(B * 10);
+  for (float& v : x) v = rng.uniform() - 0.3f;
+  for (float& v : dout) v = rng.uniform() - 0.5f;
+  auto loss = [&] {
+    double v = 0;
+    for (int b = 0; b < B; ++b) {
+      auto r = naive_forward(m, x.data() + b * 8);
+      for (int j = 0; j < 10; ++j) v += r[j] * dout[b * 10 + j];
+    }
+    return v;
+  };
+  m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+  std::vector<float> grad(m.num_params(), 0.0f), dx(B * 8);
+  m.backward(x.data(), h1.data(), h2.data(), dout.data(), B, grad.data(), dx.data());
+  const double h = 1e-3;
+  for (size_t i = 0; i < m.num_params(); i += 7) {
+    const float p0 = m.params()[i];
+    m.params()[i] = float(p0 + h);
+    const double lp = loss();
+    m.params()[i] = float(p0 - h);
+    const double lm = loss();
+    m.params()[i] = p0;
+    EXPECT_NEAR(grad[i], (lp - lm) / (2 * h), 2e-3 * (1 + std::fabs(grad[i]))) << "param " << i;
+  }
+  for (size_t i = 0; i < x.size(); ++i) {
+    const float x0 = x[i];
+    x[i] = float(x0 + h);
+    const double lp = loss();
+    x[i] = float(x0 - h);
+    const double lm = loss();
+    x[i] = x0;
+    EXPECT_NEAR(dx[i], (lp - lm) / (2 * h), 2e-3 * (1 + std::fabs(dx[i]))) << "input " << i;
+  }
+}
+
+}  // namespace
+}  // namespace iif

@@ -1,4 +1,11 @@
-add_library(iif_scene STATIC scene.cpp)
+find_package(tinyobjloader REQUIRED)
+iif_find_openimageio()
+add_library(iif_scene STATIC scene.cpp load_common.cpp mesh_load.cpp fipt_loader.cpp)
 target_include_directories(iif_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_scene PUBLIC iif_core PRIVATE iif_warnings)
+target_link_libraries(iif_scene PUBLIC iif_core iif_io nlohmann_json::nlohmann_json
+                      PRIVATE tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_scene)
+
+if(IIF_BUILD_TESTS)
+  iif_add_test(scene_fipt_loader_test SOURCES fipt_loader_test.cpp LIBS iif_scene)
+endif()

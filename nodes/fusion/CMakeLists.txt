@@ -3,13 +3,31 @@ add_library(iif_fusion STATIC
   candidates.cpp
   segments.cpp
   alignment.cpp
-  material_field.cpp)
+  material_field.cpp
+  material_maps.cpp
+  laplace.cpp
+  candidate_import.cpp
+  segment_builder.cpp
+  alignment_init.cpp
+  baseline_fields.cpp
+  material_render.cpp)
 target_include_directories(iif_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_fusion PUBLIC iif_scene iif_core PRIVATE iif_warnings)
 if(TARGET iif_render)
   target_link_libraries(iif_fusion PUBLIC iif_render)
 endif()
 target_link_libraries(iif_nodes PUBLIC iif_fusion)
+
+iif_add_nodes(
+  import_candidates_node.cpp
+  segments_node.cpp
+  affine_align_node.cpp
+  laplace_fit_node.cpp
+  raw_candidate_node.cpp
+  per_object_mean_node.cpp
+  per_texel_mean_node.cpp
+  parametric_only_node.cpp
+  render_maps_node.cpp)
 
 if(IIF_BUILD_TESTS)
   iif_add_test(fusion_values_test SOURCES values_test.cpp LIBS iif_fusion)

@@ -35,6 +35,13 @@ std::shared_ptr<const Candidates> Candidates::deserialize(Reader& r) {
   return c;
 }
 
+Hash128 Candidates::compute_hash() const {
+  Hasher h;
+  h.pod<int32_t>(K).pod<uint64_t>(views.size());
+  for (const auto& v : views) h.pod<int32_t>(v.width).pod<int32_t>(v.height).bytes(v.data.data(), v.data.size());
+  return h.finish();
+}
+
 IIF_REGISTER_TYPE(Candidates);
 
 }  // namespace iif

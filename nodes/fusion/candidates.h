@@ -2,6 +2,7 @@
 // Channel layout per pixel: albedo R, G, B, roughness, metallic (5 bytes).
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "iif/value.h"
@@ -20,6 +21,11 @@ class Candidates final : public TypedValue<Candidates> {
     int width = 0, height = 0;
     std::vector<uint8_t> data;  // [K][H][W][5]
   };
+  Candidates() = default;
+  // Copies start unhashed (values are copied only before they are shared).
+  Candidates(const Candidates& o) : TypedValue<Candidates>(), K(o.K), views(o.views) {}
+  Candidates(Candidates&& o) noexcept : TypedValue<Candidates>(), K(o.K), views(std::move(o.views)) {}
+
   int K = 0;
   std::vector<PerView> views;
 
@@ -32,6 +38,10 @@ class Candidates final : public TypedValue<Candidates> {
 
   void serialize(Writer& w) const override;
   static std::shared_ptr<const Candidates> deserialize(Reader& r);
+
+ protected:
+  // Streams the bytes into the hasher instead of serialising a multi-GB copy first.
+  Hash128 compute_hash() const override;
 };
 
 }  // namespace iif

@@ -2,6 +2,7 @@
 // transforms and assignment logits are indexed by segment.
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "iif/value.h"
@@ -18,6 +19,12 @@ class Segments final : public TypedValue<Segments> {
     int32_t view = 0, object = 0;
     int64_t pixels = 0;
   };
+  Segments() = default;
+  // Copies start unhashed (values are copied only before they are shared).
+  Segments(const Segments& o) : TypedValue<Segments>(), segments(o.segments), pixel_segment(o.pixel_segment) {}
+  Segments(Segments&& o) noexcept
+      : TypedValue<Segments>(), segments(std::move(o.segments)), pixel_segment(std::move(o.pixel_segment)) {}
+
   std::vector<Segment> segments;
   std::vector<std::vector<int32_t>> pixel_segment;  // per view, H*W, -1 = background
   size_t size() const { return segments.size(); }

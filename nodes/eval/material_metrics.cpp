@@ -1,0 +1,213 @@
+#include "eval/material_metrics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace iif {
+namespace {
+
+void check_same(const Image& a, const Image& b, const char* what) {
+  if (a.width != b.width || a.height != b.height || a.channels != b.channels)
+    throw std::invalid_argument(std::string(what) + ": images differ in size (" + std::to_string(a.width) + "x" +
+                                std::to_string(a.height) + "x" + std::to_string(a.channels) + " vs " +
+                                std::to_string(b.width) + "x" + std::to_string(b.height) + "x" +
+                                std::to_string(b.channels) + ")");
+}
+
+// scipy.ndimage 'reflect' (half-sample symmetric: d c b a | a b c d | d c b a).
+int reflect(int i, int n) {
+  if (n == 1) return 0;
+  const int period = 2 * n;
+  i %= period;
+  if (i < 0) i += period;
+  return i < n ? i : period - 1 - i;
+}
+
+// Separable Gaussian filter of one channel plane, scipy.ndimage.gaussian_filter semantics.
+std::vector<double> gaussian_filter(const std::vector<double>& in, int w, int h, const std::vector<double>& k) {
+  const int r = int(k.size() / 2);
+  std::vector<double> tmp(in.size()), out(in.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double s = 0;
+      for (int j = -r; j <= r; ++j) s += k[j + r] * in[size_t(y) * w + reflect(x + j, w)];
+      tmp[size_t(y) * w + x] = s;
+    }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double s = 0;
+      for (int j = -r; j <= r; ++j) s += k[j + r] * tmp[size_t(reflect(y + j, h)) * w + x];
+      out[size_t(y) * w + x] = s;
+    }
+  return out;
+}
+
+}  // namespace
+
+Image quantize_8bit(const Image& im) {
+  Image q = im;
+  for (float& v : q.data) {
+    const float c = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+    v = std::round(c * 255.0f) / 255.0f;
+  }
+  return q;
+}
+
+double mse(const Image& a, const Image& b) {
+  check_same(a, b, "mse");
+  if (a.data.empty()) return 0;
+  double s = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const double d = double(a.data[i]) - double(b.data[i]);
+    s += d * d;
+  }
+  return s / double(a.data.size());
+}
+
+double psnr_from_mse(double m) {
+  if (!(m > 0)) return kPsnrCap;
+  return std::min(kPsnrCap, 10.0 * std::log10(1.0 / m));
+}
+
+double psnr(const Image& a, const Image& b) { return psnr_from_mse(mse(a, b)); }
+
+double ssim(const Image& a, const Image& b) {
+  check_same(a, b, "ssim");
+  constexpr double sigma = 1.5, truncate = 3.5;
+  const int r = int(truncate * sigma + 0.5);  // 5: an 11-tap window
+  std::vector<double> k(2 * r + 1);
+  double ks = 0;
+  for (int i = -r; i <= r; ++i) ks += k[i + r] = std::exp(-0.5 * i * i / (sigma * sigma));
+  for (double& v : k) v /= ks;
+  const double C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
+  const int w = a.width, h = a.height;
+  if (w <= 2 * r || h <= 2 * r) throw std::invalid_argument("ssim: image smaller than the 11x11 window");
+  double total = 0;
+  const size_t n = size_t(w) * h;
+  for (int c = 0; c < a.channels; ++c) {
+    std::vector<double> x(n), y(n), xx(n), yy(n), xy(n);
+    for (size_t p = 0; p < n; ++p) {
+      x[p] = a.data[p * a.channels + c];
+      y[p] = b.data[p * b.channels + c];
+      xx[p] = x[p] * x[p], yy[p] = y[p] * y[p], xy[p] = x[p] * y[p];
+    }
+    auto ux = gaussian_filter(x, w, h, k), uy = gaussian_filter(y, w, h, k);
+    auto uxx = gaussian_filter(xx, w, h, k), uyy = gaussian_filter(yy, w, h, k), uxy = gaussian_filter(xy, w, h, k);
+    double sum = 0;
+    for (int py = r; py < h - r; ++py)
+      for (int px = r; px < w - r; ++px) {
+        const size_t p = size_t(py) * w + px;
+        const double vx = uxx[p] - ux[p] * ux[p], vy = uyy[p] - uy[p] * uy[p], vxy = uxy[p] - ux[p] * uy[p];
+        const double num = (2 * ux[p] * uy[p] + C1) * (2 * vxy + C2);
+        const double den = (ux[p] * ux[p] + uy[p] * uy[p] + C1) * (vx + vy + C2);
+        sum += num / den;
+      }
+    total += sum / (double(w - 2 * r) * double(h - 2 * r));
+  }
+  return total / a.channels;
+}
+
+Image scale_to_truth(const Image& pred, const Image& truth) {
+  check_same(pred, truth, "scale_to_truth");
+  Image out = pred;
+  for (int c = 0; c < pred.channels; ++c) {
+    double sp = 0, st = 0;
+    for (size_t p = 0; p < pred.pixels(); ++p) {
+      sp += pred.data[p * pred.channels + c];
+      st += truth.data[p * truth.channels + c];
+    }
+    if (!(sp > 0)) continue;
+    const double f = st / sp;
+    for (size_t p = 0; p < pred.pixels(); ++p) {
+      float& v = out.data[p * out.channels + c];
+      v = float(std::clamp(double(v) * f, 0.0, 1.0));
+    }
+  }
+  return out;
+}
+
+std::vector<Image> fit_affine_per_object(const std::vector<Image>& pred, const std::vector<Image>& truth,
+                                         const std::vector<std::vector<int32_t>>& objects) {
+  if (pred.size() != truth.size() || pred.size() != objects.size())
+    throw std::invalid_argument("fit_affine_per_object: view counts differ");
+  struct Normal {
+    double XtX[16] = {0}, XtY[12] = {0};
+  };
+  std::map<int32_t, Normal> eq;  // ordered: deterministic
+  auto object_at = [&](size_t v, size_t p) -> int32_t {
+    return objects[v].empty() ? 0 : objects[v][p];
+  };
+  for (size_t v = 0; v < pred.size(); ++v) {
+    check_same(pred[v], truth[v], "fit_affine_per_object");
+    if (pred[v].channels != 3) throw std::invalid_argument("fit_affine_per_object: expected RGB images");
+    if (!objects[v].empty() && objects[v].size() != pred[v].pixels())
+      throw std::invalid_argument("fit_affine_per_object: object map size differs from the image");
+    for (size_t p = 0; p < pred[v].pixels(); ++p) {
+      const int32_t o = object_at(v, p);
+      if (o < 0) continue;
+      Normal& e = eq[o];
+      const double x[4] = {pred[v].data[p * 3], pred[v].data[p * 3 + 1], pred[v].data[p * 3 + 2], 1.0};
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) e.XtX[i * 4 + j] += x[i] * x[j];
+        for (int c = 0; c < 3; ++c) e.XtY[i * 3 + c] += x[i] * truth[v].data[p * 3 + c];
+      }
+    }
+  }
+  // Solve each object's 4x4 normal equations (Gaussian elimination with partial pivoting). A
+  // tiny ridge keeps flat (rank-deficient) objects solvable; it does not bias well-posed fits.
+  std::map<int32_t, std::array<double, 12>> fit;
+  for (auto& [o, e] : eq) {
+    double M[4][7];
+    const double ridge = 1e-9 * (e.XtX[15] + 1.0);
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) M[i][j] = e.XtX[i * 4 + j] + (i == j ? ridge : 0.0);
+      for (int c = 0; c < 3; ++c) M[i][4 + c] = e.XtY[i * 3 + c];
+    }
+    for (int col = 0; col < 4; ++col) {
+      int piv = col;
+      for (int i = col + 1; i < 4; ++i)
+        if (std::fabs(M[i][col]) > std::fabs(M[piv][col])) piv = i;
+      std::swap(M[col], M[piv]);
+      const double d = M[col][col];
+      if (std::fabs(d) < 1e-300) continue;
+      for (int i = 0; i < 4; ++i) {
+        if (i == col) continue;
+        const double f = M[i][col] / d;
+        for (int j = col; j < 7; ++j) M[i][j] -= f * M[col][j];
+      }
+    }
+    std::array<double, 12> W{};  // W[i*3 + c]: weight of input i for output channel c
+    for (int i = 0; i < 4; ++i)
+      for (int c = 0; c < 3; ++c) W[i * 3 + c] = std::fabs(M[i][i]) > 1e-300 ? M[i][4 + c] / M[i][i] : 0.0;
+    fit[o] = W;
+  }
+  std::vector<Image> out = pred;
+  for (size_t v = 0; v < pred.size(); ++v)
+    for (size_t p = 0; p < pred[v].pixels(); ++p) {
+      const int32_t o = object_at(v, p);
+      if (o < 0) continue;
+      const auto& W = fit[o];
+      const double x[4] = {pred[v].data[p * 3], pred[v].data[p * 3 + 1], pred[v].data[p * 3 + 2], 1.0};
+      for (int c = 0; c < 3; ++c) {
+        double s = 0;
+        for (int i = 0; i < 4; ++i) s += W[i * 3 + c] * x[i];
+        out[v].data[p * 3 + c] = float(std::clamp(s, 0.0, 1.0));
+      }
+    }
+  return out;
+}
+
+ImageScores score(const Image& pred, const Image& truth) {
+  const Image a = quantize_8bit(pred), b = quantize_8bit(truth);
+  ImageScores s;
+  s.l2 = mse(a, b);
+  s.psnr = psnr_from_mse(s.l2);
+  s.ssim = ssim(a, b);
+  return s;
+}
+
+}  // namespace iif

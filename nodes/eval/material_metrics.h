@@ -1,0 +1,45 @@
+// Material metrics of the evaluation protocol (METHOD §9), on linear [0, 1] images that are
+// quantised to 8 bits first (as if saved to PNG), over the whole frame (background 0 in both).
+//
+//  - mse: mean over pixels and channels of (a − b)².
+//  - psnr: 10·log10(1 / mse) (data range 1); mse = 0 gives kPsnrCap (a finite number, so it
+//    survives JSON reports and averages).
+//  - ssim: Wang et al. 2004 as scikit-image's structural_similarity(gaussian_weights=True,
+//    sigma=1.5, use_sample_covariance=False, data_range=1): 11x11 Gaussian window (truncate 3.5),
+//    C1 = 0.01², C2 = 0.03², scipy's 'reflect' boundary, the mean of the SSIM map after
+//    cropping the 5-pixel border, and the mean over channels.
+//  - albedo_scaled: per image and channel, prediction x mean(GT) / mean(pred), clamped.
+//  - albedo_gt_affine: per ground-truth object, the 3x4 affine map of prediction RGB to GT RGB
+//    that minimises the squared error over ALL views' pixels of that object (one map per 3D
+//    object, so 3D inconsistency across views is not forgiven), then clamped to [0, 1].
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/image.h"
+
+namespace iif {
+
+constexpr double kPsnrCap = 100.0;
+
+Image quantize_8bit(const Image& im);  // round(clamp(v, 0, 1)·255) / 255
+double mse(const Image& a, const Image& b);
+double psnr_from_mse(double mse);
+double psnr(const Image& a, const Image& b);
+double ssim(const Image& a, const Image& b);
+
+// Per image per channel mean(truth)/mean(pred) scaling, clamped to [0, 1] (mean(pred) = 0: unchanged).
+Image scale_to_truth(const Image& pred, const Image& truth);
+
+// pred[v], truth[v], objects[v] (per pixel GT object id, -1 background or empty: one object for
+// the whole frame) of every view. Returns the fitted, clamped predictions; background unchanged.
+std::vector<Image> fit_affine_per_object(const std::vector<Image>& pred, const std::vector<Image>& truth,
+                                         const std::vector<std::vector<int32_t>>& objects);
+
+struct ImageScores {
+  double psnr = 0, ssim = 0, l2 = 0;
+};
+// Quantises both images to 8 bits, then PSNR / SSIM / MSE.
+ImageScores score(const Image& pred, const Image& truth);
+
+}  // namespace iif

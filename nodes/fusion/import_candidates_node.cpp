@@ -1,0 +1,61 @@
+// fusion.import_candidates — prior sampling import (METHOD §1)
+// -----------------------------------------------------------------------------------------
+// Reads K single-view PBR candidates per view from the published layout
+//   <path>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/<view>_<k>.png
+// (<view> is the view name, e.g. 000_0001; the first K files in sorted order are used),
+// resizes them to the view's resolution when needed (bilinear, re-quantised) and keeps them as
+// 8 bits per channel: albedo RGB + roughness + metallic = 5 bytes per pixel per candidate.
+// Roughness and metallic use channel 0. Memory: views x W x H x K x 5 bytes (docs/fusion.md).
+//
+// Parameters: path (scene folder; "" = the folder the scene was loaded from), version ("auto":
+// the only/first version subfolder), K (default 16).
+// Fingerprint: names, sizes and mtimes of every candidate file, so edits invalidate the cache.
+#include "fusion/candidate_import.h"
+#include "iif/registry.h"
+#include "scene/scene.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_import_candidates() {
+  NodeSchema s("fusion.import_candidates", 1,
+               "K single-view albedo/roughness/metallic candidates per view from "
+               "<scene>/1_single_view_prediction/<version>/, 8-bit");
+  s.input("scene", "Scene", "the posed views (names and resolutions)")
+      .output("candidates", "Candidates", "K candidates per view, 5 bytes per pixel")
+      .param_string("path", std::string(), "scene folder holding 1_single_view_prediction/ (\"\": the scene's root)")
+      .param_string("version", std::string("auto"), "version subfolder (\"auto\": the only or first sorted one)")
+      .param_int("K", 16, 1, 1024, "candidates per view (the first K in sorted order)");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    std::filesystem::path dir = ctx.param<std::string>("path");
+    if (dir.empty()) dir = scene->root;
+    if (dir.empty()) throw NodeError("parameter 'path' is empty and the scene has no root folder");
+    std::vector<CandidateViewSpec> views;
+    for (const auto& v : scene->views) views.push_back({v.name, v.camera.width, v.camera.height});
+    const int K = ctx.param<int>("K");
+    std::shared_ptr<Candidates> c;
+    try {
+      c = import_candidates(dir, ctx.param<std::string>("version"), views, K);
+    } catch (const NodeError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw NodeError(e.what());
+    }
+    size_t bytes = 0;
+    for (const auto& v : c->views) bytes += v.data.size();
+    ctx.metric("bytes", double(bytes));
+    ctx.info("loaded " + std::to_string(K) + " candidates for " + std::to_string(views.size()) + " views (" +
+             std::to_string(bytes >> 20) + " MiB)");
+    ctx.output("candidates", c);
+  };
+  def.fingerprint = [](const nlohmann::json& p) {
+    return candidate_fingerprint(p.at("path").get<std::string>(), p.at("version").get<std::string>());
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_import_candidates);
+}  // namespace iif

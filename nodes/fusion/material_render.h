@@ -1,0 +1,21 @@
+// Rendering a MaterialField into per-view maps: each pixel is the average of the field at its
+// G-buffer samples (jittered sub-pixel hits); samples that miss contribute 0, so background is
+// 0 and silhouettes are anti-aliased like the ground-truth renders (METHOD §9).
+#pragma once
+#include <vector>
+
+#include "fusion/material_field.h"
+#include "fusion/material_maps.h"
+#include "iif/values.h"
+#include "render/gbuffer.h"
+
+namespace iif {
+
+MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
+
+// EXR (linear, half) and PNG (8-bit linear, as the candidates) per modality per view:
+// <modality>/<view name>.{exr,png}, modality in albedo, roughness, metallic (+ *_scale EXR).
+std::vector<FileSet::File> material_map_files(const MaterialMaps& maps, const std::vector<std::string>& view_names,
+                                              bool with_scales);
+
+}  // namespace iif

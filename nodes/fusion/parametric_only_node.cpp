@@ -1,0 +1,46 @@
+// fusion.parametric_only — the parametric model of METHOD §2–3 without distribution matching
+// -----------------------------------------------------------------------------------------
+// The aligned candidates (input alignment: identity or the consensus init of
+// fusion.affine_align, logits as given) fused per pixel by the Laplace mixture mean μ_ref; the
+// scale heads hold b_ref. Like the raw baseline the field is per view: query(view) reads that
+// view's μ_ref at the projected pixel; view -1 the first view that sees the point.
+#include "fusion/baseline_fields.h"
+#include "fusion/fusion_slot.h"
+#include "fusion/laplace.h"
+#include "iif/registry.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_parametric_only() {
+  NodeSchema s = fusion_slot_schema("fusion.parametric_only", 1,
+                                    "baseline: aligned candidates fused by the Laplace mixture mean (no NGP)",
+                                    {"scene", "gbuffers", "candidates", "segments"});
+  s.param_float("temperature", 1.0, 1e-6, 1e6, "softmax temperature of the assignment logits");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto g = ctx.require<GBuffers>("gbuffers");
+    auto c = ctx.require<Candidates>("candidates");
+    auto seg = ctx.require<Segments>("segments");
+    auto a = ctx.input_as<Alignment>("alignment");
+    auto identity = a ? nullptr : std::make_shared<Alignment>(Alignment::identity(int(seg->size()), c->K));
+    const Alignment& align = a ? *a : *identity;
+    auto f = std::make_shared<PerViewMapsField>();
+    f->label = "parametric (Laplace mixture mean)";
+    for (const auto& v : scene->views) f->cameras.push_back(v.camera);
+    try {
+      f->depth = gbuffer_depths(*scene, *g);
+      f->maps.views = laplace_reference_maps(*c, *seg, align, float(ctx.param<double>("temperature"))).views;
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(e.what());
+    }
+    ctx.output("field", f);
+    pass_alignment(ctx, int(seg->size()), c->K);
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_parametric_only);
+}  // namespace iif

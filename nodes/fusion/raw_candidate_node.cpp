@@ -1,0 +1,44 @@
+// fusion.raw_candidate — aggregation baseline: one raw candidate, no fusion
+// -----------------------------------------------------------------------------------------
+// The field answers a query for view v with candidate `index` of view v at the pixel the point
+// projects to (the per-view evaluation protocol); for a novel camera (view -1) with the first
+// view that sees the point. 3D-inconsistent by construction: this is the floor of the ablation.
+#include "fusion/baseline_fields.h"
+#include "fusion/fusion_slot.h"
+#include "iif/registry.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_raw_candidate() {
+  NodeSchema s = fusion_slot_schema("fusion.raw_candidate", 1, "baseline: one raw candidate per view, unfused",
+                                    {"scene", "gbuffers", "candidates", "segments"});
+  s.param_int("index", 0, 0, 1023, "which candidate (0-based, in sorted order)");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto g = ctx.require<GBuffers>("gbuffers");
+    auto c = ctx.require<Candidates>("candidates");
+    auto seg = ctx.require<Segments>("segments");
+    const int k = ctx.param<int>("index");
+    if (k >= c->K)
+      throw NodeError("parameter 'index' = " + std::to_string(k) + " but only K = " + std::to_string(c->K) +
+                      " candidates were imported");
+    auto f = std::make_shared<PerViewMapsField>();
+    f->label = "raw candidate " + std::to_string(k);
+    for (const auto& v : scene->views) f->cameras.push_back(v.camera);
+    try {
+      f->depth = gbuffer_depths(*scene, *g);
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(e.what());
+    }
+    f->maps.views = raw_candidate_maps(*c, k).views;
+    ctx.output("field", f);
+    pass_alignment(ctx, int(seg->size()), c->K);
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_raw_candidate);
+}  // namespace iif

@@ -14,6 +14,15 @@ const char* to_string(ParamType t) {
   return "?";
 }
 
+const char* to_string(CachePolicy p) {
+  switch (p) {
+    case CachePolicy::Disk: return "disk";
+    case CachePolicy::Memory: return "memory";
+    case CachePolicy::None: return "none";
+  }
+  return "?";
+}
+
 NodeSchema& NodeSchema::input(std::string name, std::string type, std::string d) {
   inputs.push_back({std::move(name), std::move(type), true, std::move(d)});
   return *this;

@@ -132,10 +132,17 @@ using RunFn = std::function<void(NodeContext&)>;
 // the cache key changes when those files change. Called with the validated parameters.
 using FingerprintFn = std::function<Hash128(const nlohmann::json& params)>;
 
+// Where the executor keeps a node's outputs between runs. Disk: memory and the on-disk store
+// (the default). Memory: this process only, for outputs that are huge but cheap to recompute
+// (scene loaders). None: never cached; the node runs whenever its outputs are needed.
+enum class CachePolicy { Disk, Memory, None };
+const char* to_string(CachePolicy p);
+
 struct NodeDef {
   NodeSchema schema;
   RunFn run;
-  FingerprintFn fingerprint;  // may be empty
+  FingerprintFn fingerprint = {};  // may be empty
+  CachePolicy cache = CachePolicy::Disk;
 };
 
 }  // namespace iif

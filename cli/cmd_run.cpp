@@ -1,0 +1,183 @@
+// `iif run` and `iif validate`.
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "command.h"
+#include "iif/cache.h"
+#include "iif/graph.h"
+#include "iif/report.h"
+#include "run_graph_file.h"
+
+namespace iif::cli {
+
+const char* const kRunOptionsHelp =
+    "  --set KEY=VALUE   set a variable (scene=DIR) or a node parameter (ngp.epochs=5); VALUE is\n"
+    "                    parsed as JSON when it parses, else taken as a string; repeatable\n"
+    "  --output NAME     compute only this graph output (repeatable; default: all)\n"
+    "  --out DIR         write the outputs there (FileSets as files, Json/Number/Text as NAME.json)\n"
+    "  --cache DIR       cache folder (default: $XDG_CACHE_HOME/iif or ~/.cache/iif)\n"
+    "  --no-cache        neither read nor write the cache\n"
+    "  --verify          recompute cached nodes and compare; reports nodes whose output changed\n"
+    "                    without a version bump (exit code 1)\n"
+    "  --report FILE     write the run report (JSON)\n"
+    "  --threads N       worker threads (default: all cores)\n"
+    "  --plugin PATH     load a plugin library, or every *.so in a folder (repeatable; also\n"
+    "                    IIF_PLUGIN_PATH, ':'-separated)\n"
+    "  --quiet           no table at the end\n";
+
+RunArgs parse_run_args(const std::vector<std::string>& argv) {
+  auto p = parse_args(argv, {"--no-cache", "--verify", "--quiet"},
+                      {"--set", "--output", "--out", "--cache", "--report", "--threads", "--plugin"});
+  if (p.positionals.size() != 1) throw UsageError("expected one GRAPH file");
+  RunArgs a;
+  a.graph = p.positionals[0];
+  a.sets = p.values("--set");
+  a.outputs = p.values("--output");
+  if (auto v = p.value("--out")) a.out = *v;
+  if (auto v = p.value("--cache")) a.cache = *v;
+  if (auto v = p.value("--report")) a.report = *v;
+  if (auto v = p.value("--threads")) {
+    a.threads = parse_int("--threads", *v);
+    if (a.threads < 1) throw UsageError("--threads: expected an integer >= 1");
+  }
+  for (const auto& v : p.values("--plugin")) a.plugins.emplace_back(v);
+  a.no_cache = p.has("--no-cache");
+  a.verify = p.has("--verify");
+  a.quiet = p.has("--quiet");
+  if (a.no_cache && a.verify) throw UsageError("--verify needs the cache; drop --no-cache");
+  return a;
+}
+
+Registry make_registry(const std::vector<std::filesystem::path>& plugins) {
+  Registry r = Registry::with_builtins();
+  r.load_plugins(plugins);
+  return r;
+}
+
+int run_graph_file(const RunArgs& args, RunResult* result_out) {
+  std::vector<Override> overrides;
+  for (const auto& s : args.sets) {
+    try {
+      overrides.push_back(Override::parse(s));
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "iif run: --set: %s\n", e.what());
+      return kExitUsage;
+    }
+  }
+  Registry registry;
+  try {
+    registry = make_registry(args.plugins);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif run: %s\n", e.what());
+    return kExitUsage;
+  }
+  Graph graph;
+  try {
+    graph = load_graph(args.graph, registry, overrides);
+  } catch (const GraphValidationError& e) {
+    std::fprintf(stderr, "%s: invalid graph:\n", args.graph.string().c_str());
+    for (const auto& err : e.errors()) std::fprintf(stderr, "  %s\n", err.str().c_str());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif run: %s\n", e.what());
+    return kExitUsage;
+  }
+
+  std::optional<Cache> cache;
+  if (!args.no_cache) cache.emplace(args.cache ? *args.cache : default_cache_dir());
+  RunOptions options;
+  options.outputs = args.outputs;
+  options.cache = cache ? &*cache : nullptr;
+  options.verify = args.verify;
+  options.threads = args.threads;
+  options.progress = ::isatty(STDERR_FILENO) != 0;
+  install_sigint_handler();
+
+  RunResult result;
+  try {
+    result = run_graph(graph, registry, options);
+  } catch (const GraphValidationError& e) {
+    for (const auto& err : e.errors()) std::fprintf(stderr, "iif run: %s\n", err.str().c_str());
+    return kExitUsage;
+  }
+  int code = kExitOk;
+  if (!args.quiet) std::printf("%s", summary_table(result).c_str());
+  if (result.status == RunResult::Status::Failed) {
+    std::fprintf(stderr, "error: %s\n", result.error.c_str());
+    code = kExitFailed;
+  } else if (result.status == RunResult::Status::Cancelled) {
+    std::fprintf(stderr, "cancelled\n");
+    code = kExitFailed;
+  }
+  for (const auto& m : result.verify_mismatches) {
+    std::fprintf(stderr, "verify: %s\n", m.c_str());
+    code = kExitFailed;
+  }
+  if (args.verify && result.ok() && result.verify_mismatches.empty())
+    std::fprintf(stderr, "verify: every recomputed node matches its cache entry\n");
+  try {
+    if (args.report) write_report(result, *args.report);
+    if (args.out && result.ok()) {
+      auto files = write_outputs(result, *args.out);
+      if (!args.quiet) std::printf("wrote %zu file(s) under %s\n", files.size(), args.out->string().c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    code = kExitFailed;
+  }
+  if (result_out) *result_out = std::move(result);
+  return code;
+}
+
+namespace {
+
+int run_main(const std::vector<std::string>& argv) { return run_graph_file(parse_run_args(argv)); }
+
+int validate_main(const std::vector<std::string>& argv) {
+  auto p = parse_args(argv, {}, {"--set", "--plugin"});
+  if (p.positionals.empty()) throw UsageError("expected at least one GRAPH file");
+  std::vector<Override> overrides;
+  for (const auto& s : p.values("--set")) {
+    try {
+      overrides.push_back(Override::parse(s));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--set: ") + e.what());
+    }
+  }
+  std::vector<std::filesystem::path> plugins(p.values("--plugin").begin(), p.values("--plugin").end());
+  Registry registry = make_registry(plugins);
+  int code = kExitOk;
+  for (const auto& file : p.positionals) {
+    try {
+      Graph g = load_graph(file, registry, overrides);
+      std::printf("%s: ok (%zu nodes, %zu outputs)\n", file.c_str(), g.nodes.size(), g.outputs.size());
+    } catch (const GraphValidationError& e) {
+      std::fprintf(stderr, "%s: invalid graph:\n", file.c_str());
+      for (const auto& err : e.errors()) std::fprintf(stderr, "  %s\n", err.str().c_str());
+      code = kExitUsage;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      code = kExitUsage;
+    }
+  }
+  return code;
+}
+
+const std::string kRunHelp = std::string(
+                                 "usage: iif run GRAPH [options]\n\n"
+                                 "Runs a JSON graph (docs/graph-format.md): only the nodes the requested outputs need,\n"
+                                 "nothing the cache already holds. Prints a table of the nodes at the end and per-node\n"
+                                 "progress while running when stderr is a terminal. Ctrl-C cancels cleanly.\n\noptions:\n") +
+                             kRunOptionsHelp +
+                             "\nexit codes: 0 ok, 1 a node failed / cancelled / --verify found a stale node, 2 invalid graph or usage";
+
+}  // namespace
+}  // namespace iif::cli
+
+IIF_CLI_COMMAND("run", "run a graph", iif::cli::kRunHelp, iif::cli::run_main);
+IIF_CLI_COMMAND("validate", "check graphs without running them",
+                "usage: iif validate GRAPH... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
+                "Parses and validates each graph against the node schemas and prints every error with its\n"
+                "JSON path. Exit codes: 0 all valid, 2 at least one invalid.",
+                iif::cli::validate_main);

@@ -1,0 +1,41 @@
+// Running a graph file exactly like `iif run` does, for other subcommands (`iif demo`) to reuse.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "iif/executor.h"
+#include "iif/registry.h"
+
+namespace iif::cli {
+
+struct RunArgs {
+  std::filesystem::path graph;
+  std::vector<std::string> sets;     // "key=value", as given to --set
+  std::vector<std::string> outputs;  // --output NAME; empty = all graph outputs
+  std::optional<std::filesystem::path> out;     // --out DIR
+  std::optional<std::filesystem::path> cache;   // --cache DIR; default_cache_dir() when unset
+  std::optional<std::filesystem::path> report;  // --report FILE
+  bool no_cache = false;
+  bool verify = false;
+  bool quiet = false;  // no table at the end
+  int threads = 0;
+  std::vector<std::filesystem::path> plugins;  // --plugin PATH (IIF_PLUGIN_PATH is added too)
+};
+
+// The options `iif run` accepts, for commands that forward them.
+extern const char* const kRunOptionsHelp;
+
+// Parses `iif run` arguments (GRAPH and options); throws UsageError.
+RunArgs parse_run_args(const std::vector<std::string>& args);
+
+// The built-in nodes plus the plugins named by `plugins` and IIF_PLUGIN_PATH; throws on a bad plugin.
+Registry make_registry(const std::vector<std::filesystem::path>& plugins);
+
+// Loads, validates and runs the graph, prints errors / the table, writes --report and --out.
+// Returns the exit code (0 ok, 1 failed or cancelled, 2 invalid graph or usage); the run's
+// result goes to *result when given.
+int run_graph_file(const RunArgs& args, RunResult* result = nullptr);
+
+}  // namespace iif::cli

@@ -1,0 +1,92 @@
+// Graphs: the JSON pipeline format (docs/graph-format.md), parsed, with `${var}` substitution and
+// `--set` overrides applied, and validated against the registry. Validation collects every error
+// with its JSON path instead of stopping at the first one.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "iif/registry.h"
+
+namespace iif {
+
+// "node.port" on the wire.
+struct PortRef {
+  std::string node, port;
+  std::string str() const { return node + "." + port; }
+  friend bool operator==(const PortRef&, const PortRef&) = default;
+};
+
+struct GraphNode {
+  std::string id;
+  std::string type;
+  nlohmann::json params;                   // validated: every declared parameter, defaults filled in
+  std::map<std::string, PortRef> inputs;   // input port -> producer
+  std::optional<uint64_t> explicit_seed;   // "seed" in the node's JSON
+  uint64_t seed = 0;                       // what NodeContext::seed() returns
+  const NodeDef* def = nullptr;
+  std::string path;                        // JSON path, "nodes[2]", for messages
+};
+
+struct Graph {
+  uint64_t seed = 0;
+  nlohmann::json vars = nlohmann::json::object();  // effective values (file defaults + overrides)
+  std::vector<GraphNode> nodes;                    // topological order (producers first)
+  std::vector<std::pair<std::string, PortRef>> outputs;  // graph output name -> port, file order
+  std::filesystem::path file;                      // empty when built from a JSON document in memory
+
+  const GraphNode* find(std::string_view id) const;
+  size_t index_of(std::string_view id) const;  // npos when absent
+  static constexpr size_t npos = static_cast<size_t>(-1);
+};
+
+struct GraphError {
+  std::string path;  // "nodes[2].params.epochs", "outputs.albedo", "--set ngp.epochs"
+  std::string message;
+  std::string str() const { return path.empty() ? message : path + ": " + message; }
+};
+
+// Thrown by load_graph / build_graph: every validation error, one per line in what().
+class GraphValidationError : public std::runtime_error {
+ public:
+  explicit GraphValidationError(std::vector<GraphError> errors);
+  const std::vector<GraphError>& errors() const { return errors_; }
+
+ private:
+  std::vector<GraphError> errors_;
+};
+
+// One `--set key=value`. A key with a dot overrides a node parameter ("ngp.epochs"); a key
+// without one sets a variable ("scene"). The value is parsed as JSON when it parses, else it is
+// taken as a string ("--set scene=rooms/a" and "--set ngp.epochs=5" both do what they look like).
+struct Override {
+  std::string key;
+  nlohmann::json value;
+  static Override parse(std::string_view key_equals_value);  // throws std::invalid_argument
+};
+
+// Reads a JSON file; throws std::runtime_error naming the file and the parse position.
+nlohmann::json read_json_file(const std::filesystem::path& file);
+
+// Builds and validates a graph from a JSON document. `graph_dir` is the value of the built-in
+// variable ${graph_dir}. Throws GraphValidationError listing every problem.
+Graph build_graph(const nlohmann::json& doc, const Registry& registry, const std::vector<Override>& overrides = {},
+                  const std::filesystem::path& graph_dir = {});
+// Same, but returns the errors instead of throwing (the graph is only usable when none).
+Graph build_graph(const nlohmann::json& doc, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir, std::vector<GraphError>& errors);
+
+// read_json_file + build_graph with ${graph_dir} = the file's folder.
+Graph load_graph(const std::filesystem::path& file, const Registry& registry,
+                 const std::vector<Override>& overrides = {});
+
+// The seed a node sees when the graph does not give it one: a mix of the graph seed and the id,
+// so that two nodes of one type draw different random numbers.
+uint64_t derive_node_seed(uint64_t graph_seed, std::string_view node_id);
+
+}  // namespace iif

@@ -1,0 +1,23 @@
+// The run report: JSON for machines (`--report FILE`, the rows of a sweep) and a short table for
+// people (printed at the end of `iif run`).
+//
+//   {"status": "ok"|"failed"|"cancelled", "error"?: "...", "seconds": total,
+//    "nodes": [{"id", "type", "status": "ran"|"cached"|"skipped", "seconds", "peak_rss_bytes",
+//               "key", "reason"?, "cached"?: true, "compute_seconds", "start_s", "end_s"}],
+//    "metrics": {"<node>.<metric>": number}, "warnings"?: [...], "verify_mismatches"?: [...]}
+#pragma once
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "iif/executor.h"
+
+namespace iif {
+
+nlohmann::json report_json(const RunResult& result);
+// Throws std::runtime_error when the file cannot be written (temporary file + rename).
+void write_report(const RunResult& result, const std::filesystem::path& file);
+// Node | status | seconds | ... then the metrics, one per line.
+std::string summary_table(const RunResult& result);
+
+}  // namespace iif

@@ -1,0 +1,415 @@
+// Planning and execution of a graph (see executor.h for the plan's rules).
+#include "iif/executor.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <mutex>
+#include <set>
+
+#include <tbb/flow_graph.h>
+#include <tbb/global_control.h>
+#include <tbb/task_group.h>
+
+namespace iif {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+uint64_t peak_rss_bytes() {
+  struct rusage ru {};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+  return static_cast<uint64_t>(ru.ru_maxrss) * 1024;  // Linux reports KiB
+}
+
+std::string node_label(const GraphNode& n) { return "node '" + n.id + "' (" + n.type + ")"; }
+
+Hash128 node_key(const GraphNode& n, const std::map<std::string, Hash128>& keys) {
+  Hasher h;
+  h.str("iif.node.v1").str(n.type).pod(static_cast<int64_t>(n.def->schema.version)).str(n.params.dump());
+  if (n.def->fingerprint) h.str("fingerprint").hash(n.def->fingerprint(n.params));
+  for (const auto& [port, ref] : n.inputs) h.str(port).hash(keys.at(ref.node)).str(ref.port);
+  h.pod(n.seed);
+  return h.finish();
+}
+
+enum class Plan { Unused, Cached, Run };
+
+struct NodeState {
+  Plan plan = Plan::Unused;
+  std::set<std::string> ports_needed;          // ports somebody reads (a running consumer, an output)
+  std::map<std::string, ValuePtr> values;      // port -> value (loaded or computed)
+  std::optional<NodeMeta> cached_meta;         // for Cached, and for --verify of a node that would hit
+  NodeRecord record;
+  bool done = false;
+};
+
+// What a running node sees.
+class ExecContext final : public NodeContext {
+ public:
+  ExecContext(const GraphNode& node, std::map<std::string, ValuePtr> inputs, const std::function<bool()>& cancelled,
+              const std::function<void(const LogEvent&)>& log, bool progress)
+      : node_(node), inputs_(std::move(inputs)), cancelled_(cancelled), log_(log), progress_(progress) {}
+
+  const std::string& node_id() const override { return node_.id; }
+  const NodeSchema& schema() const override { return node_.def->schema; }
+  const nlohmann::json& params() const override { return node_.params; }
+  ValuePtr input(std::string_view port) const override {
+    auto it = inputs_.find(std::string(port));
+    if (it != inputs_.end()) return it->second;
+    if (!node_.def->schema.find_input(port))
+      throw NodeError("'" + std::string(port) + "' is not an input port of " + node_.type);
+    return nullptr;
+  }
+  void output(std::string_view port, ValuePtr value) override {
+    const PortSpec* spec = node_.def->schema.find_output(port);
+    if (!spec) throw NodeError("'" + std::string(port) + "' is not an output port of " + node_.type);
+    if (!value) throw NodeError("output '" + std::string(port) + "' set to null");
+    if (spec->type != "Any" && value->type_name() != spec->type)
+      throw NodeError("output '" + std::string(port) + "' is declared " + spec->type + " but the node produced a " +
+                      value->type_name());
+    outputs[std::string(port)] = std::move(value);
+  }
+  uint64_t seed() const override { return node_.seed; }
+  void progress(double fraction, std::string_view message) override {
+    if (!progress_) return;
+    auto now = Clock::now();
+    if (now - last_progress_ < std::chrono::milliseconds(500) && fraction < 1.0) return;
+    last_progress_ = now;
+    std::string line = "  " + node_.id + ": " + std::to_string(static_cast<int>(fraction * 100)) + "%";
+    if (!message.empty()) line += " " + std::string(message);
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+  bool cancelled() const override { return cancelled_(); }
+  void log(LogLevel level, std::string_view message) override { log_({level, node_.id, std::string(message)}); }
+  void skip(std::string_view reason) override {
+    skipped = true;
+    skip_reason = reason;
+  }
+  void metric(std::string_view name, double value) override { metrics[std::string(name)] = value; }
+
+  std::map<std::string, ValuePtr> outputs;
+  std::map<std::string, double> metrics;
+  bool skipped = false;
+  std::string skip_reason;
+
+ private:
+  const GraphNode& node_;
+  std::map<std::string, ValuePtr> inputs_;
+  const std::function<bool()>& cancelled_;
+  const std::function<void(const LogEvent&)>& log_;
+  bool progress_;
+  Clock::time_point last_progress_{};
+};
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void iif_on_sigint(int) { g_interrupted.store(true); }
+
+}  // namespace
+
+const char* to_string(NodeStatus s) {
+  switch (s) {
+    case NodeStatus::Ran: return "ran";
+    case NodeStatus::Cached: return "cached";
+    case NodeStatus::Skipped: return "skipped";
+  }
+  return "?";
+}
+
+size_t RunResult::count(NodeStatus s) const {
+  size_t n = 0;
+  for (const auto& r : nodes) n += r.status == s;
+  return n;
+}
+
+const NodeRecord* RunResult::find(std::string_view id) const {
+  for (const auto& r : nodes)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+std::atomic<bool>& interrupt_flag() { return g_interrupted; }
+
+void install_sigint_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = iif_on_sigint;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+std::map<std::string, Hash128> compute_keys(const Graph& graph) {
+  std::map<std::string, Hash128> keys;
+  for (const auto& n : graph.nodes) keys[n.id] = node_key(n, keys);  // topological: producers first
+  return keys;
+}
+
+RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptions& options) {
+  const auto t0 = Clock::now();
+  auto since_start = [&t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  RunResult result;
+  std::mutex mutex;  // guards result.warnings, first error, progress printing
+
+  std::function<void(const LogEvent&)> log = options.log;
+  if (!log) {
+    bool verbose = options.progress;
+    log = [verbose, &mutex](const LogEvent& e) {
+      if (e.level < LogLevel::Warning && !verbose) return;
+      const char* tag = e.level == LogLevel::Error ? "error" : e.level == LogLevel::Warning ? "warning" : "info";
+      std::lock_guard lock(mutex);
+      if (e.node.empty())
+        std::fprintf(stderr, "%s: %s\n", tag, e.message.c_str());
+      else
+        std::fprintf(stderr, "%s: %s: %s\n", tag, e.node.c_str(), e.message.c_str());
+    };
+  }
+  auto warn = [&](std::string message) {
+    log({LogLevel::Warning, "", message});
+    std::lock_guard lock(mutex);
+    result.warnings.push_back(std::move(message));
+  };
+
+  // Requested outputs.
+  std::vector<std::pair<std::string, PortRef>> requested;
+  if (options.outputs.empty()) {
+    requested = graph.outputs;
+  } else {
+    std::vector<GraphError> errors;
+    for (const auto& name : options.outputs) {
+      auto it = std::find_if(graph.outputs.begin(), graph.outputs.end(), [&](const auto& o) { return o.first == name; });
+      if (it == graph.outputs.end()) {
+        std::string known;
+        for (const auto& o : graph.outputs) known += (known.empty() ? "" : ", ") + o.first;
+        errors.push_back({"--output " + name, "the graph has no output '" + name + "' (outputs: " + known + ")"});
+      } else {
+        requested.push_back(*it);
+      }
+    }
+    if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  }
+
+  const size_t n = graph.nodes.size();
+  std::vector<NodeState> state(n);
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < n; ++i) index[graph.nodes[i].id] = i;
+
+  // The upstream closure of the requested outputs; keys for it, producers first.
+  std::vector<bool> in_closure(n, false);
+  for (const auto& [name, ref] : requested) in_closure[index.at(ref.node)] = true;
+  for (size_t i = n; i-- > 0;)
+    if (in_closure[i])
+      for (const auto& [port, ref] : graph.nodes[i].inputs) in_closure[index.at(ref.node)] = true;
+  std::map<std::string, Hash128> keys;
+  for (size_t i = 0; i < n; ++i) {
+    if (!in_closure[i]) continue;
+    const GraphNode& node = graph.nodes[i];
+    try {
+      keys[node.id] = node_key(node, keys);
+    } catch (const std::exception& e) {
+      result.status = RunResult::Status::Failed;
+      result.error = node_label(node) + ": fingerprint: " + e.what();
+      result.seconds = since_start();
+      return result;
+    }
+    state[i].record.id = node.id;
+    state[i].record.type = node.type;
+    state[i].record.key = keys[node.id];
+  }
+
+  // Plan, consumers before producers (reverse topological order).
+  for (const auto& [name, ref] : requested) state[index.at(ref.node)].ports_needed.insert(ref.port);
+  Cache* cache = options.cache;
+  for (size_t i = n; i-- > 0;) {
+    if (!in_closure[i] || state[i].ports_needed.empty()) continue;
+    const GraphNode& node = graph.nodes[i];
+    NodeState& st = state[i];
+    const Hash128 key = keys[node.id];
+    const CachePolicy policy = node.def->cache;
+    const bool allow_disk = policy == CachePolicy::Disk;
+    st.plan = Plan::Run;
+    if (cache && policy != CachePolicy::None) {
+      std::string warning;
+      st.cached_meta = cache->find_meta(key, allow_disk, &warning);
+      if (!warning.empty()) warn(warning);
+      if (st.cached_meta && !options.verify) {
+        const auto t_load = Clock::now();
+        bool loaded = true;
+        for (const auto& port : st.ports_needed) {
+          std::string w;
+          ValuePtr v = cache->load_value(key, port, registry, allow_disk, &w);
+          if (!w.empty()) warn(node_label(node) + ": " + w);
+          if (!v) {
+            loaded = false;
+            break;
+          }
+          st.values[port] = std::move(v);
+        }
+        if (loaded) {
+          st.plan = Plan::Cached;
+          st.record.seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
+        } else {
+          st.values.clear();
+          st.cached_meta.reset();
+        }
+      }
+    }
+    if (st.plan == Plan::Run)
+      for (const auto& [port, ref] : node.inputs) state[index.at(ref.node)].ports_needed.insert(ref.port);
+  }
+
+  // Cancellation: the first failure, an external flag, or SIGINT.
+  std::atomic<bool> failed{false};
+  std::string first_error;
+  std::function<bool()> is_cancelled = [&] {
+    return failed.load(std::memory_order_relaxed) || g_interrupted.load(std::memory_order_relaxed) ||
+           (options.cancel && options.cancel->load(std::memory_order_relaxed));
+  };
+
+  std::vector<size_t> to_run;
+  for (size_t i = 0; i < n; ++i)
+    if (state[i].plan == Plan::Run) to_run.push_back(i);
+  std::atomic<size_t> finished{0};
+
+  tbb::task_group_context tgc;
+  auto execute = [&](size_t i) {
+    const GraphNode& node = graph.nodes[i];
+    NodeState& st = state[i];
+    if (is_cancelled()) return;
+    std::map<std::string, ValuePtr> inputs;
+    for (const auto& [port, ref] : node.inputs) {
+      const NodeState& src = state[index.at(ref.node)];
+      auto it = src.values.find(ref.port);
+      if (it == src.values.end()) return;  // producer failed or was cancelled
+      inputs[port] = it->second;
+    }
+    ExecContext ctx(node, std::move(inputs), is_cancelled, log, options.progress);
+    const auto start = Clock::now();
+    st.record.start_s = std::chrono::duration<double>(start - t0).count();
+    std::string error;
+    bool cancelled = false;
+    try {
+      node.def->run(ctx);
+      for (const auto& out : node.def->schema.outputs)
+        if (!ctx.outputs.count(out.name)) throw NodeError("did not set its output '" + out.name + "'");
+    } catch (const Cancelled&) {
+      cancelled = true;
+    } catch (const std::exception& e) {
+      error = e.what();
+    } catch (...) {
+      error = "unknown exception";
+    }
+    const auto end = Clock::now();
+    st.record.end_s = std::chrono::duration<double>(end - t0).count();
+    st.record.seconds = st.record.compute_seconds = st.record.end_s - st.record.start_s;
+    st.record.peak_rss_bytes = peak_rss_bytes();
+    if (cancelled || !error.empty()) {
+      if (!error.empty()) {
+        std::lock_guard lock(mutex);
+        if (!failed.exchange(true)) first_error = node_label(node) + ": " + error;
+      }
+      tgc.cancel_group_execution();
+      return;
+    }
+    st.record.status = ctx.skipped ? NodeStatus::Skipped : NodeStatus::Ran;
+    st.record.reason = ctx.skip_reason;
+    st.record.metrics = ctx.metrics;
+    NodeMeta meta;
+    for (const auto& out : node.def->schema.outputs) meta.outputs.emplace_back(out.name, ctx.outputs[out.name]->type_name());
+    meta.metrics = ctx.metrics;
+    meta.skipped = ctx.skipped;
+    meta.skip_reason = ctx.skip_reason;
+    meta.seconds = st.record.compute_seconds;
+    if (options.verify && cache && st.cached_meta) {
+      for (const auto& [port, value] : ctx.outputs) {
+        std::string w;
+        ValuePtr old = cache->load_value(st.record.key, port, registry, node.def->cache == CachePolicy::Disk, &w);
+        if (old && old->content_hash() != value->content_hash()) {
+          std::lock_guard lock(mutex);
+          result.verify_mismatches.push_back(node_label(node) + " version " + std::to_string(node.def->schema.version) +
+                                             ": output '" + port +
+                                             "' differs from its cached value; did the node change without a version bump?");
+        }
+      }
+    }
+    if (cache) {
+      std::vector<std::string> warnings;
+      cache->store(st.record.key, meta, ctx.outputs, node.def->cache, registry, &warnings);
+      for (auto& w : warnings) warn(std::move(w));
+    }
+    st.values = std::move(ctx.outputs);
+    st.done = true;
+    size_t k = ++finished;
+    if (options.progress) {
+      std::lock_guard lock(mutex);
+      std::fprintf(stderr, "[%zu/%zu] %-24s %-8s %8.3f s  %s\n", k, to_run.size(), node.id.c_str(),
+                   to_string(st.record.status), st.record.seconds, node.type.c_str());
+    }
+  };
+
+  if (!to_run.empty()) {
+    std::optional<tbb::global_control> threads;
+    if (options.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
+    tbb::flow::graph g(tgc);
+    tbb::flow::broadcast_node<tbb::flow::continue_msg> start(g);
+    std::vector<std::unique_ptr<tbb::flow::continue_node<tbb::flow::continue_msg>>> fnodes(n);
+    for (size_t i : to_run)
+      fnodes[i] = std::make_unique<tbb::flow::continue_node<tbb::flow::continue_msg>>(
+          g, [&execute, i](const tbb::flow::continue_msg&) { execute(i); });
+    for (size_t i : to_run) {
+      std::set<size_t> producers;
+      for (const auto& [port, ref] : graph.nodes[i].inputs) {
+        size_t p = index.at(ref.node);
+        if (state[p].plan == Plan::Run) producers.insert(p);
+      }
+      if (producers.empty())
+        tbb::flow::make_edge(start, *fnodes[i]);
+      else
+        for (size_t p : producers) tbb::flow::make_edge(*fnodes[p], *fnodes[i]);
+    }
+    start.try_put(tbb::flow::continue_msg());
+    g.wait_for_all();
+  }
+
+  // Records: what ran, what was loaded, and what the cache held without being needed (so that
+  // a warm run still reports every metric of the pipeline).
+  for (size_t i = 0; i < n; ++i) {
+    if (!in_closure[i]) continue;
+    NodeState& st = state[i];
+    const GraphNode& node = graph.nodes[i];
+    if (st.plan == Plan::Run && !st.done) continue;
+    if (st.plan == Plan::Unused && cache && node.def->cache != CachePolicy::None) {
+      std::string w;
+      st.cached_meta = cache->find_meta(st.record.key, node.def->cache == CachePolicy::Disk, &w);
+      if (!st.cached_meta) continue;
+    } else if (st.plan == Plan::Unused) {
+      continue;
+    }
+    if (st.plan != Plan::Run) {
+      const NodeMeta& m = *st.cached_meta;
+      st.record.from_cache = true;
+      st.record.status = m.skipped ? NodeStatus::Skipped : NodeStatus::Cached;
+      st.record.reason = m.skip_reason;
+      st.record.metrics = m.metrics;
+      st.record.compute_seconds = m.seconds;
+      st.record.start_s = st.record.end_s = 0;
+    }
+    for (const auto& [name, v] : st.record.metrics) result.metrics[node.id + "." + name] = v;
+    result.nodes.push_back(st.record);
+  }
+
+  if (failed) {
+    result.status = RunResult::Status::Failed;
+    result.error = first_error;
+  } else if (is_cancelled() && finished.load() != to_run.size()) {
+    result.status = RunResult::Status::Cancelled;
+    result.error = "cancelled";
+  } else {
+    for (const auto& [name, ref] : requested) result.outputs[name] = state[index.at(ref.node)].values.at(ref.port);
+  }
+  result.seconds = since_start();
+  return result;
+}
+
+}  // namespace iif

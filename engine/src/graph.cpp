@@ -1,0 +1,538 @@
+// Graph parsing and validation. One pass collects every error (with its JSON path) so that a
+// user fixes a graph in one edit, not one error per run.
+#include "iif/graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace iif {
+namespace {
+
+using nlohmann::json;
+
+std::string fmt_num(double v) {
+  if (std::isfinite(v) && std::floor(v) == v && std::fabs(v) < 1e15) return std::to_string(static_cast<int64_t>(v));
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s.empty() ? "none" : s;
+}
+
+std::string show(const json& j) {
+  std::string s = j.dump();
+  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+}
+
+bool valid_id(const std::string& id) {
+  if (id.empty()) return false;
+  return std::all_of(id.begin(), id.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
+}
+
+// ${name} substitution. A string that is exactly "${name}" becomes the variable's JSON value
+// (so "epochs": "${epochs}" stays a number); inside a longer string the value is spliced as text.
+class Substituter {
+ public:
+  Substituter(const json& vars, std::vector<GraphError>& errors) : vars_(vars), errors_(errors) {}
+
+  json apply(const json& v, const std::string& path) {
+    if (v.is_string()) return apply_string(v.get<std::string>(), path);
+    if (v.is_array()) {
+      json out = json::array();
+      for (size_t i = 0; i < v.size(); ++i) out.push_back(apply(v[i], path + "[" + std::to_string(i) + "]"));
+      return out;
+    }
+    if (v.is_object()) {
+      json out = json::object();
+      for (auto it = v.begin(); it != v.end(); ++it) out[it.key()] = apply(it.value(), path + "." + it.key());
+      return out;
+    }
+    return v;
+  }
+  const std::set<std::string>& referenced() const { return referenced_; }
+
+ private:
+  json apply_string(const std::string& s, const std::string& path) {
+    if (s.find("${") == std::string::npos) return s;
+    if (s.size() > 3 && s.rfind("${", 0) == 0 && s.back() == '}' && s.find('}') == s.size() - 1) {
+      std::string name = s.substr(2, s.size() - 3);
+      if (const json* val = lookup(name, path)) return *val;
+      return s;
+    }
+    std::string out;
+    size_t i = 0;
+    while (i < s.size()) {
+      size_t open = s.find("${", i);
+      if (open == std::string::npos) {
+        out += s.substr(i);
+        break;
+      }
+      size_t close = s.find('}', open);
+      if (close == std::string::npos) {
+        errors_.push_back({path, "unterminated '${' in " + show(s)});
+        return s;
+      }
+      out += s.substr(i, open - i);
+      std::string name = s.substr(open + 2, close - open - 2);
+      if (const json* val = lookup(name, path)) out += val->is_string() ? val->get<std::string>() : val->dump();
+      i = close + 1;
+    }
+    return out;
+  }
+  const json* lookup(const std::string& name, const std::string& path) {
+    referenced_.insert(name);
+    auto it = vars_.find(name);
+    if (it == vars_.end()) {
+      std::vector<std::string> known;
+      for (auto k = vars_.begin(); k != vars_.end(); ++k) known.push_back(k.key());
+      errors_.push_back({path, "unknown variable '${" + name + "}' (variables: " + join(known) + ")"});
+      return nullptr;
+    }
+    return &*it;
+  }
+  const json& vars_;
+  std::vector<GraphError>& errors_;
+  std::set<std::string> referenced_;
+};
+
+std::string expected_text(const ParamSpec& p) {
+  switch (p.type) {
+    case ParamType::Bool: return "expected boolean";
+    case ParamType::String: return "expected string";
+    case ParamType::Json: return "expected JSON";
+    case ParamType::Enum: {
+      std::vector<std::string> q;
+      for (const auto& c : p.choices) q.push_back("\"" + c + "\"");
+      return "expected one of " + join(q);
+    }
+    case ParamType::Int:
+    case ParamType::Float: {
+      std::string t = p.type == ParamType::Int ? "expected integer" : "expected number";
+      if (p.min && p.max) return t + " in [" + fmt_num(*p.min) + ", " + fmt_num(*p.max) + "]";
+      if (p.min) return t + " >= " + fmt_num(*p.min);
+      if (p.max) return t + " <= " + fmt_num(*p.max);
+      return t;
+    }
+  }
+  return "expected ?";
+}
+
+// Returns the canonical value, or nullopt (and an error) when the value does not fit the spec.
+std::optional<json> check_param(const ParamSpec& p, json v, const json& raw, const std::string& path,
+                                std::vector<GraphError>& errors) {
+  auto fail = [&] {
+    errors.push_back({path, expected_text(p) + ", got " + show(v)});
+    return std::nullopt;
+  };
+  // A whole-string ${var} whose value is a number, used for a string parameter: keep it as text.
+  if ((p.type == ParamType::String || p.type == ParamType::Enum) && raw.is_string() && !v.is_string() &&
+      (v.is_number() || v.is_boolean()))
+    v = v.dump();
+  switch (p.type) {
+    case ParamType::Bool:
+      if (!v.is_boolean()) return fail();
+      return v;
+    case ParamType::String:
+      if (!v.is_string()) return fail();
+      return v;
+    case ParamType::Json: return v;
+    case ParamType::Enum:
+      if (!v.is_string() || std::find(p.choices.begin(), p.choices.end(), v.get<std::string>()) == p.choices.end())
+        return fail();
+      return v;
+    case ParamType::Int: {
+      if (!v.is_number()) return fail();
+      double d = v.get<double>();
+      if (!v.is_number_integer() && std::floor(d) != d) return fail();
+      if ((p.min && d < *p.min) || (p.max && d > *p.max)) return fail();
+      return v.is_number_integer() ? v : json(static_cast<int64_t>(d));
+    }
+    case ParamType::Float: {
+      if (!v.is_number()) return fail();
+      double d = v.get<double>();
+      if (!std::isfinite(d) || (p.min && d < *p.min) || (p.max && d > *p.max)) return fail();
+      return json(d);  // 1 and 1.0 are one cache key
+    }
+  }
+  return fail();
+}
+
+std::optional<PortRef> parse_ref(const json& v, const std::string& path, std::vector<GraphError>& errors) {
+  if (v.is_string()) {
+    auto s = v.get<std::string>();
+    auto dot = s.find('.');
+    if (dot != std::string::npos && dot > 0 && dot + 1 < s.size()) return PortRef{s.substr(0, dot), s.substr(dot + 1)};
+  }
+  errors.push_back({path, "expected \"node.port\", got " + show(v)});
+  return std::nullopt;
+}
+
+bool types_match(const std::string& produced, const std::string& expected) {
+  return produced == expected || produced == "Any" || expected == "Any";
+}
+
+void check_keys(const json& obj, const std::vector<std::string>& allowed, const std::string& path,
+                std::vector<GraphError>& errors) {
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
+      errors.push_back({path.empty() ? it.key() : path + "." + it.key(), "unknown key (allowed: " + join(allowed) + ")"});
+}
+
+}  // namespace
+
+GraphValidationError::GraphValidationError(std::vector<GraphError> errors)
+    : std::runtime_error([&] {
+        std::string s;
+        for (size_t i = 0; i < errors.size(); ++i) {
+          if (i) s += '\n';
+          s += errors[i].str();
+        }
+        return s;
+      }()),
+      errors_(std::move(errors)) {}
+
+const GraphNode* Graph::find(std::string_view id) const {
+  size_t i = index_of(id);
+  return i == npos ? nullptr : &nodes[i];
+}
+
+size_t Graph::index_of(std::string_view id) const {
+  for (size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].id == id) return i;
+  return npos;
+}
+
+uint64_t derive_node_seed(uint64_t graph_seed, std::string_view node_id) {
+  return Hasher().pod(graph_seed).str(node_id).finish().lo;
+}
+
+Override Override::parse(std::string_view kv) {
+  auto eq = kv.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    throw std::invalid_argument("expected key=value, got '" + std::string(kv) + "'");
+  Override o;
+  o.key = std::string(kv.substr(0, eq));
+  std::string text(kv.substr(eq + 1));
+  json parsed = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  o.value = parsed.is_discarded() ? json(text) : parsed;
+  return o;
+}
+
+json read_json_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(file.string() + ": invalid JSON: " + e.what());
+  }
+}
+
+Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  Graph g;
+  if (!doc.is_object()) {
+    errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
+    return g;
+  }
+  check_keys(doc, {"seed", "vars", "nodes", "outputs", "doc", "description"}, "", errors);
+
+  if (doc.contains("seed")) {
+    const auto& s = doc["seed"];
+    if (s.is_number_unsigned() || (s.is_number_integer() && s.get<int64_t>() >= 0))
+      g.seed = s.get<uint64_t>();
+    else
+      errors.push_back({"seed", "expected integer >= 0, got " + show(s)});
+  }
+
+  // Variables: file defaults, the built-in ${graph_dir}, then --set overrides.
+  json declared = json::object();
+  if (doc.contains("vars")) {
+    if (doc["vars"].is_object())
+      declared = doc["vars"];
+    else
+      errors.push_back({"vars", "expected an object of variable defaults, got " + show(doc["vars"])});
+  }
+  g.vars = declared;
+  g.vars["graph_dir"] = graph_dir.empty() ? std::string(".") : graph_dir.string();
+  std::vector<const Override*> param_overrides;
+  for (const auto& o : overrides) {
+    if (o.key.find('.') != std::string::npos)
+      param_overrides.push_back(&o);
+    else
+      g.vars[o.key] = o.value;
+  }
+  Substituter subst(g.vars, errors);
+
+  // Nodes: identity and type first, so that wiring errors can name types.
+  struct Raw {
+    json params = json::object();
+    json raw_params = json::object();
+    std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
+    json inputs = json::object();
+  };
+  std::vector<GraphNode> nodes;
+  std::vector<Raw> raws;
+  std::map<std::string, size_t> by_id;
+  if (!doc.contains("nodes") || !doc["nodes"].is_array()) {
+    errors.push_back({"nodes", "expected an array of nodes"});
+  } else {
+    const auto& arr = doc["nodes"];
+    for (size_t i = 0; i < arr.size(); ++i) {
+      const std::string path = "nodes[" + std::to_string(i) + "]";
+      const auto& n = arr[i];
+      if (!n.is_object()) {
+        errors.push_back({path, "expected a node object {\"id\", \"type\", \"params\", \"inputs\"}, got " + show(n)});
+        continue;
+      }
+      check_keys(n, {"id", "type", "params", "inputs", "seed", "doc"}, path, errors);
+      GraphNode node;
+      node.path = path;
+      if (!n.contains("id") || !n["id"].is_string() || !valid_id(n["id"].get<std::string>())) {
+        errors.push_back({path + ".id", "expected an id of letters, digits, '_' or '-', got " +
+                                            (n.contains("id") ? show(n["id"]) : std::string("nothing"))});
+        continue;
+      }
+      node.id = n["id"].get<std::string>();
+      if (auto it = by_id.find(node.id); it != by_id.end()) {
+        errors.push_back({path + ".id", "duplicate id '" + node.id + "' (first used by " + nodes[it->second].path + ")"});
+        continue;
+      }
+      if (!n.contains("type") || !n["type"].is_string()) {
+        errors.push_back({path + ".type", "expected a node type id string"});
+      } else {
+        node.type = n["type"].get<std::string>();
+        node.def = registry.find_node(node.type);
+        if (!node.def) errors.push_back({path + ".type", "unknown node type '" + node.type + "' (see `iif nodes`)"});
+      }
+      if (n.contains("seed")) {
+        const auto& s = n["seed"];
+        if (s.is_number_unsigned() || (s.is_number_integer() && s.get<int64_t>() >= 0))
+          node.explicit_seed = s.get<uint64_t>();
+        else
+          errors.push_back({path + ".seed", "expected integer >= 0, got " + show(s)});
+      }
+      Raw raw;
+      if (n.contains("params")) {
+        if (n["params"].is_object())
+          raw.raw_params = n["params"];
+        else
+          errors.push_back({path + ".params", "expected an object, got " + show(n["params"])});
+      }
+      if (n.contains("inputs")) {
+        if (n["inputs"].is_object())
+          raw.inputs = n["inputs"];
+        else
+          errors.push_back({path + ".inputs", "expected an object {\"port\": \"node.port\"}, got " + show(n["inputs"])});
+      }
+      by_id[node.id] = nodes.size();
+      nodes.push_back(std::move(node));
+      raws.push_back(std::move(raw));
+    }
+  }
+
+  // Parameter overrides from --set node.param=value.
+  for (const Override* o : param_overrides) {
+    auto dot = o->key.find('.');
+    std::string id = o->key.substr(0, dot), param = o->key.substr(dot + 1);
+    auto it = by_id.find(id);
+    if (it == by_id.end()) {
+      errors.push_back({"--set " + o->key, "no node '" + id + "' in the graph"});
+      continue;
+    }
+    raws[it->second].raw_params[param] = o->value;
+    raws[it->second].override_paths[param] = "--set " + o->key;
+  }
+
+  // Parameters: substitute, type-check, fill defaults.
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    GraphNode& node = nodes[i];
+    Raw& raw = raws[i];
+    node.seed = node.explicit_seed ? *node.explicit_seed : derive_node_seed(g.seed, node.id);
+    if (!node.def) continue;
+    const NodeSchema& schema = node.def->schema;
+    json params = json::object();
+    for (auto it = raw.raw_params.begin(); it != raw.raw_params.end(); ++it) {
+      auto op = raw.override_paths.find(it.key());
+      std::string path = op != raw.override_paths.end() ? op->second : node.path + ".params." + it.key();
+      const ParamSpec* spec = schema.find_param(it.key());
+      if (!spec) {
+        std::vector<std::string> known;
+        for (const auto& p : schema.params) known.push_back(p.name);
+        errors.push_back({path, "unknown parameter of " + schema.id + " (parameters: " + join(known) + ")"});
+        continue;
+      }
+      json v = subst.apply(it.value(), path);
+      if (auto c = check_param(*spec, v, it.value(), path, errors)) params[spec->name] = *c;
+    }
+    for (const auto& spec : schema.params) {
+      if (params.contains(spec.name) || raw.raw_params.contains(spec.name)) continue;
+      if (spec.default_value.is_null()) {
+        if (spec.type == ParamType::Json) {
+          params[spec.name] = nullptr;  // a JSON parameter may legitimately default to null
+          continue;
+        }
+        errors.push_back({node.path + ".params." + spec.name,
+                          "missing required parameter (" + expected_text(spec).substr(9) +
+                              (spec.doc.empty() ? "" : ": " + spec.doc) + ")"});
+        continue;
+      }
+      params[spec.name] = spec.type == ParamType::Float ? json(spec.default_value.get<double>()) : spec.default_value;
+    }
+    node.params = std::move(params);
+  }
+
+  // Wiring.
+  auto producer_type = [&](const PortRef& ref, const std::string& path) -> const PortSpec* {
+    auto it = by_id.find(ref.node);
+    if (it == by_id.end()) {
+      errors.push_back({path, "no node '" + ref.node + "' in the graph"});
+      return nullptr;
+    }
+    const GraphNode& src = nodes[it->second];
+    if (!src.def) return nullptr;  // its unknown type is reported already
+    const PortSpec* out = src.def->schema.find_output(ref.port);
+    if (!out) {
+      std::vector<std::string> known;
+      for (const auto& p : src.def->schema.outputs) known.push_back(p.name);
+      errors.push_back({path, "node '" + ref.node + "' (" + src.type + ") has no output '" + ref.port +
+                                  "' (outputs: " + join(known) + ")"});
+    }
+    return out;
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    GraphNode& node = nodes[i];
+    const json inputs = subst.apply(raws[i].inputs, node.path + ".inputs");
+    for (auto it = inputs.begin(); it != inputs.end(); ++it) {
+      std::string path = node.path + ".inputs." + it.key();
+      const PortSpec* in = node.def ? node.def->schema.find_input(it.key()) : nullptr;
+      if (node.def && !in) {
+        std::vector<std::string> known;
+        for (const auto& p : node.def->schema.inputs) known.push_back(p.name);
+        errors.push_back({path, "unknown input port of " + node.type + " (inputs: " + join(known) + ")"});
+        continue;
+      }
+      auto ref = parse_ref(it.value(), path, errors);
+      if (!ref) continue;
+      const PortSpec* out = producer_type(*ref, path);
+      if (in && out && !types_match(out->type, in->type))
+        errors.push_back({path, "type mismatch: " + ref->str() + " is " + out->type + ", input '" + in->name +
+                                    "' expects " + in->type});
+      node.inputs[it.key()] = *ref;
+    }
+    if (node.def)
+      for (const auto& in : node.def->schema.inputs)
+        if (in.required && !node.inputs.count(in.name))
+          errors.push_back({node.path + ".inputs." + in.name, "missing required input (" + in.type +
+                                                                  (in.doc.empty() ? "" : ": " + in.doc) + ")"});
+  }
+
+  // Graph outputs.
+  if (doc.contains("outputs")) {
+    const json outs = subst.apply(doc["outputs"], "outputs");
+    if (!outs.is_object()) {
+      errors.push_back({"outputs", "expected an object {\"name\": \"node.port\"}, got " + show(outs)});
+    } else {
+      for (auto it = outs.begin(); it != outs.end(); ++it) {
+        std::string path = "outputs." + it.key();
+        auto ref = parse_ref(it.value(), path, errors);
+        if (!ref) continue;
+        producer_type(*ref, path);
+        g.outputs.emplace_back(it.key(), *ref);
+      }
+    }
+  } else {
+    errors.push_back({"outputs", "missing: a graph names its outputs, {\"name\": \"node.port\"}"});
+  }
+
+  // Variables given on the command line that nothing declares or uses are typos.
+  for (const auto& o : overrides)
+    if (o.key.find('.') == std::string::npos && !declared.contains(o.key) && !subst.referenced().count(o.key)) {
+      std::vector<std::string> known;
+      for (auto k = declared.begin(); k != declared.end(); ++k) known.push_back(k.key());
+      errors.push_back({"--set " + o.key, "unknown variable (variables: " + join(known) + ")"});
+    }
+
+  // Topological order (Kahn); what remains is on or behind a cycle: report one cycle by name.
+  const size_t n = nodes.size();
+  std::vector<std::vector<size_t>> consumers(n);
+  std::vector<size_t> indegree(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    std::set<size_t> producers;
+    for (const auto& [port, ref] : nodes[i].inputs)
+      if (auto it = by_id.find(ref.node); it != by_id.end()) producers.insert(it->second);
+    for (size_t p : producers) {
+      consumers[p].push_back(i);
+      ++indegree[i];
+    }
+  }
+  std::vector<size_t> order, ready;
+  for (size_t i = 0; i < n; ++i)
+    if (indegree[i] == 0) ready.push_back(i);
+  while (!ready.empty()) {
+    // Smallest file index first: a stable order that keeps the file's order where it can.
+    auto mn = std::min_element(ready.begin(), ready.end());
+    size_t i = *mn;
+    ready.erase(mn);
+    order.push_back(i);
+    for (size_t c : consumers[i])
+      if (--indegree[c] == 0) ready.push_back(c);
+  }
+  if (order.size() != n) {
+    // Walk producer links from a node left over until a node repeats: that loop is a cycle.
+    std::vector<bool> done(n, false);
+    for (size_t i : order) done[i] = true;
+    size_t start = 0;
+    while (done[start]) ++start;
+    std::vector<size_t> walk;
+    std::vector<int> pos(n, -1);
+    size_t cur = start;
+    while (pos[cur] < 0) {
+      pos[cur] = static_cast<int>(walk.size());
+      walk.push_back(cur);
+      size_t next = cur;
+      for (const auto& [port, ref] : nodes[cur].inputs)
+        if (auto it = by_id.find(ref.node); it != by_id.end() && !done[it->second]) {
+          next = it->second;
+          break;
+        }
+      cur = next;
+    }
+    std::vector<std::string> names;
+    for (size_t k = static_cast<size_t>(pos[cur]); k < walk.size(); ++k) names.push_back(nodes[walk[k]].id);
+    std::reverse(names.begin(), names.end());  // producer -> consumer reading order
+    names.push_back(names.front());
+    errors.push_back({"nodes", "cycle: " + join(names, " -> ")});
+    for (size_t i = 0; i < n; ++i)
+      if (!done[i]) order.push_back(i);
+  }
+  for (size_t i : order) g.nodes.push_back(std::move(nodes[i]));
+  return g;
+}
+
+Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir) {
+  std::vector<GraphError> errors;
+  Graph g = build_graph(doc, registry, overrides, graph_dir, errors);
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  return g;
+}
+
+Graph load_graph(const std::filesystem::path& file, const Registry& registry, const std::vector<Override>& overrides) {
+  json doc = read_json_file(file);
+  std::filesystem::path dir = std::filesystem::absolute(file).parent_path();
+  Graph g = build_graph(doc, registry, overrides, dir);
+  g.file = file;
+  return g;
+}
+
+}  // namespace iif

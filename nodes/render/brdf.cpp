@@ -49,7 +49,8 @@ Vec3f schlick_F(const Vec3f& f0, float v_dot_h) {
   return f0 + (Vec3f(1.0f) - f0) * w;
 }
 
-Vec3f brdf_eval(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
+Vec3f brdf_eval_pdf(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi, float& pdf) {
+  pdf = 0;
   float nl = dot(n, wi), nv = dot(n, wo);
   if (nl <= 0 || nv <= 0) return Vec3f(0.0f);
   float r = clamp_roughness(p.roughness);
@@ -61,7 +62,13 @@ Vec3f brdf_eval(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3
   float D = ggx_D_sin2(nh, sin2_between(n, h), r);
   float G = smith_G1(nl, r) * smith_G1(nv, r);
   Vec3f F = schlick_F(f0, vh);
+  pdf = 0.5f * nl * kInvPi + (vh > 0 ? 0.5f * D * nh / (4.0f * vh) : 0.0f);
   return kd * kInvPi + F * (std::max(p.specular, 0.0f) * D * G / (4.0f * nl * nv));
+}
+
+Vec3f brdf_eval(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
+  float pdf;
+  return brdf_eval_pdf(p, n, wo, wi, pdf);
 }
 
 float brdf_pdf(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
@@ -103,9 +110,9 @@ bool brdf_sample(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, float u1,
   float nl = dot(n, wi);
   if (nl <= 0) return false;
   out.wi = wi;
-  out.pdf = brdf_pdf(p, n, wo, wi);
+  Vec3f f = brdf_eval_pdf(p, n, wo, wi, out.pdf);
   if (!(out.pdf > 0) || !std::isfinite(out.pdf)) return false;
-  out.weight = brdf_eval(p, n, wo, wi) * (nl / out.pdf);
+  out.weight = f * (nl / out.pdf);
   return is_finite(out.weight);
 }
 

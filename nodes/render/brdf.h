@@ -24,6 +24,8 @@ Vec3f schlick_F(const Vec3f& f0, float v_dot_h);
 
 // f(wo, wi) without the cosine; 0 below the horizon.
 Vec3f brdf_eval(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi);
+// brdf_eval and brdf_pdf of one pair of directions at once (they share h, D and the dot products).
+Vec3f brdf_eval_pdf(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi, float& pdf);
 // Solid-angle pdf of brdf_sample: 1/2 cosine lobe + 1/2 GGX half-vector lobe.
 float brdf_pdf(const BrdfParams& p, const Vec3f& n, const Vec3f& wo, const Vec3f& wi);
 

@@ -89,6 +89,19 @@ TEST(Brdf, Reciprocity) {
   }
 }
 
+TEST(Brdf, FusedEvalPdfMatchesSeparateCalls) {
+  Pcg32 rng(8, 8);
+  for (int i = 0; i < 2000; ++i) {
+    BrdfParams p{{rng.uniform(), rng.uniform(), rng.uniform()}, rng.uniform(), rng.uniform()};
+    Vec3f wo = dir_from(2 * rng.uniform() - 0.2f, 2 * kPi * rng.uniform());
+    Vec3f wi = dir_from(2 * rng.uniform() - 0.2f, 2 * kPi * rng.uniform());
+    float pdf = -1;
+    Vec3f f = brdf_eval_pdf(p, kN, wo, wi, pdf);
+    ASSERT_EQ(f, brdf_eval(p, kN, wo, wi));
+    ASSERT_NEAR(pdf, brdf_pdf(p, kN, wo, wi), 1e-6f * std::max(1.0f, pdf));
+  }
+}
+
 TEST(Brdf, ZeroBelowTheHorizon) {
   BrdfParams p;
   Vec3f up = dir_from(0.5f, 0), down{0.3f, 0, -0.9f};

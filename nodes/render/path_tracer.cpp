@@ -135,11 +135,12 @@ Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, Pcg32&
       Vec3f Le = sample_emitter(origin, u_pick, u1, u2, wi, dist, pdf_light);
       float nl = dot(n, wi);
       if (pdf_light > 0 && nl > 0) {
-        Vec3f f = brdf_eval(mat, n, wo, wi);
+        float pdf_brdf = 0;
+        Vec3f f = brdf_eval_pdf(mat, n, wo, wi, pdf_brdf);
         if (max_component(f) > 0) {
           ++stats.shadow_rays;
           if (!rays_.occluded(origin, wi, dist * (1.0f - 1e-4f) - eps)) {
-            float w = opt.strategy == Strategy::Mis ? power_heuristic(pdf_light, brdf_pdf(mat, n, wo, wi)) : 1.0f;
+            float w = opt.strategy == Strategy::Mis ? power_heuristic(pdf_light, pdf_brdf) : 1.0f;
             L += beta * f * Le * (nl * w / pdf_light);
           }
         }

@@ -1,0 +1,240 @@
+// fusion.ngp_match — NGP distribution matching (METHOD §3–4)
+// -----------------------------------------------------------------------------------------
+// Trains a neural material field f(x) -> Laplace(μ, b) for albedo RGB, roughness and metallic,
+// jointly with the per-(segment, candidate) affine transforms and assignment logits, by matching
+// each training ray's predicted Laplace to the reference Laplace mixture of its segment's K
+// transformed candidates (KL data loss + label loss + identity regulariser, Adam).
+//
+// Inputs:  scene (mesh + cameras, for jittered rays), gbuffers (pixel-centre hits: the scene
+//          cube and the valid-pixel mask), candidates, segments, alignment (initial transforms and
+//          logits; optional: identity when unconnected).
+// Outputs: field (MaterialField, kind "ngp"), alignment (learned transforms + logits).
+// Metrics: loss, data_loss, label_loss, reg_loss (last epoch means), rays_per_second, seconds,
+//          steps, training_pixels, masked_rays, sanitised_parameters.
+//
+// Every parameter of METHOD §4 is a parameter here with the published default; the demo graph
+// scales epochs / table size / batch to its scene (docs/fusion-training.md says what and why).
+// Rays: `rays = "jittered"` casts one uniformly jittered sub-pixel ray per sample through the
+// mesh (Embree), as the published training does; `"centre"` reuses the pixel-centre G-buffer.
+// A ray that misses, or hits an object other than its pixel's segment, is masked out.
+// Implementation: nodes/learn/ngp_trainer.h.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "fusion/alignment.h"
+#include "fusion/candidates.h"
+#include "fusion/segments.h"
+#include "iif/registry.h"
+#include "learn/ngp_field.h"
+#include "learn/ngp_trainer.h"
+#include "render/gbuffer.h"
+#include "render/ray_scene.h"
+#include "scene/scene.h"
+
+namespace iif {
+namespace {
+
+NgpTrainConfig config_from(const NodeContext& ctx) {
+  NgpTrainConfig c;
+  c.grid.levels = int(ctx.param<int64_t>("levels"));
+  c.grid.log2_table = int(ctx.param<int64_t>("log2_table"));
+  c.grid.base_resolution = int(ctx.param<int64_t>("base_resolution"));
+  c.grid.per_level_scale = float(ctx.param<double>("per_level_scale"));
+  c.epochs = int(ctx.param<int64_t>("epochs"));
+  c.batch = int(ctx.param<int64_t>("batch"));
+  c.lr = float(ctx.param<double>("lr"));
+  c.lr_halving_epochs = int(ctx.param<int64_t>("lr_halving_epochs"));
+  c.adam.beta1 = float(ctx.param<double>("adam_beta1"));
+  c.adam.beta2 = float(ctx.param<double>("adam_beta2"));
+  c.adam.eps = float(ctx.param<double>("adam_eps"));
+  c.w_data = float(ctx.param<double>("w_data"));
+  c.w_label = float(ctx.param<double>("w_label"));
+  c.w_reg = float(ctx.param<double>("w_reg"));
+  c.tau_logit = float(ctx.param<double>("tau_logit"));
+  c.tau_err = float(ctx.param<double>("tau_err"));
+  c.tau_decay = float(ctx.param<double>("tau_decay"));
+  c.tau_interval = int(ctx.param<int64_t>("tau_interval"));
+  c.tau_floor = float(ctx.param<double>("tau_floor"));
+  c.learn_alignment = ctx.param<bool>("learn_alignment");
+  c.lazy_grid_adam = ctx.param<std::string>("grid_optimizer") == "lazy_adam";
+  c.sort_batch = ctx.param<bool>("sort_batch");
+  c.seed = ctx.seed();
+  return c;
+}
+
+Alignment identity_alignment(int S, int K) {
+  Alignment a;
+  a.S = S;
+  a.K = K;
+  for (int i = 0; i < S * K; ++i) {
+    a.albedo.insert(a.albedo.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
+    a.roughness.insert(a.roughness.end(), {1, 0});
+    a.metallic.insert(a.metallic.end(), {1, 0});
+    a.logits.insert(a.logits.end(), {0, 0, 0});
+  }
+  return a;
+}
+
+void run_ngp_match(NodeContext& ctx) {
+  auto scene = ctx.require<Scene>("scene");
+  auto gbufs = ctx.require<GBuffers>("gbuffers");
+  auto cands = ctx.require<Candidates>("candidates");
+  auto segs = ctx.require<Segments>("segments");
+  auto init = ctx.input_as<Alignment>("alignment");
+  const NgpTrainConfig config = config_from(ctx);
+
+  const size_t V = scene->views.size();
+  if (gbufs->views.size() != V || cands->views.size() != V || segs->pixel_segment.size() != V)
+    throw NodeError("inputs disagree on the number of views: scene " + std::to_string(V) + ", gbuffers " +
+                    std::to_string(gbufs->views.size()) + ", candidates " + std::to_string(cands->views.size()) +
+                    ", segments " + std::to_string(segs->pixel_segment.size()));
+  const int K = cands->K;
+  const int S = int(segs->size());
+
+  NgpProblem problem;
+  problem.K = K;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (size_t v = 0; v < V; ++v) {
+    const Camera& cam = scene->views[v].camera;
+    const GBuffer& g = gbufs->views[v];
+    const auto& cv = cands->views[v];
+    const size_t HW = size_t(cam.width) * cam.height;
+    if (g.width != cam.width || g.height != cam.height || cv.width != cam.width || cv.height != cam.height ||
+        segs->pixel_segment[v].size() != HW || cv.data.size() != size_t(K) * HW * kCandidateChannels)
+      throw NodeError("view " + std::to_string(v) + ": gbuffer / candidates / segments resolution differs from the camera's " +
+                      std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    problem.views.push_back({cam.width, cam.height, segs->pixel_segment[v].data(), cv.data.data()});
+    for (size_t p = 0; p < HW; ++p) {
+      const GSample& gs = g.samples[p * size_t(g.spp)];
+      const int32_t s = segs->pixel_segment[v][p];
+      if (!gs.valid() || s < 0 || s >= S || !is_finite(gs.position)) continue;
+      problem.pixels.push_back({uint32_t(v), uint32_t(p)});
+      for (int a = 0; a < 3; ++a) lo = std::min(lo, gs.position[a]), hi = std::max(hi, gs.position[a]);
+    }
+  }
+  for (const auto& s : segs->segments) problem.segment_object.push_back(ctx.param<bool>("check_object") ? s.object : -1);
+  problem.cube = SceneCube::from_bounds(lo, hi);
+
+  std::unique_ptr<RayScene> rays;
+  if (ctx.param<std::string>("rays") == "jittered") {
+    rays = std::make_unique<RayScene>(scene->mesh);
+    const RayScene* rs = rays.get();
+    problem.sampler = [rs, &scene](const RayRequest* req, size_t n, RayHit* out) {
+      constexpr size_t kChunk = 1024;
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kChunk - 1) / kChunk), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<Ray> ray(kChunk);
+        std::vector<Hit> hit(kChunk);
+        for (size_t c = r.begin(); c < r.end(); ++c) {
+          const size_t b = c * kChunk, m = std::min(n - b, kChunk);
+          for (size_t i = 0; i < m; ++i) ray[i] = scene->views[req[b + i].view].camera.ray(req[b + i].u, req[b + i].v);
+          rs->intersect_many(ray.data(), hit.data(), m);
+          const auto& obj = rs->mesh().object_id;
+          for (size_t i = 0; i < m; ++i) {
+            RayHit& o = out[b + i];
+            o.valid = hit[i].valid;
+            if (!o.valid) continue;
+            o.position = ray[i].origin + ray[i].dir * hit[i].t;
+            o.object = hit[i].prim < obj.size() ? obj[hit[i].prim] : -1;
+          }
+        }
+      });
+    };
+  } else {
+    problem.sampler = [&gbufs](const RayRequest* req, size_t n, RayHit* out) {
+      for (size_t i = 0; i < n; ++i) {
+        const GBuffer& g = gbufs->views[req[i].view];
+        const GSample& s = g.samples[size_t(req[i].pixel) * size_t(g.spp)];
+        out[i] = {s.position, s.object, s.valid()};
+      }
+    };
+  }
+
+  Alignment start = init ? Alignment(*init) : identity_alignment(S, K);
+  if (start.S != S || start.K != K)
+    throw NodeError("alignment has S=" + std::to_string(start.S) + ", K=" + std::to_string(start.K) +
+                    "; segments/candidates have S=" + std::to_string(S) + ", K=" + std::to_string(K));
+
+  std::unique_ptr<NgpTrainer> trainer;
+  try {
+    trainer = std::make_unique<NgpTrainer>(problem, config, std::move(start));
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
+  if (trainer->sanitised_parameters() > 0)
+    ctx.warn("replaced " + std::to_string(trainer->sanitised_parameters()) +
+             " non-finite initial transform / logit values by identity / 0");
+  if (problem.pixels.empty()) {
+    ctx.skip("no valid training pixel (no pixel-centre hit inside a segment): the field is untrained");
+  } else {
+    trainer->train(
+        [&](const EpochReport& r) {
+          std::ostringstream m;
+          m << "epoch " << r.epoch << "/" << r.epochs << ", loss " << r.loss.total << " (data " << r.loss.data
+            << ", label " << r.loss.label << ", reg " << r.loss.reg << "), lr " << r.lr << ", tau " << r.tau_logit
+            << ", " << r.seconds << " s";
+          ctx.progress(double(r.epoch) / std::max(1, r.epochs), m.str());
+        },
+        [&] { return ctx.cancelled(); });
+    ctx.check_cancelled();
+  }
+  const LossTerms l = trainer->last_epoch_loss();
+  ctx.metric("loss", l.total);
+  ctx.metric("data_loss", l.data);
+  ctx.metric("label_loss", l.label);
+  ctx.metric("reg_loss", l.reg);
+  ctx.metric("rays_per_second", trainer->rays_per_second());
+  ctx.metric("seconds", trainer->train_seconds());
+  ctx.metric("steps", double(trainer->steps_taken()));
+  ctx.metric("training_pixels", double(problem.pixels.size()));
+  ctx.metric("masked_rays", double(trainer->masked_rays()));
+  ctx.metric("sanitised_parameters", double(trainer->sanitised_parameters()));
+  ctx.output("alignment", std::make_shared<Alignment>(std::move(trainer->alignment())));
+  ctx.output("field", std::make_shared<NgpField>(std::move(trainer->model())));
+}
+
+NodeDef make_ngp_match() {
+  NodeSchema s("fusion.ngp_match", 1,
+               "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL (METHOD §3-4)");
+  s.input("scene", "Scene", "mesh and cameras (jittered training rays)")
+      .input("gbuffers", "GBuffers", "pixel-centre hits: scene cube and valid-pixel mask")
+      .input("candidates", "Candidates")
+      .input("segments", "Segments")
+      .optional_input("alignment", "Alignment", "initial transforms and logits (identity when unconnected)")
+      .output("field", "MaterialField", "the trained field (kind \"ngp\")")
+      .output("alignment", "Alignment", "learned transforms and logits")
+      .param_int("levels", 32, 1, 64, "hash grid levels L")
+      .param_int("log2_table", 19, 4, 26, "log2 of the hash table entries per level")
+      .param_int("base_resolution", 16, 1, 1 << 16, "coarsest grid resolution")
+      .param_float("per_level_scale", 1.3, 1.0, 4.0, "resolution growth per level")
+      .param_int("epochs", 10, 0, 100000, "passes over all training pixels")
+      .param_int("batch", 65536, 1, 1 << 24, "rays per Adam step")
+      .param_float("lr", 1e-2, 0.0, 1e6, "Adam learning rate")
+      .param_int("lr_halving_epochs", 2, 0, 100000, "halve the learning rate every this many epochs (0: never)")
+      .param_float("adam_beta1", 0.9, 0.0, 0.999999, "Adam beta1")
+      .param_float("adam_beta2", 0.999, 0.0, 0.99999999, "Adam beta2")
+      .param_float("adam_eps", 1e-8, 0.0, 1.0, "Adam epsilon")
+      .param_float("w_data", 1.0, 0.0, 1e6, "weight of the KL data loss")
+      .param_float("w_label", 1.0, 0.0, 1e6, "weight of the label loss")
+      .param_float("w_reg", 100.0, 0.0, 1e9, "weight of the identity regulariser")
+      .param_float("tau_logit", 1.0, 1e-12, 1e6, "initial temperature of the assignment softmax")
+      .param_float("tau_err", 1.0, 1e-12, 1e6, "initial temperature of the soft labels")
+      .param_float("tau_decay", 0.85, 0.0, 1.0, "temperature factor every tau_interval steps")
+      .param_int("tau_interval", 100, 0, 1 << 30, "steps between temperature decays (0: never)")
+      .param_float("tau_floor", 1e-3, 1e-12, 1e6, "lower bound of both temperatures")
+      .param_bool("learn_alignment", true, "optimise transforms and logits (false: keep the input alignment)")
+      .param_enum("grid_optimizer", "adam", {"adam", "lazy_adam"},
+                  "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
+      .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")
+      .param_enum("rays", "jittered", {"jittered", "centre"}, "training rays: jittered sub-pixel or pixel centres")
+      .param_bool("check_object", true, "mask jittered rays whose hit object differs from the pixel's segment");
+  return NodeDef{std::move(s), run_ngp_match, nullptr};
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_ngp_match);
+}  // namespace iif

@@ -1,6 +1,6 @@
 find_package(tinyobjloader REQUIRED)
 iif_find_openimageio()
-add_library(iif_scene STATIC scene.cpp load_common.cpp mesh_load.cpp fipt_loader.cpp)
+add_library(iif_scene STATIC scene.cpp load_common.cpp mesh_load.cpp fipt_loader.cpp nerfstudio_loader.cpp)
 target_include_directories(iif_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_scene PUBLIC iif_core iif_io nlohmann_json::nlohmann_json
                       PRIVATE tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO iif_warnings)
@@ -8,4 +8,5 @@ target_link_libraries(iif_nodes PUBLIC iif_scene)
 
 if(IIF_BUILD_TESTS)
   iif_add_test(scene_fipt_loader_test SOURCES fipt_loader_test.cpp LIBS iif_scene)
+  iif_add_test(scene_nerfstudio_loader_test SOURCES nerfstudio_loader_test.cpp LIBS iif_scene)
 endif()

@@ -17,34 +17,6 @@ using nlohmann::json;
 namespace iif::scene {
 namespace {
 
-json read_json(const fs::path& path, LoadReport& report) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) fail(path, "file not found");
-  std::ifstream in(path);
-  if (!in) fail(path, "cannot open for reading");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    fail(path, std::string("invalid JSON: ") + e.what());
-  }
-  report.files.push_back(path);
-  return j;
-}
-
-Mat4 matrix_from_json(const json& m, const fs::path& file, const std::string& what) {
-  if (!m.is_array() || m.size() != 4) fail(file, what + ": transform_matrix is not a 4x4 array");
-  Mat4 r;
-  for (int i = 0; i < 4; ++i) {
-    if (!m[i].is_array() || m[i].size() != 4) fail(file, what + ": transform_matrix is not a 4x4 array");
-    for (int j = 0; j < 4; ++j) {
-      if (!m[i][j].is_number()) fail(file, what + ": transform_matrix entry is not a number");
-      r(i, j) = m[i][j].get<float>();
-    }
-  }
-  return r;
-}
-
 npy::Array read_npy(const fs::path& p, LoadReport& report) {
   try {
     npy::Array a = npy::read(p);

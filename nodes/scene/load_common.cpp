@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 
 #include "core/image_io.h"
@@ -14,6 +15,35 @@ namespace fs = std::filesystem;
 namespace iif::scene {
 
 void fail(const fs::path& file, const std::string& what) { throw LoadError(file.string() + ": " + what); }
+
+nlohmann::json read_json(const fs::path& path, LoadReport& report) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) fail(path, "file not found");
+  std::ifstream in(path);
+  if (!in) fail(path, "cannot open for reading");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    fail(path, std::string("invalid JSON: ") + e.what());
+  }
+  report.files.push_back(path);
+  return j;
+}
+
+Mat4 matrix_from_json(const nlohmann::json& m, const fs::path& file, const std::string& what) {
+  if (!m.is_array() || m.size() != 4) fail(file, what + ": transform_matrix is not a 4x4 array");
+  Mat4 r;
+  for (int i = 0; i < 4; ++i) {
+    if (!m[i].is_array() || m[i].size() != 4) fail(file, what + ": transform_matrix is not a 4x4 array");
+    for (int j = 0; j < 4; ++j) {
+      if (!m[i][j].is_number()) fail(file, what + ": transform_matrix entry is not a number");
+      r(i, j) = m[i][j].get<float>();
+    }
+  }
+  return r;
+}
+
 
 Image read_image_checked(const fs::path& path, int channels, NanPolicy policy, LoadReport& report) {
   std::error_code ec;

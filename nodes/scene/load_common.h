@@ -3,6 +3,7 @@
 // conversions, downsampling by an integer factor, and the file fingerprint used as cache key.
 #pragma once
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct LoadOptions {
   std::string mesh;          // relative to the scene root; empty = search the usual names
   std::string face_property; // PLY face property holding object ids; empty = object_id, then label, ...
   std::string segmentation;  // folder (relative to root) of per-view object id maps; empty = none
+  std::string images_dir;    // folder (relative to root) that frames' file_path is relative to; empty = the transforms.json folder
   float pose_tolerance = 1e-3f;  // max |R^T R - I| entry accepted as a rotation
 };
 
@@ -46,6 +48,11 @@ struct LoadReport {
   size_t sanitized_values = 0;      // NaN/Inf set to 0 (nan_policy = sanitize)
   void warn(std::string w) { warnings.push_back(std::move(w)); }
 };
+
+// JSON file (errors: missing, unreadable, invalid JSON with the parser's message).
+nlohmann::json read_json(const std::filesystem::path& path, LoadReport& report);
+// A 4x4 row-major matrix from nested arrays; `what` names the frame in errors.
+Mat4 matrix_from_json(const nlohmann::json& m, const std::filesystem::path& file, const std::string& what);
 
 // Checked image read. Refuses a missing or undecodable file, and NaN/Inf values unless the
 // policy sanitises them (set to 0, counted in the report). `channels` > 0 keeps the first

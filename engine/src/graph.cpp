@@ -519,6 +519,30 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
   return g;
 }
 
+json validate_params(const NodeSchema& schema, const json& given) {
+  std::vector<GraphError> errors;
+  json params = json::object();
+  if (!given.is_null() && !given.is_object()) errors.push_back({"params", "expected an object, got " + show(given)});
+  if (given.is_object())
+    for (auto it = given.begin(); it != given.end(); ++it) {
+      const ParamSpec* spec = schema.find_param(it.key());
+      if (!spec) {
+        errors.push_back({"params." + it.key(), "unknown parameter of " + schema.id});
+        continue;
+      }
+      if (auto c = check_param(*spec, it.value(), it.value(), "params." + it.key(), errors)) params[spec->name] = *c;
+    }
+  for (const auto& spec : schema.params) {
+    if (given.is_object() && given.contains(spec.name)) continue;
+    if (spec.default_value.is_null() && spec.type != ParamType::Json)
+      errors.push_back({"params." + spec.name, "missing required parameter"});
+    else
+      params[spec.name] = spec.type == ParamType::Float ? json(spec.default_value.get<double>()) : spec.default_value;
+  }
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  return params;
+}
+
 Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir) {
   std::vector<GraphError> errors;

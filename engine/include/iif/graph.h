@@ -85,6 +85,10 @@ Graph build_graph(const nlohmann::json& doc, const Registry& registry, const std
 Graph load_graph(const std::filesystem::path& file, const Registry& registry,
                  const std::vector<Override>& overrides = {});
 
+// Checks parameters against a schema and fills in defaults, exactly as a graph does.
+// Throws GraphValidationError (paths "params.<name>").
+nlohmann::json validate_params(const NodeSchema& schema, const nlohmann::json& params);
+
 // The seed a node sees when the graph does not give it one: a mix of the graph seed and the id,
 // so that two nodes of one type draw different random numbers.
 uint64_t derive_node_seed(uint64_t graph_seed, std::string_view node_id);

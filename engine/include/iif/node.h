@@ -76,7 +76,7 @@ struct NodeError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// What a running node sees. Implemented by the executor (and by tests, see testing.h).
+// What a running node sees. Implemented by the executor (and for unit tests by run_node, testing.h).
 class NodeContext {
  public:
   virtual ~NodeContext() = default;

@@ -31,4 +31,9 @@ iif_add_nodes(
 
 if(IIF_BUILD_TESTS)
   iif_add_test(fusion_values_test SOURCES values_test.cpp LIBS iif_fusion)
+  iif_add_test(fusion_laplace_test SOURCES laplace_test.cpp LIBS iif_fusion)
+  iif_add_test(fusion_alignment_init_test SOURCES alignment_init_test.cpp LIBS iif_fusion)
+  iif_add_test(fusion_candidate_import_test SOURCES candidate_import_test.cpp LIBS iif_fusion)
+  iif_add_test(fusion_segment_builder_test SOURCES segment_builder_test.cpp LIBS iif_fusion)
+  iif_add_test(fusion_baseline_fields_test SOURCES baseline_fields_test.cpp LIBS iif_fusion)
 endif()

@@ -26,3 +26,10 @@ if(IIF_BUILD_TESTS)
   iif_add_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS iif_export TinyGLTF::TinyGLTF)
   iif_add_test(export_json_test SOURCES export_json_test.cpp LIBS iif_export)
 endif()
+
+# Node recipes (export.*, eval.render_metrics).
+iif_add_nodes(
+  ${CMAKE_CURRENT_SOURCE_DIR}/export_json_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/export_gltf_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/export_maps_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../eval/render_metrics_node.cpp)

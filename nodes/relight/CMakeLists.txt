@@ -1,11 +1,16 @@
 # Relighting: emitter edits (switch, rescale, add area / point lights) and the path-traced
 # render of the reconstructed scene with a baked MaterialField (relight/baked_materials.h).
-add_library(iif_relight STATIC emitter_edit.cpp baked_materials.cpp)
+add_library(iif_relight STATIC emitter_edit.cpp baked_materials.cpp relight_render.cpp)
 target_include_directories(iif_relight PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_relight PUBLIC iif_export iif_render iif_scene iif_core TBB::tbb nlohmann_json::nlohmann_json
+target_link_libraries(iif_relight PUBLIC iif_export iif_render_metrics iif_render iif_scene iif_core TBB::tbb nlohmann_json::nlohmann_json
                       PRIVATE iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_relight)
 
 if(IIF_BUILD_TESTS)
   iif_add_test(relight_test SOURCES relight_test.cpp LIBS iif_relight)
 endif()
+
+iif_add_nodes(
+  ${CMAKE_CURRENT_SOURCE_DIR}/relight_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/relight_truth_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/relight_compare_node.cpp)

@@ -73,39 +73,50 @@ TEST(Relight, PointLightGivesInverseSquareIrradiance) {
   EXPECT_EQ(lit.emitters.triangles.size(), 320u);
   ConstantField field(rho);
   BakedMaterials mats(m, field);
-  Vec3f L = radiance_at_origin(lit, mats, 4000);
-  float want = rho / kPi * I / (h * h);
+  Vec3f L = radiance_at_origin(lit, mats, 40000);  // NEE std error ~0.5%
+  // Reference: f(wo, wi) I cos / h^2 with wi straight up (the BRDF has a small specular part).
+  BrdfParams b;
+  b.albedo = Vec3f(rho);
+  b.roughness = 1.0f;
+  b.metallic = 0.0f;
+  float want = brdf_eval(b, {0, 0, 1}, normalize(Vec3f(3, 0, 2)), {0, 0, 1}).x * I / (h * h);
   EXPECT_NEAR(L.x, want, 0.02f * want);
   EXPECT_NEAR(L.z, want, 0.02f * want);
 }
 
-// Irradiance at the origin (normal +z) from a polygon of constant radiance Le (Lambert 1760).
-double lambert_polygon_irradiance(const std::vector<Vec3f>& poly, double Le) {
-  double sum = 0;
-  for (size_t i = 0; i < poly.size(); ++i) {
-    Vec3f a = normalize(poly[i]), b = normalize(poly[(i + 1) % poly.size()]);
-    double theta = std::acos(std::clamp(double(dot(a, b)), -1.0, 1.0));
-    Vec3f c = normalize(cross(a, b));
-    sum += theta * c.z;
-  }
-  return 0.5 * Le * std::abs(sum);
+// Outgoing radiance at the origin (normal +z) towards `eye` from a parallelogram light
+// p0 + s e1 + t e2 of radiance Le: midpoint quadrature of f(wo, wi) Le cos_i cos_l / d^2 dA.
+// Independent of the path tracer (only the BRDF evaluation is shared).
+double quadrature_radiance(const BrdfParams& m, Vec3f eye, Vec3f p0, Vec3f e1, Vec3f e2, double Le) {
+  const int n = 400;
+  Vec3f nrm{0, 0, 1}, wo = normalize(eye);
+  Vec3f ln = normalize(cross(e1, e2));
+  double dA = length(cross(e1, e2)) / double(n * n), sum = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Vec3f q = p0 + e1 * ((i + 0.5f) / n) + e2 * ((j + 0.5f) / n);
+      float d2 = dot(q, q);
+      Vec3f wi = q / std::sqrt(d2);
+      double cos_l = std::abs(dot(ln, wi));
+      sum += double(brdf_eval(m, nrm, wo, wi).y) * Le * wi.z * cos_l / d2 * dA;
+    }
+  return sum;
 }
 
-TEST(Relight, AreaLightMatchesLambertsPolygonFormula) {
+TEST(Relight, AreaLightMatchesQuadratureOfTheBrdf) {
   Mesh m = floor_mesh();
   auto edits = parse_emitter_edits(nlohmann::json::parse(
       R"([{"op": "area_light", "center": [0.3, 0.1, 1.0], "normal": [0, 0, -1], "size": [1.0, 0.6], "radiance": [4, 4, 4]}])"), m);
   EditedLighting lit = apply_emitter_edits(m, Emitters{}, edits);
   ASSERT_EQ(lit.emitters.triangles.size(), 2u);
-  // Corners as built: centre -/+ half extents along the normal's frame.
-  std::vector<Vec3f> poly;
-  for (uint32_t v = 4; v < 8; ++v) poly.push_back(lit.mesh.positions[v]);
-  EXPECT_NEAR(length(poly[1] - poly[0]) * length(poly[3] - poly[0]), 0.6f, 1e-5f);
-  double E = lambert_polygon_irradiance(poly, 4.0);
+  std::vector<Vec3f> c;
+  for (uint32_t v = 4; v < 8; ++v) c.push_back(lit.mesh.positions[v]);
+  EXPECT_NEAR(length(c[1] - c[0]) * length(c[3] - c[0]), 0.6f, 1e-5f);
+  EXPECT_NEAR(normalize(cross(c[1] - c[0], c[2] - c[0])).z, -1.0f, 1e-6f);  // faces `normal`
   ConstantSource mats(0.5f);
-  Vec3f L = radiance_at_origin(lit, mats, 4000);
-  double want = 0.5 / kPi * E;
-  EXPECT_NEAR(L.y, want, 0.02 * want);
+  Vec3f L = radiance_at_origin(lit, mats, 20000);
+  double want = quadrature_radiance(mats.at({}, 0, 0), Vec3f(3, 0, 2), c[0], c[1] - c[0], c[3] - c[0], 4.0);
+  EXPECT_NEAR(L.y, want, 0.01 * want);
 }
 
 struct BoxRoom {

@@ -1,0 +1,168 @@
+// eval.render_metrics — extended evaluation: emission, re-rendered images, camera response
+// ------------------------------------------------------------------------------------------
+// METHOD §9 beyond the material maps. Given the final materials, the solved emitters and the
+// fitted camera response:
+//   emission_iou, emission_log_l2  emitting masks / MSE(ln(1 + E)) of the emission seen in each
+//                                  training view (pixel-centre G-buffer) against the Emit truth;
+//   rgb_ldr_psnr, rgb_ldr_ssim     path-traced re-render of the selected training views through
+//                                  the fitted CRF and the view's exposure, against the input LDR;
+//   rgb_hdr_psnr, rgb_hdr_ssim     the same radiance as clip(exposure * L, 0, 1) against the true
+//                                  HDR (the input for HDR scenes, or `hdr_dir` for LDR scenes);
+//   crf_l2                         fitted vs true response (scene's crf.npy), 1024 samples.
+// Metrics whose truth is absent are not published (the node says which it skipped).
+// The materials are baked into triangle tiles first (relight/baked_materials.h) so path tracing
+// never queries the neural field per bounce.
+//
+// Parameters: spp, max_depth (bounces), view_stride (every n-th view is re-rendered),
+// texel_budget (bake resolution), hdr_dir.
+#include <filesystem>
+#include <system_error>
+
+#include "core/image_io.h"
+#include "eval/render_metrics.h"
+#include "export/surface_maps.h"
+#include "iif/registry.h"
+#include "iif/values.h"
+#include "ipt/values.h"
+#include "relight/baked_materials.h"
+#include "render/gbuffer.h"
+#include "render/path_tracer.h"
+#include "render/ray_scene.h"
+#include "scene/scene.h"
+
+namespace iif {
+namespace {
+
+namespace fs = std::filesystem;
+
+Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
+  Hasher h;
+  std::string dir = params.value("hdr_dir", std::string());
+  h.str(dir);
+  std::error_code ec;
+  if (!dir.empty() && fs::is_directory(dir, ec))
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file()) continue;
+      h.str(e.path().filename().string()).pod(uint64_t(e.file_size(ec)));
+      h.pod(int64_t(fs::last_write_time(e.path(), ec).time_since_epoch().count()));
+    }
+  return h.finish();
+}
+
+NodeDef make_render_metrics() {
+  NodeSchema s("eval.render_metrics", 1,
+               "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
+  s.input("scene", "Scene")
+      .input("field", "MaterialField", "final materials")
+      .input("emitters", "EmitterSet")
+      .input("gbuffers", "GBuffers", "pixel-centre hits of every view (for the emission maps)")
+      .optional_input("crf", "CameraResponse", "fitted response (LDR scenes); identity when absent")
+      .output("metrics", "Json", "the metrics by name")
+      .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")
+      .param_int("spp", 32, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
+      .param_int("max_depth", 5, 1, 64, "bounces of the re-render path tracer")
+      .param_int("view_stride", 4, 1, 100000, "re-render every n-th training view")
+      .param_int("texel_budget", 1 << 20, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
+      .param_string("hdr_dir", std::string(), "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
+  NodeDef def{std::move(s), nullptr, hdr_dir_fingerprint};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto field = ctx.require<MaterialField>("field");
+    auto em = ctx.require<ipt::EmitterSet>("emitters");
+    auto gb = ctx.require<GBuffers>("gbuffers");
+    auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
+    if (gb->views.size() != scene->views.size())
+      throw NodeError("gbuffers hold " + std::to_string(gb->views.size()) + " views, the scene " +
+                      std::to_string(scene->views.size()));
+    nlohmann::json metrics = nlohmann::json::object();
+    std::vector<FileSet::File> files;
+    std::vector<std::string> skipped;
+
+    // Emission, over every view.
+    std::vector<Image> pred_e, true_e;
+    for (size_t v = 0; v < scene->views.size(); ++v) {
+      pred_e.push_back(render_emission_map(gb->views[v], em->emitters));
+      if (!scene->views[v].truth.emission.empty()) true_e.push_back(scene->views[v].truth.emission);
+    }
+    if (true_e.size() == pred_e.size() && !true_e.empty()) {
+      EmissionScores es = emission_scores(pred_e, true_e);
+      metrics["emission_iou"] = es.iou;
+      metrics["emission_log_l2"] = es.log_l2;
+    } else {
+      skipped.push_back("emission (no Emit ground truth)");
+    }
+
+    // CRF.
+    CrfTable fitted = crf_value ? crf_value->table(1024) : CrfTable{};
+    if (scene->ldr && crf_value && !scene->truth_crf.empty())
+      metrics["crf_l2"] = crf_l2(fitted, scene->truth_crf);
+    else
+      skipped.push_back(scene->ldr ? "crf_l2 (no fitted or no true response)" : "crf_l2 (HDR input)");
+
+    // Re-renders.
+    ctx.progress(0.05, "baking materials");
+    AtlasOptions atlas;
+    atlas.texel_budget = ctx.param<int64_t>("texel_budget");
+    BakedMaterials baked(scene->mesh, *field, atlas);
+    RayScene rays(scene->mesh);
+    PathTracer pt(rays, baked, em->emitters);
+    PathTracerOptions opt;
+    opt.spp = int(ctx.param<int64_t>("spp"));
+    opt.max_depth = int(ctx.param<int64_t>("max_depth"));
+    opt.seed = ctx.seed();
+    std::string hdr_dir = ctx.param<std::string>("hdr_dir");
+    double ldr_psnr = 0, ldr_ssim = 0, hdr_psnr = 0, hdr_ssim = 0;
+    int n_ldr = 0, n_hdr = 0;
+    size_t stride = size_t(ctx.param<int64_t>("view_stride"));
+    for (size_t v = 0; v < scene->views.size(); v += stride) {
+      ctx.check_cancelled();
+      ctx.progress(0.1 + 0.9 * double(v) / double(scene->views.size()), "re-rendering " + scene->views[v].name);
+      const View& view = scene->views[v];
+      Image L = pt.render(view.camera, opt, int(v));
+      files.push_back({"rerender/" + view.name + ".exr", encode_exr(L)});
+      files.push_back({"emission/" + view.name + ".exr", encode_exr(pred_e[v])});
+      Image hdr_truth;
+      if (scene->ldr) {
+        Image pred = ldr_from_radiance(L, view.exposure, fitted);
+        files.push_back({"rerender/" + view.name + ".png", encode_png(pred)});
+        ldr_psnr += render_psnr(pred, view.image);
+        ldr_ssim += render_ssim(pred, view.image);
+        ++n_ldr;
+        fs::path p = fs::path(hdr_dir) / (view.name + ".exr");
+        std::error_code ec;
+        if (!hdr_dir.empty() && fs::exists(p, ec)) hdr_truth = read_image(p);
+      } else {
+        hdr_truth = view.image;
+        files.push_back({"rerender/" + view.name + ".png", encode_png(hdr_for_comparison(L, view.exposure))});
+      }
+      if (!hdr_truth.empty()) {
+        if (!hdr_truth.same_size(L)) throw NodeError("HDR truth for view " + view.name + " has another resolution");
+        Image a = hdr_for_comparison(L, view.exposure), b = hdr_for_comparison(hdr_truth, view.exposure);
+        hdr_psnr += render_psnr(a, b);
+        hdr_ssim += render_ssim(a, b);
+        ++n_hdr;
+      }
+    }
+    if (n_ldr) {
+      metrics["rgb_ldr_psnr"] = ldr_psnr / n_ldr;
+      metrics["rgb_ldr_ssim"] = ldr_ssim / n_ldr;
+    } else {
+      skipped.push_back("rgb_ldr (HDR input)");
+    }
+    if (n_hdr) {
+      metrics["rgb_hdr_psnr"] = hdr_psnr / n_hdr;
+      metrics["rgb_hdr_ssim"] = hdr_ssim / n_hdr;
+    } else {
+      skipped.push_back("rgb_hdr (no true HDR images: set hdr_dir)");
+    }
+    for (auto it = metrics.begin(); it != metrics.end(); ++it) ctx.metric(it.key(), it.value().get<double>());
+    for (const auto& s : skipped) ctx.info("not evaluated: " + s);
+    ctx.output("metrics", std::make_shared<Json>(metrics));
+    ctx.output("renders", std::make_shared<FileSet>(std::move(files)));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_render_metrics);
+}  // namespace iif

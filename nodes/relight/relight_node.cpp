@@ -1,0 +1,44 @@
+// relight.render — the reconstruction under edited lighting
+// ------------------------------------------------------------
+// Path-traces the reconstructed scene (final MaterialField baked into triangle tiles, solved
+// emitters) from training cameras after emitter edits: switch off / rescale / set an object's
+// emitters, add an area light or a point light (relight/emitter_edit.h). Outputs the frames as a
+// Tensor [N, H, W, 3] (for relight.compare) and relight/<view>.{exr,png}.
+#include "iif/registry.h"
+#include "ipt/values.h"
+#include "relight/baked_materials.h"
+#include "relight/relight_render.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_relight() {
+  NodeSchema s("relight.render", 1, "path-traced relighting of the reconstruction with edited emitters");
+  s.input("scene", "Scene", "mesh and cameras")
+      .input("field", "MaterialField", "final materials")
+      .input("emitters", "EmitterSet")
+      .output("images", "Tensor", "[N, H, W, 3] linear radiance")
+      .output("files", "FileSet", "<folder>/<view>.exr and .png");
+  relight_params(s)
+      .param_int("texel_budget", 1 << 20, 1 << 10, 1 << 26, "texels of the material bake")
+      .param_string("folder", std::string("relight/ours"), "output folder");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto field = ctx.require<MaterialField>("field");
+    auto em = ctx.require<ipt::EmitterSet>("emitters");
+    auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh);
+    AtlasOptions atlas;
+    atlas.texel_budget = ctx.param<int64_t>("texel_budget");
+    BakedMaterials baked(scene->mesh, *field, atlas);
+    auto frames = render_relit(*scene, select_views(ctx.params().at("views"), *scene), baked, em->emitters, edits,
+                               relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
+    ctx.output("images", frames.images);
+    ctx.output("files", std::make_shared<FileSet>(std::move(frames.files)));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_relight);
+}  // namespace iif

@@ -1,0 +1,65 @@
+#include "relight/relight_render.h"
+
+#include "core/image_io.h"
+#include "eval/render_metrics.h"
+#include "render/ray_scene.h"
+
+namespace iif {
+
+std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene) {
+  std::vector<size_t> out;
+  if (!views.is_array()) throw NodeError("views: expected an array of view indices");
+  for (const auto& v : views) {
+    if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<size_t>() >= scene.views.size())
+      throw NodeError("views: " + v.dump() + " is not a view index in [0, " + std::to_string(scene.views.size()) + ")");
+    out.push_back(v.get<size_t>());
+  }
+  if (views.empty())
+    for (size_t i = 0; i < scene.views.size(); ++i) out.push_back(i);
+  return out;
+}
+
+RelightFrames render_relit(const Scene& scene, const std::vector<size_t>& views, const MaterialSource& materials,
+                           const Emitters& emitters, const std::vector<EmitterEdit>& edits,
+                           const PathTracerOptions& options, const std::string& prefix, NodeContext* ctx) {
+  EditedLighting lit = apply_emitter_edits(scene.mesh, emitters, edits);
+  RayScene rays(lit.mesh);
+  PathTracer pt(rays, materials, lit.emitters);
+  RelightFrames f;
+  int W = views.empty() ? 0 : scene.views[views[0]].camera.width;
+  int H = views.empty() ? 0 : scene.views[views[0]].camera.height;
+  std::vector<float> data;
+  data.reserve(views.size() * size_t(W) * H * 3);
+  for (size_t k = 0; k < views.size(); ++k) {
+    const View& view = scene.views[views[k]];
+    if (ctx) {
+      ctx->check_cancelled();
+      ctx->progress(double(k) / double(views.size()), "relighting " + view.name);
+    }
+    if (view.camera.width != W || view.camera.height != H) throw NodeError("relight: views differ in resolution");
+    Image img = pt.render(view.camera, options, int(views[k]));
+    data.insert(data.end(), img.data.begin(), img.data.end());
+    f.files.push_back({prefix + "/" + view.name + ".exr", encode_exr(img)});
+    f.files.push_back({prefix + "/" + view.name + ".png", encode_png(hdr_for_comparison(img, view.exposure))});
+  }
+  f.images = std::make_shared<Tensor>(std::vector<int64_t>{int64_t(views.size()), H, W, 3}, std::move(data));
+  return f;
+}
+
+NodeSchema& relight_params(NodeSchema& s) {
+  return s
+      .param_json("edits", nlohmann::json::array(), "emitter edits (relight/emitter_edit.h, docs/export.md)")
+      .param_json("views", nlohmann::json::array({0}), "training-view indices whose cameras render; [] = all")
+      .param_int("spp", 64, 1, 1 << 16, "samples per pixel")
+      .param_int("max_depth", 5, 1, 64, "bounces");
+}
+
+PathTracerOptions relight_options(const NodeContext& ctx) {
+  PathTracerOptions o;
+  o.spp = int(ctx.param<int64_t>("spp"));
+  o.max_depth = int(ctx.param<int64_t>("max_depth"));
+  o.seed = ctx.seed();
+  return o;
+}
+
+}  // namespace iif

@@ -5,8 +5,12 @@ target_include_directories(iif_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_scene PUBLIC iif_core iif_io nlohmann_json::nlohmann_json
                       PRIVATE tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_scene)
+iif_add_nodes(${CMAKE_CURRENT_SOURCE_DIR}/load_fipt_node.cpp ${CMAKE_CURRENT_SOURCE_DIR}/load_nerfstudio_node.cpp)
 
 if(IIF_BUILD_TESTS)
   iif_add_test(scene_fipt_loader_test SOURCES fipt_loader_test.cpp LIBS iif_scene)
   iif_add_test(scene_nerfstudio_loader_test SOURCES nerfstudio_loader_test.cpp LIBS iif_scene)
+  # The node recipes are compiled into the test itself, so it does not need every area's nodes.
+  iif_add_test(scene_load_nodes_test SOURCES load_nodes_test.cpp load_fipt_node.cpp load_nerfstudio_node.cpp
+               LIBS iif_scene)
 endif()

@@ -1,0 +1,74 @@
+// Shared by the scene.load_* node recipes: parameter -> LoadOptions, running a loader with the
+// node's progress / cancellation / warnings / metrics, and the file fingerprint.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "iif/node.h"
+#include "scene/fipt_loader.h"
+#include "scene/load_common.h"
+
+namespace iif::scene {
+
+// Declares the parameters both loaders share.
+inline NodeSchema& add_common_load_params(NodeSchema& s) {
+  return s.param_string("path", std::nullopt, "scene folder (relative paths resolve against the working directory)")
+      .param_enum("object_from", "group", {"group", "material"},
+                  "OBJ meshes: object ids from `o`/`g` groups or from `usemtl` materials")
+      .param_enum("nan_policy", "refuse", {"refuse", "sanitize"},
+                  "NaN/Inf in an EXR: refuse the scene, or replace by 0 with a counted warning")
+      .param_int("max_views", 0, 0, 1e6, "load only the first N views (0 = all)")
+      .param_int("scale_down", 1, 1, 64, "downsample every per-view image by this integer factor (box filter)")
+      .param_int("index_offset", 0, -1e6, 1e6,
+                 "object id maps: written value v is mesh object v - index_offset; negative = background");
+}
+
+inline LoadOptions options_from_params(const nlohmann::json& p) {
+  LoadOptions o;
+  o.object_from = p.at("object_from").get<std::string>() == "material" ? ObjectFrom::Material : ObjectFrom::Group;
+  o.nan_policy = p.at("nan_policy").get<std::string>() == "sanitize" ? NanPolicy::Sanitize : NanPolicy::Refuse;
+  o.max_views = int(p.at("max_views").get<int64_t>());
+  o.scale_down = int(p.at("scale_down").get<int64_t>());
+  o.index_offset = int(p.at("index_offset").get<int64_t>());
+  if (p.contains("load_truth")) o.load_truth = p.at("load_truth").get<bool>();
+  if (p.contains("images")) {
+    auto k = p.at("images").get<std::string>();
+    o.images = k == "hdr" ? ImageKind::Hdr : k == "ldr" ? ImageKind::Ldr : ImageKind::Auto;
+  }
+  for (auto [key, field] : {std::pair{"transforms", &LoadOptions::transforms}, std::pair{"mesh", &LoadOptions::mesh},
+                            std::pair{"face_property", &LoadOptions::face_property},
+                            std::pair{"segmentation", &LoadOptions::segmentation},
+                            std::pair{"images_dir", &LoadOptions::images_dir}})
+    if (p.contains(key)) o.*field = p.at(key).get<std::string>();
+  return o;
+}
+
+template <class LoadFn>
+void run_loader(NodeContext& ctx, LoadFn&& load) {
+  const std::filesystem::path root = ctx.param<std::string>("path");
+  const LoadOptions opt = options_from_params(ctx.params());
+  LoadReport report;
+  std::shared_ptr<Scene> scene;
+  try {
+    scene = load(root, opt, report, [&](double f) {
+      ctx.check_cancelled();
+      ctx.progress(f, "loading views");
+    });
+  } catch (const LoadError& e) {
+    throw NodeError(e.what());
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw NodeError(root.string() + ": " + e.what());
+  }
+  for (const auto& w : report.warnings) ctx.warn(w);
+  ctx.metric("views", double(scene->views.size()));
+  ctx.metric("objects", double(scene->mesh.num_objects()));
+  ctx.metric("triangles", double(scene->mesh.triangles.size()));
+  ctx.metric("degenerate_triangles_dropped", double(report.degenerate_triangles));
+  ctx.metric("sanitized_values", double(report.sanitized_values));
+  ctx.metric("files_read", double(report.files.size()));
+  ctx.output("scene", std::move(scene));
+}
+
+}  // namespace iif::scene

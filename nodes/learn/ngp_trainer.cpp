@@ -14,6 +14,8 @@
 namespace iif {
 
 namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 constexpr int kSegStride = 19;  // per candidate: 12 albedo + 2 roughness + 2 metallic + 3 logits
 
 // Interleaves the low 10 bits of three integers (Morton / Z order).
@@ -149,6 +151,7 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
   const bool learn = config_.learn_alignment;
   const size_t P = slots_.size();
 
+  auto t0 = Clock::now();
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, P, 1),
       [&](const tbb::blocked_range<size_t>& r) {
@@ -220,6 +223,8 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
       },
       tbb::simple_partitioner());
 
+  timing_.rays += since(t0);
+  t0 = Clock::now();
   // Fixed-order reductions over slots.
   double data = 0, label = 0;
   std::fill(grads_.mlp.begin(), grads_.mlp.end(), 0.0f);
@@ -260,8 +265,11 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
                                                   grads_.roughness.data() + sk * 2, grads_.metallic.data() + sk * 2);
     }
   }
+  timing_.reduce += since(t0);
+  t0 = Clock::now();
   model_.grid.backward(xnorm_.data(), n, dfeat_.data(), grads_.grid.data(),
                        touched_.empty() ? nullptr : touched_.data());
+  timing_.grid_backward += since(t0);
 
   out.data = data / (double(valid) * kChannels);
   out.label = label / (double(valid) * kGroups);
@@ -274,6 +282,7 @@ LossTerms NgpTrainer::step(const TrainingRay* rays, size_t n, float lr, float ta
   const LossTerms loss = forward_backward(rays, n, tau_logit, tau_err);
   if (loss.rays == 0) return loss;
   ++t_;
+  const auto t0 = Clock::now();
   const AdamConfig& a = config_.adam;
   auto& gp = model_.grid.params();
   if (config_.lazy_grid_adam)
@@ -289,6 +298,7 @@ LossTerms NgpTrainer::step(const TrainingRay* rays, size_t n, float lr, float ta
     adam_update(align_.metallic.data(), grads_.metallic.data(), adam_metal_, align_.metallic.size(), lr, t_, a);
     adam_update(align_.logits.data(), grads_.logits.data(), adam_logits_, align_.logits.size(), lr, t_, a);
   }
+  timing_.adam += since(t0);
   return loss;
 }
 

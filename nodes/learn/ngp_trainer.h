@@ -133,6 +133,18 @@ class NgpTrainer {
   double rays_per_second() const { return rays_per_second_; }
   double train_seconds() const { return train_seconds_; }
   LossTerms last_epoch_loss() const { return last_epoch_; }
+  // Wall time spent in the parts of a step, summed over all steps (for the benchmark).
+  struct Timing {
+    double rays = 0;           // encode + MLP + losses, forward and backward, per slot
+    double reduce = 0;         // slot reductions + regulariser
+    double grid_backward = 0;  // table gradient scatter
+    double adam = 0;           // all optimiser updates
+  };
+  const Timing& timing() const { return timing_; }
+
+  // Jittered rays for the given pixels (what train() feeds step()); Morton-sorted when configured.
+  void sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epoch, int64_t step,
+                    std::vector<TrainingRay>& out);
 
   // Temperature and learning rate at a given step / epoch of the schedule.
   static float temperature(const NgpTrainConfig& c, float tau0, int64_t step);
@@ -142,9 +154,6 @@ class NgpTrainer {
   struct Slot;
   // Loss and gradient into grads_ (which must be zero on entry; the MLP part is overwritten).
   LossTerms forward_backward(const TrainingRay* rays, size_t n, float tau_logit, float tau_err);
-  void sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epoch, int64_t step,
-                    std::vector<TrainingRay>& out);
-
   const NgpProblem& problem_;
   NgpTrainConfig config_;
   NgpModel model_;
@@ -161,6 +170,7 @@ class NgpTrainer {
   size_t sanitised_ = 0, masked_total_ = 0;
   double rays_per_second_ = 0, train_seconds_ = 0;
   LossTerms last_epoch_;
+  Timing timing_;
 
  public:
   ~NgpTrainer();

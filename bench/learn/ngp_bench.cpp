@@ -1,0 +1,251 @@
+// NGP distribution matching benchmark (prints Markdown tables; numbers go to docs/benchmarks.md).
+//
+//   build-learn/bench/learn_ngp_bench [--threads N] [--quick] [--torch] [--no-scaling]
+//
+// 1. Throughput (rays/s of forward + backward + Adam, batch sampling and sorting included) at the
+//    published configuration (L 32, 2^19 entries, batch 65536, K 16), and, with --torch, the same
+//    configuration in bench/learn/torch_reference.py under /usr/bin/python3, same thread count;
+//    prints the ratio.
+// 2. Scaling with levels, table size and batch size, with a time breakdown per step.
+// 3. Dense vs lazy Adam on the hash table: time per step and albedo error against the truth of
+//    a textured synthetic scene (accuracy check of the lazy variant).
+// The synthetic scene: V views, each looking at a patch of one face of a box; 4 objects per view
+// (quadrants); K candidates with per-segment gain/offset errors, noise and one outlier candidate.
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "learn/ngp_trainer.h"
+
+using namespace iif;
+
+namespace {
+
+Vec3f truth_albedo(const Vec3f& p) {
+  return {0.2f + 0.6f * p.x, 0.5f + 0.25f * std::sin(9.0f * p.y + 3.0f * p.z), 0.3f + 0.4f * p.z * p.x};
+}
+
+struct Synthetic {
+  int V, W, H, K;
+  std::vector<std::vector<int32_t>> seg;
+  std::vector<std::vector<uint8_t>> cand;
+  NgpProblem problem;
+  std::optional<Alignment> init;
+
+  // Pixel (u, v) of view `view` -> a point on one face of the box [0.1, 0.9]^3.
+  Vec3f point(int view, float u, float v) const {
+    const int face = view % 6;
+    const float off = 0.1f * float((view / 6) % 4);
+    const float a = 0.1f + 0.5f * (u / W) + off, b = 0.1f + 0.5f * (v / H) + off;
+    const float c = face < 3 ? 0.1f : 0.9f;
+    switch (face % 3) {
+      case 0: return {c, a, b};
+      case 1: return {a, c, b};
+      default: return {a, b, c};
+    }
+  }
+
+  Synthetic(int V_, int W_, int H_, int K_) : V(V_), W(W_), H(H_), K(K_) {
+    Pcg32 rng(42, 1);
+    seg.assign(V, std::vector<int32_t>(size_t(W) * H));
+    cand.assign(V, std::vector<uint8_t>(size_t(K) * W * H * 5));
+    problem.K = K;
+    for (int v = 0; v < V; ++v) {
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) seg[v][size_t(y) * W + x] = 4 * v + (x >= W / 2) + 2 * (y >= H / 2);
+      for (int k = 0; k < K; ++k) {
+        float gain[4][3], off[4][3];
+        for (auto& g : gain)
+          for (float& e : g) e = 1.0f + 0.3f * (rng.uniform() - 0.5f);
+        for (auto& o : off)
+          for (float& e : o) e = 0.1f * (rng.uniform() - 0.5f);
+        const bool bad = k == K - 1 && K > 2;
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            const int o = (x >= W / 2) + 2 * (y >= H / 2);
+            const Vec3f a = truth_albedo(point(v, x + 0.5f, y + 0.5f));
+            uint8_t* p = &cand[v][((size_t(k) * H + y) * W + x) * 5];
+            for (int c = 0; c < 3; ++c) {
+              const float val = bad ? rng.uniform() : gain[o][c] * a[c] + off[o][c] + 0.04f * (rng.uniform() - 0.5f);
+              p[c] = uint8_t(std::lround(std::clamp(val, 0.0f, 1.0f) * 255.0f));
+            }
+            p[3] = uint8_t(80 + 40 * o + (rng.next_u32() & 7));
+            p[4] = uint8_t(o == 3 ? 220 : 5);
+          }
+      }
+      problem.views.push_back({W, H, seg[v].data(), cand[v].data()});
+      for (int o = 0; o < 4; ++o) problem.segment_object.push_back(-1);
+      for (int i = 0; i < W * H; ++i) problem.pixels.push_back({uint32_t(v), uint32_t(i)});
+    }
+    problem.cube = SceneCube::from_bounds(0.1f, 0.9f);
+    problem.sampler = [this](const RayRequest* req, size_t n, RayHit* out) {
+      for (size_t i = 0; i < n; ++i) out[i] = {point(int(req[i].view), req[i].u, req[i].v), -1, true};
+    };
+    const int S = 4 * V;
+    Alignment a;
+    a.S = S;
+    a.K = K;
+    for (int i = 0; i < S * K; ++i) {
+      a.albedo.insert(a.albedo.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
+      a.roughness.insert(a.roughness.end(), {1, 0});
+      a.metallic.insert(a.metallic.end(), {1, 0});
+      a.logits.insert(a.logits.end(), {0, 0, 0});
+    }
+    init.emplace(std::move(a));
+  }
+};
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+struct Throughput {
+  double rays_per_second, ms_rays, ms_reduce, ms_grid, ms_adam, ms_sample;
+};
+
+// Steps of `batch` rays after one warm-up step; sampling + sort included in the rate.
+Throughput measure(const Synthetic& syn, NgpTrainConfig c, int steps) {
+  NgpTrainer tr(syn.problem, c, *syn.init);
+  std::vector<TrainingRay> rays;
+  const size_t P = syn.problem.pixels.size();
+  Pcg32 rng(1, 2);
+  std::vector<NgpProblem::Pixel> px(size_t(c.batch));
+  auto one = [&](int s, double& sample_time) {
+    for (auto& p : px) p = syn.problem.pixels[rng.below(uint32_t(P))];
+    const double t0 = now();
+    tr.sample_batch(px.data(), px.size(), 0, s, rays);
+    sample_time += now() - t0;
+    tr.step(rays.data(), rays.size(), c.lr, 1.0f, 1.0f);
+  };
+  double ignored = 0, sample = 0;
+  one(0, ignored);
+  const auto before = tr.timing();
+  const double t0 = now();
+  for (int s = 1; s <= steps; ++s) one(s, sample);
+  const double dt = now() - t0;
+  const auto& t = tr.timing();
+  const double k = 1000.0 / steps;
+  return {double(c.batch) * steps / dt, (t.rays - before.rays) * k, (t.reduce - before.reduce) * k,
+          (t.grid_backward - before.grid_backward) * k, (t.adam - before.adam) * k, sample * k};
+}
+
+void print_row(const char* label, const Throughput& t) {
+  std::printf("| %s | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label, t.rays_per_second, t.ms_rays, t.ms_reduce,
+              t.ms_grid, t.ms_adam, t.ms_sample);
+}
+void print_header(const char* what) {
+  std::printf("\n| %s | rays/s | ms rays fwd+bwd | ms reduce | ms table scatter | ms Adam | ms sampling |\n"
+              "|---|---|---|---|---|---|---|\n",
+              what);
+}
+
+double run_torch(const NgpTrainConfig& c, int K, int S, int threads, int steps) {
+  char cmd[512];
+  std::snprintf(cmd, sizeof cmd,
+                "/usr/bin/python3 %s/bench/learn/torch_reference.py --levels %d --log2_table %d --batch %d --K %d "
+                "--segments %d --threads %d --steps %d",
+                IIF_SOURCE_DIR, c.grid.levels, c.grid.log2_table, c.batch, K, S, threads, steps);
+  FILE* f = popen(cmd, "r");
+  if (!f) return 0;
+  char line[256];
+  double rps = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, "rays_per_second:", 16) == 0) rps = std::atof(line + 16);
+  pclose(f);
+  return rps;
+}
+
+// Albedo L1 error of the trained field at all pixel centres vs the truth.
+double albedo_error(const Synthetic& syn, const NgpTrainer& tr) {
+  std::vector<Vec3f> pts;
+  for (const auto& p : syn.problem.pixels) pts.push_back(syn.point(int(p.view), p.pixel % syn.W + 0.5f, float(p.pixel / syn.W) + 0.5f));
+  std::vector<PredictedLaplace> pred(pts.size());
+  tr.model().predict(pts.data(), pts.size(), pred.data());
+  double e = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const Vec3f a = truth_albedo(pts[i]);
+    for (int c = 0; c < 3; ++c) e += std::fabs(pred[i].mu[c] - a[c]);
+  }
+  return e / (3.0 * pts.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 2;
+  bool quick = false, torch = false, scaling = true;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--torch")) torch = true;
+    else if (!std::strcmp(argv[i], "--no-scaling")) scaling = false;
+  }
+  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  std::printf("NGP distribution matching benchmark, %d threads%s\n", threads, quick ? " (quick)" : "");
+  const int K = 16;
+  Synthetic syn(48, 160, 120, K);  // 921 600 pixels, 192 segments
+  const int S = 4 * syn.V;
+  const int steps = quick ? 2 : 4;
+
+  NgpTrainConfig base;  // the published configuration
+  print_header("published config (L 32, 2^19, batch 65536, K 16)");
+  const Throughput ours = measure(syn, base, steps);
+  print_row("ours", ours);
+  if (torch) {
+    const double t = run_torch(base, K, S, threads, quick ? 1 : 2);
+    std::printf("\ntorch reference (same config, %d threads): %.0f rays/s; ours / torch = %.1fx\n", threads, t,
+                t > 0 ? ours.rays_per_second / t : 0.0);
+  }
+  NgpTrainConfig lazy = base;
+  lazy.lazy_grid_adam = true;
+  print_row("ours, lazy Adam", measure(syn, lazy, steps));
+  NgpTrainConfig unsorted = base;
+  unsorted.sort_batch = false;
+  print_row("ours, unsorted batch", measure(syn, unsorted, steps));
+
+  if (scaling) {
+    print_header("levels (2^19, batch 65536)");
+    for (int L : {8, 16, 24, 32}) {
+      NgpTrainConfig c = base;
+      c.grid.levels = L;
+      print_row(("L " + std::to_string(L)).c_str(), measure(syn, c, steps));
+    }
+    print_header("log2 table (L 32, batch 65536)");
+    for (int T : {14, 16, 18, 19, 20}) {
+      NgpTrainConfig c = base;
+      c.grid.log2_table = T;
+      print_row(("2^" + std::to_string(T)).c_str(), measure(syn, c, steps));
+    }
+    print_header("batch (L 32, 2^19)");
+    for (int B : {4096, 16384, 65536, 131072}) {
+      NgpTrainConfig c = base;
+      c.batch = B;
+      print_row(("batch " + std::to_string(B)).c_str(), measure(syn, c, std::max(steps, 65536 * steps / B / 2)));
+    }
+  }
+
+  // Dense vs lazy Adam: accuracy of a short training on a smaller copy of the scene.
+  std::printf("\n| hash-table optimiser | albedo L1 vs truth | seconds |\n|---|---|---|\n");
+  Synthetic small(24, 80, 60, 8);
+  for (bool lz : {false, true}) {
+    NgpTrainConfig c;
+    c.grid.log2_table = 17;
+    c.batch = 8192;
+    c.epochs = quick ? 3 : 6;
+    c.lr_halving_epochs = quick ? 1 : 2;
+    c.tau_interval = 10;
+    c.lazy_grid_adam = lz;
+    NgpTrainer tr(small.problem, c, *small.init);
+    const double t0 = now();
+    tr.train();
+    std::printf("| %s | %.4f | %.1f |\n", lz ? "lazy Adam" : "dense Adam", albedo_error(small, tr), now() - t0);
+  }
+  return 0;
+}

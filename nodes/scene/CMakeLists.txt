@@ -8,6 +8,8 @@ target_link_libraries(iif_nodes PUBLIC iif_scene)
 iif_add_nodes(${CMAKE_CURRENT_SOURCE_DIR}/load_fipt_node.cpp ${CMAKE_CURRENT_SOURCE_DIR}/load_nerfstudio_node.cpp)
 
 if(IIF_BUILD_TESTS)
+  iif_add_test(scene_load_common_test SOURCES load_common_test.cpp LIBS iif_scene)
+  iif_add_test(scene_mesh_load_test SOURCES mesh_load_test.cpp LIBS iif_scene)
   iif_add_test(scene_fipt_loader_test SOURCES fipt_loader_test.cpp LIBS iif_scene)
   iif_add_test(scene_nerfstudio_loader_test SOURCES nerfstudio_loader_test.cpp LIBS iif_scene)
   # The node recipes are compiled into the test itself, so it does not need every area's nodes.

@@ -1,0 +1,36 @@
+# Inverse path tracing (METHOD §5-7): surface light field, emitter detection + lighting solve,
+# light-transport cache, per-object parameter fit with the camera response. Domain code is the
+# iif_ipt library; node recipes (ipt.*) join iif_nodes.
+find_package(Imath CONFIG REQUIRED)
+
+add_library(iif_ipt STATIC
+  camera_response.cpp
+  surface_light_field.cpp
+  training_pixels.cpp
+  emitter_geometry.cpp
+  emitter_detection.cpp
+  nnls.cpp
+  lighting_solve.cpp
+  transport_cache.cpp
+  parameter_fit.cpp
+  per_object_field.cpp
+  shading_points.cpp)
+target_include_directories(iif_ipt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(iif_ipt PUBLIC iif_render iif_fusion iif_scene iif_core TBB::tbb PRIVATE Imath::Imath iif_warnings)
+target_link_libraries(iif_nodes PUBLIC iif_ipt)
+
+iif_add_nodes(
+  surface_light_field_node.cpp
+  lighting_node.cpp
+  transport_cache_node.cpp
+  parameter_fit_node.cpp)
+
+if(IIF_BUILD_TESTS)
+  iif_add_test(ipt_camera_response_test SOURCES camera_response_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_nnls_test SOURCES nnls_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_surface_light_field_test SOURCES surface_light_field_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_lighting_solve_test SOURCES lighting_solve_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
+endif()

@@ -1,0 +1,53 @@
+#include "ipt/emitter_detection.h"
+
+#include "ipt/surface_light_field.h"
+
+namespace iif::ipt {
+
+TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf) {
+  const size_t T = scene.mesh.triangles.size();
+  std::vector<double> px(3 * T, 0.0), rad(3 * T, 0.0);
+  TriangleObservations o;
+  o.count.assign(T, 0);
+  for (size_t v = 0; v < gb.views.size() && v < scene.views.size(); ++v) {
+    const auto& g = gb.views[v];
+    const auto& view = scene.views[v];
+    if (view.image.width != g.width || view.image.height != g.height) continue;
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const GSample& s = g.at(x, y);
+        if (!s.valid() || size_t(s.prim) >= T) continue;
+        Vec3f p = rgb_at(view.image, x, y), r = observed_radiance(scene, view, x, y, crf);
+        for (int c = 0; c < 3; ++c) {
+          px[3 * s.prim + c] += p[c];
+          rad[3 * s.prim + c] += r[c];
+        }
+        o.count[s.prim]++;
+      }
+  }
+  o.mean_pixel.assign(T, Vec3f(0));
+  o.mean_radiance.assign(T, Vec3f(0));
+  for (size_t t = 0; t < T; ++t) {
+    if (!o.count[t]) continue;
+    double n = o.count[t];
+    o.mean_pixel[t] = Vec3f(float(px[3 * t] / n), float(px[3 * t + 1] / n), float(px[3 * t + 2] / n));
+    o.mean_radiance[t] = Vec3f(float(rad[3 * t] / n), float(rad[3 * t + 1] / n), float(rad[3 * t + 2] / n));
+  }
+  return o;
+}
+
+DetectedEmitters detect_emitters(const Scene& scene, const TriangleObservations& obs, const DetectionOptions& o) {
+  DetectedEmitters d;
+  for (size_t t = 0; t < obs.count.size(); ++t) {
+    if (obs.count[t] < std::max<uint32_t>(o.min_pixels, 1)) continue;
+    bool emits = scene.ldr ? max_component(obs.mean_pixel[t]) > o.ldr_threshold
+                           : max_component(obs.mean_radiance[t]) > o.hdr_threshold;
+    if (emits) {
+      d.triangles.push_back(uint32_t(t));
+      d.initial_radiance.push_back(obs.mean_radiance[t]);
+    }
+  }
+  return d;
+}
+
+}  // namespace iif::ipt

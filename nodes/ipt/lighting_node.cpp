@@ -1,0 +1,154 @@
+// ipt.lighting — emitter detection and the lighting solve (METHOD §5)
+// -----------------------------------------------------------------------------------------
+// Detection: per triangle the mean of the pixels whose centre ray hits it; an emitter when the
+// maximum channel exceeds `ldr_threshold` (0.99, saturated) for LDR input, or `hdr_threshold`
+// (radiance) for HDR input. Solve: one RGB emission per emitter triangle, Le = max(theta, 0),
+// double-sided, with the materials frozen at the field's base means (identity per-object
+// transforms). Each training pixel is rendered with one bounce (NEE on the emitters + BRDF
+// sampling, power-heuristic MIS; a BRDF ray hitting a non-emitter returns the SLF value and
+// stops), `spp` samples. The result is linear in Le, so the renderer records a sparse transport
+// matrix once and the emission is found by
+//   method = "linear"     weighted non-negative least squares in radiance space on the
+//                         unclamped pixels (weights (exposure CRF')^2: first-order LDR MSE)
+//   method = "iterative"  Adam on MSE(clamp(CRF(L), 0, 0.9), clamp(LDR, 0, 0.9))
+// (`compare` runs both and publishes both losses and times). Emitters that no pixel constrains
+// are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the
+// strongest; the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
+//
+// Parameters: method, spp (128), ldr_threshold, hdr_threshold, prune_fraction (0.05),
+//   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
+//   gamma (LDR response guess without camera_response), compare.
+// Metrics: emitters_detected, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
+//   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare).
+#include <chrono>
+
+#include "iif/registry.h"
+#include "ipt/emitter_detection.h"
+#include "ipt/lighting_solve.h"
+#include "ipt/node_common.h"
+#include "ipt/shading_points.h"
+
+namespace iif::ipt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+NodeDef make_lighting_node() {
+  NodeSchema s("ipt.lighting", 1, "detects emitting triangles and solves their RGB emission with materials frozen");
+  s.input("scene", "Scene")
+      .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
+      .input("slf", "SurfaceLightField", "indirect light")
+      .input("materials", "MaterialField", "frozen base materials (fused field)")
+      .optional_input("camera_response", "CameraResponse", "LDR response; default x^(1/gamma)")
+      .output("emitters", "EmitterSet")
+      .param_enum("method", "linear", {"linear", "iterative"}, "how the emission is solved")
+      .param_int("spp", 128, 1, 65536, "one-bounce samples per training pixel")
+      .param_float("ldr_threshold", 0.99, 0, 1, "LDR: a triangle emits when its mean pixel max channel exceeds this")
+      .param_float("hdr_threshold", 1.0, 0, 1e9, "HDR: a triangle emits when its mean radiance max channel exceeds this")
+      .param_float("prune_fraction", 0.05, 0, 1, "prune emitters below this fraction of the strongest")
+      .param_int("iterations", 300, 1, 100000, "iterative method: Adam steps")
+      .param_float("learning_rate", 0.05, 1e-6, 10, "iterative method: Adam step, relative to the initial emission")
+      .param_int("max_pixels", 65536, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
+      .param_int("pixel_stride", 1, 1, 1024, "training-pixel grid stride (at least)")
+      .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response")
+      .param_bool("compare", false, "run both methods and publish their losses and times");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto g = ctx.require<GBuffers>("gbuffers");
+    auto slf = ctx.require<SurfaceLightField>("slf");
+    auto field = ctx.require<MaterialField>("materials");
+    check_gbuffers(*scene, *g, ctx);
+    auto crf_in = ctx.input_as<CameraResponse>("camera_response");
+    LightingOptions lo;
+    lo.ldr = scene->ldr;
+    lo.crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
+    lo.iterations = int(ctx.param<int64_t>("iterations"));
+    lo.learning_rate = ctx.param<double>("learning_rate");
+
+    DetectionOptions dopt;
+    dopt.ldr_threshold = float(ctx.param<double>("ldr_threshold"));
+    dopt.hdr_threshold = float(ctx.param<double>("hdr_threshold"));
+    auto obs = observe_triangles(*scene, *g, lo.crf);
+    auto det = detect_emitters(*scene, obs, dopt);
+    ctx.metric("emitters_detected", double(det.triangles.size()));
+    auto out = std::make_shared<EmitterSet>();
+    if (det.triangles.empty()) {
+      ctx.warn(std::string("no emitter detected (no triangle's mean ") + (scene->ldr ? "pixel" : "radiance") +
+               " exceeds the threshold): emitters too dim or not in view; the scene is lit by the SLF only");
+      ctx.skip("no emitter detected: nothing to solve");
+      ctx.metric("emitters_kept", 0);
+      ctx.output("emitters", out);
+      return;
+    }
+
+    auto t0 = Clock::now();
+    auto sel = select_training_pixels(*g, int(ctx.param<int64_t>("pixel_stride")),
+                                      size_t(ctx.param<int64_t>("max_pixels")));
+    auto pts = make_shading_points(*scene, *g, sel, field.get());
+    RayScene rays(scene->mesh);
+    EmitterGeometry em(scene->mesh, det.triangles);
+    const int spp = int(ctx.param<int64_t>("spp"));
+    ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels");
+    TransportMatrix T = build_transport(rays, em, *slf, pts, spp, ctx.seed());
+    ctx.metric("seconds_transport", since(t0));
+    ctx.metric("pixels", double(pts.size()));
+    ctx.metric("rays", double(pts.size()) * spp * 2);  // NEE shadow ray + BRDF ray per sample
+    ctx.check_cancelled();
+
+    auto sig = emitter_signal(T);
+    std::vector<uint8_t> active(det.triangles.size(), 0);
+    size_t no_signal = 0;
+    for (size_t e = 0; e < active.size(); ++e) {
+      active[e] = sig[e] > 0;
+      no_signal += !active[e];
+    }
+    const std::string method = ctx.param<std::string>("method");
+    auto solve = [&](const std::string& m, const std::vector<uint8_t>& act, const std::vector<Vec3f>& init) {
+      return m == "linear" ? solve_linear(T, pts, lo, act) : solve_iterative(T, pts, lo, act, init);
+    };
+    if (ctx.param<bool>("compare")) {
+      for (std::string m : {"linear", "iterative"}) {
+        auto t = Clock::now();
+        auto le = solve(m, active, det.initial_radiance);
+        ctx.metric(m + "_seconds", since(t));
+        ctx.metric(m + "_loss", lighting_loss(T, pts, le, lo));
+      }
+    }
+    auto t1 = Clock::now();
+    auto le = solve(method, active, det.initial_radiance);
+    float strongest = 0;
+    for (size_t e = 0; e < le.size(); ++e) strongest = std::max(strongest, max_component(le[e]));
+    size_t dim = 0;
+    const float cut = float(ctx.param<double>("prune_fraction")) * strongest;
+    for (size_t e = 0; e < le.size(); ++e)
+      if (active[e] && !(max_component(le[e]) >= cut && max_component(le[e]) > 0)) {
+        active[e] = 0;
+        ++dim;
+      }
+    if (dim) le = solve(method, active, le);  // re-solve without the pruned ones
+    ctx.metric("seconds_solve", since(t1));
+    for (size_t e = 0; e < le.size(); ++e) {
+      if (active[e]) {
+        out->emitters.triangles.push_back(det.triangles[e]);
+        out->emitters.radiance.push_back(le[e]);
+      } else {
+        out->pruned.push_back(det.triangles[e]);
+      }
+    }
+    ctx.metric("emitters_kept", double(out->emitters.triangles.size()));
+    ctx.metric("pruned_no_signal", double(no_signal));
+    ctx.metric("pruned_dim", double(dim));
+    ctx.metric("loss", lighting_loss(T, pts, le, lo));
+    if (no_signal) ctx.info(std::to_string(no_signal) + " detected emitters receive no signal from any training pixel: pruned");
+    ctx.output("emitters", out);
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_TYPE(EmitterSet);
+IIF_REGISTER_TYPE(CameraResponse);
+IIF_REGISTER_NODE(make_lighting_node);
+}  // namespace iif::ipt

@@ -1,0 +1,240 @@
+#include "ipt/lighting_solve.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/rng.h"
+#include "ipt/nnls.h"
+
+namespace iif::ipt {
+
+Vec3f TransportMatrix::radiance(size_t p, const std::vector<Vec3f>& le) const {
+  Vec3f L = indirect[p];
+  for (uint64_t k = row_ptr[p]; k < row_ptr[p + 1]; ++k) L += val[k] * le[col[k]];
+  return L;
+}
+
+namespace {
+
+void add_entry(std::vector<std::pair<uint32_t, Vec3f>>& row, uint32_t e, const Vec3f& v) {
+  for (auto& [c, x] : row)
+    if (c == e) {
+      x += v;
+      return;
+    }
+  row.emplace_back(e, v);
+}
+
+}  // namespace
+
+TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em, const SurfaceLightField& slf,
+                                const std::vector<ShadingPoint>& points, int spp, uint64_t seed) {
+  const size_t n = points.size();
+  std::vector<std::vector<std::pair<uint32_t, Vec3f>>> rows(n);
+  std::vector<Vec3f> indirect(n, Vec3f(0));
+  const float eps = rays.scene_epsilon();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& range) {
+    enable_ftz_daz();
+    for (size_t p = range.begin(); p < range.end(); ++p) {
+      const ShadingPoint& sp = points[p];
+      auto& row = rows[p];
+      int own = sp.prim >= 0 ? em.of_prim(uint32_t(sp.prim)) : -1;
+      if (own >= 0) {
+        row.emplace_back(uint32_t(own), Vec3f(1));
+        continue;
+      }
+      Pcg32 rng(seed, p);
+      const Vec3f origin = sp.position + sp.normal * eps;
+      Vec3f ind(0);
+      const float inv = 1.0f / float(spp);
+      for (int s = 0; s < spp; ++s) {
+        // Next-event estimation.
+        if (!em.empty()) {
+          float us = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+          LightSample ls = em.sample(us, u1, u2);
+          Vec3f d = ls.point - origin;
+          float dist = length(d);
+          if (dist > 0 && ls.pdf_area > 0) {
+            Vec3f wi = d / dist;
+            float cos_s = dot(sp.normal, wi);
+            float pdf_l = em.pdf_solid_angle(ls.emitter, origin, ls.point, ls.normal);
+            if (cos_s > 0 && pdf_l > 0 && !rays.occluded(origin, wi, dist * (1 - 1e-4f) - eps)) {
+              Vec3f f = brdf_eval(sp.brdf, sp.normal, sp.wo, wi);
+              float pdf_b = brdf_pdf(sp.brdf, sp.normal, sp.wo, wi);
+              float w = power_heuristic(pdf_l, pdf_b);
+              add_entry(row, uint32_t(ls.emitter), f * (cos_s * w / pdf_l * inv));
+            }
+          }
+        }
+        // BRDF sampling.
+        float u1 = rng.uniform(), u2 = rng.uniform(), ul = rng.uniform();
+        BrdfSample bs;
+        if (!brdf_sample(sp.brdf, sp.normal, sp.wo, u1, u2, ul, bs) || !(bs.pdf > 0)) continue;
+        Hit h = rays.intersect(Ray{origin, bs.wi});
+        if (!h.valid) continue;
+        Vec3f y = origin + bs.wi * h.t;
+        int e = em.of_prim(h.prim);
+        if (e >= 0) {
+          float pdf_l = em.pdf_solid_angle(e, origin, y, h.ng);
+          float w = power_heuristic(bs.pdf, pdf_l);
+          add_entry(row, uint32_t(e), bs.weight * (w * inv));
+        } else {
+          ind += bs.weight * slf.lookup(y) * inv;
+        }
+      }
+      indirect[p] = ind;
+      std::sort(row.begin(), row.end(), [](auto& a, auto& b) { return a.first < b.first; });
+    }
+  });
+  TransportMatrix T;
+  T.emitters = em.size();
+  T.indirect = std::move(indirect);
+  for (size_t p = 0; p < n; ++p) {
+    for (auto& [c, v] : rows[p]) {
+      T.col.push_back(c);
+      T.val.push_back(v);
+    }
+    T.row_ptr.push_back(T.col.size());
+  }
+  return T;
+}
+
+namespace {
+
+float channel(const Vec3f& v, int c) { return v[c]; }
+
+}  // namespace
+
+double lighting_loss(const TransportMatrix& T, const std::vector<ShadingPoint>& points, const std::vector<Vec3f>& le,
+                     const LightingOptions& o) {
+  double sum = 0;
+  for (size_t p = 0; p < T.rows(); ++p) {
+    Vec3f L = T.radiance(p, le);
+    for (int c = 0; c < 3; ++c) {
+      double d;
+      if (o.ldr) {
+        float pred = o.crf.apply(c, points[p].exposure * channel(L, c));
+        d = std::min(pred, o.clamp) - std::clamp(channel(points[p].observed, c), 0.0f, o.clamp);
+      } else {
+        d = channel(L, c) - channel(points[p].observed, c);
+      }
+      sum += d * d;
+    }
+  }
+  return T.rows() ? sum / double(3 * T.rows()) : 0.0;
+}
+
+std::vector<double> emitter_signal(const TransportMatrix& T) {
+  std::vector<double> s(T.emitters, 0.0);
+  for (size_t k = 0; k < T.col.size(); ++k) {
+    const Vec3f& v = T.val[k];
+    s[T.col[k]] += double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z;
+  }
+  return s;
+}
+
+std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                const LightingOptions& o, const std::vector<uint8_t>& active) {
+  const int E = int(T.emitters);
+  std::vector<Vec3f> le(E, Vec3f(0));
+  // Compact index over active emitters.
+  std::vector<int> idx(E, -1);
+  int n = 0;
+  for (int e = 0; e < E; ++e)
+    if (active[e]) idx[e] = n++;
+  if (n == 0) return le;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
+    for (size_t p = 0; p < T.rows(); ++p) {
+      float obs = channel(points[p].observed, c);
+      double y, w;
+      if (o.ldr) {
+        if (obs >= o.clamp) continue;  // clamped: only a lower bound, left out of the linear system
+        float ex = points[p].exposure;
+        y = o.crf.inverse(c, obs) / ex;
+        double slope = o.crf.derivative(c, ex * float(y)) * ex;
+        w = slope * slope;
+      } else {
+        y = obs;
+        w = 1;
+      }
+      double r = y - channel(T.indirect[p], c);
+      for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i) {
+        int a = idx[T.col[i]];
+        if (a < 0) continue;
+        double ta = channel(T.val[i], c);
+        b[a] += w * ta * r;
+        for (uint64_t j = T.row_ptr[p]; j < T.row_ptr[p + 1]; ++j) {
+          int bb = idx[T.col[j]];
+          if (bb >= 0) A[size_t(a) * n + bb] += w * ta * channel(T.val[j], c);
+        }
+      }
+    }
+    double diag = 0;
+    for (int i = 0; i < n; ++i) diag += A[size_t(i) * n + i];
+    diag /= n;
+    for (int i = 0; i < n; ++i)
+      if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
+    NnlsResult r = nnls_normal_equations(A, b, n, 20000, 1e-9);
+    for (int e = 0; e < E; ++e)
+      if (idx[e] >= 0) le[e][c] = float(r.x[idx[e]]);
+  }
+  return le;
+}
+
+std::vector<Vec3f> solve_iterative(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                   const LightingOptions& o, const std::vector<uint8_t>& active,
+                                   std::vector<Vec3f> theta, std::vector<double>* loss_curve) {
+  const size_t E = T.emitters;
+  theta.resize(E, Vec3f(0));
+  float scale = 1e-3f;
+  for (size_t e = 0; e < E; ++e) scale = std::max(scale, max_component(theta[e]));
+  const double lr = o.learning_rate * scale, b1 = 0.9, b2 = 0.999;
+  std::vector<double> m(3 * E, 0.0), v(3 * E, 0.0), g(3 * E);
+  std::vector<Vec3f> le(E);
+  const double norm = T.rows() ? 1.0 / double(3 * T.rows()) : 0.0;
+  for (int it = 0; it < o.iterations; ++it) {
+    for (size_t e = 0; e < E; ++e) le[e] = active[e] ? vmax(theta[e], Vec3f(0)) : Vec3f(0);
+    std::fill(g.begin(), g.end(), 0.0);
+    double loss = 0;
+    for (size_t p = 0; p < T.rows(); ++p) {
+      Vec3f L = T.radiance(p, le);
+      float dL[3];
+      for (int c = 0; c < 3; ++c) {
+        double d, dd;
+        if (o.ldr) {
+          float ex = points[p].exposure, x = ex * channel(L, c);
+          float pred = o.crf.apply(c, x);
+          d = std::min(pred, o.clamp) - std::clamp(channel(points[p].observed, c), 0.0f, o.clamp);
+          bool live = pred < o.clamp && x > 0 && x < 1;
+          dd = live ? 2 * d * o.crf.derivative(c, x) * ex : 0.0;
+        } else {
+          d = channel(L, c) - channel(points[p].observed, c);
+          dd = 2 * d;
+        }
+        loss += d * d;
+        dL[c] = float(dd * norm);
+      }
+      for (uint64_t k = T.row_ptr[p]; k < T.row_ptr[p + 1]; ++k)
+        for (int c = 0; c < 3; ++c) g[3 * T.col[k] + c] += double(dL[c]) * channel(T.val[k], c);
+    }
+    if (loss_curve) loss_curve->push_back(loss * norm);
+    double bc1 = 1 - std::pow(b1, it + 1), bc2 = 1 - std::pow(b2, it + 1);
+    for (size_t e = 0; e < E; ++e) {
+      if (!active[e]) continue;
+      for (int c = 0; c < 3; ++c) {
+        size_t i = 3 * e + c;
+        double gi = theta[e][c] > 0 ? g[i] : std::min(g[i], 0.0);  // max(theta, 0): only a push up revives it
+        m[i] = b1 * m[i] + (1 - b1) * gi;
+        v[i] = b2 * v[i] + (1 - b2) * gi * gi;
+        theta[e][c] -= float(lr * (m[i] / bc1) / (std::sqrt(v[i] / bc2) + 1e-12));
+      }
+    }
+  }
+  for (size_t e = 0; e < E; ++e) le[e] = active[e] ? vmax(theta[e], Vec3f(0)) : Vec3f(0);
+  return le;
+}
+
+}  // namespace iif::ipt

@@ -1,0 +1,109 @@
+#include "ipt/lighting_solve.h"
+
+#include <gtest/gtest.h>
+
+#include "render/path_tracer.h"
+#include "render/test_meshes.h"
+
+using namespace iif;
+using namespace iif::ipt;
+
+namespace {
+
+struct ConstantMaterial : MaterialSource {
+  BrdfParams p;
+  BrdfParams at(const Vec3f&, uint32_t, int32_t) const override { return p; }
+};
+
+// Light panel triangles of make_room: object 1.
+std::vector<uint32_t> light_triangles(const Mesh& m) {
+  std::vector<uint32_t> t;
+  for (uint32_t i = 0; i < m.triangles.size(); ++i)
+    if (m.object_id[i] == 1) t.push_back(i);
+  return t;
+}
+
+// Floor points (y = 1.5, normal -y) seen from a camera near the ceiling.
+std::vector<ShadingPoint> floor_points(const RayScene& rays, const BrdfParams& mat, int n) {
+  std::vector<ShadingPoint> pts;
+  Vec3f eye{0.3f, -1.0f, -2.0f};
+  for (int i = 0; i < n; ++i) {
+    Vec3f target{-2.0f + 4.0f * float(i) / float(n - 1), 1.5f, -1.0f + 0.4f * float(i % 3)};
+    Ray r{eye, normalize(target - eye)};
+    Hit h = rays.intersect(r);
+    if (!h.valid) continue;
+    ShadingPoint p;
+    p.position = eye + r.dir * h.t;
+    p.normal = dot(h.ng, r.dir) < 0 ? h.ng : -h.ng;
+    p.wo = -r.dir;
+    p.brdf = mat;
+    p.prim = int32_t(h.prim);
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+}  // namespace
+
+// With an empty SLF, T * Le is the direct light at the point; the render module's path tracer
+// with max_depth 1 computes the same quantity independently.
+TEST(LightingSolve, TransportMatchesPathTracerDirectLight) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> le(tris.size(), Vec3f(5, 4, 3));
+  auto slf = SurfaceLightField::from_points({}, {}, 8, Vec3f(-4), 8);
+  ConstantMaterial mat;
+  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.4f, 0.3f};
+  auto pts = floor_points(rays, mat.p, 6);
+  ASSERT_GE(pts.size(), 5u);
+  TransportMatrix T = build_transport(rays, em, *slf, pts, 4096, 1);
+
+  Emitters e{tris, le};
+  PathTracer pt(rays, mat, e);
+  PathTracerOptions opt;
+  opt.spp = 1;
+  opt.max_depth = 1;
+  Vec3f eye{0.3f, -1.0f, -2.0f};
+  for (size_t p = 0; p < pts.size(); ++p) {
+    Vec3f mine = T.radiance(p, le);
+    Vec3f ref(0);
+    const int N = 8192;
+    for (int s = 0; s < N; ++s) ref += pt.radiance(Ray{eye, normalize(pts[p].position - eye)}, opt, uint64_t(p) * N + s);
+    ref = ref / float(N);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mine[c], ref[c], 0.03f * ref[c] + 1e-3f) << "point " << p << " ch " << c;
+  }
+}
+
+// Observations made from the transport itself: both solvers recover the emission.
+TEST(LightingSolve, LinearAndIterativeRecoverEmission) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> truth(tris.size(), Vec3f(3, 2.5f, 2));
+  std::vector<Vec3f> slf_pts{{0, 1.5f, 0}}, slf_val{{0.05f, 0.05f, 0.05f}};
+  auto slf = SurfaceLightField::from_points(slf_pts, slf_val, 4, Vec3f(-4), 8);
+  auto pts = floor_points(rays, BrdfParams{Vec3f(0.5f), 0.8f, 0.0f}, 40);
+  TransportMatrix T = build_transport(rays, em, *slf, pts, 64, 3);
+  LightingOptions o;
+  o.ldr = true;
+  for (size_t p = 0; p < pts.size(); ++p) {
+    Vec3f L = T.radiance(p, truth);
+    pts[p].exposure = 1;
+    for (int c = 0; c < 3; ++c) pts[p].observed[c] = o.crf.apply(c, L[c]);
+  }
+  std::vector<uint8_t> active(tris.size(), 1);
+  auto lin = solve_linear(T, pts, o, active);
+  for (size_t e = 0; e < tris.size(); ++e)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(lin[e][c], truth[e][c], 0.05f * truth[e][c]);
+  EXPECT_LT(lighting_loss(T, pts, lin, o), 1e-5);
+  o.iterations = 400;
+  std::vector<double> curve;
+  auto it = solve_iterative(T, pts, o, active, std::vector<Vec3f>(tris.size(), Vec3f(1)), &curve);
+  EXPECT_LT(curve.back(), curve.front());
+  EXPECT_LT(lighting_loss(T, pts, it, o), 1e-4);
+  auto sig = emitter_signal(T);
+  for (double s : sig) EXPECT_GT(s, 0);
+}

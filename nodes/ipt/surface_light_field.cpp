@@ -1,0 +1,164 @@
+#include "ipt/surface_light_field.h"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+
+namespace iif::ipt {
+
+Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf) {
+  Vec3f c = rgb_at(view.image, x, y);
+  if (!scene.ldr) return c;
+  float e = view.exposure > 0 ? view.exposure : 1.0f;
+  return Vec3f(crf.inverse(0, c.x), crf.inverse(1, c.y), crf.inverse(2, c.z)) / e;
+}
+
+namespace {
+uint32_t hash_key(uint32_t k) {
+  k ^= k >> 16;
+  k *= 0x7feb352du;
+  k ^= k >> 15;
+  k *= 0x846ca68bu;
+  k ^= k >> 16;
+  return k;
+}
+}  // namespace
+
+std::shared_ptr<SurfaceLightField> SurfaceLightField::from_points(const std::vector<Vec3f>& points,
+                                                 const std::vector<Vec3f>& radiance, int resolution,
+                                                 Vec3f cube_min, float cube_size) {
+  if (resolution < 1 || resolution > 1024) throw std::invalid_argument("SurfaceLightField: resolution in [1, 1024]");
+  if (points.size() != radiance.size()) throw std::invalid_argument("SurfaceLightField: points/radiance sizes differ");
+  auto fp = std::make_shared<SurfaceLightField>();
+  SurfaceLightField& f = *fp;
+  f.res_ = resolution;
+  f.lo_ = cube_min;
+  f.size_ = cube_size > 0 ? cube_size : 1.0f;
+  std::vector<std::pair<uint32_t, uint32_t>> kp;  // key, point index
+  kp.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    int64_t k = f.key_of(points[i]);
+    if (k >= 0 && is_finite(radiance[i])) kp.emplace_back(uint32_t(k), uint32_t(i));
+  }
+  std::sort(kp.begin(), kp.end());  // (key, index): fixed summation order, deterministic
+  for (size_t i = 0; i < kp.size();) {
+    size_t j = i;
+    double s[3] = {0, 0, 0};
+    for (; j < kp.size() && kp[j].first == kp[i].first; ++j) {
+      const Vec3f& r = radiance[kp[j].second];
+      s[0] += r.x, s[1] += r.y, s[2] += r.z;
+    }
+    double n = double(j - i);
+    f.keys_.push_back(kp[i].first);
+    f.values_.push_back(Vec3f(float(s[0] / n), float(s[1] / n), float(s[2] / n)));
+    i = j;
+  }
+  f.build_table();
+  return fp;
+}
+
+std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf,
+                                           int resolution) {
+  if (gb.views.size() != scene.views.size())
+    throw std::invalid_argument("SurfaceLightField: GBuffers has " + std::to_string(gb.views.size()) +
+                                " views, the scene " + std::to_string(scene.views.size()));
+  std::vector<Vec3f> pts, rad;
+  Vec3f lo(1e30f), hi(-1e30f);
+  for (size_t v = 0; v < scene.views.size(); ++v) {
+    const auto& g = gb.views[v];
+    const auto& view = scene.views[v];
+    if (view.image.width != g.width || view.image.height != g.height)
+      throw std::invalid_argument("SurfaceLightField: view " + view.name + " image and G-buffer sizes differ");
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const GSample& s = g.at(x, y);
+        if (!s.valid()) continue;
+        pts.push_back(s.position);
+        rad.push_back(observed_radiance(scene, view, x, y, crf));
+        lo = vmin(lo, s.position);
+        hi = vmax(hi, s.position);
+      }
+  }
+  if (pts.empty()) return from_points({}, {}, resolution, Vec3f(0), 1);
+  float size = max_component(hi - lo);
+  float pad = 0.01f * std::max(size, 1e-6f);
+  return from_points(pts, rad, resolution, lo - Vec3f(pad), size + 2 * pad);
+}
+
+int64_t SurfaceLightField::key_of(const Vec3f& p) const {
+  Vec3f q = (p - lo_) * (float(res_) / size_);
+  if (!(q.x >= 0 && q.y >= 0 && q.z >= 0)) return -1;
+  int64_t ix = int64_t(q.x), iy = int64_t(q.y), iz = int64_t(q.z);
+  if (ix >= res_ || iy >= res_ || iz >= res_) return -1;
+  return (ix * res_ + iy) * res_ + iz;
+}
+
+void SurfaceLightField::build_table() {
+  size_t cap = 16;
+  while (cap < keys_.size() * 2) cap <<= 1;
+  table_.assign(cap, 0);
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    size_t slot = hash_key(keys_[i]) & (cap - 1);
+    while (table_[slot]) slot = (slot + 1) & (cap - 1);
+    table_[slot] = uint32_t(i + 1);
+  }
+}
+
+int64_t SurfaceLightField::find(int64_t key) const {
+  if (key < 0 || keys_.empty()) return -1;
+  size_t mask = table_.size() - 1;
+  size_t slot = hash_key(uint32_t(key)) & mask;
+  while (uint32_t e = table_[slot]) {
+    if (keys_[e - 1] == uint32_t(key)) return int64_t(e - 1);
+    slot = (slot + 1) & mask;
+  }
+  return -1;
+}
+
+Vec3f SurfaceLightField::lookup(const Vec3f& p) const {
+  int64_t key = key_of(p);
+  if (key < 0) return Vec3f(0);
+  int64_t i = find(key);
+  if (i >= 0) return values_[size_t(i)];
+  int64_t r = res_;
+  int64_t ix = key / (r * r), iy = (key / r) % r, iz = key % r;
+  Vec3f sum(0);
+  int n = 0;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        int64_t x = ix + dx, y = iy + dy, z = iz + dz;
+        if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
+        int64_t j = find((x * r + y) * r + z);
+        if (j >= 0) {
+          sum += values_[size_t(j)];
+          ++n;
+        }
+      }
+  return n ? sum / float(n) : Vec3f(0);
+}
+
+void SurfaceLightField::serialize(Writer& w) const {
+  w.pod<int32_t>(res_);
+  w.pod(lo_);
+  w.pod(size_);
+  w.vec(keys_);
+  w.vec(values_);
+}
+
+std::shared_ptr<const SurfaceLightField> SurfaceLightField::deserialize(Reader& r) {
+  auto f = std::make_shared<SurfaceLightField>();
+  f->res_ = r.pod<int32_t>();
+  f->lo_ = r.pod<Vec3f>();
+  f->size_ = r.pod<float>();
+  f->keys_ = r.vec<uint32_t>();
+  f->values_ = r.vec<Vec3f>();
+  if (f->res_ < 1 || f->res_ > 1024 || f->keys_.size() != f->values_.size() || !(f->size_ > 0))
+    throw FormatError("SurfaceLightField: inconsistent serialised data");
+  if (!std::is_sorted(f->keys_.begin(), f->keys_.end())) throw FormatError("SurfaceLightField: keys not sorted");
+  f->build_table();
+  return f;
+}
+
+}  // namespace iif::ipt

@@ -1,0 +1,63 @@
+// Surface light field (METHOD §5): a sparse voxel grid over the scene cube; each occupied voxel
+// holds the mean observed linear radiance of the pixel-centre hits inside it. It stands in for
+// indirect light: a secondary ray that hits a non-emitter returns the SLF value there.
+//
+// Storage: sorted voxel keys (x * R + y) * R + z with their mean RGB (what is serialised), plus
+// an open-addressing hash table over the keys rebuilt on load, so a lookup is one hash probe
+// chain (the transport cache does ~10^8 of them).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/math.h"
+#include "iif/value.h"
+#include "ipt/camera_response.h"
+#include "render/gbuffer.h"
+#include "scene/scene.h"
+
+namespace iif::ipt {
+
+// Linear radiance of a view's pixel: HDR as is, LDR = inverse CRF(pixel) / exposure.
+Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf);
+
+class SurfaceLightField final : public TypedValue<SurfaceLightField> {
+ public:
+  static constexpr const char* kTypeName = "SurfaceLightField";
+  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr const char* kTypeDoc = "sparse voxel grid of mean observed linear radiance (indirect light)";
+
+  SurfaceLightField() = default;
+  // Cube = scalar min/max of all hit points, padded by 1% (the METHOD §4 cube).
+  static std::shared_ptr<SurfaceLightField> build(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf,
+                                 int resolution = 256);
+  // From explicit points and radiance (tests, custom sources).
+  static std::shared_ptr<SurfaceLightField> from_points(const std::vector<Vec3f>& points, const std::vector<Vec3f>& radiance,
+                                       int resolution, Vec3f cube_min, float cube_size);
+
+  // Mean radiance of the voxel holding p; an empty voxel falls back to the mean of its occupied
+  // 26 neighbours, else 0 (surfaces never seen by any view).
+  Vec3f lookup(const Vec3f& p) const;
+  bool occupied(const Vec3f& p) const { return find(key_of(p)) >= 0; }
+
+  int resolution() const { return res_; }
+  size_t voxels() const { return keys_.size(); }
+  Vec3f cube_min() const { return lo_; }
+  float cube_size() const { return size_; }
+
+  void serialize(Writer& w) const override;
+  static std::shared_ptr<const SurfaceLightField> deserialize(Reader& r);
+
+ private:
+  int64_t key_of(const Vec3f& p) const;  // -1 outside the cube
+  int64_t find(int64_t key) const;       // index into values_, -1 when empty
+  void build_table();
+  int res_ = 256;
+  Vec3f lo_;
+  float size_ = 1;
+  std::vector<uint32_t> keys_;  // sorted
+  std::vector<Vec3f> values_;
+  std::vector<uint32_t> table_;  // slot -> index + 1 (0 = empty), power-of-two size
+};
+
+}  // namespace iif::ipt

@@ -1,0 +1,52 @@
+// ipt.surface_light_field — mean observed radiance on a sparse voxel grid (METHOD §5)
+// -----------------------------------------------------------------------------------------
+// Every pixel-centre hit of every view contributes its linear radiance to the voxel of a
+// resolution^3 grid over the scene cube (scalar min/max of the hit points, padded by 1%) that
+// holds it; each occupied voxel keeps the mean. HDR pixels are radiance as is; LDR pixels are
+// inverted through the camera response (the connected `camera_response`, else x^(1/gamma) with
+// the `gamma` guess) and divided by the view's exposure. The grid stands in for indirect light
+// in the lighting solve and the transport cache: a secondary ray that hits a non-emitter
+// returns the SLF value there.
+//
+// Parameters
+//   resolution  grid cells per axis (default 256)
+//   gamma       initial camera-response guess for LDR input without a camera_response (2.2)
+// Metrics: voxels (occupied), seconds.
+#include <chrono>
+
+#include "iif/registry.h"
+#include "ipt/node_common.h"
+#include "ipt/surface_light_field.h"
+
+namespace iif::ipt {
+namespace {
+
+NodeDef make_surface_light_field_node() {
+  NodeSchema s("ipt.surface_light_field", 1, "sparse voxel grid of the mean observed linear radiance of the views");
+  s.input("scene", "Scene", "mesh, views, images, exposures")
+      .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
+      .optional_input("camera_response", "CameraResponse", "LDR inverse response; default x^(1/gamma)")
+      .output("slf", "SurfaceLightField")
+      .param_int("resolution", 256, 1, 1024, "grid cells per axis over the scene cube")
+      .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto t0 = std::chrono::steady_clock::now();
+    auto scene = ctx.require<Scene>("scene");
+    auto g = ctx.require<GBuffers>("gbuffers");
+    check_gbuffers(*scene, *g, ctx);
+    auto crf_in = ctx.input_as<CameraResponse>("camera_response");
+    MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
+    auto slf = SurfaceLightField::build(*scene, *g, crf, int(ctx.param<int64_t>("resolution")));
+    if (slf->voxels() == 0) ctx.warn("no pixel hits the mesh: the surface light field is empty (indirect light 0)");
+    ctx.metric("voxels", double(slf->voxels()));
+    ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ctx.output("slf", slf);
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_TYPE(SurfaceLightField);
+IIF_REGISTER_NODE(make_surface_light_field_node);
+}  // namespace iif::ipt

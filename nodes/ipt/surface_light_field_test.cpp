@@ -1,0 +1,57 @@
+#include "ipt/surface_light_field.h"
+
+#include <gtest/gtest.h>
+
+using namespace iif;
+using namespace iif::ipt;
+
+TEST(SurfaceLightField, VoxelMeanAndNeighbourFallback) {
+  // Cube [0, 4)^3 at resolution 4: unit voxels.
+  std::vector<Vec3f> p{{0.5f, 0.5f, 0.5f}, {0.6f, 0.4f, 0.5f}, {2.5f, 2.5f, 2.5f}};
+  std::vector<Vec3f> r{{1, 2, 3}, {3, 2, 1}, {10, 0, 0}};
+  auto f = SurfaceLightField::from_points(p, r, 4, Vec3f(0), 4);
+  EXPECT_EQ(f->voxels(), 2u);
+  Vec3f a = f->lookup({0.1f, 0.9f, 0.2f});
+  EXPECT_FLOAT_EQ(a.x, 2);
+  EXPECT_FLOAT_EQ(a.y, 2);
+  EXPECT_FLOAT_EQ(a.z, 2);
+  // (1.5, 1.5, 1.5) is empty but touches both occupied voxels: their mean.
+  Vec3f b = f->lookup({1.5f, 1.5f, 1.5f});
+  EXPECT_FLOAT_EQ(b.x, 6);
+  EXPECT_FLOAT_EQ(b.y, 1);
+  // Far from everything, and outside the cube: 0.
+  EXPECT_EQ(f->lookup({3.5f, 0.5f, 0.5f}).x, 0);
+  EXPECT_EQ(f->lookup({-1, 0, 0}).x, 0);
+}
+
+TEST(SurfaceLightField, SerialisationRoundTrip) {
+  std::vector<Vec3f> p, r;
+  for (int i = 0; i < 500; ++i) {
+    p.push_back(Vec3f(float(i % 7), float(i % 11), float(i % 13)) * 0.3f);
+    r.push_back(Vec3f(float(i), 1, 2));
+  }
+  auto f = SurfaceLightField::from_points(p, r, 64, Vec3f(-0.1f), 4.2f);
+  Writer w;
+  f->serialize(w);
+  Reader rd(w.buffer());
+  auto g = SurfaceLightField::deserialize(rd);
+  EXPECT_EQ(g->voxels(), f->voxels());
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_EQ(g->lookup(p[i]), f->lookup(p[i]));
+  EXPECT_EQ(g->content_hash(), f->content_hash());
+  // Truncated data is an error, never a crash.
+  Reader bad(w.buffer().data(), w.buffer().size() / 2);
+  EXPECT_THROW(SurfaceLightField::deserialize(bad), FormatError);
+}
+
+TEST(ObservedRadiance, LdrInvertsCrfAndExposure) {
+  Scene s;
+  s.ldr = true;
+  View v;
+  v.image = Image(1, 1, 3, 0.5f);
+  v.exposure = 2;
+  MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
+  Vec3f r = observed_radiance(s, v, 0, 0, crf);
+  EXPECT_NEAR(r.x, crf.inverse(0, 0.5f) / 2, 1e-6f);
+  s.ldr = false;
+  EXPECT_FLOAT_EQ(observed_radiance(s, v, 0, 0, crf).x, 0.5f);
+}

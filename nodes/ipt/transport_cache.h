@@ -1,0 +1,113 @@
+// Light-transport cache (METHOD §6): per training pixel (pixel-centre hit), incident light
+// pre-integrated against the BRDF so that the parameter fit never traces a ray:
+//   L(p) = k_d D(p) + k_s S0(p, r) + S1(p, r) + Le(p)
+//   D  = int Li (n.w)/pi dw                                   (cosine sampling)
+//   S0 = int Li f_spec,F=1 (1 - (1 - v.h)^5) (n.w) dw           (GGX half-vector sampling)
+//   S1 = int Li f_spec,F=1 (1 - v.h)^5 (n.w) dw                 at each roughness level
+// Li = the emitter's radiance where the sample ray hits an emitter, the SLF value otherwise.
+// With GGX half-vector sampling, f_spec,F=1 (n.w) / pdf(w) = G(n.l, n.v, r) (v.h) / ((n.v)(n.h)):
+// D cancels, which keeps S0/S1 low-noise even at roughness 0.02.
+//
+// Stored per pixel in half floats (42 halves: D, S0 x 6, S1 x 6, Le; RGB each). Pixels of
+// objects that are diffuse in the fused field get only the roughness-1 level traced, copied to
+// every level (the "no specular levels" skip): their roughness cannot move in the fit.
+#pragma once
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "iif/value.h"
+#include "ipt/emitter_geometry.h"
+#include "ipt/surface_light_field.h"
+#include "ipt/training_pixels.h"
+#include "render/gbuffer.h"
+#include "render/ray_scene.h"
+
+namespace iif::ipt {
+
+// Radiance arriving along a ray: an emitter's, else the SLF's at the first hit, else 0.
+class IncidentLight {
+ public:
+  IncidentLight(const RayScene& rays, const EmitterGeometry& emitters, const std::vector<Vec3f>& radiance,
+                const SurfaceLightField& slf)
+      : rays_(rays), em_(emitters), le_(radiance), slf_(slf) {}
+  Vec3f operator()(const Vec3f& origin, const Vec3f& dir) const {
+    Hit h = rays_.intersect(Ray{origin, dir});
+    if (!h.valid) return Vec3f(0);
+    int e = em_.of_prim(h.prim);
+    if (e >= 0) return le_[size_t(e)];
+    return slf_.lookup(origin + dir * h.t);
+  }
+
+ private:
+  const RayScene& rays_;
+  const EmitterGeometry& em_;
+  const std::vector<Vec3f>& le_;
+  const SurfaceLightField& slf_;
+};
+
+struct CacheOptions {
+  int diffuse_spp = 256;
+  std::vector<float> levels{0.02f, 0.216f, 0.412f, 0.608f, 0.804f, 1.0f};  // linspace(0.02, 1, 6)
+  std::vector<int> level_spp{64, 128, 128, 128, 128, 128};
+  uint64_t seed = 0;
+};
+
+struct CachePoint {
+  Vec3f position, normal, wo;
+  int32_t prim = -1;
+  bool specular = true;  // false: trace only the last (roughness 1) level
+};
+
+// Floats per pixel: D(3) + S0(3L) + S1(3L) + Le(3).
+inline int cache_floats(int levels) { return 6 + 6 * levels; }
+
+// Integrates the cache for each point into out (cache_floats(L) floats per point). Returns rays traced.
+uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& emitters, const std::vector<Vec3f>& le,
+                         const std::vector<CachePoint>& points, const CacheOptions& o, float ray_epsilon,
+                         std::vector<float>& out);
+
+class TransportCache final : public TypedValue<TransportCache> {
+ public:
+  static constexpr const char* kTypeName = "TransportCache";
+  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr const char* kTypeDoc = "per-pixel pre-integrated diffuse/specular incident light (half floats)";
+
+  std::vector<float> levels;
+  int stride = 1;                    // training-pixel grid stride
+  std::vector<TrainingPixel> pixels;
+  std::vector<int32_t> object, prim;
+  std::vector<Vec3f> position;
+  std::vector<float> cos_view;           // n . wo (grazing-angle diagnostics)
+  std::vector<uint8_t> sees_emitter;     // the pixel's own triangle emits
+  std::vector<uint8_t> object_specular;  // per object: all levels traced
+  std::vector<uint16_t> data;            // half bits, cache_floats(levels) per pixel
+  uint64_t rays = 0;
+
+  size_t size() const { return pixels.size(); }
+  int floats_per_pixel() const { return cache_floats(int(levels.size())); }
+  void set(size_t i, const float* values);  // converts to half
+  Vec3f D(size_t i) const { return get(i, 0); }
+  Vec3f S0(size_t i, int level) const { return get(i, 3 + 3 * level); }
+  Vec3f S1(size_t i, int level) const { return get(i, 3 + 3 * int(levels.size()) + 3 * level); }
+  Vec3f Le(size_t i) const { return get(i, 3 + 6 * int(levels.size())); }
+
+  void serialize(Writer& w) const override;
+  static std::shared_ptr<const TransportCache> deserialize(Reader& r);
+
+ private:
+  Vec3f get(size_t i, int offset) const;
+};
+
+// Edge-aware denoise of the D/S0/S1 values (not Le), in image space on each view's training
+// grid: a (2R+1)^2 cross-bilateral filter whose weights need the same object id and fall off
+// with normal difference and relative depth difference. values: cache_floats(L) per point.
+void denoise_cache(const std::vector<TrainingPixel>& pixels, int stride, const std::vector<CachePoint>& points,
+                   const std::vector<int32_t>& object, const std::vector<Vec3f>& camera_origin,
+                   const std::vector<std::pair<int, int>>& view_size, int levels, int radius,
+                   std::vector<float>& values);
+
+float half_to_float(uint16_t h);
+uint16_t float_to_half(float f);
+
+}  // namespace iif::ipt

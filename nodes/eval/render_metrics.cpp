@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/image_io.h"
+#include "eval/material_metrics.h"
 
 namespace iif {
 
@@ -98,69 +99,9 @@ Image hdr_for_comparison(const Image& radiance, float exposure) {
 
 namespace iif {
 
-namespace {
-void check_same(const Image& a, const Image& b, const char* what) {
-  if (!a.same_size(b) || a.channels != b.channels)
-    throw std::invalid_argument(std::string(what) + ": images differ in size or channels");
-}
-}  // namespace
-
-double render_psnr(const Image& pred, const Image& truth) {
-  check_same(pred, truth, "render_psnr");
-  double se = 0;
-  for (size_t i = 0; i < pred.data.size(); ++i) {
-    double d = (quantize8(pred.data[i]) - quantize8(truth.data[i])) / 255.0;
-    se += d * d;
-  }
-  double mse = se / double(std::max<size_t>(pred.data.size(), 1));
-  return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 100.0;  // identical images: capped at 100 dB
-}
-
-double render_ssim(const Image& pred, const Image& truth) {
-  check_same(pred, truth, "render_ssim");
-  const int R = 5, W = pred.width, H = pred.height;
-  if (W < 2 * R + 1 || H < 2 * R + 1) throw std::invalid_argument("render_ssim: image smaller than the 11x11 window");
-  double g[2 * R + 1], gs = 0;
-  for (int i = -R; i <= R; ++i) gs += (g[i + R] = std::exp(-double(i * i) / (2 * 1.5 * 1.5)));
-  for (double& v : g) v /= gs;
-  const double C1 = 1e-4, C2 = 9e-4;
-  double total = 0;
-  for (int c = 0; c < pred.channels; ++c) {
-    // Separable Gaussian filtering of x, y, x^2, y^2, xy (horizontal pass, then vertical).
-    std::vector<double> q[5];
-    for (auto& v : q) v.assign(size_t(W) * H, 0.0);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        double a = quantize8(pred.at(x, y, c)) / 255.0, b = quantize8(truth.at(x, y, c)) / 255.0;
-        size_t i = size_t(y) * W + x;
-        q[0][i] = a, q[1][i] = b, q[2][i] = a * a, q[3][i] = b * b, q[4][i] = a * b;
-      }
-    std::vector<double> tmp(size_t(W) * H);
-    for (auto& v : q) {
-      for (int y = 0; y < H; ++y)
-        for (int x = R; x < W - R; ++x) {
-          double s = 0;
-          for (int k = -R; k <= R; ++k) s += g[k + R] * v[size_t(y) * W + x + k];
-          tmp[size_t(y) * W + x] = s;
-        }
-      for (int y = R; y < H - R; ++y)
-        for (int x = R; x < W - R; ++x) {
-          double s = 0;
-          for (int k = -R; k <= R; ++k) s += g[k + R] * tmp[size_t(y + k) * W + x];
-          v[size_t(y) * W + x] = s;
-        }
-    }
-    double sum = 0;
-    for (int y = R; y < H - R; ++y)
-      for (int x = R; x < W - R; ++x) {
-        size_t i = size_t(y) * W + x;
-        double ma = q[0][i], mb = q[1][i];
-        double va = q[2][i] - ma * ma, vb = q[3][i] - mb * mb, cov = q[4][i] - ma * mb;
-        sum += ((2 * ma * mb + C1) * (2 * cov + C2)) / ((ma * ma + mb * mb + C1) * (va + vb + C2));
-      }
-    total += sum / double((W - 2 * R) * (H - 2 * R));
-  }
-  return total / pred.channels;
-}
+// The fusion evaluation's protocol (8-bit quantisation, Wang SSIM as scikit-image computes it),
+// so that material and re-render numbers are measured the same way.
+double render_psnr(const Image& pred, const Image& truth) { return score(pred, truth).psnr; }
+double render_ssim(const Image& pred, const Image& truth) { return score(pred, truth).ssim; }
 
 }  // namespace iif

@@ -49,10 +49,8 @@ Image hdr_for_comparison(const Image& radiance, float exposure);
 }  // namespace iif
 
 namespace iif {
-// Whole-frame PSNR (data range 1) and mean SSIM (Wang 2004: 11x11 Gaussian window, sigma 1.5,
-// C1 = 0.01^2, C2 = 0.03^2, per channel, valid window positions only, mean over channels) of two
-// equally sized images, after 8-bit quantisation of both (METHOD §9).
-// TODO(lead): fold into the fusion evaluation's PSNR/SSIM once both exist in nodes/eval.
+// Whole-frame PSNR (data range 1) and SSIM of two equally sized images after 8-bit quantisation
+// of both (METHOD §9): eval/material_metrics.h's score(), the one implementation of the protocol.
 double render_psnr(const Image& pred, const Image& truth);
 double render_ssim(const Image& pred, const Image& truth);
 }  // namespace iif

@@ -6,15 +6,16 @@ iif_find_openimageio()
 
 add_library(iif_render_metrics STATIC ../eval/render_metrics.cpp)
 target_include_directories(iif_render_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_render_metrics PUBLIC iif_scene iif_core PRIVATE iif_warnings)
+target_link_libraries(iif_render_metrics PUBLIC iif_eval iif_scene iif_core PRIVATE iif_warnings)
 
 add_library(iif_export STATIC
   triangle_atlas.cpp
   gltf_writer.cpp
   surface_maps.cpp
-  export_json.cpp)
+  export_json.cpp
+  pareto_plot.cpp)
 target_include_directories(iif_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core PRIVATE TinyGLTF::TinyGLTF iif_warnings)
+target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO iif_warnings)
 if(TARGET iif_render)
   target_link_libraries(iif_export PUBLIC iif_render)
 endif()
@@ -25,6 +26,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(triangle_atlas_test SOURCES triangle_atlas_test.cpp LIBS iif_export)
   iif_add_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS iif_export TinyGLTF::TinyGLTF)
   iif_add_test(export_json_test SOURCES export_json_test.cpp LIBS iif_export)
+  iif_add_test(pareto_plot_test SOURCES pareto_plot_test.cpp LIBS iif_export)
 endif()
 
 # Node recipes (export.*, eval.render_metrics).

@@ -1,0 +1,243 @@
+// `iif demo`: the README's main command. Makes the synthetic demo scene when it is not there yet
+// (kept beside the cache, so a second demo reuses it), runs graphs/iif.json on it through the
+// same code path as `iif run`, and writes report.html: input views, raw candidate / fused /
+// final material maps beside ground truth, re-renders, relit images, the metrics table and the
+// per-node time table.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "command.h"
+#include "core/image_io.h"
+#include "fusion/material_maps.h"
+#include "iif/cache.h"
+#include "run_graph_file.h"
+#include "synth/dataset.h"
+
+namespace iif::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// graphs/ beside the sources: $IIF_SOURCE_DIR, then upwards from the executable, then the cwd.
+fs::path find_graphs_dir() {
+  if (const char* src = std::getenv("IIF_SOURCE_DIR"); src && fs::exists(fs::path(src) / "graphs/iif.json"))
+    return fs::path(src) / "graphs";
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (fs::path p = exe.parent_path(); !ec && !p.empty() && p != p.root_path(); p = p.parent_path())
+    if (fs::exists(p / "graphs/iif.json")) return p / "graphs";
+  if (fs::exists("graphs/iif.json")) return fs::absolute("graphs");
+  throw std::runtime_error("cannot find graphs/iif.json (set IIF_SOURCE_DIR to the source folder)");
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+Image grey_to_rgb(const Image& im) {
+  if (im.channels >= 3) return im;
+  Image o(im.width, im.height, 3);
+  for (size_t i = 0; i < im.pixels(); ++i)
+    for (int c = 0; c < 3; ++c) o.data[i * 3 + c] = im.data[i * im.channels];
+  return o;
+}
+
+// Tiles equally sized RGB images into rows x cols (missing ones stay black).
+Image grid(const std::vector<std::vector<Image>>& rows) {
+  int w = 0, h = 0;
+  size_t cols = 0;
+  for (const auto& r : rows) {
+    cols = std::max(cols, r.size());
+    for (const auto& im : r)
+      if (!im.empty()) w = std::max(w, im.width), h = std::max(h, im.height);
+  }
+  Image out(int(cols) * (w + 2), int(rows.size()) * (h + 2), 3, 1.0f);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (size_t c = 0; c < rows[r].size(); ++c) {
+      if (rows[r][c].empty()) continue;
+      Image im = grey_to_rgb(rows[r][c]);
+      for (int y = 0; y < std::min(h, im.height); ++y)
+        for (int x = 0; x < std::min(w, im.width); ++x)
+          set_rgb(out, int(c) * (w + 2) + x, int(r) * (h + 2) + y, rgb_at(im, x, y));
+    }
+  return out;
+}
+
+Image try_read(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return {};
+  try {
+    return read_image(p);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Linear radiance/albedo shown as sRGB-ish (gamma 2.2) so dark maps stay readable.
+Image display(const Image& im) {
+  Image o = im;
+  for (float& v : o.data) v = std::pow(std::clamp(v, 0.0f, 1.0f), 1.0f / 2.2f);
+  return o;
+}
+
+void write_report_html(const fs::path& out, const fs::path& scene_dir, const RunResult& result) {
+  fs::create_directories(out / "report");
+  auto fused = result.outputs.count("fused_maps_data")
+                   ? std::dynamic_pointer_cast<const MaterialMaps>(result.outputs.at("fused_maps_data"))
+                   : nullptr;
+  auto final_maps = result.outputs.count("final_maps_data")
+                        ? std::dynamic_pointer_cast<const MaterialMaps>(result.outputs.at("final_maps_data"))
+                        : nullptr;
+  std::vector<std::string> views;
+  for (const auto& e : fs::directory_iterator(scene_dir / "train/Image"))
+    if (e.path().extension() == ".png" || e.path().extension() == ".exr") views.push_back(e.path().stem().string());
+  std::sort(views.begin(), views.end());
+  std::string prior_root;
+  if (fs::exists(scene_dir / "1_single_view_prediction"))
+    for (const auto& e : fs::directory_iterator(scene_dir / "1_single_view_prediction"))
+      if (e.is_directory()) prior_root = e.path().string();
+
+  std::ostringstream h;
+  h << "<!doctype html><html><head><meta charset='utf-8'><title>iif demo report</title><style>"
+       "body{font-family:sans-serif;margin:2em;max-width:1400px}img{image-rendering:pixelated;max-width:100%}"
+       "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}"
+       "th{background:#eee}td:first-child{text-align:left}</style></head><body>\n";
+  h << "<h1>iif demo: Intrinsic Image Fusion on the synthetic demo scene</h1>\n";
+  h << "<p>Scene: <code>" << html_escape(scene_dir.string()) << "</code>. Total run time "
+    << result.seconds << " s. Files written beside this page: reconstruction.json, scene.glb, maps/, "
+    << "rerender/, relight/, compare/.</p>\n";
+
+  // Material panels for a few views: rows albedo / roughness / metallic; columns input (or its
+  // LDR image), raw candidate 0, fused, final, ground truth.
+  h << "<h2>Materials</h2><p>Columns: input view | raw candidate 0 | fused (stage 4) | final (after the "
+       "parameter fit) | ground truth. Rows: albedo, roughness, metallic. Values are shown with gamma "
+       "2.2.</p>\n";
+  for (size_t k = 0; k < views.size() && k < 32; k += std::max<size_t>(1, views.size() / 4)) {
+    const std::string& v = views[k];
+    Image input = try_read(scene_dir / "train/Image" / (v + ".png"));
+    if (input.empty()) input = try_read(scene_dir / "train/Image" / (v + ".exr"));
+    std::string stem = v.substr(0, v.find('_'));
+    std::vector<std::vector<Image>> rows(3);
+    const char* mod[3] = {"albedo", "roughness", "metallic"};
+    const char* gtf[3] = {"BaseCol", "Roughness", "Metallic"};
+    for (int m = 0; m < 3; ++m) {
+      rows[m].push_back(m == 0 ? input : Image());
+      Image cand = prior_root.empty() ? Image() : try_read(fs::path(prior_root) / mod[m] / (stem + "_0001_000.png"));
+      if (m > 0 && cand.channels > 1) {  // roughness / metallic use channel 0
+        Image c1(cand.width, cand.height, 1);
+        for (size_t i = 0; i < cand.pixels(); ++i) c1.data[i] = cand.data[i * cand.channels];
+        cand = c1;
+      }
+      rows[m].push_back(m == 0 ? display(cand) : cand);
+      for (auto maps : {fused, final_maps}) {
+        Image im;
+        if (maps && k < maps->views.size()) {
+          const auto& vm = maps->views[k];
+          im = m == 0 ? display(vm.albedo) : (m == 1 ? vm.roughness : vm.metallic);
+        }
+        rows[m].push_back(im);
+      }
+      Image gt = try_read(scene_dir / "train" / gtf[m] / (v + ".exr"));
+      rows[m].push_back(m == 0 ? display(gt) : gt);
+    }
+    std::string name = "report/materials_" + v + ".png";
+    write_image(out / name, grid(rows));
+    h << "<h3>view " << html_escape(v) << "</h3><img src='" << name << "'>\n";
+  }
+
+  auto image_row = [&](const std::string& title, const fs::path& folder, const std::string& note) {
+    std::error_code ec;
+    if (!fs::exists(out / folder, ec)) return;
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(out / folder))
+      if (e.path().extension() == ".png") files.push_back((folder / e.path().filename()).string());
+    std::sort(files.begin(), files.end());
+    h << "<h2>" << title << "</h2><p>" << note << "</p>\n";
+    for (const auto& f : files) h << "<img src='" << html_escape(f) << "' title='" << html_escape(f) << "'> ";
+    h << "\n";
+  };
+  image_row("Re-rendered training views", "rerender",
+            "Path-traced with the final materials, solved emitters and fitted camera response (compare "
+            "with the input views above).");
+  image_row("Relit", "relight/ours",
+            "Edited lighting (graphs/iif.json, node relight): one ceiling panel off, the floor lamp "
+            "doubled, a warm point light added.");
+  image_row("Evaluation side by side", "compare", "input | raw candidate | ours | ground truth | error.");
+
+  h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
+  for (const auto& [name, value] : result.metrics) h << "<tr><td>" << html_escape(name) << "</td><td>" << value << "</td></tr>\n";
+  h << "</table>\n<h2>Time per node</h2><table><tr><th>node</th><th>type</th><th>status</th><th>seconds "
+       "(this run)</th><th>seconds (compute)</th><th>peak RSS MiB</th></tr>\n";
+  for (const auto& n : result.nodes)
+    h << "<tr><td>" << html_escape(n.id) << "</td><td>" << html_escape(n.type) << "</td><td>" << to_string(n.status)
+      << (n.reason.empty() ? "" : ": " + html_escape(n.reason)) << "</td><td>" << n.seconds << "</td><td>"
+      << n.compute_seconds << "</td><td>" << n.peak_rss_bytes / (1024 * 1024) << "</td></tr>\n";
+  h << "</table></body></html>\n";
+  std::ofstream(out / "report.html") << h.str();
+}
+
+int demo_main(const std::vector<std::string>& argv) {
+  auto p = parse_args(argv, {"--fast", "--quiet"}, {"--out", "--cache", "--scene", "--threads", "--set"});
+  if (!p.positionals.empty()) throw UsageError("unexpected argument '" + p.positionals[0] + "'");
+  bool fast = p.has("--fast");
+  fs::path out = fs::absolute(p.value("--out").value_or("iif-demo"));
+  fs::path cache = p.value("--cache") ? fs::path(*p.value("--cache")) : default_cache_dir();
+  std::string preset = fast ? "tiny" : "demo";
+  fs::path scene = p.value("--scene") ? fs::path(*p.value("--scene")) : cache / "scenes" / (preset + "-seed0");
+  scene = fs::absolute(scene);
+
+  if (!fs::exists(scene / "scene.obj") || !fs::exists(scene / "train/transforms.json")) {
+    std::printf("making the %s scene in %s (once; later demos reuse it)\n", preset.c_str(), scene.string().c_str());
+    std::fflush(stdout);
+    bool tty = ::isatty(STDERR_FILENO) != 0;
+    synth::make_scene(preset, scene, 0, [tty](double f, const std::string& msg) {
+      if (tty) std::fprintf(stderr, "\r  %3d%% %s          ", int(f * 100), msg.c_str());
+    });
+    if (tty) std::fprintf(stderr, "\n");
+  }
+
+  RunArgs run;
+  run.graph = find_graphs_dir() / "iif.json";
+  run.sets = {"scene=" + scene.string()};
+  if (fast) {
+    // Tiny scene and smaller budgets: a smoke run of the whole pipeline in seconds.
+    for (const char* s : {"fuse.epochs=2", "lighting.spp=32", "render_eval.spp=8", "relight.spp=16",
+                          "export_gltf.texel_budget=65536"})
+      run.sets.push_back(s);
+  }
+  for (const auto& s : p.values("--set")) run.sets.push_back(s);
+  run.out = out;
+  run.cache = cache;
+  run.report = out / "report.json";
+  run.quiet = p.has("--quiet");
+  if (auto t = p.value("--threads")) run.threads = parse_int("--threads", *t);
+  fs::create_directories(out);
+  RunResult result;
+  int code = run_graph_file(run, &result);
+  if (code != kExitOk) return code;
+  write_report_html(out, scene, result);
+  std::printf("report: %s\n", (out / "report.html").string().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+}  // namespace iif::cli
+
+IIF_CLI_COMMAND("demo", "make the demo scene, run graphs/iif.json, write report.html",
+                "usage: iif demo [--out DIR] [--cache DIR] [--scene DIR] [--fast] [--set KEY=VALUE]... [--threads N]\n"
+                "  Makes the synthetic demo scene (once, under the cache folder's scenes/), runs the whole\n"
+                "  method (graphs/iif.json) on it and writes the outputs and report.html to --out\n"
+                "  (default ./iif-demo). --fast uses the tiny scene and small budgets (a smoke run).\n"
+                "  --set is passed to the graph like `iif run --set`.\n",
+                iif::cli::demo_main);

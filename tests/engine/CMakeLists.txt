@@ -1,0 +1,31 @@
+# Engine tests: small test nodes (test_nodes.cpp) exercise the engine without domain code, so these
+# build and run in the engine-only sanitizer job (-DIIF_ENGINE_ONLY=ON -DIIF_SANITIZE=ON).
+add_library(iif_engine_testnodes STATIC test_nodes.cpp)
+target_include_directories(iif_engine_testnodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(iif_engine_testnodes PUBLIC iif_engine PRIVATE iif_warnings)
+
+# A tiny runner (graph + cache folder -> outputs) for the tests that need separate processes.
+add_executable(iif_engine_test_runner engine_test_runner.cpp)
+target_link_libraries(iif_engine_test_runner PRIVATE iif_engine_testnodes TBB::tbb iif_warnings)
+set_target_properties(iif_engine_test_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+# Plugins built in the test tree: a good one, one with the same node id, one built for another ABI.
+foreach(p plugin_good plugin_dup plugin_bad_abi)
+  add_library(iif_test_${p} MODULE plugins/${p}.cpp)
+  target_link_libraries(iif_test_${p} PRIVATE iif_engine iif_warnings)
+  set_target_properties(iif_test_${p} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins PREFIX "")
+endforeach()
+
+iif_add_test(engine_graph_test SOURCES graph_test.cpp LIBS iif_engine_testnodes LABELS engine)
+iif_add_test(engine_executor_test SOURCES executor_test.cpp LIBS iif_engine_testnodes TBB::tbb LABELS engine)
+iif_add_test(engine_cache_test SOURCES cache_test.cpp LIBS iif_engine_testnodes LABELS engine)
+target_compile_definitions(engine_cache_test PRIVATE IIF_TEST_RUNNER="$<TARGET_FILE:iif_engine_test_runner>")
+add_dependencies(engine_cache_test iif_engine_test_runner)
+iif_add_test(engine_plugin_test SOURCES plugin_test.cpp LIBS iif_engine_testnodes LABELS engine)
+target_compile_definitions(engine_plugin_test PRIVATE
+  IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>"
+  IIF_PLUGIN_DUP="$<TARGET_FILE:iif_test_plugin_dup>"
+  IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>")
+add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi)
+# engine_sweep_test: added with sweeps
+iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)

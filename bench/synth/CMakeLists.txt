@@ -1,0 +1,3 @@
+# Synthetic data set: time to make each preset, coverage, exposure and prior calibration.
+iif_add_bench(synth_make_scene_bench SOURCES make_scene_bench.cpp LIBS iif_synth)
+iif_add_bench(synth_spp_noise_bench SOURCES spp_noise_bench.cpp LIBS iif_synth)

@@ -1,0 +1,44 @@
+// Camera placement inside the synthetic room, driven by measured coverage: many candidate
+// poses (random free-space positions, each aimed at a random point of one object, cycling
+// over all objects) are probed with low-resolution pixel-centre G-buffers, then views are
+// picked greedily until every object is seen by `min_views_per_object` views (where the
+// geometry allows it), and the remaining views go to the poses farthest from those chosen.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "render/ray_scene.h"
+#include "scene/scene.h"
+#include "synth/room.h"
+
+namespace iif::synth {
+
+struct CameraPlacementOptions {
+  int views = 32;
+  int width = 160, height = 120;
+  float fov_x_deg = 70.0f;
+  int candidates_per_view = 8;
+  int probe_width = 64;            // probe G-buffer width (height keeps the aspect)
+  float min_fraction = 0.002f;     // an object counts as seen when it covers this image fraction
+  int min_views_per_object = 3;
+  float wall_margin = 0.35f;       // metres between a camera and the walls
+  float min_height = 0.9f, max_height = 2.0f;
+};
+
+// Pinhole camera at eye looking at target, world z up, OpenCV axes, fx = fy, principal point
+// at the image centre (the FIPT layout needs cx = W/2, cy = H/2).
+Camera look_at(const Vec3f& eye, const Vec3f& target, int width, int height, float fov_x_deg);
+
+// Per view, the number of pixel-centre samples that hit each object.
+struct Coverage {
+  std::vector<std::vector<int64_t>> pixels;  // [view][object]
+  std::vector<int> views_per_object;          // views where the object covers >= min_fraction
+  int min_views() const;
+};
+Coverage measure_coverage(const RayScene& rays, const std::vector<Camera>& cameras, size_t num_objects,
+                          float min_fraction);
+
+std::vector<Camera> place_cameras(const SynthRoom& room, const RayScene& rays, const CameraPlacementOptions& options,
+                                  uint64_t seed);
+
+}  // namespace iif::synth

@@ -1,0 +1,413 @@
+#include "synth/dataset.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/image_io.h"
+#include "core/rng.h"
+#include "io/npy.h"
+#include "render/gbuffer.h"
+#include "render/path_tracer.h"
+#include "render/ray_scene.h"
+#include "synth/calibration.h"
+#include "synth/cameras.h"
+
+namespace iif::synth {
+namespace fs = std::filesystem;
+
+// --- sinks ----------------------------------------------------------------------------------
+
+void FolderSink::bytes(const std::string& rel, std::vector<unsigned char> data) {
+  fs::path p = root_ / rel;
+  fs::create_directories(p.parent_path());
+  fs::path tmp = p;
+  tmp += ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw std::runtime_error(p.string() + ": cannot open for writing");
+    f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
+    if (!f) throw std::runtime_error(p.string() + ": write failed");
+  }
+  fs::rename(tmp, p);
+}
+void FolderSink::image(const std::string& rel, const Image& im) { write_image(root_ / rel, im); }
+void FolderSink::image_u8(const std::string& rel, const ImageU8& im) { write_image_u8(root_ / rel, im); }
+
+void MemorySink::bytes(const std::string& rel, std::vector<unsigned char> data) {
+  files.push_back({rel, std::move(data)});
+}
+void MemorySink::image(const std::string& rel, const Image& im) {
+  bool exr = rel.size() > 4 && rel.substr(rel.size() - 4) == ".exr";
+  files.push_back({rel, exr ? encode_exr(im) : encode_png(im)});
+}
+void MemorySink::image_u8(const std::string& rel, const ImageU8& im) { files.push_back({rel, encode_png_u8(im)}); }
+
+// --- layout pieces --------------------------------------------------------------------------
+
+Crf synthetic_crf() {
+  CrfTable t;
+  const float g[3] = {2.0f, 2.2f, 2.4f}, s = 0.35f;
+  for (int c = 0; c < 3; ++c) {
+    t.curve[c].resize(1024);
+    for (int i = 0; i < 1024; ++i) {
+      float x = std::pow(float(i) / 1023.0f, 1.0f / g[c]);
+      t.curve[c][i] = (1 + s) * x / (1 + s * x);
+    }
+  }
+  return Crf(t);
+}
+
+Mat4 fipt_transform(const Camera& camera) {
+  Mat4 m = camera.c2w;
+  for (int r = 0; r < 4; ++r) {
+    m(r, 0) = -m(r, 0);
+    m(r, 1) = -m(r, 1);
+  }
+  return m;
+}
+
+std::string write_obj(const Mesh& mesh) {
+  // Per object: `o <name>`, the vertices its triangles use, then its faces (indices are
+  // global and 1-based). Every reader agrees on this form.
+  std::vector<std::vector<uint32_t>> tris(mesh.num_objects());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) tris[size_t(mesh.object_id[t])].push_back(uint32_t(t));
+  std::string out = "# iif synthetic room: one object per `o` group; object id = group order\n";
+  std::vector<int64_t> remap(mesh.positions.size(), -1);
+  int64_t next = 1;
+  char buf[128];
+  for (size_t o = 0; o < mesh.num_objects(); ++o) {
+    out += "o " + mesh.object_names[o] + "\n";
+    for (uint32_t t : tris[o])
+      for (uint32_t v : mesh.triangles[t])
+        if (remap[v] < 0) {
+          remap[v] = next++;
+          const Vec3f& p = mesh.positions[v];
+          std::snprintf(buf, sizeof buf, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
+          out += buf;
+        }
+    for (uint32_t t : tris[o]) {
+      const auto& tri = mesh.triangles[t];
+      std::snprintf(buf, sizeof buf, "f %lld %lld %lld\n", (long long)remap[tri[0]], (long long)remap[tri[1]],
+                    (long long)remap[tri[2]]);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+nlohmann::json DatasetReport::to_json() const {
+  return {{"views", views},
+          {"objects", objects},
+          {"width", width},
+          {"height", height},
+          {"spp", spp},
+          {"gt_spp", gt_spp},
+          {"views_per_object", views_per_object},
+          {"min_views_per_object", min_views_per_object},
+          {"emitter_saturated_fraction", emitter_saturated_fraction},
+          {"well_exposed_fraction", well_exposed_fraction},
+          {"candidate0_psnr", candidate0_psnr},
+          {"candidate0_affine_psnr", candidate0_affine_psnr},
+          {"candidate_mean_psnr", candidate_mean_psnr},
+          {"seconds_render", seconds_render},
+          {"seconds_truth", seconds_truth},
+          {"seconds_priors", seconds_priors},
+          {"seconds_total", seconds_total}};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::vector<unsigned char> to_bytes(const std::string& s) { return {s.begin(), s.end()}; }
+
+std::string view_name(int v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%03d_0001", v);
+  return buf;
+}
+
+struct ViewTruthMaps {
+  Image albedo, roughness, metallic, emission;
+  std::vector<int32_t> ids;        // pixel-centre object id, -1 background
+  std::vector<uint8_t> emitter;    // pixel centre hits an emitting triangle
+};
+
+// Ground truth as the evaluation protocol renders it: the mean over jittered sub-pixel
+// samples (misses contribute 0); object ids from the pixel-centre ray.
+ViewTruthMaps render_truth(const SynthRoom& room, const RayScene& rays, const Camera& cam, int gt_spp,
+                           uint64_t seed) {
+  const int W = cam.width, H = cam.height;
+  ViewTruthMaps t;
+  t.albedo = Image(W, H, 3);
+  t.roughness = Image(W, H, 1);
+  t.metallic = Image(W, H, 1);
+  t.emission = Image(W, H, 3);
+  GBuffer centre = render_gbuffer(rays, cam, 1, false, 0);
+  GBuffer jit = render_gbuffer(rays, cam, gt_spp, true, seed);
+  t.ids.assign(size_t(W) * H, -1);
+  t.emitter.assign(size_t(W) * H, 0);
+  tbb::parallel_for(0, H, [&](int y) {
+    for (int x = 0; x < W; ++x) {
+      size_t i = size_t(y) * W + x;
+      const GSample& c = centre.at(x, y);
+      if (c.valid()) {
+        t.ids[i] = c.object;
+        t.emitter[i] = max_component(room.triangle_emission[size_t(c.prim)]) > 0;
+      }
+      Vec3f a(0.0f), e(0.0f);
+      float r = 0, m = 0;
+      for (int s = 0; s < gt_spp; ++s) {
+        const GSample& g = jit.at(x, y, s);
+        if (!g.valid()) continue;
+        PatternSample p = room.materials->sample(g.position, uint32_t(g.prim), g.object);
+        a += p.albedo;
+        r += p.roughness;
+        m += p.metallic;
+        e += room.triangle_emission[size_t(g.prim)];
+      }
+      float inv = 1.0f / float(gt_spp);
+      set_rgb(t.albedo, x, y, a * inv);
+      t.roughness.data[i] = r * inv;
+      t.metallic.data[i] = m * inv;
+      set_rgb(t.emission, x, y, e * inv);
+    }
+  });
+  return t;
+}
+
+Image grey3(const Image& one) {
+  Image out(one.width, one.height, 3);
+  for (size_t i = 0; i < one.pixels(); ++i) out.data[3 * i] = out.data[3 * i + 1] = out.data[3 * i + 2] = one.data[i];
+  return out;
+}
+
+Image id_image(const std::vector<int32_t>& ids, int W, int H) {
+  Image out(W, H, 3);
+  for (size_t i = 0; i < ids.size(); ++i) out.data[3 * i] = out.data[3 * i + 1] = out.data[3 * i + 2] = float(ids[i]);
+  return out;
+}
+
+float choose_exposure(const Image& hdr, const std::vector<uint8_t>& emitter, float percentile, float target) {
+  std::vector<float> lum;
+  lum.reserve(hdr.pixels());
+  for (int y = 0; y < hdr.height; ++y)
+    for (int x = 0; x < hdr.width; ++x)
+      if (!emitter[size_t(y) * hdr.width + x]) lum.push_back(luminance(rgb_at(hdr, x, y)));
+  if (lum.empty()) return 1.0f;
+  size_t k = std::min(lum.size() - 1, size_t(percentile * float(lum.size())));
+  std::nth_element(lum.begin(), lum.begin() + k, lum.end());
+  return lum[k] > 1e-6f ? target / lum[k] : 1.0f;
+}
+
+}  // namespace
+
+DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
+  const auto t_start = Clock::now();
+  RoomPreset P = opt.preset;
+  if (opt.spp > 0) P.spp = opt.spp;
+  if (opt.views > 0) P.views = opt.views;
+  if (opt.input != "ldr" && opt.input != "hdr")
+    throw std::invalid_argument("input must be 'ldr' or 'hdr', got '" + opt.input + "'");
+  auto progress = [&](double f, const std::string& m) {
+    if (opt.progress) opt.progress(f, m);
+  };
+
+  progress(0.0, "building the room");
+  SynthRoom room = make_room(opt.seed);
+  RayScene rays(room.mesh);
+  CameraPlacementOptions cpo;
+  cpo.views = P.views;
+  cpo.width = P.width;
+  cpo.height = P.height;
+  cpo.fov_x_deg = P.fov_x_deg;
+  progress(0.01, "placing cameras");
+  std::vector<Camera> cams = place_cameras(room, rays, cpo, mix_seed(opt.seed, 1));
+  if (int(cams.size()) < P.views)
+    throw std::runtime_error("camera placement found only " + std::to_string(cams.size()) + " of " +
+                             std::to_string(P.views) + " views");
+
+  PathTracer tracer(rays, *room.materials, room.emitters);
+  const Crf crf = synthetic_crf();
+  const size_t n_obj = room.objects.size();
+
+  DatasetReport rep;
+  rep.views = P.views;
+  rep.objects = int(n_obj);
+  rep.width = P.width;
+  rep.height = P.height;
+  rep.spp = P.spp;
+  rep.gt_spp = P.gt_spp;
+  rep.views_per_object.assign(n_obj, 0);
+
+  sink.bytes("scene.obj", to_bytes(write_obj(room.mesh)));
+
+  std::vector<float> exposures;
+  std::string object_lines;
+  nlohmann::json frames = nlohmann::json::array();
+  const std::string ldr_dir = opt.input == "ldr" ? "train/Image/" : "train/ImageLDR/";
+  const std::string hdr_dir = opt.input == "hdr" ? "train/Image/" : "train/ImageHDR/";
+  const std::string prior_root = "1_single_view_prediction/" + opt.prior_version + "/";
+  int64_t emitter_px = 0, emitter_sat = 0, room_px = 0, room_ok = 0;
+  double psnr0 = 0, psnr0_affine = 0, psnr_all = 0;
+
+  for (int v = 0; v < P.views; ++v) {
+    if (opt.cancelled && opt.cancelled()) throw std::runtime_error("cancelled");
+    const Camera& cam = cams[size_t(v)];
+    const std::string name = view_name(v);
+    const double f0 = 0.02 + 0.98 * double(v) / P.views, df = 0.98 / P.views;
+
+    progress(f0, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": ground truth");
+    auto t0 = Clock::now();
+    ViewTruthMaps truth = render_truth(room, rays, cam, P.gt_spp, mix_seed(opt.seed, 2, uint64_t(v)));
+    rep.seconds_truth += since(t0);
+
+    progress(f0 + 0.1 * df, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": path tracing " +
+                                std::to_string(P.spp) + " spp");
+    t0 = Clock::now();
+    PathTracerOptions po;
+    po.spp = P.spp;
+    po.max_depth = P.max_depth;
+    po.seed = mix_seed(opt.seed, 3);
+    po.clamp_radiance = P.clamp_radiance;
+    Image hdr = tracer.render(cam, po, v);
+    rep.seconds_render += since(t0);
+
+    // Exposure and LDR through the known response.
+    Pcg32 jitter_rng(mix_seed(opt.seed, 4, uint64_t(v)));
+    float lj = std::log(std::max(opt.exposure_jitter, 1.0f));
+    float exposure = choose_exposure(hdr, truth.emitter, opt.exposure_percentile, opt.exposure_target) *
+                     std::exp(lj * (2 * jitter_rng.uniform() - 1));
+    exposures.push_back(exposure);
+    Image ldr_f = synthesize_ldr(hdr, exposure, crf);
+    ImageU8 ldr(P.width, P.height, 3);
+    for (size_t i = 0; i < ldr_f.data.size(); ++i) ldr.data[i] = quantize8(ldr_f.data[i]);
+    for (size_t i = 0; i < truth.ids.size(); ++i) {
+      const uint8_t* px = &ldr.data[3 * i];
+      if (truth.emitter[i]) {
+        ++emitter_px;
+        emitter_sat += std::max({px[0], px[1], px[2]}) >= 252;
+      } else {
+        ++room_px;
+        float l = luminance(Vec3f(px[0], px[1], px[2]) / 255.0f);
+        room_ok += l >= 0.05f && l <= 0.95f;
+      }
+    }
+
+    // Coverage at full resolution.
+    std::vector<int64_t> count(n_obj, 0);
+    for (int32_t id : truth.ids)
+      if (id >= 0) ++count[size_t(id)];
+    std::string line;
+    for (size_t o = 0; o < n_obj; ++o) {
+      if (count[o] > 0) {
+        if (!line.empty()) line += ' ';
+        line += std::to_string(o);
+      }
+      if (double(count[o]) >= 0.002 * P.width * P.height) ++rep.views_per_object[o];
+    }
+    object_lines += line + "\n";
+
+    sink.image_u8(ldr_dir + name + ".png", ldr);
+    sink.image(hdr_dir + name + ".exr", hdr);
+    sink.image("train/BaseCol/" + name + ".exr", truth.albedo);
+    sink.image("train/Roughness/" + name + ".exr", grey3(truth.roughness));
+    sink.image("train/Metallic/" + name + ".exr", grey3(truth.metallic));
+    sink.image("train/Emit/" + name + ".exr", truth.emission);
+    sink.image("train/IndexMA/" + name + ".exr", id_image(truth.ids, P.width, P.height));
+
+    Mat4 m = fipt_transform(cam);
+    nlohmann::json rows = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+    frames.push_back({{"file_path", "Image/" + name}, {"transform_matrix", rows}});
+
+    if (opt.write_priors) {
+      progress(f0 + 0.9 * df, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": priors");
+      t0 = Clock::now();
+      Image shading = shading_from_hdr(hdr, truth.albedo, &truth.emitter, &truth.ids, 2);
+      PriorViewInput in;
+      in.view_index = v;
+      in.albedo = &truth.albedo;
+      in.roughness = &truth.roughness;
+      in.metallic = &truth.metallic;
+      in.shading = &shading;
+      in.object_index = &truth.ids;
+      std::vector<PriorCandidate> cands = simulate_priors(in, opt.priors);
+      const int K = int(cands.size());
+      std::vector<std::vector<unsigned char>> encoded(size_t(K) * 3);
+      std::vector<double> psnr(static_cast<size_t>(K));
+      tbb::parallel_for(0, K, [&](int k) {
+        encoded[size_t(k) * 3 + 0] = encode_png_u8(cands[size_t(k)].albedo);
+        encoded[size_t(k) * 3 + 1] = encode_png_u8(cands[size_t(k)].roughness);
+        encoded[size_t(k) * 3 + 2] = encode_png_u8(cands[size_t(k)].metallic);
+        psnr[size_t(k)] = psnr8(to_float(cands[size_t(k)].albedo), truth.albedo);
+      });
+      Image c0 = to_float(cands[0].albedo);
+      psnr0 += psnr[0];
+      psnr0_affine += psnr8(fit_affine_per_object(c0, truth.albedo, truth.ids), truth.albedo);
+      for (double p : psnr) psnr_all += p / K;
+      char suffix[32];
+      for (int k = 0; k < K; ++k) {
+        std::snprintf(suffix, sizeof suffix, "_%03d.png", k);
+        sink.bytes(prior_root + "albedo/" + name + suffix, std::move(encoded[size_t(k) * 3 + 0]));
+        sink.bytes(prior_root + "roughness/" + name + suffix, std::move(encoded[size_t(k) * 3 + 1]));
+        sink.bytes(prior_root + "metallic/" + name + suffix, std::move(encoded[size_t(k) * 3 + 2]));
+      }
+      rep.seconds_priors += since(t0);
+    }
+  }
+
+  const Camera& c0 = cams[0];
+  nlohmann::json transforms = {{"camera_angle_x", 2.0 * std::atan(0.5 * double(c0.width) / double(c0.fx))},
+                               {"frames", frames}};
+  sink.bytes("train/transforms.json", to_bytes(transforms.dump(2) + "\n"));
+  sink.bytes("train/Image/cam/exposure.npy", npy::encode<float>({int64_t(exposures.size())}, exposures));
+  CrfTable table = crf.table();
+  std::vector<float> crf_flat;
+  for (int c = 0; c < 3; ++c) crf_flat.insert(crf_flat.end(), table.curve[c].begin(), table.curve[c].end());
+  sink.bytes("train/Image/cam/crf.npy", npy::encode<float>({3, int64_t(table.curve[0].size())}, crf_flat));
+  sink.bytes("train/IndexMA/object_ids.txt", to_bytes(object_lines));
+
+  rep.min_views_per_object =
+      rep.views_per_object.empty() ? 0 : *std::min_element(rep.views_per_object.begin(), rep.views_per_object.end());
+  rep.emitter_saturated_fraction = emitter_px ? double(emitter_sat) / double(emitter_px) : 0.0;
+  rep.well_exposed_fraction = room_px ? double(room_ok) / double(room_px) : 0.0;
+  if (opt.write_priors) {
+    rep.candidate0_psnr = psnr0 / P.views;
+    rep.candidate0_affine_psnr = psnr0_affine / P.views;
+    rep.candidate_mean_psnr = psnr_all / P.views;
+  }
+  rep.seconds_total = since(t_start);
+  nlohmann::json meta = rep.to_json();
+  for (const char* k : {"seconds_render", "seconds_truth", "seconds_priors", "seconds_total"}) meta.erase(k);  // deterministic file
+  meta["preset"] = P.name;
+  meta["seed"] = opt.seed;
+  meta["input"] = opt.input;
+  meta["object_names"] = room.mesh.object_names;
+  sink.bytes("synth_report.json", to_bytes(meta.dump(2) + "\n"));
+  progress(1.0, "done");
+  return rep;
+}
+
+DatasetReport make_scene(const std::string& preset, const fs::path& out_dir, uint64_t seed,
+                         std::function<void(double, const std::string&)> progress) {
+  DatasetOptions opt;
+  opt.preset = preset_by_name(preset);
+  opt.seed = seed;
+  opt.priors.seed = seed;
+  opt.progress = std::move(progress);
+  fs::create_directories(out_dir);
+  FolderSink sink(out_dir);
+  return generate_dataset(opt, sink);
+}
+
+}  // namespace iif::synth

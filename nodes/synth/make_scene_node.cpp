@@ -1,0 +1,107 @@
+// synth.make_scene — renders a procedural indoor room into the FIPT/IRIS/IIF scene layout
+// (METHOD §10) with simulated single-view priors (METHOD §1 layout), as a FileSet that the
+// engine writes under --out.
+//
+// Parameters
+//   preset         tiny | demo | large (views, resolution, spp; docs/synthetic-data.md)
+//   seed           room layout, colours, cameras, noise and priors
+//   spp, views     overrides of the preset (0 = the preset's value)
+//   input          ldr: train/Image holds the PNGs (HDR copies in train/ImageHDR);
+//                  hdr: train/Image holds the EXRs (LDR copies in train/ImageLDR)
+//   priors, prior_version, K and the prior_* effect strengths (PriorSimOptions defaults)
+//
+// Outputs
+//   files   FileSet of the whole scene folder
+//   report  Json: coverage per object, exposure statistics, candidate calibration PSNRs
+//
+// The large preset is meant for `iif scene make` (which streams to disk); through this node
+// it is held in memory (~1-2 GB).
+#include <memory>
+
+#include "iif/registry.h"
+#include "iif/values.h"
+#include "synth/dataset.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_scene_def() {
+  const synth::PriorSimOptions d;
+  NodeSchema s("synth.make_scene", 1,
+               "Procedural indoor room rendered into the FIPT/IIF layout with ground truth and simulated "
+               "RGB<->X-style priors");
+  s.output("files", "FileSet", "the scene folder (scene.obj, train/..., 1_single_view_prediction/...)")
+      .output("report", "Json", "coverage, exposure and prior-calibration numbers")
+      .param_enum("preset", "demo", synth::preset_names(), "scene size: tiny (tests), demo, large (benchmarks)")
+      .param_int("seed", 0, 0, {}, "seed of the layout, cameras, render noise and priors")
+      .param_int("spp", 0, 0, 1 << 16, "path-traced samples per pixel; 0 = the preset's")
+      .param_int("views", 0, 0, 100000, "number of views; 0 = the preset's")
+      .param_enum("input", "ldr", {"ldr", "hdr"}, "which images go into train/Image")
+      .param_bool("priors", true, "write the simulated single-view priors")
+      .param_string("prior_version", std::string("simulated"), "folder name under 1_single_view_prediction")
+      .param_int("K", d.K, 1, 256, "candidates per view")
+      .param_float("prior_scale_sigma", d.scale_sigma, 0, 3, "std of the log overall gain per (view, object, sample)")
+      .param_float("prior_channel_sigma", d.channel_sigma, 0, 3, "std of the per-channel log gains")
+      .param_float("prior_offset_sigma", d.offset_sigma, 0, 1, "std of the additive per-channel offset")
+      .param_float("prior_shading_max", d.shading_max, 0, 3, "baked shading exponent gamma ~ U(0, max)")
+      .param_float("prior_tint_sigma", d.tint_sigma, 0, 3, "std of the low-frequency log tint")
+      .param_int("prior_tint_grid", d.tint_grid, 2, 64, "control points per image side of the tint")
+      .param_float("prior_noise_sigma", d.noise_sigma, 0, 1, "per-pixel Gaussian noise std")
+      .param_float("prior_outlier_prob", d.outlier_prob, 0, 1, "probability of an outlier per (view, object, sample)")
+      .param_float("prior_rough_scale_sigma", d.rough_scale_sigma, 0, 3, "std of the log roughness gain")
+      .param_float("prior_rough_bias_sigma", d.rough_bias_sigma, 0, 1, "std of the roughness bias")
+      .param_float("prior_rough_noise_sigma", d.rough_noise_sigma, 0, 1, "per-pixel roughness noise std")
+      .param_float("prior_metal_bias_sigma", d.metal_bias_sigma, 0, 1, "std of the metallic bias")
+      .param_float("prior_metal_noise_sigma", d.metal_noise_sigma, 0, 1, "per-pixel metallic noise std")
+      .param_float("prior_metal_flip_prob", d.metal_flip_prob, 0, 1, "probability that an object's metallic flips");
+
+  auto run = [](NodeContext& ctx) {
+    synth::DatasetOptions opt;
+    opt.preset = synth::preset_by_name(ctx.param<std::string>("preset"));
+    opt.seed = ctx.param<uint64_t>("seed");
+    opt.spp = ctx.param<int>("spp");
+    opt.views = ctx.param<int>("views");
+    opt.input = ctx.param<std::string>("input");
+    opt.write_priors = ctx.param<bool>("priors");
+    opt.prior_version = ctx.param<std::string>("prior_version");
+    synth::PriorSimOptions& p = opt.priors;
+    p.seed = opt.seed;
+    p.K = ctx.param<int>("K");
+    p.scale_sigma = ctx.param<float>("prior_scale_sigma");
+    p.channel_sigma = ctx.param<float>("prior_channel_sigma");
+    p.offset_sigma = ctx.param<float>("prior_offset_sigma");
+    p.shading_max = ctx.param<float>("prior_shading_max");
+    p.tint_sigma = ctx.param<float>("prior_tint_sigma");
+    p.tint_grid = ctx.param<int>("prior_tint_grid");
+    p.noise_sigma = ctx.param<float>("prior_noise_sigma");
+    p.outlier_prob = ctx.param<float>("prior_outlier_prob");
+    p.rough_scale_sigma = ctx.param<float>("prior_rough_scale_sigma");
+    p.rough_bias_sigma = ctx.param<float>("prior_rough_bias_sigma");
+    p.rough_noise_sigma = ctx.param<float>("prior_rough_noise_sigma");
+    p.metal_bias_sigma = ctx.param<float>("prior_metal_bias_sigma");
+    p.metal_noise_sigma = ctx.param<float>("prior_metal_noise_sigma");
+    p.metal_flip_prob = ctx.param<float>("prior_metal_flip_prob");
+    if (opt.input != "ldr" && opt.input != "hdr") throw NodeError("input: expected ldr or hdr");
+    opt.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
+    opt.cancelled = [&ctx] { return ctx.cancelled(); };
+
+    synth::MemorySink sink;
+    synth::DatasetReport rep = synth::generate_dataset(opt, sink);
+    std::vector<FileSet::File> files;
+    files.reserve(sink.files.size());
+    for (auto& f : sink.files) files.push_back({std::move(f.path), std::move(f.bytes)});
+    ctx.output("files", std::make_shared<FileSet>(std::move(files)));
+    ctx.output("report", std::make_shared<Json>(rep.to_json()));
+    ctx.metric("min_views_per_object", rep.min_views_per_object);
+    ctx.metric("candidate0_psnr", rep.candidate0_psnr);
+    ctx.metric("candidate0_affine_psnr", rep.candidate0_affine_psnr);
+    ctx.metric("emitter_saturated_fraction", rep.emitter_saturated_fraction);
+    ctx.metric("well_exposed_fraction", rep.well_exposed_fraction);
+  };
+  return NodeDef{std::move(s), run, {}};
+}
+
+}  // namespace
+}  // namespace iif
+
+IIF_REGISTER_NODE(iif::make_scene_def);

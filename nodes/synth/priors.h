@@ -1,0 +1,76 @@
+// Simulated single-view material priors: K candidate (albedo, roughness, metallic)
+// decompositions per view that stand in for a diffusion estimator such as RGB<->X, which
+// cannot run here. Each candidate starts from the ground truth and receives the estimator's
+// documented failure modes, each behind its own parameter (docs/synthetic-data.md):
+//
+//  1. colour/scale error per (view, object, sample): a log-normal overall gain, per-channel
+//     log gains and an additive offset (the reflectance-lighting ambiguity);
+//  2. baked shading and shadows: albedo x shading^gamma, gamma ~ U(0, shading_max) per
+//     (view, sample), where shading = luminance(HDR) / luminance(albedo), median-normalised;
+//  3. a smooth low-frequency multiplicative tint across the image, per (view, sample);
+//  4. per-pixel Gaussian noise;
+//  5. outliers per (view, object, sample) with probability outlier_prob: a flat random
+//     colour, a wrong hue (rotation about the grey axis), or a missing pattern (the object's
+//     mean colour);
+//  6. roughness / metallic: per-object gain and bias, per-pixel noise, and for metallic an
+//     occasional per-object flip.
+// Everything is seeded by (seed, view, sample, object), so candidates are reproducible.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/image.h"
+
+namespace iif::synth {
+
+struct PriorSimOptions {
+  int K = 16;
+  uint64_t seed = 0;
+  // 1. per-object colour / scale error
+  float scale_sigma = 0.35f;     // std of the log of the overall gain
+  float channel_sigma = 0.10f;   // std of the per-channel log gains
+  float offset_sigma = 0.04f;    // std of the additive per-channel offset
+  // 2. baked shading
+  float shading_max = 0.35f;     // gamma ~ U(0, shading_max); 0 disables
+  // 3. low-frequency tint
+  float tint_sigma = 0.08f;      // std of the log gain at each of tint_grid^2 control points
+  int tint_grid = 3;
+  // 4. per-pixel noise
+  float noise_sigma = 0.01f;
+  // 5. outliers
+  float outlier_prob = 0.06f;
+  // 6. roughness / metallic
+  float rough_scale_sigma = 0.2f, rough_bias_sigma = 0.12f, rough_noise_sigma = 0.02f;
+  float metal_bias_sigma = 0.08f, metal_noise_sigma = 0.02f, metal_flip_prob = 0.05f;
+
+  // Every effect off: candidates are the quantised ground truth.
+  static PriorSimOptions none();
+};
+
+// One view's ground truth and the per-pixel object ids the simulator works with.
+struct PriorViewInput {
+  int view_index = 0;
+  const Image* albedo = nullptr;     // linear RGB
+  const Image* roughness = nullptr;  // 1 channel
+  const Image* metallic = nullptr;   // 1 channel
+  const Image* shading = nullptr;    // optional, 1 channel (see shading_from_hdr); null = no baking
+  const std::vector<int32_t>* object_index = nullptr;  // per pixel, -1 background
+};
+
+struct PriorCandidate {
+  ImageU8 albedo;     // 3 channels, linear-coded bytes (no gamma)
+  ImageU8 roughness;  // 1 channel
+  ImageU8 metallic;   // 1 channel
+};
+
+std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const PriorSimOptions& options);
+
+// Diffuse-shading proxy luminance(hdr) / luminance(albedo), divided by its median over the
+// valid pixels and clamped to [0.05, 4]; pixels in `exclude` (e.g. emitters) are set to 1.
+// With object ids and radius > 0, a (2r+1)^2 box filter restricted to pixels of the same
+// object smooths the path tracer's Monte-Carlo noise out of the shading, so that what gets
+// baked in is shading and shadows, not render noise.
+Image shading_from_hdr(const Image& hdr, const Image& albedo, const std::vector<uint8_t>* exclude = nullptr,
+                       const std::vector<int32_t>* object_index = nullptr, int radius = 0);
+
+}  // namespace iif::synth

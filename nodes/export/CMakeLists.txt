@@ -1,7 +1,7 @@
 # Export (JSON, EXR maps, glTF 2.0) and the extended render evaluation (nodes/eval/render_*,
 # emission / re-render / CRF metrics), which lives beside the fusion metrics in nodes/eval/ but
 # is built from here.
-find_package(TinyGLTF REQUIRED)  # Debian: libtinygltf-dev (shared library build of tinygltf)
+find_package(TinyGLTF REQUIRED GLOBAL)  # GLOBAL: tests/integration links it too. Debian: libtinygltf-dev (shared library build of tinygltf)
 iif_find_openimageio()
 
 add_library(iif_render_metrics STATIC ../eval/render_metrics.cpp)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/rng.h"
+#include "learn/multiversion.h"
 
 namespace iif {
 
@@ -37,7 +38,9 @@ HashGrid::HashGrid(const HashGridConfig& config, uint64_t seed) : config_(config
   for (float& p : params_) p = (rng.uniform() * 2.0f - 1.0f) * 1e-4f;
 }
 
-void HashGrid::corners(const Level& level, uint32_t table_mask, Vec3f x, uint32_t idx[8], float w[8]) {
+namespace {
+[[gnu::always_inline]] inline void corners_impl(const HashGrid::Level& level, uint32_t table_mask, Vec3f x,
+                                              uint32_t idx[8], float w[8]) {
   float pos[3], frac[3];
   uint32_t cell[3];
   for (int a = 0; a < 3; ++a) {
@@ -58,8 +61,13 @@ void HashGrid::corners(const Level& level, uint32_t table_mask, Vec3f x, uint32_
       idx[c] = (X * 1u ^ Y * 2654435761u ^ Z * 805459861u) & table_mask;
   }
 }
+}  // namespace
 
-void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
+void HashGrid::corners(const Level& level, uint32_t table_mask, Vec3f x, uint32_t idx[8], float w[8]) {
+  corners_impl(level, table_mask, x, idx, w);
+}
+
+IIF_MULTIVERSION void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
   const int dim = output_dim();
   const uint32_t mask = table_mask();
   for (int l = 0; l < config_.levels; ++l) {
@@ -68,7 +76,7 @@ void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
     for (size_t i = 0; i < n; ++i) {
       uint32_t idx[8];
       float w[8];
-      corners(lv, mask, x[i], idx, w);
+      corners_impl(lv, mask, x[i], idx, w);
       float f0 = 0, f1 = 0;
       for (int c = 0; c < 8; ++c) {
         f0 += w[c] * table[2 * size_t(idx[c])];
@@ -80,7 +88,7 @@ void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
   }
 }
 
-void HashGrid::backward_level(int level, const Vec3f* x, size_t n, const float* dout, float* grad,
+IIF_MULTIVERSION void HashGrid::backward_level(int level, const Vec3f* x, size_t n, const float* dout, float* grad,
                               uint64_t* touched) const {
   const int dim = output_dim();
   const uint32_t mask = table_mask();
@@ -91,7 +99,7 @@ void HashGrid::backward_level(int level, const Vec3f* x, size_t n, const float* 
     if (d0 == 0.0f && d1 == 0.0f) continue;  // masked ray
     uint32_t idx[8];
     float w[8];
-    corners(lv, mask, x[i], idx, w);
+    corners_impl(lv, mask, x[i], idx, w);
     for (int c = 0; c < 8; ++c) {
       g[2 * size_t(idx[c])] += w[c] * d0;
       g[2 * size_t(idx[c]) + 1] += w[c] * d1;

@@ -5,8 +5,11 @@
 #include <stdexcept>
 
 #include "core/rng.h"
+#include "learn/multiversion.h"
 
 namespace iif {
+
+// The hot loops are multiversioned (AVX2 + FMA where the CPU has it): multiversion.h.
 
 namespace {
 constexpr int H = Mlp::kHidden;
@@ -19,7 +22,7 @@ void transpose(const float* w, int rows, int cols, std::vector<float>& out) {
 }
 
 // y[j] = relu(sum_i x[i] w[i][j]) for j < 64.
-inline void dense_relu(const float* __restrict x, int in, const float* __restrict w, float* __restrict y) {
+[[gnu::always_inline]] inline void dense_relu(const float* __restrict x, int in, const float* __restrict w, float* __restrict y) {
   float acc[H] = {};
   for (int i = 0; i < in; ++i) {
     const float xi = x[i];
@@ -50,7 +53,7 @@ void Mlp::refresh_transposes() {
   transpose(params_.data() + w3_offset(), H, O, w3t_);
 }
 
-void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
+IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
   const float* w1 = params_.data() + w1_offset();
   const float* w2 = params_.data() + w2_offset();
   const float* w3t = w3t_.data();
@@ -67,7 +70,7 @@ void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const
   }
 }
 
-void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                    float* dx) const {
   float* g1 = grad + w1_offset();
   float* g2 = grad + w2_offset();

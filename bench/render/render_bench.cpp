@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
   em.radiance = {Vec3f(15.0f), Vec3f(15.0f)};
   RoomMaterials mats;
   PathTracer pt(rs, mats, em);
-  Camera cam = test_meshes::look_at({-2.2f, 0.2f, -3.5f}, {0.5f, 0.6f, 1.0f}, {0, -1, 0}, W, H, 1.3f);
+  // From a top corner of the room, looking across it and down at the furniture.
+  Camera cam = test_meshes::look_at({-2.8f, -1.1f, -3.8f}, {0.8f, 0.9f, 1.5f}, {0, -1, 0}, W, H, 1.4f);
 
   std::vector<Ray> rays = record_rays(rs, cam, std::max(1, spp / 4), depth);
   std::vector<Row> rows;

@@ -147,8 +147,8 @@ TEST(BaselineFields, RenderAveragesSamplesWithMissesAsZero) {
   EXPECT_FLOAT_EQ(maps.views[0].roughness.at(3, 1), 0.4f);
   auto files = material_map_files(maps, {"000_0001"}, false);
   ASSERT_EQ(files.size(), 6u);
-  EXPECT_EQ(files[0].path, "albedo/000_0001.exr");
-  EXPECT_EQ(files[1].path, "albedo/000_0001.png");
+  EXPECT_EQ(files[0].path, "maps/albedo/000_0001.exr");
+  EXPECT_EQ(files[1].path, "maps/albedo/000_0001.png");
 }
 
 TEST(BaselineFields, UnknownKindIsAFormatError) {

@@ -5,7 +5,7 @@
 // (<view> is the view name, e.g. 000_0001; the first K files in sorted order are used),
 // resizes them to the view's resolution when needed (bilinear, re-quantised) and keeps them as
 // 8 bits per channel: albedo RGB + roughness + metallic = 5 bytes per pixel per candidate.
-// Roughness and metallic use channel 0. Memory: views x W x H x K x 5 bytes (docs/fusion.md).
+// Roughness and metallic use channel 0. Memory: views x W x H x K x 5 bytes (docs/evaluation.md).
 //
 // Parameters: path (scene folder; "" = the folder the scene was loaded from), version ("auto":
 // the only/first version subfolder), K (default 16).

@@ -51,15 +51,15 @@ MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gb
 }
 
 std::vector<FileSet::File> material_map_files(const MaterialMaps& maps, const std::vector<std::string>& names,
-                                              bool with_scales) {
+                                              bool with_scales, const std::string& prefix) {
   std::vector<FileSet::File> files;
   for (size_t v = 0; v < maps.views.size(); ++v) {
     const std::string name = v < names.size() && !names[v].empty() ? names[v] : std::to_string(v);
     const ViewMaps& m = maps.views[v];
     auto add = [&](const std::string& modality, const Image& im, bool png) {
       if (im.empty()) return;
-      files.push_back({modality + "/" + name + ".exr", encode_exr(im)});
-      if (png) files.push_back({modality + "/" + name + ".png", encode_png(im)});
+      files.push_back({prefix + modality + "/" + name + ".exr", encode_exr(im)});
+      if (png) files.push_back({prefix + modality + "/" + name + ".png", encode_png(im)});
     };
     add("albedo", m.albedo, true);
     add("roughness", m.roughness, true);

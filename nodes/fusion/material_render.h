@@ -14,8 +14,8 @@ namespace iif {
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
 
 // EXR (linear, half) and PNG (8-bit linear, as the candidates) per modality per view:
-// <modality>/<view name>.{exr,png}, modality in albedo, roughness, metallic (+ *_scale EXR).
+// <prefix><modality>/<view name>.{exr,png}, modality in albedo, roughness, metallic (+ *_scale EXR).
 std::vector<FileSet::File> material_map_files(const MaterialMaps& maps, const std::vector<std::string>& view_names,
-                                              bool with_scales);
+                                              bool with_scales, const std::string& prefix = "maps/");
 
 }  // namespace iif

@@ -3,7 +3,7 @@
 // Queries the MaterialField at every G-buffer sample of every view (jittered sub-pixel hits;
 // set the spp / jitter of the render.gbuffer node that feeds it) and averages per pixel;
 // misses count as 0 (background 0). Outputs the maps and a FileSet with
-// {albedo,roughness,metallic}/<view>.{exr,png} (+ *_scale/<view>.exr with `scales`).
+// <folder>/{albedo,roughness,metallic}/<view>.{exr,png} (+ *_scale/<view>.exr with `scales`).
 #include "fusion/material_render.h"
 #include "iif/registry.h"
 #include "scene/scene.h"
@@ -18,7 +18,8 @@ NodeDef make_render_maps() {
       .input("gbuffers", "GBuffers", "sub-pixel hits to average (jittered, spp from render.gbuffer)")
       .output("maps", "MaterialMaps")
       .output("files", "FileSet", "EXR + PNG per modality per view")
-      .param_bool("scales", false, "also write the Laplace scale heads (uncertainty) as EXR");
+      .param_bool("scales", false, "also write the Laplace scale heads (uncertainty) as EXR")
+      .param_string("folder", std::string("maps"), "output subfolder of the files");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto field = ctx.require<MaterialField>("field");
@@ -30,7 +31,8 @@ NodeDef make_render_maps() {
     auto maps = std::make_shared<MaterialMaps>(render_material_maps(*field, *g));
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);
-    ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, ctx.param<bool>("scales"))));
+    ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, ctx.param<bool>("scales"),
+                                                                      ctx.param<std::string>("folder") + "/")));
     ctx.output("maps", maps);
   };
   return def;

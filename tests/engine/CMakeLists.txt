@@ -27,5 +27,5 @@ target_compile_definitions(engine_plugin_test PRIVATE
   IIF_PLUGIN_DUP="$<TARGET_FILE:iif_test_plugin_dup>"
   IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>")
 add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi)
-# engine_sweep_test: added with sweeps
+iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)

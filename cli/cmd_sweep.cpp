@@ -1,0 +1,98 @@
+// `iif sweep FILE --out DIR`: every variant in one process against one cache.
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "command.h"
+#include "iif/cache.h"
+#include "iif/report.h"
+#include "iif/sweep.h"
+#include "run_graph_file.h"
+
+namespace iif::cli {
+namespace {
+
+int sweep_main(const std::vector<std::string>& argv) {
+  auto p = parse_args(argv, {"--no-cache", "--list"},
+                      {"--out", "--cache", "--threads", "--plugin", "--set", "--variant"});
+  if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
+  std::vector<std::filesystem::path> plugins;
+  for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);
+  std::vector<Override> extra;
+  for (const auto& s : p.values("--set")) {
+    try {
+      extra.push_back(Override::parse(s));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--set: ") + e.what());
+    }
+  }
+  Registry registry;
+  try {
+    registry = make_registry(plugins);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif sweep: %s\n", e.what());
+    return kExitUsage;
+  }
+  Sweep sweep;
+  try {
+    sweep = load_sweep(p.positionals[0], registry, extra);
+  } catch (const GraphValidationError& e) {
+    std::fprintf(stderr, "%s: invalid sweep:\n", p.positionals[0].c_str());
+    for (const auto& err : e.errors()) std::fprintf(stderr, "  %s\n", err.str().c_str());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif sweep: %s\n", e.what());
+    return kExitUsage;
+  }
+  if (p.has("--list")) {
+    for (size_t i = 0; i < sweep.variants.size(); ++i) std::printf("%zu\t%s\n", i, sweep.variants[i].name.c_str());
+    return kExitOk;
+  }
+  auto out = p.value("--out");
+  if (!out) throw UsageError("--out DIR is required");
+
+  SweepOptions options;
+  for (const auto& v : p.values("--variant")) {
+    size_t index = sweep.variants.size();
+    for (size_t i = 0; i < sweep.variants.size(); ++i)
+      if (sweep.variants[i].name == v || std::to_string(i) == v) index = i;
+    if (index == sweep.variants.size()) throw UsageError("--variant: no variant '" + v + "' (see --list)");
+    options.only.push_back(index);
+  }
+  std::optional<Cache> cache;
+  if (p.has("--no-cache"))
+    cache.emplace();  // memory only: variants still share upstream results within this process
+  else
+    cache.emplace(p.value("--cache") ? std::filesystem::path(*p.value("--cache")) : default_cache_dir());
+  options.cache = &*cache;
+  if (auto t = p.value("--threads")) options.threads = parse_int("--threads", *t);
+  options.progress = ::isatty(STDERR_FILENO) != 0;
+  install_sigint_handler();
+  options.on_variant = [](size_t i, const SweepVariant& v, const RunResult& r) {
+    std::printf("[%zu] %-40s %-9s %8.3f s  %zu ran, %zu cached%s%s\n", i, v.name.c_str(),
+                r.ok() ? "ok" : (r.status == RunResult::Status::Failed ? "FAILED" : "cancelled"), r.seconds,
+                r.count(NodeStatus::Ran), r.count(NodeStatus::Cached), r.error.empty() ? "" : "  ", r.error.c_str());
+    std::fflush(stdout);
+  };
+  auto rows = run_sweep(sweep, registry, options);
+  write_sweep_results(rows, *out, "Sweep " + std::filesystem::path(p.positionals[0]).filename().string());
+  std::printf("wrote %s/results.md, results.csv, results.json\n", out->c_str());
+  for (const auto& r : rows)
+    if (!r.result.ok()) return kExitFailed;
+  return rows.size() == (options.only.empty() ? sweep.variants.size() : options.only.size()) ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+}  // namespace iif::cli
+
+IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
+                "usage: iif sweep SWEEP --out DIR [--cache DIR] [--no-cache] [--threads N] [--set KEY=VALUE]...\n"
+                "                 [--plugin PATH]... [--variant NAME|INDEX]... [--list]\n\n"
+                "Runs every variant of SWEEP (docs/graph-format.md, \"Sweeps\") in one process against one\n"
+                "cache, so nodes shared by variants run once, and writes DIR/results.md, results.csv,\n"
+                "results.json (one row per variant: overrides, status, seconds, compute seconds, per-node\n"
+                "seconds, every metric) and DIR/variants/<k>-<name>.report.json.\n"
+                "--list prints the variants; --variant runs only the named ones (e.g. one per job of a\n"
+                "Slurm array, sharing --cache on a shared file system). --no-cache keeps only the in-memory\n"
+                "cache. Exit codes: 0 all variants ok, 1 a variant failed, 2 invalid sweep or usage.",
+                iif::cli::sweep_main);

@@ -1,0 +1,441 @@
+// Sweeps (see sweep.h): expansion into variants, validation of all of them before anything runs,
+// execution against one cache, and the results table.
+#include "iif/sweep.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "iif/report.h"
+
+namespace iif {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+// ${sweep_dir} in the sweep's own override values: the folder of the sweep file.
+json with_sweep_dir(const json& v, const std::string& dir) {
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    for (size_t p; (p = s.find("${sweep_dir}")) != std::string::npos;) s.replace(p, 12, dir);
+    return s;
+  }
+  if (v.is_array() || v.is_object()) {
+    json out = v;
+    for (auto it = out.begin(); it != out.end(); ++it) *it = with_sweep_dir(*it, dir);
+    return out;
+  }
+  return v;
+}
+
+std::string swap_label(const json& swap) {
+  if (swap.contains("name") && swap["name"].is_string()) return swap["name"].get<std::string>();
+  if (swap.contains("type") && swap["type"].is_string()) return swap["type"].get<std::string>();
+  return swap.dump();
+}
+
+void check_swap(const json& swap, const std::string& path, std::vector<GraphError>& errors) {
+  if (!swap.is_object()) {
+    errors.push_back({path, "expected a swap {\"type\", \"params\"?, \"inputs\"?, \"name\"?}, got " + swap.dump()});
+    return;
+  }
+  for (auto it = swap.begin(); it != swap.end(); ++it)
+    if (it.key() != "type" && it.key() != "params" && it.key() != "inputs" && it.key() != "name")
+      errors.push_back({path + "." + it.key(), "unknown key (allowed: type, params, inputs, name)"});
+  if (!swap.contains("type") || !swap["type"].is_string()) errors.push_back({path + ".type", "expected a node type id"});
+  if (swap.contains("params") && !swap["params"].is_object()) errors.push_back({path + ".params", "expected an object"});
+  if (swap.contains("inputs") && !swap["inputs"].is_object()) errors.push_back({path + ".inputs", "expected an object"});
+}
+
+std::vector<Override> overrides_of(const json& set, const std::string& dir) {
+  std::vector<Override> o;
+  for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), with_sweep_dir(it.value(), dir)});
+  return o;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string file_safe(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=') ? c : '_';
+  return out.substr(0, 100);
+}
+
+struct Columns {
+  std::vector<std::string> overrides, nodes, metrics;
+};
+Columns columns_of(const std::vector<SweepRow>& rows) {
+  Columns c;
+  std::set<std::string> o, n, m;
+  for (const auto& r : rows) {
+    for (auto it = r.overrides.begin(); it != r.overrides.end(); ++it)
+      if (o.insert(it.key()).second) c.overrides.push_back(it.key());
+    for (const auto& rec : r.result.nodes)
+      if (n.insert(rec.id).second) c.nodes.push_back(rec.id);
+    for (const auto& [name, v] : r.result.metrics) m.insert(name);
+  }
+  c.metrics.assign(m.begin(), m.end());
+  return c;
+}
+
+double compute_seconds(const RunResult& r) {
+  double s = 0;
+  for (const auto& n : r.nodes) s += n.compute_seconds;
+  return s;
+}
+
+const char* status_name(const RunResult& r) {
+  return r.status == RunResult::Status::Ok ? "ok" : r.status == RunResult::Status::Failed ? "failed" : "cancelled";
+}
+
+}  // namespace
+
+Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registry, const std::vector<Override>& extra) {
+  std::vector<GraphError> errors;
+  Sweep sw;
+  sw.file = file;
+  const std::string dir = fs::absolute(file).parent_path().string();
+  if (!doc.is_object()) throw GraphValidationError(std::vector<GraphError>{{"", "a sweep is a JSON object with \"base\""}});
+  for (auto it = doc.begin(); it != doc.end(); ++it)
+    if (!std::set<std::string>{"base", "set", "grid", "swaps", "variants", "outputs", "doc", "description"}.count(it.key()))
+      errors.push_back({it.key(), "unknown key (allowed: base, set, grid, swaps, variants, outputs, doc)"});
+  if (!doc.contains("base") || !doc["base"].is_string()) {
+    errors.push_back({"base", "expected the path of the base graph, relative to the sweep file"});
+    throw GraphValidationError(std::move(errors));
+  }
+  sw.base_file = fs::path(dir) / doc["base"].get<std::string>();
+  try {
+    sw.base_doc = read_json_file(sw.base_file);
+  } catch (const std::exception& e) {
+    errors.push_back({"base", e.what()});
+    throw GraphValidationError(std::move(errors));
+  }
+  json common = doc.value("set", json::object());
+  if (!common.is_object()) errors.push_back({"set", "expected an object of overrides {\"key\": value}"});
+  std::vector<Override> common_sets = common.is_object() ? overrides_of(common, dir) : std::vector<Override>{};
+  for (const auto& o : extra) common_sets.push_back(o);
+  if (doc.contains("outputs")) {
+    if (doc["outputs"].is_array() && std::all_of(doc["outputs"].begin(), doc["outputs"].end(), [](const json& j) { return j.is_string(); }))
+      sw.outputs = doc["outputs"].get<std::vector<std::string>>();
+    else
+      errors.push_back({"outputs", "expected an array of graph output names"});
+  }
+
+  // Axes of the product: each grid key (override values) and each swapped node (alternatives).
+  struct Axis {
+    std::string key;
+    bool is_swap;
+    std::vector<json> values;
+  };
+  std::vector<Axis> axes;
+  if (doc.contains("grid")) {
+    if (!doc["grid"].is_object()) errors.push_back({"grid", "expected {\"key\": [values...]}"});
+    else
+      for (auto it = doc["grid"].begin(); it != doc["grid"].end(); ++it) {
+        if (!it.value().is_array() || it.value().empty()) {
+          errors.push_back({"grid." + it.key(), "expected a non-empty array of values"});
+          continue;
+        }
+        axes.push_back({it.key(), false, std::vector<json>(it.value().begin(), it.value().end())});
+      }
+  }
+  if (doc.contains("swaps")) {
+    if (!doc["swaps"].is_object()) errors.push_back({"swaps", "expected {\"node id\": [swap, ...]}"});
+    else
+      for (auto it = doc["swaps"].begin(); it != doc["swaps"].end(); ++it) {
+        json alts = it.value().is_array() ? it.value() : json::array({it.value()});
+        if (alts.empty()) errors.push_back({"swaps." + it.key(), "expected at least one swap"});
+        for (size_t i = 0; i < alts.size(); ++i) check_swap(alts[i], "swaps." + it.key() + "[" + std::to_string(i) + "]", errors);
+        axes.push_back({it.key(), true, std::vector<json>(alts.begin(), alts.end())});
+      }
+  }
+  if (!axes.empty()) {
+    std::vector<size_t> idx(axes.size(), 0);
+    for (;;) {
+      SweepVariant v;
+      v.sets = common_sets;
+      std::string name;
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const json& val = axes[a].values[idx[a]];
+        std::string label = axes[a].is_swap ? swap_label(val) : value_text(val);
+        name += (name.empty() ? "" : ",") + axes[a].key + "=" + label;
+        if (axes[a].is_swap) {
+          v.swaps[axes[a].key] = val;
+          v.overrides[axes[a].key] = label;
+        } else {
+          v.sets.push_back({axes[a].key, with_sweep_dir(val, dir)});
+          v.overrides[axes[a].key] = val;
+        }
+      }
+      v.name = name;
+      sw.variants.push_back(std::move(v));
+      size_t a = axes.size();
+      while (a-- > 0) {
+        if (++idx[a] < axes[a].values.size()) break;
+        idx[a] = 0;
+      }
+      if (a == static_cast<size_t>(-1)) break;
+    }
+  }
+  if (doc.contains("variants")) {
+    if (!doc["variants"].is_array()) errors.push_back({"variants", "expected an array of {\"name\", \"set\", \"swap\"}"});
+    else
+      for (size_t i = 0; i < doc["variants"].size(); ++i) {
+        const json& e = doc["variants"][i];
+        const std::string path = "variants[" + std::to_string(i) + "]";
+        if (!e.is_object() || !e.contains("name") || !e["name"].is_string()) {
+          errors.push_back({path, "expected {\"name\": \"...\", \"set\"?: {...}, \"swap\"?: {...}}"});
+          continue;
+        }
+        SweepVariant v;
+        v.name = e["name"].get<std::string>();
+        v.sets = common_sets;
+        if (e.contains("set")) {
+          if (!e["set"].is_object()) errors.push_back({path + ".set", "expected an object"});
+          else
+            for (auto& o : overrides_of(e["set"], dir)) {
+              v.overrides[o.key] = o.value;
+              v.sets.push_back(std::move(o));
+            }
+        }
+        if (e.contains("swap")) {
+          if (!e["swap"].is_object()) errors.push_back({path + ".swap", "expected {\"node id\": swap}"});
+          else
+            for (auto it = e["swap"].begin(); it != e["swap"].end(); ++it) {
+              check_swap(it.value(), path + ".swap." + it.key(), errors);
+              v.swaps[it.key()] = it.value();
+              v.overrides[it.key()] = swap_label(it.value());
+            }
+        }
+        sw.variants.push_back(std::move(v));
+      }
+  }
+  if (sw.variants.empty()) {
+    SweepVariant v;
+    v.name = "base";
+    v.sets = common_sets;
+    sw.variants.push_back(std::move(v));
+  }
+  {
+    std::set<std::string> names;
+    for (const auto& v : sw.variants)
+      if (!names.insert(v.name).second) errors.push_back({"variants", "two variants are named '" + v.name + "'"});
+  }
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+
+  // Every variant must build before any runs.
+  for (size_t i = 0; i < sw.variants.size(); ++i) {
+    try {
+      Graph g = build_variant_graph(sw, sw.variants[i], registry);
+      for (const auto& name : sw.outputs)
+        if (std::none_of(g.outputs.begin(), g.outputs.end(), [&](const auto& o) { return o.first == name; }))
+          errors.push_back({"outputs", "the base graph has no output '" + name + "'"});
+    } catch (const GraphValidationError& e) {
+      for (const auto& err : e.errors())
+        errors.push_back({"variants[" + std::to_string(i) + "] (" + sw.variants[i].name + ")" +
+                              (err.path.empty() ? "" : ": " + err.path),
+                          err.message});
+    }
+  }
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  return sw;
+}
+
+Sweep load_sweep(const fs::path& file, const Registry& registry, const std::vector<Override>& extra) {
+  return parse_sweep(read_json_file(file), file, registry, extra);
+}
+
+Graph build_variant_graph(const Sweep& sw, const SweepVariant& v, const Registry& registry) {
+  json doc = sw.base_doc;
+  std::vector<GraphError> errors;
+  for (auto it = v.swaps.begin(); it != v.swaps.end(); ++it) {
+    const std::string& id = it.key();
+    const json& swap = it.value();
+    json* node = nullptr;
+    if (doc.contains("nodes") && doc["nodes"].is_array())
+      for (auto& n : doc["nodes"])
+        if (n.is_object() && n.value("id", "") == id) node = &n;
+    if (!node) {
+      errors.push_back({"swap " + id, "no node '" + id + "' in the base graph"});
+      continue;
+    }
+    const std::string type = swap.value("type", "");
+    const NodeDef* def = registry.find_node(type);
+    if (!def) {
+      errors.push_back({"swap " + id + ".type", "unknown node type '" + type + "'"});
+      continue;
+    }
+    (*node)["type"] = type;
+    (*node)["params"] = swap.value("params", json::object());
+    json inputs = json::object();
+    if (node->contains("inputs") && (*node)["inputs"].is_object())
+      for (auto in = (*node)["inputs"].begin(); in != (*node)["inputs"].end(); ++in)
+        if (def->schema.find_input(in.key())) inputs[in.key()] = in.value();  // keep the wiring the new type has
+    if (swap.contains("inputs"))
+      for (auto in = swap["inputs"].begin(); in != swap["inputs"].end(); ++in) inputs[in.key()] = in.value();
+    (*node)["inputs"] = inputs;
+  }
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  Graph g = build_graph(doc, registry, v.sets, fs::absolute(sw.base_file).parent_path());
+  g.file = sw.base_file;
+  return g;
+}
+
+std::vector<SweepRow> run_sweep(const Sweep& sw, const Registry& registry, const SweepOptions& options) {
+  std::vector<SweepRow> rows;
+  for (size_t i = 0; i < sw.variants.size(); ++i) {
+    if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), i) == options.only.end()) continue;
+    const SweepVariant& v = sw.variants[i];
+    Graph g = build_variant_graph(sw, v, registry);
+    RunOptions ro;
+    ro.outputs = sw.outputs;
+    ro.cache = options.cache;
+    ro.threads = options.threads;
+    ro.progress = options.progress;
+    ro.cancel = options.cancel;
+    ro.log = options.log;
+    if (options.progress) std::fprintf(stderr, "== variant %zu/%zu: %s\n", i + 1, sw.variants.size(), v.name.c_str());
+    SweepRow row{v.name, v.overrides, run_graph(g, registry, ro)};
+    if (options.on_variant) options.on_variant(i, v, row.result);
+    const bool cancelled = row.result.status == RunResult::Status::Cancelled;
+    rows.push_back(std::move(row));
+    if (cancelled) break;
+  }
+  return rows;
+}
+
+json sweep_results_json(const std::vector<SweepRow>& rows) {
+  json variants = json::array();
+  for (const auto& r : rows) {
+    json node_seconds = json::object();
+    for (const auto& n : r.result.nodes) node_seconds[n.id] = n.compute_seconds;
+    json j{{"name", r.variant},
+           {"overrides", r.overrides},
+           {"status", status_name(r.result)},
+           {"seconds", r.result.seconds},
+           {"compute_seconds", compute_seconds(r.result)},
+           {"ran", r.result.count(NodeStatus::Ran)},
+           {"cached", r.result.count(NodeStatus::Cached)},
+           {"skipped", r.result.count(NodeStatus::Skipped)},
+           {"node_seconds", node_seconds},
+           {"metrics", r.result.metrics}};
+    if (!r.result.error.empty()) j["error"] = r.result.error;
+    variants.push_back(std::move(j));
+  }
+  return json{{"variants", variants}};
+}
+
+std::string sweep_results_csv(const std::vector<SweepRow>& rows) {
+  Columns c = columns_of(rows);
+  std::ostringstream s;
+  s << "variant";
+  for (const auto& o : c.overrides) s << "," << csv_field(o);
+  s << ",status,seconds,compute_seconds";
+  for (const auto& n : c.nodes) s << "," << csv_field("time." + n);
+  for (const auto& m : c.metrics) s << "," << csv_field(m);
+  s << "\n";
+  for (const auto& r : rows) {
+    s << csv_field(r.variant);
+    for (const auto& o : c.overrides) s << "," << (r.overrides.contains(o) ? csv_field(value_text(r.overrides[o])) : "");
+    s << "," << status_name(r.result) << "," << num(r.result.seconds) << "," << num(compute_seconds(r.result));
+    for (const auto& n : c.nodes) {
+      const NodeRecord* rec = r.result.find(n);
+      s << "," << (rec ? num(rec->compute_seconds) : "");
+    }
+    for (const auto& m : c.metrics) {
+      auto it = r.result.metrics.find(m);
+      s << "," << (it != r.result.metrics.end() ? num(it->second) : "");
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string sweep_results_markdown(const std::vector<SweepRow>& rows, const std::string& title) {
+  Columns c = columns_of(rows);
+  std::ostringstream s;
+  s << "# " << title << "\n\n";
+  s << "`seconds`: wall time of the variant inside this sweep (shared nodes came from the cache); "
+       "`compute s`: what the variant costs from a cold cache (sum of its nodes' compute times).\n\n";
+  s << "| variant |";
+  for (const auto& o : c.overrides) s << " " << o << " |";
+  s << " status | seconds | compute s |";
+  for (const auto& m : c.metrics) s << " " << m << " |";
+  s << "\n|---|";
+  for (size_t i = 0; i < c.overrides.size() + 3 + c.metrics.size(); ++i) s << "---|";
+  s << "\n";
+  for (const auto& r : rows) {
+    s << "| " << r.variant << " |";
+    for (const auto& o : c.overrides) s << " " << (r.overrides.contains(o) ? value_text(r.overrides[o]) : "") << " |";
+    s << " " << status_name(r.result) << " | " << num(r.result.seconds) << " | " << num(compute_seconds(r.result)) << " |";
+    for (const auto& m : c.metrics) {
+      auto it = r.result.metrics.find(m);
+      s << " " << (it != r.result.metrics.end() ? num(it->second) : "") << " |";
+    }
+    s << "\n";
+  }
+  s << "\n## Per-node compute seconds\n\n| variant |";
+  for (const auto& n : c.nodes) s << " " << n << " |";
+  s << "\n|---|";
+  for (size_t i = 0; i < c.nodes.size(); ++i) s << "---|";
+  s << "\n";
+  for (const auto& r : rows) {
+    s << "| " << r.variant << " |";
+    for (const auto& n : c.nodes) {
+      const NodeRecord* rec = r.result.find(n);
+      s << " " << (rec ? num(rec->compute_seconds) + (rec->from_cache ? " (c)" : "") : "") << " |";
+    }
+    s << "\n";
+  }
+  s << "\n(c): reused from the cache in this sweep.\n";
+  bool any_error = false;
+  for (const auto& r : rows)
+    if (!r.result.error.empty()) {
+      if (!any_error) s << "\n## Errors\n\n";
+      any_error = true;
+      s << "- " << r.variant << ": " << r.result.error << "\n";
+    }
+  return s.str();
+}
+
+void write_sweep_results(const std::vector<SweepRow>& rows, const fs::path& dir, const std::string& title) {
+  fs::create_directories(dir / "variants");
+  auto write = [&](const fs::path& p, const std::string& text) {
+    fs::path tmp = p;
+    tmp += ".tmp." + std::to_string(::getpid());
+    {
+      std::ofstream out(tmp);
+      out << text;
+      if (!out) throw std::runtime_error("cannot write " + p.string());
+    }
+    fs::rename(tmp, p);
+  };
+  json results = sweep_results_json(rows);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::string name = std::to_string(i) + "-" + file_safe(rows[i].variant) + ".report.json";
+    write_report(rows[i].result, dir / "variants" / name);
+    results["variants"][i]["report"] = "variants/" + name;
+  }
+  write(dir / "results.json", results.dump(2) + "\n");
+  write(dir / "results.csv", sweep_results_csv(rows));
+  write(dir / "results.md", sweep_results_markdown(rows, title));
+}
+
+}  // namespace iif

@@ -16,10 +16,11 @@ sheen/clearcoat/tint), the same pinhole camera, box
 pixel filter of width 1, no denoising, no adaptive sampling, no clamping, no glossy blur, and
 max_bounces = depth - 1 (Cycles counts bounces after the first hit; our depth 1 = direct light);
 (3) it renders 1 spp and spp and takes samples/s from the difference (scene sync and kernel
-start-up excluded, as ours excludes the BVH build); (4) it prints both renderers' samples/s,
-the image means, the RMSE between Cycles and iif, and the RMSE between our two seeds (the
-noise level); "agreement within noise" means RMSE(iif, Cycles) ~ RMSE(iif, iif') / sqrt(2) *
-sqrt(1 + 1) i.e. about equal to the seed-to-seed RMSE when both renderers have equal noise.
+start-up excluded, as ours excludes the BVH build); (4) it prints (and writes comparison.json)
+both renderers' samples/s, the image means, the RMSE between Cycles and iif, the RMSE between
+our two seeds (the noise level: with equal noise in both renderers, RMSE(iif, Cycles) equals it
+when they converge to the same image; more means a bias), and the relative difference of 8x8
+block means (median, 90th percentile). Results: docs/benchmarks.md, "Cycles comparison".
 """
 import argparse
 import json

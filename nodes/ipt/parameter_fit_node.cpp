@@ -42,7 +42,7 @@ NodeDef make_parameter_fit_node() {
       .param_float("crf_learning_rate", 10, 0, 1e6, "camera-response parameters")
       .param_int("epochs", 3, 1, 1000, "passes")
       .param_int("batch", 32768, 1, 1LL << 30, "pixels per step")
-      .param_int("steps_per_epoch", 0, 0, 1 << 20, "0 = ceil(pixels / batch)")
+      .param_int("steps_per_epoch", 200, 0, 1 << 20, "batches per epoch (reshuffled); 0 = ceil(pixels / batch)")
       .param_float("decay", 0.2, 0, 1, "lr multiplier after each epoch but the last")
       .param_bool("fit_crf", true, "fit the camera response (LDR input)")
       .param_int("crf_intervals", 32, 2, 1024, "pieces of the monotone response per channel")

@@ -161,24 +161,34 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
   const size_t n_views = opt.max_views > 0 ? std::min(n_frames, size_t(opt.max_views)) : n_frames;
   const float tol = opt.pose_tolerance;
   scene->views.resize(n_views);
-  int W0 = 0, H0 = 0;  // every view has the resolution of view 0
+  // Poses first, in frame order (cheap; their errors come before any image's).
+  std::vector<Mat4> c2w_file(n_views);
   for (size_t i = 0; i < n_views; ++i) {
-    View& view = scene->views[i];
-    view.name = fipt_view_name(i);
     const std::string what = "frame " + std::to_string(i);
     const json& fr = frames[i];
     if (!fr.is_object() || !fr.contains("transform_matrix")) fail(tf_path, what + ": missing 'transform_matrix'");
-    Mat4 c2w_file = matrix_from_json(fr["transform_matrix"], tf_path, what);
-    check_pose(c2w_file, tol, tf_path, what);
+    c2w_file[i] = matrix_from_json(fr["transform_matrix"], tf_path, what);
+    check_pose(c2w_file[i], tol, tf_path, what);
+  }
 
+  // Views in parallel, each with its own report, merged in view order afterwards. View 0 goes
+  // alone first: every other view must have its resolution.
+  std::vector<LoadReport> view_reports(n_views);
+  int W0 = 0, H0 = 0;
+  const fs::path img0 = image_dir / (fipt_view_name(0) + ext);
+  auto load_view = [&](size_t i) {
+    LoadReport& rep = view_reports[i];
+    View& view = scene->views[i];
+    view.name = fipt_view_name(i);
     const fs::path img_path = image_dir / (view.name + ext);
-    view.image = read_image_checked(img_path, 3, opt.nan_policy, report);
+    view.image = read_image_checked(img_path, 3, opt.nan_policy, rep);
     const int W = view.image.width, H = view.image.height;
     if (i == 0) {
       W0 = W;
       H0 = H;
+    } else {
+      check_resolution(img_path, W, H, W0, H0, img0.string());
     }
-    check_resolution(img_path, W, H, W0, H0, (image_dir / (fipt_view_name(0) + ext)).string());
     if (W < opt.scale_down || H < opt.scale_down)
       fail(img_path, "image " + std::to_string(W) + "x" + std::to_string(H) + " is smaller than scale_down");
 
@@ -188,19 +198,19 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
     cam.fx = cam.fy = float(0.5 * W / std::tan(0.5 * angle));
     cam.cx = 0.5f * W;
     cam.cy = 0.5f * H;
-    cam.c2w = fipt_to_opencv(c2w_file);
+    cam.c2w = fipt_to_opencv(c2w_file[i]);
     view.exposure = exposure[i];
 
     if (have_index) {
       fs::path p = view_file(index_dir, view.name);
-      IdMap m = read_id_map(p, report);
+      IdMap m = read_id_map(p, rep);
       check_resolution(p, m.width, m.height, W, H, img_path.string());
       view.object_index = to_object_index(m, opt.index_offset, n_objects, p);
     }
     for (int t = 0; t < 4; ++t) {
       if (!have_truth[t]) continue;
       fs::path p = view_file(train / truth_folders[t].name, view.name);
-      Image im = read_image_checked(p, truth_folders[t].channels, opt.nan_policy, report);
+      Image im = read_image_checked(p, truth_folders[t].channels, opt.nan_policy, rep);
       check_resolution(p, im.width, im.height, W, H, img_path.string());
       view.truth.*truth_folders[t].field = std::move(im);
     }
@@ -213,7 +223,14 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
       cam = downsample_camera(cam, s);
     }
     view.camera = cam;
-    if (progress) progress(double(i + 1) / double(n_views));
+  };
+  load_view(0);
+  if (progress) progress(1.0 / double(n_views));
+  parallel_views(1, n_views, load_view, progress);
+  for (auto& r : view_reports) {
+    report.files.insert(report.files.end(), r.files.begin(), r.files.end());
+    report.warnings.insert(report.warnings.end(), r.warnings.begin(), r.warnings.end());
+    report.sanitized_values += r.sanitized_values;
   }
 
   // object_ids.txt: validated against the mesh; it is informational (the maps are authoritative).

@@ -25,8 +25,6 @@
 
 namespace iif::scene {
 
-using ProgressFn = std::function<void(double fraction)>;
-
 std::shared_ptr<Scene> load_fipt(const std::filesystem::path& root, const LoadOptions& options, LoadReport& report,
                                  const ProgressFn& progress = {});
 

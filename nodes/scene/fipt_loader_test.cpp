@@ -10,6 +10,8 @@
 #include <functional>
 #include <limits>
 
+#include <tbb/task_arena.h>
+
 #include "core/image_io.h"
 #include "scene/fipt_fixture.h"
 
@@ -396,4 +398,21 @@ TEST(FiptLoader, InputFilesCoverWhatTheLoaderReads) {
   Hash128 before = fingerprint_files(listed);
   npy::write<float>(fx.train() / "Image" / "cam" / "exposure.npy", {3}, {1.f, 2.f, 3.f});
   EXPECT_NE(fingerprint_files(fipt_input_files(fx.root)), before);
+}
+
+TEST(FiptLoader, ParallelLoadIsIdenticalToOneThreadAndReportsInViewOrder) {
+  FiptFixture fx("threads");
+  fx.views = 9;
+  fx.write_all();
+  LoadReport one, many;
+  std::shared_ptr<Scene> a;
+  tbb::task_arena arena(1);
+  arena.execute([&] { a = load_fipt(fx.root, {}, one); });
+  auto b = load_fipt(fx.root, {}, many);
+  EXPECT_EQ(a->content_hash(), b->content_hash());
+  EXPECT_EQ(one.files, many.files);
+  // An error in two views is the lower view's, as a sequential loop would report.
+  fs::remove(fx.train() / "Metallic" / "007_0001.exr");
+  fs::remove(fx.train() / "Metallic" / "003_0001.exr");
+  EXPECT_HAS(load_error(fx.root), "Metallic/003_0001.exr: file not found");
 }

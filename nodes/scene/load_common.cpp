@@ -1,6 +1,8 @@
 #include "scene/load_common.h"
 
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -271,6 +273,24 @@ std::vector<fs::path> files_under(const fs::path& dir) {
     if (it->is_regular_file(ec)) out.push_back(it->path());
   std::sort(out.begin(), out.end());
   return out;
+}
+
+void parallel_views(size_t first, size_t n, const std::function<void(size_t)>& body, const ProgressFn& progress) {
+  const size_t chunk = std::max<size_t>(4, 2 * size_t(tbb::this_task_arena::max_concurrency()));
+  for (size_t begin = first; begin < n; begin += chunk) {
+    const size_t end = std::min(n, begin + chunk);
+    std::vector<std::exception_ptr> errors(end - begin);
+    tbb::parallel_for(begin, end, [&](size_t i) {
+      try {
+        body(i);
+      } catch (...) {
+        errors[i - begin] = std::current_exception();
+      }
+    });
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    if (progress) progress(double(end) / double(n));
+  }
 }
 
 void validate_scene(const Scene& s, const fs::path& root) {

@@ -3,6 +3,7 @@
 // conversions, downsampling by an integer factor, and the file fingerprint used as cache key.
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -93,6 +94,14 @@ Camera downsample_camera(const Camera& c, int s);
 Hash128 fingerprint_files(const std::vector<std::filesystem::path>& files);
 // Every regular file under `dir`, recursively, sorted (empty when it does not exist).
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir);
+
+using ProgressFn = std::function<void(double fraction)>;
+
+// Runs body(i) for i in [first, n) on TBB worker threads, in chunks; after each chunk, on the
+// calling thread, calls progress(done / n) (which may throw to cancel). When bodies throw, the
+// exception of the lowest index is rethrown once its chunk is done — the same error a
+// sequential loop would report first. Bodies must only touch their own index's data.
+void parallel_views(size_t first, size_t n, const std::function<void(size_t)>& body, const ProgressFn& progress);
 
 // Sanity on the assembled scene: object ids of triangles and pixels in range, views non-empty.
 void validate_scene(const Scene& s, const std::filesystem::path& root);

@@ -128,8 +128,15 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
   if (opt.max_views > 0 && use.size() > size_t(opt.max_views)) use.resize(size_t(opt.max_views));
   if (use.empty()) fail(tf_path, "no usable frames");
 
+  // Pass 1, in frame order: poses, intrinsics, paths, kinds (cheap; errors in frame order).
   bool distortion_warned = false, exposure_warned = false;
   int kind = -1;  // 0 HDR, 1 LDR
+  struct Pending {
+    Camera cam;
+    fs::path image;
+    float exposure = 1;
+  };
+  std::vector<Pending> pending(use.size());
   for (size_t n = 0; n < use.size(); ++n) {
     const size_t i = use[n];
     const json& fr = frames[i];
@@ -140,7 +147,7 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
     Mat4 c2w_gl = matrix_from_json(fr["transform_matrix"], tf_path, what);
     check_pose(c2w_gl, opt.pose_tolerance, tf_path, what);
 
-    Camera cam;
+    Camera& cam = pending[n].cam;
     cam.fx = float(intrinsic(tf, fr, "fl_x", tf_path, what));
     cam.fy = float(intrinsic(tf, fr, "fl_y", tf_path, what));
     cam.cx = float(intrinsic(tf, fr, "cx", tf_path, what));
@@ -151,6 +158,8 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
     cam.width = int(w);
     cam.height = int(h);
     if (!(cam.fx > 0) || !(cam.fy > 0)) fail(tf_path, what + ": focal lengths must be > 0");
+    if (cam.width < opt.scale_down || cam.height < opt.scale_down)
+      fail(tf_path, what + ": image is smaller than scale_down");
     cam.c2w = opengl_to_opencv(c2w_gl);
     if (!distortion_warned)
       for (const char* k : {"k1", "k2", "k3", "k4", "p1", "p2"}) {
@@ -168,27 +177,35 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
     if (kind >= 0 && this_kind != kind)
       fail(img_path, "mixes HDR and LDR input (earlier frames are " + std::string(kind ? "LDR" : "HDR") + ")");
     kind = this_kind;
-
-    View view;
-    view.name = img_path.stem().string();
-    view.image = read_image_checked(img_path, 3, opt.nan_policy, report);
-    check_resolution(img_path, view.image.width, view.image.height, cam.width, cam.height,
-                     tf_path.string() + " (" + what + " w, h)");
-    if (cam.width < opt.scale_down || cam.height < opt.scale_down)
-      fail(img_path, "image is smaller than scale_down");
+    pending[n].image = img_path;
     if (fr.contains("exposure")) {
       if (!fr["exposure"].is_number() || !(fr["exposure"].get<double>() > 0) ||
           !std::isfinite(fr["exposure"].get<double>()))
         fail(tf_path, what + ": 'exposure' must be a finite number > 0");
-      view.exposure = fr["exposure"].get<float>();
+      pending[n].exposure = fr["exposure"].get<float>();
     } else if (this_kind == 1 && !exposure_warned) {
       report.warn(tf_path.string() + ": no per-frame 'exposure'; every LDR view gets exposure 1");
       exposure_warned = true;
     }
+  }
+
+  // Pass 2, in parallel: images and segmentation maps; reports merged in view order.
+  scene->views.resize(use.size());
+  std::vector<LoadReport> view_reports(use.size());
+  parallel_views(0, use.size(), [&](size_t n) {
+    const Pending& pv = pending[n];
+    LoadReport& rep = view_reports[n];
+    View& view = scene->views[n];
+    Camera cam = pv.cam;
+    view.name = pv.image.stem().string();
+    view.exposure = pv.exposure;
+    view.image = read_image_checked(pv.image, 3, opt.nan_policy, rep);
+    check_resolution(pv.image, view.image.width, view.image.height, cam.width, cam.height,
+                     tf_path.string() + " (frame " + std::to_string(use[n]) + " w, h)");
     if (!seg_dir.empty()) {
-      fs::path p = segmentation_file(seg_dir, img_path);
-      IdMap m = read_id_map(p, report);
-      check_resolution(p, m.width, m.height, cam.width, cam.height, img_path.string());
+      fs::path p = segmentation_file(seg_dir, pv.image);
+      IdMap m = read_id_map(p, rep);
+      check_resolution(p, m.width, m.height, cam.width, cam.height, pv.image.string());
       view.object_index = to_object_index(m, opt.index_offset, n_objects, p);
     }
     if (opt.scale_down > 1) {
@@ -198,8 +215,11 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
       cam = downsample_camera(cam, s);
     }
     view.camera = cam;
-    scene->views.push_back(std::move(view));
-    if (progress) progress(double(n + 1) / double(use.size()));
+  }, progress);
+  for (auto& r : view_reports) {
+    report.files.insert(report.files.end(), r.files.begin(), r.files.end());
+    report.warnings.insert(report.warnings.end(), r.warnings.begin(), r.warnings.end());
+    report.sanitized_values += r.sanitized_values;
   }
   scene->ldr = kind == 1;
   // View names must be unique: they name candidate files and outputs.

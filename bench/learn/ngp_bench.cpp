@@ -1,13 +1,14 @@
 // NGP distribution matching benchmark (prints Markdown tables; numbers go to docs/benchmarks.md).
 //
-//   build-learn/bench/learn_ngp_bench [--threads N] [--quick] [--torch] [--no-scaling]
+//   build-learn/bench/learn_ngp_bench [--threads N] [--quick] [--torch] [--no-scaling] [--no-demo]
 //
 // 1. Throughput (rays/s of forward + backward + Adam, batch sampling and sorting included) at the
 //    published configuration (L 32, 2^19 entries, batch 65536, K 16), and, with --torch, the same
 //    configuration in bench/learn/torch_reference.py under /usr/bin/python3, same thread count;
 //    prints the ratio.
 // 2. Scaling with levels, table size and batch size, with a time breakdown per step.
-// 3. Dense vs lazy Adam on the hash table: time per step and albedo error against the truth of
+// 3. Demo-scale end-to-end runs (published defaults vs defaults scaled to the scene).
+// 4. Dense vs lazy Adam on the hash table: time per step and albedo error against the truth of
 //    a textured synthetic scene (accuracy check of the lazy variant).
 // The synthetic scene: V views, each looking at a patch of one face of a box; 4 objects per view
 // (quadrants); K candidates with per-segment gain/offset errors, noise and one outlier candidate.
@@ -180,12 +181,13 @@ double albedo_error(const Synthetic& syn, const NgpTrainer& tr) {
 
 int main(int argc, char** argv) {
   int threads = 2;
-  bool quick = false, torch = false, scaling = true;
+  bool quick = false, torch = false, scaling = true, demo = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--torch")) torch = true;
     else if (!std::strcmp(argv[i], "--no-scaling")) scaling = false;
+    else if (!std::strcmp(argv[i], "--no-demo")) demo = false;
   }
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
   std::printf("NGP distribution matching benchmark, %d threads%s\n", threads, quick ? " (quick)" : "");
@@ -228,6 +230,36 @@ int main(int argc, char** argv) {
       NgpTrainConfig c = base;
       c.batch = B;
       print_row(("batch " + std::to_string(B)).c_str(), measure(syn, c, std::max(steps, 65536 * steps / B / 2)));
+    }
+  }
+
+  // Demo-scale runs: the demo scene's workload (32 views of 160 x 120, K 16) end to end with
+  // train(), for the published defaults and for the defaults scaled to the scene.
+  if (demo) {
+    std::printf("\n| demo-scale run (32 x 160x120, K 16) | steps | seconds | rays/s | albedo L1 vs truth |\n|---|---|---|---|---|\n");
+    Synthetic demo_scene(32, 160, 120, 16);
+    struct Variant {
+      const char* name;
+      NgpTrainConfig c;
+    };
+    std::vector<Variant> variants;
+    variants.push_back({"published defaults (10 epochs, batch 65536, 2^19, L 32)", NgpTrainConfig{}});
+    NgpTrainConfig a;
+    a.epochs = 6;
+    a.batch = 16384;
+    a.grid.log2_table = 17;
+    a.tau_interval = 5;
+    variants.push_back({"scaled: 6 epochs, batch 16384, 2^17, tau every 5 steps, L 32", a});
+    NgpTrainConfig b = a;
+    b.grid.levels = 16;
+    variants.push_back({"scaled + L 16", b});
+    for (auto& v : variants) {
+      NgpTrainer tr(demo_scene.problem, v.c, *demo_scene.init);
+      const double t0 = now();
+      tr.train();
+      const double dt = now() - t0;
+      std::printf("| %s | %lld | %.1f | %.0f | %.4f |\n", v.name, (long long)tr.steps_taken(), dt,
+                  tr.rays_per_second(), albedo_error(demo_scene, tr));
     }
   }
 

@@ -7,6 +7,7 @@
 #include "iif/cache.h"
 #include "iif/graph.h"
 #include "iif/report.h"
+#include "iif/sweep.h"
 #include "run_graph_file.h"
 
 namespace iif::cli {
@@ -150,10 +151,16 @@ int validate_main(const std::vector<std::string>& argv) {
   int code = kExitOk;
   for (const auto& file : p.positionals) {
     try {
+      nlohmann::json doc = read_json_file(file);
+      if (doc.is_object() && doc.contains("base") && !doc.contains("nodes")) {  // a sweep file
+        Sweep s = parse_sweep(doc, file, registry, overrides);
+        std::printf("%s: ok (sweep of %zu variants)\n", file.c_str(), s.variants.size());
+        continue;
+      }
       Graph g = load_graph(file, registry, overrides);
       std::printf("%s: ok (%zu nodes, %zu outputs)\n", file.c_str(), g.nodes.size(), g.outputs.size());
     } catch (const GraphValidationError& e) {
-      std::fprintf(stderr, "%s: invalid graph:\n", file.c_str());
+      std::fprintf(stderr, "%s: invalid:\n", file.c_str());
       for (const auto& err : e.errors()) std::fprintf(stderr, "  %s\n", err.str().c_str());
       code = kExitUsage;
     } catch (const std::exception& e) {
@@ -177,7 +184,7 @@ const std::string kRunHelp = std::string(
 
 IIF_CLI_COMMAND("run", "run a graph", iif::cli::kRunHelp, iif::cli::run_main);
 IIF_CLI_COMMAND("validate", "check graphs without running them",
-                "usage: iif validate GRAPH... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
-                "Parses and validates each graph against the node schemas and prints every error with its\n"
+                "usage: iif validate FILE... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
+                "Parses and validates each graph (or sweep file, with every variant) against the node schemas and prints every error with its\n"
                 "JSON path. Exit codes: 0 all valid, 2 at least one invalid.",
                 iif::cli::validate_main);

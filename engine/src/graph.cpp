@@ -95,6 +95,10 @@ class Substituter {
       errors_.push_back({path, "unknown variable '${" + name + "}' (variables: " + join(known) + ")"});
       return nullptr;
     }
+    if (it->is_null()) {
+      errors_.push_back({path, "variable '${" + name + "}' has no value; give it one with --set " + name + "=VALUE"});
+      return nullptr;
+    }
     return &*it;
   }
   const json& vars_;

@@ -10,12 +10,13 @@ target_link_libraries(iif_render_metrics PUBLIC iif_eval iif_scene iif_core PRIV
 
 add_library(iif_export STATIC
   triangle_atlas.cpp
+  atlas_bake.cpp
   gltf_writer.cpp
   surface_maps.cpp
   export_json.cpp
   pareto_plot.cpp)
 target_include_directories(iif_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO iif_warnings)
+target_link_libraries(iif_export PUBLIC iif_fusion iif_scene iif_core TBB::tbb PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO iif_warnings)
 if(TARGET iif_render)
   target_link_libraries(iif_export PUBLIC iif_render)
 endif()

@@ -18,7 +18,7 @@ NodeDef make_export_gltf() {
       .optional_input("emitters", "EmitterSet")
       .output("files", "FileSet", "the .glb file")
       .param_string("name", std::string("scene.glb"), "file name in the output folder")
-      .param_int("texel_budget", 1 << 21, 1 << 10, 1 << 26, "total texels of the atlas tiles")
+      .param_int("texel_budget", 1 << 20, 1 << 10, 1 << 26, "total texels of the atlas tiles")
       .param_int("max_tile", 256, 4, 4096, "largest tile side (texels)")
       .param_bool("z_up", true, "rotate a z-up scene into glTF's y-up frame");
   NodeDef def{std::move(s), nullptr, nullptr};

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/image_io.h"
+#include "export/atlas_bake.h"
 
 namespace iif {
 
@@ -84,47 +85,24 @@ std::vector<unsigned char> write_glb(const Mesh& mesh, const MaterialField& fiel
     max_emission = std::max(max_emission, max_component(emission[t]));
   }
 
-  // Bake: every texel of every tile is one query point (batched per tile group for the field).
+  // Bake: every texel of every tile is one query point (export/atlas_bake.h).
+  AtlasBake baked = bake_atlas(mesh, atlas, field);
   ImageU8 base(atlas.width, atlas.height, 4, 255), mr(atlas.width, atlas.height, 3, 255),
       emis(atlas.width, atlas.height, 3, 0);
-  std::vector<Vec3f> points;
-  std::vector<int32_t> objects;
-  std::vector<int> texel_x, texel_y;
-  std::vector<MaterialSample> samples;
-  auto flush = [&] {
-    samples.resize(points.size());
-    if (!points.empty()) field.query(-1, points.data(), objects.data(), points.size(), samples.data());
-    for (size_t i = 0; i < points.size(); ++i) {
-      const MaterialSample& s = samples[i];
-      int x = texel_x[i], y = texel_y[i];
-      for (int c = 0; c < 3; ++c) base.at(x, y, c) = quantize8(linear_to_srgb(s.albedo[c]));
-      mr.at(x, y, 1) = quantize8(s.roughness);
-      mr.at(x, y, 2) = quantize8(s.metallic);
-    }
-    points.clear();
-    objects.clear();
-    texel_x.clear();
-    texel_y.clear();
-  };
   for (size_t t = 0; t < ntri; ++t) {
-    const auto& tri = mesh.triangles[t];
-    Vec3f p0 = mesh.positions[tri[0]], e1 = mesh.positions[tri[1]] - p0, e2 = mesh.positions[tri[2]] - p0;
     const AtlasTile& tile = atlas.tiles[t];
     bool emits = max_component(emission[t]) > 0 && max_emission > 0;
     for (int j = 0; j < tile.size; ++j)
       for (int i = 0; i < tile.size; ++i) {
-        Vec2f ab = tile_texel_barycentric(tile.size, i, j);
-        points.push_back(p0 + e1 * ab.x + e2 * ab.y);
-        objects.push_back(mesh.object_id.empty() ? -1 : mesh.object_id[t]);
-        texel_x.push_back(tile.x + i);
-        texel_y.push_back(tile.y + j);
+        const MaterialSample& s = baked.texels[baked.tile_offset[t] + size_t(j) * tile.size + i];
+        int x = tile.x + i, y = tile.y + j;
+        for (int c = 0; c < 3; ++c) base.at(x, y, c) = quantize8(linear_to_srgb(s.albedo[c]));
+        mr.at(x, y, 1) = quantize8(s.roughness);
+        mr.at(x, y, 2) = quantize8(s.metallic);
         if (emits)
-          for (int c = 0; c < 3; ++c)
-            emis.at(tile.x + i, tile.y + j, c) = quantize8(linear_to_srgb(emission[t][c] / max_emission));
+          for (int c = 0; c < 3; ++c) emis.at(x, y, c) = quantize8(linear_to_srgb(emission[t][c] / max_emission));
       }
-    if (points.size() >= 65536) flush();
   }
-  flush();
 
   tinygltf::Model model;
   model.asset.version = "2.0";

@@ -139,7 +139,7 @@ Image plot_pareto(const std::vector<PlotPoint>& pts, const PlotOptions& o) {
     for (double v = std::ceil(xmin / step) * step; v <= xmax; v += step) xt.push_back({X(v), fmt(v)});
   }
   double ystep = std::pow(10.0, std::floor(std::log10((ymax - ymin) / 5)));
-  if ((ymax - ymin) / ystep > 12) ystep *= 2;
+  while ((ymax - ymin) / ystep > 8) ystep *= 2;
   for (double v = std::ceil(ymin / ystep) * ystep; v <= ymax; v += ystep) yt.push_back({Y(v), fmt(v)});
   for (auto& [x, s] : xt) cv.line(x, T, x, T + ph, grid);
   for (auto& [y, s] : yt) cv.line(L, y, L + pw, y, grid);

@@ -1,5 +1,7 @@
 #include "relight/baked_materials.h"
 
+#include "export/atlas_bake.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -40,28 +42,11 @@ void BakedMaterials::allocate(const Mesh& mesh, const AtlasOptions& atlas) {
 
 BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialField& field, const AtlasOptions& atlas) {
   allocate(mesh, atlas);
-  // Batched queries, triangle ranges in parallel (the field is const and thread-safe to query).
-  size_t n = mesh.triangles.size();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
-    std::vector<Vec3f> pts;
-    std::vector<int32_t> objs;
-    std::vector<MaterialSample> out;
-    size_t start = tile_offset_[r.begin()];
-    for (size_t t = r.begin(); t < r.end(); ++t) {
-      int s = atlas_.tiles[t].size;
-      int32_t o = mesh.object_id.empty() ? -1 : mesh.object_id[t];
-      for (int j = 0; j < s; ++j)
-        for (int i = 0; i < s; ++i) {
-          Vec2f ab = tile_texel_barycentric(s, i, j);
-          pts.push_back(p0_[t] + e1_[t] * ab.x + e2_[t] * ab.y);
-          objs.push_back(o);
-        }
-    }
-    out.resize(pts.size());
-    if (!pts.empty()) field.query(-1, pts.data(), objs.data(), pts.size(), out.data());
-    for (size_t k = 0; k < out.size(); ++k)
-      texels_[start + k] = {out[k].albedo.x, out[k].albedo.y, out[k].albedo.z, out[k].roughness, out[k].metallic};
-  });
+  AtlasBake b = bake_atlas(mesh, atlas_, field);
+  for (size_t k = 0; k < b.texels.size(); ++k) {
+    const MaterialSample& m = b.texels[k];
+    texels_[k] = {m.albedo.x, m.albedo.y, m.albedo.z, m.roughness, m.metallic};
+  }
 }
 
 BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialSource& source, const AtlasOptions& atlas) {

@@ -12,6 +12,13 @@
 namespace iif {
 namespace {
 
+std::vector<size_t> views_of(NodeContext& ctx, const Scene& scene) {
+  std::vector<std::string> dropped;
+  auto v = select_views(ctx.params().at("views"), scene, &dropped);
+  for (const auto& d : dropped) ctx.warn("view " + d + " is past the scene's last view: dropped");
+  return v;
+}
+
 NodeDef make_relight() {
   NodeSchema s("relight.render", 1, "path-traced relighting of the reconstruction with edited emitters");
   s.input("scene", "Scene", "mesh and cameras")
@@ -20,7 +27,7 @@ NodeDef make_relight() {
       .output("images", "Tensor", "[N, H, W, 3] linear radiance")
       .output("files", "FileSet", "<folder>/<view>.exr and .png");
   relight_params(s)
-      .param_int("texel_budget", 1 << 20, 1 << 10, 1 << 26, "texels of the material bake")
+      .param_int("texel_budget", 1 << 18, 1 << 10, 1 << 26, "texels of the material bake")
       .param_string("folder", std::string("relight/ours"), "output folder");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
@@ -31,7 +38,7 @@ NodeDef make_relight() {
     AtlasOptions atlas;
     atlas.texel_budget = ctx.param<int64_t>("texel_budget");
     BakedMaterials baked(scene->mesh, *field, atlas);
-    auto frames = render_relit(*scene, select_views(ctx.params().at("views"), *scene), baked, em->emitters, edits,
+    auto frames = render_relit(*scene, views_of(ctx, *scene), baked, em->emitters, edits,
                                relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
     ctx.output("images", frames.images);
     ctx.output("files", std::make_shared<FileSet>(std::move(frames.files)));

@@ -6,16 +6,22 @@
 
 namespace iif {
 
-std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene) {
+std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene, std::vector<std::string>* dropped) {
   std::vector<size_t> out;
   if (!views.is_array()) throw NodeError("views: expected an array of view indices");
   for (const auto& v : views) {
-    if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<size_t>() >= scene.views.size())
-      throw NodeError("views: " + v.dump() + " is not a view index in [0, " + std::to_string(scene.views.size()) + ")");
+    if (!v.is_number_integer() || v.get<int64_t>() < 0) throw NodeError("views: " + v.dump() + " is not a view index");
+    // Indices past the scene's views are dropped (one graph serves scenes of several sizes).
+    if (v.get<size_t>() >= scene.views.size()) {
+      if (dropped) dropped->push_back(v.dump());
+      continue;
+    }
     out.push_back(v.get<size_t>());
   }
   if (views.empty())
     for (size_t i = 0; i < scene.views.size(); ++i) out.push_back(i);
+  if (out.empty()) throw NodeError("views: none of " + views.dump() + " is a view of this scene (it has " +
+                                   std::to_string(scene.views.size()) + ")");
   return out;
 }
 

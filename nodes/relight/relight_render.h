@@ -14,8 +14,10 @@
 
 namespace iif {
 
-// The views named by a JSON array of indices (empty = all); throws NodeError for bad indices.
-std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene);
+// The views named by a JSON array of indices (empty = all). Indices past the scene's last view
+// are dropped (listed in *dropped); throws NodeError for negative ones or when none is left.
+std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene,
+                                 std::vector<std::string>* dropped = nullptr);
 
 struct RelightFrames {
   std::shared_ptr<Tensor> images;  // [N, H, W, 3] linear radiance

@@ -1,3 +1,6 @@
+include(GNUInstallDirs)
 file(GLOB IIF_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(iif ${IIF_CLI_SOURCES})
 target_link_libraries(iif PRIVATE iif::nodes_whole TBB::tbb iif_warnings)
+set_target_properties(iif PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS iif RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)

@@ -10,3 +10,21 @@ target_link_libraries(iif_engine
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb Threads::Threads ${CMAKE_DL_LIBS} iif_warnings)
 set_target_properties(iif_engine PROPERTIES OUTPUT_NAME iif_engine VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+# The SDK install (component "sdk"): headers, the library, and a CMake package so that a plugin
+# builds with find_package(iif) + target_link_libraries(... iif::engine). See docs/plugins.md.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(iif_engine PROPERTIES EXPORT_NAME engine)
+install(TARGETS iif_engine EXPORT iifTargets COMPONENT sdk
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/iif DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk)
+install(EXPORT iifTargets NAMESPACE iif:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif COMPONENT sdk)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/iifConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/iifConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/iifConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/iifConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/iifConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif COMPONENT sdk)

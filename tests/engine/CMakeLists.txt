@@ -29,3 +29,12 @@ target_compile_definitions(engine_plugin_test PRIVATE
 add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi)
 iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)
+
+# The example plugin built out of tree against the installed SDK and run through the CLI twice.
+if(NOT IIF_ENGINE_ONLY)
+  add_test(NAME plugin.example_out_of_tree
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+            -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/plugin_example_test
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin_install_test.cmake)
+  set_tests_properties(plugin.example_out_of_tree PROPERTIES LABELS plugin TIMEOUT 300)
+endif()

@@ -12,6 +12,7 @@
 //    a textured synthetic scene (accuracy check of the lazy variant).
 // The synthetic scene: V views, each looking at a patch of one face of a box; 4 objects per view
 // (quadrants); K candidates with per-segment gain/offset errors, noise and one outlier candidate.
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
@@ -105,10 +106,18 @@ struct Synthetic {
   }
 };
 
+// Process CPU time (user + system): under a shared, overloaded machine, rays per CPU-second is a
+// steadier estimate of what the code does on idle cores than wall time.
+double cpu_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 struct Throughput {
-  double rays_per_second, ms_rays, ms_reduce, ms_grid, ms_adam, ms_sample;
+  double rays_per_second, rays_per_cpu_second, ms_rays, ms_reduce, ms_grid, ms_adam, ms_sample;
 };
 
 // Steps of `batch` rays after one warm-up step; sampling + sort included in the rate.
@@ -128,39 +137,45 @@ Throughput measure(const Synthetic& syn, NgpTrainConfig c, int steps) {
   double ignored = 0, sample = 0;
   one(0, ignored);
   const auto before = tr.timing();
-  const double t0 = now();
+  const double t0 = now(), c0 = cpu_now();
   for (int s = 1; s <= steps; ++s) one(s, sample);
-  const double dt = now() - t0;
+  const double dt = now() - t0, dc = cpu_now() - c0;
   const auto& t = tr.timing();
   const double k = 1000.0 / steps;
-  return {double(c.batch) * steps / dt, (t.rays - before.rays) * k, (t.reduce - before.reduce) * k,
+  return {double(c.batch) * steps / dt, double(c.batch) * steps / dc, (t.rays - before.rays) * k, (t.reduce - before.reduce) * k,
           (t.grid_backward - before.grid_backward) * k, (t.adam - before.adam) * k, sample * k};
 }
 
 void print_row(const char* label, const Throughput& t) {
-  std::printf("| %s | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label, t.rays_per_second, t.ms_rays, t.ms_reduce,
+  std::printf("| %s | %.0f | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", label, t.rays_per_second,
+              t.rays_per_cpu_second, t.ms_rays, t.ms_reduce,
               t.ms_grid, t.ms_adam, t.ms_sample);
 }
 void print_header(const char* what) {
-  std::printf("\n| %s | rays/s | ms rays fwd+bwd | ms reduce | ms table scatter | ms Adam | ms sampling |\n"
-              "|---|---|---|---|---|---|---|\n",
+  std::printf("\n| %s | rays/s (wall) | rays per CPU-s | ms rays fwd+bwd | ms reduce | ms table scatter | ms Adam | ms sampling |\n"
+              "|---|---|---|---|---|---|---|---|\n",
               what);
 }
 
-double run_torch(const NgpTrainConfig& c, int K, int S, int threads, int steps) {
+struct TorchResult {
+  double rays_per_second = 0, rays_per_cpu_second = 0;
+};
+TorchResult run_torch(const NgpTrainConfig& c, int K, int S, int threads, int steps) {
   char cmd[512];
   std::snprintf(cmd, sizeof cmd,
                 "/usr/bin/python3 %s/bench/learn/torch_reference.py --levels %d --log2_table %d --batch %d --K %d "
                 "--segments %d --threads %d --steps %d",
                 IIF_SOURCE_DIR, c.grid.levels, c.grid.log2_table, c.batch, K, S, threads, steps);
   FILE* f = popen(cmd, "r");
-  if (!f) return 0;
+  TorchResult r;
+  if (!f) return r;
   char line[256];
-  double rps = 0;
-  while (std::fgets(line, sizeof line, f))
-    if (std::strncmp(line, "rays_per_second:", 16) == 0) rps = std::atof(line + 16);
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::strncmp(line, "rays_per_second:", 16) == 0) r.rays_per_second = std::atof(line + 16);
+    if (std::strncmp(line, "rays_per_cpu_second:", 20) == 0) r.rays_per_cpu_second = std::atof(line + 20);
+  }
   pclose(f);
-  return rps;
+  return r;
 }
 
 // Albedo L1 error of the trained field at all pixel centres vs the truth.
@@ -190,6 +205,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-demo")) demo = false;
   }
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // line-buffered: progress visible when redirected
   std::printf("NGP distribution matching benchmark, %d threads%s\n", threads, quick ? " (quick)" : "");
   const int K = 16;
   Synthetic syn(48, 160, 120, K);  // 921 600 pixels, 192 segments
@@ -201,9 +217,12 @@ int main(int argc, char** argv) {
   const Throughput ours = measure(syn, base, steps);
   print_row("ours", ours);
   if (torch) {
-    const double t = run_torch(base, K, S, threads, quick ? 1 : 2);
-    std::printf("\ntorch reference (same config, %d threads): %.0f rays/s; ours / torch = %.1fx\n", threads, t,
-                t > 0 ? ours.rays_per_second / t : 0.0);
+    const TorchResult t = run_torch(base, K, S, threads, quick ? 1 : 2);
+    std::printf("\ntorch reference (same config, %d threads): %.0f rays/s wall, %.0f rays per CPU-s; "
+                "ours / torch = %.1fx (wall), %.1fx (CPU time)\n",
+                threads, t.rays_per_second, t.rays_per_cpu_second,
+                t.rays_per_second > 0 ? ours.rays_per_second / t.rays_per_second : 0.0,
+                t.rays_per_cpu_second > 0 ? ours.rays_per_cpu_second / t.rays_per_cpu_second : 0.0);
   }
   NgpTrainConfig lazy = base;
   lazy.lazy_grid_adam = true;
@@ -236,7 +255,7 @@ int main(int argc, char** argv) {
   // Demo-scale runs: the demo scene's workload (32 views of 160 x 120, K 16) end to end with
   // train(), for the published defaults and for the defaults scaled to the scene.
   if (demo) {
-    std::printf("\n| demo-scale run (32 x 160x120, K 16) | steps | seconds | rays/s | albedo L1 vs truth |\n|---|---|---|---|---|\n");
+    std::printf("\n| demo-scale run (32 x 160x120, K 16) | steps | seconds (wall) | CPU seconds / threads | albedo L1 vs truth |\n|---|---|---|---|---|\n");
     Synthetic demo_scene(32, 160, 120, 16);
     struct Variant {
       const char* name;
@@ -255,16 +274,16 @@ int main(int argc, char** argv) {
     variants.push_back({"scaled + L 16", b});
     for (auto& v : variants) {
       NgpTrainer tr(demo_scene.problem, v.c, *demo_scene.init);
-      const double t0 = now();
+      const double t0 = now(), c0 = cpu_now();
       tr.train();
-      const double dt = now() - t0;
-      std::printf("| %s | %lld | %.1f | %.0f | %.4f |\n", v.name, (long long)tr.steps_taken(), dt,
-                  tr.rays_per_second(), albedo_error(demo_scene, tr));
+      const double dt = now() - t0, dc = cpu_now() - c0;
+      std::printf("| %s | %lld | %.1f | %.1f | %.4f |\n", v.name, (long long)tr.steps_taken(), dt, dc / threads,
+                  albedo_error(demo_scene, tr));
     }
   }
 
   // Dense vs lazy Adam: accuracy of a short training on a smaller copy of the scene.
-  std::printf("\n| hash-table optimiser | albedo L1 vs truth | seconds |\n|---|---|---|\n");
+  std::printf("\n| hash-table optimiser | albedo L1 vs truth | CPU seconds |\n|---|---|---|\n");
   Synthetic small(24, 80, 60, 8);
   for (bool lz : {false, true}) {
     NgpTrainConfig c;
@@ -275,9 +294,9 @@ int main(int argc, char** argv) {
     c.tau_interval = 10;
     c.lazy_grid_adam = lz;
     NgpTrainer tr(small.problem, c, *small.init);
-    const double t0 = now();
+    const double c0 = cpu_now();
     tr.train();
-    std::printf("| %s | %.4f | %.1f |\n", lz ? "lazy Adam" : "dense Adam", albedo_error(small, tr), now() - t0);
+    std::printf("| %s | %.4f | %.1f |\n", lz ? "lazy Adam" : "dense Adam", albedo_error(small, tr), cpu_now() - c0);
   }
   return 0;
 }

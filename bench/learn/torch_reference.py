@@ -6,7 +6,8 @@ sigmoid heads, Laplace mixture reference from K transformed candidates (softmax 
 median), cancellation-free Laplace KL, stop-gradient label loss, identity regulariser, one Adam
 over network + transforms + logits. Autograd does the backward.
 
-Prints one line `rays_per_second: X` (steps after one warm-up step). Run under /usr/bin/python3
+Prints `rays_per_second: X` (wall) and `rays_per_cpu_second: Y` (process CPU time; steadier on a
+shared machine), over the steps after one warm-up step. Run under /usr/bin/python3
 (Debian's python3-torch):  /usr/bin/python3 bench/learn/torch_reference.py --threads 2
 """
 import argparse
@@ -105,10 +106,11 @@ def main():
         return p, cand, seg
 
     tau_logit = tau_err = 1.0
-    times = []
+    times, cpu = [], []
     for step in range(a.steps + 1):
         p, cand, seg = batch()
         t0 = time.perf_counter()
+        c0 = time.process_time()
         opt.zero_grad(set_to_none=False)
         raw = torch.sigmoid(mlp(grid(p)))
         mu_q = torch.cat([raw[:, 0:3], 0.02 + 0.98 * raw[:, 6:7], raw[:, 8:9]], dim=1)
@@ -141,11 +143,14 @@ def main():
         loss.backward()
         opt.step()
         dt = time.perf_counter() - t0
+        dc = time.process_time() - c0
         if step > 0:
             times.append(dt)
+            cpu.append(dc)
     rps = B * len(times) / sum(times)
     print(f"loss: {loss.item():.6f}")
     print(f"rays_per_second: {rps:.1f}")
+    print(f"rays_per_cpu_second: {B * len(cpu) / sum(cpu):.1f}")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 #include "ipt/surface_light_field.h"
 
+#include "ipt/transport_cache.h"  // half conversion
+
 #include <algorithm>
 #include <numeric>
 #include <stdexcept>
@@ -95,48 +97,86 @@ int64_t SurfaceLightField::key_of(const Vec3f& p) const {
 }
 
 void SurfaceLightField::build_table() {
-  size_t cap = 16;
-  while (cap < keys_.size() * 2) cap <<= 1;
-  table_.assign(cap, 0);
-  for (size_t i = 0; i < keys_.size(); ++i) {
-    size_t slot = hash_key(keys_[i]) & (cap - 1);
-    while (table_[slot]) slot = (slot + 1) & (cap - 1);
-    table_[slot] = uint32_t(i + 1);
+    auto insert_all = [&](size_t count) {
+    size_t cap = 16;
+    while (cap < count + count / 2) cap <<= 1;
+    table_.assign(cap, Slot{});
+    slot_index_.assign(cap, 0);
+    for (size_t i = 0; i < count; ++i) {
+      size_t slot = hash_key(all_keys_[i]) & (cap - 1);
+      while (table_[slot].key_plus_1) slot = (slot + 1) & (cap - 1);
+      table_[slot].key_plus_1 = all_keys_[i] + 1;
+      for (int c = 0; c < 3; ++c) table_[slot].rgb[c] = float_to_half(all_values_[i][c]);
+      slot_index_[slot] = uint32_t(i);
+    }
+  };
+  all_keys_ = keys_;
+  all_values_ = values_;
+  // Pass 2: every empty 26-neighbour of an occupied voxel gets the mean of its occupied
+  // neighbours (what lookup() falls back to), in sorted key order (deterministic).
+  const int64_t r = res_;
+  std::vector<uint32_t> cand;
+  for (uint32_t k : keys_) {
+    int64_t ix = k / (r * r), iy = (k / r) % r, iz = k % r;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          int64_t x = ix + dx, y = iy + dy, z = iz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
+          int64_t nk = (x * r + y) * r + z;
+          if (find_occupied(nk) < 0) cand.push_back(uint32_t(nk));
+        }
   }
+  std::sort(cand.begin(), cand.end());
+  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  for (uint32_t k : cand) {
+    int64_t ix = k / (r * r), iy = (k / r) % r, iz = k % r;
+    Vec3f sum(0);
+    int n = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          int64_t x = ix + dx, y = iy + dy, z = iz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
+          int64_t j = find_occupied((x * r + y) * r + z);
+          if (j >= 0) {
+            sum += values_[size_t(j)];
+            ++n;
+          }
+        }
+    all_keys_.push_back(k);
+    all_values_.push_back(n ? sum / float(n) : Vec3f(0));
+  }
+  insert_all(all_keys_.size());
+  slot_index_ = {};
+  all_keys_ = {};
+  all_values_ = {};
 }
 
-int64_t SurfaceLightField::find(int64_t key) const {
-  if (key < 0 || keys_.empty()) return -1;
-  size_t mask = table_.size() - 1;
+int64_t SurfaceLightField::find_occupied(int64_t key) const {
+  // Sorted keys: a binary search (build time and occupied() only).
+  if (key < 0) return -1;
+  auto it = std::lower_bound(keys_.begin(), keys_.end(), uint32_t(key));
+  return it != keys_.end() && *it == uint32_t(key) ? int64_t(it - keys_.begin()) : -1;
+}
+
+int64_t SurfaceLightField::find(int64_t key) const {  // slot, -1 when absent
+  if (key < 0 || table_.empty()) return -1;
+  const size_t mask = table_.size() - 1;
   size_t slot = hash_key(uint32_t(key)) & mask;
-  while (uint32_t e = table_[slot]) {
-    if (keys_[e - 1] == uint32_t(key)) return int64_t(e - 1);
+  const uint32_t want = uint32_t(key) + 1;
+  while (uint32_t k = table_[slot].key_plus_1) {
+    if (k == want) return int64_t(slot);
     slot = (slot + 1) & mask;
   }
   return -1;
 }
 
 Vec3f SurfaceLightField::lookup(const Vec3f& p) const {
-  int64_t key = key_of(p);
-  if (key < 0) return Vec3f(0);
-  int64_t i = find(key);
-  if (i >= 0) return values_[size_t(i)];
-  int64_t r = res_;
-  int64_t ix = key / (r * r), iy = (key / r) % r, iz = key % r;
-  Vec3f sum(0);
-  int n = 0;
-  for (int dx = -1; dx <= 1; ++dx)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dz = -1; dz <= 1; ++dz) {
-        int64_t x = ix + dx, y = iy + dy, z = iz + dz;
-        if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
-        int64_t j = find((x * r + y) * r + z);
-        if (j >= 0) {
-          sum += values_[size_t(j)];
-          ++n;
-        }
-      }
-  return n ? sum / float(n) : Vec3f(0);
+  int64_t i = find(key_of(p));
+  if (i < 0) return Vec3f(0);
+  const Slot& e = table_[size_t(i)];
+  return {half_to_float(e.rgb[0]), half_to_float(e.rgb[1]), half_to_float(e.rgb[2])};
 }
 
 void SurfaceLightField::serialize(Writer& w) const {

@@ -38,7 +38,7 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   // Mean radiance of the voxel holding p; an empty voxel falls back to the mean of its occupied
   // 26 neighbours, else 0 (surfaces never seen by any view).
   Vec3f lookup(const Vec3f& p) const;
-  bool occupied(const Vec3f& p) const { return find(key_of(p)) >= 0; }
+  bool occupied(const Vec3f& p) const { return find_occupied(key_of(p)) >= 0; }
 
   int resolution() const { return res_; }
   size_t voxels() const { return keys_.size(); }
@@ -51,13 +51,26 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
  private:
   int64_t key_of(const Vec3f& p) const;  // -1 outside the cube
   int64_t find(int64_t key) const;       // index into values_, -1 when empty
+  int64_t find_occupied(int64_t key) const;  // index into values_, only occupied voxels
   void build_table();
   int res_ = 256;
   Vec3f lo_;
   float size_ = 1;
   std::vector<uint32_t> keys_;  // sorted
   std::vector<Vec3f> values_;
-  std::vector<uint32_t> table_;  // slot -> index + 1 (0 = empty), power-of-two size
+  // Derived on build/load, not serialised: the empty neighbours of occupied voxels with their
+  // neighbour means (the fallback, precomputed so that a lookup is a single probe chain).
+  std::vector<uint32_t> all_keys_;
+  std::vector<Vec3f> all_values_;
+  // Open addressing, power-of-two size; each slot holds its key + 1 (0 = empty) and the value
+  // in half floats, so that a lookup touches one cache line (it is the hot loop of the cache).
+  struct Slot {
+    uint32_t key_plus_1 = 0;
+    uint16_t rgb[3] = {0, 0, 0};
+    uint16_t index_hi = 0;  // unused padding
+  };
+  std::vector<Slot> table_;
+  std::vector<uint32_t> slot_index_;  // slot -> index into all_ (build time only)
 };
 
 }  // namespace iif::ipt

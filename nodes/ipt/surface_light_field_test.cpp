@@ -12,7 +12,7 @@ TEST(SurfaceLightField, VoxelMeanAndNeighbourFallback) {
   auto f = SurfaceLightField::from_points(p, r, 4, Vec3f(0), 4);
   EXPECT_EQ(f->voxels(), 2u);
   Vec3f a = f->lookup({0.1f, 0.9f, 0.2f});
-  EXPECT_FLOAT_EQ(a.x, 2);
+  EXPECT_FLOAT_EQ(a.x, 2);  // values are stored in half floats: exact for these
   EXPECT_FLOAT_EQ(a.y, 2);
   EXPECT_FLOAT_EQ(a.z, 2);
   // (1.5, 1.5, 1.5) is empty but touches both occupied voxels: their mean.

@@ -62,7 +62,7 @@ TEST(TransportCache, UniformLightMatchesBrdfAlbedo) {
   EXPECT_GT(nrays, 0u);
   const int F = cache_floats(6);
   for (size_t p = 0; p < pts.size(); ++p) {
-    EXPECT_NEAR(out[p * F], 0.7f, 1e-5f);
+    EXPECT_NEAR(out[p * F], 0.7f, 1e-3f);  // the SLF stores half floats
     for (int l = 0; l < 6; l += 2) {
       BrdfParams b{Vec3f(0.8f, 0.5f, 0.2f), o.levels[l], 0.5f};
       Vec3f mine = compose(&out[p * F], 6, l, b);

@@ -23,3 +23,8 @@ endif()
 
 # The node recipe lives with the other fusion nodes (owned here; see nodes/fusion/).
 iif_add_nodes(${CMAKE_SOURCE_DIR}/nodes/fusion/ngp_match_node.cpp)
+if(IIF_BUILD_TESTS AND TARGET iif_render)
+  # The node file is compiled into its test, so the test does not depend on every other area.
+  iif_add_test(learn_ngp_match_node_test SOURCES ngp_match_node_test.cpp ${CMAKE_SOURCE_DIR}/nodes/fusion/ngp_match_node.cpp
+               LIBS iif_learn iif_render)
+endif()

@@ -3,7 +3,8 @@
 // METHOD §9 beyond the material maps. Given the final materials, the solved emitters and the
 // fitted camera response:
 //   emission_iou, emission_log_l2  emitting masks / MSE(ln(1 + E)) of the emission seen in each
-//                                  training view (pixel-centre G-buffer) against the Emit truth;
+//                                  training view (G-buffer samples averaged per pixel, like the
+//                                  sub-pixel-averaged Emit truth) against the Emit truth;
 //   rgb_ldr_psnr, rgb_ldr_ssim     path-traced re-render of the selected training views through
 //                                  the fitted CRF and the view's exposure, against the input LDR;
 //   rgb_hdr_psnr, rgb_hdr_ssim     the same radiance as clip(exposure * L, 0, 1) against the true
@@ -55,7 +56,7 @@ NodeDef make_render_metrics() {
   s.input("scene", "Scene")
       .input("field", "MaterialField", "final materials")
       .input("emitters", "EmitterSet")
-      .input("gbuffers", "GBuffers", "pixel-centre hits of every view (for the emission maps)")
+      .input("gbuffers", "GBuffers", "hits of every view for the emission maps (jittered sub-pixel: averaged like the Emit truth)")
       .optional_input("crf", "CameraResponse", "fitted response (LDR scenes); identity when absent")
       .output("metrics", "Json", "the metrics by name")
       .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")

@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
-  nlohmann-json3-dev libtbb-dev libtinyobjloader-dev
+  nlohmann-json3-dev libtbb-dev libtinyobjloader-dev libtinygltf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-torch python3-skimage python3-openimageio
 )

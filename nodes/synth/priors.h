@@ -27,13 +27,13 @@ struct PriorSimOptions {
   int K = 16;
   uint64_t seed = 0;
   // 1. per-object colour / scale error
-  float scale_sigma = 0.35f;     // std of the log of the overall gain
+  float scale_sigma = 0.5f;      // std of the log of the overall gain
   float channel_sigma = 0.10f;   // std of the per-channel log gains
   float offset_sigma = 0.04f;    // std of the additive per-channel offset
   // 2. baked shading
-  float shading_max = 0.35f;     // gamma ~ U(0, shading_max); 0 disables
+  float shading_max = 0.5f;      // gamma ~ U(0, shading_max); 0 disables
   // 3. low-frequency tint
-  float tint_sigma = 0.08f;      // std of the log gain at each of tint_grid^2 control points
+  float tint_sigma = 0.1f;       // std of the log gain at each of tint_grid^2 control points
   int tint_grid = 3;
   // 4. per-pixel noise
   float noise_sigma = 0.01f;

@@ -274,3 +274,48 @@ TEST(Priors, ShadingFromHdrIsMedianNormalised) {
 
 }  // namespace
 }  // namespace iif::synth
+
+namespace iif::synth {
+namespace {
+
+TEST(Priors, ShadingSmoothingStaysInsideObjects) {
+  // Two objects (left / right half) with shading 0.5 and 2 plus +-0.2 checkerboard "render
+  // noise": the object-aware filter removes most of the noise and never mixes the halves.
+  const int W = 20, H = 10;
+  Image hdr(W, H, 3), alb(W, H, 3, 0.5f);
+  std::vector<int32_t> ids(size_t(W) * H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      ids[size_t(y) * W + x] = x < W / 2 ? 0 : 1;
+      float base = x < W / 2 ? 0.5f : 2.0f, noise = ((x + y) % 2 ? 0.2f : -0.2f) * base;
+      set_rgb(hdr, x, y, Vec3f((base + noise) * 0.5f));
+    }
+  Image raw = shading_from_hdr(hdr, alb);
+  Image smooth = shading_from_hdr(hdr, alb, nullptr, &ids, 2);
+  double raw_dev = 0, smooth_dev = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      // Deviation of each pixel from its own half's mean.
+      size_t i = size_t(y) * W + x;
+      double mean_raw = 0, mean_smooth = 0;
+      int n = 0;
+      for (size_t j = 0; j < ids.size(); ++j)
+        if (ids[j] == ids[i]) {
+          mean_raw += raw.data[j];
+          mean_smooth += smooth.data[j];
+          ++n;
+        }
+      mean_raw /= n;
+      mean_smooth /= n;
+      raw_dev += std::fabs(raw.data[i] - mean_raw) / mean_raw;
+      smooth_dev += std::fabs(smooth.data[i] - mean_smooth) / mean_smooth;
+      if (x == W / 2 - 1) {
+        EXPECT_LT(smooth.data[i], smooth.data[i + 1] / 2);  // no bleeding across the edge
+      }
+    }
+  EXPECT_NEAR(raw_dev / (W * H), 0.2, 0.01);
+  EXPECT_LT(smooth_dev / (W * H), 0.05);
+}
+
+}  // namespace
+}  // namespace iif::synth

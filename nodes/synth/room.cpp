@@ -29,8 +29,8 @@ RoomPreset preset_by_name(const std::string& name) {
     p.width = 640;
     p.height = 320;
     p.fov_x_deg = 90.0f;
-    p.spp = 256;
-    p.max_depth = 5;
+    p.spp = 64;  // 200 x 640 x 320 pixels: ~2.6e9 paths, ~40 min on 2 cores (docs/synthetic-data.md)
+    p.max_depth = 4;
     p.gt_spp = 16;
   } else {
     throw std::invalid_argument("unknown scene preset '" + name + "' (expected tiny, demo or large)");

@@ -1,0 +1,103 @@
+// Calibration of the prior simulator on an existing synthetic scene (no re-rendering): for
+// each view, simulates K candidates from the ground truth (BaseCol, Roughness, Metallic,
+// IndexMA) and the HDR image, and prints the albedo PSNR of the raw candidates and after a
+// per-object affine fit to the ground truth (the protocol of METHOD §9's ablation table,
+// where raw RGB<->X candidates score 13.11 dB and the aligned parametric model ~29.5 dB).
+//
+//   synth_prior_calibration_bench SCENE_DIR [name=value ...]
+//   names: K seed scale_sigma channel_sigma offset_sigma shading_max tint_sigma noise_sigma outlier_prob
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "core/image_io.h"
+#include "synth/calibration.h"
+#include "synth/priors.h"
+
+using namespace iif;
+using namespace iif::synth;
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s SCENE_DIR [name=value ...]\n", argv[0]);
+    return 2;
+  }
+  fs::path dir = argv[1];
+  PriorSimOptions o;
+  std::map<std::string, float*> fields = {{"scale_sigma", &o.scale_sigma},   {"channel_sigma", &o.channel_sigma},
+                                          {"offset_sigma", &o.offset_sigma}, {"shading_max", &o.shading_max},
+                                          {"tint_sigma", &o.tint_sigma},     {"noise_sigma", &o.noise_sigma},
+                                          {"outlier_prob", &o.outlier_prob}};
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    auto eq = a.find('=');
+    if (eq == std::string::npos) return 2;
+    std::string k = a.substr(0, eq), v = a.substr(eq + 1);
+    if (k == "K") o.K = std::atoi(v.c_str());
+    else if (k == "seed") o.seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (fields.count(k)) *fields[k] = std::strtof(v.c_str(), nullptr);
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0;
+  int views = 0;
+  for (;; ++views) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%03d_0001", views);
+    fs::path gt = dir / "train/BaseCol" / (std::string(name) + ".exr");
+    if (!fs::exists(gt)) break;
+    Image albedo = read_image(gt);
+    Image r3 = read_image(dir / "train/Roughness" / (std::string(name) + ".exr"));
+    Image m3 = read_image(dir / "train/Metallic" / (std::string(name) + ".exr"));
+    Image id3 = read_image(dir / "train/IndexMA" / (std::string(name) + ".exr"));
+    Image emit = read_image(dir / "train/Emit" / (std::string(name) + ".exr"));
+    fs::path hdr_path = dir / "train/ImageHDR" / (std::string(name) + ".exr");
+    if (!fs::exists(hdr_path)) hdr_path = dir / "train/Image" / (std::string(name) + ".exr");
+    Image hdr = read_image(hdr_path);
+    Image rough(albedo.width, albedo.height, 1), metal(albedo.width, albedo.height, 1);
+    std::vector<int32_t> ids(albedo.pixels());
+    std::vector<uint8_t> emitter(albedo.pixels());
+    for (size_t i = 0; i < albedo.pixels(); ++i) {
+      rough.data[i] = r3.data[i * r3.channels];
+      metal.data[i] = m3.data[i * m3.channels];
+      ids[i] = int32_t(id3.data[i * id3.channels]);
+      emitter[i] = emit.data[i * emit.channels] > 0;
+    }
+    Image shading = shading_from_hdr(hdr, albedo, &emitter, &ids, 2);
+    PriorViewInput in;
+    in.view_index = views;
+    in.albedo = &albedo;
+    in.roughness = &rough;
+    in.metallic = &metal;
+    in.shading = &shading;
+    in.object_index = &ids;
+    auto cands = simulate_priors(in, o);
+    double best = 0;
+    for (size_t k = 0; k < cands.size(); ++k) {
+      Image a = to_float(cands[k].albedo);
+      double raw = psnr8(a, albedo), aff = psnr8(fit_affine_per_object(a, albedo, ids), albedo);
+      raw_all += raw / double(cands.size());
+      aff_all += aff / double(cands.size());
+      best = std::max(best, aff);
+      if (k == 0) {
+        raw0 += raw;
+        aff0 += aff;
+      }
+    }
+    best_aff += best;
+  }
+  if (views == 0) {
+    std::fprintf(stderr, "no views under %s/train/BaseCol\n", dir.c_str());
+    return 1;
+  }
+  std::printf("| views | K | raw cand0 | raw mean | affine cand0 | affine mean | affine best-of-K |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", views, o.K, raw0 / views, raw_all / views,
+              aff0 / views, aff_all / views, best_aff / views);
+  return 0;
+}

@@ -83,7 +83,7 @@ void transform_candidates_backward(const float* cand, int K, const uint8_t* pass
   }
 }
 
-void softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride) {
+float softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride) {
   float zmax = -INFINITY;
   for (int k = 0; k < K; ++k) zmax = std::max(zmax, z[k * stride] * inv_tau);
   if (!std::isfinite(zmax)) zmax = 0.0f;
@@ -95,11 +95,12 @@ void softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w
   }
   const float inv = sum > 0.0f ? 1.0f / sum : 0.0f;
   for (int k = 0; k < K; ++k) w[k * w_stride] *= inv;
+  return zmax + std::log(sum);
 }
 
 void reference_forward(const float* xbar, const float* logits, int K, float tau_logit, float* w, ReferenceLaplace& ref) {
   const float inv_tau = 1.0f / tau_logit;
-  for (int g = 0; g < kGroups; ++g) softmax_tempered(logits + g, kGroups, K, inv_tau, w + g, kGroups);
+  for (int g = 0; g < kGroups; ++g) ref.lse[g] = softmax_tempered(logits + g, kGroups, K, inv_tau, w + g, kGroups);
   const int mid = (K - 1) / 2;  // lower middle for even K (torch.median)
   for (int c = 0; c < kChannels; ++c) {
     const int g = group_of(c);
@@ -166,7 +167,7 @@ void predict_heads_backward(const float raw[10], const float dmu[kChannels], con
 }
 
 float label_loss(const float mu_pred[kChannels], const float* xbar, const float* logits, int K, float tau_logit,
-                 float tau_err, float scale, float* dlogits) {
+                 float tau_err, float scale, float* dlogits, const ReferenceLaplace* ref, const float* w_ref) {
   const float inv_logit = 1.0f / tau_logit, inv_err = 1.0f / tau_err;
   float total = 0;
   for (int g = 0; g < kGroups; ++g) {
@@ -179,16 +180,17 @@ float label_loss(const float mu_pred[kChannels], const float* xbar, const float*
     }
     softmax_tempered(neg_e, 1, K, inv_err, q, 1);
     // log_softmax(z/τ) with log-sum-exp
-    float zmax = -INFINITY;
-    for (int k = 0; k < K; ++k) zmax = std::max(zmax, logits[k * kGroups + g] * inv_logit);
-    float sum = 0;
-    for (int k = 0; k < K; ++k) sum += std::exp(logits[k * kGroups + g] * inv_logit - zmax);
-    const float lse = zmax + std::log(sum);
+    float lse;
+    if (ref && w_ref) {
+      lse = ref->lse[g];
+      for (int k = 0; k < K; ++k) w[k] = w_ref[k * kGroups + g];
+    } else {
+      lse = softmax_tempered(logits + g, kGroups, K, inv_logit, w, 1);
+    }
     float ce = 0;
     for (int k = 0; k < K; ++k) {
       const float logw = logits[k * kGroups + g] * inv_logit - lse;
       if (q[k] > 0.0f) ce -= q[k] * logw;
-      w[k] = std::exp(logw);
     }
     total += ce;
     if (dlogits)

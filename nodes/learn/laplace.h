@@ -45,13 +45,14 @@ void transform_candidates_backward(const float* cand, int K, const uint8_t* pass
                                    float* dalbedo, float* drough, float* dmetal);
 
 // Temperature softmax over K logits of one group with log-sum-exp (finite for any τ > 0).
-// z points at logits[0][group] with the given stride.
-void softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride);
+// z points at logits[0][group] with the given stride. Returns log Σ exp(z/τ).
+float softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride);
 
 struct ReferenceLaplace {
   float mu[kChannels], b[kChannels];
   int median_k[kChannels];   // candidate whose deviation is the (lower-middle) median
   bool floored[kChannels];   // b was raised to the 0.01 floor
+  float lse[kGroups];        // log Σ_k exp(z_k/τ) per group (reused by the label loss)
 };
 // w [K][3] receives the softmax weights.
 void reference_forward(const float* xbar, const float* logits, int K, float tau_logit, float* w, ReferenceLaplace& ref);
@@ -68,8 +69,11 @@ void predict_heads_backward(const float raw[10], const float dmu[kChannels], con
 
 // Label loss summed over the 3 groups (the caller averages); adds scale · dloss/dlogits to
 // dlogits [K][3] when it is not null. mu_pred enters only through the stop-gradient soft labels.
+// `ref` (optional) is the reference_forward() of the same logits and τ_logit with its weights w:
+// the label loss then reuses its softmax instead of recomputing it (same result, fewer exp).
 float label_loss(const float mu_pred[kChannels], const float* xbar, const float* logits, int K, float tau_logit,
-                 float tau_err, float scale, float* dlogits);
+                 float tau_err, float scale, float* dlogits, const ReferenceLaplace* ref = nullptr,
+                 const float* w = nullptr);
 
 // R_a + R_r + R_m of one candidate's transforms; adds scale · dR into the gradients (may be null).
 float identity_regularizer(const float* albedo, const float* rough, const float* metal, float scale, float* dalbedo,

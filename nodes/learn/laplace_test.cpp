@@ -169,6 +169,13 @@ TEST(LabelLoss, GradientMatchesFiniteDifferencesAndSoftLabelsAreStopGradient) {
       if (K == 1) {
         EXPECT_NEAR(f(), 0.0, 1e-6);
       }
+      // Reusing reference_forward()'s softmax gives the same loss and gradient.
+      std::vector<float> w(K * kGroups), dlog2(K * kGroups, 0.0f);
+      ReferenceLaplace ref;
+      reference_forward(xbar.data(), r.logits.data(), K, tau, w.data(), ref);
+      const float l2 = label_loss(mu, xbar.data(), r.logits.data(), K, tau, 0.5f, 1.0f, dlog2.data(), &ref, w.data());
+      EXPECT_NEAR(l2, f(), 1e-5);
+      for (size_t i = 0; i < dlog.size(); ++i) EXPECT_NEAR(dlog2[i], dlog[i], 1e-5);
     }
   }
 }

@@ -206,14 +206,14 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
               if (learn) {
                 std::fill(dxbar, dxbar + K * kChannels, 0.0f);
                 std::fill(dlog, dlog + K * kGroups, 0.0f);
-                slot.label += label_loss(pred.mu, xbar, z, K, tau_logit, tau_err, scale_label, dlog);
+                slot.label += label_loss(pred.mu, xbar, z, K, tau_logit, tau_err, scale_label, dlog, &ref, w);
                 reference_backward(xbar, w, K, tau_logit, ref, dmu_p, db_p, dxbar, dlog);
                 float* g = slot.seg.data() + size_t(s) * seg_floats;
                 transform_candidates_backward(cand, K, pass, dxbar, g, g + 12 * K, g + 14 * K);
                 float* gz = g + 16 * K;
                 for (int j = 0; j < K * kGroups; ++j) gz[j] += dlog[j];
               } else {
-                slot.label += label_loss(pred.mu, xbar, z, K, tau_logit, tau_err, 0.0f, nullptr);
+                slot.label += label_loss(pred.mu, xbar, z, K, tau_logit, tau_err, 0.0f, nullptr, &ref, w);
               }
             }
             model_.mlp.backward(slot.x.data(), slot.h1.data(), slot.h2.data(), slot.dO.data(), B, slot.mlp.data(),

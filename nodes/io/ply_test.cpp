@@ -94,7 +94,10 @@ TEST(Ply, WriterRoundTripsAllFormats) {
   std::vector<std::array<float, 3>> pos{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.1f, 0.2f, 1e-7f}};
   std::vector<std::array<uint32_t, 3>> tri{{0, 1, 2}, {0, 2, 3}};
   for (Format f : {Format::Ascii, Format::BinaryLittleEndian, Format::BinaryBigEndian}) {
-    auto p = dir / ("m" + std::to_string(int(f)) + ".ply");
+    std::string name = "m";  // (not "m" + to_string(...): GCC 12 warns falsely on that, -Wrestrict)
+    name += std::to_string(int(f));
+    name += ".ply";
+    auto p = dir / name;
     write(p, f, pos, tri, {{"object_id", {5, -1}}});
     PlyMesh m = read(p);
     EXPECT_EQ(m.format, f);

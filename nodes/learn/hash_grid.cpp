@@ -11,28 +11,50 @@
 
 namespace iif {
 
-HashGrid::HashGrid(const HashGridConfig& config, uint64_t seed) : config_(config) {
+namespace {
+void validate(const HashGridConfig& config) {
   if (config.levels < 1 || config.levels > 64) throw std::invalid_argument("hash grid: levels must be in [1, 64]");
   if (config.log2_table < 4 || config.log2_table > 26)
     throw std::invalid_argument("hash grid: log2_table must be in [4, 26]");
   if (config.base_resolution < 1) throw std::invalid_argument("hash grid: base_resolution must be >= 1");
-  if (!(config.per_level_scale >= 1.0f)) throw std::invalid_argument("hash grid: per_level_scale must be >= 1");
+  if (!(config.per_level_scale >= 1.0f) || !(config.per_level_scale <= 16.0f))
+    throw std::invalid_argument("hash grid: per_level_scale must be in [1, 16]");
+}
+
+std::vector<HashGrid::Level> make_levels(const HashGridConfig& config, size_t& total) {
+  validate(config);
   const uint64_t table = uint64_t(1) << config.log2_table;
+  std::vector<HashGrid::Level> levels;
   size_t offset = 0;
   for (int l = 0; l < config.levels; ++l) {
-    Level lv;
-    lv.scale = float(config.base_resolution * std::pow(double(config.per_level_scale), double(l)));
+    HashGrid::Level lv;
+    const double scale = config.base_resolution * std::pow(double(config.per_level_scale), double(l));
+    lv.scale = float(std::min(scale, 1e9));
     const uint64_t res = uint64_t(std::floor(lv.scale)) + 2;
     lv.resolution = uint32_t(std::min<uint64_t>(res, 0xffffffffu));
-    const uint64_t dense_entries = res * res * res;
-    lv.dense = res < (1u << 21) && dense_entries <= table;
-    lv.entries = uint32_t(lv.dense ? dense_entries : table);
+    const bool fits = res < (1u << 21) && res * res * res <= table;
+    lv.dense = fits;
+    lv.entries = uint32_t(fits ? res * res * res : table);
     lv.offset = offset;
     // Levels start on 64-float boundaries so that per-level tasks never share a word of the lazy
     // optimiser's touched bitmap (one bit per float).
     offset += (size_t(lv.entries) * HashGridConfig::kFeatures + 63) / 64 * 64;
-    levels_.push_back(lv);
+    levels.push_back(lv);
   }
+  total = offset;
+  return levels;
+}
+}  // namespace
+
+size_t HashGrid::count_params(const HashGridConfig& config) {
+  size_t total = 0;
+  make_levels(config, total);
+  return total;
+}
+
+HashGrid::HashGrid(const HashGridConfig& config, uint64_t seed) : config_(config) {
+  size_t offset = 0;
+  levels_ = make_levels(config, offset);
   params_.resize(offset);
   Pcg32 rng(seed, 0x6861736867726964ull);  // "hashgrid"
   for (float& p : params_) p = (rng.uniform() * 2.0f - 1.0f) * 1e-4f;

@@ -42,6 +42,10 @@ class HashGrid {
   HashGrid() = default;
   HashGrid(const HashGridConfig& config, uint64_t seed);  // table ~ U(-1e-4, 1e-4)
 
+  // Number of floats a grid of this configuration stores, without allocating it (throws
+  // std::invalid_argument for an invalid configuration).
+  static size_t count_params(const HashGridConfig& config);
+
   const HashGridConfig& config() const { return config_; }
   const std::vector<Level>& levels() const { return levels_; }
   int output_dim() const { return config_.output_dim(); }

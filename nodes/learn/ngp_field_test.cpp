@@ -53,6 +53,19 @@ TEST(NgpField, QueryAndRoundTrip) {
   bytes.resize(bytes.size() / 2);
   Reader bad(bytes);
   EXPECT_THROW(MaterialField::deserialize(bad), FormatError);
+  // A header claiming a 34 GB table with empty arrays: FormatError before any allocation.
+  Writer h;
+  h.str("ngp");
+  h.pod<int32_t>(64);
+  h.pod<int32_t>(26);
+  h.pod<int32_t>(16);
+  h.pod<float>(1.3f);
+  h.pod<float>(0.0f);
+  h.pod<float>(1.0f);
+  h.vec(std::vector<float>{});
+  h.vec(std::vector<float>{});
+  Reader hr(h.buffer());
+  EXPECT_THROW(MaterialField::deserialize(hr), FormatError);
 }
 
 }  // namespace

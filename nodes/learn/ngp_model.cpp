@@ -55,16 +55,20 @@ NgpModel NgpModel::deserialize(Reader& r) {
   SceneCube cube;
   cube.lo = r.pod<float>();
   cube.hi = r.pod<float>();
-  NgpModel m;
+  // Read the arrays first (bounded by the buffer), check them against the configuration, and
+  // only then allocate the model: a corrupt header cannot trigger a huge allocation.
+  auto gp = r.vec<float>();
+  auto mp = r.vec<float>();
+  size_t expected = 0;
   try {
-    m = NgpModel(c, cube, 0);
+    expected = HashGrid::count_params(c);
   } catch (const std::exception& e) {
     throw FormatError(std::string("NGP field: bad grid configuration: ") + e.what());
   }
-  auto gp = r.vec<float>();
-  auto mp = r.vec<float>();
-  if (gp.size() != m.grid.params().size() || mp.size() != m.mlp.params().size())
+  const size_t mlp_expected = size_t(c.output_dim()) * Mlp::kHidden + size_t(Mlp::kHidden) * (Mlp::kHidden + Mlp::kOut);
+  if (gp.size() != expected || mp.size() != mlp_expected)
     throw FormatError("NGP field: parameter count does not match the grid configuration");
+  NgpModel m(c, cube, 0);
   m.grid.params() = std::move(gp);
   m.mlp.params() = std::move(mp);
   m.mlp.refresh_transposes();

@@ -28,6 +28,7 @@ iif_add_nodes(
 if(IIF_BUILD_TESTS)
   iif_add_test(ipt_camera_response_test SOURCES camera_response_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_nnls_test SOURCES nnls_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_emitter_detection_test SOURCES emitter_detection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_surface_light_field_test SOURCES surface_light_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_solve_test SOURCES lighting_solve_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)

@@ -9,6 +9,8 @@
 // relu(-dCRF) (0 by construction) + 1e-3 mean(w^2). Published schedule: SGD lr 10, 3 epochs,
 // batch 32768, lr x0.2 after epochs 1 and 2. `steps_per_epoch` > 0 overrides ceil(pixels/batch)
 // (with few cache pixels an epoch is only a couple of steps; see docs/inverse-rendering.md).
+// Default deviation: `w_roughness` is 0 (published 1e-3): on the demo scene the published weight
+// pulls every rough surface the data barely constrains toward r = 1 (roughness_l2 0.048 vs 0.0063).
 //
 // Skip: HDR input needs no camera response (identity, not fitted; reported). Objects the cache
 // marked diffuse keep their roughness/metallic.
@@ -47,7 +49,7 @@ NodeDef make_parameter_fit_node() {
       .param_bool("fit_crf", true, "fit the camera response (LDR input)")
       .param_int("crf_intervals", 32, 2, 1024, "pieces of the monotone response per channel")
       .param_float("gamma", 2.2, 0.5, 5.0, "initial response x^(1/gamma) without camera_response")
-      .param_float("w_roughness", 1e-3, 0, 1e3, "weight of mean|r - 1|")
+      .param_float("w_roughness", 0.0, 0, 1e3, "weight of mean|r - 1| (published 1e-3; 0 by default, see docs/inverse-rendering.md)")
       .param_float("w_metallic", 5e-3, 0, 1e3, "weight of mean|m|")
       .param_float("w_crf", 1e-3, 0, 1e3, "weight of mean(w^2), w = CRF parameters minus their initial value");
   NodeDef def{std::move(s), nullptr, nullptr};

@@ -14,7 +14,7 @@
 //
 // Parameters: diffuse_spp (256), level_spp ([64,128,128,128,128,128]), levels (6),
 //   max_pixels (65536) / pixel_stride, skip_diffuse (true), diffuse_roughness (0.9),
-//   diffuse_metallic (0.05), denoise (false), denoise_radius (2).
+//   diffuse_metallic (0.05), denoise (true), denoise_radius (2).
 // Metrics: pixels, rays, seconds, rays_per_second, diffuse_objects, specular_objects,
 //   rays_saved_diffuse_skip.
 #include <chrono>
@@ -28,7 +28,7 @@ namespace iif::ipt {
 namespace {
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 1, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 2, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -44,7 +44,7 @@ NodeDef make_transport_cache_node() {
       .param_bool("skip_diffuse", true, "trace only the roughness-1 level for objects diffuse in the field")
       .param_float("diffuse_roughness", 0.9, 0, 1, "an object is diffuse above this mean roughness ...")
       .param_float("diffuse_metallic", 0.05, 0, 1, "... and below this mean metallic")
-      .param_bool("denoise", false, "edge-aware filter guided by normal, depth and object id")
+      .param_bool("denoise", true, "edge-aware filter guided by normal, depth and object id")
       .param_int("denoise_radius", 2, 1, 8, "filter radius in training-grid cells");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0;
+  double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0, rough_l2 = 0, metal_l2 = 0;
   int views = 0;
   for (;; ++views) {
     char name[32];
@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
       raw_all += raw / double(cands.size());
       aff_all += aff / double(cands.size());
       best = std::max(best, aff);
+      rough_l2 += mse8(to_float(cands[k].roughness), rough) / double(cands.size());
+      metal_l2 += mse8(to_float(cands[k].metallic), metal) / double(cands.size());
       if (k == 0) {
         raw0 += raw;
         aff0 += aff;
@@ -95,9 +97,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "no views under %s/train/BaseCol\n", dir.c_str());
     return 1;
   }
-  std::printf("| views | K | raw cand0 | raw mean | affine cand0 | affine mean | affine best-of-K |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  std::printf("| %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", views, o.K, raw0 / views, raw_all / views,
-              aff0 / views, aff_all / views, best_aff / views);
+  std::printf("| views | K | raw cand0 | raw mean | affine cand0 | affine mean | affine best-of-K | rough L2 | metal L2 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.4f | %.4f |\n", views, o.K, raw0 / views, raw_all / views,
+              aff0 / views, aff_all / views, best_aff / views, rough_l2 / views, metal_l2 / views);
   return 0;
 }

@@ -40,7 +40,10 @@ void write_any(const fs::path& path, const ImageT<T>& image, OIIO::TypeDesc in_t
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out) throw io_error(path, "no writer for this extension: " + OIIO::geterror());
   OIIO::ImageSpec spec(image.width, image.height, image.channels, file_type);
-  if (ext == ".exr") spec.attribute("compression", "zip");
+  if (ext == ".exr") {
+    spec.attribute("compression", "zip");
+    spec.attribute("DateTime", "");  // else OIIO stamps the write time: identical images would differ in bytes
+  }
   if (!out->open(tmp_ext.string(), spec)) throw io_error(path, "cannot open for writing: " + out->geterror());
   bool ok;
   if constexpr (std::is_same_v<T, float>) {

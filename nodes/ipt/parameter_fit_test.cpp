@@ -189,3 +189,27 @@ TEST(ParameterFit, DiagnosesGrazingAndDarkObjects) {
   EXPECT_TRUE(dark);
   EXPECT_TRUE(grazing);
 }
+
+// HDR input: no camera response, plain radiance MSE; the transforms are still found.
+TEST(ParameterFit, HdrNeedsNoCameraResponse) {
+  FitData d = make_fit_data(8000, 2, 21);
+  FitParams truth = FitParams::identity(2, MonotoneCrf());
+  truth.object[0] = truth.object[4] = truth.object[8] = 0.7;
+  render_observations(d, truth, false);
+  FitOptions o;
+  o.ldr = false;
+  o.optimizer = "adam";
+  o.learning_rate = 0.01;
+  o.steps_per_epoch = 150;
+  o.batch = 2048;
+  o.w_roughness = o.w_metallic = 0;
+  FitReport rep;
+  FitParams p = fit_parameters(d, FitParams::identity(2, MonotoneCrf()), o, rep);
+  EXPECT_LT(rep.final.data, 0.05 * rep.initial.data);
+  EXPECT_EQ(rep.final.crf, 0.0);
+  EXPECT_EQ(p.crf.params(), MonotoneCrf().params());  // untouched
+  Vec3f a;
+  float r, m;
+  apply_object_transform(&p.object[0], Vec3f(0.5f), 0.5f, 0.3f, a, r, m);
+  EXPECT_NEAR(a.x, 0.35f, 0.03f);  // 0.7 x grey 0.5
+}

@@ -174,10 +174,9 @@ Image plot_pareto(const std::vector<PlotPoint>& pts, const PlotOptions& o) {
   text(L + pw / 2, o.height - 18, o.x_label + (o.log_x ? " (log scale)" : ""), 16, black, OIIO::ImageBufAlgo::TextAlignX::Center);
   text(12, T - 14, o.y_label + (o.maximize_y ? " (higher is better)" : " (lower is better)"), 16, black);
   if (!o.title.empty()) text(L + pw / 2, 24, o.title, 18, black, OIIO::ImageBufAlgo::TextAlignX::Center);
-  for (const auto& p : pts)
-    if (on_front[&p - pts.data()] || p.highlight)
-      text(X(p.x) + 10, Y(p.y) - 8, p.label, 12, p.highlight ? blue : red);
-  text(L + pw - 250, T + 20, "red: Pareto front   blue ring: default", 13, black);
+  for (size_t i = 0; i < pts.size(); ++i)
+    text(X(pts[i].x) + 10, Y(pts[i].y) - 8, pts[i].label, 12, pts[i].highlight ? blue : (on_front[i] ? red : grey));
+  text(L + pw - 250, T + ph - 12, "red: Pareto front   blue ring: default", 13, black);
   Image out(o.width, o.height, 3);
   buf.get_pixels(OIIO::ROI(0, o.width, 0, o.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.data.data());
   return out;

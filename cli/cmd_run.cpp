@@ -146,7 +146,8 @@ int validate_main(const std::vector<std::string>& argv) {
       throw UsageError(std::string("--set: ") + e.what());
     }
   }
-  std::vector<std::filesystem::path> plugins(p.values("--plugin").begin(), p.values("--plugin").end());
+  std::vector<std::filesystem::path> plugins;
+  for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);
   Registry registry = make_registry(plugins);
   int code = kExitOk;
   for (const auto& file : p.positionals) {

@@ -38,3 +38,11 @@ if(NOT IIF_ENGINE_ONLY)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin_install_test.cmake)
   set_tests_properties(plugin.example_out_of_tree PROPERTIES LABELS plugin TIMEOUT 300)
 endif()
+
+# The iif program end to end (needs cli/, so not in the engine-only build).
+if(NOT IIF_ENGINE_ONLY)
+  iif_add_test(engine_cli_test SOURCES cli_test.cpp LIBS iif_engine LABELS engine)
+  target_compile_definitions(engine_cli_test PRIVATE IIF_CLI="$<TARGET_FILE:iif>"
+    IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>")
+  add_dependencies(engine_cli_test iif iif_test_plugin_good)
+endif()

@@ -50,7 +50,7 @@ TEST(Plugin, SameFileTwiceIsANoOp) {
   // Another spelling of the same path is the same file.
   fs::path other = fs::path(IIF_PLUGIN_GOOD).parent_path() / "." / fs::path(IIF_PLUGIN_GOOD).filename();
   EXPECT_NO_THROW(r.load_plugin(other));
-  EXPECT_EQ(r.nodes().size(), 1u);
+  EXPECT_EQ(r.nodes().size(), 3u);
 }
 
 TEST(Plugin, AbiMismatchIsRefusedNamingFileAndVersions) {

@@ -163,7 +163,12 @@ std::vector<unsigned char> write_glb(const Mesh& mesh, const MaterialField& fiel
         model, bin.append(model, uv.data(), uv.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), nvert, TINYGLTF_TYPE_VEC2);
 
     tinygltf::Material mat;
-    mat.name = o < mesh.object_names.size() ? mesh.object_names[o] : "object_" + std::to_string(o);
+    if (o < mesh.object_names.size()) {
+      mat.name = mesh.object_names[o];
+    } else {
+      mat.name = "object_";  // (appended, not "a" + to_string: GCC 12 -Wrestrict false positive)
+      mat.name += std::to_string(o);
+    }
     mat.doubleSided = true;  // indoor meshes are often single-sheet walls seen from inside
     mat.pbrMetallicRoughness.baseColorTexture.index = base_tex;
     mat.pbrMetallicRoughness.metallicRoughnessTexture.index = mr_tex;

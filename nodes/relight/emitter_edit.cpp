@@ -162,7 +162,9 @@ EditedLighting apply_emitter_edits(const Mesh& mesh, const Emitters& emitters, c
         }
         break;
       case EmitterEdit::Op::AreaLight: {
-        int32_t obj = add_object(r.mesh, "relight_area_" + std::to_string(areas++));
+        std::string name = "relight_area_";  // (appended: GCC 12 -Wrestrict false positive)
+        name += std::to_string(areas++);
+        int32_t obj = add_object(r.mesh, name);
         Frame fr(e.normal);
         Vec3f u = fr.t * (0.5f * e.width), v = fr.b * (0.5f * e.height);
         uint32_t base = uint32_t(r.mesh.positions.size());
@@ -177,7 +179,9 @@ EditedLighting apply_emitter_edits(const Mesh& mesh, const Emitters& emitters, c
         break;
       }
       case EmitterEdit::Op::PointLight: {
-        int32_t obj = add_object(r.mesh, "relight_point_" + std::to_string(points++));
+        std::string name = "relight_point_";
+        name += std::to_string(points++);
+        int32_t obj = add_object(r.mesh, name);
         std::vector<Vec3f> v;
         std::vector<std::array<uint32_t, 3>> f;
         unit_icosphere(2, v, f);

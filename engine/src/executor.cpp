@@ -300,6 +300,9 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
     } catch (...) {
       error = "unknown exception";
     }
+    // Once the run is cancelled, TBB algorithms inside the node return early without an
+    // exception; whatever the node produced then may be partial and must not be kept or cached.
+    if (error.empty() && is_cancelled()) cancelled = true;
     const auto end = Clock::now();
     st.record.end_s = std::chrono::duration<double>(end - t0).count();
     st.record.seconds = st.record.compute_seconds = st.record.end_s - st.record.start_s;

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <thread>
 
+#include <tbb/parallel_for.h>
+
 #include "iif/values.h"
 #include "test_nodes.h"
 
@@ -287,6 +289,49 @@ TEST(Executor, WritesOutputs) {
   EXPECT_EQ(text, "abc");
   EXPECT_EQ(read_json_file(dir.path() / "summary.json")["bytes"], 3);
   EXPECT_EQ(read_json_file(dir.path() / "a.json"), json(1.5));
+}
+
+}  // namespace
+}  // namespace iif
+
+namespace iif {
+namespace {
+
+// A node whose parallel loop is cut short by the cancellation of a failing sibling must not
+// have its partial result cached.
+TEST(Executor, PartialResultsOfCancelledNodesAreNotCached) {
+  Registry r = testing::test_registry();
+  std::atomic<bool> started{false};
+  r.add_node({NodeSchema("test.parallel_sum", 1, "sums 1 over a long parallel loop").output("out", "Number"),
+              [&started](NodeContext& ctx) {
+                std::atomic<long> n{0};
+                tbb::parallel_for(0L, 400000L, [&](long) {
+                  started = true;
+                  std::this_thread::sleep_for(std::chrono::microseconds(20));
+                  ++n;
+                });
+                ctx.output("out", std::make_shared<Number>(static_cast<double>(n)));
+              }},
+             "test");
+  r.add_node({NodeSchema("test.fail_after_start", 1, "fails once the loop runs").output("out", "Number"),
+              [&started](NodeContext&) {
+                while (!started) std::this_thread::yield();
+                throw NodeError("late failure");
+              }},
+             "test");
+  Graph g = build_graph(nlohmann::json::parse(R"({"nodes": [{"id": "p", "type": "test.parallel_sum"},
+                                                            {"id": "f", "type": "test.fail_after_start"}],
+                                                 "outputs": {"p": "p.out", "f": "f.out"}})"),
+                        r);
+  Cache cache;
+  RunOptions opt;
+  opt.cache = &cache;
+  opt.threads = 2;
+  opt.log = [](const LogEvent&) {};
+  RunResult res = run_graph(g, r, opt);
+  EXPECT_EQ(res.status, RunResult::Status::Failed);
+  EXPECT_EQ(res.error, "node 'f' (test.fail_after_start): late failure");
+  EXPECT_EQ(cache.memory_values(), 0u);  // p's cut-short sum was not stored
 }
 
 }  // namespace

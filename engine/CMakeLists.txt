@@ -28,3 +28,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/iifConfigVersion.cm
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/iifConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/iifConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif COMPONENT sdk)
+
+# oneTBB 2021's flow graph downcasts task memory before the task object is constructed
+# (detail/_flow_graph_impl.h, allocate_task), which UBSan's vptr check reports although the
+# code never reads the vptr. Only the file that instantiates the flow graph opts out of that one
+# check; every other sanitizer check stays on for it, and vptr stays on everywhere else.
+if(IIF_SANITIZE)
+  set_source_files_properties(src/executor.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
+endif()

@@ -249,6 +249,7 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
         if (loaded) {
           st.plan = Plan::Cached;
           st.record.seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
+          st.record.peak_rss_bytes = peak_rss_bytes();
         } else {
           st.values.clear();
           st.cached_meta.reset();

@@ -60,9 +60,9 @@ NodeDef make_render_metrics() {
       .optional_input("crf", "CameraResponse", "fitted response (LDR scenes); identity when absent")
       .output("metrics", "Json", "the metrics by name")
       .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")
-      .param_int("spp", 32, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
+      .param_int("spp", 128, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
       .param_int("max_depth", 5, 1, 64, "bounces of the re-render path tracer")
-      .param_int("view_stride", 4, 1, 100000, "re-render every n-th training view")
+      .param_int("view_stride", 8, 1, 100000, "re-render every n-th training view")
       .param_int("texel_budget", 1 << 18, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
       .param_string("hdr_dir", std::string(), "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
   NodeDef def{std::move(s), nullptr, hdr_dir_fingerprint};

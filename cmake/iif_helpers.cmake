@@ -5,9 +5,14 @@ function(iif_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main iif_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # LABELS only when given: an empty LABELS value would swallow the next property name.
+  set(props ENVIRONMENT "IIF_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  if(T_LABELS)
+    list(APPEND props LABELS "${T_LABELS}")
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "IIF_SOURCE_DIR=${CMAKE_SOURCE_DIR};IIF_BINARY_DIR=${CMAKE_BINARY_DIR}"
+    PROPERTIES ${props}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -70,7 +70,7 @@ std::vector<PlotPoint> points_from_results(const nlohmann::json& results, const 
         p.label = r[k];
         break;
       }
-    if (p.label.empty()) p.label = "#" + std::to_string(i);
+    if (p.label.empty()) p.label = std::string("#").append(std::to_string(i));  // (operator+ trips a GCC 12 -Wrestrict false positive)
     bool no_overrides = r.contains("overrides") && r["overrides"].empty();
     p.highlight = p.label == default_label || no_overrides;
     pts.push_back(p);

@@ -18,6 +18,9 @@ Vec3f TransportMatrix::radiance(size_t p, const std::vector<Vec3f>& le) const {
 
 namespace {
 
+// Active-set passes of the linear solve over the clamped LDR pixels and re-weighting.
+constexpr int kClampPasses = 12;
+
 void add_entry(std::vector<std::pair<uint32_t, Vec3f>>& row, uint32_t e, const Vec3f& v) {
   for (auto& [c, x] : row)
     if (c == e) {
@@ -145,41 +148,79 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
   for (int e = 0; e < E; ++e)
     if (active[e]) idx[e] = n++;
   if (n == 0) return le;
+  // A clamped LDR pixel (obs >= clamp) is a lower bound: the clamped loss charges
+  // (clamp - CRF(L))^2 while the prediction is below the clamp and nothing above it. Leaving such
+  // pixels out entirely drops exactly the brightest, most informative pixels next to the lights
+  // and biases the emission low (the demo's emitters came out at 0.6-0.8 of the truth, see
+  // docs/inverse-rendering.md). So the clamped pixels join as an active set: solve, add the
+  // clamped pixels whose prediction falls below the clamp with the clamp as their target, re-solve,
+  // until the set stops changing.
   for (int c = 0; c < 3; ++c) {
-    std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
-    for (size_t p = 0; p < T.rows(); ++p) {
-      float obs = channel(points[p].observed, c);
-      double y, w;
-      if (o.ldr) {
-        if (obs >= o.clamp) continue;  // clamped: only a lower bound, left out of the linear system
-        float ex = points[p].exposure;
-        y = o.crf.inverse(c, obs) / ex;
-        double slope = o.crf.derivative(c, ex * float(y)) * ex;
-        w = slope * slope;
-      } else {
-        y = obs;
-        w = 1;
-      }
-      double r = y - channel(T.indirect[p], c);
-      for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i) {
-        int a = idx[T.col[i]];
-        if (a < 0) continue;
-        double ta = channel(T.val[i], c);
-        b[a] += w * ta * r;
-        for (uint64_t j = T.row_ptr[p]; j < T.row_ptr[p + 1]; ++j) {
-          int bb = idx[T.col[j]];
-          if (bb >= 0) A[size_t(a) * n + bb] += w * ta * channel(T.val[j], c);
+    std::vector<uint8_t> bound(T.rows(), 0);  // clamped pixel currently in the system
+    std::vector<double> pred(T.rows(), -1.0);  // radiance predicted by the previous pass (-1: none yet)
+    std::vector<double> x;
+    for (int pass = 0; pass < kClampPasses; ++pass) {
+      std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
+      for (size_t p = 0; p < T.rows(); ++p) {
+        float obs = channel(points[p].observed, c);
+        double y, w;
+        if (o.ldr) {
+          if (obs >= o.clamp && !bound[p]) continue;
+          float ex = points[p].exposure;
+          y = o.crf.inverse(c, std::min(obs, o.clamp)) / ex;
+          // The weight at the previous prediction, not at the (noisy) observation: weights taken
+          // at the data favour pixels whose noise made them dark (the CRF is steepest there) and
+          // bias the emission low; re-weighting at the prediction is Gauss-Newton on the LDR loss.
+          double at = pred[p] >= 0 ? std::min(pred[p], y * 4.0) : y;
+          double slope = o.crf.derivative(c, std::min(1.0f, ex * float(at))) * ex;
+          w = slope * slope;
+        } else {
+          y = obs;
+          w = 1;
+        }
+        double r = y - channel(T.indirect[p], c);
+        for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i) {
+          int a = idx[T.col[i]];
+          if (a < 0) continue;
+          double ta = channel(T.val[i], c);
+          b[a] += w * ta * r;
+          for (uint64_t j = T.row_ptr[p]; j < T.row_ptr[p + 1]; ++j) {
+            int bb = idx[T.col[j]];
+            if (bb >= 0) A[size_t(a) * n + bb] += w * ta * channel(T.val[j], c);
+          }
         }
       }
+      double diag = 0;
+      for (int i = 0; i < n; ++i) diag += A[size_t(i) * n + i];
+      diag /= n;
+      for (int i = 0; i < n; ++i)
+        if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
+      x = nnls_normal_equations(A, b, n, 20000, 1e-9).x;
+      if (!o.ldr) break;
+      // Update the predictions (weights) and the active set: a clamped pixel binds while its
+      // prediction is below the clamp.
+      bool changed = false;
+      double moved = 0, size = 0;
+      for (size_t p = 0; p < T.rows(); ++p) {
+        double q = channel(T.indirect[p], c);
+        for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i)
+          if (idx[T.col[i]] >= 0) q += channel(T.val[i], c) * x[size_t(idx[T.col[i]])];
+        q = std::max(q, 0.0);
+        if (pred[p] >= 0) moved += std::abs(q - pred[p]);
+        else moved += q;
+        size += q;
+        pred[p] = q;
+        if (channel(points[p].observed, c) < o.clamp) continue;
+        double target = o.crf.inverse(c, o.clamp) / points[p].exposure;
+        uint8_t want = q < target ? 1 : 0;
+        changed |= want != bound[p];
+        bound[p] = want;
+      }
+      if (moved > 1e-4 * size) changed = true;
+      if (!changed) break;
     }
-    double diag = 0;
-    for (int i = 0; i < n; ++i) diag += A[size_t(i) * n + i];
-    diag /= n;
-    for (int i = 0; i < n; ++i)
-      if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
-    NnlsResult r = nnls_normal_equations(A, b, n, 20000, 1e-9);
     for (int e = 0; e < E; ++e)
-      if (idx[e] >= 0) le[e][c] = float(r.x[idx[e]]);
+      if (idx[e] >= 0) le[e][c] = float(x[size_t(idx[e])]);
   }
   return le;
 }

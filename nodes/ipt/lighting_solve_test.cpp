@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
+#include "core/rng.h"
+
 #include "render/path_tracer.h"
 #include "render/test_meshes.h"
 
@@ -106,4 +111,49 @@ TEST(LightingSolve, LinearAndIterativeRecoverEmission) {
   EXPECT_LT(lighting_loss(T, pts, it, o), 1e-4);
   auto sig = emitter_signal(T);
   for (double s : sig) EXPECT_GT(s, 0);
+}
+
+// Noisy LDR observations of which about half are clamped: leaving the clamped pixels out keeps
+// only those whose noise happened to be negative and biases the emission low; the linear
+// solve's active set over the clamped pixels (they bind while the prediction is below the clamp)
+// must recover it and reach the clamped loss of the truth.
+TEST(LightingSolve, LinearHandlesClampedPixelsWithoutBias) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> truth(tris.size(), Vec3f(3, 2.5f, 2));
+  std::vector<Vec3f> slf_pts{{0, 1.5f, 0}}, slf_val{{0.05f, 0.05f, 0.05f}};
+  auto slf = SurfaceLightField::from_points(slf_pts, slf_val, 4, Vec3f(-4), 8);
+  auto pts = floor_points(rays, BrdfParams{Vec3f(0.5f), 0.8f, 0.0f}, 400);
+  TransportMatrix T = build_transport(rays, em, *slf, pts, 64, 3);
+  LightingOptions o;
+  o.ldr = true;
+  std::vector<float> lum;
+  for (size_t p = 0; p < pts.size(); ++p) lum.push_back(T.radiance(p, truth)[1]);
+  std::nth_element(lum.begin(), lum.begin() + lum.size() / 2, lum.end());
+  const float exposure = 0.8f / lum[lum.size() / 2];  // the median pixel lands at the clamp (0.9^2.2 = 0.79)
+  Pcg32 rng(11);
+  size_t clamped = 0;
+  for (size_t p = 0; p < pts.size(); ++p) {
+    Vec3f L = T.radiance(p, truth);
+    pts[p].exposure = exposure;
+    for (int c = 0; c < 3; ++c) {
+      float noisy = exposure * L[c] * (1.0f + 0.3f * (2 * rng.uniform() - 1));
+      pts[p].observed[c] = std::round(255.0f * o.crf.apply(c, std::clamp(noisy, 0.0f, 1.0f))) / 255.0f;
+    }
+    clamped += pts[p].observed[1] >= o.clamp;
+  }
+  ASSERT_GT(clamped, pts.size() / 4);
+  std::vector<uint8_t> active(tris.size(), 1);
+  auto lin = solve_linear(T, pts, o, active);
+  Vec3f sum_lin(0), sum_true(0);
+  for (size_t e = 0; e < tris.size(); ++e) {
+    sum_lin += lin[e];
+    sum_true += truth[e];
+  }
+  // The clamped loss of noisy data has its minimum a little below the truth (Adam on it lands at
+  // 0.92-0.97 here); leaving the clamped pixels out gave 0.85 and a loss above the truth's.
+  for (int c = 0; c < 3; ++c) EXPECT_GT(sum_lin[c] / sum_true[c], 0.865f) << "channel " << c;
+  EXPECT_LT(lighting_loss(T, pts, lin, o), lighting_loss(T, pts, truth, o));
 }

@@ -8,28 +8,13 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/image_serialize.h"
+
 namespace iif {
 namespace {
 
 constexpr int C5 = kCandidateChannels;
 
-void put_image(Writer& w, const Image& im) {
-  w.pod<int32_t>(im.width);
-  w.pod<int32_t>(im.height);
-  w.pod<int32_t>(im.channels);
-  w.vec(im.data);
-}
-Image get_image(Reader& r) {
-  Image im;
-  im.width = r.pod<int32_t>();
-  im.height = r.pod<int32_t>();
-  im.channels = r.pod<int32_t>();
-  im.data = r.vec<float>();
-  if (im.width < 0 || im.height < 0 || im.channels < 0 ||
-      im.data.size() != size_t(im.width) * size_t(im.height) * size_t(im.channels))
-    throw FormatError("MaterialField: image size does not match its extents");
-  return im;
-}
 
 float read_or(const Image& im, int x, int y, int c, float fallback) {
   return im.empty() ? fallback : im.at(x, y, c);
@@ -109,7 +94,7 @@ void PerViewMapsField::serialize(Writer& w) const {
   w.str(label);
   w.vec(cameras);
   w.pod<uint64_t>(depth.size());
-  for (const auto& d : depth) put_image(w, d);
+  for (const auto& d : depth) serialize_image(w, d);
   maps.serialize(w);
 }
 
@@ -119,7 +104,7 @@ std::shared_ptr<const MaterialField> PerViewMapsField::load(Reader& r) {
   f->cameras = r.vec<Camera>();
   auto n = r.pod<uint64_t>();
   if (n != f->cameras.size()) throw FormatError("per_view_maps: depth count does not match cameras");
-  for (uint64_t i = 0; i < n; ++i) f->depth.push_back(get_image(r));
+  for (uint64_t i = 0; i < n; ++i) f->depth.push_back(deserialize_image(r, "MaterialField"));
   auto maps = MaterialMaps::deserialize(r);
   f->maps.views = maps->views;
   if (f->maps.views.size() != n) throw FormatError("per_view_maps: map count does not match cameras");

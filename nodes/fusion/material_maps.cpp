@@ -2,31 +2,10 @@
 
 #include <algorithm>
 
+#include "core/image_serialize.h"
 #include "iif/registry.h"
 
 namespace iif {
-namespace {
-
-void put(Writer& w, const Image& im) {
-  w.pod<int32_t>(im.width);
-  w.pod<int32_t>(im.height);
-  w.pod<int32_t>(im.channels);
-  w.vec(im.data);
-}
-Image get(Reader& r) {
-  Image im;
-  im.width = r.pod<int32_t>();
-  im.height = r.pod<int32_t>();
-  im.channels = r.pod<int32_t>();
-  im.data = r.vec<float>();
-  if (im.width < 0 || im.height < 0 || im.channels < 0 ||
-      im.data.size() != size_t(im.width) * size_t(im.height) * size_t(im.channels))
-    throw FormatError("MaterialMaps: image size does not match its extents");
-  return im;
-}
-
-}  // namespace
-
 ViewMaps ViewMaps::zeros(int w, int h) {
   ViewMaps m;
   m.albedo = Image(w, h, 3);
@@ -43,7 +22,7 @@ void MaterialMaps::serialize(Writer& w) const {
   for (const auto& v : views)
     for (const Image* im : {&v.albedo, &v.roughness, &v.metallic, &v.albedo_scale, &v.roughness_scale,
                             &v.metallic_scale})
-      put(w, *im);
+      serialize_image(w, *im);
 }
 
 std::shared_ptr<const MaterialMaps> MaterialMaps::deserialize(Reader& r) {
@@ -53,7 +32,7 @@ std::shared_ptr<const MaterialMaps> MaterialMaps::deserialize(Reader& r) {
   m->views.resize(n);
   for (auto& v : m->views)
     for (Image* im : {&v.albedo, &v.roughness, &v.metallic, &v.albedo_scale, &v.roughness_scale, &v.metallic_scale})
-      *im = get(r);
+      *im = deserialize_image(r, "MaterialMaps");
   return m;
 }
 

@@ -1,29 +1,9 @@
 #include "scene/scene.h"
 
+#include "core/image_serialize.h"
 #include "iif/registry.h"
 
 namespace iif {
-namespace {
-
-void write_image(Writer& w, const Image& im) {
-  w.pod<int32_t>(im.width);
-  w.pod<int32_t>(im.height);
-  w.pod<int32_t>(im.channels);
-  w.vec(im.data);
-}
-Image read_image(Reader& r) {
-  Image im;
-  im.width = r.pod<int32_t>();
-  im.height = r.pod<int32_t>();
-  im.channels = r.pod<int32_t>();
-  im.data = r.vec<float>();
-  if (im.data.size() != size_t(std::max(im.width, 0)) * std::max(im.height, 0) * std::max(im.channels, 0))
-    throw FormatError("Scene: image size does not match its extents");
-  return im;
-}
-
-}  // namespace
-
 void Scene::serialize(Writer& w) const {
   w.vec(mesh.positions);
   w.vec(mesh.triangles);
@@ -36,13 +16,13 @@ void Scene::serialize(Writer& w) const {
   for (const auto& v : views) {
     w.str(v.name);
     w.pod(v.camera);
-    write_image(w, v.image);
+    serialize_image(w, v.image);
     w.pod(v.exposure);
     w.vec(v.object_index);
-    write_image(w, v.truth.albedo);
-    write_image(w, v.truth.roughness);
-    write_image(w, v.truth.metallic);
-    write_image(w, v.truth.emission);
+    serialize_image(w, v.truth.albedo);
+    serialize_image(w, v.truth.roughness);
+    serialize_image(w, v.truth.metallic);
+    serialize_image(w, v.truth.emission);
   }
 }
 
@@ -62,13 +42,13 @@ std::shared_ptr<const Scene> Scene::deserialize(Reader& r) {
   for (auto& v : s->views) {
     v.name = r.str();
     v.camera = r.pod<Camera>();
-    v.image = read_image(r);
+    v.image = deserialize_image(r, "Scene");
     v.exposure = r.pod<float>();
     v.object_index = r.vec<int32_t>();
-    v.truth.albedo = read_image(r);
-    v.truth.roughness = read_image(r);
-    v.truth.metallic = read_image(r);
-    v.truth.emission = read_image(r);
+    v.truth.albedo = deserialize_image(r, "Scene");
+    v.truth.roughness = deserialize_image(r, "Scene");
+    v.truth.metallic = deserialize_image(r, "Scene");
+    v.truth.emission = deserialize_image(r, "Scene");
   }
   return s;
 }

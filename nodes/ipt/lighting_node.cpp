@@ -8,8 +8,9 @@
 // sampling, power-heuristic MIS; a BRDF ray hitting a non-emitter returns the SLF value and
 // stops), `spp` samples. The result is linear in Le, so the renderer records a sparse transport
 // matrix once and the emission is found by
-//   method = "linear"     weighted non-negative least squares in radiance space on the
-//                         unclamped pixels (weights (exposure CRF')^2: first-order LDR MSE)
+//   method = "linear"     weighted non-negative least squares in radiance space, re-weighted
+//                         at the prediction (weights (exposure CRF')^2: first-order LDR MSE),
+//                         clamped pixels as an active set (they bind below the clamp)
 //   method = "iterative"  Adam on MSE(clamp(CRF(L), 0, 0.9), clamp(LDR, 0, 0.9))
 // (`compare` runs both and publishes both losses and times). Emitters that no pixel constrains
 // are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the

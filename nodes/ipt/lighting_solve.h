@@ -5,9 +5,10 @@
 // surface light field and stops. The rendered radiance is linear in the emission, so the renderer
 // records it as a sparse transport matrix, L_p = sum_e T_pe * Le_e + indirect_p (per channel),
 // and the emission is then found either
-//   - "linear": non-negative least squares in radiance space on the unclamped pixels, each
-//     residual weighted by (exposure * CRF'(exposure * y))^2 so that it approximates the LDR MSE
-//     to first order (Gauss-Newton at the data); a tiny ridge picks the minimum-norm split
+//   - "linear": non-negative least squares in radiance space, each residual weighted by
+//     (exposure * CRF'(exposure * L))^2 at the previous pass's prediction L (iteratively
+//     re-weighted Gauss-Newton on the LDR MSE); clamped pixels are an active set that binds,
+//     with the clamp as target, while its prediction is below the clamp; a tiny ridge picks the minimum-norm split
 //     between triangles the data cannot tell apart (the two halves of one quad light);
 //   - "iterative": Adam on the published clamped LDR loss MSE(clamp(CRF(L), 0, 0.9),
 //     clamp(LDR, 0, 0.9)) with Le = max(theta, 0), the transport held fixed.

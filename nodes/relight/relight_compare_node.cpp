@@ -12,13 +12,6 @@
 namespace iif {
 namespace {
 
-std::vector<size_t> views_of(NodeContext& ctx, const Scene& scene) {
-  std::vector<std::string> dropped;
-  auto v = select_views(ctx.params().at("views"), scene, &dropped);
-  for (const auto& d : dropped) ctx.warn("view " + d + " is past the scene's last view: dropped");
-  return v;
-}
-
 Image frame(const Tensor& t, int64_t i) {
   int H = int(t.shape[1]), W = int(t.shape[2]);
   Image img(W, H, 3);
@@ -39,7 +32,7 @@ NodeDef make_relight_compare() {
     auto scene = ctx.require<Scene>("scene");
     auto ours = ctx.require<Tensor>("ours");
     auto truth = ctx.require<Tensor>("truth");
-    auto views = views_of(ctx, *scene);
+    auto views = selected_views(ctx, *scene);
     if (ours->shape != truth->shape || ours->shape.size() != 4 || size_t(ours->shape[0]) != views.size())
       throw NodeError("ours and truth must both be [" + std::to_string(views.size()) + ", H, W, 3] stacks");
     double psnr = 0, ssim = 0;

@@ -12,13 +12,6 @@
 namespace iif {
 namespace {
 
-std::vector<size_t> views_of(NodeContext& ctx, const Scene& scene) {
-  std::vector<std::string> dropped;
-  auto v = select_views(ctx.params().at("views"), scene, &dropped);
-  for (const auto& d : dropped) ctx.warn("view " + d + " is past the scene's last view: dropped");
-  return v;
-}
-
 NodeDef make_relight() {
   NodeSchema s("relight.render", 1, "path-traced relighting of the reconstruction with edited emitters");
   s.input("scene", "Scene", "mesh and cameras")
@@ -38,7 +31,7 @@ NodeDef make_relight() {
     AtlasOptions atlas;
     atlas.texel_budget = ctx.param<int64_t>("texel_budget");
     BakedMaterials baked(scene->mesh, *field, atlas);
-    auto frames = render_relit(*scene, views_of(ctx, *scene), baked, em->emitters, edits,
+    auto frames = render_relit(*scene, selected_views(ctx, *scene), baked, em->emitters, edits,
                                relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
     ctx.output("images", frames.images);
     ctx.output("files", std::make_shared<FileSet>(std::move(frames.files)));

@@ -25,6 +25,13 @@ std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene
   return out;
 }
 
+std::vector<size_t> selected_views(NodeContext& ctx, const Scene& scene) {
+  std::vector<std::string> dropped;
+  auto v = select_views(ctx.params().at("views"), scene, &dropped);
+  for (const auto& d : dropped) ctx.warn("view " + d + " is past the scene's last view: dropped");
+  return v;
+}
+
 RelightFrames render_relit(const Scene& scene, const std::vector<size_t>& views, const MaterialSource& materials,
                            const Emitters& emitters, const std::vector<EmitterEdit>& edits,
                            const PathTracerOptions& options, const std::string& prefix, NodeContext* ctx) {

@@ -18,6 +18,8 @@ namespace iif {
 // are dropped (listed in *dropped); throws NodeError for negative ones or when none is left.
 std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene,
                                  std::vector<std::string>* dropped = nullptr);
+// The node's "views" parameter through select_views, with a warning per dropped view.
+std::vector<size_t> selected_views(NodeContext& ctx, const Scene& scene);
 
 struct RelightFrames {
   std::shared_ptr<Tensor> images;  // [N, H, W, 3] linear radiance

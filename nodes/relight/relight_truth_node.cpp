@@ -11,13 +11,6 @@
 namespace iif {
 namespace {
 
-std::vector<size_t> views_of(NodeContext& ctx, const Scene& scene) {
-  std::vector<std::string> dropped;
-  auto v = select_views(ctx.params().at("views"), scene, &dropped);
-  for (const auto& d : dropped) ctx.warn("view " + d + " is past the scene's last view: dropped");
-  return v;
-}
-
 NodeDef make_relight_truth() {
   NodeSchema s("relight.truth", 1, "ground-truth relighting of a synthetic scene (true materials and emitters)");
   s.input("scene", "Scene", "the synthetic scene (mesh and cameras)")
@@ -38,7 +31,7 @@ NodeDef make_relight_truth() {
                       std::to_string(scene->mesh.triangles.size()) + " / " + std::to_string(scene->mesh.num_objects()) +
                       ": not the scene this seed makes");
     auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh);
-    auto frames = render_relit(*scene, views_of(ctx, *scene), *room.materials, room.emitters,
+    auto frames = render_relit(*scene, selected_views(ctx, *scene), *room.materials, room.emitters,
                                edits, relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
     ctx.output("images", frames.images);
     ctx.output("files", std::make_shared<FileSet>(std::move(frames.files)));

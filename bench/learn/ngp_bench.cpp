@@ -93,16 +93,7 @@ struct Synthetic {
       for (size_t i = 0; i < n; ++i) out[i] = {point(int(req[i].view), req[i].u, req[i].v), -1, true};
     };
     const int S = 4 * V;
-    Alignment a;
-    a.S = S;
-    a.K = K;
-    for (int i = 0; i < S * K; ++i) {
-      a.albedo.insert(a.albedo.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
-      a.roughness.insert(a.roughness.end(), {1, 0});
-      a.metallic.insert(a.metallic.end(), {1, 0});
-      a.logits.insert(a.logits.end(), {0, 0, 0});
-    }
-    init.emplace(std::move(a));
+    init.emplace(Alignment::identity(S, K));
   }
 };
 

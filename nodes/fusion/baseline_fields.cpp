@@ -202,6 +202,16 @@ std::shared_ptr<const MaterialField> VoxelMeanField::load(Reader& r) {
 
 // ---------------------------------------------------------------------------- builders
 
+std::shared_ptr<PerViewMapsField> per_view_field(const Scene& scene, const GBuffers& g, std::string label,
+                                                 MaterialMaps maps) {
+  auto f = std::make_shared<PerViewMapsField>();
+  f->label = std::move(label);
+  for (const auto& v : scene.views) f->cameras.push_back(v.camera);
+  f->depth = gbuffer_depths(scene, g);
+  f->maps.views = std::move(maps.views);
+  return f;
+}
+
 std::vector<Image> gbuffer_depths(const Scene& scene, const GBuffers& g) {
   if (g.views.size() != scene.views.size())
     throw std::invalid_argument("gbuffers hold " + std::to_string(g.views.size()) + " views, the scene " +

@@ -67,6 +67,9 @@ class VoxelMeanField final : public MaterialField {
 
 // Camera-space depth of each pixel's first G-buffer sample (+inf on a miss).
 std::vector<Image> gbuffer_depths(const Scene& scene, const GBuffers& g);
+// A per-view field over `maps` (moved in), seen from the scene's cameras, depths from `g`.
+std::shared_ptr<PerViewMapsField> per_view_field(const Scene& scene, const GBuffers& g, std::string label,
+                                                 MaterialMaps maps);
 
 // One raw candidate (index k) of every view as maps (scales at the 0.01 floor).
 MaterialMaps raw_candidate_maps(const Candidates& c, int k);

@@ -67,19 +67,6 @@ NgpTrainConfig config_from(const NodeContext& ctx) {
   return c;
 }
 
-Alignment identity_alignment(int S, int K) {
-  Alignment a;
-  a.S = S;
-  a.K = K;
-  for (int i = 0; i < S * K; ++i) {
-    a.albedo.insert(a.albedo.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
-    a.roughness.insert(a.roughness.end(), {1, 0});
-    a.metallic.insert(a.metallic.end(), {1, 0});
-    a.logits.insert(a.logits.end(), {0, 0, 0});
-  }
-  return a;
-}
-
 void run_ngp_match(NodeContext& ctx) {
   auto scene = ctx.require<Scene>("scene");
   auto gbufs = ctx.require<GBuffers>("gbuffers");
@@ -154,7 +141,7 @@ void run_ngp_match(NodeContext& ctx) {
     };
   }
 
-  Alignment start = init ? Alignment(*init) : identity_alignment(S, K);
+  Alignment start = init ? Alignment(*init) : Alignment::identity(S, K);
   if (start.S != S || start.K != K)
     throw NodeError("alignment has S=" + std::to_string(start.S) + ", K=" + std::to_string(start.K) +
                     "; segments/candidates have S=" + std::to_string(S) + ", K=" + std::to_string(K));

@@ -26,16 +26,12 @@ NodeDef make_parametric_only() {
     auto a = ctx.input_as<Alignment>("alignment");
     auto identity = a ? nullptr : std::make_shared<Alignment>(Alignment::identity(int(seg->size()), c->K));
     const Alignment& align = a ? *a : *identity;
-    auto f = std::make_shared<PerViewMapsField>();
-    f->label = "parametric (Laplace mixture mean)";
-    for (const auto& v : scene->views) f->cameras.push_back(v.camera);
     try {
-      f->depth = gbuffer_depths(*scene, *g);
-      f->maps.views = laplace_reference_maps(*c, *seg, align, float(ctx.param<double>("temperature"))).views;
+      ctx.output("field", per_view_field(*scene, *g, "parametric (Laplace mixture mean)",
+                                         laplace_reference_maps(*c, *seg, align, float(ctx.param<double>("temperature")))));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }
-    ctx.output("field", f);
     pass_alignment(ctx, int(seg->size()), c->K);
   };
   return def;

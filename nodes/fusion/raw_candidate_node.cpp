@@ -24,16 +24,11 @@ NodeDef make_raw_candidate() {
     if (k >= c->K)
       throw NodeError("parameter 'index' = " + std::to_string(k) + " but only K = " + std::to_string(c->K) +
                       " candidates were imported");
-    auto f = std::make_shared<PerViewMapsField>();
-    f->label = "raw candidate " + std::to_string(k);
-    for (const auto& v : scene->views) f->cameras.push_back(v.camera);
     try {
-      f->depth = gbuffer_depths(*scene, *g);
+      ctx.output("field", per_view_field(*scene, *g, "raw candidate " + std::to_string(k), raw_candidate_maps(*c, k)));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }
-    f->maps.views = raw_candidate_maps(*c, k).views;
-    ctx.output("field", f);
     pass_alignment(ctx, int(seg->size()), c->K);
   };
   return def;

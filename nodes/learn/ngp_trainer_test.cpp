@@ -75,19 +75,7 @@ struct Toy {
         if (nan_positions && i % 5 == 0) out[i].position.x = std::nanf("");
       }
     };
-    init.emplace(identity(int(problem.num_segments()), K));
-  }
-  static Alignment identity(int S, int K) {
-    Alignment a;
-    a.S = S;
-    a.K = K;
-    for (int i = 0; i < S * K; ++i) {
-      a.albedo.insert(a.albedo.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0});
-      a.roughness.insert(a.roughness.end(), {1, 0});
-      a.metallic.insert(a.metallic.end(), {1, 0});
-      a.logits.insert(a.logits.end(), {0, 0, 0});
-    }
-    return a;
+    init.emplace(Alignment::identity(int(problem.num_segments()), K));
   }
   std::vector<TrainingRay> centre_rays() const {
     std::vector<TrainingRay> r;

@@ -4,10 +4,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
 
 namespace iif {
 namespace {
+
+// Before the refactor the golden is reproduced exactly.
+constexpr double kGoldenTolerance = 0.0;
 
 TEST(Laplace, SoftmaxUniformAtZeroAndSharpAtLowTemperature) {
   float z[4] = {0, 0, 0, 0}, w[4];
@@ -103,6 +114,139 @@ TEST(Laplace, ReferenceMapsUseSegmentsTransformsAndBackground) {
   EXPECT_EQ(m.roughness_scale.at(1, 0), 0.0f);
   Alignment wrong = Alignment::identity(2, 2);
   EXPECT_THROW(laplace_reference_maps(c, s, wrong, 1.0f), std::invalid_argument);
+}
+
+
+// ---- Regression: the maps of the implementation before fusion and learn shared one kernel ----
+// nodes/fusion/testdata/laplace_reference_maps.golden holds laplace_reference_maps() (what
+// fusion.laplace_fit and fusion.parametric_only output) on the fixture below, written by this test
+// with IIF_WRITE_LAPLACE_GOLDEN=<file> from the fusion-only implementation (double-precision
+// mixture sums), before the forward pass moved into fusion/laplace_kernel.h. The fixture covers
+// K = 1, even K (lower median), K > 64, temperatures below the floor, clamped transforms, zero
+// spread (the 0.01 floor), non-finite logits, background pixels and two views.
+struct GoldenCase {
+  int K;
+  float tau;
+};
+constexpr GoldenCase kGoldenCases[] = {{1, 1.0f}, {4, 1.0f}, {5, 0.3f}, {16, 1.0f}, {8, 1e-9f}, {70, 0.5f}};
+
+struct MapsFixture {
+  Candidates c;
+  Segments s;
+  Alignment a;
+  explicit MapsFixture(int K) : a(Alignment::identity(5, K)) {}
+};
+
+MapsFixture golden_fixture(int K) {
+  MapsFixture f(K);
+  Pcg32 rng(2024, uint64_t(K));
+  const int dims[2][2] = {{5, 4}, {3, 3}};
+  // view 0 sees objects 0, 1, 2 (segments 0-2); view 1 objects 0, 3 (segments 3, 4).
+  f.s.segments = {{0, 0, 0}, {0, 1, 0}, {0, 2, 0}, {1, 0, 0}, {1, 3, 0}};
+  f.c.K = K;
+  for (int v = 0; v < 2; ++v) {
+    const int W = dims[v][0], H = dims[v][1];
+    std::vector<int32_t> seg(size_t(W) * H);
+    for (auto& id : seg) {
+      const int r = int(rng.below(v == 0 ? 4 : 3)) - 1;  // -1 = background
+      id = r < 0 ? -1 : (v == 0 ? r : 3 + r);
+    }
+    f.s.pixel_segment.push_back(seg);
+    Candidates::PerView pv{W, H, std::vector<uint8_t>(size_t(K) * W * H * kCandidateChannels)};
+    for (auto& b : pv.data) b = uint8_t(rng.below(256));
+    // Segment 4: every candidate equal to candidate 0 (zero spread -> the 0.01 floor).
+    for (int p = 0; p < W * H; ++p)
+      if (seg[p] == 4)
+        for (int k = 1; k < K; ++k)
+          for (int ch = 0; ch < kCandidateChannels; ++ch)
+            pv.data[(size_t(k) * W * H + p) * kCandidateChannels + ch] = pv.data[size_t(p) * kCandidateChannels + ch];
+    f.c.views.push_back(std::move(pv));
+  }
+  for (float& v : f.a.albedo) v += 0.4f * (rng.uniform() - 0.5f);  // pushes some values past 0 and 1
+  for (size_t i = 0; i < f.a.roughness.size(); i += 2) {
+    f.a.roughness[i] = 0.7f + 0.6f * rng.uniform();
+    f.a.roughness[i + 1] = 0.3f * (rng.uniform() - 0.5f);
+    f.a.metallic[i] = 0.7f + 0.6f * rng.uniform();
+    f.a.metallic[i + 1] = 0.3f * (rng.uniform() - 0.5f);
+  }
+  for (float& z : f.a.logits) z = 4.0f * (rng.uniform() - 0.5f);
+  f.a.logits_at(1, 0)[1] = std::numeric_limits<float>::quiet_NaN();  // one absent roughness logit
+  for (int k = 0; k < K; ++k)  // segment 2: every albedo logit non-finite -> uniform weights
+    f.a.logits_at(2, k)[0] = k % 2 ? std::numeric_limits<float>::infinity() : std::numeric_limits<float>::quiet_NaN();
+  return f;
+}
+
+// One line per (case, view, image): "K tau view name n v_0 ... v_{n-1}", values as %.9g (exact for float).
+std::vector<std::pair<std::string, std::vector<float>>> golden_lines() {
+  std::vector<std::pair<std::string, std::vector<float>>> out;
+  for (const GoldenCase& gc : kGoldenCases) {
+    const MapsFixture f = golden_fixture(gc.K);
+    const MaterialMaps maps = laplace_reference_maps(f.c, f.s, f.a, gc.tau);
+    for (size_t v = 0; v < maps.views.size(); ++v) {
+      const ViewMaps& m = maps.views[v];
+      const std::pair<const char*, const Image*> images[] = {
+          {"albedo", &m.albedo},       {"albedo_scale", &m.albedo_scale}, {"roughness", &m.roughness},
+          {"roughness_scale", &m.roughness_scale}, {"metallic", &m.metallic}, {"metallic_scale", &m.metallic_scale}};
+      for (const auto& [name, im] : images) {
+        char key[96];
+        std::snprintf(key, sizeof key, "%d %.9g %zu %s", gc.K, double(gc.tau), v, name);
+        out.emplace_back(key, im->data);
+      }
+    }
+  }
+  return out;
+}
+
+std::string golden_path() {
+  const char* src = std::getenv("IIF_SOURCE_DIR");
+  return std::string(src ? src : ".") + "/nodes/fusion/testdata/laplace_reference_maps.golden";
+}
+
+TEST(Laplace, ReferenceMapsMatchThePreRefactorGolden) {
+  const auto lines = golden_lines();
+  if (const char* write = std::getenv("IIF_WRITE_LAPLACE_GOLDEN")) {
+    std::ofstream o(write);
+    o << "# laplace_reference_maps() on golden_fixture() (nodes/fusion/laplace_test.cpp): K tau view image n values\n";
+    for (const auto& [key, vals] : lines) {
+      o << key << ' ' << vals.size();
+      char buf[32];
+      for (float x : vals) {
+        std::snprintf(buf, sizeof buf, " %.9g", double(x));
+        o << buf;
+      }
+      o << '\n';
+    }
+    ASSERT_TRUE(o.good()) << write;
+    GTEST_SKIP() << "wrote " << write;
+  }
+  std::ifstream in(golden_path());
+  ASSERT_TRUE(in.good()) << "cannot read " << golden_path();
+  std::string line;
+  size_t i = 0, values = 0, identical = 0;
+  double max_diff = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    ASSERT_LT(i, lines.size()) << "golden has more lines than the fixture";
+    std::istringstream ls(line);
+    std::string K, tau, view, name;
+    size_t n = 0;
+    ls >> K >> tau >> view >> name >> n;
+    const auto& [key, vals] = lines[i++];
+    ASSERT_EQ(K + " " + tau + " " + view + " " + name, key);
+    ASSERT_EQ(n, vals.size()) << key;
+    for (size_t j = 0; j < n; ++j) {
+      std::string tok;
+      ls >> tok;
+      const float want = std::strtof(tok.c_str(), nullptr);
+      ++values;
+      if (want == vals[j]) ++identical;
+      const double d = std::fabs(double(want) - double(vals[j]));
+      max_diff = std::max(max_diff, d);
+      ASSERT_LE(d, kGoldenTolerance) << key << " value " << j << ": golden " << want << ", now " << vals[j];
+    }
+  }
+  EXPECT_EQ(i, lines.size()) << "golden has fewer lines than the fixture";
+  std::printf("golden: %zu values, %zu bit-identical, max |diff| %.3g\n", values, identical, max_diff);
 }
 
 }  // namespace

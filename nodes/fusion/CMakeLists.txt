@@ -5,6 +5,7 @@ add_library(iif_fusion STATIC
   alignment.cpp
   material_field.cpp
   material_maps.cpp
+  laplace_kernel.cpp
   laplace.cpp
   candidate_import.cpp
   segment_builder.cpp
@@ -17,6 +18,10 @@ if(TARGET iif_render)
   target_link_libraries(iif_fusion PUBLIC iif_render)
 endif()
 target_link_libraries(iif_nodes PUBLIC iif_fusion)
+# The Laplace forward kernel is also the NGP trainer's per-ray forward pass: compile it with the
+# floating-point contraction iif_learn uses (see nodes/learn/CMakeLists.txt), so moving it here
+# did not change the trainer's arithmetic on targets with FMA.
+set_source_files_properties(laplace_kernel.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
 
 iif_add_nodes(
   import_candidates_node.cpp

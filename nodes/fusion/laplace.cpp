@@ -1,8 +1,9 @@
 #include "fusion/laplace.h"
 
-#include <limits>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -10,54 +11,20 @@
 
 namespace iif {
 
-void softmax_weights(const float* z, int stride, int K, float tau, float* w) {
-  tau = std::max(tau, 1e-6f);
-  float zmax = -std::numeric_limits<float>::infinity();
-  for (int k = 0; k < K; ++k)
-    if (std::isfinite(z[k * stride])) zmax = std::max(zmax, z[k * stride]);
-  if (!std::isfinite(zmax)) {
-    for (int k = 0; k < K; ++k) w[k] = 1.0f / K;
-    return;
-  }
-  double sum = 0;
-  for (int k = 0; k < K; ++k) {
-    float zk = z[k * stride];
-    w[k] = std::isfinite(zk) ? std::exp((zk - zmax) / tau) : 0.0f;
-    sum += w[k];
-  }
-  for (int k = 0; k < K; ++k) w[k] = float(w[k] / sum);  // sum >= 1 (the max term)
-}
-
-float lower_median(float* v, int n) {
-  const int m = (n - 1) / 2;
-  std::nth_element(v, v + m, v + n);
-  return v[m];
-}
-
-void laplace_reference(const float* x, const float* w, int K, float* mu, float* b, float* scratch) {
-  static constexpr int kGroupOf[kCandidateChannels] = {0, 0, 0, 1, 2};
-  for (int c = 0; c < kCandidateChannels; ++c) {
-    const int g = kGroupOf[c];
-    double m = 0;
-    for (int k = 0; k < K; ++k) m += double(w[k * 3 + g]) * x[k * kCandidateChannels + c];
-    mu[c] = float(m);
-    for (int k = 0; k < K; ++k) scratch[k] = std::fabs(x[k * kCandidateChannels + c] - mu[c]);
-    b[c] = std::max(lower_median(scratch, K), kLaplaceScaleFloor);
-  }
-}
-
 void transformed_candidates(const Candidates& c, const Alignment& a, size_t view, int x, int y, int segment,
                             float* out) {
-  for (int k = 0; k < c.K; ++k) {
-    const uint8_t* p = c.pixel(view, k, x, y);
-    Vec3f al = apply_albedo_transform(a.albedo_at(segment, k),
-                                      {Candidates::decode(p[0]), Candidates::decode(p[1]), Candidates::decode(p[2])});
-    float* o = out + k * kCandidateChannels;
-    o[0] = al.x;
-    o[1] = al.y;
-    o[2] = al.z;
-    o[3] = apply_roughness_transform(a.roughness_at(segment, k), Candidates::decode(p[3]));
-    o[4] = apply_metallic_transform(a.metallic_at(segment, k), Candidates::decode(p[4]));
+  // Chunks of kMaxCandidates keep the decode buffers on the stack for any K; each candidate is
+  // transformed on its own, so chunking changes nothing.
+  float cand[kMaxCandidates * kChannels];
+  uint8_t pass[kMaxCandidates * kChannels];
+  for (int k0 = 0; k0 < c.K; k0 += kMaxCandidates) {
+    const int n = std::min(kMaxCandidates, c.K - k0);
+    for (int k = 0; k < n; ++k) {
+      const uint8_t* p = c.pixel(view, k0 + k, x, y);
+      for (int ch = 0; ch < kChannels; ++ch) cand[k * kChannels + ch] = Candidates::decode(p[ch]);
+    }
+    transform_candidates(cand, n, a.albedo_at(segment, k0), a.roughness_at(segment, k0), a.metallic_at(segment, k0),
+                         out + size_t(k0) * kChannels, pass);
   }
 }
 
@@ -79,27 +46,23 @@ MaterialMaps laplace_reference_maps(const Candidates& c, const Segments& s, cons
     maps.views.push_back(ViewMaps::zeros(W, H));
     ViewMaps& out = maps.views.back();
     tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
-      std::vector<float> x(size_t(K) * kCandidateChannels), w(size_t(K) * 3), wg(K), scratch(K);
-      float mu[kCandidateChannels], b[kCandidateChannels];
+      std::vector<float> x(size_t(K) * kChannels), w(size_t(K) * kGroups);
+      std::vector<std::pair<float, int>> dev(K);
+      ReferenceLaplace ref;
       for (int y = rows.begin(); y < rows.end(); ++y)
         for (int px = 0; px < W; ++px) {
           const int seg = s.pixel_segment[v][size_t(y) * W + px];
           if (seg < 0) continue;
           transformed_candidates(c, a, v, px, y, seg, x.data());
-          const float* z = a.logits_at(seg, 0);
-          for (int g = 0; g < 3; ++g) {
-            softmax_weights(z + g, 3, K, temperature, wg.data());
-            for (int k = 0; k < K; ++k) w[size_t(k) * 3 + g] = wg[k];
-          }
-          laplace_reference(x.data(), w.data(), K, mu, b, scratch.data());
+          reference_forward(x.data(), a.logits_at(seg, 0), K, temperature, w.data(), ref, dev.data());
           for (int ch = 0; ch < 3; ++ch) {
-            out.albedo.at(px, y, ch) = mu[ch];
-            out.albedo_scale.at(px, y, ch) = b[ch];
+            out.albedo.at(px, y, ch) = ref.mu[ch];
+            out.albedo_scale.at(px, y, ch) = ref.b[ch];
           }
-          out.roughness.at(px, y) = mu[3];
-          out.roughness_scale.at(px, y) = b[3];
-          out.metallic.at(px, y) = mu[4];
-          out.metallic_scale.at(px, y) = b[4];
+          out.roughness.at(px, y) = ref.mu[3];
+          out.roughness_scale.at(px, y) = ref.b[3];
+          out.metallic.at(px, y) = ref.mu[4];
+          out.metallic_scale.at(px, y) = ref.b[4];
         }
     });
   }

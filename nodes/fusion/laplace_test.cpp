@@ -1,4 +1,6 @@
-// Laplace reference (METHOD §3) against hand-computed values, and the transform clamps (§2).
+// The shared Laplace forward kernel (fusion/laplace_kernel.h, METHOD §2–3) against hand-computed
+// values, and laplace_reference_maps() against hand values and the pre-refactor golden. The
+// backward passes built on the kernel are tested in nodes/learn/laplace_test.cpp.
 #include "fusion/laplace.h"
 
 #include <gtest/gtest.h>
@@ -17,76 +19,160 @@
 namespace iif {
 namespace {
 
-// Before the refactor the golden is reproduced exactly.
-constexpr double kGoldenTolerance = 0.0;
+// The golden was written by the implementation before the forward pass was shared, which summed
+// the mixture mean and the softmax in double; the shared kernel (the trainer's) sums in float.
+// Everything else (transforms, clamps, median selection, floors, non-finite logits) is the same
+// arithmetic, so the maps differ only by float rounding of K-term sums (b_ref, an order
+// statistic of |x̄ − μ|, moves by at most |Δμ|). Measured: K = 1 bit-identical, max |diff|
+// 1.2e-7 at K = 4, 1.8e-7 at K = 16, 3.0e-7 at K = 70; the test allows 1e-6.
+constexpr double kGoldenTolerance = 1e-6;
 
-TEST(Laplace, SoftmaxUniformAtZeroAndSharpAtLowTemperature) {
+TEST(LaplaceKernel, SoftmaxUniformAtZeroAndMatchesExp) {
   float z[4] = {0, 0, 0, 0}, w[4];
-  softmax_weights(z, 1, 4, 1.0f, w);
+  EXPECT_NEAR(softmax_tempered(z, 1, 4, 1.0f, w, 1), std::log(4.0), 1e-6);
   for (float v : w) EXPECT_FLOAT_EQ(v, 0.25f);
   float z2[3] = {1.0f, 2.0f, 0.5f};
-  softmax_weights(z2, 1, 3, 1.0f, w);
+  const float lse = softmax_tempered(z2, 1, 3, 1.0f, w, 1);
   const double e0 = std::exp(1.0), e1 = std::exp(2.0), e2 = std::exp(0.5), s = e0 + e1 + e2;
   EXPECT_NEAR(w[0], e0 / s, 1e-6);
   EXPECT_NEAR(w[1], e1 / s, 1e-6);
-  softmax_weights(z2, 1, 3, 1e-9f, w);  // floored at 1e-6: no overflow, one-hot
-  EXPECT_FLOAT_EQ(w[1], 1.0f);
-  EXPECT_FLOAT_EQ(w[0] + w[2], 0.0f);
+  EXPECT_NEAR(w[2], e2 / s, 1e-6);
+  EXPECT_NEAR(lse, std::log(s), 1e-6);
+  // 1/τ = 2: weights ∝ exp(2 z), written with a stride.
+  float ws[6] = {};
+  softmax_tempered(z2, 1, 3, 2.0f, ws, 2);
+  const double f0 = std::exp(2.0), f1 = std::exp(4.0), f2 = std::exp(1.0);
+  EXPECT_NEAR(ws[2], f1 / (f0 + f1 + f2), 1e-6);
+  EXPECT_EQ(ws[1], 0.0f);
 }
 
-TEST(Laplace, SoftmaxStrideAndNonFinite) {
+TEST(LaplaceKernel, SoftmaxStrideAndNonFiniteLogitsAreAbsent) {
   // logits laid out [K][3]; group 1 read with stride 3.
   float z[6] = {0, 5, 0, 0, std::numeric_limits<float>::quiet_NaN(), 0}, w[2];
-  softmax_weights(z + 1, 3, 2, 1.0f, w);
+  EXPECT_FLOAT_EQ(softmax_tempered(z + 1, 3, 2, 1.0f, w, 1), 5.0f);
   EXPECT_FLOAT_EQ(w[0], 1.0f);
   EXPECT_FLOAT_EQ(w[1], 0.0f);
+  // +Inf is absent too (not a winner): only the finite logit counts.
+  float mixed[3] = {std::numeric_limits<float>::infinity(), 0.5f, -std::numeric_limits<float>::infinity()};
+  float w3[3];
+  softmax_tempered(mixed, 1, 3, 1.0f, w3, 1);
+  EXPECT_EQ(w3[0], 0.0f);
+  EXPECT_EQ(w3[1], 1.0f);
+  EXPECT_EQ(w3[2], 0.0f);
   float bad[2] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
-  softmax_weights(bad, 1, 2, 1.0f, w);
+  EXPECT_NEAR(softmax_tempered(bad, 1, 2, 1.0f, w, 1), std::log(2.0), 1e-6);  // none present: uniform
   EXPECT_FLOAT_EQ(w[0], 0.5f);
+  EXPECT_FLOAT_EQ(w[1], 0.5f);
 }
 
-TEST(Laplace, LowerMedian) {
-  float odd[5] = {5, 1, 4, 2, 3};
-  EXPECT_EQ(lower_median(odd, 5), 3.0f);
-  float even[4] = {4, 1, 3, 2};  // middle values 2, 3: the lower one, as torch.median
-  EXPECT_EQ(lower_median(even, 4), 2.0f);
-  float one[1] = {7};
-  EXPECT_EQ(lower_median(one, 1), 7.0f);
+TEST(LaplaceKernel, TemperatureFloor) {
+  EXPECT_EQ(floored_temperature(1e-3f), 1e-3f);
+  EXPECT_EQ(floored_temperature(kMinTemperature), kMinTemperature);
+  EXPECT_EQ(floored_temperature(1e-9f), kMinTemperature);
+  EXPECT_EQ(floored_temperature(0.0f), kMinTemperature);
+  EXPECT_EQ(floored_temperature(-1.0f), kMinTemperature);
+  EXPECT_EQ(floored_temperature(std::numeric_limits<float>::quiet_NaN()), kMinTemperature);
+  // Below the floor reference_forward() is the floor's: finite, one-hot on the largest logit.
+  const int K = 3;
+  const float xbar[K * kChannels] = {0.1f, 0.2f, 0.3f, 0.4f, 0.5f,  //
+                                     0.6f, 0.7f, 0.8f, 0.9f, 1.0f,  //
+                                     0.0f, 0.1f, 0.2f, 0.3f, 0.4f};
+  const float logits[K * kGroups] = {1.0f, 2.0f, 0.5f, 2.0f, 1.0f, 0.5f, 0.5f, 0.5f, 0.6f};
+  float w0[K * kGroups], wf[K * kGroups];
+  for (float tau : {1e-9f, 0.0f, -2.0f}) {
+    ReferenceLaplace r0, rf;
+    reference_forward(xbar, logits, K, tau, w0, r0);
+    reference_forward(xbar, logits, K, kMinTemperature, wf, rf);
+    for (int i = 0; i < K * kGroups; ++i) {
+      ASSERT_TRUE(std::isfinite(w0[i])) << tau;
+      EXPECT_EQ(w0[i], wf[i]) << tau;
+    }
+    for (int c = 0; c < kChannels; ++c) {
+      EXPECT_EQ(r0.mu[c], rf.mu[c]);
+      EXPECT_EQ(r0.b[c], rf.b[c]);
+    }
+  }
+  // albedo one-hot on k = 1, roughness on k = 0, metallic on k = 2
+  EXPECT_EQ(w0[1 * kGroups + 0], 1.0f);
+  EXPECT_EQ(w0[0 * kGroups + 1], 1.0f);
+  EXPECT_EQ(w0[2 * kGroups + 2], 1.0f);
 }
 
-TEST(Laplace, ReferenceByHand) {
-  // K = 4, uniform weights. Albedo R values 0.1 0.2 0.3 0.8: mu = 0.35, |x-mu| = .25 .15 .05 .45,
-  // lower median = 0.15. Roughness all 0.5: b at the 0.01 floor. Metallic weights one-hot on k=3.
+TEST(LaplaceKernel, ReferenceByHand) {
+  // K = 4. Albedo and roughness logits 0 (uniform); metallic logits one-hot on k = 3 (exp(−200)
+  // is 0 in float). Albedo R values 0.1 0.2 0.3 0.8: mu = 0.35, |x-mu| = .25 .15 .05 .45,
+  // lower median = 0.15 (candidate 1). Roughness all 0.5: b at the 0.01 floor.
   const int K = 4;
-  float x[K * 5] = {0.1f, 0.5f, 0.5f, 0.5f, 0.0f,  //
-                    0.2f, 0.5f, 0.5f, 0.5f, 0.0f,  //
-                    0.3f, 0.5f, 0.5f, 0.5f, 0.0f,  //
-                    0.8f, 0.5f, 0.5f, 0.5f, 1.0f};
+  const float x[K * 5] = {0.1f, 0.5f, 0.5f, 0.5f, 0.0f,  //
+                          0.2f, 0.5f, 0.5f, 0.5f, 0.0f,  //
+                          0.3f, 0.5f, 0.5f, 0.5f, 0.0f,  //
+                          0.8f, 0.5f, 0.5f, 0.5f, 1.0f};
+  float z[K * 3] = {};
+  z[3 * 3 + 2] = 200.0f;
   float w[K * 3];
-  for (int k = 0; k < K; ++k) w[k * 3] = w[k * 3 + 1] = 0.25f, w[k * 3 + 2] = (k == 3) ? 1.0f : 0.0f;
-  float mu[5], b[5], scratch[K];
-  laplace_reference(x, w, K, mu, b, scratch);
-  EXPECT_NEAR(mu[0], 0.35f, 1e-6);
-  EXPECT_NEAR(b[0], 0.15f, 1e-6);
-  EXPECT_NEAR(mu[1], 0.5f, 1e-6);
-  EXPECT_FLOAT_EQ(b[1], kLaplaceScaleFloor);
-  EXPECT_NEAR(mu[3], 0.5f, 1e-6);
-  EXPECT_FLOAT_EQ(b[3], kLaplaceScaleFloor);
-  EXPECT_NEAR(mu[4], 1.0f, 1e-6);  // one-hot on the candidate at 1
+  ReferenceLaplace ref;
+  reference_forward(x, z, K, 1.0f, w, ref);
+  EXPECT_NEAR(ref.mu[0], 0.35f, 1e-6);
+  EXPECT_NEAR(ref.b[0], 0.15f, 1e-6);
+  EXPECT_EQ(ref.median_k[0], 1);
+  EXPECT_FALSE(ref.floored[0]);
+  EXPECT_NEAR(ref.mu[1], 0.5f, 1e-6);
+  EXPECT_FLOAT_EQ(ref.b[1], kScaleFloor);
+  EXPECT_TRUE(ref.floored[1]);
+  EXPECT_NEAR(ref.mu[3], 0.5f, 1e-6);
+  EXPECT_FLOAT_EQ(ref.b[3], kScaleFloor);
+  EXPECT_EQ(ref.mu[4], 1.0f);  // one-hot on the candidate at 1
   // deviations 1 1 1 0 -> lower median of {0,1,1,1} = 1
-  EXPECT_NEAR(b[4], 1.0f, 1e-6);
+  EXPECT_NEAR(ref.b[4], 1.0f, 1e-6);
+  EXPECT_NEAR(ref.lse[0], std::log(4.0), 1e-6);
+  EXPECT_NEAR(ref.lse[2], 200.0, 1e-4);
 }
 
-TEST(Laplace, TransformsClamp) {
+TEST(LaplaceKernel, MedianOfOddKAndOneCandidate) {
+  // K = 3 uniform, one channel 0, 0.3, 0.9: mu = 0.4, deviations .4 .1 .5 -> median 0.4 (k = 0).
+  float x[3 * 5] = {}, z[3 * 3] = {}, w[3 * 3];
+  x[0] = 0.0f, x[5] = 0.3f, x[10] = 0.9f;
+  ReferenceLaplace ref;
+  reference_forward(x, z, 3, 1.0f, w, ref);
+  EXPECT_NEAR(ref.mu[0], 0.4f, 1e-6);
+  EXPECT_NEAR(ref.b[0], 0.4f, 1e-6);
+  EXPECT_EQ(ref.median_k[0], 0);
+  // K = 1: the candidate itself, zero spread -> the floor.
+  const float one[5] = {0.2f, 0.4f, 0.6f, 0.8f, 1.0f};
+  float z1[3] = {0.3f, -1.0f, 7.0f}, w1[3];
+  reference_forward(one, z1, 1, 1.0f, w1, ref);
+  for (int c = 0; c < 5; ++c) {
+    EXPECT_EQ(ref.mu[c], one[c]);
+    EXPECT_EQ(ref.b[c], kScaleFloor);
+    EXPECT_EQ(ref.median_k[c], 0);
+  }
+  // The scratch overload (any K) gives the same as the stack one.
+  std::pair<float, int> dev[3];
+  ReferenceLaplace r2;
+  float w2[9];
+  reference_forward(x, z, 3, 0.7f, w, ref);
+  reference_forward(x, z, 3, 0.7f, w2, r2, dev);
+  for (int c = 0; c < 5; ++c) {
+    EXPECT_EQ(ref.mu[c], r2.mu[c]);
+    EXPECT_EQ(ref.b[c], r2.b[c]);
+    EXPECT_EQ(ref.median_k[c], r2.median_k[c]);
+  }
+}
+
+TEST(LaplaceKernel, TransformsClampAndReportWhere) {
   const float T[12] = {2, 0, 0, 0, 0, 1, 0, -0.5f, 0, 0, 1, 0.25f};
-  Vec3f o = apply_albedo_transform(T, {0.7f, 0.3f, 0.9f});
-  EXPECT_FLOAT_EQ(o.x, 1.0f);  // 1.4 clamped
-  EXPECT_FLOAT_EQ(o.y, 0.0f);  // -0.2 clamped
-  EXPECT_FLOAT_EQ(o.z, 1.0f);  // 1.15 clamped
-  const float r[2] = {1.0f, -0.5f};
-  EXPECT_FLOAT_EQ(apply_roughness_transform(r, 0.3f), kBaseRoughnessMin);
-  const float m[2] = {0.5f, 0.1f};
-  EXPECT_FLOAT_EQ(apply_metallic_transform(m, 0.4f), 0.3f);
+  const float r[2] = {1.0f, -0.5f}, m[2] = {0.5f, 0.1f};
+  const float cand[5] = {0.7f, 0.3f, 0.9f, 0.3f, 0.4f};
+  float xbar[5];
+  uint8_t pass[5];
+  transform_candidates(cand, 1, T, r, m, xbar, pass);
+  EXPECT_FLOAT_EQ(xbar[0], 1.0f);  // 1.4 clamped
+  EXPECT_FLOAT_EQ(xbar[1], 0.0f);  // -0.2 clamped
+  EXPECT_FLOAT_EQ(xbar[2], 1.0f);  // 1.15 clamped
+  EXPECT_FLOAT_EQ(xbar[3], kRoughnessMin);  // -0.2 clamped to 0.02
+  EXPECT_FLOAT_EQ(xbar[4], 0.3f);
+  EXPECT_EQ(pass[0] + pass[1] + pass[2] + pass[3], 0);
+  EXPECT_EQ(pass[4], 1);
 }
 
 TEST(Laplace, ReferenceMapsUseSegmentsTransformsAndBackground) {

@@ -35,29 +35,6 @@ size_t sanitize_unit(float* values, size_t n) {
   return bad;
 }
 
-namespace {
-inline float clamp_pass(float v, float lo, float hi, uint8_t& pass) {
-  pass = (v >= lo && v <= hi) ? 1 : 0;
-  return v < lo ? lo : (v > hi ? hi : v);
-}
-}  // namespace
-
-void transform_candidates(const float* cand, int K, const float* albedo, const float* rough, const float* metal,
-                          float* xbar, uint8_t* pass) {
-  for (int k = 0; k < K; ++k) {
-    const float* c = cand + k * kChannels;
-    const float* T = albedo + k * 12;
-    float* x = xbar + k * kChannels;
-    uint8_t* p = pass + k * kChannels;
-    for (int i = 0; i < 3; ++i) {
-      const float v = T[4 * i] * c[0] + T[4 * i + 1] * c[1] + T[4 * i + 2] * c[2] + T[4 * i + 3];
-      x[i] = clamp_pass(v, 0.0f, 1.0f, p[i]);
-    }
-    x[3] = clamp_pass(rough[2 * k] * c[3] + rough[2 * k + 1], kRoughnessMin, 1.0f, p[3]);
-    x[4] = clamp_pass(metal[2 * k] * c[4] + metal[2 * k + 1], 0.0f, 1.0f, p[4]);
-  }
-}
-
 void transform_candidates_backward(const float* cand, int K, const uint8_t* pass, const float* dxbar,
                                    float* dalbedo, float* drough, float* dmetal) {
   for (int k = 0; k < K; ++k) {
@@ -83,40 +60,6 @@ void transform_candidates_backward(const float* cand, int K, const uint8_t* pass
   }
 }
 
-float softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride) {
-  float zmax = -INFINITY;
-  for (int k = 0; k < K; ++k) zmax = std::max(zmax, z[k * stride] * inv_tau);
-  if (!std::isfinite(zmax)) zmax = 0.0f;
-  float sum = 0;
-  for (int k = 0; k < K; ++k) {
-    const float e = std::exp(z[k * stride] * inv_tau - zmax);
-    w[k * w_stride] = e;
-    sum += e;
-  }
-  const float inv = sum > 0.0f ? 1.0f / sum : 0.0f;
-  for (int k = 0; k < K; ++k) w[k * w_stride] *= inv;
-  return zmax + std::log(sum);
-}
-
-void reference_forward(const float* xbar, const float* logits, int K, float tau_logit, float* w, ReferenceLaplace& ref) {
-  const float inv_tau = 1.0f / tau_logit;
-  for (int g = 0; g < kGroups; ++g) ref.lse[g] = softmax_tempered(logits + g, kGroups, K, inv_tau, w + g, kGroups);
-  const int mid = (K - 1) / 2;  // lower middle for even K (torch.median)
-  for (int c = 0; c < kChannels; ++c) {
-    const int g = group_of(c);
-    float mu = 0;
-    for (int k = 0; k < K; ++k) mu += w[k * kGroups + g] * xbar[k * kChannels + c];
-    ref.mu[c] = mu;
-    // (deviation, candidate) pairs: ties resolve to the lower candidate index, deterministically.
-    std::pair<float, int> dev[kMaxCandidates];
-    for (int k = 0; k < K; ++k) dev[k] = {std::fabs(xbar[k * kChannels + c] - mu), k};
-    std::nth_element(dev, dev + mid, dev + K);
-    ref.median_k[c] = dev[mid].second;
-    ref.floored[c] = !(dev[mid].first >= kScaleFloor);
-    ref.b[c] = ref.floored[c] ? kScaleFloor : dev[mid].first;
-  }
-}
-
 void reference_backward(const float* xbar, const float* w, int K, float tau_logit, const ReferenceLaplace& ref,
                         const float dmu[kChannels], const float db[kChannels], float* dxbar, float* dlogits) {
   float dw[kMaxCandidates * kGroups] = {};
@@ -135,7 +78,7 @@ void reference_backward(const float* xbar, const float* w, int K, float tau_logi
       dw[k * kGroups + g] += dmu_total * xbar[k * kChannels + c];
     }
   }
-  const float inv_tau = 1.0f / tau_logit;
+  const float inv_tau = 1.0f / floored_temperature(tau_logit);  // the τ reference_forward() used
   for (int g = 0; g < kGroups; ++g) {
     float dot = 0;
     for (int k = 0; k < K; ++k) dot += w[k * kGroups + g] * dw[k * kGroups + g];
@@ -168,7 +111,8 @@ void predict_heads_backward(const float raw[10], const float dmu[kChannels], con
 
 float label_loss(const float mu_pred[kChannels], const float* xbar, const float* logits, int K, float tau_logit,
                  float tau_err, float scale, float* dlogits, const ReferenceLaplace* ref, const float* w_ref) {
-  const float inv_logit = 1.0f / tau_logit, inv_err = 1.0f / tau_err;
+  // Floored as in reference_forward(), whose log-sum-exp this may reuse.
+  const float inv_logit = 1.0f / floored_temperature(tau_logit), inv_err = 1.0f / floored_temperature(tau_err);
   float total = 0;
   for (int g = 0; g < kGroups; ++g) {
     const int c0 = g == 0 ? 0 : g + 2, c1 = g == 0 ? 3 : g + 3;

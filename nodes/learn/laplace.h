@@ -5,6 +5,9 @@
 //   data loss              KL(p_ref ‖ p_pred), cancellation-free   (laplace_kl)
 //   label loss             −Σ q log_softmax(z/τ_logit), q = stopgrad softmax(−e/τ_err)   (label_loss)
 //   identity regulariser   R_a + R_r + R_m                 (identity_regularizer)
+// The forward passes of the first two lines (and the channel constants, the softmax and the
+// temperature floor kMinTemperature) are fusion/laplace_kernel.h, the one implementation that
+// fusion.laplace_fit and fusion.parametric_only use too; this header adds the rest.
 // Channels are ordered albedo R, G, B, roughness, metallic; groups albedo, roughness, metallic.
 //
 // Gradient conventions (docs/fusion-training.md):
@@ -12,20 +15,15 @@
 //   they are active (torch.clamp semantics, as the published code);
 // - the 0.01 floor of the *predicted* scales is straight-through, so a scale head that dips
 //   below the floor is never a dead unit;
-// - the median passes its gradient to the selected (lower-middle) candidate and to μ_ref.
+// - the median passes its gradient to the selected (lower-middle) candidate and to μ_ref;
+// - every temperature is floored at kMinTemperature, as in the forward pass.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 
+#include "fusion/laplace_kernel.h"
+
 namespace iif {
-
-constexpr int kChannels = 5;  // albedo RGB, roughness, metallic
-constexpr int kGroups = 3;    // albedo, roughness, metallic
-constexpr int kMaxCandidates = 64;
-constexpr float kScaleFloor = 0.01f;
-constexpr float kRoughnessMin = 0.02f;
-
-constexpr int group_of(int channel) { return channel < 3 ? 0 : channel - 2; }
 
 // KL(Laplace(mu_p, b_p) ‖ Laplace(mu_q, b_q)) evaluated as
 // [(r−1) − log1p(r−1)] + [Δ/b_q + r·expm1(−Δ/b_p)], r = b_p/b_q, Δ = |mu_p − mu_q|.
@@ -36,27 +34,13 @@ float laplace_kl(float mu_p, float b_p, float mu_q, float b_q, float grad[4] = n
 // many values were not finite. Decoded 8-bit candidates never need it; float inputs do.
 size_t sanitize_unit(float* values, size_t n);
 
-// cand [K][5] raw candidates in [0,1]; albedo [K][12] = [A | t] row-major, rough/metal [K][2] =
-// (alpha, beta). xbar [K][5]; pass [K][5] = 1 where the clamp is inactive (gradient flows).
-void transform_candidates(const float* cand, int K, const float* albedo, const float* rough, const float* metal,
-                          float* xbar, uint8_t* pass);
-// Adds dL/d(transform parameters) given dL/dxbar.
+// Backward of transform_candidates() (fusion/laplace_kernel.h): adds dL/d(transform parameters)
+// given dL/dxbar, using its clamp mask `pass`.
 void transform_candidates_backward(const float* cand, int K, const uint8_t* pass, const float* dxbar,
                                    float* dalbedo, float* drough, float* dmetal);
 
-// Temperature softmax over K logits of one group with log-sum-exp (finite for any τ > 0).
-// z points at logits[0][group] with the given stride. Returns log Σ exp(z/τ).
-float softmax_tempered(const float* z, int stride, int K, float inv_tau, float* w, int w_stride);
-
-struct ReferenceLaplace {
-  float mu[kChannels], b[kChannels];
-  int median_k[kChannels];   // candidate whose deviation is the (lower-middle) median
-  bool floored[kChannels];   // b was raised to the 0.01 floor
-  float lse[kGroups];        // log Σ_k exp(z_k/τ) per group (reused by the label loss)
-};
-// w [K][3] receives the softmax weights.
-void reference_forward(const float* xbar, const float* logits, int K, float tau_logit, float* w, ReferenceLaplace& ref);
-// Adds dL/dxbar [K][5] and dL/dlogits [K][3] given dL/dmu_ref, dL/db_ref.
+// Backward of reference_forward() (fusion/laplace_kernel.h), given its weights w and ref: adds
+// dL/dxbar [K][5] and dL/dlogits [K][3] given dL/dmu_ref, dL/db_ref. K <= kMaxCandidates.
 void reference_backward(const float* xbar, const float* w, int K, float tau_logit, const ReferenceLaplace& ref,
                         const float dmu[kChannels], const float db[kChannels], float* dxbar, float* dlogits);
 

@@ -180,6 +180,49 @@ TEST(LabelLoss, GradientMatchesFiniteDifferencesAndSoftLabelsAreStopGradient) {
   }
 }
 
+TEST(TemperatureFloor, BackwardAndLabelLossUseTheForwardPassFloor) {
+  // Below kMinTemperature every pass behaves as at the floor, so the label loss can reuse the
+  // forward pass's log-sum-exp and the backward's 1/τ is the one the weights were made with.
+  const int K = 4;
+  RayFixture r(K, 77);
+  std::vector<float> xbar(K * kChannels);
+  std::vector<uint8_t> pass(K * kChannels);
+  transform_candidates(r.cand.data(), K, r.albedo.data(), r.rough.data(), r.metal.data(), xbar.data(), pass.data());
+  // Albedo logits with a near-tie of candidates 1 and 2: their weights are not one-hot at 1e-6.
+  const float za[K] = {0.1f, 0.5f, 0.5f + 5e-7f, -0.2f};
+  for (int k = 0; k < K; ++k) r.logits[k * kGroups + 0] = za[k];
+  const float a[5] = {0.7f, -0.3f, 1.1f, 0.5f, -0.9f}, c[5] = {1.3f, 0.4f, -0.8f, 0.6f, 1.0f};
+  const float mu[5] = {0.3f, 0.5f, 0.7f, 0.4f, 0.2f};
+  struct Out {
+    std::vector<float> w, dx, dz, dz_label;
+    float loss, loss_reused;
+  };
+  auto run = [&](float tau) {
+    Out o{std::vector<float>(K * kGroups), std::vector<float>(K * kChannels, 0.0f), std::vector<float>(K * kGroups, 0.0f),
+          std::vector<float>(K * kGroups, 0.0f), 0.0f, 0.0f};
+    ReferenceLaplace ref;
+    reference_forward(xbar.data(), r.logits.data(), K, tau, o.w.data(), ref);
+    reference_backward(xbar.data(), o.w.data(), K, tau, ref, a, c, o.dx.data(), o.dz.data());
+    o.loss = label_loss(mu, xbar.data(), r.logits.data(), K, tau, tau, 1.0f, o.dz_label.data());
+    o.loss_reused = label_loss(mu, xbar.data(), r.logits.data(), K, tau, tau, 0.0f, nullptr, &ref, o.w.data());
+    return o;
+  };
+  const Out at_floor = run(kMinTemperature);
+  for (float tau : {1e-9f, 0.0f}) {
+    const Out o = run(tau);
+    EXPECT_TRUE(std::isfinite(o.loss)) << tau;
+    EXPECT_EQ(o.loss, at_floor.loss) << tau;
+    EXPECT_EQ(o.loss_reused, o.loss) << tau;
+    EXPECT_EQ(o.w, at_floor.w) << tau;
+    EXPECT_EQ(o.dx, at_floor.dx) << tau;
+    EXPECT_EQ(o.dz, at_floor.dz) << tau;
+    EXPECT_EQ(o.dz_label, at_floor.dz_label) << tau;
+  }
+  // The near-tie really is soft at the floor (else the test would not see 1/τ at all).
+  EXPECT_GT(at_floor.w[1 * kGroups + 0], 0.1f);
+  EXPECT_GT(at_floor.w[2 * kGroups + 0], 0.1f);
+}
+
 TEST(LabelLoss, AnalyticTwoCandidateValue) {
   // One group in isolation: K = 2, logits 0 -> log w = log 0.5; q ∝ exp(−e/τ).
   const int K = 2;

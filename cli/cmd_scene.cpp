@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cmd_scene_priors.h"
 #include "command.h"
 #include "synth/dataset.h"
 
@@ -13,9 +14,12 @@ namespace iif::cli {
 namespace {
 
 int scene_main(const std::vector<std::string>& argv) {
+  if (!argv.empty() && argv[0] == "priors") {
+    return scene_priors_main(std::vector<std::string>(argv.begin() + 1, argv.end()));
+  }
   auto p = parse_args(argv, {"--no-priors", "--quiet"},
                       {"--preset", "--out", "--seed", "--spp", "--views", "--input", "--K", "--prior-version"});
-  if (p.positionals.size() != 1 || p.positionals[0] != "make") throw UsageError("expected `make`");
+  if (p.positionals.size() != 1 || p.positionals[0] != "make") throw UsageError("expected `make` or `priors`");
   auto out = p.value("--out");
   if (!out) throw UsageError("--out DIR is required");
   synth::DatasetOptions opt;
@@ -69,7 +73,9 @@ int scene_main(const std::vector<std::string>& argv) {
 
 IIF_CLI_COMMAND("scene", "make synthetic scenes (tiny, demo, large)",
                 "usage: iif scene make --out DIR [--preset tiny|demo|large] [--seed S] [--spp N] [--views N]\n"
-                "                      [--input ldr|hdr] [--K N] [--prior-version NAME] [--no-priors] [--quiet]\n\n"
+                "                      [--input ldr|hdr] [--K N] [--prior-version NAME] [--no-priors] [--quiet]\n"
+                "       iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal] [--set NAME=VALUE]...\n"
+                "                      (a new prior version for an existing scene; iif scene priors --help)\n\n"
                 "Renders a procedural indoor room into the FIPT/IRIS/IIF layout (scene.obj, train/transforms.json,\n"
                 "LDR PNGs + HDR EXRs, exposure.npy, crf.npy, BaseCol/Roughness/Metallic/Emit/IndexMA ground truth)\n"
                 "with K simulated single-view priors per view under 1_single_view_prediction/<version>/.\n"

@@ -4,8 +4,14 @@
 // per-object affine fit to the ground truth (the protocol of METHOD §9's ablation table,
 // where raw RGB<->X candidates score 13.11 dB and the aligned parametric model ~29.5 dB).
 //
+// It also fits the per-view mean of the K candidates ("K-mean affine"): the error that is
+// left after averaging a view's samples is the part they share (view-level errors, 7a-d in
+// synth/priors.h), which a per-view model cannot remove and only a 3D-consistent fusion
+// across views can.
+//
 //   synth_prior_calibration_bench SCENE_DIR [name=value ...]
-//   names: K seed scale_sigma channel_sigma offset_sigma shading_max tint_sigma noise_sigma outlier_prob
+//   names: K seed and every PriorSimOptions field (prior_option_fields: scale_sigma ... view_sample_jitter);
+//   none=1 first switches every effect off
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,10 +33,6 @@ int main(int argc, char** argv) {
   }
   fs::path dir = argv[1];
   PriorSimOptions o;
-  std::map<std::string, float*> fields = {{"scale_sigma", &o.scale_sigma},   {"channel_sigma", &o.channel_sigma},
-                                          {"offset_sigma", &o.offset_sigma}, {"shading_max", &o.shading_max},
-                                          {"tint_sigma", &o.tint_sigma},     {"noise_sigma", &o.noise_sigma},
-                                          {"outlier_prob", &o.outlier_prob}};
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     auto eq = a.find('=');
@@ -38,13 +40,17 @@ int main(int argc, char** argv) {
     std::string k = a.substr(0, eq), v = a.substr(eq + 1);
     if (k == "K") o.K = std::atoi(v.c_str());
     else if (k == "seed") o.seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (fields.count(k)) *fields[k] = std::strtof(v.c_str(), nullptr);
-    else {
+    else if (k == "none") {
+      PriorSimOptions z = PriorSimOptions::none();
+      z.K = o.K;
+      z.seed = o.seed;
+      o = z;
+    } else if (!set_prior_option(o, k, v)) {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
     }
   }
-  double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0, rough_l2 = 0, metal_l2 = 0;
+  double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0, rough_l2 = 0, metal_l2 = 0, kmean_aff = 0;
   int views = 0;
   for (;; ++views) {
     char name[32];
@@ -78,8 +84,10 @@ int main(int argc, char** argv) {
     in.object_index = &ids;
     auto cands = simulate_priors(in, o);
     double best = 0;
+    Image kmean(albedo.width, albedo.height, 3, 0.0f);
     for (size_t k = 0; k < cands.size(); ++k) {
       Image a = to_float(cands[k].albedo);
+      for (size_t i = 0; i < a.data.size(); ++i) kmean.data[i] += a.data[i] / float(cands.size());
       double raw = psnr8(a, albedo), aff = psnr8(fit_affine_per_object(a, albedo, ids), albedo);
       raw_all += raw / double(cands.size());
       aff_all += aff / double(cands.size());
@@ -92,14 +100,18 @@ int main(int argc, char** argv) {
       }
     }
     best_aff += best;
+    kmean_aff += psnr8(fit_affine_per_object(kmean, albedo, ids), albedo);
   }
   if (views == 0) {
     std::fprintf(stderr, "no views under %s/train/BaseCol\n", dir.c_str());
     return 1;
   }
-  std::printf("| views | K | raw cand0 | raw mean | affine cand0 | affine mean | affine best-of-K | rough L2 | metal L2 |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  std::printf("| %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.4f | %.4f |\n", views, o.K, raw0 / views, raw_all / views,
-              aff0 / views, aff_all / views, best_aff / views, rough_l2 / views, metal_l2 / views);
+  std::printf(
+      "| views | K | raw cand0 | raw mean | affine cand0 | affine mean | affine best-of-K | K-mean affine | rough L2 | "
+      "metal L2 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.4f | %.4f |\n", views, o.K, raw0 / views,
+              raw_all / views, aff0 / views, aff_all / views, best_aff / views, kmean_aff / views, rough_l2 / views,
+              metal_l2 / views);
   return 0;
 }

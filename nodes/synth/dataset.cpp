@@ -19,6 +19,7 @@
 #include "render/ray_scene.h"
 #include "synth/calibration.h"
 #include "synth/cameras.h"
+#include "synth/scene_priors.h"
 
 namespace iif::synth {
 namespace fs = std::filesystem;
@@ -333,35 +334,18 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
     if (opt.write_priors) {
       progress(f0 + 0.9 * df, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": priors");
       t0 = Clock::now();
-      Image shading = shading_from_hdr(hdr, truth.albedo, &truth.emitter, &truth.ids, 2);
-      PriorViewInput in;
-      in.view_index = v;
-      in.albedo = &truth.albedo;
-      in.roughness = &truth.roughness;
-      in.metallic = &truth.metallic;
-      in.shading = &shading;
-      in.object_index = &truth.ids;
-      std::vector<PriorCandidate> cands = simulate_priors(in, opt.priors);
-      const int K = int(cands.size());
-      std::vector<std::vector<unsigned char>> encoded(size_t(K) * 3);
-      std::vector<double> psnr(static_cast<size_t>(K));
-      tbb::parallel_for(0, K, [&](int k) {
-        encoded[size_t(k) * 3 + 0] = encode_png_u8(cands[size_t(k)].albedo);
-        encoded[size_t(k) * 3 + 1] = encode_png_u8(cands[size_t(k)].roughness);
-        encoded[size_t(k) * 3 + 2] = encode_png_u8(cands[size_t(k)].metallic);
-        psnr[size_t(k)] = psnr8(to_float(cands[size_t(k)].albedo), truth.albedo);
-      });
-      Image c0 = to_float(cands[0].albedo);
-      psnr0 += psnr[0];
-      psnr0_affine += psnr8(fit_affine_per_object(c0, truth.albedo, truth.ids), truth.albedo);
-      for (double p : psnr) psnr_all += p / K;
-      char suffix[32];
-      for (int k = 0; k < K; ++k) {
-        std::snprintf(suffix, sizeof suffix, "_%03d.png", k);
-        sink.bytes(prior_root + "albedo/" + name + suffix, std::move(encoded[size_t(k) * 3 + 0]));
-        sink.bytes(prior_root + "roughness/" + name + suffix, std::move(encoded[size_t(k) * 3 + 1]));
-        sink.bytes(prior_root + "metallic/" + name + suffix, std::move(encoded[size_t(k) * 3 + 2]));
-      }
+      ViewPriorTruth pt;
+      pt.view = v;
+      pt.hdr = &hdr;
+      pt.albedo = &truth.albedo;
+      pt.roughness = &truth.roughness;
+      pt.metallic = &truth.metallic;
+      pt.ids = &truth.ids;
+      pt.emitter = &truth.emitter;
+      ViewPriorScores scores = write_view_priors(pt, opt.priors, prior_root, sink);
+      psnr0 += scores.candidate0_psnr;
+      psnr0_affine += scores.candidate0_affine_psnr;
+      psnr_all += scores.candidate_mean_psnr;
       rep.seconds_priors += since(t0);
     }
   }

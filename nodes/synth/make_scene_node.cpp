@@ -53,7 +53,21 @@ NodeDef make_scene_def() {
       .param_float("prior_rough_noise_sigma", d.rough_noise_sigma, 0, 1, "per-pixel roughness noise std")
       .param_float("prior_metal_bias_sigma", d.metal_bias_sigma, 0, 1, "std of the metallic bias")
       .param_float("prior_metal_noise_sigma", d.metal_noise_sigma, 0, 1, "per-pixel metallic noise std")
-      .param_float("prior_metal_flip_prob", d.metal_flip_prob, 0, 1, "probability that an object's metallic flips");
+      .param_float("prior_metal_flip_prob", d.metal_flip_prob, 0, 1, "probability that an object's metallic flips")
+      // view-level errors, shared by the K samples of a view (synth/priors.h 7a-e)
+      .param_float("prior_view_shading_max", d.view_shading_max, 0, 3, "per-view baked shading exponent ~ U(0, max)")
+      .param_float("prior_view_scale_sigma", d.view_scale_sigma, 0, 3, "std of the log overall gain per (view, object)")
+      .param_float("prior_view_channel_sigma", d.view_channel_sigma, 0, 3, "std of the per-channel log gains per (view, object)")
+      .param_float("prior_highlight_bake", d.highlight_bake, 0, 10, "fraction of the view's glossy highlights baked into albedo")
+      .param_float("prior_highlight_roughness", d.highlight_roughness, 0.001, 1, "roughness where the highlight weight reaches 0")
+      .param_int("prior_highlight_radius", d.highlight_radius, 1, 64, "box radius (px) of the local shading mean")
+      .param_float("prior_detail_sigma", d.detail_sigma, 0, 3, "std of the log gain of the per-view image-space detail")
+      .param_float("prior_detail_period", d.detail_period, 1, 1000, "feature size of the detail pattern (px)")
+      .param_float("prior_warp_px", d.warp_px, 0, 100, "std of the per-view texture displacement (px)")
+      .param_float("prior_warp_period", d.warp_period, 1, 10000, "feature size of the displacement field (px)")
+      .param_float("prior_view_tint_sigma", d.view_tint_sigma, 0, 3, "std of the per-view log tint")
+      .param_int("prior_view_tint_grid", d.view_tint_grid, 2, 64, "control points per image side of the per-view tint")
+      .param_float("prior_view_sample_jitter", d.view_sample_jitter, 0, 10, "relative per-sample perturbation of the view-level errors");
 
   auto run = [](NodeContext& ctx) {
     synth::DatasetOptions opt;
@@ -81,6 +95,19 @@ NodeDef make_scene_def() {
     p.metal_bias_sigma = ctx.param<float>("prior_metal_bias_sigma");
     p.metal_noise_sigma = ctx.param<float>("prior_metal_noise_sigma");
     p.metal_flip_prob = ctx.param<float>("prior_metal_flip_prob");
+    p.view_shading_max = ctx.param<float>("prior_view_shading_max");
+    p.view_scale_sigma = ctx.param<float>("prior_view_scale_sigma");
+    p.view_channel_sigma = ctx.param<float>("prior_view_channel_sigma");
+    p.highlight_bake = ctx.param<float>("prior_highlight_bake");
+    p.highlight_roughness = ctx.param<float>("prior_highlight_roughness");
+    p.highlight_radius = ctx.param<int>("prior_highlight_radius");
+    p.detail_sigma = ctx.param<float>("prior_detail_sigma");
+    p.detail_period = ctx.param<float>("prior_detail_period");
+    p.warp_px = ctx.param<float>("prior_warp_px");
+    p.warp_period = ctx.param<float>("prior_warp_period");
+    p.view_tint_sigma = ctx.param<float>("prior_view_tint_sigma");
+    p.view_tint_grid = ctx.param<int>("prior_view_tint_grid");
+    p.view_sample_jitter = ctx.param<float>("prior_view_sample_jitter");
     if (opt.input != "ldr" && opt.input != "hdr") throw NodeError("input: expected ldr or hdr");
     opt.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     opt.cancelled = [&ctx] { return ctx.cancelled(); };

@@ -13,10 +13,23 @@
 //     colour, a wrong hue (rotation about the grey axis), or a missing pattern (the object's
 //     mean colour);
 //  6. roughness / metallic: per-object gain and bias, per-pixel noise, and for metallic an
-//     occasional per-object flip.
+//     occasional per-object flip;
+//  7. view-level errors, seeded by (seed, view, object) and SHARED by the K samples of a view
+//     (a diffusion estimator's samples all come from the one input image, so what it misreads
+//     in that image it misreads in every sample; another view misreads differently):
+//     a. a per-(view, object) colour / scale error,
+//     b. baked view-dependent highlights: on glossy surfaces, the part of the view's shading
+//        above its local per-object mean (specular highlights, reflections) read as albedo,
+//     c. hallucinated / misplaced detail: an image-space band-limited luminance pattern and a
+//        smooth displacement of the texture by a few pixels, both in image coordinates (so
+//        they disagree between views in 3D),
+//     d. a smooth per-view tint,
+//     e. a per-view share of the baked shading exponent;
+//     each optionally perturbed per sample by `view_sample_jitter`.
 // Everything is seeded by (seed, view, sample, object), so candidates are reproducible.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/image.h"
@@ -42,10 +55,38 @@ struct PriorSimOptions {
   // 6. roughness / metallic
   float rough_scale_sigma = 0.2f, rough_bias_sigma = 0.12f, rough_noise_sigma = 0.02f;
   float metal_bias_sigma = 0.08f, metal_noise_sigma = 0.02f, metal_flip_prob = 0.05f;
+  // 7. view-level errors shared by the K samples of a view (0 disables each)
+  float view_shading_max = 0.0f;     // baked shading exponent gamma_v ~ U(0, max) per view, added to
+                                     // the per-sample gamma (how much shading the image misleads into albedo)
+  float view_scale_sigma = 0.0f;     // a. std of the log overall gain per (view, object)
+  float view_channel_sigma = 0.0f;   //    std of the per-channel log gains per (view, object)
+  float highlight_bake = 0.0f;       // b. fraction of the view's highlights baked into albedo
+  float highlight_roughness = 0.4f;  //    glossiness weight 1 - r / this (0 at and above it)
+  int highlight_radius = 6;          //    box radius (px) of the local per-object shading mean
+  float detail_sigma = 0.0f;         // c. std of the log gain of the image-space detail pattern
+  float detail_period = 6.0f;        //    its feature size in pixels (two octaves: p and p/2)
+  float warp_px = 0.0f;              //    std of the texture displacement in pixels
+  float warp_period = 24.0f;         //    feature size of the displacement field in pixels
+  float view_tint_sigma = 0.0f;      // d. std of the per-view log tint at each control point
+  int view_tint_grid = 3;
+  float view_sample_jitter = 0.0f;   // per-sample perturbation of every view-level effect (relative)
 
   // Every effect off: candidates are the quantised ground truth.
   static PriorSimOptions none();
 };
+
+// The tunable fields of PriorSimOptions by name (the node's `prior_<name>` params, the
+// calibration bench and `iif scene priors --set name=value`), K and seed excluded.
+struct PriorOptionField {
+  const char* name;
+  float* f = nullptr;  // exactly one of f / i is set
+  int* i = nullptr;
+  const char* help;
+};
+std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& options);
+// Sets one field from text; false when `name` is unknown. Throws std::invalid_argument for a
+// value that does not parse.
+bool set_prior_option(PriorSimOptions& options, const std::string& name, const std::string& value);
 
 // One view's ground truth and the per-pixel object ids the simulator works with.
 struct PriorViewInput {

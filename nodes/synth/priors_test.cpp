@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -315,6 +316,210 @@ TEST(Priors, ShadingSmoothingStaysInsideObjects) {
     }
   EXPECT_NEAR(raw_dev / (W * H), 0.2, 0.01);
   EXPECT_LT(smooth_dev / (W * H), 0.05);
+}
+
+
+// --- view-level errors (7a-e): shared by the samples of a view, different between views ------
+
+bool same_bytes(const ImageU8& a, const ImageU8& b) { return a.data == b.data; }
+
+// Every view-level effect on its own: deterministic, identical for all K samples of a view
+// (view_sample_jitter = 0), different in another view, and nothing when its parameter is 0.
+TEST(ViewPriors, EachEffectIsDeterministicSharedAcrossSamplesAndDiffersAcrossViews) {
+  Fixture f;
+  // A bright spot on the glossy object 2 (roughness 0.2), so the highlight bake has work to do.
+  for (int y = 4; y < 12; ++y)
+    for (int x = 36; x < 44; ++x) f.shading.data[size_t(y) * f.W + x] *= 3.0f;
+  struct Case {
+    const char* name;
+    void (*set)(PriorSimOptions&, float);
+  };
+  const Case cases[] = {
+      {"view_scale", [](PriorSimOptions& p, float s) { p.view_scale_sigma = 0.4f * s; }},
+      {"view_channel", [](PriorSimOptions& p, float s) { p.view_channel_sigma = 0.1f * s; }},
+      {"view_shading", [](PriorSimOptions& p, float s) { p.view_shading_max = 0.8f * s; }},
+      {"highlight", [](PriorSimOptions& p, float s) { p.highlight_bake = 1.0f * s; }},
+      {"detail", [](PriorSimOptions& p, float s) { p.detail_sigma = 0.1f * s; }},
+      {"warp", [](PriorSimOptions& p, float s) { p.warp_px = 1.0f * s; }},
+      {"view_tint", [](PriorSimOptions& p, float s) { p.view_tint_sigma = 0.2f * s; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    PriorSimOptions o = PriorSimOptions::none();
+    o.K = 4;
+    c.set(o, 1.0f);
+    auto v0 = simulate_priors(f.input(0), o), again = simulate_priors(f.input(0), o);
+    // View 1 sees the spot elsewhere (highlights follow the view's image; the seeded effects
+    // differ by the view index alone).
+    Fixture g = f;
+    std::rotate(g.shading.data.begin(), g.shading.data.begin() + 5 * g.W, g.shading.data.end());
+    auto v1 = simulate_priors(g.input(1), o);
+    bool differs_from_truth = false;
+    for (size_t i = 0; i < f.albedo.data.size(); ++i) differs_from_truth |= v0[0].albedo.data[i] != quantize8(f.albedo.data[i]);
+    EXPECT_TRUE(differs_from_truth);
+    for (int k = 0; k < o.K; ++k) {
+      EXPECT_TRUE(same_bytes(v0[size_t(k)].albedo, again[size_t(k)].albedo));  // deterministic
+      EXPECT_TRUE(same_bytes(v0[size_t(k)].albedo, v0[0].albedo));              // shared by the samples
+    }
+    EXPECT_FALSE(same_bytes(v0[0].albedo, v1[0].albedo));  // another view errs differently
+    // Parameter 0 (the others left at their defaults): the quantised ground truth.
+    PriorSimOptions off = PriorSimOptions::none();
+    c.set(off, 0.0f);
+    auto z = simulate_priors(f.input(0), off);
+    for (size_t i = 0; i < f.albedo.data.size(); ++i) ASSERT_EQ(z[0].albedo.data[i], quantize8(f.albedo.data[i]));
+  }
+}
+
+TEST(ViewPriors, SampleJitterPerturbsEachSampleAroundTheSharedViewError) {
+  Fixture f;
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 6;
+  o.detail_sigma = 0.15f;
+  o.view_sample_jitter = 0.3f;
+  auto v0 = simulate_priors(f.input(0), o), v1 = simulate_priors(f.input(1), o);
+  auto mad = [&](const ImageU8& a, const ImageU8& b) {
+    double s = 0;
+    for (size_t i = 0; i < a.data.size(); ++i) s += std::abs(int(a.data[i]) - int(b.data[i]));
+    return s / double(a.data.size());
+  };
+  double within = 0, across = 0;
+  for (int k = 1; k < o.K; ++k) {
+    within += mad(v0[0].albedo, v0[size_t(k)].albedo) / (o.K - 1);
+    across += mad(v0[0].albedo, v1[size_t(k)].albedo) / (o.K - 1);
+  }
+  EXPECT_GT(within, 0.05);        // the samples are not identical ...
+  EXPECT_LT(within, 0.5 * across);  // ... but much closer to each other than to another view
+}
+
+TEST(ViewPriors, ViewScaleErrorIsUndoneByAPerObjectAffineFit) {
+  Fixture f;
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 2;
+  o.view_scale_sigma = 0.3f;
+  o.view_channel_sigma = 0.1f;
+  auto c = simulate_priors(f.input(), o);
+  Image a = to_float(c[0].albedo);
+  EXPECT_LT(psnr8(a, f.albedo), 35.0);
+  EXPECT_GT(psnr8(fit_affine_per_object(a, f.albedo, f.ids), f.albedo), 40.0);
+}
+
+TEST(ViewPriors, HighlightsAreBakedOnlyOnGlossyPixelsAboveTheLocalShading) {
+  Fixture f;
+  for (size_t i = 0; i < f.shading.data.size(); ++i) f.shading.data[i] = 1.0f;
+  // Spots of 3x the surrounding shading on the glossy object 2 and on the matte object 0.
+  const int sx = 40, sy = 8, mx = 8;
+  for (int y = sy - 1; y <= sy + 1; ++y)
+    for (int dx = -1; dx <= 1; ++dx) {
+      f.shading.data[size_t(y) * f.W + sx + dx] = 3.0f;
+      f.shading.data[size_t(y) * f.W + mx + dx] = 3.0f;
+    }
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 1;
+  o.highlight_bake = 0.5f;
+  o.highlight_roughness = 0.4f;
+  o.highlight_radius = 3;
+  auto c = simulate_priors(f.input(), o);
+  Image a = to_float(c[0].albedo);
+  // Matte pixels (roughness >= 0.4) never change.
+  for (size_t i = 0; i < f.ids.size(); ++i)
+    if (f.ids[i] >= 0 && f.rough.data[i] >= 0.4f) {
+      ASSERT_NEAR(a.data[3 * i], f.albedo.data[3 * i], 1.0f / 255);
+    }
+  // At the glossy spot's centre: + bake * gloss * excess * tone, excess = 3 / local mean - 1
+  // over the 7x7 box (9 of 49 pixels at 3), tone = the albedo (metallic 1).
+  const float local = (9 * 3.0f + 40 * 1.0f) / 49.0f, excess = 3.0f / local - 1.0f, gloss = 1 - 0.2f / 0.4f;
+  Vec3f gt = rgb_at(f.albedo, sx, sy), got = rgb_at(a, sx, sy);
+  for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(got[ch], gt[ch] * (1 + 0.5f * gloss * excess), 1.0f / 255) << ch;
+  EXPECT_GT(got.x, gt.x + 0.05f);
+}
+
+TEST(ViewPriors, DetailPatternIsAGreyMultiplicativeImageSpaceTexture) {
+  Fixture f;
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 1;
+  o.detail_sigma = 0.2f;
+  o.detail_period = 4.0f;
+  auto c = simulate_priors(f.input(), o);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int y = 0; y < 28; ++y)
+    for (int x = 0; x < f.W; ++x) {
+      Vec3f gt = rgb_at(f.albedo, x, y);
+      const uint8_t* px = &c[0].albedo.data[(size_t(y) * f.W + x) * 3];
+      float r0 = float(px[0]) / 255 / gt.x, r1 = float(px[1]) / 255 / gt.y, r2 = float(px[2]) / 255 / gt.z;
+      if (std::max({px[0], px[1], px[2]}) >= 254) continue;  // clipped at 1
+      ASSERT_NEAR(r0, r1, 0.04f);  // the same gain in every channel (luminance detail)
+      ASSERT_NEAR(r0, r2, 0.04f);
+      double l = std::log(r0);
+      sum += l;
+      sum2 += l * l;
+      ++n;
+    }
+  double sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  EXPECT_GT(sd, 0.1);  // about detail_sigma (a unit-variance two-octave lattice noise)
+  EXPECT_LT(sd, 0.3);
+}
+
+TEST(ViewPriors, WarpMovesTextureWithinObjectsOnly) {
+  Fixture f;
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 1;
+  o.warp_px = 1.5f;
+  auto c = simulate_priors(f.input(), o);
+  Image a = to_float(c[0].albedo);
+  // Every warped pixel is a blend of its own object's albedo values (no colour from another
+  // object, nothing outside the object's range).
+  std::map<int32_t, std::pair<Vec3f, Vec3f>> range;
+  for (size_t i = 0; i < f.ids.size(); ++i) {
+    if (f.ids[i] < 0) continue;
+    Vec3f v = rgb_at(f.albedo, int(i % f.W), int(i / f.W));
+    auto it = range.find(f.ids[i]);
+    if (it == range.end()) range[f.ids[i]] = {v, v};
+    else it->second = {vmin(it->second.first, v), vmax(it->second.second, v)};
+  }
+  int moved = 0;
+  for (size_t i = 0; i < f.ids.size(); ++i) {
+    if (f.ids[i] < 0) continue;
+    Vec3f v = rgb_at(a, int(i % f.W), int(i / f.W)), gt = rgb_at(f.albedo, int(i % f.W), int(i / f.W));
+    const auto& r = range[f.ids[i]];
+    for (int ch = 0; ch < 3; ++ch) {
+      ASSERT_GE(v[ch], r.first[ch] - 1.0f / 255);
+      ASSERT_LE(v[ch], r.second[ch] + 1.0f / 255);
+    }
+    moved += std::abs(v.x - gt.x) > 2.0f / 255;
+  }
+  EXPECT_GT(moved, 100);  // the stripes moved
+}
+
+TEST(ViewPriors, ViewTintIsSmooth) {
+  Fixture f;
+  PriorSimOptions o = PriorSimOptions::none();
+  o.K = 1;
+  o.view_tint_sigma = 0.2f;
+  auto c = simulate_priors(f.input(), o);
+  // The ratio to the truth changes little between horizontal neighbours (a smooth field).
+  float max_step = 0, spread_lo = 10, spread_hi = 0;
+  for (int y = 0; y < 28; ++y)
+    for (int x = 0; x + 1 < f.W; ++x) {
+      auto ratio = [&](int xx) { return float(c[0].albedo.at(xx, y, 0)) / 255 / f.albedo.at(xx, y, 0); };
+      if (x / 16 != (x + 1) / 16) continue;
+      max_step = std::max(max_step, std::abs(ratio(x + 1) - ratio(x)));
+      spread_lo = std::min(spread_lo, ratio(x));
+      spread_hi = std::max(spread_hi, ratio(x));
+    }
+  EXPECT_LT(max_step, 0.06f);
+  EXPECT_GT(spread_hi - spread_lo, 0.1f);
+}
+
+TEST(ViewPriors, OptionsBySetPriorOption) {
+  PriorSimOptions o = PriorSimOptions::none();
+  EXPECT_TRUE(set_prior_option(o, "warp_px", "0.25"));
+  EXPECT_FLOAT_EQ(o.warp_px, 0.25f);
+  EXPECT_TRUE(set_prior_option(o, "view_tint_grid", "5"));
+  EXPECT_EQ(o.view_tint_grid, 5);
+  EXPECT_FALSE(set_prior_option(o, "no_such_option", "1"));
+  EXPECT_THROW(set_prior_option(o, "warp_px", "abc"), std::invalid_argument);
+  EXPECT_THROW(set_prior_option(o, "warp_px", "1x"), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,18 +1,27 @@
-// Transport cache throughput vs raw Embree.
+// Transport cache throughput vs raw Embree on the same scene and the same rays.
 //
 // Scene: the render tests' procedural room (12 boxes + light panel). Points: pixel-centre hits
 // of a 160x120 camera. The cache integrates D + 6 specular levels per point (the published
-// 256 + 64 + 5 x 128 = 960 rays) with a 256^3 SLF and the emitters; "raw" casts the same number
-// of cosine-distributed rays from the same points with rtcIntersect1 and does nothing else.
-// Both run on all threads with TBB. Prints rays/s and the ratio (target: within 2x).
+// 256 + 64 + 5 x 128 samples; GGX samples below the horizon trace nothing) with a 256^3 SLF and
+// the emitters. "Raw" traces exactly the cache's rays (cache_sample_rays, generated before the
+// clock starts) and does nothing else, through each Embree path that fits them:
+// rtcIntersect1 per ray, rtcIntersect16 packets of one point's consecutive rays, and the
+// rtcIntersect1M stream of one point's rays, on a plain scene (Embree's default build, no
+// robust flag) and on one with the flags RayScene uses (robust, high quality). The baseline of
+// the ratio is the fastest of all of them. All on every thread with TBB, best of `repeats`.
+// Both wall-clock and process-CPU rates are printed (the CPU rate is steadier on a shared host).
 //
 // Usage: ipt_cache_bench [points=4096] [repeats=3]
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <functional>
+#include <string>
 
 #include "core/rng.h"
 #include "ipt/emitter_geometry.h"
@@ -25,6 +34,100 @@
 using namespace iif;
 using namespace iif::ipt;
 using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Rate {
+  double wall = 0, cpu = 0;  // rays per second, best of the repeats
+};
+
+Rate measure(int repeats, uint64_t rays, const std::function<void()>& body) {
+  Rate r;
+  for (int k = 0; k < repeats; ++k) {
+    double c0 = cpu_seconds();
+    auto t0 = Clock::now();
+    body();
+    double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    double cpu = cpu_seconds() - c0;
+    r.wall = std::max(r.wall, double(rays) / wall);
+    r.cpu = std::max(r.cpu, double(rays) / cpu);
+  }
+  return r;
+}
+
+RTCScene make_scene(RTCDevice dev, const Mesh& mesh, bool robust) {
+  RTCScene sc = rtcNewScene(dev);
+  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (robust) {
+    rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_HIGH);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+  }
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), mesh.positions.size()));
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c) vb[3 * i + c] = mesh.positions[i][c];
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), mesh.triangles.size()));
+  for (size_t i = 0; i < mesh.triangles.size(); ++i)
+    for (int c = 0; c < 3; ++c) ib[3 * i + c] = mesh.triangles[i][c];
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(sc, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(sc);
+  return sc;
+}
+
+void fill(RTCRayHit& rh, const Vec3f& o, const Vec3f& d) {
+  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0, rh.ray.tfar = 1e30f, rh.ray.mask = ~0u, rh.ray.flags = 0, rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+}
+
+// One point's rays through one Embree path; returns the hit count (kept so nothing is elided).
+uint32_t trace_raw(RTCScene sc, int mode, const Vec3f& org, const Vec3f* dir, size_t n, std::vector<RTCRayHit>& buf) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  uint32_t hits = 0;
+  if (mode == 1) {
+    for (size_t k = 0; k < n; ++k) {
+      RTCRayHit rh;
+      fill(rh, org, dir[k]);
+      rtcIntersect1(sc, &ctx, &rh);
+      hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+    }
+  } else if (mode == 16) {
+    for (size_t base = 0; base < n; base += 16) {
+      alignas(64) int valid[16];
+      alignas(64) RTCRayHit16 rh;
+      for (int i = 0; i < 16; ++i) {
+        size_t k = std::min(base + size_t(i), n - 1);
+        valid[i] = base + size_t(i) < n ? -1 : 0;
+        rh.ray.org_x[i] = org.x, rh.ray.org_y[i] = org.y, rh.ray.org_z[i] = org.z;
+        rh.ray.dir_x[i] = dir[k].x, rh.ray.dir_y[i] = dir[k].y, rh.ray.dir_z[i] = dir[k].z;
+        rh.ray.tnear[i] = 0, rh.ray.tfar[i] = 1e30f, rh.ray.mask[i] = ~0u, rh.ray.flags[i] = 0, rh.ray.time[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, sc, &ctx, &rh);
+      for (int i = 0; i < 16; ++i) hits += valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    }
+  } else {  // stream
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    for (size_t k = 0; k < n; ++k) fill(buf[k], org, dir[k]);
+    rtcIntersect1M(sc, &ctx, buf.data(), unsigned(n), sizeof(RTCRayHit));
+    for (size_t k = 0; k < n; ++k) hits += buf[k].hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  }
+  return hits;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const int n_points = argc > 1 ? std::atoi(argv[1]) : 4096;
@@ -74,67 +177,65 @@ int main(int argc, char** argv) {
 
   CacheOptions o;
   std::vector<float> out;
-  double best_cache = 0;
-  uint64_t nrays = 0;
-  for (int r = 0; r < repeats; ++r) {
-    auto t0 = Clock::now();
-    nrays = integrate_cache(li, em, le, sub, o, rays.scene_epsilon(), out);
-    double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    best_cache = std::max(best_cache, double(nrays) / s);
-  }
-
-  // Raw Embree on the same mesh, same origins, cosine directions, same ray count.
-  RTCDevice dev = rtcNewDevice(nullptr);
-  RTCScene sc = rtcNewScene(dev);
-  RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), mesh.positions.size()));
-  for (size_t i = 0; i < mesh.positions.size(); ++i)
-    for (int c = 0; c < 3; ++c) vb[3 * i + c] = mesh.positions[i][c];
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(unsigned), mesh.triangles.size()));
-  for (size_t i = 0; i < mesh.triangles.size(); ++i)
-    for (int c = 0; c < 3; ++c) ib[3 * i + c] = mesh.triangles[i][c];
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(sc, geom);
-  rtcReleaseGeometry(geom);
-  rtcCommitScene(sc);
-  const size_t per_point = nrays / sub.size();
   const float eps = rays.scene_epsilon();
-  double best_raw = 0;
-  std::vector<uint32_t> hits_per_point(sub.size());
-  for (int r = 0; r < repeats; ++r) {
-    auto t0 = Clock::now();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, sub.size(), 64), [&](const tbb::blocked_range<size_t>& br) {
-      enable_ftz_daz();
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      for (size_t p = br.begin(); p < br.end(); ++p) {
-        Pcg32 g(3, p);
-        Frame f(sub[p].normal);
-        Vec3f org = sub[p].position + sub[p].normal * eps;
-        uint32_t hits = 0;
-        for (size_t k = 0; k < per_point; ++k) {
-          Vec3f d = f.to_world(sample_cosine_hemisphere(g.uniform(), g.uniform()));
-          RTCRayHit rh;
-          rh.ray.org_x = org.x, rh.ray.org_y = org.y, rh.ray.org_z = org.z;
-          rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-          rh.ray.tnear = 0, rh.ray.tfar = 1e30f, rh.ray.mask = ~0u, rh.ray.flags = 0, rh.ray.time = 0;
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(sc, &ctx, &rh);
-          hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-        }
-        hits_per_point[p] = hits;
-      }
-    });
-    double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    best_raw = std::max(best_raw, double(per_point * sub.size()) / s);
+  uint64_t nrays = integrate_cache(li, em, le, sub, o, eps, out);  // warm-up
+
+  // The cache's own rays, generated before the clock starts.
+  size_t max_rays = size_t(o.diffuse_spp);
+  for (int s : o.level_spp) max_rays += size_t(s);
+  std::vector<Vec3f> dirs;
+  std::vector<size_t> offset{0};
+  std::vector<CacheSampleRay> buf(max_rays);
+  for (size_t p = 0; p < sub.size(); ++p) {
+    size_t n = cache_sample_rays(sub[p], p, o, buf.data());
+    for (size_t i = 0; i < n; ++i) dirs.push_back(buf[i].dir);
+    offset.push_back(dirs.size());
   }
-  rtcReleaseScene(sc);
+  if (dirs.size() != nrays) std::fprintf(stderr, "warning: %zu raw rays vs %llu cache rays\n", dirs.size(), (unsigned long long)nrays);
+
+  RTCDevice dev = rtcNewDevice(nullptr);
+  RTCScene scenes[2] = {make_scene(dev, mesh, false), make_scene(dev, mesh, true)};
+  struct Path {
+    std::string name;
+    std::function<void()> run;
+    Rate rate;
+  };
+  std::vector<Path> paths;
+  paths.push_back({"transport cache (integrate_cache)", [&] { integrate_cache(li, em, le, sub, o, eps, out); }, {}});
+  std::vector<uint32_t> hits(sub.size());
+  for (int robust = 0; robust < 2; ++robust)
+    for (int mode : {1, 16, 0}) {
+      std::string name = std::string(mode == 1 ? "rtcIntersect1" : mode == 16 ? "rtcIntersect16 packets" : "rtcIntersect1M stream") +
+                         (robust ? ", robust + high quality" : ", default build");
+      RTCScene sc = scenes[robust];
+      paths.push_back({"raw " + name, [&, sc, mode] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, sub.size(), 16), [&](const tbb::blocked_range<size_t>& br) {
+          FtzDazScope ftz;
+          std::vector<RTCRayHit> stream(max_rays);
+          for (size_t p = br.begin(); p < br.end(); ++p)
+            hits[p] = trace_raw(sc, mode, sub[p].position + sub[p].normal * eps, &dirs[offset[p]], offset[p + 1] - offset[p], stream);
+        });
+      }, {}});
+    }
+  // Rounds: every path once per round, so a change of the host's load hits all of them alike.
+  for (int r = 0; r < repeats; ++r)
+    for (Path& p : paths) {
+      Rate x = measure(1, nrays, p.run);
+      p.rate.wall = std::max(p.rate.wall, x.wall);
+      p.rate.cpu = std::max(p.rate.cpu, x.cpu);
+    }
+  for (RTCScene sc : scenes) rtcReleaseScene(sc);
   rtcReleaseDevice(dev);
-  std::printf("| scene | points | rays/point | cache Mrays/s | raw rtcIntersect1 Mrays/s | raw / cache |\n");
-  std::printf("|---|---|---|---|---|---|\n");
-  std::printf("| room (%zu tris) | %zu | %zu | %.2f | %.2f | %.2f |\n", mesh.triangles.size(), sub.size(), per_point,
-              best_cache / 1e6, best_raw / 1e6, best_raw / best_cache);
+  std::printf("| path | Mrays/s (wall) | Mrays/s (CPU) |\n|---|---|---|\n");
+  Rate best;
+  std::string best_name;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    std::printf("| %s | %.2f | %.2f |\n", paths[i].name.c_str(), paths[i].rate.wall / 1e6, paths[i].rate.cpu / 1e6);
+    if (i > 0 && paths[i].rate.cpu > best.cpu) best = paths[i].rate, best_name = paths[i].name.substr(4);
+  }
+  const Rate cache = paths[0].rate;
+  std::printf("\nroom (%zu tris), %zu points, %.1f rays/point; baseline = fastest raw path (%s)\n", mesh.triangles.size(),
+              sub.size(), double(nrays) / double(sub.size()), best_name.c_str());
+  std::printf("raw / cache: %.2f (wall), %.2f (CPU)   target <= 2\n", best.wall / cache.wall, best.cpu / cache.cpu);
   return 0;
 }

@@ -179,6 +179,38 @@ Vec3f SurfaceLightField::lookup(const Vec3f& p) const {
   return {half_to_float(e.rgb[0]), half_to_float(e.rgb[1]), half_to_float(e.rgb[2])};
 }
 
+void SurfaceLightField::lookup_many(const Vec3f* p, size_t n, Vec3f* out) const {
+  if (table_.empty()) {
+    for (size_t i = 0; i < n; ++i) out[i] = Vec3f(0);
+    return;
+  }
+  const size_t mask = table_.size() - 1;
+  constexpr size_t kChunk = 32;
+  int64_t key[kChunk];
+  for (size_t base = 0; base < n; base += kChunk) {
+    const size_t m = std::min(kChunk, n - base);
+    for (size_t i = 0; i < m; ++i) {
+      key[i] = key_of(p[base + i]);
+      if (key[i] >= 0) __builtin_prefetch(&table_[hash_key(uint32_t(key[i])) & mask]);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      Vec3f& o = out[base + i];
+      o = Vec3f(0);
+      if (key[i] < 0) continue;
+      size_t slot = hash_key(uint32_t(key[i])) & mask;
+      const uint32_t want = uint32_t(key[i]) + 1;
+      while (uint32_t k = table_[slot].key_plus_1) {
+        if (k == want) {
+          const Slot& e = table_[slot];
+          o = Vec3f(half_to_float(e.rgb[0]), half_to_float(e.rgb[1]), half_to_float(e.rgb[2]));
+          break;
+        }
+        slot = (slot + 1) & mask;
+      }
+    }
+  }
+}
+
 void SurfaceLightField::serialize(Writer& w) const {
   w.pod<int32_t>(res_);
   w.pod(lo_);

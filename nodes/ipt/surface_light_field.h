@@ -13,6 +13,7 @@
 #include "core/math.h"
 #include "iif/value.h"
 #include "ipt/camera_response.h"
+#include "ipt/huge_page_allocator.h"
 #include "render/gbuffer.h"
 #include "scene/scene.h"
 
@@ -38,6 +39,10 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   // Mean radiance of the voxel holding p; an empty voxel falls back to the mean of its occupied
   // 26 neighbours, else 0 (surfaces never seen by any view).
   Vec3f lookup(const Vec3f& p) const;
+  // lookup() of n points at once (out[i] = lookup(p[i]), bit for bit): the table slots of a
+  // chunk of points are computed and prefetched before any is probed, so that their cache
+  // misses overlap (the transport cache's hot loop; added for it).
+  void lookup_many(const Vec3f* p, size_t n, Vec3f* out) const;
   bool occupied(const Vec3f& p) const { return find_occupied(key_of(p)) >= 0; }
 
   int resolution() const { return res_; }
@@ -69,7 +74,7 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
     uint16_t rgb[3] = {0, 0, 0};
     uint16_t index_hi = 0;  // unused padding
   };
-  std::vector<Slot> table_;
+  std::vector<Slot, HugePageAllocator<Slot>> table_;  // huge pages: a lookup is one miss, no page walk
   std::vector<uint32_t> slot_index_;  // slot -> index into all_ (build time only)
 };
 

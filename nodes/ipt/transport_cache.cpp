@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "core/rng.h"
@@ -18,16 +19,127 @@ uint16_t float_to_half(float f) {
   return imath_float_to_half(std::clamp(f, -65504.0f, 65504.0f));
 }
 
+void IncidentLight::trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out) const {
+  rays_.intersect_many(rays, hits, n);
+  // The SLF-terminated rays, compacted, then looked up together (their misses overlap).
+  thread_local std::vector<uint32_t> idx;
+  thread_local std::vector<Vec3f> where, value;
+  idx.clear();
+  where.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const Hit& h = hits[i];
+    out[i] = Vec3f(0);
+    if (!h.valid) continue;
+    int e = em_.of_prim(h.prim);
+    if (e >= 0) {
+      out[i] = le_[size_t(e)];
+    } else {
+      idx.push_back(uint32_t(i));
+      where.push_back(rays[i].origin + rays[i].dir * h.t);
+    }
+  }
+  value.resize(where.size());
+  slf_.lookup_many(where.data(), where.size(), value.data());
+  for (size_t k = 0; k < idx.size(); ++k) out[idx[k]] = value[k];
+}
+
+namespace {
+
+// (cos, sin) of 2 pi u for u in [0, 1): a quarter-turn reduction and Taylor polynomials on
+// [-pi/4, pi/4] (absolute error < 4e-7), inline and branch-free; libm's sincosf was a tenth
+// of the cache's time. Tested against std::cos / std::sin (ipt_transport_cache_test).
+inline void cos_sin_2pi(float u, float& c, float& s) {
+  float t = u * 4.0f + 0.5f;
+  int q = int(t);  // t >= 0.5: truncation is floor
+  float a = (t - float(q) - 0.5f) * 1.57079632679f;
+  float a2 = a * a;
+  float sa = a * (1.0f + a2 * (-1.0f / 6 + a2 * (1.0f / 120 + a2 * (-1.0f / 5040))));
+  float ca = 1.0f + a2 * (-0.5f + a2 * (1.0f / 24 + a2 * (-1.0f / 720 + a2 * (1.0f / 40320))));
+  // Rotate (ca, sa) by q quarter turns without branches (a switch here mispredicts 3 times in 4):
+  // odd q swaps the pair; cos is negative for q = 1, 2 and sin for q = 2, 3.
+  const uint32_t odd = uint32_t(q) & 1u;
+  float x = odd ? sa : ca, y = odd ? ca : sa;
+  uint32_t xb, yb;
+  std::memcpy(&xb, &x, 4);
+  std::memcpy(&yb, &y, 4);
+  xb ^= (uint32_t(q + 1) & 2u) << 30;
+  yb ^= (uint32_t(q) & 2u) << 30;
+  std::memcpy(&c, &xb, 4);
+  std::memcpy(&s, &yb, 4);
+}
+
+}  // namespace
+
+void cos_sin_2pi_for_test(float u, float& c, float& s) { cos_sin_2pi(u, c, s); }
+
+// The same directions and weights as sample_cosine_hemisphere / sample_ggx_half / smith_G1 of
+// render/brdf.h (up to the polynomial sincos), written out inline with the per-level constants
+// hoisted and the three divisions of the GGX weight merged into one: sampling was ~40% of the
+// Embree time before.
+size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+  const int L = int(o.levels.size());
+  Pcg32 rng(o.seed, index);
+  const Frame frame(cp.normal);
+  size_t n = 0;
+  for (int s = 0; s < o.diffuse_spp; ++s) {
+    float u1 = rng.uniform(), u2 = rng.uniform();
+    float r = std::sqrt(u1), c, sn;
+    cos_sin_2pi(u2, c, sn);
+    Vec3f local{r * c, r * sn, std::sqrt(std::max(0.0f, 1.0f - u1))};
+    out[n++] = CacheSampleRay{frame.to_world(local), 1.0f, 0.0f, 0};
+  }
+  const float nv = dot(cp.normal, cp.wo);
+  for (int l = 0; l < L; ++l) {
+    if (!cp.specular && l != L - 1) continue;
+    // Per level: alpha^2 = r^4 (r clamped like the BRDF), Smith-Schlick k = (r + 1)^2 / 8, and
+    // G1(n.v), the same for every sample.
+    const float rough = std::clamp(std::isfinite(o.levels[l]) ? o.levels[l] : 1.0f, 0.02f, 1.0f);  // as brdf.cpp
+    const float a2 = rough * rough * rough * rough;
+    const float k = (rough + 1.0f) * (rough + 1.0f) * 0.125f;
+    const float g1v = nv > 0 ? nv / (nv * (1.0f - k) + k) : 0.0f;
+    for (int s = 0; s < o.level_spp[l]; ++s) {
+      float u1 = rng.uniform(), u2 = rng.uniform();  // drawn even when unused: fixed stream per point
+      if (nv <= 0) continue;
+      // GGX half vector: cos^2(theta_h) = (1 - u) / (1 + (a^2 - 1) u).
+      float cos2 = (1.0f - u1) / (1.0f + (a2 - 1.0f) * u1);
+      float cos_t = std::sqrt(std::max(0.0f, cos2)), sin_t = std::sqrt(std::max(0.0f, 1.0f - cos2));
+      float c, sn;
+      cos_sin_2pi(u2, c, sn);
+      Vec3f h = frame.to_world(Vec3f{sin_t * c, sin_t * sn, cos_t});
+      float vh = dot(cp.wo, h);
+      if (vh <= 0) continue;
+      Vec3f wi = h * (2 * vh) - cp.wo;
+      float nl = dot(cp.normal, wi), nh = dot(cp.normal, h);
+      if (nl <= 0 || nh <= 0) continue;
+      // f_spec,F=1 * cos / pdf with pdf = D(h) (n.h) / (4 v.h):
+      // G1(n.l) G1(n.v) (v.h) / ((n.v)(n.h)), G1(n.l) = n.l / (n.l (1 - k) + k).
+      float w = nl * g1v * vh / ((nl * (1.0f - k) + k) * nv * nh);
+      float m = 1 - vh, m2 = m * m;
+      float f = m2 * m2 * m;  // (1 - v.h)^5
+      out[n++] = CacheSampleRay{wi, w * (1 - f), w * f, 1 + l};
+    }
+  }
+  return n;
+}
+
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float eps,
                          std::vector<float>& out) {
   const int L = int(o.levels.size());
   if (int(o.level_spp.size()) != L) throw std::invalid_argument("CacheOptions: one spp per roughness level expected");
   const int F = cache_floats(L);
+  size_t max_rays = size_t(std::max(o.diffuse_spp, 0));
+  for (int spp : o.level_spp) max_rays += size_t(std::max(spp, 0));
   out.assign(points.size() * F, 0.0f);
   std::vector<uint64_t> rays_per_point(points.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-    enable_ftz_daz();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+    FtzDazScope ftz;
+    // Per-task scratch: one point's rays are generated, traced and shaded as one batch.
+    std::vector<CacheSampleRay> samples(max_rays);
+    std::vector<Ray> rays(max_rays);
+    std::vector<Hit> hits(max_rays);
+    std::vector<Vec3f> Li(max_rays);
+    std::vector<Vec3f> s0(static_cast<size_t>(L)), s1(static_cast<size_t>(L));
     for (size_t p = r.begin(); p < r.end(); ++p) {
       const CachePoint& cp = points[p];
       float* v = &out[p * F];
@@ -36,49 +148,36 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
         const Vec3f& e = le[size_t(own)];
         v[F - 3] = e.x, v[F - 2] = e.y, v[F - 1] = e.z;
       }
-      Pcg32 rng(o.seed, p);
-      const Frame frame(cp.normal);
+      const size_t n = cache_sample_rays(cp, p, o, samples.data());
       const Vec3f origin = cp.position + cp.normal * eps;
-      uint64_t nrays = 0;
+      for (size_t i = 0; i < n; ++i) rays[i] = Ray{origin, samples[i].dir};
+      li.trace(rays.data(), hits.data(), n, Li.data());
+      // Accumulate in sample order (the same sums, in the same order, as one ray at a time).
       Vec3f d(0);
-      for (int s = 0; s < o.diffuse_spp; ++s) {
-        float u1 = rng.uniform(), u2 = rng.uniform();
-        Vec3f wi = frame.to_world(sample_cosine_hemisphere(u1, u2));
-        d += li(origin, wi);
-        ++nrays;
+      std::fill(s0.begin(), s0.end(), Vec3f(0));
+      std::fill(s1.begin(), s1.end(), Vec3f(0));
+      for (size_t i = 0; i < n; ++i) {
+        const CacheSampleRay& sr = samples[i];
+        if (sr.slot == 0) {
+          d += Li[i];
+        } else {
+          s0[size_t(sr.slot - 1)] += Li[i] * sr.w0;
+          s1[size_t(sr.slot - 1)] += Li[i] * sr.w1;
+        }
       }
       if (o.diffuse_spp > 0) d = d / float(o.diffuse_spp);
       v[0] = d.x, v[1] = d.y, v[2] = d.z;
-      const float nv = dot(cp.normal, cp.wo);
       for (int l = 0; l < L; ++l) {
         if (!cp.specular && l != L - 1) continue;
-        const float rough = o.levels[l];
-        Vec3f s0(0), s1(0);
         const int spp = o.level_spp[l];
-        for (int s = 0; s < spp; ++s) {
-          float u1 = rng.uniform(), u2 = rng.uniform();
-          if (nv <= 0) continue;
-          Vec3f h = frame.to_world(sample_ggx_half(u1, u2, rough));
-          float vh = dot(cp.wo, h);
-          if (vh <= 0) continue;
-          Vec3f wi = h * (2 * vh) - cp.wo;
-          float nl = dot(cp.normal, wi), nh = dot(cp.normal, h);
-          if (nl <= 0 || nh <= 0) continue;
-          // f_spec,F=1 * cos / pdf with pdf = D(h) (n.h) / (4 v.h).
-          float w = smith_G1(nl, rough) * smith_G1(nv, rough) * vh / (nv * nh);
-          float c = std::pow(1 - vh, 5.0f);
-          Vec3f Li = li(origin, wi);
-          ++nrays;
-          s0 += Li * (w * (1 - c));
-          s1 += Li * (w * c);
-        }
+        Vec3f a = s0[l], b = s1[l];
         if (spp > 0) {
-          s0 = s0 / float(spp);
-          s1 = s1 / float(spp);
+          a = a / float(spp);
+          b = b / float(spp);
         }
         for (int c = 0; c < 3; ++c) {
-          v[3 + 3 * l + c] = s0[c];
-          v[3 + 3 * L + 3 * l + c] = s1[c];
+          v[3 + 3 * l + c] = a[c];
+          v[3 + 3 * L + 3 * l + c] = b[c];
         }
       }
       if (!cp.specular)  // the skip: every level holds the roughness-1 values
@@ -87,7 +186,7 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
             v[3 + 3 * l + c] = v[3 + 3 * (L - 1) + c];
             v[3 + 3 * L + 3 * l + c] = v[3 + 3 * L + 3 * (L - 1) + c];
           }
-      rays_per_point[p] = nrays;
+      rays_per_point[p] = n;
     }
   });
   uint64_t total = 0;

@@ -26,6 +26,10 @@
 namespace iif::ipt {
 
 // Radiance arriving along a ray: an emitter's, else the SLF's at the first hit, else 0.
+// trace() does n rays from one origin at once: the rays go to Embree as 16-wide packets
+// (RayScene::intersect_many), then the SLF lookups of all hits run in one tight loop, so that
+// their cache misses (a random access into a table of millions of slots) overlap instead of
+// each stalling between two traversals. Same values as operator() ray by ray.
 class IncidentLight {
  public:
   IncidentLight(const RayScene& rays, const EmitterGeometry& emitters, const std::vector<Vec3f>& radiance,
@@ -33,13 +37,18 @@ class IncidentLight {
       : rays_(rays), em_(emitters), le_(radiance), slf_(slf) {}
   Vec3f operator()(const Vec3f& origin, const Vec3f& dir) const {
     Hit h = rays_.intersect(Ray{origin, dir});
+    return shade(origin, dir, h);
+  }
+  // rays: n rays (origins may differ); hits: n scratch entries; out: n radiances.
+  void trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out) const;
+
+ private:
+  Vec3f shade(const Vec3f& origin, const Vec3f& dir, const Hit& h) const {
     if (!h.valid) return Vec3f(0);
     int e = em_.of_prim(h.prim);
     if (e >= 0) return le_[size_t(e)];
     return slf_.lookup(origin + dir * h.t);
   }
-
- private:
   const RayScene& rays_;
   const EmitterGeometry& em_;
   const std::vector<Vec3f>& le_;
@@ -58,6 +67,22 @@ struct CachePoint {
   int32_t prim = -1;
   bool specular = true;  // false: trace only the last (roughness 1) level
 };
+
+// One sample ray of a point's cache integrals: its direction, the accumulator it feeds
+// (0 = D, 1 + l = roughness level l) and its weights (D: w0 = 1; level l: S0 += Li w0, S1 += Li w1).
+struct CacheSampleRay {
+  Vec3f dir;
+  float w0 = 1, w1 = 0;
+  int32_t slot = 0;
+};
+
+// The sample rays of point `index` (its own PCG32 stream, seeded by o.seed), in accumulation
+// order; GGX samples below the horizon are not emitted (they contribute 0 and trace nothing).
+// out must hold o.diffuse_spp + sum(o.level_spp) entries. Returns the number written.
+size_t cache_sample_rays(const CachePoint& p, uint64_t index, const CacheOptions& o, CacheSampleRay* out);
+
+// (cos, sin) of 2 pi u as cache_sample_rays computes them (exposed for its test).
+void cos_sin_2pi_for_test(float u, float& c, float& s);
 
 // Floats per pixel: D(3) + S0(3L) + S1(3L) + Le(3).
 inline int cache_floats(int levels) { return 6 + 6 * levels; }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/rng.h"
 #include "render/brdf.h"
 #include "render/path_tracer.h"
@@ -145,4 +148,124 @@ TEST(TransportCache, HalfStorageAndSerialisation) {
   auto d = TransportCache::deserialize(r);
   EXPECT_EQ(d->content_hash(), c.content_hash());
   EXPECT_EQ(d->S0(1, 0).x, c.S0(1, 0).x);
+}
+
+TEST(TransportCache, FastCosSinMatchesLibm) {
+  double worst = 0;
+  for (int i = 0; i <= 1 << 16; ++i) {
+    float u = std::min(float(i) / float(1 << 16), 0x1.fffffep-1f);
+    float c, s;
+    cos_sin_2pi_for_test(u, c, s);
+    double phi = 2.0 * M_PI * double(u);
+    worst = std::max({worst, std::abs(double(c) - std::cos(phi)), std::abs(double(s) - std::sin(phi))});
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
+// The inlined sampler against the shared BRDF's routines with the same random numbers: the
+// same rays in the same order, the same weights (an independent implementation of the GGX weight).
+TEST(TransportCache, SampleRaysMatchSharedBrdfSampling) {
+  CacheOptions o;
+  o.diffuse_spp = 64;
+  o.level_spp = std::vector<int>(6, 64);
+  Pcg32 g(5, 7);
+  for (int t = 0; t < 40; ++t) {
+    CachePoint cp;
+    cp.normal = normalize(Vec3f(g.normal(), g.normal(), g.normal()));
+    Vec3f w = normalize(Vec3f(g.normal(), g.normal(), g.normal()));
+    if (dot(w, cp.normal) < 0) w = -w;
+    if (t % 5 == 0) w = normalize(w - cp.normal * (dot(w, cp.normal) * 0.98f));  // grazing
+    cp.wo = w;
+    cp.specular = t % 7 != 3;
+    std::vector<CacheSampleRay> mine(64 * 7);
+    size_t n = cache_sample_rays(cp, uint64_t(t), o, mine.data());
+    std::vector<CacheSampleRay> ref;
+    Pcg32 rng(o.seed, uint64_t(t));
+    Frame f(cp.normal);
+    for (int s = 0; s < o.diffuse_spp; ++s) {
+      float u1 = rng.uniform(), u2 = rng.uniform();
+      ref.push_back({f.to_world(sample_cosine_hemisphere(u1, u2)), 1, 0, 0});
+    }
+    float nv = dot(cp.normal, cp.wo);
+    for (int l = 0; l < 6; ++l) {
+      if (!cp.specular && l != 5) continue;
+      for (int s = 0; s < 64; ++s) {
+        float u1 = rng.uniform(), u2 = rng.uniform();
+        Vec3f h = f.to_world(sample_ggx_half(u1, u2, o.levels[l]));
+        float vh = dot(cp.wo, h);
+        Vec3f wi = h * (2 * vh) - cp.wo;
+        float nl = dot(cp.normal, wi), nh = dot(cp.normal, h);
+        if (vh <= 0 || nl <= 0 || nh <= 0) continue;
+        float wt = smith_G1(nl, o.levels[l]) * smith_G1(nv, o.levels[l]) * vh / (nv * nh);
+        float c = std::pow(1 - vh, 5.0f);
+        ref.push_back({wi, wt * (1 - c), wt * c, 1 + l});
+      }
+    }
+    // A sample right at the horizon may fall on either side: allow one in a few hundred.
+    ASSERT_NEAR(double(n), double(ref.size()), 2.0) << t;
+    size_t i = 0, j = 0, matched = 0;
+    while (i < n && j < ref.size()) {
+      if (length(mine[i].dir - ref[j].dir) > 1e-4f || mine[i].slot != ref[j].slot) {
+        // Skip the one that only one side kept.
+        if (i + 1 < n && length(mine[i + 1].dir - ref[j].dir) < 1e-4f) ++i;
+        else ++j;
+        continue;
+      }
+      EXPECT_NEAR(mine[i].w0, ref[j].w0, 1e-4f * std::max(1.0f, ref[j].w0));
+      EXPECT_NEAR(mine[i].w1, ref[j].w1, 1e-4f * std::max(1.0f, ref[j].w1) + 1e-6f);
+      ++matched, ++i, ++j;
+    }
+    EXPECT_GE(matched + 2, ref.size()) << t;
+  }
+}
+
+// Batched tracing (16-wide packets, batched SLF lookups) gives the ray-by-ray values.
+TEST(TransportCache, BatchedTraceMatchesRayByRay) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  std::vector<uint32_t> tris;
+  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
+    if (mesh.object_id[i] == 1) tris.push_back(i);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  Pcg32 g(3, 4);
+  std::vector<Vec3f> sp, sr;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3f o{g.uniform() * 4 - 2, g.uniform() * 2 - 1, g.uniform() * 6 - 3};
+    Hit h = rays.intersect(Ray{o, normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+    if (!h.valid) continue;
+    sp.push_back(rays.hit_position(h));
+    sr.push_back(Vec3f(g.uniform(), g.uniform(), g.uniform()));
+  }
+  Vec3f lo = rays.bounds_min();
+  float size = max_component(rays.bounds_max() - lo) * 1.02f;
+  auto slf = SurfaceLightField::from_points(sp, sr, 64, lo - Vec3f(0.01f * size), size);
+  IncidentLight li(rays, em, le, *slf);
+  std::vector<Ray> rs;
+  for (int i = 0; i < 1001; ++i)  // not a multiple of 16: a partial packet
+    rs.push_back(Ray{Vec3f(g.uniform() - 0.5f, g.uniform() - 0.5f, g.uniform() - 0.5f),
+                     normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+  std::vector<Hit> hits(rs.size());
+  std::vector<Vec3f> batch(rs.size());
+  li.trace(rs.data(), hits.data(), rs.size(), batch.data());
+  int differ = 0, nonzero = 0;
+  for (size_t i = 0; i < rs.size(); ++i) {
+    Vec3f one = li(rs[i].origin, rs[i].dir);
+    nonzero += max_component(one) > 0;
+    differ += length(one - batch[i]) > 1e-6f;  // a hit exactly on a voxel face may round either way
+  }
+  EXPECT_GT(nonzero, 900);
+  EXPECT_LE(differ, 3);
+  // lookup_many is lookup, bit for bit.
+  std::vector<Vec3f> q;
+  for (int i = 0; i < 500; ++i) q.push_back(Vec3f(g.uniform() * 6 - 3, g.uniform() * 3 - 1.5f, g.uniform() * 8 - 4));
+  for (size_t i = 0; i < 200; ++i) q.push_back(sp[i]);
+  std::vector<Vec3f> many(q.size());
+  slf->lookup_many(q.data(), q.size(), many.data());
+  for (size_t i = 0; i < q.size(); ++i) {
+    Vec3f one = slf->lookup(q[i]);
+    EXPECT_EQ(one.x, many[i].x);
+    EXPECT_EQ(one.y, many[i].y);
+    EXPECT_EQ(one.z, many[i].z);
+  }
 }

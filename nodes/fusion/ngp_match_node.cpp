@@ -63,6 +63,7 @@ NgpTrainConfig config_from(const NodeContext& ctx) {
   c.learn_alignment = ctx.param<bool>("learn_alignment");
   c.lazy_grid_adam = ctx.param<std::string>("grid_optimizer") == "lazy_adam";
   c.sort_batch = ctx.param<bool>("sort_batch");
+  c.footprint_samples = int(ctx.param<int64_t>("footprint_samples"));
   c.seed = ctx.seed();
   return c;
 }
@@ -218,7 +219,9 @@ NodeDef make_ngp_match() {
                   "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
       .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")
       .param_enum("rays", "jittered", {"jittered", "centre"}, "training rays: jittered sub-pixel or pixel centres")
-      .param_bool("check_object", true, "mask jittered rays whose hit object differs from the pixel's segment");
+      .param_bool("check_object", true, "mask jittered rays whose hit object differs from the pixel's segment")
+      .param_int("footprint_samples", 1, 1, 64,
+                 "sub-pixel rays per training pixel; the prediction is their mean (1 = METHOD §4, one ray)");
   return NodeDef{std::move(s), run_ngp_match, nullptr};
 }
 

@@ -61,6 +61,9 @@ NgpTrainer::NgpTrainer(const NgpProblem& problem, const NgpTrainConfig& config, 
     throw std::invalid_argument("ngp trainer: alignment arrays do not match S x K");
   if (config.batch < 1 || config.epochs < 0) throw std::invalid_argument("ngp trainer: batch >= 1, epochs >= 0");
   if (!(config.tau_floor > 0.0f)) throw std::invalid_argument("ngp trainer: tau_floor must be > 0");
+  if (config.footprint_samples < 1 || config.footprint_samples > NgpModel::kBlock)
+    throw std::invalid_argument("ngp trainer: footprint_samples must be in [1, 64]");
+  footprint_ = config.footprint_samples;
   // Sanitise the initial transforms: a non-finite entry becomes its identity value.
   for (size_t i = 0; i < align_.albedo.size(); ++i)
     if (!std::isfinite(align_.albedo[i])) {
@@ -132,10 +135,17 @@ LossTerms NgpTrainer::evaluate(const TrainingRay* rays, size_t n, float tau_logi
 
 LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float tau_logit, float tau_err) {
   LossTerms out;
-  size_t valid = 0;
-  for (size_t i = 0; i < n; ++i) valid += rays[i].valid ? 1 : 0;
+  if (n % size_t(footprint_) != 0)
+    throw std::invalid_argument("ngp trainer: the number of rays must be a multiple of footprint_samples");
+  size_t valid = 0, valid_rays = 0;  // valid groups (training pixels with a valid sub-ray), valid rays
+  for (size_t g = 0; g < n; g += size_t(footprint_)) {
+    size_t m = 0;
+    for (int j = 0; j < footprint_; ++j) m += rays[g + size_t(j)].valid ? 1 : 0;
+    valid_rays += m;
+    valid += m > 0 ? 1 : 0;
+  }
   out.rays = valid;
-  out.masked = n - valid;
+  out.masked = n - valid_rays;
   if (valid == 0) return out;
 
   const int dim = model_.grid.output_dim();
@@ -151,6 +161,12 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
   const bool learn = config_.learn_alignment;
   const size_t P = slots_.size();
 
+  // Rays come in groups of F consecutive sub-rays (one training pixel each, F = 1: one ray per
+  // pixel as METHOD §4). A group's prediction is the mean of its valid sub-rays' heads, the loss
+  // is evaluated once per group, and its head gradient is shared 1/m by the m valid sub-rays.
+  const int F = footprint_;
+  const size_t G = n / size_t(F);
+  const int groups_per_block = std::max(1, NgpModel::kBlock / F);
   auto t0 = Clock::now();
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, P, 1),
@@ -158,20 +174,41 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
         for (size_t p = r.begin(); p < r.end(); ++p) {
           Slot& slot = slots_[p];
           slot.data = slot.label = 0;
-          const size_t begin = n * p / P, end = n * (p + 1) / P;
+          const size_t gbegin = G * p / P, gend = G * (p + 1) / P;
           float cand[kMaxCandidates * kChannels], xbar[kMaxCandidates * kChannels], w[kMaxCandidates * kGroups];
           float dxbar[kMaxCandidates * kChannels], dlog[kMaxCandidates * kGroups];
           uint8_t pass[kMaxCandidates * kChannels];
-          for (size_t b0 = begin; b0 < end; b0 += NgpModel::kBlock) {
-            const int B = int(std::min<size_t>(NgpModel::kBlock, end - b0));
+          for (size_t g0 = gbegin; g0 < gend; g0 += size_t(groups_per_block)) {
+            const int NG = int(std::min<size_t>(size_t(groups_per_block), gend - g0));
+            const size_t b0 = g0 * size_t(F);
+            const int B = NG * F;
             model_.grid.encode(&xnorm_[b0], size_t(B), slot.x.data());
             model_.mlp.forward(slot.x.data(), B, slot.h1.data(), slot.h2.data(), slot.o.data());
-            for (int i = 0; i < B; ++i) {
-              const TrainingRay& ray = rays[b0 + i];
-              float* dO = slot.dO.data() + size_t(i) * Mlp::kOut;
-              if (!ray.valid) {
-                std::fill(dO, dO + Mlp::kOut, 0.0f);
-                continue;
+            for (int gi = 0; gi < NG; ++gi) {
+              const int first = gi * F;
+              int m = 0;
+              PredictedLaplace pred{};
+              for (int j = 0; j < F; ++j) {
+                const TrainingRay& sub = rays[b0 + size_t(first + j)];
+                if (!sub.valid) {
+                  std::fill(slot.dO.data() + size_t(first + j) * Mlp::kOut,
+                            slot.dO.data() + size_t(first + j + 1) * Mlp::kOut, 0.0f);
+                  continue;
+                }
+                PredictedLaplace pj;
+                predict_heads(slot.o.data() + size_t(first + j) * Mlp::kOut, pj);
+                if (F == 1) {
+                  pred = pj;
+                } else {
+                  for (int c = 0; c < kChannels; ++c) pred.mu[c] += pj.mu[c], pred.b[c] += pj.b[c];
+                }
+                ++m;
+              }
+              if (m == 0) continue;
+              const TrainingRay& ray = rays[b0 + size_t(first)];
+              if (F > 1) {
+                const float inv_m = 1.0f / float(m);
+                for (int c = 0; c < kChannels; ++c) pred.mu[c] *= inv_m, pred.b[c] *= inv_m;
               }
               const NgpProblem::View& view = problem_.views[ray.view];
               const int s = view.segment[ray.pixel];
@@ -187,9 +224,6 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
               transform_candidates(cand, K, Ta, Tr, Tm, xbar, pass);
               ReferenceLaplace ref;
               reference_forward(xbar, z, K, tau_logit, w, ref);
-              const float* raw = slot.o.data() + size_t(i) * Mlp::kOut;
-              PredictedLaplace pred;
-              predict_heads(raw, pred);
               float dmu_p[kChannels], db_p[kChannels], dmu_q[kChannels], db_q[kChannels];
               double kl_sum = 0;
               for (int c = 0; c < kChannels; ++c) {
@@ -197,11 +231,14 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
                 kl_sum += laplace_kl(ref.mu[c], ref.b[c], pred.mu[c], pred.b[c], g);
                 dmu_p[c] = g[0] * scale_data;
                 db_p[c] = g[1] * scale_data;
-                dmu_q[c] = g[2] * scale_data;
-                db_q[c] = g[3] * scale_data;
+                dmu_q[c] = g[2] * scale_data / float(m);
+                db_q[c] = g[3] * scale_data / float(m);
               }
               slot.data += kl_sum;
-              predict_heads_backward(raw, dmu_q, db_q, dO);
+              for (int j = 0; j < F; ++j)
+                if (rays[b0 + size_t(first + j)].valid)
+                  predict_heads_backward(slot.o.data() + size_t(first + j) * Mlp::kOut, dmu_q, db_q,
+                                         slot.dO.data() + size_t(first + j) * Mlp::kOut);
               if (slot.seg_count[s]++ == 0) slot.touched.push_back(s);
               if (learn) {
                 std::fill(dxbar, dxbar + K * kChannels, 0.0f);
@@ -304,20 +341,32 @@ LossTerms NgpTrainer::step(const TrainingRay* rays, size_t n, float lr, float ta
 
 void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epoch, int64_t step,
                               std::vector<TrainingRay>& out) {
-  std::vector<RayRequest> req(n);
+  const int F = footprint_;
+  // F sub-rays per pixel: stratified on an m x m grid when F = m^2 (F = 1: uniform in the pixel).
+  int strata = 0;
+  for (int m = 1; m * m <= F; ++m)
+    if (m * m == F) strata = m;
+  const size_t N = n * size_t(F);
+  std::vector<RayRequest> req(N);
   Pcg32 rng(mix_seed(config_.seed, uint64_t(epoch) + 1), uint64_t(step));
   for (size_t i = 0; i < n; ++i) {
     const auto& px = pixels[i];
     const int W = problem_.views[px.view].width;
-    req[i].view = px.view;
-    req[i].pixel = px.pixel;
-    req[i].u = float(px.pixel % uint32_t(W)) + rng.uniform();
-    req[i].v = float(px.pixel / uint32_t(W)) + rng.uniform();
+    for (int j = 0; j < F; ++j) {
+      RayRequest& q = req[i * size_t(F) + size_t(j)];
+      q.view = px.view;
+      q.pixel = px.pixel;
+      const float ju = rng.uniform(), jv = rng.uniform();
+      const float su = strata ? (float(j % strata) + ju) / float(strata) : ju;
+      const float sv = strata ? (float(j / strata) + jv) / float(strata) : jv;
+      q.u = float(px.pixel % uint32_t(W)) + su;
+      q.v = float(px.pixel / uint32_t(W)) + sv;
+    }
   }
-  std::vector<RayHit> hits(n);
-  problem_.sampler(req.data(), n, hits.data());
-  out.resize(n);
-  for (size_t i = 0; i < n; ++i) {
+  std::vector<RayHit> hits(N);
+  problem_.sampler(req.data(), N, hits.data());
+  out.resize(N);
+  for (size_t i = 0; i < N; ++i) {
     TrainingRay& r = out[i];
     r.view = req[i].view;
     r.pixel = req[i].pixel;
@@ -331,12 +380,23 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
     r.valid = ok;
   }
   if (config_.sort_batch) {
+    // Sort whole groups by the Morton code of their first valid sub-ray.
     std::vector<std::pair<uint32_t, uint32_t>> keys(n);
-    for (size_t i = 0; i < n; ++i)
-      keys[i] = {out[i].valid ? morton(model_.cube.normalise(out[i].position)) : 0xffffffffu, uint32_t(i)};
+    for (size_t i = 0; i < n; ++i) {
+      uint32_t key = 0xffffffffu;
+      for (int j = 0; j < F; ++j) {
+        const TrainingRay& r = out[i * size_t(F) + size_t(j)];
+        if (r.valid) {
+          key = morton(model_.cube.normalise(r.position));
+          break;
+        }
+      }
+      keys[i] = {key, uint32_t(i)};
+    }
     std::sort(keys.begin(), keys.end());
-    std::vector<TrainingRay> sorted(n);
-    for (size_t i = 0; i < n; ++i) sorted[i] = out[keys[i].second];
+    std::vector<TrainingRay> sorted(N);
+    for (size_t i = 0; i < n; ++i)
+      std::copy_n(out.begin() + ptrdiff_t(size_t(keys[i].second) * F), F, sorted.begin() + ptrdiff_t(i * F));
     out.swap(sorted);
   }
 }
@@ -365,7 +425,7 @@ void NgpTrainer::train(const std::function<void(const EpochReport&)>& on_epoch,
       sample_batch(batch_pixels.data(), nb, epoch, t_, rays);
       tl = temperature(config_, config_.tau_logit, t_);
       te = temperature(config_, config_.tau_err, t_);
-      const LossTerms l = step(rays.data(), nb, lr, tl, te);
+      const LossTerms l = step(rays.data(), rays.size(), lr, tl, te);
       masked_total_ += l.masked;
       rays_done += nb;
       sum.total += l.total;

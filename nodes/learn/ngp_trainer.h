@@ -46,6 +46,11 @@ struct NgpTrainConfig {
   bool learn_alignment = true;  // false: transforms and logits stay at their initial values
   bool lazy_grid_adam = false;  // SparseAdam semantics on the hash table (docs: measured vs dense)
   bool sort_batch = true;       // Morton-order each batch (cache locality; the loss is a mean)
+  // Sub-pixel rays per training pixel (docs/fusion-training.md, "Footprint-averaged prediction").
+  // 1 = METHOD §4: one jittered ray, the loss at its hit point. F > 1: F stratified jittered rays,
+  // the pixel's prediction is the mean of their heads (what an evaluation render averages), so
+  // the field is fitted to the texture *before* the pixel's box filter, not after it.
+  int footprint_samples = 1;
   uint64_t seed = 0;
   int slots = 0;  // gradient slots; 0 = 2 x the TBB arena's concurrency
 };
@@ -117,6 +122,8 @@ class NgpTrainer {
 
   // Loss (and, with grads, the gradient of L w.r.t. every parameter) on given rays at the given
   // temperatures; no update. grads are overwritten. Used by train() and by the tests.
+  // n must be a multiple of F = config.footprint_samples: rays [gF, gF + F) are the sub-rays of
+  // one training pixel (same view and pixel); LossTerms::rays counts pixels with a valid sub-ray.
   LossTerms evaluate(const TrainingRay* rays, size_t n, float tau_logit, float tau_err, Gradients* grads);
 
   // One Adam step on the given rays (gradient from evaluate()).
@@ -142,7 +149,8 @@ class NgpTrainer {
   };
   const Timing& timing() const { return timing_; }
 
-  // Jittered rays for the given pixels (what train() feeds step()); Morton-sorted when configured.
+  // Jittered rays for the given pixels, F per pixel (what train() feeds step()); Morton-sorted
+  // by pixel group when configured.
   void sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epoch, int64_t step,
                     std::vector<TrainingRay>& out);
 
@@ -167,6 +175,7 @@ class NgpTrainer {
   std::vector<Vec3f> xnorm_;
   std::vector<int32_t> seg_total_;  // per segment, valid rays of the batch (zero between steps)
   int64_t t_ = 0;
+  int footprint_ = 1;
   size_t sanitised_ = 0, masked_total_ = 0;
   double rays_per_second_ = 0, train_seconds_ = 0;
   LossTerms last_epoch_;

@@ -202,6 +202,118 @@ TEST(NgpTrainer, WholeLossGradientMatchesFiniteDifferences) {
   EXPECT_GT(grid_checked, 50);
 }
 
+// Footprint-averaged prediction (footprint_samples = F > 1): the gradient of the pixel loss
+// through the mean of the F sub-rays' heads, with one masked sub-ray and one fully masked pixel.
+TEST(NgpTrainer, FootprintGradientMatchesFiniteDifferences) {
+  Toy toy;
+  toy.views = 2;
+  toy.W = 6;
+  toy.H = 4;
+  toy.K = 3;
+  toy.build(17, 0.3f);
+  NgpTrainConfig c = small_config();
+  c.footprint_samples = 4;
+  c.w_label = 0;  // stop-gradient soft labels: see WholeLossGradientMatchesFiniteDifferences
+  NgpTrainer tr(toy.problem, c, *toy.init);
+  Pcg32 rng(19, 3);
+  for (float& p : tr.model().grid.params()) p = 0.5f * (rng.uniform() - 0.5f);
+  for (float& p : tr.alignment().albedo) p += 0.05f * (rng.uniform() - 0.5f);
+  for (float& p : tr.alignment().logits) p = rng.uniform() - 0.5f;
+  tr.model().mlp.refresh_transposes();
+  std::vector<TrainingRay> rays;
+  for (const auto& p : toy.problem.pixels)
+    for (int j = 0; j < 4; ++j) {
+      const float u = float(p.pixel % toy.W) + 0.25f + 0.5f * float(j % 2);
+      const float v = float(p.pixel / toy.W) + 0.25f + 0.5f * float(j / 2);
+      rays.push_back({p.view, p.pixel, Toy::point(u, v, toy.W, toy.H), true});
+    }
+  rays[5].valid = false;                                // one sub-ray of pixel 1
+  for (int j = 0; j < 4; ++j) rays[12 + j].valid = false;  // all of pixel 3
+  NgpTrainer::Gradients g;
+  const LossTerms l0 = tr.evaluate(rays.data(), rays.size(), 0.7f, 0.4f, &g);
+  EXPECT_EQ(l0.rays, toy.problem.pixels.size() - 1);
+  EXPECT_EQ(l0.masked, 5u);
+  auto loss = [&] { return tr.evaluate(rays.data(), rays.size(), 0.7f, 0.4f, nullptr).total; };
+  auto check = [&](std::vector<float>& params, const std::vector<float>& grad, size_t stride, bool mlp,
+                   const char* what) {
+    int checked = 0;
+    for (size_t i = 0; i < params.size(); i += stride) {
+      if (grad[i] == 0.0f && !mlp) continue;
+      const float p0 = params[i], h = mlp ? 1e-3f : 1e-4f;
+      params[i] = p0 + h;
+      if (mlp) tr.model().mlp.refresh_transposes();
+      const double lp = loss();
+      params[i] = p0 - h;
+      if (mlp) tr.model().mlp.refresh_transposes();
+      const double lm = loss();
+      params[i] = p0;
+      if (mlp) tr.model().mlp.refresh_transposes();
+      const double num = (lp - lm) / (2.0 * h);
+      EXPECT_NEAR(grad[i], num, 3e-2 * std::fabs(num) + 2e-4) << what << " " << i;
+      if (++checked > 200) break;
+    }
+    EXPECT_GT(checked, 20) << what;
+  };
+  check(tr.alignment().albedo, g.albedo, 1, false, "albedo");
+  check(tr.alignment().logits, g.logits, 1, false, "logits");
+  check(tr.model().mlp.params(), g.mlp, 11, true, "mlp");
+  check(tr.model().grid.params(), g.grid, 3, false, "grid");
+}
+
+// F = 4 sub-rays at one point each give exactly the F = 1 loss at that point (the mean of equal
+// heads is the head), so the footprint path reduces to METHOD §4's per-ray loss.
+TEST(NgpTrainer, FootprintOfEqualSubRaysEqualsSingleRayLoss) {
+  Toy toy;
+  toy.build(21);
+  NgpTrainConfig c1 = small_config(), c4 = small_config();
+  c4.footprint_samples = 4;
+  NgpTrainer a(toy.problem, c1, *toy.init), b(toy.problem, c4, *toy.init);
+  const auto rays = toy.centre_rays();
+  std::vector<TrainingRay> rays4;
+  for (const auto& r : rays) rays4.insert(rays4.end(), 4, r);
+  NgpTrainer::Gradients ga, gb;
+  const LossTerms la = a.evaluate(rays.data(), rays.size(), 0.5f, 0.5f, &ga);
+  const LossTerms lb = b.evaluate(rays4.data(), rays4.size(), 0.5f, 0.5f, &gb);
+  EXPECT_EQ(la.rays, lb.rays);
+  EXPECT_NEAR(la.total, lb.total, 1e-5 * std::fabs(la.total));
+  for (size_t i = 0; i < ga.mlp.size(); i += 7) EXPECT_NEAR(ga.mlp[i], gb.mlp[i], 1e-4 * std::fabs(ga.mlp[i]) + 1e-7);
+  for (size_t i = 0; i < ga.albedo.size(); ++i) EXPECT_NEAR(ga.albedo[i], gb.albedo[i], 1e-4 * std::fabs(ga.albedo[i]) + 1e-7);
+  EXPECT_THROW(b.evaluate(rays4.data(), rays4.size() - 1, 0.5f, 0.5f, nullptr), std::invalid_argument);
+}
+
+// The sampler gets F stratified sub-pixel requests per pixel: one per quadrant for F = 4.
+TEST(NgpTrainer, FootprintSamplesAreStratifiedInsideThePixel) {
+  Toy toy;
+  toy.build(23);
+  std::vector<RayRequest> seen;
+  auto inner = toy.problem.sampler;
+  toy.problem.sampler = [&](const RayRequest* req, size_t n, RayHit* out) {
+    seen.assign(req, req + n);
+    inner(req, n, out);
+  };
+  NgpTrainConfig c = small_config();
+  c.footprint_samples = 4;
+  c.sort_batch = false;
+  NgpTrainer tr(toy.problem, c, *toy.init);
+  std::vector<TrainingRay> out;
+  tr.sample_batch(toy.problem.pixels.data(), 10, 0, 0, out);
+  ASSERT_EQ(out.size(), 40u);
+  ASSERT_EQ(seen.size(), 40u);
+  for (size_t i = 0; i < 10; ++i) {
+    const auto& px = toy.problem.pixels[i];
+    for (int j = 0; j < 4; ++j) {
+      const RayRequest& q = seen[i * 4 + size_t(j)];
+      EXPECT_EQ(q.pixel, px.pixel);
+      EXPECT_EQ(out[i * 4 + size_t(j)].pixel, px.pixel);
+      const float fu = q.u - float(px.pixel % uint32_t(toy.W)), fv = q.v - float(px.pixel / uint32_t(toy.W));
+      EXPECT_GE(fu, 0.5f * float(j % 2));
+      EXPECT_LE(fu, 0.5f * float(j % 2) + 0.5f);
+      EXPECT_GE(fv, 0.5f * float(j / 2));
+      EXPECT_LE(fv, 0.5f * float(j / 2) + 0.5f);
+    }
+  }
+}
+
 TEST(NgpTrainer, DeterministicForFixedSeedAndSlots) {
   Toy toy;
   toy.build(3);

@@ -19,13 +19,15 @@ uint16_t float_to_half(float f) {
   return imath_float_to_half(std::clamp(f, -65504.0f, 65504.0f));
 }
 
-void IncidentLight::trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out) const {
+uint64_t IncidentLight::trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out, Pcg32& rng) const {
   rays_.intersect_many(rays, hits, n);
   // The SLF-terminated rays, compacted, then looked up together (their misses overlap).
   thread_local std::vector<uint32_t> idx;
   thread_local std::vector<Vec3f> where, value;
   idx.clear();
   where.clear();
+  uint64_t extra = 0;
+  const Mesh& mesh = rays_.mesh();
   for (size_t i = 0; i < n; ++i) {
     const Hit& h = hits[i];
     out[i] = Vec3f(0);
@@ -33,14 +35,57 @@ void IncidentLight::trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out) cons
     int e = em_.of_prim(h.prim);
     if (e >= 0) {
       out[i] = le_[size_t(e)];
-    } else {
-      idx.push_back(uint32_t(i));
-      where.push_back(rays[i].origin + rays[i].dir * h.t);
+      continue;
     }
+    const Vec3f x = rays[i].origin + rays[i].dir * h.t;
+    if (path_.materials && path_.max_depth > 1) {
+      int32_t object = h.prim < mesh.object_id.size() ? int32_t(mesh.object_id[h.prim]) : -1;
+      BrdfParams m = path_.materials->at(x, h.prim, object);
+      if (!(m.roughness > path_.slf_roughness)) {
+        out[i] = continue_path(rays[i], h, m, rng, extra);
+        continue;
+      }
+    }
+    idx.push_back(uint32_t(i));
+    where.push_back(x);
   }
   value.resize(where.size());
   slf_.lookup_many(where.data(), where.size(), value.data());
   for (size_t k = 0; k < idx.size(); ++k) out[idx[k]] = value[k];
+  return extra;
+}
+
+Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const {
+  const Mesh& mesh = rays_.mesh();
+  const float eps = rays_.scene_epsilon();
+  Vec3f throughput(1), L(0);
+  for (int depth = 1;; ++depth) {
+    // h: a valid hit on a non-emitter with material m, at the depth-th hit of Li's path.
+    const Vec3f x = rays_.hit_position(h);
+    if (m.roughness > path_.slf_roughness || depth >= path_.max_depth) {
+      L += throughput * slf_.lookup(x);
+      break;
+    }
+    const Vec3f wo = -ray.dir;
+    const Vec3f n = dot(h.ng, wo) >= 0 ? h.ng : -h.ng;
+    BrdfSample bs;
+    float u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+    if (!brdf_sample(m, n, wo, u1, u2, u3, bs)) break;
+    throughput = throughput * bs.weight;
+    if (!(max_component(throughput) > 0) || !is_finite(throughput)) break;
+    ray = Ray{x + n * eps, bs.wi};
+    h = rays_.intersect(ray);
+    ++extra;
+    if (!h.valid) break;
+    int e = em_.of_prim(h.prim);
+    if (e >= 0) {
+      L += throughput * le_[size_t(e)];
+      break;
+    }
+    int32_t object = h.prim < mesh.object_id.size() ? int32_t(mesh.object_id[h.prim]) : -1;
+    m = path_.materials->at(rays_.hit_position(h), h.prim, object);
+  }
+  return L;
 }
 
 namespace {
@@ -124,14 +169,14 @@ size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOption
 
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float eps,
-                         std::vector<float>& out) {
+                         std::vector<float>& out, uint64_t* path_rays) {
   const int L = int(o.levels.size());
   if (int(o.level_spp.size()) != L) throw std::invalid_argument("CacheOptions: one spp per roughness level expected");
   const int F = cache_floats(L);
   size_t max_rays = size_t(std::max(o.diffuse_spp, 0));
   for (int spp : o.level_spp) max_rays += size_t(std::max(spp, 0));
   out.assign(points.size() * F, 0.0f);
-  std::vector<uint64_t> rays_per_point(points.size(), 0);
+  std::vector<uint64_t> rays_per_point(points.size(), 0), extra_per_point(points.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
     FtzDazScope ftz;
     // Per-task scratch: one point's rays are generated, traced and shaded as one batch.
@@ -151,7 +196,8 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
       const size_t n = cache_sample_rays(cp, p, o, samples.data());
       const Vec3f origin = cp.position + cp.normal * eps;
       for (size_t i = 0; i < n; ++i) rays[i] = Ray{origin, samples[i].dir};
-      li.trace(rays.data(), hits.data(), n, Li.data());
+      Pcg32 path_rng(o.seed ^ 0x9e3779b97f4a7c15ull, p);  // the path continuation's own stream
+      const uint64_t extra = li.trace(rays.data(), hits.data(), n, Li.data(), path_rng);
       // Accumulate in sample order (the same sums, in the same order, as one ray at a time).
       Vec3f d(0);
       std::fill(s0.begin(), s0.end(), Vec3f(0));
@@ -186,11 +232,14 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
             v[3 + 3 * l + c] = v[3 + 3 * (L - 1) + c];
             v[3 + 3 * L + 3 * l + c] = v[3 + 3 * L + 3 * (L - 1) + c];
           }
-      rays_per_point[p] = n;
+      rays_per_point[p] = n + extra;
+      extra_per_point[p] = extra;
     }
   });
-  uint64_t total = 0;
+  uint64_t total = 0, extra = 0;
   for (auto n : rays_per_point) total += n;
+  for (auto n : extra_per_point) extra += n;
+  if (path_rays) *path_rays = extra;
   return total;
 }
 

@@ -22,37 +22,56 @@
 #include "ipt/training_pixels.h"
 #include "render/gbuffer.h"
 #include "render/ray_scene.h"
+#include "render/path_tracer.h"
+#include "core/rng.h"
 
 namespace iif::ipt {
 
-// Radiance arriving along a ray: an emitter's, else the SLF's at the first hit, else 0.
-// trace() does n rays from one origin at once: the rays go to Embree as 16-wide packets
+// How Li continues past the first hit (METHOD §7, alternation). Without materials: the
+// emitter's radiance, else the SLF at the first hit. With materials (the fitted field, e.g.
+// BakedMaterials): the path is traced on through glossy surfaces (roughness <= slf_roughness)
+// by BRDF sampling with those materials, up to max_depth hits; it terminates into the SLF at the
+// first rough surface (or at the last hit), and adds an emitter's radiance where it hits one.
+// The SLF stands for view-averaged outgoing light, which is right for rough surfaces and wrong
+// for glossy ones, where the fitted BRDF can do better.
+struct PathContinuation {
+  const MaterialSource* materials = nullptr;  // null: SLF at the first hit (the first pass)
+  int max_depth = 5;          // hits along Li's path, the first included
+  float slf_roughness = 0.6f;  // terminate into the SLF above this roughness
+};
+
+// Radiance arriving along a ray: an emitter's, else the SLF's at the first hit, else 0 (or, with
+// a PathContinuation's materials, path-traced on through glossy surfaces).
+// trace() does n rays at once: the rays go to Embree as 16-wide packets
 // (RayScene::intersect_many), then the SLF lookups of all hits run in one tight loop, so that
 // their cache misses (a random access into a table of millions of slots) overlap instead of
 // each stalling between two traversals. Same values as operator() ray by ray.
 class IncidentLight {
  public:
   IncidentLight(const RayScene& rays, const EmitterGeometry& emitters, const std::vector<Vec3f>& radiance,
-                const SurfaceLightField& slf)
-      : rays_(rays), em_(emitters), le_(radiance), slf_(slf) {}
+                const SurfaceLightField& slf, PathContinuation path = {})
+      : rays_(rays), em_(emitters), le_(radiance), slf_(slf), path_(path) {}
+  // One ray (no path continuation: the first-pass value).
   Vec3f operator()(const Vec3f& origin, const Vec3f& dir) const {
     Hit h = rays_.intersect(Ray{origin, dir});
-    return shade(origin, dir, h);
-  }
-  // rays: n rays (origins may differ); hits: n scratch entries; out: n radiances.
-  void trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out) const;
-
- private:
-  Vec3f shade(const Vec3f& origin, const Vec3f& dir, const Hit& h) const {
     if (!h.valid) return Vec3f(0);
     int e = em_.of_prim(h.prim);
     if (e >= 0) return le_[size_t(e)];
     return slf_.lookup(origin + dir * h.t);
   }
+  // rays: n rays (origins may differ); hits: n scratch entries; out: n radiances. rng drives
+  // the path continuation (unused without materials). Returns the extra rays it traced.
+  uint64_t trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out, Pcg32& rng) const;
+  const PathContinuation& path() const { return path_; }
+
+ private:
+  // Continues a path whose ray hit a glossy non-emitter (material m) at hit h.
+  Vec3f continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const;
   const RayScene& rays_;
   const EmitterGeometry& em_;
   const std::vector<Vec3f>& le_;
   const SurfaceLightField& slf_;
+  PathContinuation path_;
 };
 
 struct CacheOptions {
@@ -87,10 +106,11 @@ void cos_sin_2pi_for_test(float u, float& c, float& s);
 // Floats per pixel: D(3) + S0(3L) + S1(3L) + Le(3).
 inline int cache_floats(int levels) { return 6 + 6 * levels; }
 
-// Integrates the cache for each point into out (cache_floats(L) floats per point). Returns rays traced.
+// Integrates the cache for each point into out (cache_floats(L) floats per point). Returns rays
+// traced; path_rays (optional) receives those of them that continued paths (the alternation).
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& emitters, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float ray_epsilon,
-                         std::vector<float>& out);
+                         std::vector<float>& out, uint64_t* path_rays = nullptr);
 
 class TransportCache final : public TypedValue<TransportCache> {
  public:

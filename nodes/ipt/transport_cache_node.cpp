@@ -9,31 +9,41 @@
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
 // above `diffuse_roughness` and mean metallic below `diffuse_metallic` get only the roughness-1
 // level traced (copied to all levels); the fit then keeps their roughness/metallic fixed.
+// Alternation (METHOD §7, optional): with `path_materials` connected (the fitted field of a
+// first ipt.parameter_fit), Li is re-rendered with those materials: a sample ray that hits a
+// glossy surface (roughness <= `path_roughness`, 0.6) is path-traced on by BRDF sampling up to
+// `path_depth` hits (5), terminating into the SLF at the first rough surface; rough first hits
+// and emitters are as in the first pass. The field is baked to per-triangle textures first
+// (relight/baked_materials.h; `texel_budget`), a lookup per hit instead of a field query.
 // Denoise (optional): an edge-aware cross-bilateral filter on each view's training grid, guided
 // by normal, depth and object id.
 //
 // Parameters: diffuse_spp (256), level_spp ([64,128,128,128,128,128]), levels (6),
 //   max_pixels (65536) / pixel_stride, skip_diffuse (true), diffuse_roughness (0.9),
-//   diffuse_metallic (0.05), denoise (true), denoise_radius (2).
+//   diffuse_metallic (0.05), denoise (true), denoise_radius (2), path_depth (5),
+//   path_roughness (0.6), texel_budget (2^21).
 // Metrics: pixels, rays, seconds, rays_per_second, diffuse_objects, specular_objects,
-//   rays_saved_diffuse_skip.
+//   rays_saved_diffuse_skip, path_rays (extra rays of the alternation's path continuation).
 #include <chrono>
 
 #include "iif/registry.h"
 #include "ipt/node_common.h"
 #include "ipt/shading_points.h"
 #include "ipt/transport_cache.h"
+#include "relight/baked_materials.h"
 
 namespace iif::ipt {
 namespace {
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 2, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 3, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
       .input("emitters", "EmitterSet", "solved emission")
       .optional_input("materials", "MaterialField", "base field: finds objects that need no specular levels")
+      .optional_input("path_materials", "MaterialField",
+                      "alternation: fitted materials; Li is path-traced with them through glossy surfaces")
       .output("cache", "TransportCache")
       .param_int("diffuse_spp", 256, 1, 1 << 20, "cosine samples for D")
       .param_json("level_spp", nlohmann::json::array({64, 128, 128, 128, 128, 128}),
@@ -45,7 +55,11 @@ NodeDef make_transport_cache_node() {
       .param_float("diffuse_roughness", 0.9, 0, 1, "an object is diffuse above this mean roughness ...")
       .param_float("diffuse_metallic", 0.05, 0, 1, "... and below this mean metallic")
       .param_bool("denoise", true, "edge-aware filter guided by normal, depth and object id")
-      .param_int("denoise_radius", 2, 1, 8, "filter radius in training-grid cells");
+      .param_int("denoise_radius", 2, 1, 8, "filter radius in training-grid cells")
+      .param_int("path_depth", 5, 1, 64, "alternation: hits along Li's path at most (1 = SLF at the first hit)")
+      .param_float("path_roughness", 0.6, 0, 1, "alternation: paths terminate into the SLF above this roughness")
+      .param_int("texel_budget", int64_t(1) << 21, 1024, int64_t(1) << 28,
+                 "alternation: texels of the baked path_materials");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto t0 = std::chrono::steady_clock::now();
@@ -115,11 +129,26 @@ NodeDef make_transport_cache_node() {
 
     RayScene rays(scene->mesh);
     EmitterGeometry em(scene->mesh, emitters->emitters.triangles);
-    IncidentLight li(rays, em, emitters->emitters.radiance, *slf);
+    auto path_field = ctx.input_as<MaterialField>("path_materials");
+    std::unique_ptr<BakedMaterials> baked;
+    PathContinuation path;
+    if (path_field) {
+      ctx.progress(0.02, "baking path_materials");
+      AtlasOptions atlas;
+      atlas.texel_budget = ctx.param<int64_t>("texel_budget");
+      baked = std::make_unique<BakedMaterials>(scene->mesh, *path_field, atlas);
+      path.materials = baked.get();
+      path.max_depth = int(ctx.param<int64_t>("path_depth"));
+      path.slf_roughness = float(ctx.param<double>("path_roughness"));
+      ctx.info("alternation: Li path-traced with path_materials through surfaces with roughness <= " +
+               std::to_string(path.slf_roughness) + ", up to " + std::to_string(path.max_depth) + " hits");
+    }
+    IncidentLight li(rays, em, emitters->emitters.radiance, *slf, path);
     ctx.progress(0.05, "integrating " + std::to_string(pts.size()) + " pixels");
     auto t1 = std::chrono::steady_clock::now();
     std::vector<float> values;
-    uint64_t nrays = integrate_cache(li, em, emitters->emitters.radiance, pts, o, rays.scene_epsilon(), values);
+    uint64_t path_rays = 0;
+    uint64_t nrays = integrate_cache(li, em, emitters->emitters.radiance, pts, o, rays.scene_epsilon(), values, &path_rays);
     double trace_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     ctx.check_cancelled();
     if (ctx.param<bool>("denoise")) {
@@ -150,6 +179,7 @@ NodeDef make_transport_cache_node() {
     }
     ctx.metric("pixels", double(pts.size()));
     ctx.metric("rays", double(nrays));
+    if (path_field) ctx.metric("path_rays", double(path_rays));
     ctx.metric("seconds_trace", trace_s);
     ctx.metric("rays_per_second", trace_s > 0 ? double(nrays) / trace_s : 0.0);
     ctx.metric("diffuse_objects", double(diffuse_objects));

@@ -247,7 +247,8 @@ TEST(TransportCache, BatchedTraceMatchesRayByRay) {
                      normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
   std::vector<Hit> hits(rs.size());
   std::vector<Vec3f> batch(rs.size());
-  li.trace(rs.data(), hits.data(), rs.size(), batch.data());
+  Pcg32 unused(0, 0);
+  EXPECT_EQ(li.trace(rs.data(), hits.data(), rs.size(), batch.data(), unused), 0u);
   int differ = 0, nonzero = 0;
   for (size_t i = 0; i < rs.size(); ++i) {
     Vec3f one = li(rs[i].origin, rs[i].dir);
@@ -268,4 +269,66 @@ TEST(TransportCache, BatchedTraceMatchesRayByRay) {
     EXPECT_EQ(one.y, many[i].y);
     EXPECT_EQ(one.z, many[i].z);
   }
+}
+
+// Alternation: Li path-traced through a glossy surface with depth 2 and an empty SLF is the
+// emitters' light reflected once by that surface, which is the path tracer's direct light there
+// (NEE + MIS: an independent estimator). Rough surfaces terminate into the SLF exactly as the
+// first pass does.
+TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
+  Mesh mesh = test_meshes::make_room(2);
+  RayScene rays(mesh);
+  std::vector<uint32_t> tris;
+  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
+    if (mesh.object_id[i] == 1) tris.push_back(i);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  auto empty = SurfaceLightField::from_points({}, {}, 4, Vec3f(-4), 8);
+  ConstantMaterial glossy;
+  glossy.p = BrdfParams{Vec3f(0.7f, 0.5f, 0.3f), 0.35f, 0.6f};
+  IncidentLight li(rays, em, le, *empty, PathContinuation{&glossy, 2, 0.6f});
+  Emitters emitters{tris, le};  // PathTracer keeps a reference
+  PathTracer pt(rays, glossy, emitters);
+  PathTracerOptions opt;
+  opt.max_depth = 1;
+  Vec3f eye{0.3f, -1.0f, -2.0f};
+  auto pts = floor_points(rays, eye, 4);
+  const int N = 40000;
+  for (size_t p = 0; p < pts.size(); ++p) {
+    Ray r{eye, normalize(pts[p].position - eye)};
+    std::vector<Ray> rs(N, r);
+    std::vector<Hit> hits(N);
+    std::vector<Vec3f> out(N);
+    Pcg32 rng(11, p);
+    uint64_t extra = li.trace(rs.data(), hits.data(), N, out.data(), rng);
+    // Every path continues once (depth 2), but for BRDF samples below the horizon.
+    EXPECT_LE(extra, uint64_t(N));
+    EXPECT_GT(extra, uint64_t(N) * 9 / 10);
+    Vec3f mine(0), ref(0);
+    for (int s = 0; s < N; ++s) mine += out[s];
+    for (int s = 0; s < N / 4; ++s) ref += pt.radiance(r, opt, p * N + s);
+    mine = mine / float(N);
+    ref = ref / float(N / 4);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mine[c], ref[c], 0.06f * ref[c] + 2e-3f) << p << " ch " << c;
+  }
+  // Rough everywhere: the first pass's values, and no extra rays.
+  ConstantMaterial rough;
+  rough.p = BrdfParams{Vec3f(0.5f), 0.9f, 0.0f};
+  Pcg32 g(1, 2);
+  std::vector<Vec3f> sp, sr;
+  for (int i = 0; i < 5000; ++i) {
+    Hit h = rays.intersect(Ray{Vec3f(0), normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+    if (h.valid) sp.push_back(rays.hit_position(h)), sr.push_back(Vec3f(g.uniform()));
+  }
+  auto slf = SurfaceLightField::from_points(sp, sr, 32, rays.bounds_min() - Vec3f(0.1f),
+                                            max_component(rays.bounds_max() - rays.bounds_min()) + 0.2f);
+  IncidentLight first(rays, em, le, *slf), second(rays, em, le, *slf, PathContinuation{&rough, 5, 0.6f});
+  std::vector<Ray> rs;
+  for (int i = 0; i < 300; ++i) rs.push_back(Ray{Vec3f(0.1f), normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+  std::vector<Hit> hits(rs.size());
+  std::vector<Vec3f> a(rs.size()), b(rs.size());
+  Pcg32 r1(0, 0), r2(0, 0);
+  EXPECT_EQ(first.trace(rs.data(), hits.data(), rs.size(), a.data(), r1), 0u);
+  EXPECT_EQ(second.trace(rs.data(), hits.data(), rs.size(), b.data(), r2), 0u);
+  for (size_t i = 0; i < rs.size(); ++i) EXPECT_EQ(length(a[i] - b[i]), 0.0f);
 }

@@ -74,8 +74,8 @@ int scene_main(const std::vector<std::string>& argv) {
 IIF_CLI_COMMAND("scene", "make synthetic scenes (tiny, demo, large)",
                 "usage: iif scene make --out DIR [--preset tiny|demo|large] [--seed S] [--spp N] [--views N]\n"
                 "                      [--input ldr|hdr] [--K N] [--prior-version NAME] [--no-priors] [--quiet]\n"
-                "       iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal] [--set NAME=VALUE]...\n"
-                "                      (a new prior version for an existing scene; iif scene priors --help)\n\n"
+                "       iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults] [--set N=V]...\n"
+                "                      (a new prior version for an existing scene; `iif scene priors` lists its options)\n\n"
                 "Renders a procedural indoor room into the FIPT/IRIS/IIF layout (scene.obj, train/transforms.json,\n"
                 "LDR PNGs + HDR EXRs, exposure.npy, crf.npy, BaseCol/Roughness/Metallic/Emit/IndexMA ground truth)\n"
                 "with K simulated single-view priors per view under 1_single_view_prediction/<version>/.\n"

@@ -28,6 +28,18 @@ PriorSimOptions PriorSimOptions::none() {
   return o;
 }
 
+PriorSimOptions PriorSimOptions::per_sample_defaults() {
+  PriorSimOptions o;
+  o.scale_sigma = 0.5f;
+  o.channel_sigma = 0.10f;
+  o.shading_max = 0.5f;
+  o.tint_sigma = 0.1f;
+  o.view_shading_max = o.view_scale_sigma = o.view_channel_sigma = 0;
+  o.highlight_bake = o.detail_sigma = o.warp_px = o.view_tint_sigma = o.view_sample_jitter = 0;
+  o.detail_period = 6.0f;
+  return o;
+}
+
 std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& o) {
   return {
       {"scale_sigma", &o.scale_sigma, nullptr, "std of the log overall gain per (view, object, sample)"},

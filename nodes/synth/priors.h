@@ -40,13 +40,13 @@ struct PriorSimOptions {
   int K = 16;
   uint64_t seed = 0;
   // 1. per-object colour / scale error
-  float scale_sigma = 0.5f;      // std of the log of the overall gain
-  float channel_sigma = 0.10f;   // std of the per-channel log gains
+  float scale_sigma = 0.35f;     // std of the log of the overall gain (+ view_scale_sigma 0.35: 0.5 in all)
+  float channel_sigma = 0.07f;   // std of the per-channel log gains (+ view_channel_sigma 0.07)
   float offset_sigma = 0.04f;    // std of the additive per-channel offset
   // 2. baked shading
-  float shading_max = 0.5f;      // gamma ~ U(0, shading_max); 0 disables
+  float shading_max = 0.15f;     // gamma ~ U(0, shading_max) per sample (+ view_shading_max); 0 disables
   // 3. low-frequency tint
-  float tint_sigma = 0.1f;       // std of the log gain at each of tint_grid^2 control points
+  float tint_sigma = 0.03f;      // std of the log gain at each of tint_grid^2 control points (+ view tint)
   int tint_grid = 3;
   // 4. per-pixel noise
   float noise_sigma = 0.01f;
@@ -55,24 +55,28 @@ struct PriorSimOptions {
   // 6. roughness / metallic
   float rough_scale_sigma = 0.2f, rough_bias_sigma = 0.12f, rough_noise_sigma = 0.02f;
   float metal_bias_sigma = 0.08f, metal_noise_sigma = 0.02f, metal_flip_prob = 0.05f;
-  // 7. view-level errors shared by the K samples of a view (0 disables each)
-  float view_shading_max = 0.0f;     // baked shading exponent gamma_v ~ U(0, max) per view, added to
+  // 7. view-level errors shared by the K samples of a view (0 disables each). Defaults: the
+  //    calibration of docs/synthetic-data.md ("View-level errors")
+  float view_shading_max = 0.25f;    // baked shading exponent gamma_v ~ U(0, max) per view, added to
                                      // the per-sample gamma (how much shading the image misleads into albedo)
-  float view_scale_sigma = 0.0f;     // a. std of the log overall gain per (view, object)
-  float view_channel_sigma = 0.0f;   //    std of the per-channel log gains per (view, object)
-  float highlight_bake = 0.0f;       // b. fraction of the view's highlights baked into albedo
+  float view_scale_sigma = 0.35f;    // a. std of the log overall gain per (view, object)
+  float view_channel_sigma = 0.07f;  //    std of the per-channel log gains per (view, object)
+  float highlight_bake = 1.0f;       // b. fraction of the view's highlights baked into albedo
   float highlight_roughness = 0.4f;  //    glossiness weight 1 - r / this (0 at and above it)
   int highlight_radius = 6;          //    box radius (px) of the local per-object shading mean
-  float detail_sigma = 0.0f;         // c. std of the log gain of the image-space detail pattern
-  float detail_period = 6.0f;        //    its feature size in pixels (two octaves: p and p/2)
-  float warp_px = 0.0f;              //    std of the texture displacement in pixels
+  float detail_sigma = 0.025f;       // c. std of the log gain of the image-space detail pattern
+  float detail_period = 4.0f;        //    its feature size in pixels (two octaves: p and p/2)
+  float warp_px = 0.0f;              //    std of the texture displacement in pixels (off: see docs)
   float warp_period = 24.0f;         //    feature size of the displacement field in pixels
-  float view_tint_sigma = 0.0f;      // d. std of the per-view log tint at each control point
+  float view_tint_sigma = 0.05f;     // d. std of the per-view log tint at each control point
   int view_tint_grid = 3;
-  float view_sample_jitter = 0.0f;   // per-sample perturbation of every view-level effect (relative)
+  float view_sample_jitter = 0.25f;  // per-sample perturbation of every view-level effect (relative)
 
   // Every effect off: candidates are the quantised ground truth.
   static PriorSimOptions none();
+  // The defaults before the view-level errors (every error independent per sample), kept to
+  // reproduce the earlier tables of docs/results.md.
+  static PriorSimOptions per_sample_defaults();
 };
 
 // The tunable fields of PriorSimOptions by name (the node's `prior_<name>` params, the

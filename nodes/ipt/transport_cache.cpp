@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <stdexcept>
 
 #include "core/rng.h"
@@ -121,7 +124,7 @@ void cos_sin_2pi_for_test(float u, float& c, float& s) { cos_sin_2pi(u, c, s); }
 // render/brdf.h (up to the polynomial sincos), written out inline with the per-level constants
 // hoisted and the three divisions of the GGX weight merged into one: sampling was ~40% of the
 // Embree time before.
-size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+size_t cache_sample_rays_scalar(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
   const int L = int(o.levels.size());
   Pcg32 rng(o.seed, index);
   const Frame frame(cp.normal);
@@ -166,6 +169,131 @@ size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOption
   }
   return n;
 }
+
+#if defined(__SSE2__)
+namespace {
+
+// Four lanes of the scalar code above, operation for operation (same order, no FMA), so the
+// values are bit-identical to cache_sample_rays_scalar (tested); only the random numbers are
+// drawn scalar, in the same order.
+struct V3 {
+  __m128 x, y, z;
+};
+inline __m128 splat(float v) { return _mm_set1_ps(v); }
+inline V3 to_world4(const Frame& f, __m128 lx, __m128 ly, __m128 lz) {
+  // t * l.x + b * l.y + n * l.z, per component, left to right as Frame::to_world.
+  return {_mm_add_ps(_mm_add_ps(_mm_mul_ps(splat(f.t.x), lx), _mm_mul_ps(splat(f.b.x), ly)), _mm_mul_ps(splat(f.n.x), lz)),
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(splat(f.t.y), lx), _mm_mul_ps(splat(f.b.y), ly)), _mm_mul_ps(splat(f.n.y), lz)),
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(splat(f.t.z), lx), _mm_mul_ps(splat(f.b.z), ly)), _mm_mul_ps(splat(f.n.z), lz))};
+}
+inline __m128 dot4(const Vec3f& a, const V3& b) {
+  return _mm_add_ps(_mm_add_ps(_mm_mul_ps(splat(a.x), b.x), _mm_mul_ps(splat(a.y), b.y)), _mm_mul_ps(splat(a.z), b.z));
+}
+inline void cos_sin_2pi4(__m128 u, __m128& c, __m128& s) {
+  __m128 t = _mm_add_ps(_mm_mul_ps(u, splat(4.0f)), splat(0.5f));
+  __m128i q = _mm_cvttps_epi32(t);
+  __m128 a = _mm_mul_ps(_mm_sub_ps(_mm_sub_ps(t, _mm_cvtepi32_ps(q)), splat(0.5f)), splat(1.57079632679f));
+  __m128 a2 = _mm_mul_ps(a, a);
+  __m128 sa = _mm_mul_ps(
+      a, _mm_add_ps(splat(1.0f),
+                    _mm_mul_ps(a2, _mm_add_ps(splat(-1.0f / 6),
+                                              _mm_mul_ps(a2, _mm_add_ps(splat(1.0f / 120), _mm_mul_ps(a2, splat(-1.0f / 5040))))))));
+  __m128 ca = _mm_add_ps(
+      splat(1.0f),
+      _mm_mul_ps(a2, _mm_add_ps(splat(-0.5f),
+                                _mm_mul_ps(a2, _mm_add_ps(splat(1.0f / 24),
+                                                          _mm_mul_ps(a2, _mm_add_ps(splat(-1.0f / 720),
+                                                                                    _mm_mul_ps(a2, splat(1.0f / 40320)))))))));
+  const __m128i one = _mm_set1_epi32(1), two = _mm_set1_epi32(2);
+  __m128 odd = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(q, one), one));
+  __m128 x = _mm_or_ps(_mm_and_ps(odd, sa), _mm_andnot_ps(odd, ca));
+  __m128 y = _mm_or_ps(_mm_and_ps(odd, ca), _mm_andnot_ps(odd, sa));
+  __m128i xs = _mm_slli_epi32(_mm_and_si128(_mm_add_epi32(q, one), two), 30);
+  __m128i ys = _mm_slli_epi32(_mm_and_si128(q, two), 30);
+  c = _mm_xor_ps(x, _mm_castsi128_ps(xs));
+  s = _mm_xor_ps(y, _mm_castsi128_ps(ys));
+}
+
+}  // namespace
+
+size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+  const int L = int(o.levels.size());
+  Pcg32 rng(o.seed, index);
+  const Frame frame(cp.normal);
+  size_t n = 0;
+  alignas(16) float u1[4], u2[4], dx[4], dy[4], dz[4], w0[4], w1[4];
+  const __m128 zero = _mm_setzero_ps(), onev = splat(1.0f);
+  for (int s = 0; s < o.diffuse_spp; s += 4) {
+    const int m = std::min(4, o.diffuse_spp - s);
+    for (int k = 0; k < 4; ++k) {
+      u1[k] = k < m ? rng.uniform() : 0.5f;
+      u2[k] = k < m ? rng.uniform() : 0.5f;
+    }
+    __m128 U1 = _mm_load_ps(u1), c, sn;
+    cos_sin_2pi4(_mm_load_ps(u2), c, sn);
+    __m128 r = _mm_sqrt_ps(U1);
+    V3 d = to_world4(frame, _mm_mul_ps(r, c), _mm_mul_ps(r, sn), _mm_sqrt_ps(_mm_max_ps(zero, _mm_sub_ps(onev, U1))));
+    _mm_store_ps(dx, d.x);
+    _mm_store_ps(dy, d.y);
+    _mm_store_ps(dz, d.z);
+    for (int k = 0; k < m; ++k) out[n++] = CacheSampleRay{Vec3f(dx[k], dy[k], dz[k]), 1.0f, 0.0f, 0};
+  }
+  const float nv = dot(cp.normal, cp.wo);
+  for (int l = 0; l < L; ++l) {
+    if (!cp.specular && l != L - 1) continue;
+    const float rough = std::clamp(std::isfinite(o.levels[l]) ? o.levels[l] : 1.0f, 0.02f, 1.0f);  // as brdf.cpp
+    const float a2 = rough * rough * rough * rough;
+    const float k = (rough + 1.0f) * (rough + 1.0f) * 0.125f;
+    const float g1v = nv > 0 ? nv / (nv * (1.0f - k) + k) : 0.0f;
+    const int spp = o.level_spp[l];
+    if (nv <= 0) {  // nothing traced, but the stream advances as in the scalar code
+      for (int s = 0; s < spp; ++s) rng.uniform(), rng.uniform();
+      continue;
+    }
+    const __m128 A2m1 = splat(a2 - 1.0f), K = splat(k), OneMinusK = splat(1.0f - k), G1V = splat(g1v), NV = splat(nv);
+    for (int s = 0; s < spp; s += 4) {
+      const int m = std::min(4, spp - s);
+      for (int q = 0; q < 4; ++q) {
+        u1[q] = q < m ? rng.uniform() : 0.5f;
+        u2[q] = q < m ? rng.uniform() : 0.5f;
+      }
+      __m128 U1 = _mm_load_ps(u1);
+      __m128 cos2 = _mm_div_ps(_mm_sub_ps(onev, U1), _mm_add_ps(onev, _mm_mul_ps(A2m1, U1)));
+      __m128 cos_t = _mm_sqrt_ps(_mm_max_ps(zero, cos2)), sin_t = _mm_sqrt_ps(_mm_max_ps(zero, _mm_sub_ps(onev, cos2)));
+      __m128 c, sn;
+      cos_sin_2pi4(_mm_load_ps(u2), c, sn);
+      V3 h = to_world4(frame, _mm_mul_ps(sin_t, c), _mm_mul_ps(sin_t, sn), cos_t);
+      __m128 vh = dot4(cp.wo, h);
+      // wi = h * (2 vh) - wo
+      __m128 two_vh = _mm_mul_ps(splat(2.0f), vh);
+      V3 wi{_mm_sub_ps(_mm_mul_ps(h.x, two_vh), splat(cp.wo.x)), _mm_sub_ps(_mm_mul_ps(h.y, two_vh), splat(cp.wo.y)),
+            _mm_sub_ps(_mm_mul_ps(h.z, two_vh), splat(cp.wo.z))};
+      __m128 nl = dot4(cp.normal, wi), nh = dot4(cp.normal, h);
+      int valid = _mm_movemask_ps(_mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(vh, zero), _mm_cmpgt_ps(nl, zero)), _mm_cmpgt_ps(nh, zero)));
+      valid &= (1 << m) - 1;
+      if (!valid) continue;
+      // w = nl * g1v * vh / ((nl * (1 - k) + k) * nv * nh)
+      __m128 num = _mm_mul_ps(_mm_mul_ps(nl, G1V), vh);
+      __m128 den = _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_mul_ps(nl, OneMinusK), K), NV), nh);
+      __m128 w = _mm_div_ps(num, den);
+      __m128 mm = _mm_sub_ps(onev, vh), mm2 = _mm_mul_ps(mm, mm);
+      __m128 f = _mm_mul_ps(_mm_mul_ps(mm2, mm2), mm);
+      _mm_store_ps(w0, _mm_mul_ps(w, _mm_sub_ps(onev, f)));
+      _mm_store_ps(w1, _mm_mul_ps(w, f));
+      _mm_store_ps(dx, wi.x);
+      _mm_store_ps(dy, wi.y);
+      _mm_store_ps(dz, wi.z);
+      for (int q = 0; q < m; ++q)
+        if (valid & (1 << q)) out[n++] = CacheSampleRay{Vec3f(dx[q], dy[q], dz[q]), w0[q], w1[q], 1 + l};
+    }
+  }
+  return n;
+}
+#else
+size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+  return cache_sample_rays_scalar(cp, index, o, out);
+}
+#endif
 
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float eps,

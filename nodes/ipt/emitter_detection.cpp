@@ -1,5 +1,7 @@
 #include "ipt/emitter_detection.h"
 
+#include <algorithm>
+
 #include "ipt/surface_light_field.h"
 
 namespace iif::ipt {
@@ -48,6 +50,40 @@ DetectedEmitters detect_emitters(const Scene& scene, const TriangleObservations&
     }
   }
   return d;
+}
+
+std::vector<uint32_t> grow_unobserved(const Scene& scene, const TriangleObservations& obs,
+                                      const std::vector<uint32_t>& emitters) {
+  // Breadth-first flood fill over vertex -> triangle incidence.
+  const Mesh& mesh = scene.mesh;
+  const size_t T = mesh.triangles.size();
+  std::vector<std::vector<uint32_t>> at_vertex(mesh.positions.size());
+  for (size_t t = 0; t < T; ++t)
+    for (uint32_t v : mesh.triangles[t])
+      if (v < at_vertex.size()) at_vertex[v].push_back(uint32_t(t));
+  std::vector<uint8_t> in(T, 0);
+  std::vector<uint32_t> queue;
+  for (uint32_t t : emitters)
+    if (t < T && !in[t]) {
+      in[t] = 1;
+      queue.push_back(t);
+    }
+  auto object_of = [&](size_t t) { return t < mesh.object_id.size() ? mesh.object_id[t] : -1; };
+  std::vector<uint32_t> grown;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const uint32_t t = queue[q];
+    for (uint32_t v : mesh.triangles[t]) {
+      if (v >= at_vertex.size()) continue;
+      for (uint32_t n : at_vertex[v]) {
+        if (in[n] || n >= obs.count.size() || obs.count[n] != 0 || object_of(n) != object_of(t)) continue;
+        in[n] = 1;
+        queue.push_back(n);
+        grown.push_back(n);
+      }
+    }
+  }
+  std::sort(grown.begin(), grown.end());
+  return grown;
 }
 
 }  // namespace iif::ipt

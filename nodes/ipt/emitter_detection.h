@@ -1,6 +1,15 @@
 // Emitter detection (METHOD §5): per triangle, the mean of the pixels whose centre ray hits it.
 // LDR: a triangle emits when the maximum channel of its mean pixel value exceeds 0.99
 // (saturated). HDR: when the maximum channel of its mean radiance exceeds a threshold.
+// Growing (grow_unobserved): a triangle no training view sees at a pixel centre cannot be
+// detected from its pixels, yet it may emit: the top cap and the wall-facing sides of the demo's
+// floor-lamp shade (27 of its 64 triangles) light the ceiling and the wall. The unobserved
+// triangles that share a vertex with an emitter of the same object (transitively, through other
+// unobserved triangles) are candidates; the lighting solve finds their emission from the light
+// they throw on what the views do see, and prunes them when it is none. The lighting node grows
+// from the emitters that survived the first solve's pruning, not from every saturated triangle:
+// saturated highlights and brightly lit diffuse faces (the demo's chair seat) are detected too,
+// and growing from them added 105 triangles whose NEE samples diluted the real lights'.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -31,5 +40,10 @@ struct DetectedEmitters {
 };
 
 DetectedEmitters detect_emitters(const Scene& scene, const TriangleObservations& obs, const DetectionOptions& o);
+
+// The unobserved triangles (count 0 in obs) reachable from `emitters` through shared vertices
+// within one object (see above), ascending; none of `emitters` itself.
+std::vector<uint32_t> grow_unobserved(const Scene& scene, const TriangleObservations& obs,
+                                      const std::vector<uint32_t>& emitters);
 
 }  // namespace iif::ipt

@@ -62,3 +62,26 @@ TEST(EmitterDetection, HdrUsesTheRadianceThreshold) {
   EXPECT_EQ(d.triangles[0], 1u);
   EXPECT_FLOAT_EQ(d.initial_radiance[0].y, 12.0f);
 }
+
+// Growing: unobserved triangles of the detected emitter's object that share a vertex with it
+// (also through another unobserved one) join; an observed unsaturated neighbour, an unobserved
+// triangle of another object and an unobserved triangle that touches nothing detected do not.
+TEST(EmitterDetection, GrowsIntoUnobservedNeighboursOfTheSameObject) {
+  Fixture f(true, 1.0f, 0.5f);  // triangle 0 saturated (pixels 0-1), triangle 1 dim (pixels 2-3)
+  Mesh& m = f.scene.mesh;
+  // Vertices 0..8; triangle 0 = {0,1,2}, 1 = {0,2,1} as in the fixture (object a, b).
+  for (int i = 0; i < 6; ++i) m.positions.push_back(Vec3f(float(i), 1, 0));
+  m.triangles.push_back({2, 3, 4});  // 2: object a, shares vertex 2 with triangle 0, unobserved -> grown
+  m.triangles.push_back({4, 5, 6});  // 3: object a, touches only triangle 2 -> grown transitively
+  m.triangles.push_back({1, 7, 8});  // 4: object b, shares vertex 1 with triangle 0 -> not (other object)
+  m.triangles.push_back({7, 8, 5});  // 5: object c -> not
+  m.object_id = {0, 1, 0, 0, 1, 2};
+  m.object_names = {"a", "b", "c"};
+  auto obs = observe_triangles(f.scene, f.gb, MonotoneCrf::gamma(2.2f));
+  auto d = detect_emitters(f.scene, obs, DetectionOptions{});
+  ASSERT_EQ(d.triangles, std::vector<uint32_t>{0u});
+  EXPECT_EQ(grow_unobserved(f.scene, obs, d.triangles), (std::vector<uint32_t>{2u, 3u}));
+  // From an observed non-emitter of object b nothing unobserved of b is reachable but triangle 4.
+  EXPECT_EQ(grow_unobserved(f.scene, obs, {1u}), std::vector<uint32_t>{4u});
+  EXPECT_TRUE(grow_unobserved(f.scene, obs, {}).empty());
+}

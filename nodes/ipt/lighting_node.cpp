@@ -2,7 +2,8 @@
 // -----------------------------------------------------------------------------------------
 // Detection: per triangle the mean of the pixels whose centre ray hits it; an emitter when the
 // maximum channel exceeds `ldr_threshold` (0.99, saturated) for LDR input, or `hdr_threshold`
-// (radiance) for HDR input. Solve: one RGB emission per emitter triangle, Le = max(theta, 0),
+// (radiance) for HDR input; with `grow_unobserved`, triangles no view sees that touch a detected
+// emitter of the same object join (ipt/emitter_detection.h). Solve: one RGB emission per emitter triangle, Le = max(theta, 0),
 // double-sided, with the materials frozen at the field's base means (identity per-object
 // transforms). Each training pixel is rendered with one bounce (NEE on the emitters + BRDF
 // sampling, power-heuristic MIS; a BRDF ray hitting a non-emitter returns the SLF value and
@@ -16,12 +17,14 @@
 // are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the
 // strongest; the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
 //
-// Parameters: method, spp (128), ldr_threshold, hdr_threshold, prune_fraction (0.05),
+// Parameters: method, spp (128), ldr_threshold, hdr_threshold, grow_unobserved, prune_fraction (0.05),
 //   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
 //   gamma (LDR response guess without camera_response), compare.
-// Metrics: emitters_detected, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
+// Metrics: emitters_detected, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare).
+#include <algorithm>
 #include <chrono>
+#include <map>
 
 #include "iif/registry.h"
 #include "ipt/emitter_detection.h"
@@ -36,7 +39,7 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 4, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 6, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -47,6 +50,8 @@ NodeDef make_lighting_node() {
       .param_int("spp", 128, 1, 65536, "one-bounce samples per training pixel")
       .param_float("ldr_threshold", 0.99, 0, 1, "LDR: a triangle emits when its mean pixel max channel exceeds this")
       .param_float("hdr_threshold", 1.0, 0, 1e9, "HDR: a triangle emits when its mean radiance max channel exceeds this")
+      .param_bool("grow_unobserved", true,
+                  "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
       .param_float("prune_fraction", 0.05, 0, 1, "prune emitters below this fraction of the strongest")
       .param_int("iterations", 300, 1, 100000, "iterative method: Adam steps")
       .param_float("learning_rate", 0.05, 1e-6, 10, "iterative method: Adam step, relative to the initial emission")
@@ -84,65 +89,132 @@ NodeDef make_lighting_node() {
       return;
     }
 
-    auto t0 = Clock::now();
     auto sel = select_training_pixels(*g, int(ctx.param<int64_t>("pixel_stride")),
                                       size_t(ctx.param<int64_t>("max_pixels")));
     auto pts = make_shading_points(*scene, *g, sel, field.get());
     RayScene rays(scene->mesh);
-    EmitterGeometry em(scene->mesh, det.triangles);
     const int spp = int(ctx.param<int64_t>("spp"));
-    ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels");
-    TransportMatrix T = build_transport(rays, em, *slf, pts, spp, ctx.seed());
-    ctx.metric("seconds_transport", since(t0));
-    ctx.metric("pixels", double(pts.size()));
-    ctx.metric("rays", double(pts.size()) * spp * 2);  // NEE shadow ray + BRDF ray per sample
-    ctx.check_cancelled();
-
-    auto sig = emitter_signal(T);
-    std::vector<uint8_t> active(det.triangles.size(), 0);
-    size_t no_signal = 0;
-    for (size_t e = 0; e < active.size(); ++e) {
-      active[e] = sig[e] > 0;
-      no_signal += !active[e];
-    }
     const std::string method = ctx.param<std::string>("method");
-    auto solve = [&](const std::string& m, const std::vector<uint8_t>& act, const std::vector<Vec3f>& init) {
-      return m == "linear" ? solve_linear(T, pts, lo, act) : solve_iterative(T, pts, lo, act, init);
+    const float prune_fraction = float(ctx.param<double>("prune_fraction"));
+    double seconds_transport = 0, seconds_solve = 0, rays_traced = 0;
+    size_t no_signal = 0, dim = 0;
+
+    // One round: transport of the candidate set, solve, prune ("no signal", then dim), re-solve.
+    struct Round {
+      std::vector<uint32_t> triangles;
+      std::vector<Vec3f> le;
+      std::vector<uint8_t> active;
+      TransportMatrix T;
     };
-    if (ctx.param<bool>("compare")) {
-      for (std::string m : {"linear", "iterative"}) {
-        auto t = Clock::now();
-        auto le = solve(m, active, det.initial_radiance);
-        ctx.metric(m + "_seconds", since(t));
-        ctx.metric(m + "_loss", lighting_loss(T, pts, le, lo));
+    auto run_round = [&](std::vector<uint32_t> tris, const std::vector<Vec3f>& init, bool compare) {
+      Round r;
+      r.triangles = std::move(tris);
+      auto t0 = Clock::now();
+      EmitterGeometry em(scene->mesh, r.triangles);
+      ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels, " + std::to_string(r.triangles.size()) +
+                             " emitter candidates");
+      r.T = build_transport(rays, em, *slf, pts, spp, ctx.seed());
+      seconds_transport += since(t0);
+      rays_traced += double(pts.size()) * spp * 2;  // NEE shadow ray + BRDF ray per sample
+      ctx.check_cancelled();
+      auto sig = emitter_signal(r.T);
+      r.active.assign(r.triangles.size(), 0);
+      for (size_t e = 0; e < r.active.size(); ++e) {
+        r.active[e] = sig[e] > 0;
+        no_signal += !r.active[e];
+      }
+      auto solve = [&](const std::string& m, const std::vector<uint8_t>& act, const std::vector<Vec3f>& start) {
+        return m == "linear" ? solve_linear(r.T, pts, lo, act) : solve_iterative(r.T, pts, lo, act, start);
+      };
+      if (compare) {
+        for (std::string m : {"linear", "iterative"}) {
+          auto t = Clock::now();
+          auto le = solve(m, r.active, init);
+          ctx.metric(m + "_seconds", since(t));
+          ctx.metric(m + "_loss", lighting_loss(r.T, pts, le, lo));
+        }
+      }
+      auto t1 = Clock::now();
+      r.le = solve(method, r.active, init);
+      float strongest = 0;
+      for (const Vec3f& l : r.le) strongest = std::max(strongest, max_component(l));
+      const float cut = prune_fraction * strongest;
+      size_t pruned = 0;
+      for (size_t e = 0; e < r.le.size(); ++e)
+        if (r.active[e] && !(max_component(r.le[e]) >= cut && max_component(r.le[e]) > 0)) {
+          r.active[e] = 0;
+          ++pruned;
+        }
+      if (pruned) r.le = solve(method, r.active, r.le);  // re-solve without the pruned ones
+      dim += pruned;
+      seconds_solve += since(t1);
+      return r;
+    };
+
+    Round r = run_round(det.triangles, det.initial_radiance, ctx.param<bool>("compare"));
+    std::vector<uint32_t> pruned;
+    size_t grown_kept = 0;
+    if (ctx.param<bool>("grow_unobserved")) {
+      // Grow from the survivors of the first round (emitter_detection.h says why not from all).
+      std::vector<uint32_t> kept;
+      std::vector<Vec3f> kept_le;
+      for (size_t e = 0; e < r.triangles.size(); ++e) {
+        if (r.active[e]) {
+          kept.push_back(r.triangles[e]);
+          kept_le.push_back(r.le[e]);
+        } else {
+          pruned.push_back(r.triangles[e]);
+        }
+      }
+      auto grown = grow_unobserved(*scene, obs, kept);
+      ctx.metric("emitters_grown", double(grown.size()));
+      if (!grown.empty()) {
+        // Second round over kept + grown (ascending), starting from the kept emission and, for the
+        // grown triangles, the kept triangles' mean of their own object.
+        std::vector<uint32_t> tris;
+        std::vector<Vec3f> init;
+        std::map<int32_t, std::pair<Vec3f, int>> object_mean;
+        for (size_t i = 0; i < kept.size(); ++i) {
+          auto& m = object_mean[scene->mesh.object_id[kept[i]]];
+          m.first += kept_le[i];
+          m.second++;
+        }
+        size_t a = 0, b = 0;
+        while (a < kept.size() || b < grown.size()) {
+          if (b >= grown.size() || (a < kept.size() && kept[a] < grown[b])) {
+            tris.push_back(kept[a]);
+            init.push_back(kept_le[a++]);
+          } else {
+            const auto& m = object_mean[scene->mesh.object_id[grown[b]]];
+            tris.push_back(grown[b++]);
+            init.push_back(m.second ? m.first / float(m.second) : Vec3f(0));
+          }
+        }
+        r = run_round(std::move(tris), init, false);
+        for (size_t e = 0; e < r.triangles.size(); ++e)
+          grown_kept += r.active[e] && std::binary_search(grown.begin(), grown.end(), r.triangles[e]);
       }
     }
-    auto t1 = Clock::now();
-    auto le = solve(method, active, det.initial_radiance);
-    float strongest = 0;
-    for (size_t e = 0; e < le.size(); ++e) strongest = std::max(strongest, max_component(le[e]));
-    size_t dim = 0;
-    const float cut = float(ctx.param<double>("prune_fraction")) * strongest;
-    for (size_t e = 0; e < le.size(); ++e)
-      if (active[e] && !(max_component(le[e]) >= cut && max_component(le[e]) > 0)) {
-        active[e] = 0;
-        ++dim;
-      }
-    if (dim) le = solve(method, active, le);  // re-solve without the pruned ones
-    ctx.metric("seconds_solve", since(t1));
-    for (size_t e = 0; e < le.size(); ++e) {
-      if (active[e]) {
-        out->emitters.triangles.push_back(det.triangles[e]);
-        out->emitters.radiance.push_back(le[e]);
+    for (size_t e = 0; e < r.triangles.size(); ++e) {
+      if (r.active[e]) {
+        out->emitters.triangles.push_back(r.triangles[e]);
+        out->emitters.radiance.push_back(r.le[e]);
       } else {
-        out->pruned.push_back(det.triangles[e]);
+        pruned.push_back(r.triangles[e]);
       }
     }
+    std::sort(pruned.begin(), pruned.end());
+    out->pruned = std::move(pruned);
+    ctx.metric("seconds_transport", seconds_transport);
+    ctx.metric("seconds_solve", seconds_solve);
+    ctx.metric("pixels", double(pts.size()));
+    ctx.metric("rays", rays_traced);
     ctx.metric("emitters_kept", double(out->emitters.triangles.size()));
+    ctx.metric("emitters_grown_kept", double(grown_kept));
     ctx.metric("pruned_no_signal", double(no_signal));
     ctx.metric("pruned_dim", double(dim));
-    ctx.metric("loss", lighting_loss(T, pts, le, lo));
-    if (no_signal) ctx.info(std::to_string(no_signal) + " detected emitters receive no signal from any training pixel: pruned");
+    ctx.metric("loss", lighting_loss(r.T, pts, r.le, lo));
+    if (no_signal) ctx.info(std::to_string(no_signal) + " emitter candidates receive no signal from any training pixel: pruned");
     ctx.output("emitters", out);
   };
   return def;

@@ -388,7 +388,7 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
   std::sort(objects.begin(), objects.end());
   objects.erase(std::unique(objects.begin(), objects.end()), objects.end());
 
-  // View-level errors: drawn once per view, shared by every sample (7a-d).
+  // View-level errors: drawn once per view, shared by every sample (7a-e).
   const int v = in.view_index;
   const float J = o.view_sample_jitter;
   std::map<int32_t, ViewObjectError> view_err;

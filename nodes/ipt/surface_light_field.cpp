@@ -2,6 +2,8 @@
 
 #include "ipt/transport_cache.h"  // half conversion
 
+#include <Imath/half.h>
+
 #include <algorithm>
 #include <numeric>
 #include <stdexcept>
@@ -202,7 +204,8 @@ void SurfaceLightField::lookup_many(const Vec3f* p, size_t n, Vec3f* out) const 
       while (uint32_t k = table_[slot].key_plus_1) {
         if (k == want) {
           const Slot& e = table_[slot];
-          o = Vec3f(half_to_float(e.rgb[0]), half_to_float(e.rgb[1]), half_to_float(e.rgb[2]));
+          // imath's inline conversion (what half_to_float calls), not a call into another file.
+          o = Vec3f(imath_half_to_float(e.rgb[0]), imath_half_to_float(e.rgb[1]), imath_half_to_float(e.rgb[2]));
           break;
         }
         slot = (slot + 1) & mask;

@@ -219,7 +219,7 @@ int demo_main(const std::vector<std::string>& argv) {
     // The demo scene has ~1/67 of a published scene's training rays: distribution matching uses
     // the budget scaled to it (docs/fusion-training.md, "demo set"), not the published defaults.
     for (const char* s : {"fuse.batch=16384", "fuse.tau_interval=5", "fuse.epochs=6", "fuse.log2_table=19",
-                          "fuse.levels=16", "fuse.per_level_scale=1.5"})
+                          "fuse.levels=16", "fuse.per_level_scale=1.5", "fuse.footprint_samples=4"})
       run.sets.push_back(s);
   }
   for (const auto& s : p.values("--set")) run.sets.push_back(s);

@@ -75,9 +75,11 @@ TEST(NgpMatchNode, TrainsAndPublishes) {
   const NodeDef* def = reg.find_node("fusion.ngp_match");
   ASSERT_NE(def, nullptr);
   Inputs in = make_inputs(3);
-  for (const char* mode : {"jittered", "centre"}) {
+  // Both ray modes, and jittered rays with the footprint-averaged prediction (4 sub-rays).
+  for (const auto& [mode, footprint] : {std::pair{"jittered", 1}, {"centre", 1}, {"jittered", 4}}) {
     nlohmann::json p = kSmall;
     p["rays"] = mode;
+    p["footprint_samples"] = footprint;
     auto r = testing::run_node(*def, p,
                                {{"scene", in.scene}, {"gbuffers", in.gbufs}, {"candidates", in.cands}, {"segments", in.segs}});
     auto field = r.output_as<MaterialField>("field");

@@ -6,12 +6,12 @@
 // the emitters. "Raw" traces exactly the cache's rays (cache_sample_rays, generated before the
 // clock starts) and does nothing else, through each Embree path that fits them:
 // rtcIntersect1 per ray, rtcIntersect16 packets of one point's consecutive rays, and the
-// rtcIntersect1M stream of one point's rays, on a plain scene (Embree's default build, no
-// robust flag) and on one with the flags RayScene uses (robust, high quality). The baseline of
-// the ratio is the fastest of all of them. All on every thread with TBB, best of `repeats`.
+// rtcIntersect1M stream of one point's rays, on three builds of the scene: Embree's defaults;
+// high build quality without the robust flag (what the cache's RayScene(mesh, false) builds);
+// robust + high quality (RayScene's default). The baseline of the ratio is the fastest of all. All on every thread with TBB, best of `repeats`.
 // Both wall-clock and process-CPU rates are printed (the CPU rate is steadier on a shared host).
 //
-// Usage: ipt_cache_bench [points=4096] [repeats=3]
+// Usage: ipt_cache_bench [points=4096] [repeats=3] [scene folder]
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
@@ -30,6 +30,7 @@
 #include "render/brdf.h"
 #include "render/ray_scene.h"
 #include "render/test_meshes.h"
+#include "scene/fipt_loader.h"
 
 using namespace iif;
 using namespace iif::ipt;
@@ -61,11 +62,13 @@ Rate measure(int repeats, uint64_t rays, const std::function<void()>& body) {
   return r;
 }
 
-RTCScene make_scene(RTCDevice dev, const Mesh& mesh, bool robust) {
+// config 0: Embree's defaults; 1: high build quality (the transport cache's RayScene(mesh, false));
+// 2: robust + high quality (RayScene's default, the rest of the pipeline).
+RTCScene make_scene(RTCDevice dev, const Mesh& mesh, int config) {
   RTCScene sc = rtcNewScene(dev);
   RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  if (robust) {
-    rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+  if (config == 2) rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+  if (config >= 1) {
     rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_HIGH);
     rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
   }
@@ -132,9 +135,20 @@ uint32_t trace_raw(RTCScene sc, int mode, const Vec3f& org, const Vec3f* dir, si
 int main(int argc, char** argv) {
   const int n_points = argc > 1 ? std::atoi(argv[1]) : 4096;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
-  Mesh mesh = test_meshes::make_room(12);
-  RayScene rays(mesh);
-  Camera cam = test_meshes::look_at({0.5f, -0.8f, -3.5f}, {0, 0.8f, 1}, {0, -1, 0}, 160, 120, 1.2f);
+  // Optional third argument: a scene folder (FIPT layout, e.g. the demo scene): its mesh, its first
+  // view's camera, emitters = objects named *panel* or *lamp*. Default: the procedural room.
+  std::shared_ptr<Scene> loaded;
+  if (argc > 3) {
+    scene::LoadOptions lo;
+    lo.max_views = 1;
+    lo.load_truth = false;
+    scene::LoadReport rep;
+    loaded = scene::load_fipt(argv[3], lo, rep);
+  }
+  Mesh mesh = loaded ? loaded->mesh : test_meshes::make_room(12);
+  RayScene rays(mesh, /*robust=*/false);  // as ipt.transport_cache builds it
+  Camera cam = loaded ? loaded->views[0].camera
+                      : test_meshes::look_at({0.5f, -0.8f, -3.5f}, {0, 0.8f, 1}, {0, -1, 0}, 160, 120, 1.2f);
 
   std::vector<CachePoint> pts;
   std::vector<Vec3f> slf_p, slf_r;
@@ -154,8 +168,10 @@ int main(int argc, char** argv) {
     }
   // SLF over the whole room: also fill it from random rays so most secondary hits find a voxel.
   Pcg32 rng(1, 2);
+  const Vec3f blo = rays.bounds_min(), bext = rays.bounds_max() - rays.bounds_min();
   for (int i = 0; i < 400000; ++i) {
-    Vec3f o{rng.uniform() * 5 - 2.5f, rng.uniform() * 2 - 1, rng.uniform() * 7 - 3.5f};
+    Vec3f o = loaded ? blo + Vec3f(rng.uniform() * bext.x, rng.uniform() * bext.y, rng.uniform() * bext.z)
+                     : Vec3f{rng.uniform() * 5 - 2.5f, rng.uniform() * 2 - 1, rng.uniform() * 7 - 3.5f};
     Vec3f d = normalize(Vec3f(rng.normal(), rng.normal(), rng.normal()));
     Hit h = rays.intersect(Ray{o, d});
     if (h.valid) {
@@ -167,8 +183,11 @@ int main(int argc, char** argv) {
   float size = max_component(hi - lo) * 1.02f;
   auto slf = SurfaceLightField::from_points(slf_p, slf_r, 256, lo - Vec3f(0.01f * size), size);
   std::vector<uint32_t> tris;
-  for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    if (mesh.object_id[t] == 1) tris.push_back(t);
+  for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const std::string& name = mesh.object_names[size_t(mesh.object_id[t])];
+    if (loaded ? name.find("panel") != std::string::npos || name.find("lamp") != std::string::npos : mesh.object_id[t] == 1)
+      tris.push_back(t);
+  }
   EmitterGeometry em(mesh, tris);
   std::vector<Vec3f> le(tris.size(), Vec3f(10));
   IncidentLight li(rays, em, le, *slf);
@@ -194,7 +213,7 @@ int main(int argc, char** argv) {
   if (dirs.size() != nrays) std::fprintf(stderr, "warning: %zu raw rays vs %llu cache rays\n", dirs.size(), (unsigned long long)nrays);
 
   RTCDevice dev = rtcNewDevice(nullptr);
-  RTCScene scenes[2] = {make_scene(dev, mesh, false), make_scene(dev, mesh, true)};
+  RTCScene scenes[3] = {make_scene(dev, mesh, 0), make_scene(dev, mesh, 1), make_scene(dev, mesh, 2)};
   struct Path {
     std::string name;
     std::function<void()> run;
@@ -203,11 +222,12 @@ int main(int argc, char** argv) {
   std::vector<Path> paths;
   paths.push_back({"transport cache (integrate_cache)", [&] { integrate_cache(li, em, le, sub, o, eps, out); }, {}});
   std::vector<uint32_t> hits(sub.size());
-  for (int robust = 0; robust < 2; ++robust)
+  const char* config_name[3] = {", default build", ", high quality (the cache's scene)", ", robust + high quality"};
+  for (int config = 0; config < 3; ++config)
     for (int mode : {1, 16, 0}) {
       std::string name = std::string(mode == 1 ? "rtcIntersect1" : mode == 16 ? "rtcIntersect16 packets" : "rtcIntersect1M stream") +
-                         (robust ? ", robust + high quality" : ", default build");
-      RTCScene sc = scenes[robust];
+                         config_name[config];
+      RTCScene sc = scenes[config];
       paths.push_back({"raw " + name, [&, sc, mode] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, sub.size(), 16), [&](const tbb::blocked_range<size_t>& br) {
           FtzDazScope ftz;
@@ -234,7 +254,7 @@ int main(int argc, char** argv) {
     if (i > 0 && paths[i].rate.cpu > best.cpu) best = paths[i].rate, best_name = paths[i].name.substr(4);
   }
   const Rate cache = paths[0].rate;
-  std::printf("\nroom (%zu tris), %zu points, %.1f rays/point; baseline = fastest raw path (%s)\n", mesh.triangles.size(),
+  std::printf("\n%s (%zu tris), %zu points, %.1f rays/point; baseline = fastest raw path (%s)\n", loaded ? argv[3] : "room", mesh.triangles.size(),
               sub.size(), double(nrays) / double(sub.size()), best_name.c_str());
   std::printf("raw / cache: %.2f (wall), %.2f (CPU)   target <= 2\n", best.wall / cache.wall, best.cpu / cache.cpu);
   return 0;

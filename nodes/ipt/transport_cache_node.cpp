@@ -127,7 +127,9 @@ NodeDef make_transport_cache_node() {
                " objects are diffuse in the fused field: only their roughness-1 specular level is traced (" +
                std::to_string(saved) + " rays saved)");
 
-    RayScene rays(scene->mesh);
+    // Without Embree's robust flag: 1.2-1.4x faster traversal; a rare miss exactly on a shared
+    // edge costs one Monte-Carlo sample (docs/benchmarks.md).
+    RayScene rays(scene->mesh, /*robust=*/false);
     EmitterGeometry em(scene->mesh, emitters->emitters.triangles);
     auto path_field = ctx.input_as<MaterialField>("path_materials");
     std::unique_ptr<BakedMaterials> baked;

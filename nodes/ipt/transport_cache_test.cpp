@@ -359,3 +359,27 @@ TEST(TransportCache, SimdSamplerIsBitIdenticalToScalar) {
     }
   }
 }
+
+// The cache node traces on a RayScene without Embree's robust flag: the same integrals, up to a
+// rare edge hit (statistically identical; here nearly bit-identical).
+TEST(TransportCache, NonRobustSceneGivesTheSameCache) {
+  Mesh mesh = test_meshes::make_room(6);
+  RayScene robust(mesh), fast(mesh, false);
+  std::vector<uint32_t> tris;
+  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
+    if (mesh.object_id[i] == 1) tris.push_back(i);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  auto slf = SurfaceLightField::from_points({{0, 0, 0}}, {{0.7f, 0.7f, 0.7f}}, 1, Vec3f(-5), 10);
+  IncidentLight a(robust, em, le, *slf), b(fast, em, le, *slf);
+  auto pts = floor_points(robust, Vec3f(0.3f, -1.0f, -2.0f), 12);
+  CacheOptions o;
+  std::vector<float> va, vb;
+  uint64_t ra = integrate_cache(a, em, le, pts, o, robust.scene_epsilon(), va);
+  uint64_t rb = integrate_cache(b, em, le, pts, o, fast.scene_epsilon(), vb);
+  EXPECT_EQ(ra, rb);
+  double diff = 0, sum = 0;
+  for (size_t i = 0; i < va.size(); ++i) diff += std::abs(va[i] - vb[i]), sum += std::abs(va[i]);
+  EXPECT_GT(sum, 0);
+  EXPECT_LT(diff / sum, 1e-3);
+}

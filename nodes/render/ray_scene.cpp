@@ -57,7 +57,9 @@ struct RayScene::Impl {
   }
 };
 
-RayScene::RayScene(const Mesh& mesh) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
+RayScene::RayScene(const Mesh& mesh) : RayScene(mesh, true) {}
+
+RayScene::RayScene(const Mesh& mesh, bool robust) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
   if (mesh.triangles.empty() || mesh.positions.empty()) throw std::invalid_argument("RayScene: the mesh is empty");
   for (const auto& t : mesh.triangles)
     for (uint32_t i : t)
@@ -82,7 +84,7 @@ RayScene::RayScene(const Mesh& mesh) : impl_(std::make_unique<Impl>()), mesh_(me
   if (!im.device) throw std::runtime_error("Embree: rtcNewDevice failed (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(im.device, embree_error, nullptr);
   im.scene = rtcNewScene(im.device);
-  rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
+  if (robust) rtcSetSceneFlags(im.scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(im.scene, RTC_BUILD_QUALITY_HIGH);
 
   RTCGeometry geom = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_TRIANGLE);

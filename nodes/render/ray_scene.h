@@ -38,6 +38,10 @@ class FtzDazScope {
 class RayScene {
  public:
   explicit RayScene(const Mesh& mesh);  // throws on an empty mesh
+  // robust = false builds without RTC_SCENE_FLAG_ROBUST: Embree's faster traversal, which may
+  // rarely miss a hit exactly on a shared edge. For Monte-Carlo secondary rays where that does
+  // not matter (the transport cache); everything else uses the robust default.
+  RayScene(const Mesh& mesh, bool robust);
   ~RayScene();
   RayScene(const RayScene&) = delete;
   RayScene& operator=(const RayScene&) = delete;

@@ -174,8 +174,35 @@ Image plot_pareto(const std::vector<PlotPoint>& pts, const PlotOptions& o) {
   text(L + pw / 2, o.height - 18, o.x_label + (o.log_x ? " (log scale)" : ""), 16, black, OIIO::ImageBufAlgo::TextAlignX::Center);
   text(12, T - 14, o.y_label + (o.maximize_y ? " (higher is better)" : " (lower is better)"), 16, black);
   if (!o.title.empty()) text(L + pw / 2, 24, o.title, 18, black, OIIO::ImageBufAlgo::TextAlignX::Center);
+  // Point labels: the default's and the front's first, each at the first of four spots around
+  // its point (right-above, right-below, left-above, left-below) whose box (estimated from the
+  // character count) overlaps no label placed before, so that close points stay readable.
+  std::vector<size_t> order;
   for (size_t i = 0; i < pts.size(); ++i)
-    text(X(pts[i].x) + 10, Y(pts[i].y) - 8, pts[i].label, 12, pts[i].highlight ? blue : (on_front[i] ? red : grey));
+    if (pts[i].highlight || on_front[i]) order.push_back(i);
+  for (size_t i = 0; i < pts.size(); ++i)
+    if (!pts[i].highlight && !on_front[i]) order.push_back(i);
+  struct Box {
+    int x0, y0, x1, y1;
+  };
+  std::vector<Box> placed;
+  for (size_t i : order) {
+    if (!std::isfinite(pts[i].y)) continue;
+    int w = int(7 * pts[i].label.size()), px = X(pts[i].x), py = Y(pts[i].y);
+    const int spots[4][2] = {{px + 10, py - 8}, {px + 10, py + 18}, {px - 10 - w, py - 8}, {px - 10 - w, py + 18}};
+    int best = 0;
+    for (int k = 0; k < 4; ++k) {
+      Box b{spots[k][0], spots[k][1] - 12, spots[k][0] + w, spots[k][1] + 3};
+      bool free = b.x0 >= 0 && b.x1 <= o.width;
+      for (const Box& q : placed) free = free && (b.x1 < q.x0 || q.x1 < b.x0 || b.y1 < q.y0 || q.y1 < b.y0);
+      if (free) {
+        best = k;
+        break;
+      }
+    }
+    placed.push_back({spots[best][0], spots[best][1] - 12, spots[best][0] + w, spots[best][1] + 3});
+    text(spots[best][0], spots[best][1], pts[i].label, 12, pts[i].highlight ? blue : (on_front[i] ? red : grey));
+  }
   text(L + pw - 250, T + ph - 12, "red: Pareto front   blue ring: default", 13, black);
   Image out(o.width, o.height, 3);
   buf.get_pixels(OIIO::ROI(0, o.width, 0, o.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.data.data());

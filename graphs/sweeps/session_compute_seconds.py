@@ -9,8 +9,10 @@ This script gives every node the time of a run in the given sweep folders where 
 (`compute_seconds_cache_meta` keeps the original). Pass a `--no-cache` run of the default
 variant as one of the folders so that every shared node has a measured time.
 
-usage: session_compute_seconds.py OUT.json SWEEP_DIR [SWEEP_DIR...]
-  (the first SWEEP_DIR's rows are re-priced; all folders' variants/*.report.json supply times)
+usage: session_compute_seconds.py [--by-id REPORT.json] OUT.json SWEEP_DIR [SWEEP_DIR...]
+  (the first SWEEP_DIR's rows are re-priced; all folders' variants/*.report.json supply times;
+  --by-id: a node no folder ran under its key takes the time of the node with its id in REPORT,
+  for a reference run of a graph that has since changed upstream of that node)
 """
 import glob
 import json
@@ -21,6 +23,10 @@ import sys
 def main(argv):
     if len(argv) < 3:
         sys.exit(__doc__)
+    by_id = {}
+    if argv[1] == "--by-id":
+        by_id = {n["id"]: n["compute_seconds"] for n in json.load(open(argv[2]))["nodes"] if n.get("status") == "ran"}
+        argv = argv[:1] + argv[3:]
     out, dirs = argv[1], argv[2:]
     ran = {}  # node cache key -> compute seconds of a run where it ran
     for d in dirs:
@@ -39,7 +45,7 @@ def main(argv):
         for n in json.load(open(f))["nodes"]:
             if n.get("status") == "skipped":
                 continue
-            t = n["compute_seconds"] if n.get("status") == "ran" else ran.get(n["key"])
+            t = n["compute_seconds"] if n.get("status") == "ran" else ran.get(n["key"], by_id.get(n["id"]))
             if t is None:
                 missing.append(n["id"])
                 t = n["compute_seconds"]

@@ -12,10 +12,13 @@
 //   crf_l2                         fitted vs true response (scene's crf.npy), 1024 samples.
 // Metrics whose truth is absent are not published (the node says which it skipped).
 // The materials are baked into triangle tiles first (relight/baked_materials.h) so path tracing
-// never queries the neural field per bounce.
+// never queries the neural field per bounce. The bake must be fine enough not to be the error
+// being measured: on the demo scene the TRUE materials baked at 2^18 texels (tiles <= 256) score
+// 24.8 dB against the input instead of 27.3 dB unbaked (walls and floor are two triangles each);
+// 2^22 texels with tiles up to 1024 (the default) give 27.2 dB (docs/inverse-rendering.md).
 //
 // Parameters: spp, max_depth (bounces), view_stride (every n-th view is re-rendered),
-// texel_budget (bake resolution), hdr_dir.
+// texel_budget / max_tile (bake resolution), hdr_dir.
 #include <filesystem>
 #include <system_error>
 
@@ -51,7 +54,7 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 1,
+  NodeSchema s("eval.render_metrics", 2,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   s.input("scene", "Scene")
       .input("field", "MaterialField", "final materials")
@@ -63,7 +66,8 @@ NodeDef make_render_metrics() {
       .param_int("spp", 128, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
       .param_int("max_depth", 5, 1, 64, "bounces of the re-render path tracer")
       .param_int("view_stride", 8, 1, 100000, "re-render every n-th training view")
-      .param_int("texel_budget", 1 << 18, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
+      .param_int("texel_budget", 1 << 22, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
+      .param_int("max_tile", 1024, 4, 4096, "largest triangle tile of the bake, texels per side")
       .param_string("hdr_dir", std::string(), "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
   NodeDef def{std::move(s), nullptr, hdr_dir_fingerprint};
   def.run = [](NodeContext& ctx) {
@@ -104,6 +108,7 @@ NodeDef make_render_metrics() {
     ctx.progress(0.05, "baking materials");
     AtlasOptions atlas;
     atlas.texel_budget = ctx.param<int64_t>("texel_budget");
+    atlas.max_tile = int(ctx.param<int64_t>("max_tile"));
     BakedMaterials baked(scene->mesh, *field, atlas);
     RayScene rays(scene->mesh);
     PathTracer pt(rays, baked, em->emitters);

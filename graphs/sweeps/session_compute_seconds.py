@@ -9,10 +9,11 @@ This script gives every node the time of a run in the given sweep folders where 
 (`compute_seconds_cache_meta` keeps the original). Pass a `--no-cache` run of the default
 variant as one of the folders so that every shared node has a measured time.
 
-usage: session_compute_seconds.py [--by-id REPORT.json] OUT.json SWEEP_DIR [SWEEP_DIR...]
+usage: session_compute_seconds.py [--by-id REPORT.json [--alias ID=REPORT_ID]...] OUT.json SWEEP_DIR [SWEEP_DIR...]
   (the first SWEEP_DIR's rows are re-priced; all folders' variants/*.report.json supply times;
   --by-id: a node no folder ran under its key takes the time of the node with its id in REPORT,
-  for a reference run of a graph that has since changed upstream of that node)
+  for a reference run of a graph that has since changed upstream of that node; --alias: node ID
+  takes the time of REPORT_ID instead, where the graph moved that work to another node)
 """
 import glob
 import json
@@ -27,6 +28,10 @@ def main(argv):
     if argv[1] == "--by-id":
         by_id = {n["id"]: n["compute_seconds"] for n in json.load(open(argv[2]))["nodes"] if n.get("status") == "ran"}
         argv = argv[:1] + argv[3:]
+        while argv[1] == "--alias":
+            old, new = argv[2].split("=", 1)
+            by_id[old] = by_id[new]
+            argv = argv[:1] + argv[3:]
     out, dirs = argv[1], argv[2:]
     ran = {}  # node cache key -> compute seconds of a run where it ran
     for d in dirs:

@@ -212,7 +212,7 @@ int demo_main(const std::vector<std::string>& argv) {
   run.sets = {"scene=" + scene.string()};
   if (fast) {
     // Tiny scene and smaller budgets: a smoke run of the whole pipeline in seconds.
-    for (const char* s : {"fuse.epochs=2", "lighting.spp=32", "render_eval.spp=8", "relight.spp=16",
+    for (const char* s : {"fuse.epochs=2", "lighting.spp=32", "crf_lighting.spp=32", "render_eval.spp=8", "relight.spp=16",
                           "export_gltf.texel_budget=65536"})
       run.sets.push_back(s);
   } else {

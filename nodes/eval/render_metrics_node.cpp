@@ -54,7 +54,7 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 2,
+  NodeSchema s("eval.render_metrics", 3,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   s.input("scene", "Scene")
       .input("field", "MaterialField", "final materials")
@@ -64,7 +64,7 @@ NodeDef make_render_metrics() {
       .output("metrics", "Json", "the metrics by name")
       .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")
       .param_int("spp", 128, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
-      .param_int("max_depth", 5, 1, 64, "bounces of the re-render path tracer")
+      .param_int("max_depth", 16, 1, 64, "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
       .param_int("view_stride", 8, 1, 100000, "re-render every n-th training view")
       .param_int("texel_budget", 1 << 22, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
       .param_int("max_tile", 1024, 4, 4096, "largest triangle tile of the bake, texels per side")

@@ -13,7 +13,7 @@ namespace iif {
 namespace {
 
 NodeDef make_relight() {
-  NodeSchema s("relight.render", 1, "path-traced relighting of the reconstruction with edited emitters");
+  NodeSchema s("relight.render", 2, "path-traced relighting of the reconstruction with edited emitters");
   s.input("scene", "Scene", "mesh and cameras")
       .input("field", "MaterialField", "final materials")
       .input("emitters", "EmitterSet")

@@ -64,7 +64,7 @@ NodeSchema& relight_params(NodeSchema& s) {
       .param_json("edits", nlohmann::json::array(), "emitter edits (relight/emitter_edit.h, docs/export.md)")
       .param_json("views", nlohmann::json::array({0}), "training-view indices whose cameras render; [] = all")
       .param_int("spp", 64, 1, 1 << 16, "samples per pixel")
-      .param_int("max_depth", 5, 1, 64, "bounces");
+      .param_int("max_depth", 16, 1, 64, "bounces (Russian roulette from 3)");
 }
 
 PathTracerOptions relight_options(const NodeContext& ctx) {

@@ -12,7 +12,7 @@ namespace iif {
 namespace {
 
 NodeDef make_relight_truth() {
-  NodeSchema s("relight.truth", 1, "ground-truth relighting of a synthetic scene (true materials and emitters)");
+  NodeSchema s("relight.truth", 2, "ground-truth relighting of a synthetic scene (true materials and emitters)");
   s.input("scene", "Scene", "the synthetic scene (mesh and cameras)")
       .output("images", "Tensor", "[N, H, W, 3] linear radiance")
       .output("files", "FileSet", "<folder>/<view>.exr and .png");

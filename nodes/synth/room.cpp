@@ -21,8 +21,8 @@ RoomPreset preset_by_name(const std::string& name) {
     p.views = 32;
     p.width = 160;
     p.height = 120;
-    p.spp = 128;
-    p.max_depth = 4;
+    p.spp = 256;
+    p.max_depth = 16;  // Russian roulette ends paths long before: the surface light field assumes all bounces
     p.gt_spp = 16;
   } else if (name == "large") {
     p.views = 200;
@@ -30,7 +30,7 @@ RoomPreset preset_by_name(const std::string& name) {
     p.height = 320;
     p.fov_x_deg = 90.0f;
     p.spp = 64;  // 200 x 640 x 320 pixels: ~2.6e9 paths, ~40 min on 2 cores (docs/synthetic-data.md)
-    p.max_depth = 4;
+    p.max_depth = 16;
     p.gt_spp = 16;
   } else {
     throw std::invalid_argument("unknown scene preset '" + name + "' (expected tiny, demo or large)");

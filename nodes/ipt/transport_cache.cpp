@@ -120,6 +120,19 @@ inline void cos_sin_2pi(float u, float& c, float& s) {
 
 void cos_sin_2pi_for_test(float u, float& c, float& s) { cos_sin_2pi(u, c, s); }
 
+// Per roughness level: alpha^2 = r^4 (r clamped like brdf.cpp), Smith-Schlick k = (r + 1)^2 / 8,
+// and G1(n.v), the same for every sample of the level; shared by the scalar and SSE samplers.
+namespace {
+struct GgxLevelConstants {
+  float a2, k, g1v;
+};
+GgxLevelConstants ggx_level_constants(float level, float nv) {
+  const float rough = std::clamp(std::isfinite(level) ? level : 1.0f, 0.02f, 1.0f);
+  const float k = (rough + 1.0f) * (rough + 1.0f) * 0.125f;
+  return {rough * rough * rough * rough, k, nv > 0 ? nv / (nv * (1.0f - k) + k) : 0.0f};
+}
+}  // namespace
+
 // The same directions and weights as sample_cosine_hemisphere / sample_ggx_half / smith_G1 of
 // render/brdf.h (up to the polynomial sincos), written out inline with the per-level constants
 // hoisted and the three divisions of the GGX weight merged into one: sampling was ~40% of the
@@ -139,12 +152,7 @@ size_t cache_sample_rays_scalar(const CachePoint& cp, uint64_t index, const Cach
   const float nv = dot(cp.normal, cp.wo);
   for (int l = 0; l < L; ++l) {
     if (!cp.specular && l != L - 1) continue;
-    // Per level: alpha^2 = r^4 (r clamped like the BRDF), Smith-Schlick k = (r + 1)^2 / 8, and
-    // G1(n.v), the same for every sample.
-    const float rough = std::clamp(std::isfinite(o.levels[l]) ? o.levels[l] : 1.0f, 0.02f, 1.0f);  // as brdf.cpp
-    const float a2 = rough * rough * rough * rough;
-    const float k = (rough + 1.0f) * (rough + 1.0f) * 0.125f;
-    const float g1v = nv > 0 ? nv / (nv * (1.0f - k) + k) : 0.0f;
+    const auto [a2, k, g1v] = ggx_level_constants(o.levels[l], nv);
     for (int s = 0; s < o.level_spp[l]; ++s) {
       float u1 = rng.uniform(), u2 = rng.uniform();  // drawn even when unused: fixed stream per point
       if (nv <= 0) continue;
@@ -241,10 +249,7 @@ size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOption
   const float nv = dot(cp.normal, cp.wo);
   for (int l = 0; l < L; ++l) {
     if (!cp.specular && l != L - 1) continue;
-    const float rough = std::clamp(std::isfinite(o.levels[l]) ? o.levels[l] : 1.0f, 0.02f, 1.0f);  // as brdf.cpp
-    const float a2 = rough * rough * rough * rough;
-    const float k = (rough + 1.0f) * (rough + 1.0f) * 0.125f;
-    const float g1v = nv > 0 ? nv / (nv * (1.0f - k) + k) : 0.0f;
+    const auto [a2, k, g1v] = ggx_level_constants(o.levels[l], nv);
     const int spp = o.level_spp[l];
     if (nv <= 0) {  // nothing traced, but the stream advances as in the scalar code
       for (int s = 0; s < spp; ++s) rng.uniform(), rng.uniform();

@@ -1,6 +1,7 @@
 #include "ipt/emitter_detection.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "ipt/surface_light_field.h"
 
@@ -49,7 +50,24 @@ DetectedEmitters detect_emitters(const Scene& scene, const TriangleObservations&
       d.initial_radiance.push_back(obs.mean_radiance[t]);
     }
   }
-  return d;
+  if (o.min_object_fraction <= 0 || d.triangles.empty()) return d;
+
+  const auto& object_id = scene.mesh.object_id;
+  auto object_of = [&](size_t t) { return t < object_id.size() ? object_id[t] : int32_t(-1); };
+  std::unordered_map<int32_t, std::pair<uint64_t, uint64_t>> pixels;  // object -> (seen, on detections)
+  for (size_t t = 0; t < obs.count.size(); ++t) pixels[object_of(t)].first += obs.count[t];
+  for (uint32_t t : d.triangles) pixels[object_of(t)].second += obs.count[t];
+  DetectedEmitters kept;
+  for (size_t i = 0; i < d.triangles.size(); ++i) {
+    const auto& [seen, lit] = pixels[object_of(d.triangles[i])];
+    if (double(lit) >= double(o.min_object_fraction) * double(seen)) {
+      kept.triangles.push_back(d.triangles[i]);
+      kept.initial_radiance.push_back(d.initial_radiance[i]);
+    } else {
+      kept.rejected_inconsistent++;
+    }
+  }
+  return kept;
 }
 
 std::vector<uint32_t> grow_unobserved(const Scene& scene, const TriangleObservations& obs,

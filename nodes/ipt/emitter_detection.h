@@ -32,11 +32,17 @@ struct DetectionOptions {
   float ldr_threshold = 0.99f;
   float hdr_threshold = 1.0f;  // radiance; diffuse surfaces under typical indoor light stay well below
   uint32_t min_pixels = 1;
+  // Object consistency: emission belongs to a light's object as a whole, while highlights and
+  // brightly lit patches saturate a few triangles of an otherwise dark object (the demo's metal
+  // sphere, book spines, a chair seat). An object's detections are kept only when at least this
+  // fraction of the pixels that see the object fall on detected triangles; 0 keeps every one.
+  float min_object_fraction = 0.0f;
 };
 
 struct DetectedEmitters {
   std::vector<uint32_t> triangles;
   std::vector<Vec3f> initial_radiance;  // the triangles' mean observed radiance (a lower bound for LDR)
+  size_t rejected_inconsistent = 0;      // saturated triangles dropped by min_object_fraction
 };
 
 DetectedEmitters detect_emitters(const Scene& scene, const TriangleObservations& obs, const DetectionOptions& o);

@@ -85,3 +85,32 @@ TEST(EmitterDetection, GrowsIntoUnobservedNeighboursOfTheSameObject) {
   EXPECT_EQ(grow_unobserved(f.scene, obs, {1u}), std::vector<uint32_t>{4u});
   EXPECT_TRUE(grow_unobserved(f.scene, obs, {}).empty());
 }
+
+// Object consistency: a saturated triangle that holds a small share of its object's observed
+// pixels (a highlight) is dropped; a saturated object is kept; 0 disables the rule.
+TEST(EmitterDetection, MinObjectFractionDropsHighlightsOfDarkObjects) {
+  // Pixel 0 hits triangle 0 (object a, saturated); pixels 1-3 hit triangle 1 (object a, dark):
+  // a's saturated share is 1/4. Make triangle 1 belong to object a.
+  Fixture f(true, 1.0f, 0.2f);
+  f.scene.mesh.object_id = {0, 0};
+  for (int x = 0; x < 4; ++x) {
+    for (int c = 0; c < 3; ++c) f.scene.views[0].image.at(x, 0, c) = x < 1 ? 1.0f : 0.2f;
+    f.gb.views[0].samples[size_t(x)].prim = x < 1 ? 0 : 1;
+  }
+  auto obs = observe_triangles(f.scene, f.gb, MonotoneCrf::gamma(2.2f));
+  DetectionOptions o;
+  EXPECT_EQ(detect_emitters(f.scene, obs, o).triangles.size(), 1u);  // rule off
+  o.min_object_fraction = 0.2f;                                      // 1/4 >= 0.2: kept
+  EXPECT_EQ(detect_emitters(f.scene, obs, o).triangles.size(), 1u);
+  o.min_object_fraction = 0.5f;                                      // 1/4 < 0.5: dropped
+  auto d = detect_emitters(f.scene, obs, o);
+  EXPECT_TRUE(d.triangles.empty());
+  EXPECT_EQ(d.rejected_inconsistent, 1u);
+
+  // The same pixels on two objects: the saturated one is its object's only triangle, kept.
+  f.scene.mesh.object_id = {0, 1};
+  d = detect_emitters(f.scene, observe_triangles(f.scene, f.gb, MonotoneCrf::gamma(2.2f)), o);
+  ASSERT_EQ(d.triangles.size(), 1u);
+  EXPECT_EQ(d.triangles[0], 0u);
+  EXPECT_EQ(d.rejected_inconsistent, 0u);
+}

@@ -2,8 +2,10 @@
 // -----------------------------------------------------------------------------------------
 // Detection: per triangle the mean of the pixels whose centre ray hits it; an emitter when the
 // maximum channel exceeds `ldr_threshold` (0.99, saturated) for LDR input, or `hdr_threshold`
-// (radiance) for HDR input; with `grow_unobserved`, triangles no view sees that touch a detected
-// emitter of the same object join (ipt/emitter_detection.h). Solve: one RGB emission per emitter triangle, Le = max(theta, 0),
+// (radiance) for HDR input; an object's detections are dropped when they hold less than
+// `min_object_fraction` of the pixels that see the object (highlights, lit patches); with
+// `grow_unobserved`, triangles no view sees that touch a detected emitter of the same object
+// join (ipt/emitter_detection.h). Solve: one RGB emission per emitter triangle, Le = max(theta, 0),
 // double-sided, with the materials frozen at the field's base means (identity per-object
 // transforms). Each training pixel is rendered with one bounce (NEE on the emitters + BRDF
 // sampling, power-heuristic MIS; a BRDF ray hitting a non-emitter returns the SLF value and
@@ -17,10 +19,10 @@
 // are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the
 // strongest; the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
 //
-// Parameters: method, spp (128), ldr_threshold, hdr_threshold, grow_unobserved, prune_fraction (0.05),
+// Parameters: method, spp (128), ldr_threshold, hdr_threshold, min_object_fraction (0.5), grow_unobserved, prune_fraction (0.05),
 //   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
 //   gamma (LDR response guess without camera_response), compare.
-// Metrics: emitters_detected, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
+// Metrics: emitters_detected, emitters_rejected_inconsistent, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare).
 #include <algorithm>
 #include <chrono>
@@ -39,7 +41,7 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 6, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 7, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -50,6 +52,8 @@ NodeDef make_lighting_node() {
       .param_int("spp", 128, 1, 65536, "one-bounce samples per training pixel")
       .param_float("ldr_threshold", 0.99, 0, 1, "LDR: a triangle emits when its mean pixel max channel exceeds this")
       .param_float("hdr_threshold", 1.0, 0, 1e9, "HDR: a triangle emits when its mean radiance max channel exceeds this")
+      .param_float("min_object_fraction", 0.5, 0, 1,
+                   "keep an object's saturated triangles only when this fraction of its observed pixels is saturated (highlights and lit patches are not)")
       .param_bool("grow_unobserved", true,
                   "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
       .param_float("prune_fraction", 0.05, 0, 1, "prune emitters below this fraction of the strongest")
@@ -76,9 +80,11 @@ NodeDef make_lighting_node() {
     DetectionOptions dopt;
     dopt.ldr_threshold = float(ctx.param<double>("ldr_threshold"));
     dopt.hdr_threshold = float(ctx.param<double>("hdr_threshold"));
+    dopt.min_object_fraction = float(ctx.param<double>("min_object_fraction"));
     auto obs = observe_triangles(*scene, *g, lo.crf);
     auto det = detect_emitters(*scene, obs, dopt);
     ctx.metric("emitters_detected", double(det.triangles.size()));
+    ctx.metric("emitters_rejected_inconsistent", double(det.rejected_inconsistent));
     auto out = std::make_shared<EmitterSet>();
     if (det.triangles.empty()) {
       ctx.warn(std::string("no emitter detected (no triangle's mean ") + (scene->ldr ? "pixel" : "radiance") +

@@ -21,6 +21,7 @@
 #include "core/image_io.h"
 #include "synth/calibration.h"
 #include "synth/priors.h"
+#include "synth/scene_priors.h"
 
 using namespace iif;
 using namespace iif::synth;
@@ -52,37 +53,12 @@ int main(int argc, char** argv) {
   }
   double raw0 = 0, aff0 = 0, raw_all = 0, aff_all = 0, best_aff = 0, rough_l2 = 0, metal_l2 = 0, kmean_aff = 0;
   int views = 0;
-  for (;; ++views) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%03d_0001", views);
-    fs::path gt = dir / "train/BaseCol" / (std::string(name) + ".exr");
-    if (!fs::exists(gt)) break;
-    Image albedo = read_image(gt);
-    Image r3 = read_image(dir / "train/Roughness" / (std::string(name) + ".exr"));
-    Image m3 = read_image(dir / "train/Metallic" / (std::string(name) + ".exr"));
-    Image id3 = read_image(dir / "train/IndexMA" / (std::string(name) + ".exr"));
-    Image emit = read_image(dir / "train/Emit" / (std::string(name) + ".exr"));
-    fs::path hdr_path = dir / "train/ImageHDR" / (std::string(name) + ".exr");
-    if (!fs::exists(hdr_path)) hdr_path = dir / "train/Image" / (std::string(name) + ".exr");
-    Image hdr = read_image(hdr_path);
-    Image rough(albedo.width, albedo.height, 1), metal(albedo.width, albedo.height, 1);
-    std::vector<int32_t> ids(albedo.pixels());
-    std::vector<uint8_t> emitter(albedo.pixels());
-    for (size_t i = 0; i < albedo.pixels(); ++i) {
-      rough.data[i] = r3.data[i * r3.channels];
-      metal.data[i] = m3.data[i * m3.channels];
-      ids[i] = int32_t(id3.data[i * id3.channels]);
-      emitter[i] = emit.data[i * emit.channels] > 0;
-    }
-    Image shading = shading_from_hdr(hdr, albedo, &emitter, &ids, 2);
-    PriorViewInput in;
-    in.view_index = views;
-    in.albedo = &albedo;
-    in.roughness = &rough;
-    in.metallic = &metal;
-    in.shading = &shading;
-    in.object_index = &ids;
-    auto cands = simulate_priors(in, o);
+  for (; has_view_truth(dir, views); ++views) {
+    const ViewTruthFiles truth = read_view_truth(dir, views);
+    const Image& albedo = truth.albedo;
+    const Image &rough = truth.roughness, &metal = truth.metallic;
+    const std::vector<int32_t>& ids = truth.ids;
+    auto cands = simulate_view_priors(truth.view(views), o);
     double best = 0;
     Image kmean(albedo.width, albedo.height, 3, 0.0f);
     for (size_t k = 0; k < cands.size(); ++k) {

@@ -27,10 +27,9 @@ Image channel0(const Image& im) {
 
 }  // namespace
 
-ViewPriorScores write_view_priors(const ViewPriorTruth& t, const PriorSimOptions& options,
-                                  const std::string& prior_root, FileSink& sink) {
+std::vector<PriorCandidate> simulate_view_priors(const ViewPriorTruth& t, const PriorSimOptions& options) {
   if (!t.hdr || !t.albedo || !t.roughness || !t.metallic || !t.ids)
-    throw std::invalid_argument("write_view_priors: hdr, albedo, roughness, metallic and ids are required");
+    throw std::invalid_argument("simulate_view_priors: hdr, albedo, roughness, metallic and ids are required");
   Image shading = shading_from_hdr(*t.hdr, *t.albedo, t.emitter, t.ids, 2);
   PriorViewInput in;
   in.view_index = t.view;
@@ -39,7 +38,12 @@ ViewPriorScores write_view_priors(const ViewPriorTruth& t, const PriorSimOptions
   in.metallic = t.metallic;
   in.shading = &shading;
   in.object_index = t.ids;
-  std::vector<PriorCandidate> cands = simulate_priors(in, options);
+  return simulate_priors(in, options);
+}
+
+ViewPriorScores write_view_priors(const ViewPriorTruth& t, const PriorSimOptions& options,
+                                  const std::string& prior_root, FileSink& sink) {
+  std::vector<PriorCandidate> cands = simulate_view_priors(t, options);
   const int K = int(cands.size());
   std::vector<std::vector<unsigned char>> encoded(size_t(K) * 3);
   std::vector<double> psnr(static_cast<size_t>(K));

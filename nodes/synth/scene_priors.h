@@ -34,6 +34,10 @@ struct ViewPriorScores {
   double candidate0_psnr = 0, candidate0_affine_psnr = 0, candidate_mean_psnr = 0;
 };
 
+// The view's K candidates: the shading proxy from its HDR (shading_from_hdr, radius 2, emitters
+// left out), then simulate_priors.
+std::vector<PriorCandidate> simulate_view_priors(const ViewPriorTruth& truth, const PriorSimOptions& options);
+
 // Simulates the view's K candidates and writes them under `prior_root`
 // ("1_single_view_prediction/<version>/") through `sink`.
 ViewPriorScores write_view_priors(const ViewPriorTruth& truth, const PriorSimOptions& options,

@@ -14,7 +14,10 @@ namespace iif::cli {
 
 const char* const kRunOptionsHelp =
     "  --set KEY=VALUE   set a variable (scene=DIR) or a node parameter (ngp.epochs=5); VALUE is\n"
-    "                    parsed as JSON when it parses, else taken as a string; repeatable\n"
+    "                    parsed as JSON when it parses, else taken as a string; a node part with\n"
+    "                    '*' is a pattern ('*lighting.spp=64' sets every matching node); repeatable\n"
+    "  --set-file FILE   apply a set file, a JSON object of such overrides (graphs/sets/demo.json);\n"
+    "                    repeatable; set files apply in order, then every --set (later wins)\n"
     "  --output NAME     compute only this graph output (repeatable; default: all)\n"
     "  --out DIR         write the outputs there (FileSets as files, Json/Number/Text as NAME.json)\n"
     "  --cache DIR       cache folder (default: $XDG_CACHE_HOME/iif or ~/.cache/iif)\n"
@@ -29,10 +32,11 @@ const char* const kRunOptionsHelp =
 
 RunArgs parse_run_args(const std::vector<std::string>& argv) {
   auto p = parse_args(argv, {"--no-cache", "--verify", "--quiet"},
-                      {"--set", "--output", "--out", "--cache", "--report", "--threads", "--plugin"});
+                      {"--set", "--set-file", "--output", "--out", "--cache", "--report", "--threads", "--plugin"});
   if (p.positionals.size() != 1) throw UsageError("expected one GRAPH file");
   RunArgs a;
   a.graph = p.positionals[0];
+  for (const auto& v : p.values("--set-file")) a.set_files.emplace_back(v);
   a.sets = p.values("--set");
   a.outputs = p.values("--output");
   if (auto v = p.value("--out")) a.out = *v;
@@ -58,6 +62,14 @@ Registry make_registry(const std::vector<std::filesystem::path>& plugins) {
 
 int run_graph_file(const RunArgs& args, RunResult* result_out) {
   std::vector<Override> overrides;
+  for (const auto& f : args.set_files) {
+    try {
+      for (auto& o : read_set_file(f)) overrides.push_back(std::move(o));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iif run: %s\n", e.what());
+      return kExitUsage;
+    }
+  }
   for (const auto& s : args.sets) {
     try {
       overrides.push_back(Override::parse(s));
@@ -136,9 +148,17 @@ namespace {
 int run_main(const std::vector<std::string>& argv) { return run_graph_file(parse_run_args(argv)); }
 
 int validate_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {}, {"--set", "--plugin"});
+  auto p = parse_args(argv, {}, {"--set", "--set-file", "--plugin"});
   if (p.positionals.empty()) throw UsageError("expected at least one GRAPH file");
   std::vector<Override> overrides;
+  for (const auto& f : p.values("--set-file")) {
+    try {
+      for (auto& o : read_set_file(f)) overrides.push_back(std::move(o));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iif validate: %s\n", e.what());
+      return kExitUsage;
+    }
+  }
   for (const auto& s : p.values("--set")) {
     try {
       overrides.push_back(Override::parse(s));
@@ -185,7 +205,7 @@ const std::string kRunHelp = std::string(
 
 IIF_CLI_COMMAND("run", "run a graph", iif::cli::kRunHelp, iif::cli::run_main);
 IIF_CLI_COMMAND("validate", "check graphs without running them",
-                "usage: iif validate FILE... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
+                "usage: iif validate FILE... [--set-file FILE]... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
                 "Parses and validates each graph (or sweep file, with every variant) against the node schemas and prints every error with its\n"
                 "JSON path. Exit codes: 0 all valid, 2 at least one invalid.",
                 iif::cli::validate_main);

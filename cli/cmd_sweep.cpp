@@ -14,11 +14,19 @@ namespace {
 
 int sweep_main(const std::vector<std::string>& argv) {
   auto p = parse_args(argv, {"--no-cache", "--list"},
-                      {"--out", "--cache", "--threads", "--plugin", "--set", "--variant"});
+                      {"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"});
   if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
   std::vector<std::filesystem::path> plugins;
   for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);
-  std::vector<Override> extra;
+  std::vector<Override> extra;  // after every override of the sweep file: --set-file, then --set
+  for (const auto& f : p.values("--set-file")) {
+    try {
+      for (auto& o : read_set_file(f)) extra.push_back(std::move(o));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iif sweep: %s\n", e.what());
+      return kExitUsage;
+    }
+  }
   for (const auto& s : p.values("--set")) {
     try {
       extra.push_back(Override::parse(s));
@@ -86,12 +94,14 @@ int sweep_main(const std::vector<std::string>& argv) {
 }  // namespace iif::cli
 
 IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
-                "usage: iif sweep SWEEP --out DIR [--cache DIR] [--no-cache] [--threads N] [--set KEY=VALUE]...\n"
+                "usage: iif sweep SWEEP --out DIR [--cache DIR] [--no-cache] [--threads N] [--set-file FILE]...\n"
+                "                 [--set KEY=VALUE]...\n"
                 "                 [--plugin PATH]... [--variant NAME|INDEX]... [--list]\n\n"
                 "Runs every variant of SWEEP (docs/graph-format.md, \"Sweeps\") in one process against one\n"
                 "cache, so nodes shared by variants run once, and writes DIR/results.md, results.csv,\n"
                 "results.json (one row per variant: overrides, status, seconds, compute seconds, per-node\n"
                 "seconds, every metric) and DIR/variants/<k>-<name>.report.json.\n"
+                "--set-file and --set apply to every variant, after the sweep file's own overrides.\n"
                 "--list prints the variants; --variant runs only the named ones (e.g. one per job of a\n"
                 "Slurm array, sharing --cache on a shared file system). --no-cache keeps only the in-memory\n"
                 "cache. Exit codes: 0 all variants ok, 1 a variant failed, 2 invalid sweep or usage.",

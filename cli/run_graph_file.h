@@ -12,6 +12,7 @@ namespace iif::cli {
 
 struct RunArgs {
   std::filesystem::path graph;
+  std::vector<std::filesystem::path> set_files;  // --set-file FILE, applied in order before `sets`
   std::vector<std::string> sets;     // "key=value", as given to --set
   std::vector<std::string> outputs;  // --output NAME; empty = all graph outputs
   std::optional<std::filesystem::path> out;     // --out DIR

@@ -229,6 +229,71 @@ Override Override::parse(std::string_view kv) {
   return o;
 }
 
+bool glob_match(std::string_view pattern, std::string_view text) {
+  // Greedy with one backtrack point (the last '*'): linear enough for node ids.
+  size_t p = 0, t = 0, star = std::string_view::npos, resume = 0;
+  while (t < text.size()) {
+    if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      resume = t;
+    } else if (p < pattern.size() && pattern[p] == text[t]) {
+      ++p, ++t;
+    } else if (star != std::string_view::npos) {
+      p = star + 1;
+      t = ++resume;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
+
+namespace {
+json with_set_dir(const json& v, const std::string& dir) {
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    for (size_t p; (p = s.find("${set_dir}")) != std::string::npos;) s.replace(p, 10, dir);
+    return s;
+  }
+  if (v.is_array() || v.is_object()) {
+    json out = v;
+    for (auto it = out.begin(); it != out.end(); ++it) *it = with_set_dir(*it, dir);
+    return out;
+  }
+  return v;
+}
+}  // namespace
+
+std::vector<Override> set_file_overrides(const json& doc, const std::filesystem::path& file) {
+  const std::string name = "set file " + file.string();
+  if (!doc.is_object())
+    throw std::runtime_error(name + ": expected a JSON object of overrides {\"node.param\": value, \"variable\": value}, got " +
+                             show(doc));
+  const std::string dir = std::filesystem::absolute(file).parent_path().lexically_normal().string();
+  std::vector<Override> out;
+  for (auto it = doc.begin(); it != doc.end(); ++it) {
+    if (it.key() == "doc") {
+      if (!it.value().is_string()) throw std::runtime_error(name + ": \"doc\": expected a string, got " + show(it.value()));
+      continue;
+    }
+    if (it.key().empty() || it.key().front() == '.' || it.key().back() == '.')
+      throw std::runtime_error(name + ": key '" + it.key() + "': expected \"node.param\" or \"variable\"");
+    out.push_back({it.key(), with_set_dir(it.value(), dir), name});
+  }
+  return out;
+}
+
+std::vector<Override> read_set_file(const std::filesystem::path& file) {
+  json doc;
+  try {
+    doc = read_json_file(file);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("set file ") + e.what());
+  }
+  return set_file_overrides(doc, file);
+}
+
 json read_json_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error(file.string() + ": cannot open file");
@@ -344,17 +409,34 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     }
   }
 
-  // Parameter overrides from --set node.param=value.
+  // Parameter overrides from --set node.param=value, in order (a later one wins). They change
+  // the nodes' params before anything is hashed, so a node's cache key moves only when one of
+  // its own parameters does, whether the override named it or a pattern matched it.
   for (const Override* o : param_overrides) {
     auto dot = o->key.find('.');
     std::string id = o->key.substr(0, dot), param = o->key.substr(dot + 1);
+    if (id.find('*') != std::string::npos) {
+      size_t matched = 0;
+      for (size_t i = 0; i < nodes.size(); ++i)
+        if (glob_match(id, nodes[i].id)) {
+          raws[i].raw_params[param] = o->value;
+          raws[i].override_paths[param] = o->where() + " (node '" + nodes[i].id + "')";
+          ++matched;
+        }
+      if (matched == 0) {
+        std::vector<std::string> known;
+        for (const auto& n : nodes) known.push_back(n.id);
+        errors.push_back({o->where(), "the pattern '" + id + "' matches no node id (nodes: " + join(known) + ")"});
+      }
+      continue;
+    }
     auto it = by_id.find(id);
     if (it == by_id.end()) {
-      errors.push_back({"--set " + o->key, "no node '" + id + "' in the graph"});
+      errors.push_back({o->where(), "no node '" + id + "' in the graph"});
       continue;
     }
     raws[it->second].raw_params[param] = o->value;
-    raws[it->second].override_paths[param] = "--set " + o->key;
+    raws[it->second].override_paths[param] = o->where();
   }
 
   // Parameters: substitute, type-check, fill defaults.
@@ -463,7 +545,7 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     if (o.key.find('.') == std::string::npos && !declared.contains(o.key) && !subst.referenced().count(o.key)) {
       std::vector<std::string> known;
       for (auto k = declared.begin(); k != declared.end(); ++k) known.push_back(k.key());
-      errors.push_back({"--set " + o.key, "unknown variable (variables: " + join(known) + ")"});
+      errors.push_back({o.where(), "unknown variable (variables: " + join(known) + ")"});
     }
 
   // Topological order (Kahn); what remains is on or behind a cycle: report one cycle by name.

@@ -53,9 +53,34 @@ void check_swap(const json& swap, const std::string& path, std::vector<GraphErro
   if (swap.contains("inputs") && !swap["inputs"].is_object()) errors.push_back({path + ".inputs", "expected an object"});
 }
 
+// "set_files": ["../sets/demo.json", ...], paths relative to the sweep file's folder; problems
+// are collected under `path` ("set_files[0]", "variants[2].set_files[0]").
+std::vector<Override> set_files_of(const json& list, const std::string& dir, const std::string& path,
+                                   std::vector<GraphError>& errors) {
+  std::vector<Override> out;
+  if (!list.is_array()) {
+    errors.push_back({path, "expected an array of set file paths, relative to the sweep file"});
+    return out;
+  }
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = path + "[" + std::to_string(i) + "]";
+    if (!list[i].is_string()) {
+      errors.push_back({at, "expected the path of a set file, got " + list[i].dump()});
+      continue;
+    }
+    try {
+      for (auto& o : read_set_file((fs::path(dir) / list[i].get<std::string>()).lexically_normal()))
+        out.push_back(std::move(o));
+    } catch (const std::exception& e) {
+      errors.push_back({at, e.what()});
+    }
+  }
+  return out;
+}
+
 std::vector<Override> overrides_of(const json& set, const std::string& dir) {
   std::vector<Override> o;
-  for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), with_sweep_dir(it.value(), dir)});
+  for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), with_sweep_dir(it.value(), dir), {}});
   return o;
 }
 
@@ -114,8 +139,8 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
   const std::string dir = fs::absolute(file).parent_path().string();
   if (!doc.is_object()) throw GraphValidationError(std::vector<GraphError>{{"", "a sweep is a JSON object with \"base\""}});
   for (auto it = doc.begin(); it != doc.end(); ++it)
-    if (!std::set<std::string>{"base", "set", "grid", "swaps", "variants", "outputs", "doc", "description"}.count(it.key()))
-      errors.push_back({it.key(), "unknown key (allowed: base, set, grid, swaps, variants, outputs, doc)"});
+    if (!std::set<std::string>{"base", "set_files", "set", "grid", "swaps", "variants", "outputs", "doc", "description"}.count(it.key()))
+      errors.push_back({it.key(), "unknown key (allowed: base, set_files, set, grid, swaps, variants, outputs, doc)"});
   if (!doc.contains("base") || !doc["base"].is_string()) {
     errors.push_back({"base", "expected the path of the base graph, relative to the sweep file"});
     throw GraphValidationError(std::move(errors));
@@ -127,10 +152,14 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
     errors.push_back({"base", e.what()});
     throw GraphValidationError(std::move(errors));
   }
+  // Precedence, later wins: the sweep's set_files (in order), its "set", the variant's set_files,
+  // its "set" (or grid values), then the command line (`extra`: --set-file, then --set).
+  std::vector<Override> common_sets;
+  if (doc.contains("set_files")) common_sets = set_files_of(doc["set_files"], dir, "set_files", errors);
   json common = doc.value("set", json::object());
   if (!common.is_object()) errors.push_back({"set", "expected an object of overrides {\"key\": value}"});
-  std::vector<Override> common_sets = common.is_object() ? overrides_of(common, dir) : std::vector<Override>{};
-  for (const auto& o : extra) common_sets.push_back(o);
+  if (common.is_object())
+    for (auto& o : overrides_of(common, dir)) common_sets.push_back(std::move(o));
   if (doc.contains("outputs")) {
     if (doc["outputs"].is_array() && std::all_of(doc["outputs"].begin(), doc["outputs"].end(), [](const json& j) { return j.is_string(); }))
       sw.outputs = doc["outputs"].get<std::vector<std::string>>();
@@ -180,7 +209,7 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
           v.swaps[axes[a].key] = val;
           v.overrides[axes[a].key] = label;
         } else {
-          v.sets.push_back({axes[a].key, with_sweep_dir(val, dir)});
+          v.sets.push_back({axes[a].key, with_sweep_dir(val, dir), {}});
           v.overrides[axes[a].key] = val;
         }
       }
@@ -207,6 +236,14 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
         SweepVariant v;
         v.name = e["name"].get<std::string>();
         v.sets = common_sets;
+        for (auto it = e.begin(); it != e.end(); ++it)
+          if (it.key() != "name" && it.key() != "set_files" && it.key() != "set" && it.key() != "swap" && it.key() != "doc")
+            errors.push_back({path + "." + it.key(), "unknown key (allowed: name, set_files, set, swap, doc)"});
+        if (e.contains("set_files"))
+          for (auto& o : set_files_of(e["set_files"], dir, path + ".set_files", errors)) {
+            v.overrides[o.key] = o.value;
+            v.sets.push_back(std::move(o));
+          }
         if (e.contains("set")) {
           if (!e["set"].is_object()) errors.push_back({path + ".set", "expected an object"});
           else
@@ -233,6 +270,7 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
     v.sets = common_sets;
     sw.variants.push_back(std::move(v));
   }
+  for (auto& v : sw.variants) v.sets.insert(v.sets.end(), extra.begin(), extra.end());
   {
     std::set<std::string> names;
     for (const auto& v : sw.variants)

@@ -64,11 +64,33 @@ class GraphValidationError : public std::runtime_error {
 // One `--set key=value`. A key with a dot overrides a node parameter ("ngp.epochs"); a key
 // without one sets a variable ("scene"). The value is parsed as JSON when it parses, else it is
 // taken as a string ("--set scene=rooms/a" and "--set ngp.epochs=5" both do what they look like).
+// A node part with `*` is a pattern: "*lighting.spp" sets `spp` of every node whose id matches
+// (`lighting`, `crf_lighting`); a pattern that matches no node is an error.
+// Overrides apply in order, so a later one for the same parameter or variable wins.
 struct Override {
   std::string key;
   nlohmann::json value;
+  // Where it came from, for messages: empty for `--set` and a sweep's "set", else
+  // "set file <path>".
+  std::string source;
+
   static Override parse(std::string_view key_equals_value);  // throws std::invalid_argument
+  // How messages name it: "--set ngp.epochs" or "set file sets/demo.json: ngp.epochs".
+  std::string where() const { return source.empty() ? "--set " + key : source + ": " + key; }
 };
+
+// Set files: a named set of overrides in one JSON object, the same keys and values as `--set`
+// and a sweep's "set", plus an optional "doc" string:
+//   {"doc": "NGP budget scaled to the demo scene", "fuse.batch": 16384, "*lighting.spp": 64}
+// `${set_dir}` in a string value is the set file's folder. Keys are checked against the graph
+// when it is built (errors name the set file and the key); the file itself is checked here.
+// Throws std::runtime_error naming the file (missing, invalid JSON, not an object, bad "doc").
+std::vector<Override> read_set_file(const std::filesystem::path& file);
+// The same for a document already read; `file` names it in messages and gives ${set_dir}.
+std::vector<Override> set_file_overrides(const nlohmann::json& doc, const std::filesystem::path& file);
+
+// Glob match with `*` (any run of characters, also none) as the only wildcard.
+bool glob_match(std::string_view pattern, std::string_view text);
 
 // Reads a JSON file; throws std::runtime_error naming the file and the parse position.
 nlohmann::json read_json_file(const std::filesystem::path& file);

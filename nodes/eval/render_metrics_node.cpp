@@ -3,8 +3,9 @@
 // METHOD §9 beyond the material maps. Given the final materials, the solved emitters and the
 // fitted camera response:
 //   emission_iou, emission_log_l2  emitting masks / MSE(ln(1 + E)) of the emission seen in each
-//                                  training view (G-buffer samples averaged per pixel, like the
-//                                  sub-pixel-averaged Emit truth) against the Emit truth;
+//                                  training view (emission_spp sub-pixel rays cast on the fly and
+//                                  averaged per pixel, like the stratified Emit truth) against
+//                                  the Emit truth;
 //   rgb_ldr_psnr, rgb_ldr_ssim     path-traced re-render of the selected training views through
 //                                  the fitted CRF and the view's exposure, against the input LDR;
 //   rgb_hdr_psnr, rgb_hdr_ssim     the same radiance as clip(exposure * L, 0, 1) against the true
@@ -18,13 +19,13 @@
 // 2^22 texels with tiles up to 1024 (the default) give 27.2 dB (docs/inverse-rendering.md).
 //
 // Parameters: spp, max_depth (bounces), view_stride (every n-th view is re-rendered),
-// texel_budget / max_tile (bake resolution), hdr_dir.
+// texel_budget / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
 #include <filesystem>
 #include <system_error>
 
 #include "core/image_io.h"
 #include "eval/render_metrics.h"
-#include "export/surface_maps.h"
+#include "export/emission_map.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
@@ -32,6 +33,7 @@
 #include "render/gbuffer.h"
 #include "render/path_tracer.h"
 #include "render/ray_scene.h"
+#include "render/subpixel_params.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -54,12 +56,12 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 3,
+  NodeSchema s("eval.render_metrics", 4,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
+  add_subpixel_params(s, "emission_");
   s.input("scene", "Scene")
       .input("field", "MaterialField", "final materials")
       .input("emitters", "EmitterSet")
-      .input("gbuffers", "GBuffers", "hits of every view for the emission maps (jittered sub-pixel: averaged like the Emit truth)")
       .optional_input("crf", "CameraResponse", "fitted response (LDR scenes); identity when absent")
       .output("metrics", "Json", "the metrics by name")
       .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")
@@ -74,11 +76,10 @@ NodeDef make_render_metrics() {
     auto scene = ctx.require<Scene>("scene");
     auto field = ctx.require<MaterialField>("field");
     auto em = ctx.require<ipt::EmitterSet>("emitters");
-    auto gb = ctx.require<GBuffers>("gbuffers");
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
-    if (gb->views.size() != scene->views.size())
-      throw NodeError("gbuffers hold " + std::to_string(gb->views.size()) + " views, the scene " +
-                      std::to_string(scene->views.size()));
+    const SubpixelSampling emission_sampling = subpixel_sampling_params(ctx, "emission_");
+    const auto ray_scene = ray_scene_for_node(scene->mesh);
+    const RayScene& rays = *ray_scene;
     nlohmann::json metrics = nlohmann::json::object();
     std::vector<FileSet::File> files;
     std::vector<std::string> skipped;
@@ -86,7 +87,7 @@ NodeDef make_render_metrics() {
     // Emission, over every view.
     std::vector<Image> pred_e, true_e;
     for (size_t v = 0; v < scene->views.size(); ++v) {
-      pred_e.push_back(render_emission_map(gb->views[v], em->emitters));
+      pred_e.push_back(render_emission_map(rays, scene->views[v].camera, emission_sampling, v, em->emitters));
       if (!scene->views[v].truth.emission.empty()) true_e.push_back(scene->views[v].truth.emission);
     }
     if (true_e.size() == pred_e.size() && !true_e.empty()) {
@@ -110,7 +111,6 @@ NodeDef make_render_metrics() {
     atlas.texel_budget = ctx.param<int64_t>("texel_budget");
     atlas.max_tile = int(ctx.param<int64_t>("max_tile"));
     BakedMaterials baked(scene->mesh, *field, atlas);
-    RayScene rays(scene->mesh);
     PathTracer pt(rays, baked, em->emitters);
     PathTracerOptions opt;
     opt.spp = int(ctx.param<int64_t>("spp"));

@@ -12,7 +12,7 @@ add_library(iif_export STATIC
   triangle_atlas.cpp
   atlas_bake.cpp
   gltf_writer.cpp
-  surface_maps.cpp
+  emission_map.cpp
   export_json.cpp
   pareto_plot.cpp)
 target_include_directories(iif_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

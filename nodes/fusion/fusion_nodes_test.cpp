@@ -14,6 +14,7 @@
 #include "iif/testing.h"
 #include "iif/values.h"
 #include "render/gbuffer.h"
+#include "render/test_meshes.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -60,6 +61,9 @@ struct Fixture {
     v.object_index = {0, 0, 1, 1, 0, 0, 1, 1};
     scene->views.push_back(v);
     scene->mesh.object_names = {"a", "b"};
+    // The plane z = 3 as two quads, left half object 0, right half object 1 (render_maps casts rays).
+    test_meshes::add_quad(scene->mesh, {-4, -2, 3}, {4, 0, 0}, {0, 4, 0}, 0);
+    test_meshes::add_quad(scene->mesh, {0, -2, 3}, {4, 0, 0}, {0, 4, 0}, 1);
     GBuffer b;
     b.width = 4, b.height = 2, b.spp = 1;
     for (int y = 0; y < 2; ++y)
@@ -89,7 +93,7 @@ TEST(FusionNodes, BaselinesRunInTheSlot) {
     auto run = testing::run_node(node(id), {}, in);
     auto field = run.output_as<MaterialField>("field");
     EXPECT_EQ(run.output_as<Alignment>("alignment").get(), align.get()) << id << " passes the alignment through";
-    auto maps = testing::run_node(node("fusion.render_maps"), {}, {{"field", field}, {"scene", f.scene}, {"gbuffers", f.g}});
+    auto maps = testing::run_node(node("fusion.render_maps"), {}, {{"field", field}, {"scene", f.scene}});
     auto m = maps.output_as<MaterialMaps>("maps");
     ASSERT_EQ(m->views.size(), 1u);
     for (float v : m->views[0].albedo.data) {
@@ -100,7 +104,7 @@ TEST(FusionNodes, BaselinesRunInTheSlot) {
   }
   // raw candidate 1 at pixel (1, 0): byte 80 + 1
   auto raw = testing::run_node(node("fusion.raw_candidate"), {{"index", 1}}, in).output_as<MaterialField>("field");
-  auto m = testing::run_node(node("fusion.render_maps"), {}, {{"field", raw}, {"scene", f.scene}, {"gbuffers", f.g}})
+  auto m = testing::run_node(node("fusion.render_maps"), {}, {{"field", raw}, {"scene", f.scene}})
                .output_as<MaterialMaps>("maps");
   EXPECT_FLOAT_EQ(m->views[0].albedo.at(1, 0, 0), 81 / 255.0f);
   EXPECT_THROW(testing::run_node(node("fusion.raw_candidate"), {{"index", 3}}, in), NodeError);

@@ -7,6 +7,62 @@
 
 namespace iif {
 
+namespace {
+
+// Scratch of one worker: the row's valid samples and the field's answers.
+struct RowScratch {
+  std::vector<Vec3f> points;
+  std::vector<int32_t> objects;
+  std::vector<int> where;  // sample slot -> pixel x
+  std::vector<MaterialSample> res;
+};
+
+// Adds the mean of the field over each pixel's spp samples of row y (samples[x * spp + s]).
+void shade_row(const MaterialField& field, int view, const GSample* samples, int width, int spp, int y,
+               ViewMaps& m, RowScratch& k) {
+  k.points.clear(), k.objects.clear(), k.where.clear();
+  for (int x = 0; x < width; ++x)
+    for (int s = 0; s < spp; ++s) {
+      const GSample& smp = samples[size_t(x) * spp + s];
+      if (!smp.valid()) continue;
+      k.points.push_back(smp.position);
+      k.objects.push_back(smp.object);
+      k.where.push_back(x);
+    }
+  k.res.resize(k.points.size());
+  if (!k.points.empty()) field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
+  const float inv = 1.0f / float(spp);
+  for (size_t i = 0; i < k.res.size(); ++i) {  // fixed order: deterministic sums
+    const int x = k.where[i];
+    const MaterialSample& r = k.res[i];
+    for (int c = 0; c < 3; ++c) {
+      m.albedo.at(x, y, c) += r.albedo[c] * inv;
+      m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
+    }
+    m.roughness.at(x, y) += r.roughness * inv;
+    m.metallic.at(x, y) += r.metallic * inv;
+    m.roughness_scale.at(x, y) += r.roughness_scale * inv;
+    m.metallic_scale.at(x, y) += r.metallic_scale * inv;
+  }
+}
+
+}  // namespace
+
+MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
+                                  const SubpixelSampling& sampling) {
+  MaterialMaps out;
+  for (size_t v = 0; v < scene.views.size(); ++v) {
+    const Camera& cam = scene.views[v].camera;
+    out.views.push_back(ViewMaps::zeros(cam.width, cam.height));
+    ViewMaps& m = out.views.back();
+    trace_view_rows(rays, cam, sampling, v, [&](int y, const GSample* row) {
+      RowScratch k;
+      shade_row(field, int(v), row, cam.width, sampling.spp, y, m, k);
+    });
+  }
+  return out;
+}
+
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers) {
   MaterialMaps out;
   for (size_t v = 0; v < gbuffers.views.size(); ++v) {
@@ -14,37 +70,9 @@ MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gb
     out.views.push_back(ViewMaps::zeros(g.width, g.height));
     ViewMaps& m = out.views.back();
     const int spp = std::max(g.spp, 1);
-    const float inv = 1.0f / float(spp);
     tbb::parallel_for(tbb::blocked_range<int>(0, g.height), [&](const tbb::blocked_range<int>& rows) {
-      std::vector<Vec3f> points;
-      std::vector<int32_t> objects;
-      std::vector<size_t> where;  // sample slot -> pixel x
-      std::vector<MaterialSample> res;
-      for (int y = rows.begin(); y < rows.end(); ++y) {
-        points.clear(), objects.clear(), where.clear();
-        for (int x = 0; x < g.width; ++x)
-          for (int s = 0; s < spp; ++s) {
-            const GSample& smp = g.at(x, y, s);
-            if (!smp.valid()) continue;
-            points.push_back(smp.position);
-            objects.push_back(smp.object);
-            where.push_back(size_t(x));
-          }
-        res.resize(points.size());
-        if (!points.empty()) field.query(int(v), points.data(), objects.data(), points.size(), res.data());
-        for (size_t i = 0; i < res.size(); ++i) {  // fixed order: deterministic sums
-          const int x = int(where[i]);
-          const MaterialSample& r = res[i];
-          for (int c = 0; c < 3; ++c) {
-            m.albedo.at(x, y, c) += r.albedo[c] * inv;
-            m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
-          }
-          m.roughness.at(x, y) += r.roughness * inv;
-          m.metallic.at(x, y) += r.metallic * inv;
-          m.roughness_scale.at(x, y) += r.roughness_scale * inv;
-          m.metallic_scale.at(x, y) += r.metallic_scale * inv;
-        }
-      }
+      RowScratch k;
+      for (int y = rows.begin(); y < rows.end(); ++y) shade_row(field, int(v), &g.at(0, y, 0), g.width, spp, y, m, k);
     });
   }
   return out;

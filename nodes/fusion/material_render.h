@@ -1,6 +1,6 @@
 // Rendering a MaterialField into per-view maps: each pixel is the average of the field at its
-// G-buffer samples (jittered sub-pixel hits); samples that miss contribute 0, so background is
-// 0 and silhouettes are anti-aliased like the ground-truth renders (METHOD §9).
+// sub-pixel hits; samples that miss contribute 0, so background is 0 and silhouettes are
+// anti-aliased like the ground-truth renders (METHOD §9).
 #pragma once
 #include <vector>
 
@@ -8,9 +8,15 @@
 #include "fusion/material_maps.h"
 #include "iif/values.h"
 #include "render/gbuffer.h"
+#include "render/ray_scene.h"
+#include "scene/scene.h"
 
 namespace iif {
 
+// Casts the sub-pixel rays of every view on the fly (trace_view_rows: nothing stored).
+MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
+                                  const SubpixelSampling& sampling);
+// The same average over precomputed samples (render.gbuffer).
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
 
 // EXR (linear, half) and PNG (8-bit linear, as the candidates) per modality per view:

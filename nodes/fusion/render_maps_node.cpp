@@ -1,21 +1,33 @@
 // fusion.render_maps — the material as seen from every training view (METHOD §9 renders)
 // -----------------------------------------------------------------------------------------
-// Queries the MaterialField at every G-buffer sample of every view (jittered sub-pixel hits;
-// set the spp / jitter of the render.gbuffer node that feeds it) and averages per pixel;
-// misses count as 0 (background 0). Outputs the maps and a FileSet with
-// <folder>/{albedo,roughness,metallic}/<view>.{exr,png} (+ *_scale/<view>.exr with `scales`).
+// Casts `spp` sub-pixel rays per pixel into the scene mesh on the fly (Embree, row by row: no
+// stored G-buffer, so memory does not grow with spp or the number of views), queries the
+// MaterialField at every hit and averages per pixel; misses count as 0 (background 0).
+// The default, 64 stratified samples, matches how the synthetic ground truth is rendered and
+// keeps the render's own Monte-Carlo error far below the errors it measures (~45 dB from the
+// exact footprint average on the demo's pixel-scale textures; docs/evaluation.md). Sub-pixel
+// positions come from a PCG32 stream per pixel seeded by (graph seed, view, pixel).
+//
+// Parameters
+//   spp      sub-pixel samples per pixel (default 64; a square for "stratified")
+//   pattern  stratified (default) | uniform | centre
+//   scales   also write the Laplace scale heads (uncertainty) as EXR
+//   folder   output subfolder of the files
+// Outputs the maps and a FileSet with <folder>/{albedo,roughness,metallic}/<view>.{exr,png}
+// (+ *_scale/<view>.exr with `scales`).
 #include "fusion/material_render.h"
 #include "iif/registry.h"
+#include "render/subpixel_params.h"
 #include "scene/scene.h"
 
 namespace iif {
 namespace {
 
 NodeDef make_render_maps() {
-  NodeSchema s("fusion.render_maps", 1, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  NodeSchema s("fusion.render_maps", 2, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  add_subpixel_params(s);
   s.input("field", "MaterialField")
-      .input("scene", "Scene", "view names for the files")
-      .input("gbuffers", "GBuffers", "sub-pixel hits to average (jittered, spp from render.gbuffer)")
+      .input("scene", "Scene", "mesh (for the sub-pixel rays) and posed views")
       .output("maps", "MaterialMaps")
       .output("files", "FileSet", "EXR + PNG per modality per view")
       .param_bool("scales", false, "also write the Laplace scale heads (uncertainty) as EXR")
@@ -24,11 +36,9 @@ NodeDef make_render_maps() {
   def.run = [](NodeContext& ctx) {
     auto field = ctx.require<MaterialField>("field");
     auto scene = ctx.require<Scene>("scene");
-    auto g = ctx.require<GBuffers>("gbuffers");
-    if (g->views.size() != scene->views.size())
-      throw NodeError("gbuffers hold " + std::to_string(g->views.size()) + " views, the scene " +
-                      std::to_string(scene->views.size()));
-    auto maps = std::make_shared<MaterialMaps>(render_material_maps(*field, *g));
+    const SubpixelSampling sampling = subpixel_sampling_params(ctx);
+    const auto rays = ray_scene_for_node(scene->mesh);
+    auto maps = std::make_shared<MaterialMaps>(render_material_maps(*field, *scene, *rays, sampling));
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);
     ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, ctx.param<bool>("scales"),

@@ -1,5 +1,8 @@
 #include "render/gbuffer.h"
 
+#include <stdexcept>
+#include <string>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -8,55 +11,116 @@
 
 namespace iif {
 
-GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed) {
+SubpixelPattern parse_subpixel_pattern(const std::string& name) {
+  if (name == "centre") return SubpixelPattern::Centre;
+  if (name == "uniform") return SubpixelPattern::Uniform;
+  if (name == "stratified") return SubpixelPattern::Stratified;
+  throw std::invalid_argument("unknown sub-pixel pattern '" + name + "' (expected centre, uniform or stratified)");
+}
+
+const char* to_string(SubpixelPattern pattern) {
+  switch (pattern) {
+    case SubpixelPattern::Centre: return "centre";
+    case SubpixelPattern::Uniform: return "uniform";
+    case SubpixelPattern::Stratified: return "stratified";
+  }
+  return "?";
+}
+
+namespace {
+
+int stratified_side(int spp) {
+  int m = 1;
+  while (m * m < spp) ++m;
+  if (m * m != spp)
+    throw std::invalid_argument("stratified sub-pixel samples need a square spp (1, 4, 9, 16, ...), got " +
+                                std::to_string(spp));
+  return m;
+}
+
+void check_sampling(const Camera& camera, int spp, SubpixelPattern pattern) {
   if (camera.width <= 0 || camera.height <= 0) throw std::invalid_argument("render_gbuffer: camera has no pixels");
   if (spp < 1) throw std::invalid_argument("render_gbuffer: spp must be >= 1");
-  const bool centre_only = spp == 1 && !jitter;
+  if (pattern == SubpixelPattern::Stratified) stratified_side(spp);
+}
+
+}  // namespace
+
+void trace_gbuffer_row(const RayScene& rays, const Camera& camera, int y, int spp, SubpixelPattern pattern,
+                       uint64_t seed, GSample* out) {
+  check_sampling(camera, spp, pattern);
+  const int W = camera.width;
+  const int side = pattern == SubpixelPattern::Stratified ? stratified_side(spp) : 1;
+  const float inv_side = 1.0f / float(side);
+  std::vector<Ray> batch(size_t(W) * spp);
+  std::vector<Hit> hits(batch.size());
+  for (int x = 0; x < W; ++x) {
+    // The stream depends only on (seed, pixel), so the result is independent of scheduling.
+    Pcg32 rng(mix_seed(seed, uint64_t(y) * uint64_t(W) + uint64_t(x)), 0x6275666665ull);
+    for (int s = 0; s < spp; ++s) {
+      float u = x + 0.5f, v = y + 0.5f;
+      if (pattern == SubpixelPattern::Uniform) {
+        u = x + rng.uniform();
+        v = y + rng.uniform();
+      } else if (pattern == SubpixelPattern::Stratified) {
+        u = x + (float(s % side) + rng.uniform()) * inv_side;
+        v = y + (float(s / side) + rng.uniform()) * inv_side;
+      }
+      batch[size_t(x) * spp + s] = camera.ray(u, v);
+    }
+  }
+  rays.intersect_many(batch.data(), hits.data(), batch.size());
+  const Mesh& mesh = rays.mesh();
+  const bool have_ids = mesh.object_id.size() == mesh.triangles.size();
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const Hit& h = hits[i];
+    GSample& s = out[i];
+    if (!h.valid) {
+      s = GSample{};
+      continue;
+    }
+    s.position = rays.hit_position(h);
+    // Shading normal: the geometric normal turned towards the viewer (meshes of scanned or
+    // modelled rooms are not consistently wound, and every stage shades the visible side).
+    s.normal = dot(h.ng, batch[i].dir) > 0 ? -h.ng : h.ng;
+    s.prim = int32_t(h.prim);
+    s.object = have_ids ? mesh.object_id[h.prim] : -1;
+  }
+}
+
+GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, SubpixelPattern pattern, uint64_t seed) {
+  check_sampling(camera, spp, pattern);
   GBuffer g;
   g.width = camera.width;
   g.height = camera.height;
   g.spp = spp;
   g.samples.resize(size_t(g.width) * g.height * spp);
-  const Mesh& mesh = rays.mesh();
-  const bool have_ids = mesh.object_id.size() == mesh.triangles.size();
-
   // One row per task: enough work to amortise the task and FTZ/DAZ setup, rows are independent.
   tbb::parallel_for(tbb::blocked_range<int>(0, g.height), [&](const tbb::blocked_range<int>& range) {
     FtzDazScope ftz;
-    std::vector<Ray> batch(size_t(g.width) * spp);
-    std::vector<Hit> hits(batch.size());
-    for (int y = range.begin(); y < range.end(); ++y) {
-      for (int x = 0; x < g.width; ++x) {
-        // The stream depends only on (seed, pixel), so the result is independent of scheduling.
-        Pcg32 rng(mix_seed(seed, uint64_t(y) * uint64_t(g.width) + uint64_t(x)), 0x6275666665ull);
-        for (int s = 0; s < spp; ++s) {
-          float u = x + 0.5f, v = y + 0.5f;
-          if (!centre_only) {
-            u = x + rng.uniform();
-            v = y + rng.uniform();
-          }
-          batch[size_t(x) * spp + s] = camera.ray(u, v);
-        }
-      }
-      rays.intersect_many(batch.data(), hits.data(), batch.size());
-      GSample* out = &g.samples[size_t(y) * g.width * spp];
-      for (size_t i = 0; i < batch.size(); ++i) {
-        const Hit& h = hits[i];
-        GSample& s = out[i];
-        if (!h.valid) {
-          s = GSample{};
-          continue;
-        }
-        s.position = rays.hit_position(h);
-        // Shading normal: the geometric normal turned towards the viewer (meshes of scanned or
-        // modelled rooms are not consistently wound, and every stage shades the visible side).
-        s.normal = dot(h.ng, batch[i].dir) > 0 ? -h.ng : h.ng;
-        s.prim = int32_t(h.prim);
-        s.object = have_ids ? mesh.object_id[h.prim] : -1;
-      }
-    }
+    for (int y = range.begin(); y < range.end(); ++y)
+      trace_gbuffer_row(rays, camera, y, spp, pattern, seed, &g.samples[size_t(y) * g.width * spp]);
   });
   return g;
+}
+
+void trace_view_rows(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                     const std::function<void(int y, const GSample* row)>& shade) {
+  check_sampling(camera, sampling.spp, sampling.pattern);
+  const uint64_t seed = mix_seed(sampling.seed, view);
+  tbb::parallel_for(tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& range) {
+    FtzDazScope ftz;
+    std::vector<GSample> row(size_t(camera.width) * size_t(sampling.spp));
+    for (int y = range.begin(); y < range.end(); ++y) {
+      trace_gbuffer_row(rays, camera, y, sampling.spp, sampling.pattern, seed, row.data());
+      shade(y, row.data());
+    }
+  });
+}
+
+GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed) {
+  const bool centre_only = spp == 1 && !jitter;
+  return render_gbuffer(rays, camera, spp, centre_only ? SubpixelPattern::Centre : SubpixelPattern::Uniform, seed);
 }
 
 void GBuffers::serialize(Writer& w) const {

@@ -2,6 +2,8 @@
 // Compact layout (struct of arrays would be similar; 32 bytes per sample here).
 #pragma once
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "render/ray_scene.h"
@@ -23,6 +25,42 @@ struct GBuffer {
   const GSample& at(int x, int y, int s = 0) const { return samples[(size_t(y) * width + x) * spp + s]; }
 };
 
+// Where the sub-pixel rays of a pixel go.
+enum class SubpixelPattern : uint8_t {
+  Centre,      // every sample through the pixel centre
+  Uniform,     // independent uniform positions inside the pixel
+  Stratified,  // spp = m * m: one uniform position inside each cell of an m x m grid (far less
+               // Monte-Carlo error of the pixel average at textures and edges than Uniform)
+};
+// "centre", "uniform", "stratified"; throws std::invalid_argument naming the accepted values.
+SubpixelPattern parse_subpixel_pattern(const std::string& name);
+const char* to_string(SubpixelPattern pattern);
+
+// The samples of pixel row y, written to out[x * spp + s] (width * spp entries). Positions come
+// from a PCG32 stream per pixel seeded by (seed, pixel), so the row does not depend on threads.
+// Stratified needs a square spp (std::invalid_argument otherwise). This is the one sub-pixel
+// sampler: G-buffers, on-the-fly evaluation renders and the synthetic ground truth use it.
+void trace_gbuffer_row(const RayScene& rays, const Camera& camera, int y, int spp, SubpixelPattern pattern,
+                       uint64_t seed, GSample* out);
+
+GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, SubpixelPattern pattern, uint64_t seed);
+
+// The sub-pixel rays of an evaluation render (per-view material / emission maps). The default
+// matches how the synthetic ground truth is rendered (stratified): 64 samples put the render's
+// own Monte-Carlo error ~45 dB below the exact footprint average on the demo's pixel-scale
+// textures (synth_truth_spp_bench).
+struct SubpixelSampling {
+  int spp = 64;
+  SubpixelPattern pattern = SubpixelPattern::Stratified;
+  uint64_t seed = 0;  // view v uses mix_seed(seed, v)
+};
+
+// Traces a view row by row in parallel and hands each row's samples (row[x * spp + s]) to
+// `shade(y, row)`, which may run concurrently for different rows. Nothing is stored, so memory
+// is one row per thread whatever spp: a stored G-buffer of the `large` preset at 64 spp would
+// be 84 GB. Rows depend only on (seed, view, pixel), not on the thread count.
+void trace_view_rows(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                     const std::function<void(int y, const GSample* row)>& shade);
 // spp == 1 and jitter == false: one ray through each pixel centre. Otherwise spp rays per pixel at
 // uniformly jittered positions, seeded by (seed, view index, pixel). Object id from the mesh.
 GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed);

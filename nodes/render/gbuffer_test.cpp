@@ -1,5 +1,8 @@
 #include "render/gbuffer.h"
 
+#include <algorithm>
+#include <vector>
+
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
@@ -103,6 +106,52 @@ TEST(GBuffer, JitteredSamplesAreDeterministicAndInsideThePixel) {
     EXPECT_GE(uv.y, 0.0f);
     EXPECT_LT(uv.y, 1.0f + 1e-4f);
   }
+}
+
+TEST(GBuffer, StratifiedSamplesOnePerCellOfTheGrid) {
+  WallScene s(false);
+  RayScene rs(s.mesh);
+  Camera cam = front_camera(12, 9);
+  const int m = 3;
+  GBuffer g = render_gbuffer(rs, cam, m * m, SubpixelPattern::Stratified, 7);
+  ASSERT_EQ(g.spp, m * m);
+  for (int y : {0, 4, 8})
+    for (int x : {0, 5, 11}) {
+      std::vector<int> count(size_t(m * m), 0);
+      for (int k = 0; k < m * m; ++k) {
+        const GSample& q = g.at(x, y, k);
+        ASSERT_TRUE(q.valid());
+        Vec2f uv;
+        ASSERT_TRUE(cam.project(q.position, uv));
+        // Sample k lies in cell (k % m, k / m) of the pixel's m x m grid.
+        const float cu = (uv.x - float(x)) * m, cv = (uv.y - float(y)) * m;
+        EXPECT_NEAR(cu, float(k % m) + 0.5f, 0.5f + 1e-3f) << "pixel " << x << "," << y << " sample " << k;
+        EXPECT_NEAR(cv, float(k / m) + 0.5f, 0.5f + 1e-3f) << "pixel " << x << "," << y << " sample " << k;
+        int ci = std::clamp(int(cu), 0, m - 1), cj = std::clamp(int(cv), 0, m - 1);
+        ++count[size_t(cj * m + ci)];
+      }
+      for (int c : count) EXPECT_EQ(c, 1);
+    }
+}
+
+TEST(GBuffer, RowTracerMatchesTheBufferAndRejectsBadSampling) {
+  WallScene s(false);
+  RayScene rs(s.mesh);
+  Camera cam = front_camera(10, 6);
+  for (SubpixelPattern p : {SubpixelPattern::Centre, SubpixelPattern::Uniform, SubpixelPattern::Stratified}) {
+    GBuffer g = render_gbuffer(rs, cam, 4, p, 3);
+    std::vector<GSample> row(size_t(cam.width) * 4);
+    trace_gbuffer_row(rs, cam, 2, 4, p, 3, row.data());
+    for (int x = 0; x < cam.width; ++x)
+      for (int k = 0; k < 4; ++k) ASSERT_EQ(row[size_t(x) * 4 + k].position, g.at(x, 2, k).position) << to_string(p);
+  }
+  // The bool overload is the uniform pattern (and the centre one for spp 1 without jitter).
+  GBuffer u = render_gbuffer(rs, cam, 4, true, 3), v = render_gbuffer(rs, cam, 4, SubpixelPattern::Uniform, 3);
+  for (size_t i = 0; i < u.samples.size(); ++i) ASSERT_EQ(u.samples[i].position, v.samples[i].position);
+  EXPECT_THROW(render_gbuffer(rs, cam, 8, SubpixelPattern::Stratified, 0), std::invalid_argument);
+  EXPECT_THROW(render_gbuffer(rs, cam, 0, SubpixelPattern::Uniform, 0), std::invalid_argument);
+  EXPECT_EQ(parse_subpixel_pattern("stratified"), SubpixelPattern::Stratified);
+  EXPECT_THROW(parse_subpixel_pattern("halton"), std::invalid_argument);
 }
 
 TEST(GBuffer, SerialisationRoundTrip) {

@@ -2,7 +2,7 @@
 # layout, and the simulated single-view priors. Nodes (synth.*) join iif_nodes.
 add_library(iif_synth STATIC
   procedural.cpp mesh_builder.cpp materials.cpp room.cpp cameras.cpp priors.cpp calibration.cpp dataset.cpp
-  scene_priors.cpp)
+  scene_priors.cpp truth.cpp)
 target_include_directories(iif_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_synth PUBLIC iif_render iif_core iif_io TBB::tbb PRIVATE iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_synth)

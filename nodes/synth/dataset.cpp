@@ -20,6 +20,7 @@
 #include "synth/calibration.h"
 #include "synth/cameras.h"
 #include "synth/scene_priors.h"
+#include "synth/truth.h"
 
 namespace iif::synth {
 namespace fs = std::filesystem;
@@ -111,6 +112,8 @@ nlohmann::json DatasetReport::to_json() const {
           {"height", height},
           {"spp", spp},
           {"gt_spp", gt_spp},
+          {"gt_pattern", gt_pattern},
+          {"generator_version", kGeneratorVersion},
           {"views_per_object", views_per_object},
           {"min_views_per_object", min_views_per_object},
           {"emitter_saturated_fraction", emitter_saturated_fraction},
@@ -135,55 +138,6 @@ std::string view_name(int v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%03d_0001", v);
   return buf;
-}
-
-struct ViewTruthMaps {
-  Image albedo, roughness, metallic, emission;
-  std::vector<int32_t> ids;        // pixel-centre object id, -1 background
-  std::vector<uint8_t> emitter;    // pixel centre hits an emitting triangle
-};
-
-// Ground truth as the evaluation protocol renders it: the mean over jittered sub-pixel
-// samples (misses contribute 0); object ids from the pixel-centre ray.
-ViewTruthMaps render_truth(const SynthRoom& room, const RayScene& rays, const Camera& cam, int gt_spp,
-                           uint64_t seed) {
-  const int W = cam.width, H = cam.height;
-  ViewTruthMaps t;
-  t.albedo = Image(W, H, 3);
-  t.roughness = Image(W, H, 1);
-  t.metallic = Image(W, H, 1);
-  t.emission = Image(W, H, 3);
-  GBuffer centre = render_gbuffer(rays, cam, 1, false, 0);
-  GBuffer jit = render_gbuffer(rays, cam, gt_spp, true, seed);
-  t.ids.assign(size_t(W) * H, -1);
-  t.emitter.assign(size_t(W) * H, 0);
-  tbb::parallel_for(0, H, [&](int y) {
-    for (int x = 0; x < W; ++x) {
-      size_t i = size_t(y) * W + x;
-      const GSample& c = centre.at(x, y);
-      if (c.valid()) {
-        t.ids[i] = c.object;
-        t.emitter[i] = max_component(room.triangle_emission[size_t(c.prim)]) > 0;
-      }
-      Vec3f a(0.0f), e(0.0f);
-      float r = 0, m = 0;
-      for (int s = 0; s < gt_spp; ++s) {
-        const GSample& g = jit.at(x, y, s);
-        if (!g.valid()) continue;
-        PatternSample p = room.materials->sample(g.position, uint32_t(g.prim), g.object);
-        a += p.albedo;
-        r += p.roughness;
-        m += p.metallic;
-        e += room.triangle_emission[size_t(g.prim)];
-      }
-      float inv = 1.0f / float(gt_spp);
-      set_rgb(t.albedo, x, y, a * inv);
-      t.roughness.data[i] = r * inv;
-      t.metallic.data[i] = m * inv;
-      set_rgb(t.emission, x, y, e * inv);
-    }
-  });
-  return t;
 }
 
 Image grey3(const Image& one) {
@@ -248,6 +202,7 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
   rep.height = P.height;
   rep.spp = P.spp;
   rep.gt_spp = P.gt_spp;
+  rep.gt_pattern = to_string(P.gt_pattern);
   rep.views_per_object.assign(n_obj, 0);
 
   sink.bytes("scene.obj", to_bytes(write_obj(room.mesh)));
@@ -269,7 +224,7 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
 
     progress(f0, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": ground truth");
     auto t0 = Clock::now();
-    ViewTruthMaps truth = render_truth(room, rays, cam, P.gt_spp, mix_seed(opt.seed, 2, uint64_t(v)));
+    ViewTruthMaps truth = render_truth(room, rays, cam, P.gt_spp, P.gt_pattern, mix_seed(opt.seed, 2, uint64_t(v)));
     rep.seconds_truth += since(t0);
 
     progress(f0 + 0.1 * df, "view " + std::to_string(v + 1) + "/" + std::to_string(P.views) + ": path tracing " +

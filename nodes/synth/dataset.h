@@ -81,8 +81,13 @@ struct DatasetOptions {
   std::function<bool()> cancelled;
 };
 
+// Bumped whenever a preset's output changes (the demo keeps its scene in a folder named after
+// it, so a stale scene is never reused). 2: stratified ground-truth maps (RoomPreset::gt_spp).
+constexpr int kGeneratorVersion = 2;
+
 struct DatasetReport {
   int views = 0, objects = 0, width = 0, height = 0, spp = 0, gt_spp = 0;
+  std::string gt_pattern;
   std::vector<int> views_per_object;  // full-resolution coverage (object covers >= 0.2% of a view)
   int min_views_per_object = 0;
   double emitter_saturated_fraction = 0;  // emitter pixels whose LDR max channel >= 0.99

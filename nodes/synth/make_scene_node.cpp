@@ -27,7 +27,7 @@ namespace {
 
 NodeDef make_scene_def() {
   const synth::PriorSimOptions d;
-  NodeSchema s("synth.make_scene", 1,
+  NodeSchema s("synth.make_scene", synth::kGeneratorVersion,
                "Procedural indoor room rendered into the FIPT/IIF layout with ground truth and simulated "
                "RGB<->X-style priors");
   s.output("files", "FileSet", "the scene folder (scene.obj, train/..., 1_single_view_prediction/...)")

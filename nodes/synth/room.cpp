@@ -16,14 +16,14 @@ RoomPreset preset_by_name(const std::string& name) {
     p.height = 48;
     p.spp = 16;
     p.max_depth = 3;
-    p.gt_spp = 4;
+    p.gt_spp = 16;
   } else if (name == "demo") {
     p.views = 32;
     p.width = 160;
     p.height = 120;
     p.spp = 256;
     p.max_depth = 16;  // Russian roulette ends paths long before: the surface light field assumes all bounces
-    p.gt_spp = 16;
+    p.gt_spp = 256;    // 16 x 16 stratified: 53 dB from the exact footprint average (synth_truth_spp_bench)
   } else if (name == "large") {
     p.views = 200;
     p.width = 640;
@@ -31,7 +31,7 @@ RoomPreset preset_by_name(const std::string& name) {
     p.fov_x_deg = 90.0f;
     p.spp = 64;  // 200 x 640 x 320 pixels: ~2.6e9 paths, ~40 min on 2 cores (docs/synthetic-data.md)
     p.max_depth = 16;
-    p.gt_spp = 16;
+    p.gt_spp = 64;  // 8 x 8 stratified: 45 dB from the exact footprint average, ~1.3 s per view
   } else {
     throw std::invalid_argument("unknown scene preset '" + name + "' (expected tiny, demo or large)");
   }

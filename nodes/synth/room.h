@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "render/gbuffer.h"
 #include "render/path_tracer.h"
 #include "scene/scene.h"
 #include "synth/materials.h"
@@ -22,7 +23,8 @@ struct RoomPreset {
   float fov_x_deg = 70.0f;
   int spp = 128;          // path-traced samples per pixel of the HDR images
   int max_depth = 4;      // bounces
-  int gt_spp = 16;        // jittered sub-pixel samples averaged into the ground-truth maps
+  int gt_spp = 256;       // sub-pixel samples averaged into the ground-truth maps (square for stratified)
+  SubpixelPattern gt_pattern = SubpixelPattern::Stratified;
   float clamp_radiance = 0;  // path-tracer firefly clamp (0 = unbiased)
 };
 RoomPreset preset_by_name(const std::string& name);  // tiny | demo | large; throws otherwise

@@ -1,0 +1,48 @@
+// The sub-pixel sampling parameters shared by the nodes that render per-view maps on the fly
+// (fusion.render_maps, export.maps, eval.render_metrics' emission maps): one definition of
+// the parameter names, defaults and the check, so the nodes cannot drift apart.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "iif/node.h"
+#include "render/gbuffer.h"
+#include "render/ray_scene.h"
+
+namespace iif {
+
+// `prefix` names the parameters of a node that has other samples too ("emission_" -> emission_spp).
+inline NodeSchema& add_subpixel_params(NodeSchema& s, const std::string& prefix = "") {
+  const SubpixelSampling d;
+  return s.param_int(prefix + "spp", d.spp, 1, 4096, "sub-pixel samples per pixel (a square for the stratified pattern)")
+      .param_enum(prefix + "pattern", to_string(d.pattern), {"stratified", "uniform", "centre"},
+                  "where the sub-pixel rays go (stratified: as the synthetic ground truth)");
+}
+
+// Reads the parameters of add_subpixel_params; the seed is the node's.
+inline SubpixelSampling subpixel_sampling_params(NodeContext& ctx, const std::string& prefix = "") {
+  SubpixelSampling s;
+  s.spp = int(ctx.param<int64_t>(prefix + "spp"));
+  s.pattern = parse_subpixel_pattern(ctx.param<std::string>(prefix + "pattern"));
+  s.seed = ctx.seed();
+  if (s.pattern == SubpixelPattern::Stratified) {
+    int m = 1;
+    while (m * m < s.spp) ++m;
+    if (m * m != s.spp)
+      throw NodeError("param '" + prefix + "spp' = " + std::to_string(s.spp) +
+                      ": the stratified pattern needs a square number of samples (16, 64, 256, ...)");
+  }
+  return s;
+}
+
+// The scene's ray-casting structure, with a node error naming what is wrong.
+inline std::unique_ptr<RayScene> ray_scene_for_node(const Mesh& mesh) {
+  if (mesh.triangles.empty()) throw NodeError("the scene mesh has no triangles: nothing to ray cast");
+  try {
+    return std::make_unique<RayScene>(mesh);
+  } catch (const std::exception& e) {
+    throw NodeError(std::string("cannot build the ray-casting scene: ") + e.what());
+  }
+}
+
+}  // namespace iif

@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   // Optional third argument: a scene folder (FIPT layout, e.g. the demo scene): its mesh, its first
   // view's camera, emitters = objects named *panel* or *lamp*. Default: the procedural room.
   std::shared_ptr<Scene> loaded;
-  if (argc > 3) {
+  if (argc > 3 && std::string(argv[3]) != "room") {
     scene::LoadOptions lo;
     lo.max_views = 1;
     lo.load_truth = false;
@@ -237,6 +237,48 @@ int main(int argc, char** argv) {
         });
       }, {}});
     }
+  if (argc > 4 && std::string(argv[4]) == "breakdown") {
+    // Stages of integrate_cache, each on every thread over the same points: sampling only;
+    // + the packets (CacheRayScene::intersect16, what IncidentLight::trace traverses); + the
+    // emitter / SLF look-ups (IncidentLight::trace); the whole cache (+ accumulation).
+    CacheRayScene fast(mesh);
+    auto stage = [&](int upto) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, sub.size(), 16), [&](const tbb::blocked_range<size_t>& br) {
+        FtzDazScope ftz;
+        std::vector<CacheSampleRay> smp(max_rays);
+        std::vector<Ray> rr(max_rays);
+        CacheHits16 hk;
+        uint32_t nhit = 0;
+        std::vector<Vec3f> L(max_rays);
+        for (size_t p = br.begin(); p < br.end(); ++p) {
+          size_t n = cache_sample_rays(sub[p], p, o, smp.data());
+          const Vec3f org = sub[p].position + sub[p].normal * eps;
+          for (size_t i = 0; i < n; ++i) rr[i] = Ray{org, smp[i].dir};
+          if (upto == 1)
+            for (size_t b = 0; b < n; b += 16) {
+              fast.intersect16(&rr[b], std::min<size_t>(16, n - b), hk);
+              nhit += uint32_t(hk.prim[0] >= 0);
+            }
+          if (upto == 2) {
+            Pcg32 g(0, p);
+            li.trace(rr.data(), n, L.data(), g);
+          }
+          hits[p] = uint32_t(n) + nhit;
+        }
+      });
+    };
+    const char* names[4] = {"sampling + ray set-up", "+ Embree packets (CacheRayScene::intersect16)", "+ SLF lookups (IncidentLight::trace)",
+                            "integrate_cache"};
+    Rate st[4];
+    for (int r = 0; r < repeats; ++r)
+      for (int k = 0; k < 4; ++k) {
+        Rate x = measure(1, nrays, [&] { if (k < 3) stage(k); else integrate_cache(li, em, le, sub, o, eps, out); });
+        st[k].wall = std::max(st[k].wall, x.wall);
+        st[k].cpu = std::max(st[k].cpu, x.cpu);
+      }
+    std::printf("| stage | ns per ray (CPU, cumulative) |\n|---|---|\n");
+    for (int k = 0; k < 4; ++k) std::printf("| %s | %.1f |\n", names[k], 1e9 / st[k].cpu);
+  }
   // Rounds: every path once per round, so a change of the host's load hits all of them alike.
   for (int r = 0; r < repeats; ++r)
     for (Path& p : paths) {

@@ -18,17 +18,6 @@ Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, cons
   return Vec3f(crf.inverse(0, c.x), crf.inverse(1, c.y), crf.inverse(2, c.z)) / e;
 }
 
-namespace {
-uint32_t hash_key(uint32_t k) {
-  k ^= k >> 16;
-  k *= 0x7feb352du;
-  k ^= k >> 15;
-  k *= 0x846ca68bu;
-  k ^= k >> 16;
-  return k;
-}
-}  // namespace
-
 std::shared_ptr<SurfaceLightField> SurfaceLightField::from_points(const std::vector<Vec3f>& points,
                                                  const std::vector<Vec3f>& radiance, int resolution,
                                                  Vec3f cube_min, float cube_size) {
@@ -90,14 +79,6 @@ std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, 
   return from_points(pts, rad, resolution, lo - Vec3f(pad), size + 2 * pad);
 }
 
-int64_t SurfaceLightField::key_of(const Vec3f& p) const {
-  Vec3f q = (p - lo_) * (float(res_) / size_);
-  if (!(q.x >= 0 && q.y >= 0 && q.z >= 0)) return -1;
-  int64_t ix = int64_t(q.x), iy = int64_t(q.y), iz = int64_t(q.z);
-  if (ix >= res_ || iy >= res_ || iz >= res_) return -1;
-  return (ix * res_ + iy) * res_ + iz;
-}
-
 void SurfaceLightField::build_table() {
     auto insert_all = [&](size_t count) {
     size_t cap = 16;
@@ -108,7 +89,7 @@ void SurfaceLightField::build_table() {
       size_t slot = hash_key(all_keys_[i]) & (cap - 1);
       while (table_[slot].key_plus_1) slot = (slot + 1) & (cap - 1);
       table_[slot].key_plus_1 = all_keys_[i] + 1;
-      for (int c = 0; c < 3; ++c) table_[slot].rgb[c] = float_to_half(all_values_[i][c]);
+      for (int c = 0; c < 3; ++c) table_[slot].rgb[c] = half_to_float(float_to_half(all_values_[i][c]));
       slot_index_[slot] = uint32_t(i);
     }
   };
@@ -150,6 +131,7 @@ void SurfaceLightField::build_table() {
     all_values_.push_back(n ? sum / float(n) : Vec3f(0));
   }
   insert_all(all_keys_.size());
+  mask_ = uint32_t(table_.size() - 1);
   slot_index_ = {};
   all_keys_ = {};
   all_values_ = {};
@@ -178,7 +160,7 @@ Vec3f SurfaceLightField::lookup(const Vec3f& p) const {
   int64_t i = find(key_of(p));
   if (i < 0) return Vec3f(0);
   const Slot& e = table_[size_t(i)];
-  return {half_to_float(e.rgb[0]), half_to_float(e.rgb[1]), half_to_float(e.rgb[2])};
+  return {e.rgb[0], e.rgb[1], e.rgb[2]};
 }
 
 void SurfaceLightField::lookup_many(const Vec3f* p, size_t n, Vec3f* out) const {
@@ -204,8 +186,7 @@ void SurfaceLightField::lookup_many(const Vec3f* p, size_t n, Vec3f* out) const 
       while (uint32_t k = table_[slot].key_plus_1) {
         if (k == want) {
           const Slot& e = table_[slot];
-          // imath's inline conversion (what half_to_float calls), not a call into another file.
-          o = Vec3f(imath_half_to_float(e.rgb[0]), imath_half_to_float(e.rgb[1]), imath_half_to_float(e.rgb[2]));
+          o = Vec3f(e.rgb[0], e.rgb[1], e.rgb[2]);
           break;
         }
         slot = (slot + 1) & mask;

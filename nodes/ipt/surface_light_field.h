@@ -43,10 +43,34 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   // chunk of points are computed and prefetched before any is probed, so that their cache
   // misses overlap (the transport cache's hot loop; added for it).
   void lookup_many(const Vec3f* p, size_t n, Vec3f* out) const;
+  // lookup() in two phases, for a caller that has other work to do while the table's cache line
+  // arrives: probe() finds p's first table slot and prefetches it; value(probe(p)) == lookup(p),
+  // bit for bit. The transport cache probes each hit right after its ray packet and reads the
+  // values after the point's last packet, so the misses hide behind Embree's traversal.
+  struct Probe {
+    uint32_t want = 0;  // key + 1; 0: outside the cube or an empty table (value 0)
+    uint32_t slot = 0;  // first slot of the probe chain
+  };
+  Probe probe(const Vec3f& p) const {
+    const int64_t k = key_of(p);
+    if (k < 0 || table_.empty()) return {};
+    const uint32_t slot = hash_key(uint32_t(k)) & mask_;
+    __builtin_prefetch(&table_[slot]);
+    return {uint32_t(k) + 1, slot};
+  }
+  Vec3f value(const Probe& q) const {
+    if (!q.want) return Vec3f(0);
+    for (uint32_t slot = q.slot;; slot = (slot + 1) & mask_) {
+      const Slot& e = table_[slot];
+      if (e.key_plus_1 == q.want) return Vec3f(e.rgb[0], e.rgb[1], e.rgb[2]);
+      if (!e.key_plus_1) return Vec3f(0);
+    }
+  }
   bool occupied(const Vec3f& p) const { return find_occupied(key_of(p)) >= 0; }
 
   int resolution() const { return res_; }
   size_t voxels() const { return keys_.size(); }
+  size_t table_bytes() const { return table_.size() * sizeof(Slot); }  // the lookup table (occupied + fallback)
   Vec3f cube_min() const { return lo_; }
   float cube_size() const { return size_; }
 
@@ -54,7 +78,21 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   static std::shared_ptr<const SurfaceLightField> deserialize(Reader& r);
 
  private:
-  int64_t key_of(const Vec3f& p) const;  // -1 outside the cube
+  int64_t key_of(const Vec3f& p) const {  // -1 outside the cube
+    Vec3f q = (p - lo_) * (float(res_) / size_);
+    if (!(q.x >= 0 && q.y >= 0 && q.z >= 0)) return -1;
+    int64_t ix = int64_t(q.x), iy = int64_t(q.y), iz = int64_t(q.z);
+    if (ix >= res_ || iy >= res_ || iz >= res_) return -1;
+    return (ix * res_ + iy) * res_ + iz;
+  }
+  static uint32_t hash_key(uint32_t k) {
+    k ^= k >> 16;
+    k *= 0x7feb352du;
+    k ^= k >> 15;
+    k *= 0x846ca68bu;
+    k ^= k >> 16;
+    return k;
+  }
   int64_t find(int64_t key) const;       // index into values_, -1 when empty
   int64_t find_occupied(int64_t key) const;  // index into values_, only occupied voxels
   void build_table();
@@ -67,14 +105,16 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   // neighbour means (the fallback, precomputed so that a lookup is a single probe chain).
   std::vector<uint32_t> all_keys_;
   std::vector<Vec3f> all_values_;
-  // Open addressing, power-of-two size; each slot holds its key + 1 (0 = empty) and the value
-  // in half floats, so that a lookup touches one cache line (it is the hot loop of the cache).
-  struct Slot {
+  // Open addressing, power-of-two size; each slot holds its key + 1 (0 = empty) and the value,
+  // rounded to half precision (what the SLF has always returned) but stored as floats: 16-byte
+  // aligned slots never straddle a cache line (12-byte half slots did, one in four), and a
+  // lookup needs no half-to-float table (Imath's is 256 KiB, three more random reads).
+  struct alignas(16) Slot {
     uint32_t key_plus_1 = 0;
-    uint16_t rgb[3] = {0, 0, 0};
-    uint16_t index_hi = 0;  // unused padding
+    float rgb[3] = {0, 0, 0};
   };
   std::vector<Slot, HugePageAllocator<Slot>> table_;  // huge pages: a lookup is one miss, no page walk
+  uint32_t mask_ = 0;                                  // table_.size() - 1
   std::vector<uint32_t> slot_index_;  // slot -> index into all_ (build time only)
 };
 

@@ -22,39 +22,53 @@ uint16_t float_to_half(float f) {
   return imath_float_to_half(std::clamp(f, -65504.0f, 65504.0f));
 }
 
-uint64_t IncidentLight::trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out, Pcg32& rng) const {
-  rays_.intersect_many(rays, hits, n);
-  // The SLF-terminated rays, compacted, then looked up together (their misses overlap).
+uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng) const {
+  // The SLF-terminated rays: their probes (slot prefetched) and where their values go.
+  thread_local std::vector<SurfaceLightField::Probe> probes;
   thread_local std::vector<uint32_t> idx;
-  thread_local std::vector<Vec3f> where, value;
+  probes.clear();
   idx.clear();
-  where.clear();
   uint64_t extra = 0;
   const Mesh& mesh = rays_.mesh();
-  for (size_t i = 0; i < n; ++i) {
-    const Hit& h = hits[i];
-    out[i] = Vec3f(0);
-    if (!h.valid) continue;
-    int e = em_.of_prim(h.prim);
-    if (e >= 0) {
-      out[i] = le_[size_t(e)];
-      continue;
-    }
-    const Vec3f x = rays[i].origin + rays[i].dir * h.t;
-    if (path_.materials && path_.max_depth > 1) {
-      int32_t object = h.prim < mesh.object_id.size() ? int32_t(mesh.object_id[h.prim]) : -1;
-      BrdfParams m = path_.materials->at(x, h.prim, object);
-      if (!(m.roughness > path_.slf_roughness)) {
-        out[i] = continue_path(rays[i], h, m, rng, extra);
+  const bool paths = path_.materials && path_.max_depth > 1;
+  CacheHits16 hk;
+  for (size_t base = 0; base < n; base += 16) {
+    const size_t m = std::min<size_t>(16, n - base);
+    fast_->intersect16(rays + base, m, hk);
+    for (size_t k = 0; k < m; ++k) {
+      const size_t i = base + k;
+      const int32_t prim = hk.prim[k];
+      if (prim < 0) {
+        out[i] = Vec3f(0);
         continue;
       }
+      const int e = em_.of_prim(uint32_t(prim));
+      if (e >= 0) {
+        out[i] = le_[size_t(e)];
+        continue;
+      }
+      const Vec3f x = rays[i].origin + rays[i].dir * hk.t[k];
+      if (paths) {
+        const uint32_t p = uint32_t(prim);
+        int32_t object = p < mesh.object_id.size() ? int32_t(mesh.object_id[p]) : -1;
+        BrdfParams mat = path_.materials->at(x, p, object);
+        if (!(mat.roughness > path_.slf_roughness)) {
+          Hit h;
+          h.valid = true;
+          h.t = hk.t[k];
+          h.prim = p;
+          h.u = hk.u[k];
+          h.v = hk.v[k];
+          h.ng = rays_.triangle_normal(p);
+          out[i] = continue_path(rays[i], h, mat, rng, extra);
+          continue;
+        }
+      }
+      probes.push_back(slf_.probe(x));
+      idx.push_back(uint32_t(i));
     }
-    idx.push_back(uint32_t(i));
-    where.push_back(x);
   }
-  value.resize(where.size());
-  slf_.lookup_many(where.data(), where.size(), value.data());
-  for (size_t k = 0; k < idx.size(); ++k) out[idx[k]] = value[k];
+  for (size_t k = 0; k < idx.size(); ++k) out[idx[k]] = slf_.value(probes[k]);
   return extra;
 }
 
@@ -315,7 +329,6 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
     // Per-task scratch: one point's rays are generated, traced and shaded as one batch.
     std::vector<CacheSampleRay> samples(max_rays);
     std::vector<Ray> rays(max_rays);
-    std::vector<Hit> hits(max_rays);
     std::vector<Vec3f> Li(max_rays);
     std::vector<Vec3f> s0(static_cast<size_t>(L)), s1(static_cast<size_t>(L));
     for (size_t p = r.begin(); p < r.end(); ++p) {
@@ -330,7 +343,7 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
       const Vec3f origin = cp.position + cp.normal * eps;
       for (size_t i = 0; i < n; ++i) rays[i] = Ray{origin, samples[i].dir};
       Pcg32 path_rng(o.seed ^ 0x9e3779b97f4a7c15ull, p);  // the path continuation's own stream
-      const uint64_t extra = li.trace(rays.data(), hits.data(), n, Li.data(), path_rng);
+      const uint64_t extra = li.trace(rays.data(), n, Li.data(), path_rng);
       // Accumulate in sample order (the same sums, in the same order, as one ray at a time).
       Vec3f d(0);
       std::fill(s0.begin(), s0.end(), Vec3f(0));

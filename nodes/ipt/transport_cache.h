@@ -13,12 +13,14 @@
 // every level (the "no specular levels" skip): their roughness cannot move in the fit.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "iif/value.h"
 #include "ipt/emitter_geometry.h"
 #include "ipt/surface_light_field.h"
+#include "ipt/transport_cache_rays.h"
 #include "ipt/training_pixels.h"
 #include "render/gbuffer.h"
 #include "render/ray_scene.h"
@@ -42,15 +44,18 @@ struct PathContinuation {
 
 // Radiance arriving along a ray: an emitter's, else the SLF's at the first hit, else 0 (or, with
 // a PathContinuation's materials, path-traced on through glossy surfaces).
-// trace() does n rays at once: the rays go to Embree as 16-wide packets
-// (RayScene::intersect_many), then the SLF lookups of all hits run in one tight loop, so that
-// their cache misses (a random access into a table of millions of slots) overlap instead of
-// each stalling between two traversals. Same values as operator() ray by ray.
+// trace() does n rays at once: the rays go to Embree as 16-wide incoherent packets on the
+// cache's own scene (CacheRayScene, built from rays.mesh() by the constructor); each SLF-bound
+// hit's table slot is prefetched (SurfaceLightField::probe) right after its packet and read
+// after the last packet, so the SLF's cache misses (random reads in a table of megabytes)
+// hide behind the traversal of the following packets. Same values as operator() ray by ray,
+// up to a hit exactly on a shared edge or on a voxel face (the two scenes are built apart).
 class IncidentLight {
  public:
   IncidentLight(const RayScene& rays, const EmitterGeometry& emitters, const std::vector<Vec3f>& radiance,
                 const SurfaceLightField& slf, PathContinuation path = {})
-      : rays_(rays), em_(emitters), le_(radiance), slf_(slf), path_(path) {}
+      : rays_(rays), fast_(std::make_shared<const CacheRayScene>(rays.mesh())), em_(emitters), le_(radiance), slf_(slf),
+        path_(path) {}
   // One ray (no path continuation: the first-pass value).
   Vec3f operator()(const Vec3f& origin, const Vec3f& dir) const {
     Hit h = rays_.intersect(Ray{origin, dir});
@@ -59,15 +64,16 @@ class IncidentLight {
     if (e >= 0) return le_[size_t(e)];
     return slf_.lookup(origin + dir * h.t);
   }
-  // rays: n rays (origins may differ); hits: n scratch entries; out: n radiances. rng drives
-  // the path continuation (unused without materials). Returns the extra rays it traced.
-  uint64_t trace(const Ray* rays, Hit* hits, size_t n, Vec3f* out, Pcg32& rng) const;
+  // rays: n rays (origins may differ); out: n radiances. rng drives the path continuation
+  // (unused without materials). Returns the extra rays it traced.
+  uint64_t trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng) const;
   const PathContinuation& path() const { return path_; }
 
  private:
   // Continues a path whose ray hit a glossy non-emitter (material m) at hit h.
   Vec3f continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const;
   const RayScene& rays_;
+  std::shared_ptr<const CacheRayScene> fast_;  // what trace() traverses
   const EmitterGeometry& em_;
   const std::vector<Vec3f>& le_;
   const SurfaceLightField& slf_;

@@ -36,7 +36,7 @@ namespace iif::ipt {
 namespace {
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 4, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 5, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

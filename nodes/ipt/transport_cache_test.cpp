@@ -245,10 +245,9 @@ TEST(TransportCache, BatchedTraceMatchesRayByRay) {
   for (int i = 0; i < 1001; ++i)  // not a multiple of 16: a partial packet
     rs.push_back(Ray{Vec3f(g.uniform() - 0.5f, g.uniform() - 0.5f, g.uniform() - 0.5f),
                      normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
-  std::vector<Hit> hits(rs.size());
   std::vector<Vec3f> batch(rs.size());
   Pcg32 unused(0, 0);
-  EXPECT_EQ(li.trace(rs.data(), hits.data(), rs.size(), batch.data(), unused), 0u);
+  EXPECT_EQ(li.trace(rs.data(), rs.size(), batch.data(), unused), 0u);
   int differ = 0, nonzero = 0;
   for (size_t i = 0; i < rs.size(); ++i) {
     Vec3f one = li(rs[i].origin, rs[i].dir);
@@ -297,10 +296,9 @@ TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
   for (size_t p = 0; p < pts.size(); ++p) {
     Ray r{eye, normalize(pts[p].position - eye)};
     std::vector<Ray> rs(N, r);
-    std::vector<Hit> hits(N);
     std::vector<Vec3f> out(N);
     Pcg32 rng(11, p);
-    uint64_t extra = li.trace(rs.data(), hits.data(), N, out.data(), rng);
+    uint64_t extra = li.trace(rs.data(), N, out.data(), rng);
     // Every path continues once (depth 2), but for BRDF samples below the horizon.
     EXPECT_LE(extra, uint64_t(N));
     EXPECT_GT(extra, uint64_t(N) * 9 / 10);
@@ -325,11 +323,10 @@ TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
   IncidentLight first(rays, em, le, *slf), second(rays, em, le, *slf, PathContinuation{&rough, 5, 0.6f});
   std::vector<Ray> rs;
   for (int i = 0; i < 300; ++i) rs.push_back(Ray{Vec3f(0.1f), normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
-  std::vector<Hit> hits(rs.size());
   std::vector<Vec3f> a(rs.size()), b(rs.size());
   Pcg32 r1(0, 0), r2(0, 0);
-  EXPECT_EQ(first.trace(rs.data(), hits.data(), rs.size(), a.data(), r1), 0u);
-  EXPECT_EQ(second.trace(rs.data(), hits.data(), rs.size(), b.data(), r2), 0u);
+  EXPECT_EQ(first.trace(rs.data(), rs.size(), a.data(), r1), 0u);
+  EXPECT_EQ(second.trace(rs.data(), rs.size(), b.data(), r2), 0u);
   for (size_t i = 0; i < rs.size(); ++i) EXPECT_EQ(length(a[i] - b[i]), 0.0f);
 }
 
@@ -360,26 +357,65 @@ TEST(TransportCache, SimdSamplerIsBitIdenticalToScalar) {
   }
 }
 
-// The cache node traces on a RayScene without Embree's robust flag: the same integrals, up to a
-// rare edge hit (statistically identical; here nearly bit-identical).
-TEST(TransportCache, NonRobustSceneGivesTheSameCache) {
+// integrate_cache traces on its own scene (CacheRayScene: default build, no robust flag,
+// incoherent packets) and probes the SLF in two phases: the same integrals as a reference that
+// takes the same samples one ray at a time through the robust RayScene (IncidentLight's
+// operator()) and sums them in the same order, up to a rare edge or voxel-face hit.
+TEST(TransportCache, FastTraceGivesTheSameCacheAsRobustRayByRay) {
   Mesh mesh = test_meshes::make_room(6);
-  RayScene robust(mesh), fast(mesh, false);
+  RayScene robust(mesh);
   std::vector<uint32_t> tris;
   for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
     if (mesh.object_id[i] == 1) tris.push_back(i);
   EmitterGeometry em(mesh, tris);
   std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
-  auto slf = SurfaceLightField::from_points({{0, 0, 0}}, {{0.7f, 0.7f, 0.7f}}, 1, Vec3f(-5), 10);
-  IncidentLight a(robust, em, le, *slf), b(fast, em, le, *slf);
+  Pcg32 g(5, 6);
+  std::vector<Vec3f> sp, sr;  // an SLF with structure, so that a wrong voxel shows
+  for (int i = 0; i < 20000; ++i) {
+    Vec3f o{g.uniform() * 4 - 2, g.uniform() * 2 - 1, g.uniform() * 6 - 3};
+    Hit h = robust.intersect(Ray{o, normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+    if (!h.valid) continue;
+    sp.push_back(robust.hit_position(h));
+    sr.push_back(Vec3f(g.uniform(), g.uniform(), g.uniform()));
+  }
+  Vec3f lo = robust.bounds_min();
+  float size = max_component(robust.bounds_max() - lo) * 1.02f;
+  auto slf = SurfaceLightField::from_points(sp, sr, 64, lo - Vec3f(0.01f * size), size);
+  IncidentLight li(robust, em, le, *slf);
   auto pts = floor_points(robust, Vec3f(0.3f, -1.0f, -2.0f), 12);
   CacheOptions o;
-  std::vector<float> va, vb;
-  uint64_t ra = integrate_cache(a, em, le, pts, o, robust.scene_epsilon(), va);
-  uint64_t rb = integrate_cache(b, em, le, pts, o, fast.scene_epsilon(), vb);
-  EXPECT_EQ(ra, rb);
+  const float eps = robust.scene_epsilon();
+  std::vector<float> fast;
+  uint64_t nrays = integrate_cache(li, em, le, pts, o, eps, fast);
+  const int L = int(o.levels.size()), F = cache_floats(L);
+  std::vector<CacheSampleRay> smp(size_t(o.diffuse_spp) + 5 * 128 + 64);
+  uint64_t ref_rays = 0;
   double diff = 0, sum = 0;
-  for (size_t i = 0; i < va.size(); ++i) diff += std::abs(va[i] - vb[i]), sum += std::abs(va[i]);
+  for (size_t p = 0; p < pts.size(); ++p) {
+    const size_t n = cache_sample_rays(pts[p], p, o, smp.data());
+    ref_rays += n;
+    const Vec3f origin = pts[p].position + pts[p].normal * eps;
+    std::vector<Vec3f> acc(size_t(1 + 2 * L), Vec3f(0));  // D, S0 per level, S1 per level
+    for (size_t i = 0; i < n; ++i) {
+      Vec3f v = li(origin, smp[i].dir);
+      if (smp[i].slot == 0) {
+        acc[0] += v;
+      } else {
+        acc[size_t(smp[i].slot)] += v * smp[i].w0;
+        acc[size_t(L + smp[i].slot)] += v * smp[i].w1;
+      }
+    }
+    float ref[64];
+    for (int c = 0; c < 3; ++c) {
+      ref[c] = acc[0][c] / float(o.diffuse_spp);
+      for (int l = 0; l < L; ++l) {
+        ref[3 + 3 * l + c] = acc[size_t(1 + l)][c] / float(o.level_spp[l]);
+        ref[3 + 3 * L + 3 * l + c] = acc[size_t(1 + L + l)][c] / float(o.level_spp[l]);
+      }
+    }
+    for (int k = 0; k < F - 3; ++k) diff += std::abs(fast[p * F + k] - ref[k]), sum += std::abs(ref[k]);
+  }
+  EXPECT_EQ(nrays, ref_rays);
   EXPECT_GT(sum, 0);
-  EXPECT_LT(diff / sum, 1e-3);
+  EXPECT_LT(diff / sum, 1e-4);  // bit-identical here (no hit on an edge or a voxel face)
 }

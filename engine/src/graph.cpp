@@ -229,6 +229,11 @@ Override Override::parse(std::string_view kv) {
   return o;
 }
 
+bool is_pattern_key(std::string_view key) {
+  auto dot = key.find('.');
+  return dot != std::string_view::npos && key.substr(0, dot).find('*') != std::string_view::npos;
+}
+
 bool glob_match(std::string_view pattern, std::string_view text) {
   // Greedy with one backtrack point (the last '*'): linear enough for node ids.
   size_t p = 0, t = 0, star = std::string_view::npos, resume = 0;
@@ -281,6 +286,8 @@ std::vector<Override> set_file_overrides(const json& doc, const std::filesystem:
       throw std::runtime_error(name + ": key '" + it.key() + "': expected \"node.param\" or \"variable\"");
     out.push_back({it.key(), with_set_dir(it.value(), dir), name});
   }
+  // An object has no order: patterns first, so that an exact key of the same file wins.
+  std::stable_partition(out.begin(), out.end(), [](const Override& o) { return is_pattern_key(o.key); });
   return out;
 }
 

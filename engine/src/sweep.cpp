@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -81,6 +82,8 @@ std::vector<Override> set_files_of(const json& list, const std::string& dir, con
 std::vector<Override> overrides_of(const json& set, const std::string& dir) {
   std::vector<Override> o;
   for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), with_sweep_dir(it.value(), dir), {}});
+  // An object has no order: patterns first, so that an exact key of the same "set" wins.
+  std::stable_partition(o.begin(), o.end(), [](const Override& x) { return is_pattern_key(x.key); });
   return o;
 }
 

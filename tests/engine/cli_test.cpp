@@ -115,6 +115,49 @@ TEST_F(CliTest, SweepWritesTables) {
   EXPECT_NE(list.output.find("2\tstart=3"), std::string::npos) << list.output;
 }
 
+TEST_F(CliTest, SetFilesForRunValidateAndSweep) {
+  write("start5.json", R"({"doc": "start at 5", "start": 5})");
+  write("start7.json", R"({"start": 7})");
+  // run: set files in order, then --set (later wins).
+  Result r = iif("run " + path("good.json") + " --no-cache --out " + path("o1") + " --set-file " + path("start5.json"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "o1/b.json"), json(6.0));
+  r = iif("run " + path("good.json") + " --no-cache --out " + path("o2") + " --set-file " + path("start5.json") +
+          " --set-file " + path("start7.json"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "o2/b.json"), json(8.0));
+  r = iif("run " + path("good.json") + " --no-cache --out " + path("o3") + " --set start=2 --set-file " + path("start7.json"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "o3/b.json"), json(3.0));  // --set after every set file
+  // A pattern key (node part with '*').
+  r = iif("run " + path("good.json") + " --no-cache --out " + path("o4") + " --set '*a.value=10'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "o4/b.json"), json(11.0));
+  // Errors name the set file (and the key); exit code 2.
+  r = iif("run " + path("good.json") + " --no-cache --set-file " + path("missing.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("set file " + path("missing.json") + ": cannot open file"), std::string::npos) << r.output;
+  write("typo.json", R"({"a.valu": 1})");
+  r = iif("validate " + path("good.json") + " --set-file " + path("typo.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("set file " + path("typo.json") + ": a.valu: unknown parameter of plugin.const"), std::string::npos)
+      << r.output;
+  // sweep: a set file in the sweep file, relative to it, and one on the command line.
+  fs::create_directories(dir_ / "sweeps");
+  write("sweeps/s.json", R"({"base": "../good.json", "set_files": ["../start5.json"],
+                             "variants": [{"name": "five"}, {"name": "nine", "set": {"a.value": 9}}]})");
+  r = iif("sweep " + path("sweeps/s.json") + " --out " + path("sw1") + " --no-cache");
+  ASSERT_EQ(r.code, 0) << r.output;
+  json res = iif::read_json_file(dir_ / "sw1/results.json");
+  EXPECT_EQ(res["variants"][0]["metrics"]["b.value"], 6.0);
+  EXPECT_EQ(res["variants"][1]["metrics"]["b.value"], 10.0);
+  r = iif("sweep " + path("sweeps/s.json") + " --out " + path("sw2") + " --no-cache --set-file " + path("start7.json"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  res = iif::read_json_file(dir_ / "sw2/results.json");
+  EXPECT_EQ(res["variants"][0]["metrics"]["b.value"], 8.0);
+  EXPECT_EQ(iif("validate " + path("sweeps/s.json")).code, 0);
+}
+
 TEST_F(CliTest, CacheStatsAndGc) {
   ASSERT_EQ(iif("run " + path("good.json") + " --cache " + path("cache")).code, 0);
   Result stats = iif("cache stats --cache " + path("cache"));

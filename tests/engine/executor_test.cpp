@@ -133,6 +133,26 @@ TEST(Executor, KeysAreStructural) {
   EXPECT_NE(compute_keys(build_graph(seeded, reg()))["a"], k1["a"]);
 }
 
+TEST(Executor, PatternOverridesMoveOnlyTheKeysOfMatchedNodes) {
+  // Overrides change params before hashing: a pattern is the same as naming each matched node.
+  json two_passes = json::parse(R"({
+    "nodes": [
+      {"id": "crf_lighting", "type": "test.const", "params": {"value": 1}},
+      {"id": "lighting", "type": "test.const", "params": {"value": 1}},
+      {"id": "other", "type": "test.const", "params": {"value": 1}},
+      {"id": "s", "type": "test.add", "inputs": {"a": "lighting.out", "b": "other.out"}}
+    ],
+    "outputs": {"s": "s.out", "c": "crf_lighting.out"}})");
+  auto k0 = compute_keys(build_graph(two_passes, reg()));
+  auto kp = compute_keys(build_graph(two_passes, reg(), {Override::parse("*lighting.value=4")}));
+  auto ke = compute_keys(build_graph(two_passes, reg(), {Override::parse("lighting.value=4"), Override::parse("crf_lighting.value=4")}));
+  EXPECT_EQ(kp, ke);
+  EXPECT_NE(kp["lighting"], k0["lighting"]);
+  EXPECT_NE(kp["crf_lighting"], k0["crf_lighting"]);
+  EXPECT_NE(kp["s"], k0["s"]);  // downstream of a matched node
+  EXPECT_EQ(kp["other"], k0["other"]);
+}
+
 TEST(Executor, OnlyRequestedOutputsRun) {
   testing::reset_runs();
   RunOptions opt;

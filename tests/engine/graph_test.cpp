@@ -2,6 +2,10 @@
 #include "iif/graph.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "test_nodes.h"
 
@@ -223,6 +227,157 @@ TEST(GraphValidation, ValidateParamsForSingleNodes) {
   auto p = validate_params(def->schema, {{"path", "p"}});
   EXPECT_EQ(p["mode"], "fast");
   EXPECT_THROW(validate_params(def->schema, {{"path", "p"}, {"epochs", 0}}), GraphValidationError);
+}
+
+// ---- Pattern keys: a node part with `*` sets every node whose id matches.
+
+json passes() {
+  return json::parse(R"({
+    "nodes": [
+      {"id": "crf_lighting", "type": "test.const", "params": {"value": 1}},
+      {"id": "lighting", "type": "test.const", "params": {"value": 2}},
+      {"id": "light", "type": "test.const", "params": {"value": 3}},
+      {"id": "s", "type": "test.add", "inputs": {"a": "lighting.out", "b": "crf_lighting.out"}}
+    ],
+    "outputs": {"s": "s.out", "l": "light.out"}})");
+}
+
+TEST(Glob, StarMatchesAnyRunOfCharacters) {
+  EXPECT_TRUE(glob_match("*lighting", "lighting"));
+  EXPECT_TRUE(glob_match("*lighting", "crf_lighting"));
+  EXPECT_FALSE(glob_match("*lighting", "lighting2"));
+  EXPECT_TRUE(glob_match("crf_*", "crf_fit"));
+  EXPECT_FALSE(glob_match("crf_*", "crf"));
+  EXPECT_TRUE(glob_match("*", ""));
+  EXPECT_TRUE(glob_match("a*c", "ac"));
+  EXPECT_TRUE(glob_match("a*c", "abbbc"));
+  EXPECT_FALSE(glob_match("a*c", "abd"));
+  EXPECT_TRUE(glob_match("*a*a", "banana"));  // needs the backtrack to the last '*'
+  EXPECT_FALSE(glob_match("*a*b", "banana"));
+  EXPECT_TRUE(glob_match("a**b", "ab"));
+  EXPECT_TRUE(glob_match("exact", "exact"));
+  EXPECT_FALSE(glob_match("exact", "exac"));
+}
+
+TEST(Graph, PatternKeySetsEveryMatchingNodeAndOnlyThose) {
+  Graph g = build_graph(passes(), reg(), {Override::parse("*lighting.value=5")});
+  EXPECT_EQ(g.find("crf_lighting")->params["value"], json(5.0));
+  EXPECT_EQ(g.find("lighting")->params["value"], json(5.0));
+  EXPECT_EQ(g.find("light")->params["value"], json(3.0));  // "*lighting" does not match "light"
+  // Later wins, whichever of the two is the pattern.
+  g = build_graph(passes(), reg(), {Override::parse("*lighting.value=5"), Override::parse("lighting.value=7")});
+  EXPECT_EQ(g.find("lighting")->params["value"], json(7.0));
+  EXPECT_EQ(g.find("crf_lighting")->params["value"], json(5.0));
+  g = build_graph(passes(), reg(), {Override::parse("lighting.value=7"), Override::parse("*lighting.value=5")});
+  EXPECT_EQ(g.find("lighting")->params["value"], json(5.0));
+}
+
+TEST(GraphValidation, PatternErrorsNameTheKey) {
+  auto e = errors_of(passes(), {Override::parse("*ghost*.value=1")});
+  EXPECT_ERROR(e, "--set *ghost*.value: the pattern '*ghost*' matches no node id (nodes: crf_lighting, lighting, light, s)");
+  // A matched node without the parameter is an error naming the key and the node.
+  e = errors_of(passes(), {Override::parse("*.value=1")});
+  EXPECT_ERROR(e, "--set *.value (node 's'): unknown parameter of test.add");
+  EXPECT_EQ(e.size(), 1u) << ::testing::PrintToString(e);
+  e = errors_of(passes(), {Override::parse("*light*.value=\"x\"")});
+  EXPECT_ERROR(e, "--set *light*.value (node 'light'): expected number");
+}
+
+// ---- Set files: named sets of overrides in one JSON file.
+
+class SetFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("iif_setfile_test_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_ / "sets");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  // The message of what read_set_file throws ("" when it does not).
+  static std::string read_error(const std::filesystem::path& f) {
+    try {
+      read_set_file(f);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(SetFileTest, AppliesLikeSetOptions) {
+  auto f = write("sets/a.json", R"({"doc": "a named set", "v": 5, "s.bias": 0.25, "name": "${set_dir}/y",
+                                    "*.value": 9})");
+  std::vector<Override> o = read_set_file(f);
+  ASSERT_EQ(o.size(), 4u);  // "doc" is not an override
+  EXPECT_EQ(o[0].source, "set file " + f.string());
+  EXPECT_EQ(o[0].key, "*.value");  // patterns first: an exact key of the same file wins over them
+  json d = chain();
+  d["nodes"][3]["params"]["path"] = "${name}.txt";
+  o.erase(o.begin());  // "*.value" would also hit the add node (an error, tested below)
+  Graph g = build_graph(d, reg(), o, "/g");
+  EXPECT_EQ(g.find("a")->params["value"], json(5.0));
+  EXPECT_EQ(g.find("s")->params["bias"], json(0.25));
+  EXPECT_EQ(g.find("t")->params["path"], (dir_ / "sets").string() + "/y.txt");  // ${set_dir}
+  // The same values as --set give the same parameters, hence the same cache keys.
+  Graph same = build_graph(d, reg(), {Override::parse("v=5"), Override::parse("s.bias=0.25"),
+                                      Override::parse("name=" + (dir_ / "sets").string() + "/y")}, "/g");
+  for (const auto& n : g.nodes) EXPECT_EQ(n.params.dump(), same.find(n.id)->params.dump()) << n.id;
+}
+
+TEST_F(SetFileTest, LaterWins) {
+  auto a = write("sets/a.json", R"({"s.bias": 1, "v": 2})");
+  auto b = write("sets/b.json", R"({"s.bias": 3})");
+  std::vector<Override> o = read_set_file(a);
+  for (auto& x : read_set_file(b)) o.push_back(x);
+  Graph g = build_graph(chain(), reg(), o, "/g");
+  EXPECT_EQ(g.find("s")->params["bias"], json(3.0));  // b after a
+  EXPECT_EQ(g.find("a")->params["value"], json(2.0));
+  o.push_back(Override::parse("s.bias=4"));  // --set after the set files
+  g = build_graph(chain(), reg(), o, "/g");
+  EXPECT_EQ(g.find("s")->params["bias"], json(4.0));
+}
+
+TEST_F(SetFileTest, WithinOneFileAnExactKeyWinsOverAPattern) {
+  // Whatever order the keys are written in: the file is an object, not a list.
+  auto f = write("sets/p.json", R"({"lighting.value": 7, "*lighting.value": 5})");
+  Graph g = build_graph(passes(), reg(), read_set_file(f));
+  EXPECT_EQ(g.find("lighting")->params["value"], json(7.0));
+  EXPECT_EQ(g.find("crf_lighting")->params["value"], json(5.0));
+}
+
+TEST_F(SetFileTest, BadFilesNameTheFile) {
+  auto missing = dir_ / "sets/nope.json";
+  std::string m = read_error(missing);
+  EXPECT_NE(m.find("set file " + missing.string() + ": cannot open file"), std::string::npos) << m;
+  auto bad = write("sets/bad.json", R"({"s.bias": 1,})");
+  m = read_error(bad);
+  EXPECT_NE(m.find("set file " + bad.string() + ": invalid JSON"), std::string::npos) << m;
+  auto arr = write("sets/arr.json", R"(["s.bias=1"])");
+  m = read_error(arr);
+  EXPECT_NE(m.find("set file " + arr.string() + ": expected a JSON object of overrides"), std::string::npos) << m;
+  auto doc = write("sets/doc.json", R"({"doc": 3})");
+  m = read_error(doc);
+  EXPECT_NE(m.find("set file " + doc.string() + ": \"doc\": expected a string"), std::string::npos) << m;
+  auto dot = write("sets/dot.json", R"({".bias": 3})");
+  m = read_error(dot);
+  EXPECT_NE(m.find("set file " + dot.string() + ": key '.bias'"), std::string::npos) << m;
+}
+
+TEST_F(SetFileTest, KeysThatNameNothingAreErrorsNamingFileAndKey) {
+  auto f = write("sets/typos.json", R"({"zz.k": 1, "s.nope": 2, "typo": 3, "t.epochs": 0, "*q*.value": 1})");
+  auto e = errors_of(chain(), read_set_file(f));
+  const std::string at = "set file " + f.string() + ": ";
+  EXPECT_ERROR(e, at + "zz.k: no node 'zz' in the graph");
+  EXPECT_ERROR(e, at + "s.nope: unknown parameter of test.add");
+  EXPECT_ERROR(e, at + "typo: unknown variable");
+  EXPECT_ERROR(e, at + "t.epochs: expected integer in [1, 1000], got 0");
+  EXPECT_ERROR(e, at + "*q*.value: the pattern '*q*' matches no node id");
+  EXPECT_EQ(e.size(), 5u) << ::testing::PrintToString(e);
 }
 
 }  // namespace

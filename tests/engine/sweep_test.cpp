@@ -129,5 +129,82 @@ TEST_F(SweepTest, OutputsSubsetAndOnly) {
   EXPECT_EQ(testing::runs_of("x"), 0);  // not an output of this sweep
 }
 
+// The factor and bias a variant's graph ends up with.
+std::pair<double, double> factor_bias(const Sweep& sw, size_t i) {
+  Graph g = build_variant_graph(sw, sw.variants[i], reg());
+  return {g.find("x")->params["factor"].get<double>(), g.find("s")->params["bias"].get<double>()};
+}
+
+TEST_F(SweepTest, SetFilesRelativeToTheSweepFileInPrecedenceOrder) {
+  fs::create_directories(dir_ / "sets");
+  fs::create_directories(dir_ / "sweeps");
+  std::ofstream(dir_ / "sets/common.json") << R"({"doc": "shared", "x.factor": 3, "s.bias": 1, "base_value": 4})";
+  std::ofstream(dir_ / "sets/more.json") << R"({"s.bias": 5})";
+  std::ofstream(dir_ / "sets/variant.json") << R"({"x.factor": 7})";
+  // In a subfolder, so that paths relative to the sweep file differ from paths relative to dir_.
+  fs::path file = dir_ / "sweeps/s.sweep.json";
+  std::ofstream(file) << R"({"base": "../graphs/base.json",
+    "set_files": ["../sets/common.json", "../sets/more.json"],
+    "set": {"s.bias": 2},
+    "variants": [{"name": "files"},
+                 {"name": "variant file", "set_files": ["../sets/variant.json"]},
+                 {"name": "variant file and set", "set_files": ["../sets/variant.json"], "set": {"x.factor": 8}}]})";
+  Sweep sw = load_sweep(file, reg());
+  ASSERT_EQ(sw.variants.size(), 3u);
+  // sweep set_files (later file wins) < sweep "set" < variant set_files < variant "set"
+  EXPECT_EQ(factor_bias(sw, 0), std::make_pair(3.0, 2.0));
+  EXPECT_EQ(factor_bias(sw, 1), std::make_pair(7.0, 2.0));
+  EXPECT_EQ(factor_bias(sw, 2), std::make_pair(8.0, 2.0));
+  EXPECT_EQ(build_variant_graph(sw, sw.variants[0], reg()).find("a")->params["value"], json(4.0));  // a variable
+  // A variant's set files are what differs, so they are in its row of the table.
+  EXPECT_EQ(sw.variants[1].overrides["x.factor"], 7);
+  EXPECT_FALSE(sw.variants[0].overrides.contains("x.factor"));  // common: not a column
+  // The command line (--set-file, then --set) comes last of all.
+  Sweep cli = load_sweep(file, reg(), {Override::parse("x.factor=9"), Override::parse("s.bias=6")});
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(factor_bias(cli, i), std::make_pair(9.0, 6.0)) << i;
+  // Without the common "set", the second set file beats the first.
+  std::ofstream(file) << R"({"base": "../graphs/base.json", "set_files": ["../sets/common.json", "../sets/more.json"]})";
+  EXPECT_EQ(factor_bias(load_sweep(file, reg()), 0), std::make_pair(3.0, 5.0));
+}
+
+TEST_F(SweepTest, SetFileErrorsNameTheFileAndTheKey) {
+  auto message = [&](const json& j) {
+    try {
+      load_sweep(write_sweep(j), reg());
+    } catch (const GraphValidationError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string missing = (dir_ / "nope.json").string();
+  std::string m = message({{"base", "graphs/base.json"}, {"set_files", {"nope.json"}}});
+  EXPECT_NE(m.find("set_files[0]: set file " + missing + ": cannot open file"), std::string::npos) << m;
+  m = message(json::parse(R"({"base": "graphs/base.json", "variants": [{"name": "v", "set_files": ["nope.json"]}]})"));
+  EXPECT_NE(m.find("variants[0].set_files[0]: set file " + missing + ": cannot open file"), std::string::npos) << m;
+  m = message({{"base", "graphs/base.json"}, {"set_files", "sets.json"}});
+  EXPECT_NE(m.find("set_files: expected an array of set file paths"), std::string::npos) << m;
+  std::ofstream(dir_ / "bad.json") << "{nope";
+  m = message({{"base", "graphs/base.json"}, {"set_files", {"bad.json"}}});
+  EXPECT_NE(m.find("set_files[0]: set file " + (dir_ / "bad.json").string() + ": invalid JSON"), std::string::npos) << m;
+  std::ofstream(dir_ / "typo.json") << R"({"x.factr": 2, "*z*.factor": 1})";
+  m = message(json::parse(R"({"base": "graphs/base.json", "grid": {"x.factor": [1, 2]}, "set_files": ["typo.json"]})"));
+  const std::string at = "set file " + (dir_ / "typo.json").string() + ": ";
+  EXPECT_NE(m.find("variants[0] (x.factor=1): " + at + "x.factr: unknown parameter of test.scale"), std::string::npos) << m;
+  EXPECT_NE(m.find("variants[1] (x.factor=2): " + at + "*z*.factor: the pattern '*z*' matches no node id"), std::string::npos) << m;
+  m = message(json::parse(R"({"base": "graphs/base.json", "variants": [{"name": "v", "sets": {}}]})"));
+  EXPECT_NE(m.find("variants[0].sets: unknown key"), std::string::npos) << m;
+}
+
+TEST_F(SweepTest, PatternKeysInASweep) {
+  json j = json::parse(R"({"base": "graphs/base.json", "set": {"a.value": 1, "a*.value": 10, "*b.value": 20},
+                           "grid": {"*x.factor": [3]}})");
+  Sweep sw = load_sweep(write_sweep(j), reg());
+  Graph g = build_variant_graph(sw, sw.variants[0], reg());
+  EXPECT_EQ(g.find("a")->params["value"], json(1.0));  // the exact key of the same "set" wins
+  EXPECT_EQ(g.find("b")->params["value"], json(20.0));
+  EXPECT_EQ(g.find("x")->params["factor"], json(3.0));
+  EXPECT_EQ(sw.variants[0].name, "*x.factor=3");
+}
+
 }  // namespace
 }  // namespace iif

@@ -91,6 +91,8 @@ std::vector<Override> set_file_overrides(const nlohmann::json& doc, const std::f
 
 // Glob match with `*` (any run of characters, also none) as the only wildcard.
 bool glob_match(std::string_view pattern, std::string_view text);
+// "node.param" whose node part has a `*`.
+bool is_pattern_key(std::string_view key);
 
 // Reads a JSON file; throws std::runtime_error naming the file and the parse position.
 nlohmann::json read_json_file(const std::filesystem::path& file);

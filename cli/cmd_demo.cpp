@@ -194,7 +194,7 @@ int demo_main(const std::vector<std::string>& argv) {
   fs::path out = fs::absolute(p.value("--out").value_or("iif-demo"));
   fs::path cache = p.value("--cache") ? fs::path(*p.value("--cache")) : default_cache_dir();
   std::string preset = fast ? "tiny" : "demo";
-  fs::path scene = p.value("--scene") ? fs::path(*p.value("--scene")) : cache / "scenes" / (preset + "-seed0");
+  fs::path scene = p.value("--scene") ? fs::path(*p.value("--scene")) : cache / "scenes" / (preset + "-seed0-g" + std::to_string(synth::kGeneratorVersion));
   scene = fs::absolute(scene);
 
   if (!fs::exists(scene / "scene.obj") || !fs::exists(scene / "train/transforms.json")) {
@@ -212,15 +212,16 @@ int demo_main(const std::vector<std::string>& argv) {
   run.sets = {"scene=" + scene.string()};
   if (fast) {
     // Tiny scene and smaller budgets: a smoke run of the whole pipeline in seconds.
-    for (const char* s : {"fuse.epochs=2", "lighting.spp=32", "crf_lighting.spp=32", "render_eval.spp=8", "relight.spp=16",
+    // "*lighting.spp" is both lighting passes (crf_lighting and lighting).
+    for (const char* s : {"fuse.epochs=2", "*lighting.spp=32", "render_eval.spp=8", "relight.spp=16",
                           "export_gltf.texel_budget=65536"})
       run.sets.push_back(s);
   } else {
     // The demo scene has ~1/67 of a published scene's training rays: distribution matching uses
     // the budget scaled to it (docs/fusion-training.md, "demo set"), not the published defaults.
-    for (const char* s : {"fuse.batch=16384", "fuse.tau_interval=5", "fuse.epochs=6", "fuse.log2_table=19",
-                          "fuse.levels=16", "fuse.per_level_scale=1.5", "fuse.footprint_samples=4"})
-      run.sets.push_back(s);
+    // The one copy of that set is graphs/sets/demo.json; the sweeps that compare against the
+    // demo read the same file.
+    run.set_files.push_back(find_graphs_dir() / "sets/demo.json");
   }
   for (const auto& s : p.values("--set")) run.sets.push_back(s);
   run.out = out;

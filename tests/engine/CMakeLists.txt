@@ -46,3 +46,23 @@ if(NOT IIF_ENGINE_ONLY)
     IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>")
   add_dependencies(engine_cli_test iif iif_test_plugin_good)
 endif()
+
+# The shipped graphs, sweep files (with the set files they reference) and set files validate
+# against the built-in nodes: a renamed node or parameter, or a moved set file, fails here
+# rather than at the start of an hour-long sweep. ${scene} is only a path to validation.
+if(NOT IIF_ENGINE_ONLY)
+  file(GLOB IIF_SHIPPED_GRAPHS CONFIGURE_DEPENDS
+    ${CMAKE_SOURCE_DIR}/graphs/*.json ${CMAKE_SOURCE_DIR}/graphs/ablations/*.json ${CMAKE_SOURCE_DIR}/graphs/sweeps/*.json)
+  list(FILTER IIF_SHIPPED_GRAPHS EXCLUDE REGEX "/make_scene\\.json$")  # makes a scene: takes no ${scene}
+  add_test(NAME engine.shipped_graphs_validate
+    COMMAND iif validate ${IIF_SHIPPED_GRAPHS} --set scene=/nonexistent/scene)
+  add_test(NAME engine.shipped_make_scene_validates COMMAND iif validate ${CMAKE_SOURCE_DIR}/graphs/make_scene.json)
+  set_tests_properties(engine.shipped_graphs_validate engine.shipped_make_scene_validates PROPERTIES LABELS engine)
+  file(GLOB IIF_SHIPPED_SETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/graphs/sets/*.json)
+  foreach(set_file ${IIF_SHIPPED_SETS})
+    get_filename_component(set_name ${set_file} NAME_WE)
+    add_test(NAME engine.shipped_set_${set_name}_validates
+      COMMAND iif validate ${CMAKE_SOURCE_DIR}/graphs/iif.json --set-file ${set_file} --set scene=/nonexistent/scene)
+    set_tests_properties(engine.shipped_set_${set_name}_validates PROPERTIES LABELS engine)
+  endforeach()
+endif()

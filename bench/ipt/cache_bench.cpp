@@ -1,17 +1,24 @@
 // Transport cache throughput vs raw Embree on the same scene and the same rays.
 //
-// Scene: the render tests' procedural room (12 boxes + light panel). Points: pixel-centre hits
-// of a 160x120 camera. The cache integrates D + 6 specular levels per point (the published
-// 256 + 64 + 5 x 128 samples; GGX samples below the horizon trace nothing) with a 256^3 SLF and
-// the emitters. "Raw" traces exactly the cache's rays (cache_sample_rays, generated before the
-// clock starts) and does nothing else, through each Embree path that fits them:
-// rtcIntersect1 per ray, rtcIntersect16 packets of one point's consecutive rays, and the
-// rtcIntersect1M stream of one point's rays, on three builds of the scene: Embree's defaults;
-// high build quality without the robust flag (what the cache's RayScene(mesh, false) builds);
-// robust + high quality (RayScene's default). The baseline of the ratio is the fastest of all. All on every thread with TBB, best of `repeats`.
-// Both wall-clock and process-CPU rates are printed (the CPU rate is steadier on a shared host).
+// Scene: the render tests' procedural room (12 boxes + light panel), or a scene folder. Points:
+// pixel-centre hits of a 160x120 camera (the scene's first view). The cache integrates D + 6
+// specular levels per point (the published 256 + 64 + 5 x 128 samples; GGX samples below the
+// horizon trace nothing) with a 256^3 SLF and the emitters. "Raw" traces exactly the cache's
+// rays (cache_sample_rays, generated before the clock starts) and does nothing else, through
+// each Embree path that fits them: rtcIntersect1 per ray, rtcIntersect16 packets of one point's
+// consecutive rays, and the rtcIntersect1M stream of one point's rays, on three builds of the
+// scene: Embree's defaults (what the cache's CacheRayScene builds, since v5); high build quality
+// without the robust flag (RayScene(mesh, false), the cache's scene before v5); robust + high
+// quality (RayScene's default). Plus one row for what v4 traced: rtcIntersect16 with the
+// COHERENT context flag (RayScene::intersect_many) on the high-quality build. The baseline of
+// the ratio is the fastest raw path (by CPU rate). Every path runs once per round on every
+// thread (TBB), rounds repeated, best of `repeats`, so a change of load hits all alike. Both
+// wall-clock and process-CPU rates are printed (the CPU rate is steadier on a shared host).
 //
-// Usage: ipt_cache_bench [points=4096] [repeats=3] [scene folder]
+// Usage: ipt_cache_bench [points=4096] [repeats=3] [scene folder | room] [breakdown]
+// breakdown: also the cache's cost per ray by stage (sampling, Embree packets, emitter/SLF
+// look-ups, accumulation), its values against a ray-by-ray reference, where secondary hits land
+// in the SLF. SLF_RES=<n> in the environment changes the SLF resolution (table-size experiments).
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
@@ -62,8 +69,8 @@ Rate measure(int repeats, uint64_t rays, const std::function<void()>& body) {
   return r;
 }
 
-// config 0: Embree's defaults; 1: high build quality (the transport cache's RayScene(mesh, false));
-// 2: robust + high quality (RayScene's default, the rest of the pipeline).
+// config 0: Embree's defaults (the cache's CacheRayScene); 1: high build quality
+// (RayScene(mesh, false), the cache before v5); 2: robust + high quality (RayScene's default).
 RTCScene make_scene(RTCDevice dev, const Mesh& mesh, int config) {
   RTCScene sc = rtcNewScene(dev);
   RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -106,7 +113,8 @@ uint32_t trace_raw(RTCScene sc, int mode, const Vec3f& org, const Vec3f* dir, si
       rtcIntersect1(sc, &ctx, &rh);
       hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
     }
-  } else if (mode == 16) {
+  } else if (mode == 16 || mode == 17) {  // 17: with the COHERENT flag, as RayScene::intersect_many
+    if (mode == 17) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (size_t base = 0; base < n; base += 16) {
       alignas(64) int valid[16];
       alignas(64) RTCRayHit16 rh;
@@ -181,7 +189,7 @@ int main(int argc, char** argv) {
   }
   Vec3f lo = rays.bounds_min(), hi = rays.bounds_max();
   float size = max_component(hi - lo) * 1.02f;
-  auto slf = SurfaceLightField::from_points(slf_p, slf_r, 256, lo - Vec3f(0.01f * size), size);
+  auto slf = SurfaceLightField::from_points(slf_p, slf_r, std::getenv("SLF_RES") ? std::atoi(std::getenv("SLF_RES")) : 256, lo - Vec3f(0.01f * size), size);
   std::vector<uint32_t> tris;
   for (uint32_t t = 0; t < mesh.triangles.size(); ++t) {
     const std::string& name = mesh.object_names[size_t(mesh.object_id[t])];
@@ -222,10 +230,12 @@ int main(int argc, char** argv) {
   std::vector<Path> paths;
   paths.push_back({"transport cache (integrate_cache)", [&] { integrate_cache(li, em, le, sub, o, eps, out); }, {}});
   std::vector<uint32_t> hits(sub.size());
-  const char* config_name[3] = {", default build", ", high quality (the cache's scene)", ", robust + high quality"};
+  const char* config_name[3] = {", default build (the cache's scene)", ", high quality (RayScene(mesh, false))",
+                                ", robust + high quality"};
   for (int config = 0; config < 3; ++config)
-    for (int mode : {1, 16, 0}) {
-      std::string name = std::string(mode == 1 ? "rtcIntersect1" : mode == 16 ? "rtcIntersect16 packets" : "rtcIntersect1M stream") +
+    for (int mode : {1, 16, 0, 17}) {
+      if (mode == 17 && config != 1) continue;
+      std::string name = std::string(mode == 17 ? "rtcIntersect16 COHERENT (v4's intersect_many)" : mode == 1 ? "rtcIntersect1" : mode == 16 ? "rtcIntersect16 packets" : "rtcIntersect1M stream") +
                          config_name[config];
       RTCScene sc = scenes[config];
       paths.push_back({"raw " + name, [&, sc, mode] {
@@ -276,6 +286,60 @@ int main(int argc, char** argv) {
         st[k].wall = std::max(st[k].wall, x.wall);
         st[k].cpu = std::max(st[k].cpu, x.cpu);
       }
+    // Where the SLF-bound hits land (first 256 points): an occupied voxel, a precomputed
+    // neighbour-fallback voxel, or nothing (value 0).
+    size_t occ = 0, fallback = 0, none = 0, emit = 0, miss = 0;
+    for (size_t p = 0; p < std::min<size_t>(256, sub.size()); ++p) {
+      const Vec3f org = sub[p].position + sub[p].normal * eps;
+      for (size_t i = offset[p]; i < offset[p + 1]; ++i) {
+        Hit h = rays.intersect(Ray{org, dirs[i]});
+        if (!h.valid) { ++miss; continue; }
+        if (em.of_prim(h.prim) >= 0) { ++emit; continue; }
+        Vec3f x = org + dirs[i] * h.t;
+        if (slf->occupied(x)) ++occ;
+        else if (max_component(slf->lookup(x)) > 0) ++fallback;
+        else ++none;
+      }
+    }
+    // The cache's values against the same samples traced one ray at a time (rtcIntersect1 on
+    // RayScene(mesh, false), the scene the cache traced before v5) and summed in the same order.
+    integrate_cache(li, em, le, sub, o, eps, out);
+    {
+      const int L = int(o.levels.size()), F = cache_floats(L);
+      double diff = 0, sum = 0, max_abs = 0;
+      size_t same = 0, total = 0;
+      for (size_t p = 0; p < std::min<size_t>(512, sub.size()); ++p) {
+        const Vec3f org = sub[p].position + sub[p].normal * eps;
+        const size_t n = cache_sample_rays(sub[p], p, o, buf.data());
+        std::vector<Vec3f> acc(size_t(1 + 2 * L), Vec3f(0));
+        for (size_t i = 0; i < n; ++i) {
+          Vec3f v = li(org, buf[i].dir);
+          if (buf[i].slot == 0) acc[0] += v;
+          else acc[size_t(buf[i].slot)] += v * buf[i].w0, acc[size_t(L + buf[i].slot)] += v * buf[i].w1;
+        }
+        for (int c = 0; c < 3; ++c) {
+          float ref[3 + 6 * 16];
+          ref[0] = acc[0][c] / float(o.diffuse_spp);
+          for (int l = 0; l < L; ++l) {
+            ref[1 + l] = acc[size_t(1 + l)][c] / float(o.level_spp[l]);
+            ref[1 + L + l] = acc[size_t(1 + L + l)][c] / float(o.level_spp[l]);
+          }
+          const float* v = &out[p * F];
+          float got[3 + 6 * 16];
+          got[0] = v[c];
+          for (int l = 0; l < L; ++l) got[1 + l] = v[3 + 3 * l + c], got[1 + L + l] = v[3 + 3 * L + 3 * l + c];
+          for (int k = 0; k < 1 + 2 * L; ++k) {
+            double d = std::abs(double(got[k]) - double(ref[k]));
+            diff += d, sum += std::abs(double(ref[k])), max_abs = std::max(max_abs, d);
+            same += got[k] == ref[k], ++total;
+          }
+        }
+      }
+      std::printf("cache vs ray by ray (512 points): mean rel. diff %.2g, max abs diff %.2g, %.1f%% of values bit-identical\n",
+                  diff / sum, max_abs, 100.0 * double(same) / double(total));
+    }
+    std::printf("secondary hits: %zu occupied voxel, %zu neighbour fallback, %zu empty, %zu emitter, %zu miss\n", occ,
+                fallback, none, emit, miss);
     std::printf("| stage | ns per ray (CPU, cumulative) |\n|---|---|\n");
     for (int k = 0; k < 4; ++k) std::printf("| %s | %.1f |\n", names[k], 1e9 / st[k].cpu);
   }
@@ -296,8 +360,12 @@ int main(int argc, char** argv) {
     if (i > 0 && paths[i].rate.cpu > best.cpu) best = paths[i].rate, best_name = paths[i].name.substr(4);
   }
   const Rate cache = paths[0].rate;
-  std::printf("\n%s (%zu tris), %zu points, %.1f rays/point; baseline = fastest raw path (%s)\n", loaded ? argv[3] : "room", mesh.triangles.size(),
+  std::printf("\nSLF: %zu occupied voxels, lookup table %.1f MiB\n", slf->voxels(), double(slf->table_bytes()) / (1 << 20));
+  std::printf("%s (%zu tris), %zu points, %.1f rays/point; baseline = fastest raw path (%s)\n", loaded ? argv[3] : "room", mesh.triangles.size(),
               sub.size(), double(nrays) / double(sub.size()), best_name.c_str());
   std::printf("raw / cache: %.2f (wall), %.2f (CPU)   target <= 2\n", best.wall / cache.wall, best.cpu / cache.cpu);
+  double best_wall = 0;
+  for (size_t i = 1; i < paths.size(); ++i) best_wall = std::max(best_wall, paths[i].rate.wall);
+  std::printf("raw / cache, wall, against the fastest raw path by wall: %.2f\n", best_wall / cache.wall);
   return 0;
 }

@@ -9,6 +9,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>  // AVX2 sampler, compiled for that target only and chosen at run time
+#endif
 #include <stdexcept>
 
 #include "core/rng.h"
@@ -238,7 +241,7 @@ inline void cos_sin_2pi4(__m128 u, __m128& c, __m128& s) {
 
 }  // namespace
 
-size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+size_t cache_sample_rays_sse(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
   const int L = int(o.levels.size());
   Pcg32 rng(o.seed, index);
   const Frame frame(cp.normal);
@@ -308,7 +311,135 @@ size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOption
   }
   return n;
 }
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define IIF_CACHE_AVX2 1
+// The SSE sampler, eight lanes at a time (AVX2, chosen at run time): the same operations in
+// the same order (no FMA: target "avx2" does not enable it), so the same bits (tested).
+namespace {
+#define IIF_AVX2 __attribute__((target("avx2")))
+struct V3x8 {
+  __m256 x, y, z;
+};
+IIF_AVX2 inline __m256 splat8(float v) { return _mm256_set1_ps(v); }
+IIF_AVX2 inline V3x8 to_world8(const Frame& f, __m256 lx, __m256 ly, __m256 lz) {
+  return {_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(splat8(f.t.x), lx), _mm256_mul_ps(splat8(f.b.x), ly)), _mm256_mul_ps(splat8(f.n.x), lz)),
+          _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(splat8(f.t.y), lx), _mm256_mul_ps(splat8(f.b.y), ly)), _mm256_mul_ps(splat8(f.n.y), lz)),
+          _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(splat8(f.t.z), lx), _mm256_mul_ps(splat8(f.b.z), ly)), _mm256_mul_ps(splat8(f.n.z), lz))};
+}
+IIF_AVX2 inline __m256 dot8(const Vec3f& a, const V3x8& b) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(splat8(a.x), b.x), _mm256_mul_ps(splat8(a.y), b.y)), _mm256_mul_ps(splat8(a.z), b.z));
+}
+IIF_AVX2 inline void cos_sin_2pi8(__m256 u, __m256& c, __m256& s) {
+  __m256 t = _mm256_add_ps(_mm256_mul_ps(u, splat8(4.0f)), splat8(0.5f));
+  __m256i q = _mm256_cvttps_epi32(t);
+  __m256 a = _mm256_mul_ps(_mm256_sub_ps(_mm256_sub_ps(t, _mm256_cvtepi32_ps(q)), splat8(0.5f)), splat8(1.57079632679f));
+  __m256 a2 = _mm256_mul_ps(a, a);
+  __m256 sa = _mm256_mul_ps(
+      a, _mm256_add_ps(splat8(1.0f),
+                       _mm256_mul_ps(a2, _mm256_add_ps(splat8(-1.0f / 6),
+                                                       _mm256_mul_ps(a2, _mm256_add_ps(splat8(1.0f / 120),
+                                                                                       _mm256_mul_ps(a2, splat8(-1.0f / 5040))))))));
+  __m256 ca = _mm256_add_ps(
+      splat8(1.0f),
+      _mm256_mul_ps(a2, _mm256_add_ps(splat8(-0.5f),
+                                      _mm256_mul_ps(a2, _mm256_add_ps(splat8(1.0f / 24),
+                                                                      _mm256_mul_ps(a2, _mm256_add_ps(splat8(-1.0f / 720),
+                                                                                                      _mm256_mul_ps(a2, splat8(1.0f / 40320)))))))));
+  const __m256i one = _mm256_set1_epi32(1), two = _mm256_set1_epi32(2);
+  __m256 odd = _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(q, one), one));
+  __m256 x = _mm256_blendv_ps(ca, sa, odd);
+  __m256 y = _mm256_blendv_ps(sa, ca, odd);
+  __m256i xs = _mm256_slli_epi32(_mm256_and_si256(_mm256_add_epi32(q, one), two), 30);
+  __m256i ys = _mm256_slli_epi32(_mm256_and_si256(q, two), 30);
+  c = _mm256_xor_ps(x, _mm256_castsi256_ps(xs));
+  s = _mm256_xor_ps(y, _mm256_castsi256_ps(ys));
+}
+
+IIF_AVX2 size_t cache_sample_rays_avx2(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+  const int L = int(o.levels.size());
+  Pcg32 rng(o.seed, index);
+  const Frame frame(cp.normal);
+  size_t n = 0;
+  alignas(32) float u1[8], u2[8], dx[8], dy[8], dz[8], w0[8], w1[8];
+  const __m256 zero = _mm256_setzero_ps(), onev = splat8(1.0f);
+  for (int s = 0; s < o.diffuse_spp; s += 8) {
+    const int m = std::min(8, o.diffuse_spp - s);
+    for (int k = 0; k < 8; ++k) {
+      u1[k] = k < m ? rng.uniform() : 0.5f;
+      u2[k] = k < m ? rng.uniform() : 0.5f;
+    }
+    __m256 U1 = _mm256_load_ps(u1), c, sn;
+    cos_sin_2pi8(_mm256_load_ps(u2), c, sn);
+    __m256 r = _mm256_sqrt_ps(U1);
+    V3x8 d = to_world8(frame, _mm256_mul_ps(r, c), _mm256_mul_ps(r, sn), _mm256_sqrt_ps(_mm256_max_ps(zero, _mm256_sub_ps(onev, U1))));
+    _mm256_store_ps(dx, d.x);
+    _mm256_store_ps(dy, d.y);
+    _mm256_store_ps(dz, d.z);
+    for (int k = 0; k < m; ++k) out[n++] = CacheSampleRay{Vec3f(dx[k], dy[k], dz[k]), 1.0f, 0.0f, 0};
+  }
+  const float nv = dot(cp.normal, cp.wo);
+  for (int l = 0; l < L; ++l) {
+    if (!cp.specular && l != L - 1) continue;
+    const auto [a2, k, g1v] = ggx_level_constants(o.levels[l], nv);
+    const int spp = o.level_spp[l];
+    if (nv <= 0) {  // nothing traced, but the stream advances as in the scalar code
+      for (int s = 0; s < spp; ++s) rng.uniform(), rng.uniform();
+      continue;
+    }
+    const __m256 A2m1 = splat8(a2 - 1.0f), K = splat8(k), OneMinusK = splat8(1.0f - k), G1V = splat8(g1v), NV = splat8(nv);
+    for (int s = 0; s < spp; s += 8) {
+      const int m = std::min(8, spp - s);
+      for (int q = 0; q < 8; ++q) {
+        u1[q] = q < m ? rng.uniform() : 0.5f;
+        u2[q] = q < m ? rng.uniform() : 0.5f;
+      }
+      __m256 U1 = _mm256_load_ps(u1);
+      __m256 cos2 = _mm256_div_ps(_mm256_sub_ps(onev, U1), _mm256_add_ps(onev, _mm256_mul_ps(A2m1, U1)));
+      __m256 cos_t = _mm256_sqrt_ps(_mm256_max_ps(zero, cos2)), sin_t = _mm256_sqrt_ps(_mm256_max_ps(zero, _mm256_sub_ps(onev, cos2)));
+      __m256 c, sn;
+      cos_sin_2pi8(_mm256_load_ps(u2), c, sn);
+      V3x8 h = to_world8(frame, _mm256_mul_ps(sin_t, c), _mm256_mul_ps(sin_t, sn), cos_t);
+      __m256 vh = dot8(cp.wo, h);
+      __m256 two_vh = _mm256_mul_ps(splat8(2.0f), vh);
+      V3x8 wi{_mm256_sub_ps(_mm256_mul_ps(h.x, two_vh), splat8(cp.wo.x)), _mm256_sub_ps(_mm256_mul_ps(h.y, two_vh), splat8(cp.wo.y)),
+              _mm256_sub_ps(_mm256_mul_ps(h.z, two_vh), splat8(cp.wo.z))};
+      __m256 nl = dot8(cp.normal, wi), nh = dot8(cp.normal, h);
+      int valid = _mm256_movemask_ps(_mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(vh, zero, _CMP_GT_OQ), _mm256_cmp_ps(nl, zero, _CMP_GT_OQ)),
+                                                   _mm256_cmp_ps(nh, zero, _CMP_GT_OQ)));
+      valid &= (1 << m) - 1;
+      if (!valid) continue;
+      __m256 num = _mm256_mul_ps(_mm256_mul_ps(nl, G1V), vh);
+      __m256 den = _mm256_mul_ps(_mm256_mul_ps(_mm256_add_ps(_mm256_mul_ps(nl, OneMinusK), K), NV), nh);
+      __m256 w = _mm256_div_ps(num, den);
+      __m256 mm = _mm256_sub_ps(onev, vh), mm2 = _mm256_mul_ps(mm, mm);
+      __m256 f = _mm256_mul_ps(_mm256_mul_ps(mm2, mm2), mm);
+      _mm256_store_ps(w0, _mm256_mul_ps(w, _mm256_sub_ps(onev, f)));
+      _mm256_store_ps(w1, _mm256_mul_ps(w, f));
+      _mm256_store_ps(dx, wi.x);
+      _mm256_store_ps(dy, wi.y);
+      _mm256_store_ps(dz, wi.z);
+      for (int q = 0; q < m; ++q)
+        if (valid & (1 << q)) out[n++] = CacheSampleRay{Vec3f(dx[q], dy[q], dz[q]), w0[q], w1[q], 1 + l};
+    }
+  }
+  return n;
+}
+#undef IIF_AVX2
+}  // namespace
+#endif
+
+size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+#if defined(IIF_CACHE_AVX2)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return cache_sample_rays_avx2(cp, index, o, out);
+#endif
+  return cache_sample_rays_sse(cp, index, o, out);
+}
 #else
+size_t cache_sample_rays_sse(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
+  return cache_sample_rays_scalar(cp, index, o, out);
+}
 size_t cache_sample_rays(const CachePoint& cp, uint64_t index, const CacheOptions& o, CacheSampleRay* out) {
   return cache_sample_rays_scalar(cp, index, o, out);
 }

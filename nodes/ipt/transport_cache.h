@@ -105,9 +105,11 @@ struct CacheSampleRay {
 // order; GGX samples below the horizon are not emitted (they contribute 0 and trace nothing).
 // out must hold o.diffuse_spp + sum(o.level_spp) entries. Returns the number written.
 size_t cache_sample_rays(const CachePoint& p, uint64_t index, const CacheOptions& o, CacheSampleRay* out);
-// The same, one sample at a time (the reference of the SSE version, bit for bit; and the
-// fallback without SSE2).
+// The same, one sample at a time (the reference of the SIMD versions, bit for bit; and the
+// fallback without SSE2). cache_sample_rays runs the AVX2 version (8 lanes) where the CPU has
+// AVX2, else the SSE2 version (4 lanes, also exposed for its test).
 size_t cache_sample_rays_scalar(const CachePoint& p, uint64_t index, const CacheOptions& o, CacheSampleRay* out);
+size_t cache_sample_rays_sse(const CachePoint& p, uint64_t index, const CacheOptions& o, CacheSampleRay* out);
 
 // (cos, sin) of 2 pi u as cache_sample_rays computes them (exposed for its test).
 void cos_sin_2pi_for_test(float u, float& c, float& s);

@@ -330,11 +330,12 @@ TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
   for (size_t i = 0; i < rs.size(); ++i) EXPECT_EQ(length(a[i] - b[i]), 0.0f);
 }
 
-// The SSE sampler is the scalar one, four lanes at a time: bit-identical rays and weights.
+// The SIMD samplers (SSE, 4 lanes; AVX2, 8 lanes, what cache_sample_rays runs where the CPU has
+// it) are the scalar one, lanes at a time: bit-identical rays and weights.
 TEST(TransportCache, SimdSamplerIsBitIdenticalToScalar) {
   CacheOptions o;
-  o.diffuse_spp = 37;  // not multiples of 4: partial blocks
-  o.level_spp = {5, 16, 1, 0, 22, 9};
+  o.diffuse_spp = 37;  // not multiples of 4 or 8: partial blocks
+  o.level_spp = {5, 16, 1, 0, 22, 13};
   o.seed = 42;
   Pcg32 g(8, 9);
   std::vector<CacheSampleRay> a(200), b(200);
@@ -343,16 +344,19 @@ TEST(TransportCache, SimdSamplerIsBitIdenticalToScalar) {
     cp.normal = normalize(Vec3f(g.normal(), g.normal(), g.normal()));
     cp.wo = normalize(Vec3f(g.normal(), g.normal(), g.normal()));  // half of them below the surface (nv <= 0)
     cp.specular = t % 3 != 0;
-    size_t na = cache_sample_rays(cp, uint64_t(t), o, a.data());
     size_t nb = cache_sample_rays_scalar(cp, uint64_t(t), o, b.data());
-    ASSERT_EQ(na, nb) << t;
-    for (size_t i = 0; i < na; ++i) {
-      EXPECT_EQ(a[i].slot, b[i].slot);
-      EXPECT_EQ(a[i].dir.x, b[i].dir.x);
-      EXPECT_EQ(a[i].dir.y, b[i].dir.y);
-      EXPECT_EQ(a[i].dir.z, b[i].dir.z);
-      EXPECT_EQ(a[i].w0, b[i].w0);
-      EXPECT_EQ(a[i].w1, b[i].w1);
+    // The dispatched sampler (AVX2 where the CPU has it) and the SSE one.
+    for (int version = 0; version < 2; ++version) {
+      size_t na = version == 0 ? cache_sample_rays(cp, uint64_t(t), o, a.data()) : cache_sample_rays_sse(cp, uint64_t(t), o, a.data());
+      ASSERT_EQ(na, nb) << t << " version " << version;
+      for (size_t i = 0; i < na; ++i) {
+        EXPECT_EQ(a[i].slot, b[i].slot);
+        EXPECT_EQ(a[i].dir.x, b[i].dir.x);
+        EXPECT_EQ(a[i].dir.y, b[i].dir.y);
+        EXPECT_EQ(a[i].dir.z, b[i].dir.z);
+        EXPECT_EQ(a[i].w0, b[i].w0);
+        EXPECT_EQ(a[i].w1, b[i].w1);
+      }
     }
   }
 }

@@ -49,6 +49,7 @@ NgpTrainConfig config_from(const NodeContext& ctx) {
   c.batch = int(ctx.param<int64_t>("batch"));
   c.lr = float(ctx.param<double>("lr"));
   c.lr_halving_epochs = int(ctx.param<int64_t>("lr_halving_epochs"));
+  c.alignment_lr_ratio = float(ctx.param<double>("alignment_lr_ratio"));
   c.adam.beta1 = float(ctx.param<double>("adam_beta1"));
   c.adam.beta2 = float(ctx.param<double>("adam_beta2"));
   c.adam.eps = float(ctx.param<double>("adam_eps"));
@@ -203,6 +204,8 @@ NodeDef make_ngp_match() {
       .param_int("batch", 65536, 1, 1 << 24, "rays per Adam step")
       .param_float("lr", 1e-2, 0.0, 1e6, "Adam learning rate")
       .param_int("lr_halving_epochs", 2, 0, 100000, "halve the learning rate every this many epochs (0: never)")
+      .param_float("alignment_lr_ratio", 1.0, 0.0, 1e6,
+                   "learning rate of the transforms and logits as a multiple of lr (1: one lr, as published)")
       .param_float("adam_beta1", 0.9, 0.0, 0.999999, "Adam beta1")
       .param_float("adam_beta2", 0.999, 0.0, 0.99999999, "Adam beta2")
       .param_float("adam_eps", 1e-8, 0.0, 1.0, "Adam epsilon")

@@ -37,6 +37,10 @@ struct NgpTrainConfig {
   int batch = 65536;
   float lr = 1e-2f;
   int lr_halving_epochs = 2;  // lr x0.5 every this many epochs
+  // The transforms' and logits' learning rate as a multiple of `lr` (1 = METHOD §4: one Adam
+  // learning rate for everything). Lets the field take larger steps than the alignment, whose
+  // parameters are few and shared by thousands of rays each (docs/fusion-training.md).
+  float alignment_lr_ratio = 1.0f;
   AdamConfig adam;
   float w_data = 1.0f, w_label = 1.0f, w_reg = 100.0f;
   float tau_logit = 1.0f, tau_err = 1.0f;  // initial temperatures

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -312,6 +313,38 @@ TEST(NgpTrainer, FootprintSamplesAreStratifiedInsideThePixel) {
       EXPECT_LE(fv, 0.5f * float(j / 2) + 0.5f);
     }
   }
+}
+
+TEST(NgpTrainer, AlignmentLrRatioScalesOnlyTheAlignmentStep) {
+  Toy toy;
+  toy.build(3);
+  NgpTrainConfig c = small_config();
+  c.epochs = 1;
+  c.batch = 1 << 20;  // one step: Adam's first update is lr * g / (|g| + eps), i.e. ~lr * sign(g)
+  auto run = [&](float ratio) {
+    NgpTrainConfig ci = c;
+    ci.alignment_lr_ratio = ratio;
+    auto tr = std::make_unique<NgpTrainer>(toy.problem, ci, *toy.init);
+    tr->train();
+    EXPECT_EQ(tr->steps_taken(), 1);
+    return tr;
+  };
+  auto one = run(1.0f), two = run(2.0f), frozen = run(0.0f);
+  // The field's step does not depend on the ratio.
+  EXPECT_EQ(one->model().grid.params(), two->model().grid.params());
+  EXPECT_EQ(one->model().mlp.params(), frozen->model().mlp.params());
+  // Ratio 0 keeps the alignment; ratio 2 moves each parameter twice as far as ratio 1.
+  EXPECT_EQ(frozen->alignment().albedo, toy.init->albedo);
+  EXPECT_EQ(frozen->alignment().logits, toy.init->logits);
+  int moved = 0;
+  for (size_t i = 0; i < toy.init->albedo.size(); ++i) {
+    const float d1 = one->alignment().albedo[i] - toy.init->albedo[i];
+    const float d2 = two->alignment().albedo[i] - toy.init->albedo[i];
+    if (std::fabs(d1) < 1e-6f) continue;
+    ++moved;
+    EXPECT_NEAR(d2, 2.0f * d1, 1e-3f * std::fabs(d1) + 1e-7f) << "albedo transform entry " << i;
+  }
+  EXPECT_GT(moved, 0);
 }
 
 TEST(NgpTrainer, DeterministicForFixedSeedAndSlots) {

@@ -1,15 +1,16 @@
 // export.maps — per-view material maps of the final reconstruction as EXR
 // -------------------------------------------------------------------------
-// maps/<view>/{albedo,roughness,metallic,emission}.exr (half float, linear; background 0),
-// each pixel the average over `spp` sub-pixel rays cast on the fly (stratified by default, as
-// fusion.render_maps and the synthetic ground truth).
+// maps/<view>/{albedo,roughness,metallic,emission}.exr (half float, linear; background 0).
+// The materials are the maps fusion.render_maps rendered (input `maps`: no second render of the
+// field); the emission map averages the emitters' radiance over `spp` sub-pixel rays cast on
+// the fly (stratified by default, as the material maps and the synthetic ground truth).
 #include "core/image_io.h"
 #include "export/emission_map.h"
-#include "fusion/material_render.h"
+#include "fusion/material_maps.h"
 #include "iif/registry.h"
 #include "iif/values.h"
-#include "render/subpixel_params.h"
 #include "ipt/values.h"
+#include "render/subpixel_params.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -19,30 +20,31 @@ NodeDef make_export_maps() {
   NodeSchema s("export.maps", 2, "per-view albedo/roughness/metallic/emission EXR maps of the final materials");
   add_subpixel_params(s);
   s.input("scene", "Scene", "mesh and views")
-      .input("field", "MaterialField", "final materials")
+      .input("maps", "MaterialMaps", "the final materials rendered per view (fusion.render_maps)")
       .optional_input("emitters", "EmitterSet")
       .output("files", "FileSet", "maps/<view>/<modality>.exr")
       .param_string("folder", std::string("maps"), "folder in the output folder");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    auto field = ctx.require<MaterialField>("field");
+    auto maps = ctx.require<MaterialMaps>("maps");
     auto em = ctx.input_as<ipt::EmitterSet>("emitters");
+    if (maps->views.size() != scene->views.size())
+      throw NodeError("maps hold " + std::to_string(maps->views.size()) + " views, the scene " +
+                      std::to_string(scene->views.size()));
     const SubpixelSampling sampling = subpixel_sampling_params(ctx);
-    const auto ray_scene = ray_scene_for_node(scene->mesh);
-    const RayScene& rays = *ray_scene;
-    const MaterialMaps maps = render_material_maps(*field, *scene, rays, sampling);
+    const auto rays = ray_scene_for_node(scene->mesh);
     const std::string folder = ctx.param<std::string>("folder");
     std::vector<FileSet::File> files;
     const Emitters none;
     for (size_t v = 0; v < scene->views.size(); ++v) {
       ctx.check_cancelled();
-      const ViewMaps& m = maps.views[v];
+      const ViewMaps& m = maps->views[v];
       const std::string base = folder + "/" + scene->views[v].name + "/";
       files.push_back({base + "albedo.exr", encode_exr(m.albedo)});
       files.push_back({base + "roughness.exr", encode_exr(m.roughness)});
       files.push_back({base + "metallic.exr", encode_exr(m.metallic)});
-      files.push_back({base + "emission.exr", encode_exr(render_emission_map(rays, scene->views[v].camera, sampling, v,
+      files.push_back({base + "emission.exr", encode_exr(render_emission_map(*rays, scene->views[v].camera, sampling, v,
                                                                              em ? em->emitters : none))});
     }
     ctx.output("files", std::make_shared<FileSet>(std::move(files)));

@@ -33,11 +33,7 @@ int main(int argc, char** argv) {
   RoomPreset P = preset_by_name(preset);
   SynthRoom room = make_room(0);
   RayScene rays(room.mesh);
-  CameraPlacementOptions cpo;
-  cpo.views = P.views;
-  cpo.width = P.width;
-  cpo.height = P.height;
-  cpo.fov_x_deg = P.fov_x_deg;
+  const CameraPlacementOptions cpo = CameraPlacementOptions::for_preset(P);
   auto cams = place_cameras(room, rays, cpo, mix_seed(0, 1));
   PathTracer pt(rays, *room.materials, room.emitters);
   Crf crf = synthetic_crf();

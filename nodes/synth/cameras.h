@@ -23,6 +23,16 @@ struct CameraPlacementOptions {
   int min_views_per_object = 3;
   float wall_margin = 0.35f;       // metres between a camera and the walls
   float min_height = 0.9f, max_height = 2.0f;
+
+  // The preset's view count, resolution and field of view; the rest default.
+  static CameraPlacementOptions for_preset(const RoomPreset& preset) {
+    CameraPlacementOptions o;
+    o.views = preset.views;
+    o.width = preset.width;
+    o.height = preset.height;
+    o.fov_x_deg = preset.fov_x_deg;
+    return o;
+  }
 };
 
 // Pinhole camera at eye looking at target, world z up, OpenCV axes, fx = fy, principal point

@@ -180,11 +180,7 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
   progress(0.0, "building the room");
   SynthRoom room = make_room(opt.seed);
   RayScene rays(room.mesh);
-  CameraPlacementOptions cpo;
-  cpo.views = P.views;
-  cpo.width = P.width;
-  cpo.height = P.height;
-  cpo.fov_x_deg = P.fov_x_deg;
+  const CameraPlacementOptions cpo = CameraPlacementOptions::for_preset(P);
   progress(0.01, "placing cameras");
   std::vector<Camera> cams = place_cameras(room, rays, cpo, mix_seed(opt.seed, 1));
   if (int(cams.size()) < P.views)

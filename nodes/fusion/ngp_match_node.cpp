@@ -62,6 +62,7 @@ NgpTrainConfig config_from(const NodeContext& ctx) {
   c.tau_interval = int(ctx.param<int64_t>("tau_interval"));
   c.tau_floor = float(ctx.param<double>("tau_floor"));
   c.learn_alignment = ctx.param<bool>("learn_alignment");
+  c.learn_transforms = ctx.param<bool>("learn_transforms");
   c.lazy_grid_adam = ctx.param<std::string>("grid_optimizer") == "lazy_adam";
   c.sort_batch = ctx.param<bool>("sort_batch");
   c.footprint_samples = int(ctx.param<int64_t>("footprint_samples"));
@@ -218,6 +219,8 @@ NodeDef make_ngp_match() {
       .param_int("tau_interval", 100, 0, 1 << 30, "steps between temperature decays (0: never)")
       .param_float("tau_floor", 1e-3, 1e-12, 1e6, "lower bound of both temperatures")
       .param_bool("learn_alignment", true, "optimise transforms and logits (false: keep the input alignment)")
+      .param_bool("learn_transforms", true,
+                  "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
       .param_enum("grid_optimizer", "adam", {"adam", "lazy_adam"},
                   "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
       .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")

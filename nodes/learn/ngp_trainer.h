@@ -48,6 +48,9 @@ struct NgpTrainConfig {
   int tau_interval = 100;
   float tau_floor = 1e-3f;
   bool learn_alignment = true;  // false: transforms and logits stay at their initial values
+  // false: the transforms stay at their initial values (a closed-form consensus init, say) while
+  // the logits still learn; only meaningful with learn_alignment.
+  bool learn_transforms = true;
   bool lazy_grid_adam = false;  // SparseAdam semantics on the hash table (docs: measured vs dense)
   bool sort_batch = true;       // Morton-order each batch (cache locality; the loss is a mean)
   // Sub-pixel rays per training pixel (docs/fusion-training.md, "Footprint-averaged prediction").

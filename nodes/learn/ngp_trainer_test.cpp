@@ -347,6 +347,26 @@ TEST(NgpTrainer, AlignmentLrRatioScalesOnlyTheAlignmentStep) {
   EXPECT_GT(moved, 0);
 }
 
+TEST(NgpTrainer, FrozenTransformsKeepTheInitWhileTheLogitsLearn) {
+  Toy toy;
+  toy.build(3);
+  NgpTrainConfig c = small_config();
+  c.learn_transforms = false;
+  NgpTrainer tr(toy.problem, c, *toy.init);
+  tr.train();
+  EXPECT_EQ(tr.alignment().albedo, toy.init->albedo);
+  EXPECT_EQ(tr.alignment().roughness, toy.init->roughness);
+  EXPECT_EQ(tr.alignment().metallic, toy.init->metallic);
+  EXPECT_NE(tr.alignment().logits, toy.init->logits);
+  // The regulariser acts on the transforms only: with them frozen its weight changes nothing.
+  NgpTrainConfig c2 = c;
+  c2.w_reg = 7.0f * c.w_reg + 1.0f;
+  NgpTrainer tr2(toy.problem, c2, *toy.init);
+  tr2.train();
+  EXPECT_EQ(tr.model().grid.params(), tr2.model().grid.params());
+  EXPECT_EQ(tr.alignment().logits, tr2.alignment().logits);
+}
+
 TEST(NgpTrainer, DeterministicForFixedSeedAndSlots) {
   Toy toy;
   toy.build(3);

@@ -74,6 +74,8 @@ std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& o) {
       {"view_tint_grid", nullptr, &o.view_tint_grid, "control points per image side of the per-view tint"},
       {"view_sample_jitter", &o.view_sample_jitter, nullptr,
        "relative per-sample perturbation of every view-level effect"},
+      {"view_faithful_prob", &o.view_faithful_prob, nullptr,
+       "per (view, object, sample): probability that the sample is free of the view-level effects (multi-modal samples)"},
   };
 }
 
@@ -126,6 +128,7 @@ struct ObjectError {
   float rough_gain = 1, rough_bias = 0, metal_bias = 0;
   bool metal_flip = false;
   float view_jitter[4] = {0, 0, 0, 0};  // N(0, 1): this sample's perturbation of the view gain
+  bool faithful = false;                 // free of the view-level image effects (view_faithful_prob)
 };
 
 ObjectError draw_object_error(const PriorSimOptions& o, int view, int k, int32_t object) {
@@ -146,6 +149,7 @@ ObjectError draw_object_error(const PriorSimOptions& o, int view, int k, int32_t
   e.metal_bias = o.metal_bias_sigma * rng.normal();
   e.metal_flip = rng.uniform() < o.metal_flip_prob;
   for (float& j : e.view_jitter) j = rng.normal();  // appended: earlier draws are unchanged
+  e.faithful = rng.uniform() < o.view_faithful_prob;  // appended likewise
   return e;
 }
 
@@ -438,7 +442,8 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
       for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
           size_t i = size_t(y) * W + x;
-          if (ids[i] < 0) continue;
+          // A faithful sample reads this object without the view's reading errors (base = truth).
+          if (ids[i] < 0 || err[ids[i]].faithful) continue;
           Vec3f c = rgb_at(albedo, x, y);
           if (use_warp) {
             float fx = float(x), fy = float(y);
@@ -454,7 +459,7 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
         }
 
     Pcg32 shade_rng(mix_seed(o.seed, mix_seed(uint64_t(v), uint64_t(k), kShading)));
-    const float gamma = o.shading_max * shade_rng.uniform() + view_gamma_k;
+    const float sample_gamma = o.shading_max * shade_rng.uniform(), gamma = sample_gamma + view_gamma_k;
     TintField tint(o, v, k);
     Pcg32 noise(mix_seed(o.seed, mix_seed(uint64_t(v), uint64_t(k), kNoise)));
 
@@ -494,10 +499,12 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
       for (int x = 0; x < W; ++x) {
         size_t i = size_t(y) * W + x;
         Vec3f c = rgb_at(a, x, y);
-        if (in.shading && gamma > 0) c *= std::pow(in.shading->data[i], gamma);
+        const bool faithful = ids[i] >= 0 && err[ids[i]].faithful;
+        const float g = faithful ? sample_gamma : gamma;
+        if (in.shading && g > 0) c *= std::pow(in.shading->data[i], g);
         const float fx = W > 1 ? float(x) / float(W - 1) : 0.5f, fy = H > 1 ? float(y) / float(H - 1) : 0.5f;
         if (o.tint_sigma > 0) c *= tint.at(fx, fy);
-        if (use_view_tint) c *= view_tint_k.at(fx, fy);
+        if (use_view_tint && !faithful) c *= view_tint_k.at(fx, fy);
         Vec3f eps{noise.normal(), noise.normal(), noise.normal()};
         float er = noise.normal(), em = noise.normal();
         c += eps * o.noise_sigma;

@@ -71,6 +71,10 @@ struct PriorSimOptions {
   float view_tint_sigma = 0.05f;     // d. std of the per-view log tint at each control point
   int view_tint_grid = 3;
   float view_sample_jitter = 0.25f;  // per-sample perturbation of every view-level effect (relative)
+  // Multi-modal samples: per (view, object, sample), the probability that the sample reads the
+  // object right, i.e. without the view-level image effects b-d and the view's part of the baked
+  // shading (its per-sample errors stay). 0 (default): every sample inherits the view's errors.
+  float view_faithful_prob = 0.0f;
 
   // Every effect off: candidates are the quantised ground truth.
   static PriorSimOptions none();

@@ -511,6 +511,35 @@ TEST(ViewPriors, ViewTintIsSmooth) {
   EXPECT_GT(spread_hi - spread_lo, 0.1f);
 }
 
+TEST(ViewPriors, FaithfulSamplesAreFreeOfTheViewLevelEffects) {
+  Fixture f;
+  PriorSimOptions with = PriorSimOptions{};  // the defaults: every view-level effect on
+  with.K = 6;
+  with.warp_px = 0.3f;
+  // Probability 1: every sample is faithful, i.e. exactly the defaults with the view-level
+  // image effects and the view's shading exponent switched off (streams are per effect).
+  PriorSimOptions all = with, off = with;
+  all.view_faithful_prob = 1.0f;
+  off.highlight_bake = off.detail_sigma = off.warp_px = off.view_tint_sigma = off.view_shading_max = 0.0f;
+  auto a = simulate_priors(f.input(), all), b = simulate_priors(f.input(), off);
+  for (int k = 0; k < with.K; ++k) EXPECT_EQ(a[size_t(k)].albedo.data, b[size_t(k)].albedo.data) << "sample " << k;
+  // Probability 0 is the default; in between, some (object, sample) pairs change and others do not.
+  PriorSimOptions half = with;
+  half.view_faithful_prob = 0.5f;
+  auto base = simulate_priors(f.input(), with), h = simulate_priors(f.input(), half);
+  int same = 0, differ = 0;
+  for (int k = 0; k < with.K; ++k)
+    for (int32_t obj : {0, 1}) {
+      bool eq = true;
+      for (size_t i = 0; i < f.ids.size(); ++i)
+        if (f.ids[i] == obj)
+          for (int c = 0; c < 3; ++c) eq = eq && base[size_t(k)].albedo.data[3 * i + c] == h[size_t(k)].albedo.data[3 * i + c];
+      (eq ? same : differ) += 1;
+    }
+  EXPECT_GT(same, 0);
+  EXPECT_GT(differ, 0);
+}
+
 TEST(ViewPriors, OptionsBySetPriorOption) {
   PriorSimOptions o = PriorSimOptions::none();
   EXPECT_TRUE(set_prior_option(o, "warp_px", "0.25"));

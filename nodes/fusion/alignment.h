@@ -21,6 +21,15 @@ class Alignment final : public TypedValue<Alignment> {
   std::vector<float> metallic;   // [S][K][2]
   std::vector<float> logits;     // [S][K][3]   groups: albedo, roughness, metallic; init 0
 
+  // Mean over (segment, candidate) of trace(A) / 3: how much texture contrast the albedo
+  // transforms keep (1 = identity; below 1 they flatten the candidates). A diagnostic.
+  double mean_albedo_gain() const {
+    double sum = 0;
+    const size_t n = size_t(S) * size_t(K);
+    for (size_t i = 0; i < n; ++i) sum += (albedo[i * 12 + 0] + albedo[i * 12 + 5] + albedo[i * 12 + 10]) / 3.0;
+    return n ? sum / double(n) : 1.0;
+  }
+
   Alignment() = default;
   // Values are not copyable in general (the cached hash); an Alignment is copied before it is
   // shared (e.g. make_shared<Alignment>(Alignment::identity(S, K))), so copies start unhashed.

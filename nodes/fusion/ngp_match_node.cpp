@@ -145,6 +145,7 @@ void run_ngp_match(NodeContext& ctx) {
   }
 
   Alignment start = init ? Alignment(*init) : Alignment::identity(S, K);
+  const double albedo_gain_init = start.mean_albedo_gain();
   if (start.S != S || start.K != K)
     throw NodeError("alignment has S=" + std::to_string(start.S) + ", K=" + std::to_string(start.K) +
                     "; segments/candidates have S=" + std::to_string(S) + ", K=" + std::to_string(K));
@@ -183,12 +184,15 @@ void run_ngp_match(NodeContext& ctx) {
   ctx.metric("training_pixels", double(problem.pixels.size()));
   ctx.metric("masked_rays", double(trainer->masked_rays()));
   ctx.metric("sanitised_parameters", double(trainer->sanitised_parameters()));
+  // Contrast the albedo transforms keep, before and after (docs/results.md, learned alignment).
+  ctx.metric("albedo_gain_init", albedo_gain_init);
+  ctx.metric("albedo_gain", trainer->alignment().mean_albedo_gain());
   ctx.output("alignment", std::make_shared<Alignment>(std::move(trainer->alignment())));
   ctx.output("field", std::make_shared<NgpField>(std::move(trainer->model())));
 }
 
 NodeDef make_ngp_match() {
-  NodeSchema s("fusion.ngp_match", 1,
+  NodeSchema s("fusion.ngp_match", 2,
                "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL (METHOD §3-4)");
   s.input("scene", "Scene", "mesh and cameras (jittered training rays)")
       .input("gbuffers", "GBuffers", "pixel-centre hits: scene cube and valid-pixel mask")

@@ -30,6 +30,15 @@ TEST(FusionValues, AlignmentIdentity) {
   for (float z : a.logits) EXPECT_EQ(z, 0.0f);
 }
 
+TEST(FusionValues, AlignmentMeanAlbedoGainIsTheMeanDiagonal) {
+  auto a = Alignment::identity(2, 3);
+  EXPECT_DOUBLE_EQ(a.mean_albedo_gain(), 1.0);
+  // Segment 1, candidate 2: A = diag(0.4, 0.7, 1.0) plus off-diagonal and offset terms that do not count.
+  float* A = &a.albedo[(1 * 3 + 2) * 12];
+  A[0] = 0.4f, A[5] = 0.7f, A[1] = 0.3f, A[3] = 0.2f;
+  EXPECT_NEAR(a.mean_albedo_gain(), (5.0 + (0.4 + 0.7 + 1.0) / 3.0) / 6.0, 1e-7);
+}
+
 TEST(FusionValues, AlignmentRoundTrip) {
   auto a = Alignment::identity(3, 2);
   a.albedo_at(2, 1)[3] = 0.25f;

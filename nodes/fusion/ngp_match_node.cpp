@@ -63,6 +63,7 @@ NgpTrainConfig config_from(const NodeContext& ctx) {
   c.tau_floor = float(ctx.param<double>("tau_floor"));
   c.learn_alignment = ctx.param<bool>("learn_alignment");
   c.learn_transforms = ctx.param<bool>("learn_transforms");
+  c.reg_to_init = ctx.param<std::string>("reg_target") == "init";
   c.lazy_grid_adam = ctx.param<std::string>("grid_optimizer") == "lazy_adam";
   c.sort_batch = ctx.param<bool>("sort_batch");
   c.footprint_samples = int(ctx.param<int64_t>("footprint_samples"));
@@ -225,6 +226,8 @@ NodeDef make_ngp_match() {
       .param_bool("learn_alignment", true, "optimise transforms and logits (false: keep the input alignment)")
       .param_bool("learn_transforms", true,
                   "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
+      .param_enum("reg_target", "identity", {"identity", "init"},
+                  "what w_reg pulls the transforms toward: identity (METHOD §2/§4) or the input alignment")
       .param_enum("grid_optimizer", "adam", {"adam", "lazy_adam"},
                   "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
       .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")

@@ -82,6 +82,7 @@ NgpTrainer::NgpTrainer(const NgpProblem& problem, const NgpTrainConfig& config, 
       z = 0.0f;
       ++sanitised_;
     }
+  if (config.reg_to_init) reg_anchor_.emplace(align_);
 
   grads_.grid.assign(model_.grid.num_params(), 0.0f);
   grads_.mlp.assign(model_.mlp.num_params(), 0.0f);
@@ -296,9 +297,20 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
     for (int k = 0; k < K; ++k) {
       const size_t sk = size_t(s) * K + k;
       const float sc = learn ? config_.w_reg * share : 0.0f;
-      reg += double(share) * identity_regularizer(align_.albedo.data() + sk * 12, align_.roughness.data() + sk * 2,
-                                                  align_.metallic.data() + sk * 2, sc,
-                                                  learn ? grads_.albedo.data() + sk * 12 : nullptr,
+      const float *A = align_.albedo.data() + sk * 12, *r = align_.roughness.data() + sk * 2,
+                  *m = align_.metallic.data() + sk * 2;
+      float dA[12], dr[2], dm[2];
+      if (config_.reg_to_init) {
+        // R of T - T0 + identity: the same penalty measured from the initial transforms; its
+        // gradient w.r.t. T is R's at that point (d(T - T0 + I)/dT = identity).
+        const float *A0 = reg_anchor_->albedo.data() + sk * 12, *r0 = reg_anchor_->roughness.data() + sk * 2,
+                    *m0 = reg_anchor_->metallic.data() + sk * 2;
+        for (int e = 0; e < 12; ++e) dA[e] = A[e] - A0[e] + ((e % 4 == e / 4) ? 1.0f : 0.0f);
+        dr[0] = r[0] - r0[0] + 1.0f, dr[1] = r[1] - r0[1];
+        dm[0] = m[0] - m0[0] + 1.0f, dm[1] = m[1] - m0[1];
+        A = dA, r = dr, m = dm;
+      }
+      reg += double(share) * identity_regularizer(A, r, m, sc, learn ? grads_.albedo.data() + sk * 12 : nullptr,
                                                   grads_.roughness.data() + sk * 2, grads_.metallic.data() + sk * 2);
     }
   }

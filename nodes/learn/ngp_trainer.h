@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,9 @@ struct NgpTrainConfig {
   // false: the transforms stay at their initial values (a closed-form consensus init, say) while
   // the logits still learn; only meaningful with learn_alignment.
   bool learn_transforms = true;
+  // What the regulariser R pulls the transforms toward: false = identity (METHOD §2/§4); true =
+  // their initial values (e.g. the closed-form consensus init), i.e. R of T - T0 + identity.
+  bool reg_to_init = false;
   bool lazy_grid_adam = false;  // SparseAdam semantics on the hash table (docs: measured vs dense)
   bool sort_batch = true;       // Morton-order each batch (cache locality; the loss is a mean)
   // Sub-pixel rays per training pixel (docs/fusion-training.md, "Footprint-averaged prediction").
@@ -173,6 +177,7 @@ class NgpTrainer {
   NgpTrainConfig config_;
   NgpModel model_;
   Alignment align_;
+  std::optional<Alignment> reg_anchor_;  // the initial transforms when config.reg_to_init
   int S_ = 0, K_ = 0;
   Gradients grads_;
   AdamState adam_grid_, adam_mlp_, adam_albedo_, adam_rough_, adam_metal_, adam_logits_;

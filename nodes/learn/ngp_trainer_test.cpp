@@ -367,6 +367,36 @@ TEST(NgpTrainer, FrozenTransformsKeepTheInitWhileTheLogitsLearn) {
   EXPECT_EQ(tr.alignment().logits, tr2.alignment().logits);
 }
 
+TEST(NgpTrainer, RegulariserPullsTowardIdentityOrTowardTheInit) {
+  Toy toy;
+  toy.build(3);
+  Alignment init(*toy.init);
+  for (size_t i = 0; i < init.albedo.size(); ++i) init.albedo[i] += (i % 12 == 0) ? 0.3f : ((i % 12 == 3) ? 0.1f : 0.0f);
+  for (size_t i = 0; i < init.roughness.size(); i += 2) init.roughness[i] = 1.4f;
+  NgpTrainConfig c = small_config();
+  c.w_data = c.w_label = 0.0f;  // only the regulariser moves the transforms
+  c.w_reg = 1.0f;
+  NgpTrainer to_identity(toy.problem, c, init);
+  to_identity.train();
+  c.reg_to_init = true;
+  NgpTrainer to_init(toy.problem, c, init);
+  to_init.train();
+  double moved_identity = 0, moved_init = 0, dist_identity = 0;
+  for (size_t i = 0; i < init.albedo.size(); ++i) {
+    const float ident = (i % 12 % 4 == i % 12 / 4) ? 1.0f : 0.0f;
+    moved_identity += std::fabs(to_identity.alignment().albedo[i] - init.albedo[i]);
+    moved_init += std::fabs(to_init.alignment().albedo[i] - init.albedo[i]);
+    dist_identity += std::fabs(to_identity.alignment().albedo[i] - ident) - std::fabs(init.albedo[i] - ident);
+  }
+  EXPECT_GT(moved_identity, 1.0);    // pulled away from the init ...
+  EXPECT_LT(dist_identity, -1.0);    // ... toward identity
+  EXPECT_LT(moved_init, 1e-3);       // the init is the minimum: nothing moves
+  for (size_t i = 0; i < init.roughness.size(); i += 2) {
+    EXPECT_LT(to_identity.alignment().roughness[i], 1.4f);
+    EXPECT_NEAR(to_init.alignment().roughness[i], 1.4f, 1e-4f);
+  }
+}
+
 TEST(NgpTrainer, DeterministicForFixedSeedAndSlots) {
   Toy toy;
   toy.build(3);

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "render/embree_packet.h"
+
 namespace iif::ipt {
 
 struct CacheRayScene::Impl {
@@ -55,25 +57,10 @@ void CacheRayScene::intersect16(const Ray* rays, size_t n, CacheHits16& out, flo
   rtcInitIntersectContext(&ctx);  // incoherent: Embree's hybrid packet / single-ray traversal
   alignas(64) int valid[16];
   alignas(64) RTCRayHit16 rh;
-  const float inf = std::numeric_limits<float>::infinity();
   for (size_t i = 0; i < 16; ++i) {
     const Ray& ray = rays[i < n ? i : n - 1];
     valid[i] = i < n ? -1 : 0;
-    rh.ray.org_x[i] = ray.origin.x;
-    rh.ray.org_y[i] = ray.origin.y;
-    rh.ray.org_z[i] = ray.origin.z;
-    rh.ray.dir_x[i] = ray.dir.x;
-    rh.ray.dir_y[i] = ray.dir.y;
-    rh.ray.dir_z[i] = ray.dir.z;
-    rh.ray.tnear[i] = tnear;
-    rh.ray.tfar[i] = inf;
-    rh.ray.time[i] = 0;
-    rh.ray.mask[i] = 0xFFFFFFFFu;
-    rh.ray.id[i] = unsigned(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    set_packet_lane(rh, i, ray, tnear);
   }
   rtcIntersect16(valid, impl_->scene, &ctx, &rh);
   for (size_t i = 0; i < 16; ++i) {

@@ -1,4 +1,5 @@
 #include "render/ray_scene.h"
+#include "render/embree_packet.h"
 
 #include <embree3/rtcore.h>
 
@@ -187,21 +188,7 @@ void RayScene::intersect_many(const Ray* rays, Hit* hits, size_t n, float tnear)
     for (size_t i = 0; i < 16; ++i) {
       const Ray& ray = rays[base + std::min(i, m - 1)];
       valid[i] = i < m ? -1 : 0;
-      rh.ray.org_x[i] = ray.origin.x;
-      rh.ray.org_y[i] = ray.origin.y;
-      rh.ray.org_z[i] = ray.origin.z;
-      rh.ray.dir_x[i] = ray.dir.x;
-      rh.ray.dir_y[i] = ray.dir.y;
-      rh.ray.dir_z[i] = ray.dir.z;
-      rh.ray.tnear[i] = tnear;
-      rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-      rh.ray.time[i] = 0;
-      rh.ray.mask[i] = 0xFFFFFFFFu;
-      rh.ray.id[i] = unsigned(i);
-      rh.ray.flags[i] = 0;
-      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+      set_packet_lane(rh, i, ray, tnear);
     }
     rtcIntersect16(valid, impl_->scene, &ctx, &rh);
     for (size_t i = 0; i < m; ++i) {

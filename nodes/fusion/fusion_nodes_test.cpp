@@ -107,6 +107,13 @@ TEST(FusionNodes, BaselinesRunInTheSlot) {
   auto m = testing::run_node(node("fusion.render_maps"), {}, {{"field", raw}, {"scene", f.scene}})
                .output_as<MaterialMaps>("maps");
   EXPECT_FLOAT_EQ(m->views[0].albedo.at(1, 0, 0), 81 / 255.0f);
+  // A stratified render needs a square number of sub-pixel samples: the error names the param.
+  try {
+    testing::run_node(node("fusion.render_maps"), {{"spp", 8}}, {{"field", raw}, {"scene", f.scene}});
+    ADD_FAILURE() << "spp 8 with the stratified pattern was accepted";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("'spp' = 8"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(testing::run_node(node("fusion.raw_candidate"), {{"index", 3}}, in), NodeError);
 }
 

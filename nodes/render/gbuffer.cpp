@@ -27,8 +27,6 @@ const char* to_string(SubpixelPattern pattern) {
   return "?";
 }
 
-namespace {
-
 int stratified_side(int spp) {
   int m = 1;
   while (m * m < spp) ++m;
@@ -37,6 +35,8 @@ int stratified_side(int spp) {
                                 std::to_string(spp));
   return m;
 }
+
+namespace {
 
 void check_sampling(const Camera& camera, int spp, SubpixelPattern pattern) {
   if (camera.width <= 0 || camera.height <= 0) throw std::invalid_argument("render_gbuffer: camera has no pixels");

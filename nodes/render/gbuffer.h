@@ -35,6 +35,8 @@ enum class SubpixelPattern : uint8_t {
 // "centre", "uniform", "stratified"; throws std::invalid_argument naming the accepted values.
 SubpixelPattern parse_subpixel_pattern(const std::string& name);
 const char* to_string(SubpixelPattern pattern);
+// m for spp = m * m (the side of the stratified grid); std::invalid_argument when spp is not a square.
+int stratified_side(int spp);
 
 // The samples of pixel row y, written to out[x * spp + s] (width * spp entries). Positions come
 // from a PCG32 stream per pixel seeded by (seed, pixel), so the row does not depend on threads.

@@ -3,6 +3,7 @@
 // the parameter names, defaults and the check, so the nodes cannot drift apart.
 #pragma once
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "iif/node.h"
@@ -26,11 +27,12 @@ inline SubpixelSampling subpixel_sampling_params(NodeContext& ctx, const std::st
   s.pattern = parse_subpixel_pattern(ctx.param<std::string>(prefix + "pattern"));
   s.seed = ctx.seed();
   if (s.pattern == SubpixelPattern::Stratified) {
-    int m = 1;
-    while (m * m < s.spp) ++m;
-    if (m * m != s.spp)
+    try {
+      stratified_side(s.spp);
+    } catch (const std::invalid_argument&) {
       throw NodeError("param '" + prefix + "spp' = " + std::to_string(s.spp) +
                       ": the stratified pattern needs a square number of samples (16, 64, 256, ...)");
+    }
   }
   return s;
 }

@@ -60,23 +60,28 @@ Registry make_registry(const std::vector<std::filesystem::path>& plugins) {
   return r;
 }
 
-int run_graph_file(const RunArgs& args, RunResult* result_out) {
+std::vector<Override> command_line_overrides(const std::vector<std::filesystem::path>& set_files,
+                                             const std::vector<std::string>& sets) {
   std::vector<Override> overrides;
-  for (const auto& f : args.set_files) {
-    try {
-      for (auto& o : read_set_file(f)) overrides.push_back(std::move(o));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "iif run: %s\n", e.what());
-      return kExitUsage;
-    }
-  }
-  for (const auto& s : args.sets) {
+  for (const auto& f : set_files)
+    for (auto& o : read_set_file(f)) overrides.push_back(std::move(o));
+  for (const auto& s : sets) {
     try {
       overrides.push_back(Override::parse(s));
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "iif run: --set: %s\n", e.what());
-      return kExitUsage;
+      throw UsageError(std::string("--set: ") + e.what());
     }
+  }
+  return overrides;
+}
+
+int run_graph_file(const RunArgs& args, RunResult* result_out) {
+  std::vector<Override> overrides;
+  try {
+    overrides = command_line_overrides(args.set_files, args.sets);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif run: %s\n", e.what());
+    return kExitUsage;
   }
   Registry registry;
   try {
@@ -151,20 +156,14 @@ int validate_main(const std::vector<std::string>& argv) {
   auto p = parse_args(argv, {}, {"--set", "--set-file", "--plugin"});
   if (p.positionals.empty()) throw UsageError("expected at least one GRAPH file");
   std::vector<Override> overrides;
-  for (const auto& f : p.values("--set-file")) {
-    try {
-      for (auto& o : read_set_file(f)) overrides.push_back(std::move(o));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "iif validate: %s\n", e.what());
-      return kExitUsage;
-    }
-  }
-  for (const auto& s : p.values("--set")) {
-    try {
-      overrides.push_back(Override::parse(s));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--set: ") + e.what());
-    }
+  try {
+    const auto files = p.values("--set-file");
+    overrides = command_line_overrides({files.begin(), files.end()}, p.values("--set"));
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif validate: %s\n", e.what());
+    return kExitUsage;
   }
   std::vector<std::filesystem::path> plugins;
   for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);

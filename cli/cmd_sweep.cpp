@@ -19,20 +19,14 @@ int sweep_main(const std::vector<std::string>& argv) {
   std::vector<std::filesystem::path> plugins;
   for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);
   std::vector<Override> extra;  // after every override of the sweep file: --set-file, then --set
-  for (const auto& f : p.values("--set-file")) {
-    try {
-      for (auto& o : read_set_file(f)) extra.push_back(std::move(o));
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "iif sweep: %s\n", e.what());
-      return kExitUsage;
-    }
-  }
-  for (const auto& s : p.values("--set")) {
-    try {
-      extra.push_back(Override::parse(s));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--set: ") + e.what());
-    }
+  try {
+    const auto files = p.values("--set-file");
+    extra = command_line_overrides({files.begin(), files.end()}, p.values("--set"));
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iif sweep: %s\n", e.what());
+    return kExitUsage;
   }
   Registry registry;
   try {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "iif/executor.h"
+#include "iif/graph.h"
 #include "iif/registry.h"
 
 namespace iif::cli {
@@ -30,6 +31,11 @@ extern const char* const kRunOptionsHelp;
 
 // Parses `iif run` arguments (GRAPH and options); throws UsageError.
 RunArgs parse_run_args(const std::vector<std::string>& args);
+
+// The overrides of a command line: every --set-file in order (its errors propagate as thrown),
+// then every --set (a malformed one throws UsageError "--set: ...").
+std::vector<Override> command_line_overrides(const std::vector<std::filesystem::path>& set_files,
+                                             const std::vector<std::string>& sets);
 
 // The built-in nodes plus the plugins named by `plugins` and IIF_PLUGIN_PATH; throws on a bad plugin.
 Registry make_registry(const std::vector<std::filesystem::path>& plugins);

@@ -45,4 +45,14 @@ constexpr uint64_t mix_seed(uint64_t a, uint64_t b = 0, uint64_t c = 0) {
   return f(f(f(a) ^ b) ^ c);
 }
 
+// Stateless 32-bit integer hash (Wellons' lowbias32): lattice-cell colours, hash-table slots.
+constexpr uint32_t lowbias32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
 }  // namespace iif

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "core/rng.h"
 #include "iif/value.h"
 #include "ipt/camera_response.h"
 #include "ipt/huge_page_allocator.h"
@@ -85,14 +86,7 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
     if (ix >= res_ || iy >= res_ || iz >= res_) return -1;
     return (ix * res_ + iy) * res_ + iz;
   }
-  static uint32_t hash_key(uint32_t k) {
-    k ^= k >> 16;
-    k *= 0x7feb352du;
-    k ^= k >> 15;
-    k *= 0x846ca68bu;
-    k ^= k >> 16;
-    return k;
-  }
+  static uint32_t hash_key(uint32_t k) { return lowbias32(k); }
   int64_t find(int64_t key) const;       // index into values_, -1 when empty
   int64_t find_occupied(int64_t key) const;  // index into values_, only occupied voxels
   void build_table();

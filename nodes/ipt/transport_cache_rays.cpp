@@ -20,12 +20,7 @@ struct CacheRayScene::Impl {
 };
 
 CacheRayScene::CacheRayScene(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
-  if (mesh.triangles.empty() || mesh.positions.empty()) throw std::invalid_argument("CacheRayScene: the mesh is empty");
-  for (const auto& t : mesh.triangles)
-    for (uint32_t i : t)
-      if (i >= mesh.positions.size())
-        throw std::invalid_argument("CacheRayScene: triangle vertex index " + std::to_string(i) + " out of range (" +
-                                    std::to_string(mesh.positions.size()) + " vertices)");
+  check_ray_mesh(mesh, "CacheRayScene");
   Impl& im = *impl_;
   im.device = rtcNewDevice(nullptr);
   if (!im.device) throw std::runtime_error("Embree: rtcNewDevice failed (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");

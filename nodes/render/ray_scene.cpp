@@ -58,15 +58,20 @@ struct RayScene::Impl {
   }
 };
 
-RayScene::RayScene(const Mesh& mesh) : RayScene(mesh, true) {}
-
-RayScene::RayScene(const Mesh& mesh, bool robust) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
-  if (mesh.triangles.empty() || mesh.positions.empty()) throw std::invalid_argument("RayScene: the mesh is empty");
+void check_ray_mesh(const Mesh& mesh, const char* who) {
+  if (mesh.triangles.empty() || mesh.positions.empty())
+    throw std::invalid_argument(std::string(who) + ": the mesh is empty");
   for (const auto& t : mesh.triangles)
     for (uint32_t i : t)
       if (i >= mesh.positions.size())
-        throw std::invalid_argument("RayScene: triangle vertex index " + std::to_string(i) + " out of range (" +
-                                    std::to_string(mesh.positions.size()) + " vertices)");
+        throw std::invalid_argument(std::string(who) + ": triangle vertex index " + std::to_string(i) +
+                                    " out of range (" + std::to_string(mesh.positions.size()) + " vertices)");
+}
+
+RayScene::RayScene(const Mesh& mesh) : RayScene(mesh, true) {}
+
+RayScene::RayScene(const Mesh& mesh, bool robust) : impl_(std::make_unique<Impl>()), mesh_(mesh) {
+  check_ray_mesh(mesh, "RayScene");
 
   lo_ = Vec3f(std::numeric_limits<float>::infinity());
   hi_ = Vec3f(-std::numeric_limits<float>::infinity());

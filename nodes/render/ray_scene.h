@@ -35,6 +35,10 @@ class FtzDazScope {
   unsigned saved_ = 0;
 };
 
+// Throws std::invalid_argument ("<who>: ...") for a mesh Embree cannot build: no triangles or
+// vertices, or a vertex index out of range. Every Embree scene of the project checks with it.
+void check_ray_mesh(const Mesh& mesh, const char* who);
+
 class RayScene {
  public:
   explicit RayScene(const Mesh& mesh);  // throws on an empty mesh

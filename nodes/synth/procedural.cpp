@@ -2,17 +2,10 @@
 
 #include <cmath>
 
+#include "core/rng.h"
+
 namespace iif::synth {
 namespace {
-
-uint32_t hash_u32(uint32_t x) {  // lowbias32 (Wellons)
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
 
 float fade(float t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 float lerp(float a, float b, float t) { return a + (b - a) * t; }
@@ -38,8 +31,8 @@ Vec3f clamp_albedo(const Vec3f& c) {
 }  // namespace
 
 float cell_hash(int32_t x, int32_t y, int32_t z, uint32_t seed) {
-  uint32_t h = hash_u32(uint32_t(x) * 0x8da6b343U ^ hash_u32(uint32_t(y) * 0xd8163841U ^
-                                                               hash_u32(uint32_t(z) * 0xcb1ab31fU ^ seed)));
+  uint32_t h = lowbias32(uint32_t(x) * 0x8da6b343U ^ lowbias32(uint32_t(y) * 0xd8163841U ^
+                                                               lowbias32(uint32_t(z) * 0xcb1ab31fU ^ seed)));
   return float(h >> 8) * 0x1p-24f;
 }
 

@@ -40,9 +40,8 @@ class Pipeline : public ::testing::Test {
   static std::vector<Override> overrides() {
     std::vector<Override> o;
     for (const char* s : {"fuse.epochs=2", "fuse.levels=8", "fuse.log2_table=14", "fuse.batch=4096",
-                          "candidates.K=4", "lighting.spp=16", "cache.diffuse_spp=16",
-                          "cache.level_spp=[4,8,8,8,8,8]", "crf_lighting.spp=16", "crf_cache.diffuse_spp=16",
-                          "crf_cache.level_spp=[4,8,8,8,8,8]", "render_eval.spp=4", "render_eval.texel_budget=16384",
+                          "candidates.K=4", "*lighting.spp=16", "*cache.diffuse_spp=16",  // both passes
+                          "*cache.level_spp=[4,8,8,8,8,8]", "render_eval.spp=4", "render_eval.texel_budget=16384",
                           "relight.spp=4", "relight.texel_budget=16384", "export_gltf.texel_budget=16384",
                           "export_json.samples=4096"})
       o.push_back(Override::parse(s));

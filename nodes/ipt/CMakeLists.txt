@@ -12,6 +12,7 @@ add_library(iif_ipt STATIC
   nnls.cpp
   lighting_solve.cpp
   transport_cache.cpp
+  cache_sampler.cpp
   transport_cache_rays.cpp
   parameter_fit.cpp
   per_object_field.cpp

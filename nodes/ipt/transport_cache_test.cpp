@@ -37,6 +37,43 @@ std::vector<CachePoint> floor_points(const RayScene& rays, const Vec3f& eye, int
   return pts;
 }
 
+// The test room (test_meshes::make_room(variant)) lit by its object 1: Le = (6, 5, 4) on every
+// triangle of it.
+struct LitRoom {
+  Mesh mesh;
+  RayScene rays;
+  std::vector<uint32_t> tris;
+  EmitterGeometry em;
+  std::vector<Vec3f> le;
+
+  explicit LitRoom(int variant)
+      : mesh(test_meshes::make_room(variant)), rays(mesh), tris(object_triangles(mesh, 1)), em(mesh, tris), le(tris.size(), Vec3f(6, 5, 4)) {}
+
+  static std::vector<uint32_t> object_triangles(const Mesh& m, int object) {
+    std::vector<uint32_t> t;
+    for (uint32_t i = 0; i < m.triangles.size(); ++i)
+      if (m.object_id[i] == object) t.push_back(i);
+    return t;
+  }
+};
+
+// An SLF with structure, so that a wrong voxel shows: random radiance at the hits of 20000
+// random rays inside the room (drawn from g); `points` gets those hits.
+std::shared_ptr<SurfaceLightField> random_slf(const RayScene& rays, Pcg32& g, std::vector<Vec3f>* points = nullptr) {
+  std::vector<Vec3f> sp, sr;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3f o{g.uniform() * 4 - 2, g.uniform() * 2 - 1, g.uniform() * 6 - 3};
+    Hit h = rays.intersect(Ray{o, normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
+    if (!h.valid) continue;
+    sp.push_back(rays.hit_position(h));
+    sr.push_back(Vec3f(g.uniform(), g.uniform(), g.uniform()));
+  }
+  Vec3f lo = rays.bounds_min();
+  float size = max_component(rays.bounds_max() - lo) * 1.02f;
+  if (points) *points = sp;
+  return SurfaceLightField::from_points(sp, sr, 64, lo - Vec3f(0.01f * size), size);
+}
+
 Vec3f compose(const float* v, int L, int level, const BrdfParams& b) {
   Vec3f kd = b.albedo * (1 - b.metallic), ks = Vec3f(0.04f * (1 - b.metallic)) + b.albedo * b.metallic;
   Vec3f D(v[0], v[1], v[2]), S0(v[3 + 3 * level], v[4 + 3 * level], v[5 + 3 * level]);
@@ -85,24 +122,19 @@ TEST(TransportCache, UniformLightMatchesBrdfAlbedo) {
 
 // Emitters only (empty SLF): the composed cache equals the path tracer's direct light.
 TEST(TransportCache, EmitterLightMatchesPathTracer) {
-  Mesh mesh = test_meshes::make_room(2);
-  RayScene rays(mesh);
-  std::vector<uint32_t> tris;
-  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
-    if (mesh.object_id[i] == 1) tris.push_back(i);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  LitRoom room(2);
+  const RayScene& rays = room.rays;
   auto slf = SurfaceLightField::from_points({}, {}, 4, Vec3f(-4), 8);
-  IncidentLight li(rays, em, le, *slf);
+  IncidentLight li(rays, room.em, room.le, *slf);
   Vec3f eye{0.3f, -1.0f, -2.0f};
   auto pts = floor_points(rays, eye, 4);
   CacheOptions o;
   o.diffuse_spp = 16384;
   o.level_spp = std::vector<int>(6, 16384);
   std::vector<float> out;
-  integrate_cache(li, em, le, pts, o, rays.scene_epsilon(), out);
+  integrate_cache(li, room.em, room.le, pts, o, rays.scene_epsilon(), out);
   const int F = cache_floats(6);
-  Emitters e{tris, le};
+  Emitters e{room.tris, room.le};
   for (int l : {1, 3, 5}) {
     ConstantMaterial mat;
     mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.3f), o.levels[l], 0.2f};
@@ -221,26 +253,12 @@ TEST(TransportCache, SampleRaysMatchSharedBrdfSampling) {
 
 // Batched tracing (16-wide packets, batched SLF lookups) gives the ray-by-ray values.
 TEST(TransportCache, BatchedTraceMatchesRayByRay) {
-  Mesh mesh = test_meshes::make_room(4);
-  RayScene rays(mesh);
-  std::vector<uint32_t> tris;
-  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
-    if (mesh.object_id[i] == 1) tris.push_back(i);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  LitRoom room(4);
+  const RayScene& rays = room.rays;
   Pcg32 g(3, 4);
-  std::vector<Vec3f> sp, sr;
-  for (int i = 0; i < 20000; ++i) {
-    Vec3f o{g.uniform() * 4 - 2, g.uniform() * 2 - 1, g.uniform() * 6 - 3};
-    Hit h = rays.intersect(Ray{o, normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
-    if (!h.valid) continue;
-    sp.push_back(rays.hit_position(h));
-    sr.push_back(Vec3f(g.uniform(), g.uniform(), g.uniform()));
-  }
-  Vec3f lo = rays.bounds_min();
-  float size = max_component(rays.bounds_max() - lo) * 1.02f;
-  auto slf = SurfaceLightField::from_points(sp, sr, 64, lo - Vec3f(0.01f * size), size);
-  IncidentLight li(rays, em, le, *slf);
+  std::vector<Vec3f> sp;
+  auto slf = random_slf(rays, g, &sp);
+  IncidentLight li(rays, room.em, room.le, *slf);
   std::vector<Ray> rs;
   for (int i = 0; i < 1001; ++i)  // not a multiple of 16: a partial packet
     rs.push_back(Ray{Vec3f(g.uniform() - 0.5f, g.uniform() - 0.5f, g.uniform() - 0.5f),
@@ -275,18 +293,13 @@ TEST(TransportCache, BatchedTraceMatchesRayByRay) {
 // (NEE + MIS: an independent estimator). Rough surfaces terminate into the SLF exactly as the
 // first pass does.
 TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
-  Mesh mesh = test_meshes::make_room(2);
-  RayScene rays(mesh);
-  std::vector<uint32_t> tris;
-  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
-    if (mesh.object_id[i] == 1) tris.push_back(i);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  LitRoom room(2);
+  const RayScene& rays = room.rays;
   auto empty = SurfaceLightField::from_points({}, {}, 4, Vec3f(-4), 8);
   ConstantMaterial glossy;
   glossy.p = BrdfParams{Vec3f(0.7f, 0.5f, 0.3f), 0.35f, 0.6f};
-  IncidentLight li(rays, em, le, *empty, PathContinuation{&glossy, 2, 0.6f});
-  Emitters emitters{tris, le};  // PathTracer keeps a reference
+  IncidentLight li(rays, room.em, room.le, *empty, PathContinuation{&glossy, 2, 0.6f});
+  Emitters emitters{room.tris, room.le};  // PathTracer keeps a reference
   PathTracer pt(rays, glossy, emitters);
   PathTracerOptions opt;
   opt.max_depth = 1;
@@ -320,7 +333,7 @@ TEST(TransportCache, PathContinuationMatchesPathTracerDirectLight) {
   }
   auto slf = SurfaceLightField::from_points(sp, sr, 32, rays.bounds_min() - Vec3f(0.1f),
                                             max_component(rays.bounds_max() - rays.bounds_min()) + 0.2f);
-  IncidentLight first(rays, em, le, *slf), second(rays, em, le, *slf, PathContinuation{&rough, 5, 0.6f});
+  IncidentLight first(rays, room.em, room.le, *slf), second(rays, room.em, room.le, *slf, PathContinuation{&rough, 5, 0.6f});
   std::vector<Ray> rs;
   for (int i = 0; i < 300; ++i) rs.push_back(Ray{Vec3f(0.1f), normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
   std::vector<Vec3f> a(rs.size()), b(rs.size());
@@ -366,31 +379,16 @@ TEST(TransportCache, SimdSamplerIsBitIdenticalToScalar) {
 // takes the same samples one ray at a time through the robust RayScene (IncidentLight's
 // operator()) and sums them in the same order, up to a rare edge or voxel-face hit.
 TEST(TransportCache, FastTraceGivesTheSameCacheAsRobustRayByRay) {
-  Mesh mesh = test_meshes::make_room(6);
-  RayScene robust(mesh);
-  std::vector<uint32_t> tris;
-  for (uint32_t i = 0; i < mesh.triangles.size(); ++i)
-    if (mesh.object_id[i] == 1) tris.push_back(i);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(6, 5, 4));
+  LitRoom room(6);
+  const RayScene& robust = room.rays;
   Pcg32 g(5, 6);
-  std::vector<Vec3f> sp, sr;  // an SLF with structure, so that a wrong voxel shows
-  for (int i = 0; i < 20000; ++i) {
-    Vec3f o{g.uniform() * 4 - 2, g.uniform() * 2 - 1, g.uniform() * 6 - 3};
-    Hit h = robust.intersect(Ray{o, normalize(Vec3f(g.normal(), g.normal(), g.normal()))});
-    if (!h.valid) continue;
-    sp.push_back(robust.hit_position(h));
-    sr.push_back(Vec3f(g.uniform(), g.uniform(), g.uniform()));
-  }
-  Vec3f lo = robust.bounds_min();
-  float size = max_component(robust.bounds_max() - lo) * 1.02f;
-  auto slf = SurfaceLightField::from_points(sp, sr, 64, lo - Vec3f(0.01f * size), size);
-  IncidentLight li(robust, em, le, *slf);
+  auto slf = random_slf(robust, g);
+  IncidentLight li(robust, room.em, room.le, *slf);
   auto pts = floor_points(robust, Vec3f(0.3f, -1.0f, -2.0f), 12);
   CacheOptions o;
   const float eps = robust.scene_epsilon();
   std::vector<float> fast;
-  uint64_t nrays = integrate_cache(li, em, le, pts, o, eps, fast);
+  uint64_t nrays = integrate_cache(li, room.em, room.le, pts, o, eps, fast);
   const int L = int(o.levels.size()), F = cache_floats(L);
   std::vector<CacheSampleRay> smp(size_t(o.diffuse_spp) + 5 * 128 + 64);
   uint64_t ref_rays = 0;

@@ -25,7 +25,8 @@ iif_add_nodes(
   surface_light_field_node.cpp
   lighting_node.cpp
   transport_cache_node.cpp
-  parameter_fit_node.cpp)
+  parameter_fit_node.cpp
+  true_response_node.cpp)
 
 if(IIF_BUILD_TESTS)
   iif_add_test(ipt_camera_response_test SOURCES camera_response_test.cpp LIBS iif_ipt)
@@ -36,4 +37,5 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
 endif()

@@ -1,0 +1,50 @@
+// ipt.true_response — the scene's ground-truth camera response, an oracle for ablations
+// -----------------------------------------------------------------------------------------
+// The response the scene folder records as truth (crf.npy in the published layout; the
+// generator's curve for synthetic scenes), as the monotone piecewise curve the parameter fit
+// uses (least-knot fit of the table). It stands wherever a fitted response goes — the surface
+// light field, the lighting solve, the fit's initial curve, the evaluation — to measure what
+// the response estimate costs (docs/inverse-rendering.md). HDR input, or a scene without a true
+// response, is a NodeError: there is nothing to stand in.
+//
+// Parameters
+//   intervals  pieces of the monotone curve per channel (32, as ipt.parameter_fit)
+// Metrics: table_l2 (the curve against the true table, the crf_l2 of a perfect fit).
+#include "iif/registry.h"
+#include "ipt/camera_response.h"
+#include "ipt/values.h"
+#include "scene/scene.h"
+
+namespace iif::ipt {
+namespace {
+
+NodeDef make_true_response_node() {
+  NodeSchema s("ipt.true_response", 1, "oracle: the scene's ground-truth camera response (LDR scenes with a true crf)");
+  s.input("scene", "Scene", "an LDR scene whose folder records its true response")
+      .output("camera_response", "CameraResponse", "the true response as a monotone curve (source \"truth\")")
+      .param_int("intervals", 32, 2, 1024, "pieces of the monotone response per channel");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    if (!scene->ldr) throw NodeError("scene input is HDR: it has no camera response to stand in (connect this node only for LDR scenes)");
+    if (scene->truth_crf.empty()) throw NodeError("scene has no true camera response (crf.npy in the scene folder): nothing to stand in");
+    MonotoneCrf crf = MonotoneCrf::from_table(scene->truth_crf, int(ctx.param<int64_t>("intervals")));
+    // How closely the curve follows the table, on the table's own samples x_i = i / (n - 1).
+    double sum = 0;
+    size_t n = 0;
+    for (int c = 0; c < 3; ++c) {
+      const auto& t = scene->truth_crf.curve[c].empty() ? scene->truth_crf.curve[0] : scene->truth_crf.curve[c];
+      for (size_t i = 0; i < t.size(); ++i, ++n) {
+        const double d = double(crf.apply(c, float(i) / float(t.size() - 1))) - double(t[i]);
+        sum += d * d;
+      }
+    }
+    ctx.metric("table_l2", n ? sum / double(n) : 0.0);
+    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, "truth"));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_true_response_node);
+}  // namespace iif::ipt

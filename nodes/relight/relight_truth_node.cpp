@@ -6,7 +6,7 @@
 // with that seed; a mesh mismatch is an error naming both triangle counts.
 #include "iif/registry.h"
 #include "relight/relight_render.h"
-#include "synth/room.h"
+#include "relight/true_room.h"
 
 namespace iif {
 namespace {
@@ -22,14 +22,7 @@ NodeDef make_relight_truth() {
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    synth::SynthRoom room = synth::make_room(uint64_t(ctx.param<int64_t>("seed")));
-    if (room.mesh.triangles.size() != scene->mesh.triangles.size() ||
-        room.mesh.num_objects() != scene->mesh.num_objects())
-      throw NodeError("the synthetic room of seed " + std::to_string(ctx.param<int64_t>("seed")) + " has " +
-                      std::to_string(room.mesh.triangles.size()) + " triangles / " +
-                      std::to_string(room.mesh.num_objects()) + " objects, the scene " +
-                      std::to_string(scene->mesh.triangles.size()) + " / " + std::to_string(scene->mesh.num_objects()) +
-                      ": not the scene this seed makes");
+    synth::SynthRoom room = true_room(*scene, ctx.param<int64_t>("seed"));
     auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh);
     auto frames = render_relit(*scene, selected_views(ctx, *scene), *room.materials, room.emitters,
                                edits, relight_options(ctx), ctx.param<std::string>("folder"), &ctx);

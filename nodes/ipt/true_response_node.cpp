@@ -9,7 +9,8 @@
 //
 // Parameters
 //   intervals  pieces of the monotone curve per channel (32, as ipt.parameter_fit)
-// Metrics: table_l2 (the curve against the true table, the crf_l2 of a perfect fit).
+// Metrics: table_l2 (eval's crf_l2 of the curve against the true table).
+#include "eval/render_metrics.h"
 #include "iif/registry.h"
 #include "ipt/camera_response.h"
 #include "ipt/values.h"
@@ -29,17 +30,8 @@ NodeDef make_true_response_node() {
     if (!scene->ldr) throw NodeError("scene input is HDR: it has no camera response to stand in (connect this node only for LDR scenes)");
     if (scene->truth_crf.empty()) throw NodeError("scene has no true camera response (crf.npy in the scene folder): nothing to stand in");
     MonotoneCrf crf = MonotoneCrf::from_table(scene->truth_crf, int(ctx.param<int64_t>("intervals")));
-    // How closely the curve follows the table, on the table's own samples x_i = i / (n - 1).
-    double sum = 0;
-    size_t n = 0;
-    for (int c = 0; c < 3; ++c) {
-      const auto& t = scene->truth_crf.curve[c].empty() ? scene->truth_crf.curve[0] : scene->truth_crf.curve[c];
-      for (size_t i = 0; i < t.size(); ++i, ++n) {
-        const double d = double(crf.apply(c, float(i) / float(t.size() - 1))) - double(t[i]);
-        sum += d * d;
-      }
-    }
-    ctx.metric("table_l2", n ? sum / double(n) : 0.0);
+    // How closely the curve follows the table: the evaluation's crf_l2 of a perfect fit.
+    ctx.metric("table_l2", crf_l2(crf.table(), scene->truth_crf));
     ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, "truth"));
   };
   return def;

@@ -9,6 +9,7 @@ add_library(iif_ipt STATIC
   training_pixels.cpp
   emitter_geometry.cpp
   emitter_detection.cpp
+  emitter_reflection.cpp
   nnls.cpp
   lighting_solve.cpp
   transport_cache.cpp
@@ -35,6 +36,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_surface_light_field_test SOURCES surface_light_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_solve_test SOURCES lighting_solve_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_emitter_reflection_test SOURCES emitter_reflection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)

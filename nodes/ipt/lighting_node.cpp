@@ -15,11 +15,19 @@
 //                         at the prediction (weights (exposure CRF')^2: first-order LDR MSE),
 //                         clamped pixels as an active set (they bind below the clamp)
 //   method = "iterative"  Adam on MSE(clamp(CRF(L), 0, 0.9), clamp(LDR, 0, 0.9))
-// (`compare` runs both and publishes both losses and times). Emitters that no pixel constrains
+// (`compare` runs both and publishes both losses and times). Emitters also reflect: a sample
+// that reaches an emitter carries its Le plus the light its surface (the frozen field's k_d)
+// reflects from the SLF and from the other emitters, estimated with `reflection_samples` cosine
+// rays per triangle and side (ipt/emitter_reflection.h; v8 — before, the solve put the
+// reflection into Le: the demo's lamp came out 25 % too bright with exact materials).
+// `object_smoothing` (linear method, default 0) pulls each triangle toward its object's mean
+// emission: one light, one colour, without fixing the mean (docs/inverse-rendering.md, "The
+// lighting solve against the truth", has what it moves). Emitters that no pixel constrains
 // are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the
 // strongest; the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
 //
-// Parameters: method, spp (128), ldr_threshold, hdr_threshold, min_object_fraction (0.5), grow_unobserved, prune_fraction (0.05),
+// Parameters: method, spp (128), reflection_samples (256), object_smoothing (0), ldr_threshold, hdr_threshold,
+//   min_object_fraction (0.5), grow_unobserved, prune_fraction (0.05),
 //   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
 //   gamma (LDR response guess without camera_response), compare.
 // Metrics: emitters_detected, emitters_rejected_inconsistent, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
@@ -41,7 +49,7 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 7, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 8, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -50,12 +58,16 @@ NodeDef make_lighting_node() {
       .output("emitters", "EmitterSet")
       .param_enum("method", "linear", {"linear", "iterative"}, "how the emission is solved")
       .param_int("spp", 128, 1, 65536, "one-bounce samples per training pixel")
+      .param_int("reflection_samples", 256, 0, 1 << 20,
+                 "cosine rays per emitter triangle and side estimating the light emitters reflect (ipt/emitter_reflection.h); 0 = emitters carry Le only")
       .param_float("ldr_threshold", 0.99, 0, 1, "LDR: a triangle emits when its mean pixel max channel exceeds this")
       .param_float("hdr_threshold", 1.0, 0, 1e9, "HDR: a triangle emits when its mean radiance max channel exceeds this")
       .param_float("min_object_fraction", 0.5, 0, 1,
                    "keep an object's saturated triangles only when this fraction of its observed pixels is saturated (highlights and lit patches are not)")
       .param_bool("grow_unobserved", true,
                   "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
+      .param_float("object_smoothing", 0.0, 0, 1e6,
+                   "linear method: pull each emitter toward its object's mean emission (x the normal matrix's mean diagonal; 0 = independent triangles)")
       .param_float("prune_fraction", 0.05, 0, 1, "prune emitters below this fraction of the strongest")
       .param_int("iterations", 300, 1, 100000, "iterative method: Adam steps")
       .param_float("learning_rate", 0.05, 1e-6, 10, "iterative method: Adam step, relative to the initial emission")
@@ -76,6 +88,7 @@ NodeDef make_lighting_node() {
     lo.crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
     lo.iterations = int(ctx.param<int64_t>("iterations"));
     lo.learning_rate = ctx.param<double>("learning_rate");
+    lo.group_smoothing = ctx.param<double>("object_smoothing");
 
     DetectionOptions dopt;
     dopt.ldr_threshold = float(ctx.param<double>("ldr_threshold"));
@@ -100,6 +113,7 @@ NodeDef make_lighting_node() {
     auto pts = make_shading_points(*scene, *g, sel, field.get());
     RayScene rays(scene->mesh);
     const int spp = int(ctx.param<int64_t>("spp"));
+    const int reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
     const std::string method = ctx.param<std::string>("method");
     const float prune_fraction = float(ctx.param<double>("prune_fraction"));
     double seconds_transport = 0, seconds_solve = 0, rays_traced = 0;
@@ -117,9 +131,12 @@ NodeDef make_lighting_node() {
       r.triangles = std::move(tris);
       auto t0 = Clock::now();
       EmitterGeometry em(scene->mesh, r.triangles);
+      lo.emitter_group.clear();
+      for (uint32_t t : r.triangles) lo.emitter_group.push_back(scene->mesh.object_id[t]);
       ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels, " + std::to_string(r.triangles.size()) +
                              " emitter candidates");
-      r.T = build_transport(rays, em, *slf, pts, spp, ctx.seed());
+      EmitterReflection reflection = emitter_reflection(rays, em, *slf, *field, reflection_samples, ctx.seed() ^ 0x5bd1e995u);
+      r.T = build_transport(rays, em, *slf, pts, spp, ctx.seed(), &reflection);
       seconds_transport += since(t0);
       rays_traced += double(pts.size()) * spp * 2;  // NEE shadow ray + BRDF ray per sample
       ctx.check_cancelled();

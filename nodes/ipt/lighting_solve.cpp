@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/rng.h"
 #include "ipt/nnls.h"
@@ -33,8 +34,17 @@ void add_entry(std::vector<std::pair<uint32_t, Vec3f>>& row, uint32_t e, const V
 }  // namespace
 
 TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em, const SurfaceLightField& slf,
-                                const std::vector<ShadingPoint>& points, int spp, uint64_t seed) {
+                                const std::vector<ShadingPoint>& points, int spp, uint64_t seed,
+                                const EmitterReflection* reflection) {
   const size_t n = points.size();
+  const bool reflects = reflection && !reflection->empty();
+  // Emitter e reached on `side` with path weight v: its Le, plus what it reflects.
+  auto add_emitter = [&](std::vector<std::pair<uint32_t, Vec3f>>& row, Vec3f& ind, int e, int side, const Vec3f& v) {
+    add_entry(row, uint32_t(e), v);
+    if (!reflects) return;
+    ind += v * reflection->slf[size_t(side)][size_t(e)];
+    for (const auto& [f, w] : reflection->from_emitters[size_t(side)][size_t(e)]) add_entry(row, f, v * w);
+  };
   std::vector<std::vector<std::pair<uint32_t, Vec3f>>> rows(n);
   std::vector<Vec3f> indirect(n, Vec3f(0));
   const float eps = rays.scene_epsilon();
@@ -45,7 +55,10 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
       auto& row = rows[p];
       int own = sp.prim >= 0 ? em.of_prim(uint32_t(sp.prim)) : -1;
       if (own >= 0) {
-        row.emplace_back(uint32_t(own), Vec3f(1));
+        Vec3f ind(0);
+        add_emitter(row, ind, own, dot(rays.triangle_normal(uint32_t(sp.prim)), sp.wo) >= 0 ? 0 : 1, Vec3f(1));
+        indirect[p] = ind;
+        std::sort(row.begin(), row.end(), [](auto& a, auto& b) { return a.first < b.first; });
         continue;
       }
       Pcg32 rng(seed, p);
@@ -67,7 +80,7 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
               Vec3f f = brdf_eval(sp.brdf, sp.normal, sp.wo, wi);
               float pdf_b = brdf_pdf(sp.brdf, sp.normal, sp.wo, wi);
               float w = power_heuristic(pdf_l, pdf_b);
-              add_entry(row, uint32_t(ls.emitter), f * (cos_s * w / pdf_l * inv));
+              add_emitter(row, ind, ls.emitter, emitter_side(ls.normal, ls.point, origin), f * (cos_s * w / pdf_l * inv));
             }
           }
         }
@@ -82,7 +95,7 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
         if (e >= 0) {
           float pdf_l = em.pdf_solid_angle(e, origin, y, h.ng);
           float w = power_heuristic(bs.pdf, pdf_l);
-          add_entry(row, uint32_t(e), bs.weight * (w * inv));
+          add_emitter(row, ind, e, emitter_side(h.ng, y, origin), bs.weight * (w * inv));
         } else {
           ind += bs.weight * slf.lookup(y) * inv;
         }
@@ -107,6 +120,23 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
 namespace {
 
 float channel(const Vec3f& v, int c) { return v[c]; }
+
+// The normal equations of lambda * sum over groups of sum_{e in g} (x_e - mean_g)^2: per group of
+// m active members, lambda * (I - 11^T / m) on its block (positive semi-definite, zero on the
+// group mean, so the mean stays the data's).
+void add_group_smoothing(std::vector<double>& A, int n, const std::vector<int>& idx, const LightingOptions& o,
+                         double diag) {
+  if (o.group_smoothing <= 0 || o.emitter_group.empty()) return;
+  std::map<int32_t, std::vector<int>> members;
+  for (size_t e = 0; e < idx.size(); ++e)
+    if (idx[e] >= 0) members[o.emitter_group[e]].push_back(idx[e]);
+  const double lambda = o.group_smoothing * diag;
+  for (const auto& [g, m] : members) {
+    const double inv = 1.0 / double(m.size());
+    for (int a : m)
+      for (int b : m) A[size_t(a) * n + b] += lambda * ((a == b ? 1.0 : 0.0) - inv);
+  }
+}
 
 }  // namespace
 
@@ -195,6 +225,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       diag /= n;
       for (int i = 0; i < n; ++i)
         if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
+      add_group_smoothing(A, n, idx, o, diag);
       x = nnls_normal_equations(A, b, n, 20000, 1e-9).x;
       if (!o.ldr) break;
       // Update the predictions (weights) and the active set: a clamped pixel binds while its

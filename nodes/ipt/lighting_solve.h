@@ -21,6 +21,7 @@
 
 #include "ipt/camera_response.h"
 #include "ipt/emitter_geometry.h"
+#include "ipt/emitter_reflection.h"
 #include "ipt/surface_light_field.h"
 #include "render/brdf.h"
 #include "render/ray_scene.h"
@@ -45,15 +46,23 @@ struct TransportMatrix {
   Vec3f radiance(size_t p, const std::vector<Vec3f>& le) const;
 };
 
-// A pixel whose own triangle is an emitter gets the row {e: 1} (it sees Le directly).
+// A pixel whose own triangle is an emitter gets the row {e: 1} (it sees Le directly). With
+// `reflection`, every emitter a sample reaches also carries its reflected light (the SLF part into
+// `indirect`, the part reflected from other emitters into their columns).
 TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& emitters, const SurfaceLightField& slf,
-                                const std::vector<ShadingPoint>& points, int spp, uint64_t seed);
+                                const std::vector<ShadingPoint>& points, int spp, uint64_t seed,
+                                const EmitterReflection* reflection = nullptr);
 
 struct LightingOptions {
   bool ldr = true;
   MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
   float clamp = 0.9f;
   double ridge = 1e-4;      // relative to the mean diagonal of the normal matrix
+  // Pulls the emitters of one group (an object's triangles) toward their group mean with
+  // weight group_smoothing x the mean diagonal: the group's mean is free, only the spread
+  // between its triangles is charged. Empty groups: no smoothing.
+  std::vector<int32_t> emitter_group;
+  double group_smoothing = 0;
   int iterations = 300;     // iterative method
   double learning_rate = 0.05;  // Adam, relative to the scale of the initial emission
 };

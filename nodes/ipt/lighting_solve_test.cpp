@@ -157,3 +157,45 @@ TEST(LightingSolve, LinearHandlesClampedPixelsWithoutBias) {
   for (int c = 0; c < 3; ++c) EXPECT_GT(sum_lin[c] / sum_true[c], 0.865f) << "channel " << c;
   EXPECT_LT(lighting_loss(T, pts, lin, o), lighting_loss(T, pts, truth, o));
 }
+
+// Group smoothing charges only the spread inside a group: noise-free data of a uniform light is
+// still recovered exactly, and on noisy data the triangles of the panel come out closer to each
+// other (and their mean stays the data's) than when solved independently.
+TEST(LightingSolve, GroupSmoothingShrinksTheSpreadNotTheMean) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  ASSERT_GE(tris.size(), 2u);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> truth(tris.size(), Vec3f(3, 2.5f, 2));
+  auto slf = SurfaceLightField::from_points({{0, 1.5f, 0}}, {Vec3f(0.05f)}, 4, Vec3f(-4), 8);
+  auto pts = floor_points(rays, BrdfParams{Vec3f(0.5f), 0.8f, 0.0f}, 60);
+  TransportMatrix T = build_transport(rays, em, *slf, pts, 64, 3);
+  LightingOptions o;
+  o.ldr = false;  // radiance data: the solve is one weighted least-squares problem
+  std::vector<uint8_t> active(tris.size(), 1);
+  auto spread_and_mean = [&](const std::vector<Vec3f>& le) {
+    double mean = 0, spread = 0;
+    for (const Vec3f& l : le) mean += l.y / double(le.size());
+    for (const Vec3f& l : le) spread = std::max(spread, std::abs(l.y - mean));
+    return std::pair<double, double>(spread, mean);
+  };
+  for (size_t p = 0; p < pts.size(); ++p) pts[p].observed = T.radiance(p, truth);
+  o.emitter_group.assign(tris.size(), 1);
+  o.group_smoothing = 10;
+  auto exact = solve_linear(T, pts, o, active);
+  for (size_t e = 0; e < tris.size(); ++e)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(exact[e][c], truth[e][c], 1e-3f * truth[e][c]);
+
+  Pcg32 rng(5);
+  for (size_t p = 0; p < pts.size(); ++p)
+    for (int c = 0; c < 3; ++c) pts[p].observed[c] *= 1.0f + 0.4f * (2 * rng.uniform() - 1);
+  o.group_smoothing = 0;
+  auto [spread_free, mean_free] = spread_and_mean(solve_linear(T, pts, o, active));
+  o.group_smoothing = 10;
+  auto [spread_tied, mean_tied] = spread_and_mean(solve_linear(T, pts, o, active));
+  EXPECT_LT(spread_tied, 0.2 * spread_free);
+  EXPECT_GT(spread_free, 0.01);  // the noise does split the panel when the triangles are free
+  EXPECT_NEAR(mean_tied, 2.5, 0.1 * 2.5);
+  EXPECT_NEAR(mean_tied, mean_free, 0.05 * mean_free);
+}

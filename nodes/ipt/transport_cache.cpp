@@ -40,7 +40,7 @@ uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng)
       }
       const int e = em_.of_prim(uint32_t(prim));
       if (e >= 0) {
-        out[i] = le_[size_t(e)];
+        out[i] = emitted(e, uint32_t(prim), rays[i].dir);
         continue;
       }
       const Vec3f x = rays[i].origin + rays[i].dir * hk.t[k];
@@ -92,7 +92,7 @@ Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uin
     if (!h.valid) break;
     int e = em_.of_prim(h.prim);
     if (e >= 0) {
-      L += throughput * le_[size_t(e)];
+      L += throughput * emitted(e, h.prim, ray.dir);
       break;
     }
     int32_t object = h.prim < mesh.object_id.size() ? int32_t(mesh.object_id[h.prim]) : -1;

@@ -52,16 +52,20 @@ struct PathContinuation {
 // up to a hit exactly on a shared edge or on a voxel face (the two scenes are built apart).
 class IncidentLight {
  public:
+  // radiance[e]: what a ray that hits emitter e carries (its Le, or with ipt/emitter_reflection.h
+  // Le + the light it reflects, for a hit on the side its normal points to); back_radiance
+  // (optional): the same for hits on the other side (null: radiance for both).
   IncidentLight(const RayScene& rays, const EmitterGeometry& emitters, const std::vector<Vec3f>& radiance,
-                const SurfaceLightField& slf, PathContinuation path = {})
-      : rays_(rays), fast_(std::make_shared<const CacheRayScene>(rays.mesh())), em_(emitters), le_(radiance), slf_(slf),
-        path_(path) {}
+                const SurfaceLightField& slf, PathContinuation path = {},
+                const std::vector<Vec3f>* back_radiance = nullptr)
+      : rays_(rays), fast_(std::make_shared<const CacheRayScene>(rays.mesh())), em_(emitters), le_(radiance),
+        back_(back_radiance), slf_(slf), path_(path) {}
   // One ray (no path continuation: the first-pass value).
   Vec3f operator()(const Vec3f& origin, const Vec3f& dir) const {
     Hit h = rays_.intersect(Ray{origin, dir});
     if (!h.valid) return Vec3f(0);
     int e = em_.of_prim(h.prim);
-    if (e >= 0) return le_[size_t(e)];
+    if (e >= 0) return emitted(e, h.prim, dir);
     return slf_.lookup(origin + dir * h.t);
   }
   // rays: n rays (origins may differ); out: n radiances. rng drives the path continuation
@@ -72,10 +76,15 @@ class IncidentLight {
  private:
   // Continues a path whose ray hit a glossy non-emitter (material m) at hit h.
   Vec3f continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const;
+  Vec3f emitted(int e, uint32_t prim, const Vec3f& dir) const {
+    if (!back_ || dot(rays_.triangle_normal(prim), dir) <= 0) return le_[size_t(e)];
+    return (*back_)[size_t(e)];
+  }
   const RayScene& rays_;
   std::shared_ptr<const CacheRayScene> fast_;  // what trace() traverses
   const EmitterGeometry& em_;
   const std::vector<Vec3f>& le_;
+  const std::vector<Vec3f>* back_;
   const SurfaceLightField& slf_;
   PathContinuation path_;
 };

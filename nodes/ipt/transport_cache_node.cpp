@@ -2,8 +2,10 @@
 // -----------------------------------------------------------------------------------------
 // For each training pixel (pixel-centre hit): D (cosine sampling, `diffuse_spp`), and S0/S1 at
 // `levels` roughness levels linspace(0.02, 1, levels) (GGX half-vector sampling, `level_spp`
-// each), with Li = the emitter's radiance where a sample ray hits an emitter, the SLF value
-// otherwise. Stored in half floats. The parameter fit then renders
+// each), with Li = the emitter's radiance where a sample ray hits an emitter (plus, with
+// `materials`, the light that emitter reflects on the side hit: ipt/emitter_reflection.h,
+// `reflection_samples` cosine rays per triangle and side, as ipt.lighting models it; v6), the
+// SLF value otherwise. Stored in half floats. The parameter fit then renders
 // L = kd D + ks S0(r) + S1(r) + Le without tracing rays.
 //
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
@@ -19,14 +21,16 @@
 // by normal, depth and object id.
 //
 // Parameters: diffuse_spp (256), level_spp ([64,128,128,128,128,128]), levels (6),
-//   max_pixels (65536) / pixel_stride, skip_diffuse (true), diffuse_roughness (0.9),
+//   reflection_samples (256), max_pixels (65536) / pixel_stride, skip_diffuse (true), diffuse_roughness (0.9),
 //   diffuse_metallic (0.05), denoise (true), denoise_radius (2), path_depth (5),
 //   path_roughness (0.6), texel_budget (2^21).
 // Metrics: pixels, rays, seconds, rays_per_second, diffuse_objects, specular_objects,
 //   rays_saved_diffuse_skip, path_rays (extra rays of the alternation's path continuation).
+#include <array>
 #include <chrono>
 
 #include "iif/registry.h"
+#include "ipt/emitter_reflection.h"
 #include "ipt/node_common.h"
 #include "ipt/shading_points.h"
 #include "ipt/transport_cache.h"
@@ -36,7 +40,7 @@ namespace iif::ipt {
 namespace {
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 5, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 6, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -51,6 +55,8 @@ NodeDef make_transport_cache_node() {
       .param_int("levels", 6, 2, 64, "roughness levels linspace(0.02, 1, levels)")
       .param_int("max_pixels", 65536, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
       .param_int("pixel_stride", 1, 1, 1024, "training-pixel grid stride (at least)")
+      .param_int("reflection_samples", 256, 0, 1 << 20,
+                 "with materials: cosine rays per emitter triangle and side estimating the light emitters reflect (as ipt.lighting); 0 = Le only")
       .param_bool("skip_diffuse", true, "trace only the roughness-1 level for objects diffuse in the field")
       .param_float("diffuse_roughness", 0.9, 0, 1, "an object is diffuse above this mean roughness ...")
       .param_float("diffuse_metallic", 0.05, 0, 1, "... and below this mean metallic")
@@ -145,7 +151,14 @@ NodeDef make_transport_cache_node() {
       ctx.info("alternation: Li path-traced with path_materials through surfaces with roughness <= " +
                std::to_string(path.slf_roughness) + ", up to " + std::to_string(path.max_depth) + " hits");
     }
-    IncidentLight li(rays, em, emitters->emitters.radiance, *slf, path);
+    // What a ray that hits an emitter carries: its Le, plus (with the base field) the light it
+    // reflects, on each side (ipt/emitter_reflection.h; the lighting solve's model).
+    const int reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
+    std::array<std::vector<Vec3f>, 2> outgoing{emitters->emitters.radiance, emitters->emitters.radiance};
+    if (field && reflection_samples > 0)
+      outgoing = emitter_reflection(rays, em, *slf, *field, reflection_samples, ctx.seed() ^ 0x5bd1e995u)
+                     .outgoing_all(emitters->emitters.radiance);
+    IncidentLight li(rays, em, outgoing[0], *slf, path, &outgoing[1]);
     ctx.progress(0.05, "integrating " + std::to_string(pts.size()) + " pixels");
     auto t1 = std::chrono::steady_clock::now();
     std::vector<float> values;

@@ -2,6 +2,7 @@
 #include "iif/testing.h"
 
 #include "iif/graph.h"
+#include "iif/registry.h"
 
 namespace iif::testing {
 namespace {
@@ -62,6 +63,13 @@ NodeRun run_node(const NodeDef& def, const nlohmann::json& params, const std::ma
   for (const auto& out : def.schema.outputs)
     if (!run.outputs.count(out.name)) throw std::runtime_error(def.schema.id + " did not set its output '" + out.name + "'");
   return run;
+}
+
+const NodeDef& builtin_node(const std::string& type) {
+  static const Registry registry = Registry::with_builtins();
+  const NodeDef* d = registry.find_node(type);
+  if (!d) throw std::runtime_error("node type '" + type + "' is not registered (is the test linked with the nodes?)");
+  return *d;
 }
 
 }  // namespace iif::testing

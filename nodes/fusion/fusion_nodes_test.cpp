@@ -10,7 +10,6 @@
 #include "fusion/material_field.h"
 #include "fusion/material_maps.h"
 #include "fusion/segments.h"
-#include "iif/registry.h"
 #include "iif/testing.h"
 #include "iif/values.h"
 #include "render/gbuffer.h"
@@ -20,15 +19,7 @@
 namespace iif {
 namespace {
 
-const Registry& registry() {
-  static const Registry r = Registry::with_builtins();
-  return r;
-}
-const NodeDef& node(const char* id) {
-  const NodeDef* d = registry().find_node(id);
-  if (!d) throw std::runtime_error(std::string("node not registered: ") + id);
-  return *d;
-}
+const NodeDef& node(const char* id) { return testing::builtin_node(id); }
 
 TEST(FusionNodes, SlotNodesShareThePortsOfNgpMatch) {
   const NodeDef& ngp = node("fusion.ngp_match");

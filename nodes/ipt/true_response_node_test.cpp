@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "iif/registry.h"
 #include "iif/testing.h"
 #include "ipt/values.h"
 #include "scene/scene.h"
@@ -10,12 +9,7 @@
 namespace iif::ipt {
 namespace {
 
-const NodeDef& true_response_node() {
-  static const Registry r = Registry::with_builtins();
-  const NodeDef* d = r.find_node("ipt.true_response");
-  if (!d) throw std::runtime_error("ipt.true_response is not registered");
-  return *d;
-}
+const NodeDef& true_response_node() { return testing::builtin_node("ipt.true_response"); }
 
 // A per-channel gamma response like the synthetic generator's, as crf.npy would hold it.
 std::shared_ptr<Scene> ldr_scene_with_truth() {

@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include "iif/registry.h"
 #include "iif/testing.h"
 #include "ipt/values.h"
 #include "render/test_meshes.h"
@@ -10,12 +9,7 @@
 namespace iif {
 namespace {
 
-const NodeDef& true_emitters_node() {
-  static const Registry r = Registry::with_builtins();
-  const NodeDef* d = r.find_node("relight.true_emitters");
-  if (!d) throw std::runtime_error("relight.true_emitters is not registered");
-  return *d;
-}
+const NodeDef& true_emitters_node() { return testing::builtin_node("relight.true_emitters"); }
 
 TEST(TrueEmitters, AreTheGeneratorsEmittersOfTheSeed) {
   const synth::SynthRoom room = synth::make_room(0);

@@ -56,6 +56,13 @@ TEST(RunNode, RunsASingleNodeWithDefaults) {
   EXPECT_THROW(testing::run_node(*r.find_node("test.scale"), {{"factor", "x"}}, {{"x", std::make_shared<Number>(2)}}),
                std::exception);
   EXPECT_THROW(testing::run_node(*r.find_node("test.scale")), std::runtime_error);  // missing input
+  // builtin_node: the engine alone registers no node types, so any lookup names the type.
+  try {
+    testing::builtin_node("no.such_node");
+    ADD_FAILURE() << "builtin_node found an unregistered type";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no.such_node"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Running one node outside a graph, for node unit tests:
 //
 //   auto r = iif::testing::run_node(make_my_node(), {{"epochs", 2}}, {{"scene", scene}});
+//   auto r = iif::testing::run_node(iif::testing::builtin_node("ipt.lighting"), ...);  // a registered one
 //   auto out = r.output_as<MaterialField>("field");
 //
 // Parameters are validated and completed with defaults exactly as in a graph; the node sees a
@@ -39,5 +40,10 @@ struct NodeRun {
 NodeRun run_node(const NodeDef& def, const nlohmann::json& params = nlohmann::json::object(),
                  const std::map<std::string, ValuePtr>& inputs = {}, uint64_t seed = 0,
                  const std::string& node_id = "node");
+
+// The registered built-in node of that type (Registry::with_builtins(), built once per
+// process). Throws std::runtime_error naming the type when it is not registered (the test
+// forgot to link the nodes).
+const NodeDef& builtin_node(const std::string& type);
 
 }  // namespace iif::testing

@@ -9,10 +9,12 @@ target_link_libraries(iif_nodes PUBLIC iif_relight)
 if(IIF_BUILD_TESTS)
   iif_add_test(relight_test SOURCES relight_test.cpp LIBS iif_relight)
   iif_add_test(relight_true_emitters_node_test SOURCES true_emitters_node_test.cpp LIBS iif::nodes_whole)
+  iif_add_test(relight_compare_input_node_test SOURCES compare_input_node_test.cpp LIBS iif::nodes_whole)
 endif()
 
 iif_add_nodes(
   ${CMAKE_CURRENT_SOURCE_DIR}/relight_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relight_truth_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/true_emitters_node.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/relight_compare_node.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/relight_compare_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/compare_input_node.cpp)

@@ -12,13 +12,6 @@
 namespace iif {
 namespace {
 
-Image frame(const Tensor& t, int64_t i) {
-  int H = int(t.shape[1]), W = int(t.shape[2]);
-  Image img(W, H, 3);
-  std::copy_n(t.data.begin() + i * int64_t(W) * H * 3, size_t(W) * H * 3, img.data.begin());
-  return img;
-}
-
 NodeDef make_relight_compare() {
   NodeSchema s("relight.compare", 1, "PSNR/SSIM of relit frames against ground-truth relit frames");
   s.input("scene", "Scene", "exposures and view names")
@@ -39,8 +32,8 @@ NodeDef make_relight_compare() {
     std::vector<FileSet::File> files;
     for (size_t k = 0; k < views.size(); ++k) {
       const View& v = scene->views[views[k]];
-      Image a = hdr_for_comparison(frame(*ours, int64_t(k)), v.exposure);
-      Image b = hdr_for_comparison(frame(*truth, int64_t(k)), v.exposure);
+      Image a = hdr_for_comparison(frame_of(*ours, int64_t(k)), v.exposure);
+      Image b = hdr_for_comparison(frame_of(*truth, int64_t(k)), v.exposure);
       psnr += render_psnr(a, b);
       ssim += render_ssim(a, b);
       Image side(a.width * 3, a.height, 3);

@@ -25,6 +25,13 @@ std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene
   return out;
 }
 
+Image frame_of(const Tensor& t, int64_t i) {
+  const int H = int(t.shape[1]), W = int(t.shape[2]);
+  Image img(W, H, 3);
+  std::copy_n(t.data.begin() + i * int64_t(W) * H * 3, size_t(W) * H * 3, img.data.begin());
+  return img;
+}
+
 std::vector<size_t> selected_views(NodeContext& ctx, const Scene& scene) {
   std::vector<std::string> dropped;
   auto v = select_views(ctx.params().at("views"), scene, &dropped);

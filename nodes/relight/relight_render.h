@@ -21,6 +21,9 @@ std::vector<size_t> select_views(const nlohmann::json& views, const Scene& scene
 // The node's "views" parameter through select_views, with a warning per dropped view.
 std::vector<size_t> selected_views(NodeContext& ctx, const Scene& scene);
 
+// Frame i of an [N, H, W, 3] stack as an image.
+Image frame_of(const Tensor& frames, int64_t i);
+
 struct RelightFrames {
   std::shared_ptr<Tensor> images;  // [N, H, W, 3] linear radiance
   std::vector<FileSet::File> files;

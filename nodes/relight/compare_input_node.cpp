@@ -1,0 +1,62 @@
+// relight.compare_input — rendered frames against the input LDR views (the re-render protocol)
+// -------------------------------------------------------------------------------------------
+// Each frame ([N, H, W, 3] radiance, rendered from the cameras of `views`) goes through the
+// camera response and the view's exposure exactly as eval.render_metrics does with its own
+// re-render — crf(clip(exposure L, 0, 1)), 8-bit — and is scored against the input view:
+// rgb_ldr_psnr / rgb_ldr_ssim (means over the frames). Fed relight.truth's frames (the
+// generator's true materials and emitters) and ipt.true_response, it measures what a perfect
+// reconstruction scores at that sample count: the ceiling of rgb_ldr_psnr on a synthetic scene,
+// which the input's own Monte-Carlo noise sets (graphs/rerender_floor.json).
+//
+// Inputs: scene (LDR), frames, optional crf (default: the scene's true response, crf.npy).
+// Parameters: views (the renderer's). Metrics: rgb_ldr_psnr, rgb_ldr_ssim.
+#include "eval/render_metrics.h"
+#include "iif/registry.h"
+#include "ipt/values.h"
+#include "relight/relight_render.h"
+
+namespace iif {
+namespace {
+
+NodeDef make_compare_input() {
+  NodeSchema s("relight.compare_input", 1, "LDR PSNR/SSIM of rendered frames against the input views, through a response");
+  s.input("scene", "Scene", "an LDR scene: its input views and exposures")
+      .input("frames", "Tensor", "[N, H, W, 3] radiance rendered from the cameras of `views` (relight.truth, relight.render)")
+      .optional_input("crf", "CameraResponse", "the response to apply; default the scene's true one (crf.npy)")
+      .output("metrics", "Json", "rgb_ldr_psnr, rgb_ldr_ssim")
+      .param_json("views", nlohmann::json::array({0}), "the views the frames were rendered from (as the renderer's)");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    auto frames = ctx.require<Tensor>("frames");
+    auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
+    if (!scene->ldr) throw NodeError("scene input is HDR: there is no LDR input to compare against");
+    if (!crf_value && scene->truth_crf.empty())
+      throw NodeError("no crf connected and the scene records no true response (crf.npy): nothing maps radiance to LDR");
+    const CrfTable crf = crf_value ? crf_value->table(1024) : scene->truth_crf;
+    auto views = selected_views(ctx, *scene);
+    if (frames->shape.size() != 4 || size_t(frames->shape[0]) != views.size() || frames->shape[3] != 3)
+      throw NodeError("frames must be an [" + std::to_string(views.size()) + ", H, W, 3] stack (one per view of `views`)");
+    double psnr = 0, ssim = 0;
+    for (size_t k = 0; k < views.size(); ++k) {
+      const View& v = scene->views[views[k]];
+      Image L = frame_of(*frames, int64_t(k));
+      if (!L.same_size(v.image))
+        throw NodeError("frame " + std::to_string(k) + " is " + std::to_string(L.width) + "x" + std::to_string(L.height) +
+                        ", view " + v.name + " is " + std::to_string(v.image.width) + "x" + std::to_string(v.image.height));
+      Image ldr = ldr_from_radiance(L, v.exposure, crf);
+      psnr += render_psnr(ldr, v.image);
+      ssim += render_ssim(ldr, v.image);
+    }
+    psnr /= double(views.size());
+    ssim /= double(views.size());
+    ctx.metric("rgb_ldr_psnr", psnr);
+    ctx.metric("rgb_ldr_ssim", ssim);
+    ctx.output("metrics", std::make_shared<Json>(nlohmann::json{{"rgb_ldr_psnr", psnr}, {"rgb_ldr_ssim", ssim}}));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_compare_input);
+}  // namespace iif

@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "eval/render_metrics.h"
+#include "iif/testing.h"
+#include "iif/values.h"
+#include "scene/scene.h"
+
+namespace iif {
+namespace {
+
+// One 16 x 12 LDR view, exposure 2, a gamma-2.2 true response; its input is the LDR of `radiance`.
+std::shared_ptr<Scene> one_view_scene(const Image& radiance) {
+  auto s = std::make_shared<Scene>();
+  s->ldr = true;
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < 1024; ++i) s->truth_crf.curve[c].push_back(std::pow(float(i) / 1023.0f, 1.0f / 2.2f));
+  View v;
+  v.name = "000";
+  v.exposure = 2.0f;
+  v.image = ldr_from_radiance(radiance, v.exposure, s->truth_crf);
+  s->views.push_back(v);
+  return s;
+}
+
+Image ramp(float scale) {
+  Image img(16, 12, 3);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 16; ++x) set_rgb(img, x, y, Vec3f(0.01f * float(x + 1), 0.015f * float(y + 1), 0.1f) * scale);
+  return img;
+}
+
+std::shared_ptr<Tensor> stack(const Image& img) {
+  std::vector<float> data(img.data.begin(), img.data.end());
+  return std::make_shared<Tensor>(std::vector<int64_t>{1, img.height, img.width, 3}, std::move(data));
+}
+
+TEST(CompareInput, ScoresFramesThroughTheResponseLikeTheReRender) {
+  const Image truth = ramp(1.0f);
+  auto scene = one_view_scene(truth);
+  const NodeDef& node = testing::builtin_node("relight.compare_input");
+  // The radiance the input was made from scores the PSNR cap.
+  auto same = testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(truth)}});
+  EXPECT_GE(same.metrics.at("rgb_ldr_psnr"), 99.0);
+  // 10 % brighter radiance: the same number as the protocol's own functions give.
+  const Image brighter = ramp(1.1f);
+  auto run = testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(brighter)}});
+  const double expect = render_psnr(ldr_from_radiance(brighter, 2.0f, scene->truth_crf), scene->views[0].image);
+  EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect, 1e-9);
+  EXPECT_LT(run.metrics.at("rgb_ldr_psnr"), 60.0);
+}
+
+TEST(CompareInput, WrongStackOrNoResponseIsANodeError) {
+  auto scene = one_view_scene(ramp(1.0f));
+  const NodeDef& node = testing::builtin_node("relight.compare_input");
+  Image small(12, 12, 3, 0.1f);
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(small)}}), NodeError);
+  auto no_truth = one_view_scene(ramp(1.0f));
+  no_truth->truth_crf = CrfTable{};
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}}, {{"scene", no_truth}, {"frames", stack(ramp(1.0f))}}), NodeError);
+}
+
+}  // namespace
+}  // namespace iif

@@ -132,13 +132,14 @@ NodeDef make_lighting_node() {
       auto t0 = Clock::now();
       EmitterGeometry em(scene->mesh, r.triangles);
       lo.emitter_group.clear();
-      for (uint32_t t : r.triangles) lo.emitter_group.push_back(scene->mesh.object_id[t]);
+      for (uint32_t t : r.triangles) lo.emitter_group.push_back(t < scene->mesh.object_id.size() ? scene->mesh.object_id[t] : 0);
       ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels, " + std::to_string(r.triangles.size()) +
                              " emitter candidates");
       EmitterReflection reflection = emitter_reflection(rays, em, *slf, *field, reflection_samples, ctx.seed() ^ 0x5bd1e995u);
       r.T = build_transport(rays, em, *slf, pts, spp, ctx.seed(), &reflection);
       seconds_transport += since(t0);
       rays_traced += double(pts.size()) * spp * 2;  // NEE shadow ray + BRDF ray per sample
+      rays_traced += double(r.triangles.size()) * 2 * reflection_samples;  // the reflection estimate
       ctx.check_cancelled();
       auto sig = emitter_signal(r.T);
       r.active.assign(r.triangles.size(), 0);

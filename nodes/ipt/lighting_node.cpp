@@ -89,6 +89,8 @@ NodeDef make_lighting_node() {
     lo.iterations = int(ctx.param<int64_t>("iterations"));
     lo.learning_rate = ctx.param<double>("learning_rate");
     lo.group_smoothing = ctx.param<double>("object_smoothing");
+    if (lo.group_smoothing > 0 && ctx.param<std::string>("method") != "linear")
+      ctx.warn("object_smoothing applies to method \"linear\" only: the iterative solve ignores it");
 
     DetectionOptions dopt;
     dopt.ldr_threshold = float(ctx.param<double>("ldr_threshold"));

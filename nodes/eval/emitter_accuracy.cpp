@@ -16,12 +16,6 @@ double ratio(double solved, double reference) {
 
 double luminance(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 
-double area(const Mesh& mesh, uint32_t tri) {
-  const auto& t = mesh.triangles[tri];
-  const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-  return 0.5 * double(length(cross(b - a, c - a)));
-}
-
 void check(const Mesh& mesh, const Emitters& e, const char* which) {
   if (e.triangles.size() != e.radiance.size())
     throw std::invalid_argument(std::string(which) + " emitters: triangle and radiance counts differ");
@@ -55,14 +49,14 @@ EmitterAccuracy emitter_accuracy(const Mesh& mesh, const Emitters& solved, const
   double reference_area = 0, recalled_area = 0, solved_lum = 0, precise_lum = 0;
   for (size_t i = 0; i < reference.triangles.size(); ++i) {
     const uint32_t t = reference.triangles[i];
-    const double a = area(mesh, t);
+    const double a = triangle_area(mesh, t);
     auto& e = entry(t);
     for (int c = 0; c < 3; ++c) e.reference_power[size_t(c)] += a * std::max(0.0f, reference.radiance[i][c]);
     reference_tris.insert(t);
   }
   for (size_t i = 0; i < solved.triangles.size(); ++i) {
     const uint32_t t = solved.triangles[i];
-    const double a = area(mesh, t);
+    const double a = triangle_area(mesh, t);
     auto& e = entry(t);
     std::array<double, 3> p{};
     for (int c = 0; c < 3; ++c) p[size_t(c)] = a * std::max(0.0f, solved.radiance[i][c]);
@@ -72,7 +66,7 @@ EmitterAccuracy emitter_accuracy(const Mesh& mesh, const Emitters& solved, const
     if (luminance(p) > 0) solved_tris.insert(t);
   }
   for (uint32_t t : reference_tris) {
-    const double a = area(mesh, t);
+    const double a = triangle_area(mesh, t);
     reference_area += a;
     if (solved_tris.count(t)) recalled_area += a;
   }

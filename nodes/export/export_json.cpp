@@ -14,11 +14,6 @@ using nlohmann::json;
 
 json vec3(const Vec3f& v) { return json::array({v.x, v.y, v.z}); }
 
-float tri_area(const Mesh& m, size_t t) {
-  const auto& tri = m.triangles[t];
-  return 0.5f * length(cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]));
-}
-
 json parameters_for(const json& params, size_t id, const std::string& name) {
   if (params.is_array() && id < params.size()) return params[id];
   if (params.is_object() && params.contains(name)) return params[name];
@@ -35,7 +30,7 @@ json make_export_json(const ExportJsonInputs& in) {
   std::vector<size_t> tris(nobj, 0);
   std::vector<float> tarea(ntri);
   double total_area = 0;
-  for (size_t t = 0; t < ntri; ++t) total_area += (tarea[t] = tri_area(mesh, t));
+  for (size_t t = 0; t < ntri; ++t) total_area += (tarea[t] = triangle_area(mesh, t));
 
   // Stratified surface points: count per triangle proportional to area, at least one.
   std::vector<Vec3f> pts;

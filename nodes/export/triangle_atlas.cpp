@@ -10,12 +10,6 @@ namespace iif {
 namespace {
 constexpr float kGutter = 1.0f;  // texels between a tile's border and its triangle's corners
 
-float triangle_area(const Mesh& mesh, size_t t) {
-  const auto& tri = mesh.triangles[t];
-  Vec3f a = mesh.positions[tri[0]], b = mesh.positions[tri[1]], c = mesh.positions[tri[2]];
-  return 0.5f * length(cross(b - a, c - a));
-}
-
 // Shelf packing of square tiles (sorted largest first) into rows of the given width.
 int shelf_pack(std::vector<AtlasTile>& tiles, const std::vector<size_t>& order, int width) {
   int x = 0, y = 0, shelf = 0;

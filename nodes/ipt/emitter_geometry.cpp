@@ -11,12 +11,6 @@ Vec3f triangle_normal(const Mesh& mesh, uint32_t tri) {
   return normalize(cross(b - a, c - a));
 }
 
-float triangle_area(const Mesh& mesh, uint32_t tri) {
-  const auto& t = mesh.triangles[tri];
-  const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-  return 0.5f * length(cross(b - a, c - a));
-}
-
 EmitterGeometry::EmitterGeometry(const Mesh& mesh, const std::vector<uint32_t>& triangles,
                                  const std::vector<float>& weights)
     : mesh_(&mesh), tris_(triangles) {
@@ -47,17 +41,21 @@ float EmitterGeometry::pdf_solid_angle(int e, const Vec3f& x, const Vec3f& y, co
   return select_[size_t(e)] / area_[size_t(e)] * d2 / cos_l;
 }
 
+Vec3f EmitterGeometry::point(int e, float u1, float u2) const {
+  const auto& t = mesh_->triangles[tris_[size_t(e)]];
+  const Vec3f &a = mesh_->positions[t[0]], &b = mesh_->positions[t[1]], &c = mesh_->positions[t[2]];
+  const float su = std::sqrt(u1);
+  return a * (1 - su) + b * (su * (1 - u2)) + c * (su * u2);
+}
+
 LightSample EmitterGeometry::sample(float u_select, float u1, float u2) const {
   LightSample s;
   if (tris_.empty()) return s;
   int e = int(std::lower_bound(cdf_.begin(), cdf_.end(), u_select) - cdf_.begin());
   e = std::min(e, int(tris_.size()) - 1);
   while (e > 0 && select_[size_t(e)] <= 0) --e;  // never land on a zero-weight triangle
-  const auto& t = mesh_->triangles[tris_[size_t(e)]];
-  const Vec3f &a = mesh_->positions[t[0]], &b = mesh_->positions[t[1]], &c = mesh_->positions[t[2]];
-  float su = std::sqrt(u1);
   s.emitter = e;
-  s.point = a * (1 - su) + b * (su * (1 - u2)) + c * (su * u2);
+  s.point = point(e, u1, u2);
   s.normal = triangle_normal(*mesh_, tris_[size_t(e)]);
   s.pdf_area = area_[size_t(e)] > 0 ? select_[size_t(e)] / area_[size_t(e)] : 0;
   return s;

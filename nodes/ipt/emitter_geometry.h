@@ -30,6 +30,8 @@ class EmitterGeometry {
   // Solid-angle pdf of having sampled point y on emitter e seen from x.
   float pdf_solid_angle(int e, const Vec3f& x, const Vec3f& y, const Vec3f& ny) const;
   LightSample sample(float u_select, float u1, float u2) const;
+  // The point of emitter e at (u1, u2) in [0, 1)^2, uniform in area (square-root parametrisation).
+  Vec3f point(int e, float u1, float u2) const;
 
  private:
   const Mesh* mesh_ = nullptr;
@@ -39,6 +41,5 @@ class EmitterGeometry {
 };
 
 Vec3f triangle_normal(const Mesh& mesh, uint32_t tri);  // unit
-float triangle_area(const Mesh& mesh, uint32_t tri);
 
 }  // namespace iif::ipt

@@ -45,14 +45,11 @@ EmitterReflection emitter_reflection(const RayScene& rays, const EmitterGeometry
     std::vector<MaterialSample> mats(n);
     for (size_t e = range.begin(); e < range.end(); ++e) {
       const uint32_t tri = em.triangle(int(e));
-      const auto& t = mesh.triangles[tri];
-      const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
       const Vec3f ng = triangle_normal(mesh, tri);
       Pcg32 rng(seed, e);
       for (int s = 0; s < samples; ++s) {
-        // Uniform point on the triangle (square-root parametrisation).
-        const float su = std::sqrt(rng.uniform()), v = rng.uniform();
-        points[size_t(s)] = a * (1 - su) + b * (su * (1 - v)) + c * (su * v);
+        const float u1 = rng.uniform(), u2 = rng.uniform();
+        points[size_t(s)] = em.point(int(e), u1, u2);
         objects[size_t(s)] = tri < mesh.object_id.size() ? mesh.object_id[tri] : -1;
       }
       materials.query(-1, points.data(), objects.data(), points.size(), mats.data());

@@ -133,8 +133,6 @@ NodeDef make_lighting_node() {
       r.triangles = std::move(tris);
       auto t0 = Clock::now();
       EmitterGeometry em(scene->mesh, r.triangles);
-      lo.emitter_group.clear();
-      for (uint32_t t : r.triangles) lo.emitter_group.push_back(t < scene->mesh.object_id.size() ? scene->mesh.object_id[t] : 0);
       ctx.progress(0.05, "transport of " + std::to_string(pts.size()) + " pixels, " + std::to_string(r.triangles.size()) +
                              " emitter candidates");
       EmitterReflection reflection = emitter_reflection(rays, em, *slf, *field, reflection_samples, ctx.seed() ^ 0x5bd1e995u);

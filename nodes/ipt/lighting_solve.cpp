@@ -106,6 +106,11 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
   });
   TransportMatrix T;
   T.emitters = em.size();
+  const Mesh& mesh = rays.mesh();
+  for (size_t e = 0; e < em.size(); ++e) {
+    const uint32_t tri = em.triangle(int(e));
+    T.emitter_object.push_back(tri < mesh.object_id.size() ? mesh.object_id[tri] : -1);
+  }
   T.indirect = std::move(indirect);
   for (size_t p = 0; p < n; ++p) {
     for (auto& [c, v] : rows[p]) {
@@ -124,13 +129,13 @@ float channel(const Vec3f& v, int c) { return v[c]; }
 // The normal equations of lambda * sum over groups of sum_{e in g} (x_e - mean_g)^2: per group of
 // m active members, lambda * (I - 11^T / m) on its block (positive semi-definite, zero on the
 // group mean, so the mean stays the data's).
-void add_group_smoothing(std::vector<double>& A, int n, const std::vector<int>& idx, const LightingOptions& o,
-                         double diag) {
-  if (o.group_smoothing <= 0 || o.emitter_group.empty()) return;
+void add_group_smoothing(std::vector<double>& A, int n, const std::vector<int>& idx, const std::vector<int32_t>& group,
+                         double smoothing, double diag) {
+  if (smoothing <= 0 || group.size() != idx.size()) return;
   std::map<int32_t, std::vector<int>> members;
   for (size_t e = 0; e < idx.size(); ++e)
-    if (idx[e] >= 0) members[o.emitter_group[e]].push_back(idx[e]);
-  const double lambda = o.group_smoothing * diag;
+    if (idx[e] >= 0) members[group[e]].push_back(idx[e]);
+  const double lambda = smoothing * diag;
   for (const auto& [g, m] : members) {
     const double inv = 1.0 / double(m.size());
     for (int a : m)
@@ -225,7 +230,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       diag /= n;
       for (int i = 0; i < n; ++i)
         if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
-      add_group_smoothing(A, n, idx, o, diag);
+      add_group_smoothing(A, n, idx, T.emitter_object, o.group_smoothing, diag);
       x = nnls_normal_equations(A, b, n, 20000, 1e-9).x;
       if (!o.ldr) break;
       // Update the predictions (weights) and the active set: a clamped pixel binds while its

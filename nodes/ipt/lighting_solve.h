@@ -38,6 +38,7 @@ struct ShadingPoint {
 
 struct TransportMatrix {
   size_t emitters = 0;
+  std::vector<int32_t> emitter_object;  // per column: the object its triangle belongs to (-1: none)
   std::vector<uint64_t> row_ptr{0};
   std::vector<uint32_t> col;
   std::vector<Vec3f> val;
@@ -58,10 +59,9 @@ struct LightingOptions {
   MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
   float clamp = 0.9f;
   double ridge = 1e-4;      // relative to the mean diagonal of the normal matrix
-  // Pulls the emitters of one group (an object's triangles) toward their group mean with
-  // weight group_smoothing x the mean diagonal: the group's mean is free, only the spread
-  // between its triangles is charged. Empty groups: no smoothing.
-  std::vector<int32_t> emitter_group;
+  // Pulls the emitters of one object (T.emitter_object) toward their object's mean with weight
+  // group_smoothing x the mean diagonal: the mean is free, only the spread between its
+  // triangles is charged (linear method).
   double group_smoothing = 0;
   int iterations = 300;     // iterative method
   double learning_rate = 0.05;  // Adam, relative to the scale of the initial emission

@@ -181,7 +181,6 @@ TEST(LightingSolve, GroupSmoothingShrinksTheSpreadNotTheMean) {
     return std::pair<double, double>(spread, mean);
   };
   for (size_t p = 0; p < pts.size(); ++p) pts[p].observed = T.radiance(p, truth);
-  o.emitter_group.assign(tris.size(), 1);
   o.group_smoothing = 10;
   auto exact = solve_linear(T, pts, o, active);
   for (size_t e = 0; e < tris.size(); ++e)

@@ -12,12 +12,6 @@ namespace {
 
 constexpr int kTile = 16;
 
-float triangle_area(const Mesh& m, uint32_t prim) {
-  const auto& t = m.triangles[prim];
-  const Vec3f& p0 = m.positions[t[0]];
-  return 0.5f * length(cross(m.positions[t[1]] - p0, m.positions[t[2]] - p0));
-}
-
 }  // namespace
 
 PathTracer::PathTracer(const RayScene& rays, const MaterialSource& materials, const Emitters& emitters)

@@ -48,6 +48,13 @@ struct Mesh {
   size_t num_objects() const { return object_names.size(); }
 };
 
+// Area of triangle t of m (half the cross product of its edges from vertex 0).
+inline float triangle_area(const Mesh& m, size_t t) {
+  const auto& tri = m.triangles[t];
+  const Vec3f& p0 = m.positions[tri[0]];
+  return 0.5f * length(cross(m.positions[tri[1]] - p0, m.positions[tri[2]] - p0));
+}
+
 // Ground truth of one view (empty images when absent).
 struct ViewTruth {
   Image albedo, roughness, metallic, emission;  // linear; roughness/metallic 1 channel

@@ -171,8 +171,8 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
             "Path-traced with the final materials, solved emitters and fitted camera response (compare "
             "with the input views above).");
   image_row("Relit", "relight/ours",
-            "Edited lighting (graphs/iif.json, node relight): one ceiling panel off, the floor lamp "
-            "doubled, a warm point light added.");
+            "Edited lighting (graphs/iif.json, node relight): the brightest solved emitter off, the "
+            "others doubled, a warm point light added.");
   image_row("Evaluation side by side", "compare", "input | raw candidate | ours | ground truth | error.");
 
   h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
@@ -210,6 +210,9 @@ int demo_main(const std::vector<std::string>& argv) {
   RunArgs run;
   run.graph = find_graphs_dir() / "iif.json";
   run.sets = {"scene=" + scene.string()};
+  // The demo's own scene may also hold candidate versions made later for ablations (`ideal`);
+  // it fuses the simulated ones it was made with. A user's --scene gets the graph's "auto".
+  if (!p.value("--scene")) run.sets.push_back("candidates.version=simulated");
   if (fast) {
     // Tiny scene and smaller budgets: a smoke run of the whole pipeline in seconds.
     // "*lighting.spp" is both lighting passes (crf_lighting and lighting).

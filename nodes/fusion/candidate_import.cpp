@@ -35,22 +35,46 @@ ImageU8 load_channels(const fs::path& file, int width, int height, int channels)
 
 }  // namespace
 
+// The layouts in the field: our generator and FIPT-style scenes keep the predictions at the
+// scene root, the published IIF pipeline writes them under train/.
+const char* const kPredictionRoots[2] = {"1_single_view_prediction", "train/1_single_view_prediction"};
+
+fs::path prediction_root(const fs::path& scene_dir) {
+  std::vector<fs::path> found;
+  for (const char* r : kPredictionRoots)
+    if (fs::is_directory(scene_dir / r)) found.push_back(scene_dir / r);
+  if (found.empty())
+    throw std::runtime_error("no candidate folder in " + scene_dir.string() + " (expected " +
+                             "<scene>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/ or " +
+                             "<scene>/train/1_single_view_prediction/<version>/...)");
+  if (found.size() > 1)
+    throw std::runtime_error("two candidate folders, " + found[0].string() + " and " + found[1].string() +
+                             "; choose one with --set candidates.path=DIR (the folder that holds it)");
+  return found.front();
+}
+
 fs::path candidate_folder(const fs::path& scene_dir, const std::string& version) {
-  const fs::path base = scene_dir / "1_single_view_prediction";
-  if (!fs::is_directory(base))
-    throw std::runtime_error("candidate folder " + base.string() + " does not exist (expected " +
-                             "<scene>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/)");
+  const fs::path base = prediction_root(scene_dir);
   if (version != "auto") {
     fs::path f = base / version;
     if (!fs::is_directory(f)) throw std::runtime_error("candidate version folder " + f.string() + " does not exist");
     return f;
   }
-  std::vector<fs::path> subs;
+  // "auto" must not guess: an `ideal` folder (the truth as every candidate) beside the
+  // simulated one would sort first and be fused without a word.
+  std::vector<std::string> subs;
   for (const auto& e : fs::directory_iterator(base))
-    if (e.is_directory()) subs.push_back(e.path());
+    if (e.is_directory()) subs.push_back(e.path().filename().string());
   if (subs.empty()) throw std::runtime_error("candidate folder " + base.string() + " has no version subfolder");
-  std::sort(subs.begin(), subs.end());
-  return subs.front();
+  if (subs.size() > 1) {
+    std::sort(subs.begin(), subs.end());
+    std::string list;
+    for (const auto& n : subs) list += (list.empty() ? "" : ", ") + n;
+    throw std::runtime_error("candidate folder " + base.string() + " holds " + std::to_string(subs.size()) +
+                             " versions (" + list + "); version \"auto\" needs exactly one: choose with " +
+                             "--set candidates.version=NAME");
+  }
+  return base / subs.front();
 }
 
 std::vector<fs::path> candidate_files(const fs::path& folder, const std::string& prefix, int K) {

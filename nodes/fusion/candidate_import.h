@@ -1,5 +1,6 @@
 // Reading the K single-view candidates per view from the published layout (METHOD §1):
 //   <scene>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/{view}_{k:03d}.png
+// or the same under <scene>/train/ (where the published IIF pipeline writes them).
 // where {view} is the view's name ("000_0001"). The first K files in sorted order are used.
 #pragma once
 #include <filesystem>
@@ -16,8 +17,9 @@ struct CandidateViewSpec {
   int width = 0, height = 0;
 };
 
-// <scene>/1_single_view_prediction/<version>; version "auto" picks the only (or first sorted)
-// subfolder. Throws std::runtime_error naming the folder when it is missing.
+// <scene>/[train/]1_single_view_prediction/<version>; version "auto" takes the only subfolder.
+// Throws std::runtime_error naming the folder when it is missing, when both layouts exist, and
+// (for "auto") when there are several versions, listing them.
 std::filesystem::path candidate_folder(const std::filesystem::path& scene_dir, const std::string& version);
 
 // The first K files "<prefix>_*.png" in sorted order in folder; throws naming the folder when fewer.

@@ -20,8 +20,9 @@ struct TempScene {
   ~TempScene() { fs::remove_all(dir); }
   // Writes candidate k of view `name`: albedo (r, g, b) = (k, 10 + k, 20 + k), roughness 100 + k,
   // metallic 200 + k, as w x h files.
-  void write(const std::string& version, const std::string& name, int k, int w, int h) {
-    const fs::path base = dir / "1_single_view_prediction" / version;
+  void write(const std::string& version, const std::string& name, int k, int w, int h,
+             const std::string& root = "1_single_view_prediction") {
+    const fs::path base = dir / root / version;
     char suffix[16];
     std::snprintf(suffix, sizeof suffix, "_%03d.png", k);
     ImageU8 al(w, h, 3), r(w, h, 1), m(w, h, 1);
@@ -54,6 +55,42 @@ TEST(CandidateImport, ReadsFirstKInSortedOrder) {
   // "auto" finds the only version folder
   EXPECT_EQ(import_candidates(t.dir, "auto", {{"000_0001", 6, 4}}, 1)->views[0].data, 
             std::vector<uint8_t>(import_candidates(t.dir, "rgbx", {{"000_0001", 6, 4}}, 1)->views[0].data));
+}
+
+// The published IIF pipeline writes its predictions under train/; FIPT-style scenes and our
+// generator at the scene root. Either is found; both at once is ambiguous.
+TEST(CandidateImport, FindsTheTrainLayoutAndRefusesTwoLayouts) {
+  TempScene t;
+  t.write("v2_rgbx", "000_0001", 0, 6, 4, "train/1_single_view_prediction");
+  EXPECT_EQ(candidate_folder(t.dir, "auto"), t.dir / "train/1_single_view_prediction/v2_rgbx");
+  EXPECT_EQ(import_candidates(t.dir, "auto", {{"000_0001", 6, 4}}, 1)->views[0].data[3], 100);
+  t.write("v2_rgbx", "000_0001", 0, 6, 4);
+  try {
+    candidate_folder(t.dir, "auto");
+    ADD_FAILURE() << "accepted two layouts";
+  } catch (const std::runtime_error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("train/1_single_view_prediction"), std::string::npos) << m;
+    EXPECT_NE(m.find("candidates.path"), std::string::npos) << m;
+  }
+}
+
+// "auto" must not pick one of several versions (an `ideal` folder would sort first and the
+// truth be fused without a word): the error lists them and says how to choose.
+TEST(CandidateImport, AutoRefusesSeveralVersionsAndListsThem) {
+  TempScene t;
+  t.write("simulated", "000_0001", 0, 6, 4);
+  t.write("ideal", "000_0001", 1, 6, 4);
+  try {
+    candidate_folder(t.dir, "auto");
+    ADD_FAILURE() << "auto picked one of two versions";
+  } catch (const std::runtime_error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("ideal, simulated"), std::string::npos) << m;
+    EXPECT_NE(m.find("--set candidates.version=NAME"), std::string::npos) << m;
+  }
+  EXPECT_EQ(candidate_folder(t.dir, "ideal"), t.dir / "1_single_view_prediction/ideal");
+  EXPECT_THROW(candidate_folder(t.dir, "other"), std::runtime_error);
 }
 
 TEST(CandidateImport, ResizesToTheViewResolution) {

@@ -2,13 +2,14 @@
 // -----------------------------------------------------------------------------------------
 // Reads K single-view PBR candidates per view from the published layout
 //   <path>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/<view>_<k>.png
+// or the same under <path>/train/ (the published IIF pipeline's location)
 // (<view> is the view name, e.g. 000_0001; the first K files in sorted order are used),
 // resizes them to the view's resolution when needed (bilinear, re-quantised) and keeps them as
 // 8 bits per channel: albedo RGB + roughness + metallic = 5 bytes per pixel per candidate.
 // Roughness and metallic use channel 0. Memory: views x W x H x K x 5 bytes (docs/evaluation.md).
 //
 // Parameters: path (scene folder; "" = the folder the scene was loaded from), version ("auto":
-// the only/first version subfolder), K (default 16).
+// the only version subfolder; several are an error listing them), K (default 16).
 // Fingerprint: names, sizes and mtimes of every candidate file, so edits invalidate the cache.
 #include "fusion/candidate_import.h"
 #include "iif/registry.h"
@@ -18,13 +19,13 @@ namespace iif {
 namespace {
 
 NodeDef make_import_candidates() {
-  NodeSchema s("fusion.import_candidates", 1,
+  NodeSchema s("fusion.import_candidates", 2,
                "K single-view albedo/roughness/metallic candidates per view from "
-               "<scene>/1_single_view_prediction/<version>/, 8-bit");
+               "<scene>/[train/]1_single_view_prediction/<version>/, 8-bit");
   s.input("scene", "Scene", "the posed views (names and resolutions)")
       .output("candidates", "Candidates", "K candidates per view, 5 bytes per pixel")
-      .param_string("path", std::string(), "scene folder holding 1_single_view_prediction/ (\"\": the scene's root)")
-      .param_string("version", std::string("auto"), "version subfolder (\"auto\": the only or first sorted one)")
+      .param_string("path", std::string(), "scene folder holding 1_single_view_prediction/ or train/1_single_view_prediction/ (\"\": the scene's root)")
+      .param_string("version", std::string("auto"), "version subfolder (\"auto\": the only one; several are an error)")
       .param_int("K", 16, 1, 1024, "candidates per view (the first K in sorted order)");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {

@@ -10,10 +10,13 @@
 //          logits; optional: identity when unconnected).
 // Outputs: field (MaterialField, kind "ngp"), alignment (learned transforms + logits).
 // Metrics: loss, data_loss, label_loss, reg_loss (last epoch means), rays_per_second, seconds,
-//          steps, training_pixels, masked_rays, sanitised_parameters.
+//          steps, training_pixels, masked_rays, sanitised_parameters, batch, tau_interval (as used).
 //
-// Every parameter of METHOD §4 is a parameter here with the published default; the demo graph
-// scales epochs / table size / batch to its scene (docs/fusion-training.md says what and why).
+// Every parameter of METHOD §4 is a parameter here with the published default, except batch and
+// tau_interval, which by default follow the budget rule (learn/ngp_budget.h) from the scene's
+// training rays: it reproduces the published values at the published size and gives a small
+// scene enough steps and decaying temperatures. graphs/sets/published.json pins the published
+// values; graphs/sets/demo.json is the demo's measured set (docs/fusion-training.md).
 // Rays: `rays = "jittered"` casts one uniformly jittered sub-pixel ray per sample through the
 // mesh (Embree), as the published training does; `"centre"` reuses the pixel-centre G-buffer.
 // A ray that misses, or hits an object other than its pixel's segment, is masked out.
@@ -30,6 +33,7 @@
 #include "fusion/candidates.h"
 #include "fusion/segments.h"
 #include "iif/registry.h"
+#include "learn/ngp_budget.h"
 #include "learn/ngp_field.h"
 #include "learn/ngp_trainer.h"
 #include "render/gbuffer.h"
@@ -77,7 +81,7 @@ void run_ngp_match(NodeContext& ctx) {
   auto cands = ctx.require<Candidates>("candidates");
   auto segs = ctx.require<Segments>("segments");
   auto init = ctx.input_as<Alignment>("alignment");
-  const NgpTrainConfig config = config_from(ctx);
+  NgpTrainConfig config = config_from(ctx);
 
   const size_t V = scene->views.size();
   if (gbufs->views.size() != V || cands->views.size() != V || segs->pixel_segment.size() != V)
@@ -108,6 +112,15 @@ void run_ngp_match(NodeContext& ctx) {
       for (int a = 0; a < 3; ++a) lo = std::min(lo, gs.position[a]), hi = std::max(hi, gs.position[a]);
     }
   }
+  // Batch and temperature schedule from the scene's size unless given (the budget rule).
+  const NgpBudget budget = ngp_budget(int64_t(problem.pixels.size()), config.epochs, config.batch > 0 ? config.batch : kAutoBudget,
+                                      config.tau_interval >= 0 ? config.tau_interval : kAutoBudget);
+  config.batch = budget.batch;
+  config.tau_interval = budget.tau_interval;
+  ctx.info("budget: " + std::to_string(problem.pixels.size()) + " training rays per epoch, batch " + std::to_string(budget.batch) +
+           ", " + std::to_string(budget.steps) + " steps, temperature decay every " + std::to_string(budget.tau_interval));
+  ctx.metric("batch", double(budget.batch));
+  ctx.metric("tau_interval", double(budget.tau_interval));
   for (const auto& s : segs->segments) problem.segment_object.push_back(ctx.param<bool>("check_object") ? s.object : -1);
   problem.cube = SceneCube::from_bounds(lo, hi);
 
@@ -193,7 +206,7 @@ void run_ngp_match(NodeContext& ctx) {
 }
 
 NodeDef make_ngp_match() {
-  NodeSchema s("fusion.ngp_match", 2,
+  NodeSchema s("fusion.ngp_match", 3,
                "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL (METHOD §3-4)");
   s.input("scene", "Scene", "mesh and cameras (jittered training rays)")
       .input("gbuffers", "GBuffers", "pixel-centre hits: scene cube and valid-pixel mask")
@@ -207,7 +220,7 @@ NodeDef make_ngp_match() {
       .param_int("base_resolution", 16, 1, 1 << 16, "coarsest grid resolution")
       .param_float("per_level_scale", 1.3, 1.0, 4.0, "resolution growth per level")
       .param_int("epochs", 10, 0, 100000, "passes over all training pixels")
-      .param_int("batch", 65536, 1, 1 << 24, "rays per Adam step")
+      .param_int("batch", 0, 0, 1 << 24, "rays per Adam step (0: from the scene's training rays, learn/ngp_budget.h; published 65536)")
       .param_float("lr", 1e-2, 0.0, 1e6, "Adam learning rate")
       .param_int("lr_halving_epochs", 2, 0, 100000, "halve the learning rate every this many epochs (0: never)")
       .param_float("alignment_lr_ratio", 1.0, 0.0, 1e6,
@@ -221,7 +234,7 @@ NodeDef make_ngp_match() {
       .param_float("tau_logit", 1.0, 1e-12, 1e6, "initial temperature of the assignment softmax")
       .param_float("tau_err", 1.0, 1e-12, 1e6, "initial temperature of the soft labels")
       .param_float("tau_decay", 0.85, 0.0, 1.0, "temperature factor every tau_interval steps")
-      .param_int("tau_interval", 100, 0, 1 << 30, "steps between temperature decays (0: never)")
+      .param_int("tau_interval", -1, -1, 1 << 30, "steps between temperature decays (-1: steps / 63, learn/ngp_budget.h; published 100; 0: never)")
       .param_float("tau_floor", 1e-3, 1e-12, 1e6, "lower bound of both temperatures")
       .param_bool("learn_alignment", true, "optimise transforms and logits (false: keep the input alignment)")
       .param_bool("learn_transforms", true,

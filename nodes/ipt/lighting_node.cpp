@@ -75,9 +75,14 @@ NodeDef make_lighting_node() {
       .param_int("pixel_stride", 1, 1, 1024, "training-pixel grid stride (at least)")
       .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response")
       .param_bool("compare", false, "run both methods and publish their losses and times");
+  add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
+    if (skip_camera_response_pass(ctx, *scene)) {
+      ctx.output("emitters", std::make_shared<EmitterSet>());
+      return;
+    }
     auto g = ctx.require<GBuffers>("gbuffers");
     auto slf = ctx.require<SurfaceLightField>("slf");
     auto field = ctx.require<MaterialField>("materials");

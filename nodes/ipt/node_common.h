@@ -35,4 +35,18 @@ inline MonotoneCrf response_for(const Scene& scene, const CameraResponse* input,
   return MonotoneCrf::gamma(float(gamma));
 }
 
+// graphs/iif.json runs surface light field, lighting, cache and fit twice; the first pass
+// (`pass: "camera_response"`) exists only to fit the camera response the final pass reads the
+// LDR through. HDR input needs no response, so there that pass skips (the report gives the
+// reason) and its nodes output empty values that nothing reads.
+inline NodeSchema& add_pass_param(NodeSchema& s) {
+  return s.param_enum("pass", "final", {"final", "camera_response"},
+                      "camera_response: the first pass of a two-pass graph, skipped for HDR input");
+}
+inline bool skip_camera_response_pass(NodeContext& ctx, const Scene& scene) {
+  if (scene.ldr || ctx.param<std::string>("pass") != "camera_response") return false;
+  ctx.skip("HDR input: the camera-response pass is not needed (the final pass reads the HDR radiance directly)");
+  return true;
+}
+
 }  // namespace iif::ipt

@@ -12,7 +12,8 @@
 // Default deviation: `w_roughness` is 0 (published 1e-3): on the demo scene the published weight
 // pulls every rough surface the data barely constrains toward r = 1 (roughness_l2 0.048 vs 0.0063).
 //
-// Skip: HDR input needs no camera response (identity, not fitted; reported). Objects the cache
+// Skip: HDR input needs no camera response (identity, not fitted; reported); with `pass:
+// "camera_response"` the whole node skips for HDR input (ipt/node_common.h). Objects the cache
 // marked diffuse keep their roughness/metallic.
 //
 // Outputs: materials (MaterialField kind "per_object_fit"), camera_response, report (Json:
@@ -52,13 +53,21 @@ NodeDef make_parameter_fit_node() {
       .param_float("w_roughness", 0.0, 0, 1e3, "weight of mean|r - 1| (published 1e-3; 0 by default, see docs/inverse-rendering.md)")
       .param_float("w_metallic", 5e-3, 0, 1e3, "weight of mean|m|")
       .param_float("w_crf", 1e-3, 0, 1e3, "weight of mean(w^2), w = CRF parameters minus their initial value");
+  add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto t0 = std::chrono::steady_clock::now();
     register_per_object_fit_kind();
     auto scene = ctx.require<Scene>("scene");
-    auto cache = ctx.require<TransportCache>("cache");
     auto field = ctx.require<MaterialField>("materials");
+    if (skip_camera_response_pass(ctx, *scene)) {
+      ctx.output("materials", field);
+      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(int(ctx.param<int64_t>("crf_intervals"))),
+                                                                     false, "identity (HDR)"));
+      ctx.output("report", std::make_shared<Json>(nlohmann::json{{"skipped", "HDR input: camera-response pass not needed"}}));
+      return;
+    }
+    auto cache = ctx.require<TransportCache>("cache");
     auto crf_in = ctx.input_as<CameraResponse>("camera_response");
     const size_t n_obj = scene->mesh.num_objects();
     const int L = int(cache->levels.size());

@@ -29,10 +29,15 @@ NodeDef make_surface_light_field_node() {
       .output("slf", "SurfaceLightField")
       .param_int("resolution", 256, 1, 1024, "grid cells per axis over the scene cube")
       .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response");
+  add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto t0 = std::chrono::steady_clock::now();
     auto scene = ctx.require<Scene>("scene");
+    if (skip_camera_response_pass(ctx, *scene)) {
+      ctx.output("slf", std::make_shared<SurfaceLightField>());
+      return;
+    }
     auto g = ctx.require<GBuffers>("gbuffers");
     check_gbuffers(*scene, *g, ctx);
     auto crf_in = ctx.input_as<CameraResponse>("camera_response");

@@ -66,10 +66,15 @@ NodeDef make_transport_cache_node() {
       .param_float("path_roughness", 0.6, 0, 1, "alternation: paths terminate into the SLF above this roughness")
       .param_int("texel_budget", int64_t(1) << 21, 1024, int64_t(1) << 28,
                  "alternation: texels of the baked path_materials");
+  add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto t0 = std::chrono::steady_clock::now();
     auto scene = ctx.require<Scene>("scene");
+    if (skip_camera_response_pass(ctx, *scene)) {
+      ctx.output("cache", std::make_shared<TransportCache>());
+      return;
+    }
     auto g = ctx.require<GBuffers>("gbuffers");
     auto slf = ctx.require<SurfaceLightField>("slf");
     auto emitters = ctx.require<EmitterSet>("emitters");

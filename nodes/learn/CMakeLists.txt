@@ -7,7 +7,8 @@ add_library(iif_learn STATIC
   laplace.cpp
   ngp_model.cpp
   ngp_trainer.cpp
-  ngp_field.cpp)
+  ngp_field.cpp
+  ngp_budget.cpp)
 target_include_directories(iif_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_learn PUBLIC iif_core iif_fusion TBB::tbb PRIVATE iif_warnings)
 # Let the compiler fuse multiply-adds where the target has FMA (results stay deterministic for a
@@ -16,7 +17,7 @@ target_compile_options(iif_learn PRIVATE -ffp-contract=fast)
 target_link_libraries(iif_nodes PUBLIC iif_learn)
 
 if(IIF_BUILD_TESTS)
-  foreach(t hash_grid mlp adam laplace ngp_trainer ngp_field)
+  foreach(t hash_grid mlp adam laplace ngp_trainer ngp_field ngp_budget)
     iif_add_test(learn_${t}_test SOURCES ${t}_test.cpp LIBS iif_learn)
   endforeach()
 endif()

@@ -17,4 +17,5 @@ iif_add_nodes(
   ${CMAKE_CURRENT_SOURCE_DIR}/relight_truth_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/true_emitters_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/relight_compare_node.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/compare_input_node.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/compare_input_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference_frames_node.cpp)

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <unistd.h>
 
+#include <cmath>
+#include <filesystem>
+
+#include "core/image_io.h"
 #include "eval/render_metrics.h"
 #include "iif/testing.h"
 #include "iif/values.h"
@@ -20,6 +24,8 @@ std::shared_ptr<Scene> one_view_scene(const Image& radiance) {
   v.name = "000";
   v.exposure = 2.0f;
   v.image = ldr_from_radiance(radiance, v.exposure, s->truth_crf);
+  v.camera.width = radiance.width;
+  v.camera.height = radiance.height;
   s->views.push_back(v);
   return s;
 }
@@ -59,6 +65,36 @@ TEST(CompareInput, WrongStackOrNoResponseIsANodeError) {
   auto no_truth = one_view_scene(ramp(1.0f));
   no_truth->truth_crf = CrfTable{};
   EXPECT_THROW(testing::run_node(node, {{"views", {0}}}, {{"scene", no_truth}, {"frames", stack(ramp(1.0f))}}), NodeError);
+}
+
+// relight.reference_frames reads another renderer's frames into the stack compare_input scores.
+TEST(ReferenceFrames, ReadsTheViewsFramesAndNamesABadFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("iif_reference_frames_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const Image truth = ramp(1.0f);
+  write_image(dir / "000.exr", truth);
+  auto scene = one_view_scene(truth);
+  const NodeDef& node = testing::builtin_node("relight.reference_frames");
+  auto r = testing::run_node(node, {{"views", {0}}, {"folder", dir.string()}}, {{"scene", scene}});
+  auto frames = std::dynamic_pointer_cast<const Tensor>(r.outputs.at("images"));
+  ASSERT_TRUE(frames);
+  EXPECT_EQ(frames->shape, (std::vector<int64_t>{1, 12, 16, 3}));
+  for (size_t i = 0; i < truth.data.size(); ++i) EXPECT_NEAR(frames->data[i], truth.data[i], 1e-3f * truth.data[i]);
+  // Scored like any frame: the input's own radiance gives the PSNR cap.
+  auto score = testing::run_node(testing::builtin_node("relight.compare_input"), {{"views", {0}}},
+                                 {{"scene", scene}, {"frames", frames}});
+  EXPECT_GE(score.metrics.at("rgb_ldr_psnr"), 50.0);
+  // A frame of the wrong size, or none, is an error naming the file.
+  write_image(dir / "000.exr", Image(8, 8, 3, 0.5f));
+  try {
+    testing::run_node(node, {{"views", {0}}, {"folder", dir.string()}}, {{"scene", scene}});
+    ADD_FAILURE() << "accepted a mis-sized frame";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("000.exr"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}, {"folder", dir.string()}}, {{"scene", scene}}), NodeError);
 }
 
 }  // namespace

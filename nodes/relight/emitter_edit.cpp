@@ -1,6 +1,8 @@
 #include "relight/emitter_edit.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -29,21 +31,61 @@ Vec3f vec3(const json& e, const char* key, const std::string& path, bool non_neg
   return v;
 }
 
-int32_t object_ref(const json& e, const std::string& path, const Mesh& mesh) {
-  if (!e.contains("object")) fail(path + ".object", "missing (an object name, id, or \"all\")");
-  const json& o = e["object"];
-  if (o.is_string()) {
-    if (o == "all") return -1;
-    for (size_t i = 0; i < mesh.object_names.size(); ++i)
-      if (mesh.object_names[i] == o.get<std::string>()) return int32_t(i);
-    fail(path + ".object", "no object named '" + o.get<std::string>() + "'");
+// Emitted power per object (luminance x area, summed over its emitter triangles); objects
+// without emitters are absent.
+std::map<int32_t, double> power_per_object(const Mesh& mesh, const Emitters& emitters) {
+  std::map<int32_t, double> power;
+  for (size_t i = 0; i < emitters.triangles.size(); ++i) {
+    uint32_t t = emitters.triangles[i];
+    double p = double(luminance(emitters.radiance[i])) * triangle_area(mesh, t);
+    if (p > 0) power[mesh.object_id.empty() ? 0 : mesh.object_id[t]] += p;
   }
-  if (o.is_number_integer() && o.get<int64_t>() >= 0 && o.get<size_t>() < mesh.num_objects()) return o.get<int32_t>();
-  fail(path + ".object", "expected an object name, an id in [0, " + std::to_string(mesh.num_objects()) + "), or \"all\"");
+  return power;
 }
 
-float tri_area(const Mesh& m, const std::array<uint32_t, 3>& t) {
-  return 0.5f * length(cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]));
+// Resolves "object": a name, an id, "all", or a role (see the header).
+int32_t object_ref(const json& e, const std::string& path, const Mesh& mesh, const Emitters& emitters,
+                   std::string& note) {
+  if (!e.contains("object")) fail(path + ".object", "missing (an object name, id, \"all\" or a role)");
+  const json& o = e["object"];
+  if (o.is_string()) {
+    const std::string name = o.get<std::string>();
+    if (name == "all") return EmitterEdit::kAllObjects;
+    if (name == "brightest_emitter" || name == "dimmest_emitter") {
+      auto power = power_per_object(mesh, emitters);
+      if (power.empty()) {
+        note = path + ".object: no emitter in the scene, so '" + name + "' matches nothing; the edit does nothing";
+        return EmitterEdit::kNoObject;
+      }
+      // std::map iterates ids in order and the comparisons are strict, so ties go to the lower id.
+      auto best = power.begin();
+      for (auto it = power.begin(); it != power.end(); ++it)
+        if (name == "brightest_emitter" ? it->second > best->second : it->second < best->second) best = it;
+      return best->first;
+    }
+    for (size_t i = 0; i < mesh.object_names.size(); ++i)
+      if (mesh.object_names[i] == name) return int32_t(i);
+    fail(path + ".object", "no object named '" + name + "' (or a role: all, brightest_emitter, dimmest_emitter)");
+  }
+  if (o.is_number_integer() && o.get<int64_t>() >= 0 && o.get<size_t>() < mesh.num_objects()) return o.get<int32_t>();
+  fail(path + ".object", "expected an object name, an id in [0, " + std::to_string(mesh.num_objects()) +
+                             "), \"all\", \"brightest_emitter\" or \"dimmest_emitter\"");
+}
+
+// A point given absolutely (`key`) or relative to the mesh's bounding box (`key`_in_bounds).
+Vec3f point(const json& e, const std::string& key, const std::string& path, const Mesh& mesh) {
+  const std::string rel = key + "_in_bounds";
+  if (e.contains(key) == e.contains(rel))
+    fail(path + "." + key, "expected exactly one of " + key + " [x, y, z] and " + rel + " [fx, fy, fz]");
+  if (e.contains(key)) return vec3(e, key.c_str(), path, false);
+  if (mesh.positions.empty()) fail(path + "." + rel, "the mesh is empty");
+  Vec3f f = vec3(e, rel.c_str(), path, false);
+  Vec3f lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const Vec3f& p : mesh.positions)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+  Vec3f out;
+  for (int a = 0; a < 3; ++a) out[a] = lo[a] + f[a] * (hi[a] - lo[a]);
+  return out;
 }
 
 // Unit icosphere: icosahedron subdivided `levels` times, vertices pushed onto the sphere.
@@ -82,7 +124,7 @@ int32_t add_object(Mesh& m, const std::string& name) {
 }
 }  // namespace
 
-std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh) {
+std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh, const Emitters& emitters) {
   std::vector<EmitterEdit> out;
   if (edits.is_null()) return out;
   if (!edits.is_array()) fail("edits", "expected an array of edit objects");
@@ -95,18 +137,18 @@ std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh
     EmitterEdit ed;
     if (op == "off") {
       ed.op = EmitterEdit::Op::Off;
-      ed.object = object_ref(e, path, mesh);
+      ed.object = object_ref(e, path, mesh, emitters, ed.note);
     } else if (op == "scale") {
       ed.op = EmitterEdit::Op::Scale;
-      ed.object = object_ref(e, path, mesh);
+      ed.object = object_ref(e, path, mesh, emitters, ed.note);
       ed.factor = number(e, "factor", path, 0.0f);
     } else if (op == "set") {
       ed.op = EmitterEdit::Op::Set;
-      ed.object = object_ref(e, path, mesh);
+      ed.object = object_ref(e, path, mesh, emitters, ed.note);
       ed.radiance = vec3(e, "radiance", path, true);
     } else if (op == "area_light") {
       ed.op = EmitterEdit::Op::AreaLight;
-      ed.center = vec3(e, "center", path, false);
+      ed.center = point(e, "center", path, mesh);
       ed.normal = vec3(e, "normal", path, false);
       if (length(ed.normal) < 1e-6f) fail(path + ".normal", "expected a non-zero vector");
       ed.normal = normalize(ed.normal);
@@ -123,7 +165,7 @@ std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh
       }
     } else if (op == "point_light") {
       ed.op = EmitterEdit::Op::PointLight;
-      ed.center = vec3(e, "position", path, false);
+      ed.center = point(e, "position", path, mesh);
       ed.radiance = vec3(e, "intensity", path, true);
       ed.radius = e.contains("radius") ? number(e, "radius", path, 1e-6f) : 0.02f;
     } else {
@@ -131,7 +173,7 @@ std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh
     }
     for (auto it = e.begin(); it != e.end(); ++it) {
       static const char* known[] = {"op", "object", "factor", "radiance", "center", "normal", "size",
-                                    "position", "intensity", "radius"};
+                                    "position", "intensity", "radius", "center_in_bounds", "position_in_bounds"};
       bool ok = false;
       for (const char* k : known) ok |= it.key() == k;
       if (!ok) fail(path + "." + it.key(), "unknown key");
@@ -156,7 +198,8 @@ EditedLighting apply_emitter_edits(const Mesh& mesh, const Emitters& emitters, c
       case EmitterEdit::Op::Set:
         for (size_t i = 0; i < r.emitters.triangles.size(); ++i) {
           uint32_t t = r.emitters.triangles[i];
-          if (e.object >= 0 && object_of(t) != e.object) continue;
+          if (e.object == EmitterEdit::kNoObject) break;
+          if (e.object != EmitterEdit::kAllObjects && object_of(t) != e.object) continue;
           Vec3f& le = r.emitters.radiance[i];
           le = e.op == EmitterEdit::Op::Off ? Vec3f(0.0f) : (e.op == EmitterEdit::Op::Scale ? le * e.factor : e.radiance);
         }
@@ -193,7 +236,7 @@ EditedLighting apply_emitter_edits(const Mesh& mesh, const Emitters& emitters, c
           std::array<uint32_t, 3> t{base + tri[0], base + tri[1], base + tri[2]};
           r.mesh.triangles.push_back(t);
           r.mesh.object_id.push_back(obj);
-          area += tri_area(r.mesh, t);
+          area += triangle_area(r.mesh, r.mesh.triangles.size() - 1);
         }
         Vec3f le = e.radiance / (0.25f * area);
         for (size_t t = first; t < r.mesh.triangles.size(); ++t) {

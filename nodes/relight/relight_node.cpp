@@ -2,7 +2,8 @@
 // ------------------------------------------------------------
 // Path-traces the reconstructed scene (final MaterialField baked into triangle tiles, solved
 // emitters) from training cameras after emitter edits: switch off / rescale / set an object's
-// emitters, add an area light or a point light (relight/emitter_edit.h). Outputs the frames as a
+// emitters (by name, id or role: brightest_emitter, ...), add an area light or a point light
+// (relight/emitter_edit.h); roles are resolved against the solved emitters. Outputs the frames as a
 // Tensor [N, H, W, 3] (for relight.compare) and relight/<view>.{exr,png}.
 #include "iif/registry.h"
 #include "ipt/values.h"
@@ -13,7 +14,7 @@ namespace iif {
 namespace {
 
 NodeDef make_relight() {
-  NodeSchema s("relight.render", 2, "path-traced relighting of the reconstruction with edited emitters");
+  NodeSchema s("relight.render", 3, "path-traced relighting of the reconstruction with edited emitters");
   s.input("scene", "Scene", "mesh and cameras")
       .input("field", "MaterialField", "final materials")
       .input("emitters", "EmitterSet")
@@ -27,7 +28,9 @@ NodeDef make_relight() {
     auto scene = ctx.require<Scene>("scene");
     auto field = ctx.require<MaterialField>("field");
     auto em = ctx.require<ipt::EmitterSet>("emitters");
-    auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh);
+    auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh, em->emitters);
+    for (const EmitterEdit& e : edits)
+      if (!e.note.empty()) ctx.warn(e.note);
     AtlasOptions atlas;
     atlas.texel_budget = ctx.param<int64_t>("texel_budget");
     BakedMaterials baked(scene->mesh, *field, atlas);

@@ -67,7 +67,7 @@ TEST(Relight, PointLightGivesInverseSquareIrradiance) {
   Mesh m = floor_mesh();
   const float h = 1.5f, I = 2.0f, rho = 0.5f;
   auto edits = parse_emitter_edits(
-      nlohmann::json::parse(R"([{"op": "point_light", "position": [0, 0, 1.5], "intensity": [2, 2, 2], "radius": 0.01}])"), m);
+      nlohmann::json::parse(R"([{"op": "point_light", "position": [0, 0, 1.5], "intensity": [2, 2, 2], "radius": 0.01}])"), m, Emitters{});
   EditedLighting lit = apply_emitter_edits(m, Emitters{}, edits);
   EXPECT_EQ(lit.mesh.num_objects(), 2u);
   EXPECT_EQ(lit.emitters.triangles.size(), 320u);
@@ -106,7 +106,7 @@ double quadrature_radiance(const BrdfParams& m, Vec3f eye, Vec3f p0, Vec3f e1, V
 TEST(Relight, AreaLightMatchesQuadratureOfTheBrdf) {
   Mesh m = floor_mesh();
   auto edits = parse_emitter_edits(nlohmann::json::parse(
-      R"([{"op": "area_light", "center": [0.3, 0.1, 1.0], "normal": [0, 0, -1], "size": [1.0, 0.6], "radiance": [4, 4, 4]}])"), m);
+      R"([{"op": "area_light", "center": [0.3, 0.1, 1.0], "normal": [0, 0, -1], "size": [1.0, 0.6], "radiance": [4, 4, 4]}])"), m, Emitters{});
   EditedLighting lit = apply_emitter_edits(m, Emitters{}, edits);
   ASSERT_EQ(lit.emitters.triangles.size(), 2u);
   std::vector<Vec3f> c;
@@ -174,25 +174,69 @@ TEST(Relight, UnchangedEmittersReproduceTheOriginalRender) {
 TEST(Relight, ScalingAndSwitchingAreLinear) {
   BoxRoom room;
   ConstantSource mats(0.6f);
-  auto scale = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "scale", "object": 1, "factor": 2.5}])"), room.mesh);
+  auto scale = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "scale", "object": 1, "factor": 2.5}])"), room.mesh, room.emitters);
   EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, scale);
   Image base = render(room.mesh, mats, room.emitters, room.camera, 4);
   Image scaled = render(lit.mesh, mats, lit.emitters, room.camera, 4);
   for (size_t i = 0; i < base.data.size(); ++i) EXPECT_NEAR(scaled.data[i], 2.5f * base.data[i], 1e-4f + 1e-5f * base.data[i]);
-  auto off = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "off", "object": "all"}])"), room.mesh);
+  auto off = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "off", "object": "all"}])"), room.mesh, room.emitters);
   EditedLighting dark = apply_emitter_edits(room.mesh, room.emitters, off);
   EXPECT_TRUE(dark.emitters.empty());
   EXPECT_EQ(mean(render(dark.mesh, mats, dark.emitters, room.camera, 4)), 0.0);
-  auto set = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "set", "object": "object1", "radiance": [1, 0, 0]}])"), room.mesh);
+  auto set = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "set", "object": "object1", "radiance": [1, 0, 0]}])"), room.mesh, room.emitters);
   EditedLighting red = apply_emitter_edits(room.mesh, room.emitters, set);
   EXPECT_EQ(red.emitters.radiance[0], Vec3f(1, 0, 0));
+}
+
+TEST(Relight, RolesSelectObjectsByEmittedPower) {
+  BoxRoom room;
+  // A second, dimmer emitter: the crate's first two triangles (object 2).
+  uint32_t crate = 0;
+  while (room.mesh.object_id[crate] != 2) ++crate;
+  room.emitters.triangles.push_back(crate);
+  room.emitters.radiance.push_back(Vec3f(0.1f, 0.1f, 0.1f));
+  auto parse = [&](const char* text, const Emitters& em) {
+    return parse_emitter_edits(nlohmann::json::parse(text), room.mesh, em);
+  };
+  EXPECT_EQ(parse(R"([{"op": "off", "object": "brightest_emitter"}])", room.emitters)[0].object, 1);
+  EXPECT_EQ(parse(R"([{"op": "off", "object": "dimmest_emitter"}])", room.emitters)[0].object, 2);
+  // Making the crate's light brighter than the panel's power flips the ranking.
+  Emitters bright = room.emitters;
+  bright.radiance.back() = Vec3f(1e4f);
+  EXPECT_EQ(parse(R"([{"op": "off", "object": "brightest_emitter"}])", bright)[0].object, 2);
+
+  // Switching the brightest off leaves only the crate's triangle lit.
+  EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, parse(R"([{"op": "off", "object": "brightest_emitter"}])", room.emitters));
+  ASSERT_EQ(lit.emitters.triangles.size(), 1u);
+  EXPECT_EQ(lit.emitters.triangles[0], crate);
+
+  // No emitters: the role matches nothing, the edit is a no-op that says so.
+  auto none = parse(R"([{"op": "scale", "object": "brightest_emitter", "factor": 3}])", Emitters{});
+  EXPECT_EQ(none[0].object, EmitterEdit::kNoObject);
+  EXPECT_NE(none[0].note.find("no emitter"), std::string::npos);
+  EditedLighting same = apply_emitter_edits(room.mesh, room.emitters, none);
+  EXPECT_EQ(same.emitters.radiance, room.emitters.radiance);
+}
+
+TEST(Relight, PositionsRelativeToTheBoundingBox) {
+  BoxRoom room;  // bounds [-1, 1] x [-1, 1] x [0, 2]
+  auto edits = parse_emitter_edits(nlohmann::json::parse(R"([
+      {"op": "point_light", "position_in_bounds": [0.5, 0.25, 0.75], "intensity": [1, 1, 1]},
+      {"op": "area_light", "center_in_bounds": [1, 0, 0.5], "normal": [-1, 0, 0], "size": 0.2, "radiance": [1, 1, 1]}])"),
+      room.mesh, room.emitters);
+  EXPECT_EQ(edits[0].center, Vec3f(0, -0.5f, 1.5f));
+  EXPECT_EQ(edits[1].center, Vec3f(1, -1, 1));
+  EXPECT_THROW(parse_emitter_edits(nlohmann::json::parse(
+                   R"([{"op": "point_light", "position": [0, 0, 1], "position_in_bounds": [0, 0, 1], "intensity": [1, 1, 1]}])"),
+                   room.mesh, room.emitters),
+               std::invalid_argument);
 }
 
 TEST(Relight, BadEditsNameTheirEntry) {
   Mesh m = floor_mesh();
   auto expect_error = [&](const char* text, const std::string& path) {
     try {
-      parse_emitter_edits(nlohmann::json::parse(text), m);
+      parse_emitter_edits(nlohmann::json::parse(text), m, Emitters{});
       ADD_FAILURE() << "accepted " << text;
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();

@@ -12,7 +12,7 @@ namespace iif {
 namespace {
 
 NodeDef make_relight_truth() {
-  NodeSchema s("relight.truth", 2, "ground-truth relighting of a synthetic scene (true materials and emitters)");
+  NodeSchema s("relight.truth", 3, "ground-truth relighting of a synthetic scene (true materials and emitters)");
   s.input("scene", "Scene", "the synthetic scene (mesh and cameras)")
       .output("images", "Tensor", "[N, H, W, 3] linear radiance")
       .output("files", "FileSet", "<folder>/<view>.exr and .png");
@@ -23,7 +23,11 @@ NodeDef make_relight_truth() {
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
     synth::SynthRoom room = true_room(*scene, ctx.param<int64_t>("seed"));
-    auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh);
+    // Roles resolve against the true emitters here (and against the solved ones in
+    // relight.render): a graph comparing the two should name objects unless the ranking is clear.
+    auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh, room.emitters);
+    for (const EmitterEdit& e : edits)
+      if (!e.note.empty()) ctx.warn(e.note);
     auto frames = render_relit(*scene, selected_views(ctx, *scene), *room.materials, room.emitters,
                                edits, relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
     ctx.output("images", frames.images);

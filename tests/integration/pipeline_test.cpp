@@ -95,10 +95,51 @@ TEST_F(Pipeline, WholeMethodRunsAndItsOutputsAreSound) {
   ASSERT_TRUE(loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()))) << err;
   EXPECT_EQ(model.materials.size(), json["objects"].size());
 
+  // LDR input: the first (camera-response) pass runs.
+  for (const char* id : {"crf_slf", "crf_lighting", "crf_cache", "crf_fit"}) {
+    const NodeRecord* n = r.find(id);
+    ASSERT_NE(n, nullptr) << id;
+    EXPECT_EQ(n->status, NodeStatus::Ran) << id;
+  }
+
   // Warm re-run: nothing executes.
   RunResult again = run_graph(g, registry, opt);
   ASSERT_TRUE(again.ok()) << again.error;
   EXPECT_EQ(again.count(NodeStatus::Ran), 0u);
+}
+
+// HDR input: the first pass exists only to fit the camera response, so it skips and says why;
+// the final pass and the evaluation run as usual.
+TEST_F(Pipeline, HdrInputSkipsTheCameraResponsePass) {
+  synth::DatasetOptions d;
+  d.preset = synth::preset_by_name("tiny");
+  d.input = "hdr";
+  fs::create_directories(dir_ / "hdr_scene");
+  synth::FolderSink sink(dir_ / "hdr_scene");
+  synth::generate_dataset(d, sink);
+  Registry registry = Registry::with_builtins();
+  auto o = overrides();
+  o.push_back(Override::parse("scene=" + (dir_ / "hdr_scene").string()));
+  Graph g = load_graph(source_dir() / "graphs/iif.json", registry, o);
+  Cache cache(dir_ / "cache");
+  RunOptions opt;
+  opt.cache = &cache;
+  opt.threads = 2;
+  opt.outputs = {"fit_report", "render_metrics"};
+  RunResult r = run_graph(g, registry, opt);
+  ASSERT_TRUE(r.ok()) << r.error;
+  for (const char* id : {"crf_slf", "crf_lighting", "crf_cache", "crf_fit"}) {
+    const NodeRecord* n = r.find(id);
+    ASSERT_NE(n, nullptr) << id;
+    EXPECT_EQ(n->status, NodeStatus::Skipped) << id;
+    EXPECT_NE(n->reason.find("HDR input"), std::string::npos) << id << ": " << n->reason;
+  }
+  for (const char* id : {"slf", "lighting", "cache", "fit", "render_eval"}) {
+    const NodeRecord* n = r.find(id);
+    ASSERT_NE(n, nullptr) << id;
+    EXPECT_EQ(n->status, NodeStatus::Ran) << id;
+  }
+  EXPECT_TRUE(std::isfinite(r.metrics.at("render_eval.rgb_hdr_psnr")));
 }
 
 }  // namespace

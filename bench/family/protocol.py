@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""The held-out protocol: the whole benchmark family through the main graph, one table.
+
+    /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
+                                               [--split held-out|tune|all] [--scenes a,b] [--threads 2]
+
+Scenes (docs/results.md, "Held-out protocol"):
+  tune      demo (our generator, seed 0) and the Cycles room `studio`: defaults and set files
+            are chosen on these only;
+  held-out  the Cycles rooms gallery, office, loft (bench/cycles/) and the generator's demo
+            preset at seeds 1 and 2 (other layouts, materials and lights; never tuned on).
+For every scene and prior rung (easy / medium / hard, `iif scene priors --difficulty`), the main
+graph runs exactly as a user runs it, with only the scene and the candidate version set:
+    iif run graphs/iif.json --set scene=DIR --set candidates.version=RUNG
+plus the scene's re-render ceiling (graphs/rerender_floor.json for generator scenes,
+graphs/rerender_ceiling.json for Cycles rooms). One cache (OUT/cache) serves every run, so a
+re-run computes only what is missing. Writes OUT/results.json and OUT/results.md (per scene and
+rung: fused and final albedo_psnr, gt_affine, roughness_l2, metallic_l2, emission_iou / log-L2,
+rgb_ldr / rgb_hdr, the ceiling, crf_l2, run time; then the mean and the worst scene of the split).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+
+TUNE = ["demo", "cycles:studio"]
+HELD_OUT = ["cycles:gallery", "cycles:office", "cycles:loft", "synth:1", "synth:2"]
+RUNGS = ["easy", "medium", "hard"]
+EVAL_VIEW_STRIDE = 8  # graphs/iif.json's render_eval.view_stride
+
+# (column, metric key in the run report, higher is better)
+COLUMNS = [
+    ("fused albedo", "fused_eval.albedo_psnr", True),
+    ("final albedo", "eval.albedo_psnr", True),
+    ("gt_affine", "eval.albedo_gt_affine_psnr", True),
+    ("roughness_l2", "eval.roughness_l2", False),
+    ("metallic_l2", "eval.metallic_l2", False),
+    ("emission_iou", "render_eval.emission_iou", True),
+    ("emission log-L2", "render_eval.emission_log_l2", False),
+    ("rgb_ldr", "render_eval.rgb_ldr_psnr", True),
+    ("rgb_hdr", "render_eval.rgb_hdr_psnr", True),
+    ("crf_l2", "render_eval.crf_l2", False),
+]
+
+
+def run(cmd, log):
+    log.write("$ " + " ".join(cmd) + "\n")
+    log.flush()
+    r = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
+    return r.returncode
+
+
+def capture(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.stderr.write(r.stdout + r.stderr)
+        raise SystemExit("failed: " + " ".join(cmd))
+    return r.stdout
+
+
+def cache_dir():
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "iif")
+
+
+def make_scene(name, iif):
+    """Scene folder, whether it is a generator scene (and its seed), and the subfolder of its candidates."""
+    if name == "demo" or name.startswith("synth:"):
+        seed = 0 if name == "demo" else int(name.split(":")[1])
+        folder = os.path.join(cache_dir(), "scenes", "demo-seed%d-protocol" % seed)
+        if not os.path.exists(os.path.join(folder, "train", "transforms.json")):
+            capture([iif, "scene", "make", "--preset", "demo", "--seed", str(seed), "--out", folder, "--quiet"])
+        return folder, seed, ""
+    if name.startswith("cycles:"):
+        room = name.split(":")[1]
+        out = capture(["/usr/bin/python3", os.path.join(ROOT, "bench", "cycles", "family.py"), "build", room, "--iif", iif])
+        return out.strip().splitlines()[-1], None, "train"
+    raise SystemExit("unknown scene '%s' (demo, synth:SEED, cycles:ROOM)" % name)
+
+
+def ensure_priors(scene, under, rung, iif):
+    root = os.path.join(scene, under, "1_single_view_prediction", rung)
+    if os.path.exists(os.path.join(root, "prior_options.json")):
+        return
+    cmd = [iif, "scene", "priors", "--scene", scene, "--version", rung, "--difficulty", rung]
+    if under:
+        cmd += ["--under", under]
+    capture(cmd)
+
+
+def view_count(scene):
+    with open(os.path.join(scene, "train", "transforms.json")) as f:
+        return len(json.load(f)["frames"])
+
+
+def ceiling(scene, seed, iif, cache, out, log):
+    report = os.path.join(out, "ceiling.json")
+    if seed is not None:
+        cmd = [iif, "run", os.path.join(ROOT, "graphs", "rerender_floor.json"), "--set", "scene=" + scene,
+               "--set", "seed=%d" % seed]
+        key = "floor.rgb_ldr_psnr"
+    else:
+        views = list(range(0, view_count(scene), EVAL_VIEW_STRIDE))
+        cmd = [iif, "run", os.path.join(ROOT, "graphs", "rerender_ceiling.json"), "--set", "scene=" + scene,
+               "--set", "views=" + json.dumps(views)]
+        key = "ceiling.rgb_ldr_psnr"
+    cmd += ["--cache", cache, "--out", os.path.join(out, "ceiling"), "--report", report, "--quiet"]
+    if run(cmd, log) != 0:
+        return None
+    with open(report) as f:
+        return json.load(f)["metrics"].get(key)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--iif", default=os.path.join(ROOT, "build", "bin", "iif"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "family"))
+    ap.add_argument("--rungs", default="medium", help="comma-separated: easy, medium, hard")
+    ap.add_argument("--split", default="held-out", choices=["held-out", "tune", "all"])
+    ap.add_argument("--scenes", default="", help="comma-separated scene names instead of the split")
+    ap.add_argument("--threads", default="2")
+    a = ap.parse_args()
+    iif = os.path.abspath(a.iif)
+    rungs = [r for r in a.rungs.split(",") if r]
+    for r in rungs:
+        if r not in RUNGS:
+            raise SystemExit("--rungs: unknown rung '%s' (easy, medium, hard)" % r)
+    scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
+    os.makedirs(a.out, exist_ok=True)
+    cache = os.path.join(a.out, "cache")
+    rows = []
+    with open(os.path.join(a.out, "protocol.log"), "a") as log:
+        for name in scenes:
+            scene, seed, under = make_scene(name, iif)
+            tag = name.replace(":", "-")
+            ceil = ceiling(scene, seed, iif, cache, os.path.join(a.out, tag), log)
+            for rung in rungs:
+                ensure_priors(scene, under, rung, iif)
+                out = os.path.join(a.out, tag, rung)
+                report = os.path.join(out, "report.json")
+                t0 = time.time()
+                rc = run([iif, "run", os.path.join(ROOT, "graphs", "iif.json"), "--set", "scene=" + scene,
+                          "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
+                          "--threads", a.threads, "--quiet"], log)
+                row = {"scene": name, "rung": rung, "folder": scene, "status": "ok" if rc == 0 else "failed",
+                       "wall_seconds": time.time() - t0, "ceiling": ceil}
+                if os.path.exists(report):
+                    with open(report) as f:
+                        rep = json.load(f)
+                    row["metrics"] = {k: rep["metrics"].get(k) for _, k, _ in COLUMNS}
+                    row["compute_seconds"] = sum(n.get("compute_seconds", 0) for n in rep.get("nodes", []))
+                    row["warnings"] = len(rep.get("warnings", []))
+                rows.append(row)
+                print("%-16s %-6s %s" % (name, rung, row["status"]), flush=True)
+    with open(os.path.join(a.out, "results.json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    md = table(rows, rungs)
+    with open(os.path.join(a.out, "results.md"), "w") as f:
+        f.write(md)
+    print(md)
+    return 0 if all(r["status"] == "ok" for r in rows) else 1
+
+
+def fmt(v, key):
+    if v is None:
+        return "–"
+    return ("%.4f" % v) if key.endswith("_l2") else ("%.3f" % v) if "iou" in key else ("%.2f" % v)
+
+
+def table(rows, rungs):
+    head = ["scene", "rung"] + [c for c, _, _ in COLUMNS] + ["ceiling", "ldr − ceiling", "compute s", "status"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def cells(r):
+        m = r.get("metrics", {})
+        ldr = m.get("render_eval.rgb_ldr_psnr")
+        gap = (ldr - r["ceiling"]) if (ldr is not None and r.get("ceiling") is not None) else None
+        return [fmt(m.get(k), k) for _, k, _ in COLUMNS] + [fmt(r.get("ceiling"), "psnr"), fmt(gap, "psnr"),
+                                                             "%.0f" % r.get("compute_seconds", 0), r["status"]]
+
+    for r in rows:
+        lines.append("| " + " | ".join([r["scene"], r["rung"]] + cells(r)) + " |")
+    for rung in rungs:
+        rs = [r for r in rows if r["rung"] == rung and "metrics" in r]
+        if not rs:
+            continue
+        mean, worst = [], []
+        for _, k, higher in COLUMNS:
+            vals = [r["metrics"][k] for r in rs if r["metrics"].get(k) is not None]
+            mean.append(fmt(sum(vals) / len(vals), k) if vals else "–")
+            worst.append(fmt((min if higher else max)(vals), k) if vals else "–")
+        gaps = [r["metrics"]["render_eval.rgb_ldr_psnr"] - r["ceiling"] for r in rs
+                if r["metrics"].get("render_eval.rgb_ldr_psnr") is not None and r.get("ceiling") is not None]
+        lines.append("| **mean** | %s | %s | | %s | | |" % (rung, " | ".join(mean), fmt(sum(gaps) / len(gaps), "psnr") if gaps else "–"))
+        lines.append("| **worst** | %s | %s | | %s | | |" % (rung, " | ".join(worst), fmt(min(gaps), "psnr") if gaps else "–"))
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.exit(main())

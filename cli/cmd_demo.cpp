@@ -112,11 +112,34 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
   h << "<!doctype html><html><head><meta charset='utf-8'><title>iif demo report</title><style>"
        "body{font-family:sans-serif;margin:2em;max-width:1400px}img{image-rendering:pixelated;max-width:100%}"
        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}"
-       "th{background:#eee}td:first-child{text-align:left}</style></head><body>\n";
+       "th{background:#eee}td:first-child{text-align:left}.failed{color:#b00;font-weight:bold}"
+       ".cancelled{color:#888}</style></head><body>\n";
   h << "<h1>iif demo: Intrinsic Image Fusion on the synthetic demo scene</h1>\n";
   h << "<p>Scene: <code>" << html_escape(scene_dir.string()) << "</code>. Total run time "
     << result.seconds << " s. Files written beside this page: reconstruction.json, scene.glb, maps/, "
     << "rerender/, relight/, compare/.</p>\n";
+
+  // A failed run still writes this page: what failed, what it cancelled, what is missing.
+  if (!result.failures.empty() || !result.cancelled.empty()) {
+    h << "<h2 class='failed'>" << (result.failures.empty() ? "Run cancelled" : "Failures") << "</h2><ul>\n";
+    for (const auto& f : result.failures)
+      h << "<li class='failed'>node <code>" << html_escape(f.node) << "</code> (" << html_escape(f.type)
+        << "): " << html_escape(f.message) << "</li>\n";
+    h << "</ul>\n";
+    if (!result.cancelled.empty()) {
+      h << "<p>Cancelled nodes:</p><ul>\n";
+      for (const auto& c : result.cancelled)
+        h << "<li class='cancelled'><code>" << html_escape(c.node) << "</code> (" << html_escape(c.type)
+          << "): " << html_escape(c.reason) << "</li>\n";
+      h << "</ul>\n";
+    }
+    if (!result.missing_outputs.empty()) {
+      h << "<p>Outputs not produced (their sections below are empty):</p><ul>\n";
+      for (const auto& [name, why] : result.missing_outputs)
+        h << "<li><code>" << html_escape(name) << "</code>: " << html_escape(why) << "</li>\n";
+      h << "</ul>\n";
+    }
+  }
 
   // Material panels for a few views: rows albedo / roughness / metallic; columns input (or its
   // LDR image), raw candidate 0, fused, final, ground truth.
@@ -156,7 +179,15 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
     h << "<h3>view " << html_escape(v) << "</h3><img src='" << name << "'>\n";
   }
 
-  auto image_row = [&](const std::string& title, const fs::path& folder, const std::string& note) {
+  // `output`: the graph output that writes the folder; when this run did not produce it, files
+  // there are from an earlier run and are not shown.
+  auto image_row = [&](const std::string& title, const fs::path& folder, const std::string& output,
+                       const std::string& note) {
+    if (auto it = result.missing_outputs.find(output); it != result.missing_outputs.end()) {
+      h << "<h2>" << title << "</h2><p class='cancelled'>Not produced in this run: " << html_escape(it->second)
+        << ".</p>\n";
+      return;
+    }
     std::error_code ec;
     if (!fs::exists(out / folder, ec)) return;
     std::vector<std::string> files;
@@ -167,28 +198,29 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
     for (const auto& f : files) h << "<img src='" << html_escape(f) << "' title='" << html_escape(f) << "'> ";
     h << "\n";
   };
-  image_row("Re-rendered training views", "rerender",
+  image_row("Re-rendered training views", "rerender", "renders",
             "Path-traced with the final materials, solved emitters and fitted camera response (compare "
             "with the input views above).");
-  image_row("Relit", "relight/ours",
+  image_row("Relit", "relight/ours", "relit",
             "Edited lighting (graphs/iif.json, node relight): one ceiling panel off, the floor lamp "
             "doubled, a warm point light added.");
-  image_row("Evaluation side by side", "compare", "input | raw candidate | ours | ground truth | error.");
+  image_row("Evaluation side by side", "compare", "eval_images", "input | raw candidate | ours | ground truth | error.");
 
   h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
   for (const auto& [name, value] : result.metrics) h << "<tr><td>" << html_escape(name) << "</td><td>" << value << "</td></tr>\n";
   h << "</table>\n<h2>Time per node</h2><table><tr><th>node</th><th>type</th><th>status</th><th>seconds "
        "(this run)</th><th>seconds (compute)</th><th>peak RSS MiB</th></tr>\n";
   for (const auto& n : result.nodes)
-    h << "<tr><td>" << html_escape(n.id) << "</td><td>" << html_escape(n.type) << "</td><td>" << to_string(n.status)
-      << (n.reason.empty() ? "" : ": " + html_escape(n.reason)) << "</td><td>" << n.seconds << "</td><td>"
+    h << "<tr><td>" << html_escape(n.id) << "</td><td>" << html_escape(n.type) << "</td><td class='"
+      << to_string(n.status) << "'>" << to_string(n.status) << (n.reason.empty() ? "" : ": " + html_escape(n.reason))
+      << "</td><td>" << n.seconds << "</td><td>"
       << n.compute_seconds << "</td><td>" << n.peak_rss_bytes / (1024 * 1024) << "</td></tr>\n";
   h << "</table></body></html>\n";
   std::ofstream(out / "report.html") << h.str();
 }
 
 int demo_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--fast", "--quiet"}, {"--out", "--cache", "--scene", "--threads", "--set"});
+  auto p = parse_args(argv, {"--fast", "--quiet", "--fail-fast"}, {"--out", "--cache", "--scene", "--threads", "--set"});
   if (!p.positionals.empty()) throw UsageError("unexpected argument '" + p.positionals[0] + "'");
   bool fast = p.has("--fast");
   fs::path out = fs::absolute(p.value("--out").value_or("iif-demo"));
@@ -228,14 +260,21 @@ int demo_main(const std::vector<std::string>& argv) {
   run.cache = cache;
   run.report = out / "report.json";
   run.quiet = p.has("--quiet");
+  run.fail_fast = p.has("--fail-fast");
   if (auto t = p.value("--threads")) run.threads = parse_int("--threads", *t);
   fs::create_directories(out);
   RunResult result;
   int code = run_graph_file(run, &result);
-  if (code != kExitOk) return code;
-  write_report_html(out, scene, result);
+  if (code != kExitOk && code != kExitFailed) return code;  // the graph did not run
+  // Exit code 1: the graph ran and something failed; the page shows what did and what did not.
+  try {
+    write_report_html(out, scene, result);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: writing report.html: %s\n", e.what());
+    return kExitFailed;
+  }
   std::printf("report: %s\n", (out / "report.html").string().c_str());
-  return kExitOk;
+  return code;
 }
 
 }  // namespace
@@ -243,8 +282,10 @@ int demo_main(const std::vector<std::string>& argv) {
 
 IIF_CLI_COMMAND("demo", "make the demo scene, run graphs/iif.json, write report.html",
                 "usage: iif demo [--out DIR] [--cache DIR] [--scene DIR] [--fast] [--set KEY=VALUE]... [--threads N]\n"
+                "                [--fail-fast]\n"
                 "  Makes the synthetic demo scene (once, under the cache folder's scenes/), runs the whole\n"
                 "  method (graphs/iif.json) on it and writes the outputs and report.html to --out\n"
                 "  (default ./iif-demo). --fast uses the tiny scene and small budgets (a smoke run).\n"
-                "  --set is passed to the graph like `iif run --set`.\n",
+                "  --set is passed to the graph like `iif run --set`. A failing node cancels only what\n"
+                "  needs its outputs (report.html lists it; exit code 1); --fail-fast stops at the first.\n",
                 iif::cli::demo_main);

@@ -26,12 +26,14 @@ const char* const kRunOptionsHelp =
     "                    without a version bump (exit code 1)\n"
     "  --report FILE     write the run report (JSON)\n"
     "  --threads N       worker threads (default: all cores)\n"
+    "  --fail-fast       stop the whole run at the first failing node (default: cancel only the\n"
+    "                    nodes that need its outputs; everything else runs and is cached)\n"
     "  --plugin PATH     load a plugin library, or every *.so in a folder (repeatable; also\n"
     "                    IIF_PLUGIN_PATH, ':'-separated)\n"
     "  --quiet           no table at the end\n";
 
 RunArgs parse_run_args(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--no-cache", "--verify", "--quiet"},
+  auto p = parse_args(argv, {"--no-cache", "--verify", "--quiet", "--fail-fast"},
                       {"--set", "--set-file", "--output", "--out", "--cache", "--report", "--threads", "--plugin"});
   if (p.positionals.size() != 1) throw UsageError("expected one GRAPH file");
   RunArgs a;
@@ -50,6 +52,7 @@ RunArgs parse_run_args(const std::vector<std::string>& argv) {
   a.no_cache = p.has("--no-cache");
   a.verify = p.has("--verify");
   a.quiet = p.has("--quiet");
+  a.fail_fast = p.has("--fail-fast");
   if (a.no_cache && a.verify) throw UsageError("--verify needs the cache; drop --no-cache");
   return a;
 }
@@ -109,6 +112,7 @@ int run_graph_file(const RunArgs& args, RunResult* result_out) {
   options.cache = cache ? &*cache : nullptr;
   options.verify = args.verify;
   options.threads = args.threads;
+  options.fail_fast = args.fail_fast;
   options.progress = ::isatty(STDERR_FILENO) != 0;
   install_sigint_handler();
 
@@ -121,13 +125,14 @@ int run_graph_file(const RunArgs& args, RunResult* result_out) {
   }
   int code = kExitOk;
   if (!args.quiet) std::printf("%s", summary_table(result).c_str());
-  if (result.status == RunResult::Status::Failed) {
-    std::fprintf(stderr, "error: %s\n", result.error.c_str());
-    code = kExitFailed;
-  } else if (result.status == RunResult::Status::Cancelled) {
-    std::fprintf(stderr, "cancelled\n");
-    code = kExitFailed;
-  }
+  // Every failure, then what it cost: the cancelled nodes and the outputs not produced.
+  for (const auto& f : result.failures) std::fprintf(stderr, "error: %s\n", f.str().c_str());
+  if (result.status == RunResult::Status::Cancelled) std::fprintf(stderr, "cancelled\n");
+  for (const auto& c : result.cancelled)
+    std::fprintf(stderr, "cancelled: node '%s' (%s): %s\n", c.node.c_str(), c.type.c_str(), c.reason.c_str());
+  for (const auto& [name, why] : result.missing_outputs)
+    std::fprintf(stderr, "not produced: output '%s' (%s)\n", name.c_str(), why.c_str());
+  if (!result.ok()) code = kExitFailed;
   for (const auto& m : result.verify_mismatches) {
     std::fprintf(stderr, "verify: %s\n", m.c_str());
     code = kExitFailed;
@@ -136,9 +141,13 @@ int run_graph_file(const RunArgs& args, RunResult* result_out) {
     std::fprintf(stderr, "verify: every recomputed node matches its cache entry\n");
   try {
     if (args.report) write_report(result, *args.report);
-    if (args.out && result.ok()) {
+    // The outputs that were produced are written also when other branches failed: a re-run
+    // after the fix then only adds the missing ones.
+    if (args.out && !result.outputs.empty()) {
       auto files = write_outputs(result, *args.out);
-      if (!args.quiet) std::printf("wrote %zu file(s) under %s\n", files.size(), args.out->string().c_str());
+      if (!args.quiet)
+        std::printf("wrote %zu file(s) under %s%s\n", files.size(), args.out->string().c_str(),
+                    result.missing_outputs.empty() ? "" : " (outputs not produced are missing there)");
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
@@ -195,7 +204,10 @@ const std::string kRunHelp = std::string(
                                  "usage: iif run GRAPH [options]\n\n"
                                  "Runs a JSON graph (docs/graph-format.md): only the nodes the requested outputs need,\n"
                                  "nothing the cache already holds. Prints a table of the nodes at the end and per-node\n"
-                                 "progress while running when stderr is a terminal. Ctrl-C cancels cleanly.\n\noptions:\n") +
+                                 "progress while running when stderr is a terminal. Ctrl-C cancels cleanly.\n"
+                                 "A failing node cancels only the nodes that need its outputs; independent branches\n"
+                                 "still run and are cached, every failure is listed at the end, and a re-run computes\n"
+                                 "only what is missing (--fail-fast: stop everything at the first failure).\n\noptions:\n") +
                              kRunOptionsHelp +
                              "\nexit codes: 0 ok, 1 a node failed / cancelled / --verify found a stale node, 2 invalid graph or usage";
 

@@ -13,7 +13,7 @@ namespace iif::cli {
 namespace {
 
 int sweep_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--no-cache", "--list"},
+  auto p = parse_args(argv, {"--no-cache", "--list", "--fail-fast"},
                       {"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"});
   if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
   std::vector<std::filesystem::path> plugins;
@@ -69,6 +69,7 @@ int sweep_main(const std::vector<std::string>& argv) {
   options.cache = &*cache;
   if (auto t = p.value("--threads")) options.threads = parse_int("--threads", *t);
   options.progress = ::isatty(STDERR_FILENO) != 0;
+  options.fail_fast = p.has("--fail-fast");
   install_sigint_handler();
   options.on_variant = [](size_t i, const SweepVariant& v, const RunResult& r) {
     std::printf("[%zu] %-40s %-9s %8.3f s  %zu ran, %zu cached%s%s\n", i, v.name.c_str(),
@@ -89,7 +90,7 @@ int sweep_main(const std::vector<std::string>& argv) {
 
 IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
                 "usage: iif sweep SWEEP --out DIR [--cache DIR] [--no-cache] [--threads N] [--set-file FILE]...\n"
-                "                 [--set KEY=VALUE]...\n"
+                "                 [--set KEY=VALUE]... [--fail-fast]\n"
                 "                 [--plugin PATH]... [--variant NAME|INDEX]... [--list]\n\n"
                 "Runs every variant of SWEEP (docs/graph-format.md, \"Sweeps\") in one process against one\n"
                 "cache, so nodes shared by variants run once, and writes DIR/results.md, results.csv,\n"
@@ -98,5 +99,8 @@ IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
                 "--set-file and --set apply to every variant, after the sweep file's own overrides.\n"
                 "--list prints the variants; --variant runs only the named ones (e.g. one per job of a\n"
                 "Slurm array, sharing --cache on a shared file system). --no-cache keeps only the in-memory\n"
-                "cache. Exit codes: 0 all variants ok, 1 a variant failed, 2 invalid sweep or usage.",
+                "cache. A failing node cancels only its dependants within its variant (the variant's other\n"
+                "nodes still run and are cached) and the sweep goes on with the next variant; --fail-fast\n"
+                "stops a variant at its first failure instead.\n"
+                "Exit codes: 0 all variants ok, 1 a variant failed, 2 invalid sweep or usage.",
                 iif::cli::sweep_main);

@@ -22,6 +22,7 @@ struct RunArgs {
   bool no_cache = false;
   bool verify = false;
   bool quiet = false;  // no table at the end
+  bool fail_fast = false;  // --fail-fast: the first failure cancels the whole run
   int threads = 0;
   std::vector<std::filesystem::path> plugins;  // --plugin PATH (IIF_PLUGIN_PATH is added too)
 };
@@ -40,9 +41,10 @@ std::vector<Override> command_line_overrides(const std::vector<std::filesystem::
 // The built-in nodes plus the plugins named by `plugins` and IIF_PLUGIN_PATH; throws on a bad plugin.
 Registry make_registry(const std::vector<std::filesystem::path>& plugins);
 
-// Loads, validates and runs the graph, prints errors / the table, writes --report and --out.
-// Returns the exit code (0 ok, 1 failed or cancelled, 2 invalid graph or usage); the run's
-// result goes to *result when given.
+// Loads, validates and runs the graph, prints the table and every failure / cancelled node /
+// missing output, writes --report and the outputs that were produced to --out. Returns the exit
+// code (0 ok, 1 a node failed or the run was cancelled, 2 invalid graph or usage); the run's
+// result goes to *result when given (also on exit code 1).
 int run_graph_file(const RunArgs& args, RunResult* result = nullptr);
 
 }  // namespace iif::cli

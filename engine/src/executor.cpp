@@ -36,16 +36,41 @@ Hash128 node_key(const GraphNode& n, const std::map<std::string, Hash128>& keys)
   return h.finish();
 }
 
-enum class Plan { Unused, Cached, Run };
+// Blocked: cannot run because its own fingerprint or an upstream node's failed at planning time.
+enum class Plan { Unused, Cached, Run, Blocked };
+
+// How a node that was planned to run (or blocked) ended.
+enum class Outcome { Pending, Done, Failed, Cancelled };
 
 struct NodeState {
   Plan plan = Plan::Unused;
+  Outcome outcome = Outcome::Pending;
+  std::string message;                         // Failed: the error; Cancelled: why
+  std::set<std::string> failed_roots;          // Cancelled by dependency: the failed nodes upstream
   std::set<std::string> ports_needed;          // ports somebody reads (a running consumer, an output)
   std::map<std::string, ValuePtr> values;      // port -> value (loaded or computed)
   std::optional<NodeMeta> cached_meta;         // for Cached, and for --verify of a node that would hit
   NodeRecord record;
-  bool done = false;
 };
+
+// "needs the output of failed node 'fit'" / "needs the outputs of failed nodes 'a', 'b'".
+std::string dependency_reason(const std::set<std::string>& roots) {
+  std::string names;
+  for (const auto& r : roots) names += (names.empty() ? "'" : ", '") + r + "'";
+  return roots.size() == 1 ? "needs the output of failed node " + names : "needs the outputs of failed nodes " + names;
+}
+
+// The failed nodes a consumer of `node`'s outputs is blocked by (empty: the producers are fine).
+std::set<std::string> failed_upstream(const GraphNode& node, const std::vector<NodeState>& state,
+                                      const std::map<std::string, size_t>& index) {
+  std::set<std::string> roots;
+  for (const auto& [port, ref] : node.inputs) {
+    const NodeState& src = state[index.at(ref.node)];
+    if (src.outcome == Outcome::Failed) roots.insert(ref.node);
+    if (src.outcome == Outcome::Cancelled) roots.insert(src.failed_roots.begin(), src.failed_roots.end());
+  }
+  return roots;
+}
 
 // What a running node sees.
 class ExecContext final : public NodeContext {
@@ -115,9 +140,13 @@ const char* to_string(NodeStatus s) {
     case NodeStatus::Ran: return "ran";
     case NodeStatus::Cached: return "cached";
     case NodeStatus::Skipped: return "skipped";
+    case NodeStatus::Failed: return "failed";
+    case NodeStatus::Cancelled: return "cancelled";
   }
   return "?";
 }
+
+std::string NodeFailure::str() const { return "node '" + node + "' (" + type + "): " + message; }
 
 size_t RunResult::count(NodeStatus s) const {
   size_t n = 0;
@@ -201,21 +230,38 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
   for (size_t i = n; i-- > 0;)
     if (in_closure[i])
       for (const auto& [port, ref] : graph.nodes[i].inputs) in_closure[index.at(ref.node)] = true;
+  // A node whose fingerprint throws has no key, and neither has anything downstream of it: those
+  // are blocked (failed / cancelled) before anything runs; the rest of the graph goes on.
   std::map<std::string, Hash128> keys;
   for (size_t i = 0; i < n; ++i) {
     if (!in_closure[i]) continue;
     const GraphNode& node = graph.nodes[i];
+    NodeState& st = state[i];
+    st.record.id = node.id;
+    st.record.type = node.type;
+    if (auto roots = failed_upstream(node, state, index); !roots.empty()) {
+      st.plan = Plan::Blocked;
+      st.outcome = Outcome::Cancelled;
+      st.message = dependency_reason(roots);
+      st.failed_roots = std::move(roots);
+      continue;
+    }
     try {
       keys[node.id] = node_key(node, keys);
     } catch (const std::exception& e) {
-      result.status = RunResult::Status::Failed;
-      result.error = node_label(node) + ": fingerprint: " + e.what();
-      result.seconds = since_start();
-      return result;
+      if (options.fail_fast) {
+        result.status = RunResult::Status::Failed;
+        result.failures.push_back({node.id, node.type, std::string("fingerprint: ") + e.what()});
+        result.error = result.failures.back().str();
+        result.seconds = since_start();
+        return result;
+      }
+      st.plan = Plan::Blocked;
+      st.outcome = Outcome::Failed;
+      st.message = std::string("fingerprint: ") + e.what();
+      continue;
     }
-    state[i].record.id = node.id;
-    state[i].record.type = node.type;
-    state[i].record.key = keys[node.id];
+    st.record.key = keys[node.id];
   }
 
   // Plan, consumers before producers (reverse topological order).
@@ -225,6 +271,13 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
     if (!in_closure[i] || state[i].ports_needed.empty()) continue;
     const GraphNode& node = graph.nodes[i];
     NodeState& st = state[i];
+    if (st.plan == Plan::Blocked) {
+      // Nothing here can run; only the blocked chain up to its failed node is needed (to be
+      // reported), not the healthy producers that would have fed it.
+      for (const auto& [port, ref] : node.inputs)
+        if (state[index.at(ref.node)].plan == Plan::Blocked) state[index.at(ref.node)].ports_needed.insert(ref.port);
+      continue;
+    }
     const Hash128 key = keys[node.id];
     const CachePolicy policy = node.def->cache;
     const bool allow_disk = policy == CachePolicy::Disk;
@@ -260,12 +313,20 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
       for (const auto& [port, ref] : node.inputs) state[index.at(ref.node)].ports_needed.insert(ref.port);
   }
 
-  // Cancellation: the first failure, an external flag, or SIGINT.
-  std::atomic<bool> failed{false};
-  std::string first_error;
-  std::function<bool()> is_cancelled = [&] {
-    return failed.load(std::memory_order_relaxed) || g_interrupted.load(std::memory_order_relaxed) ||
-           (options.cancel && options.cancel->load(std::memory_order_relaxed));
+  // Cancellation of the whole run: an external flag, SIGINT, or (fail_fast) the first failure.
+  // Without fail_fast a failure only cancels the failed node's dependants (execute() below).
+  std::atomic<bool> failed_fast{false};
+  std::string first_failed;  // the node whose failure stopped a fail_fast run
+  auto interrupted = [&] {
+    return g_interrupted.load(std::memory_order_relaxed) || (options.cancel && options.cancel->load(std::memory_order_relaxed));
+  };
+  std::function<bool()> is_cancelled = [&] { return failed_fast.load(std::memory_order_relaxed) || interrupted(); };
+  auto run_cancel_reason = [&]() -> std::string {
+    if (failed_fast.load()) {
+      std::lock_guard lock(mutex);
+      return "fail-fast: the run stopped when node '" + first_failed + "' failed";
+    }
+    return "the run was interrupted";
   };
 
   std::vector<size_t> to_run;
@@ -274,16 +335,32 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
   std::atomic<size_t> finished{0};
 
   tbb::task_group_context tgc;
+  // Producers that run are this node's flow-graph predecessors, so their outcome is final (and
+  // visible) here; a node whose producer failed or was cancelled still gets called, and cancels.
   auto execute = [&](size_t i) {
     const GraphNode& node = graph.nodes[i];
     NodeState& st = state[i];
-    if (is_cancelled()) return;
+    if (auto roots = failed_upstream(node, state, index); !roots.empty()) {
+      st.outcome = Outcome::Cancelled;
+      st.message = dependency_reason(roots);
+      st.failed_roots = std::move(roots);
+      return;
+    }
     std::map<std::string, ValuePtr> inputs;
+    bool inputs_missing = false;
     for (const auto& [port, ref] : node.inputs) {
       const NodeState& src = state[index.at(ref.node)];
       auto it = src.values.find(ref.port);
-      if (it == src.values.end()) return;  // producer failed or was cancelled
+      if (it == src.values.end()) {
+        inputs_missing = true;  // a producer cancelled by an interrupt / fail_fast
+        break;
+      }
       inputs[port] = it->second;
+    }
+    if (inputs_missing || is_cancelled()) {
+      st.outcome = Outcome::Cancelled;
+      st.message = run_cancel_reason();
+      return;
     }
     ExecContext ctx(node, std::move(inputs), is_cancelled, log, options.progress);
     const auto start = Clock::now();
@@ -308,12 +385,31 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
     st.record.end_s = std::chrono::duration<double>(end - t0).count();
     st.record.seconds = st.record.compute_seconds = st.record.end_s - st.record.start_s;
     st.record.peak_rss_bytes = peak_rss_bytes();
-    if (cancelled || !error.empty()) {
-      if (!error.empty()) {
-        std::lock_guard lock(mutex);
-        if (!failed.exchange(true)) first_error = node_label(node) + ": " + error;
+    if (!error.empty()) {
+      st.outcome = Outcome::Failed;
+      st.message = error;
+      if (options.fail_fast) {
+        {
+          std::lock_guard lock(mutex);
+          if (first_failed.empty()) first_failed = node.id;
+        }
+        failed_fast = true;
+        tgc.cancel_group_execution();
+      } else {
+        log({LogLevel::Error, node.id, error + " (its dependants are cancelled; independent nodes keep running)"});
       }
+    } else if (cancelled) {
+      st.outcome = Outcome::Cancelled;
+      st.message = run_cancel_reason();
       tgc.cancel_group_execution();
+    }
+    if (st.outcome != Outcome::Pending) {
+      size_t k = ++finished;
+      if (options.progress) {
+        std::lock_guard lock(mutex);
+        std::fprintf(stderr, "[%zu/%zu] %-24s %-8s %8.3f s  %s\n", k, to_run.size(), node.id.c_str(),
+                     st.outcome == Outcome::Failed ? "FAILED" : "cancelled", st.record.seconds, node.type.c_str());
+      }
       return;
     }
     st.record.status = ctx.skipped ? NodeStatus::Skipped : NodeStatus::Ran;
@@ -343,7 +439,7 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
       for (auto& w : warnings) warn(std::move(w));
     }
     st.values = std::move(ctx.outputs);
-    st.done = true;
+    st.outcome = Outcome::Done;
     size_t k = ++finished;
     if (options.progress) {
       std::lock_guard lock(mutex);
@@ -382,7 +478,25 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
     if (!in_closure[i]) continue;
     NodeState& st = state[i];
     const GraphNode& node = graph.nodes[i];
-    if (st.plan == Plan::Run && !st.done) continue;
+    if ((st.plan == Plan::Run && st.outcome != Outcome::Done) || (st.plan == Plan::Blocked && !st.ports_needed.empty())) {
+      // Failed or cancelled (a flow-graph node that a cancelled group never started is still
+      // Pending). Its metrics may be partial: none are published.
+      if (st.outcome == Outcome::Pending) {
+        st.outcome = Outcome::Cancelled;
+        st.message = run_cancel_reason();
+      }
+      st.record.reason = st.message;
+      if (st.outcome == Outcome::Failed) {
+        st.record.status = NodeStatus::Failed;
+        result.failures.push_back({node.id, node.type, st.message});
+      } else {
+        st.record.status = NodeStatus::Cancelled;
+        result.cancelled.push_back({node.id, node.type, st.message});
+      }
+      result.nodes.push_back(st.record);
+      continue;
+    }
+    if (st.plan == Plan::Blocked) continue;
     if (st.plan == Plan::Unused && cache && node.def->cache != CachePolicy::None) {
       std::string w;
       st.cached_meta = cache->find_meta(st.record.key, node.def->cache == CachePolicy::Disk, &w);
@@ -403,14 +517,26 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
     result.nodes.push_back(st.record);
   }
 
-  if (failed) {
+  // Every output that was produced is returned, also when other branches failed.
+  for (const auto& [name, ref] : requested) {
+    const NodeState& st = state[index.at(ref.node)];
+    if (auto it = st.values.find(ref.port); it != st.values.end())
+      result.outputs[name] = it->second;
+    else
+      result.missing_outputs[name] = "node '" + ref.node + "' " +
+                                     (st.outcome == Outcome::Failed ? "failed" : "was cancelled: " + st.message);
+  }
+  if (!result.failures.empty()) {
     result.status = RunResult::Status::Failed;
-    result.error = first_error;
-  } else if (is_cancelled() && finished.load() != to_run.size()) {
+    if (result.failures.size() == 1) {
+      result.error = result.failures[0].str();
+    } else {
+      result.error = std::to_string(result.failures.size()) + " nodes failed: ";
+      for (size_t k = 0; k < result.failures.size(); ++k) result.error += (k ? "; " : "") + result.failures[k].str();
+    }
+  } else if (!result.cancelled.empty()) {
     result.status = RunResult::Status::Cancelled;
     result.error = "cancelled";
-  } else {
-    for (const auto& [name, ref] : requested) result.outputs[name] = state[index.at(ref.node)].values.at(ref.port);
   }
   result.seconds = since_start();
   return result;

@@ -351,6 +351,7 @@ std::vector<SweepRow> run_sweep(const Sweep& sw, const Registry& registry, const
     ro.threads = options.threads;
     ro.progress = options.progress;
     ro.cancel = options.cancel;
+    ro.fail_fast = options.fail_fast;
     ro.log = options.log;
     if (options.progress) std::fprintf(stderr, "== variant %zu/%zu: %s\n", i + 1, sw.variants.size(), v.name.c_str());
     SweepRow row{v.name, v.overrides, run_graph(g, registry, ro)};
@@ -375,6 +376,8 @@ json sweep_results_json(const std::vector<SweepRow>& rows) {
            {"ran", r.result.count(NodeStatus::Ran)},
            {"cached", r.result.count(NodeStatus::Cached)},
            {"skipped", r.result.count(NodeStatus::Skipped)},
+           {"failed", r.result.count(NodeStatus::Failed)},
+           {"cancelled", r.result.count(NodeStatus::Cancelled)},
            {"node_seconds", node_seconds},
            {"metrics", r.result.metrics}};
     if (!r.result.error.empty()) j["error"] = r.result.error;
@@ -447,12 +450,18 @@ std::string sweep_results_markdown(const std::vector<SweepRow>& rows, const std:
   }
   s << "\n(c): reused from the cache in this sweep.\n";
   bool any_error = false;
-  for (const auto& r : rows)
-    if (!r.result.error.empty()) {
-      if (!any_error) s << "\n## Errors\n\n";
-      any_error = true;
+  for (const auto& r : rows) {
+    if (r.result.error.empty()) continue;
+    if (!any_error) s << "\n## Errors\n\n";
+    any_error = true;
+    if (r.result.failures.empty()) {
       s << "- " << r.variant << ": " << r.result.error << "\n";
+      continue;
     }
+    for (const auto& f : r.result.failures) s << "- " << r.variant << ": " << f.str() << "\n";
+    if (!r.result.cancelled.empty())
+      s << "- " << r.variant << ": " << r.result.cancelled.size() << " dependant node(s) cancelled\n";
+  }
   return s.str();
 }
 

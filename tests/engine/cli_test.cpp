@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "iif/graph.h"
 
@@ -91,6 +92,56 @@ TEST_F(CliTest, ExitCodes) {
   Result help = iif("run --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.output.find("usage: iif run GRAPH"), std::string::npos);
+}
+
+TEST_F(CliTest, AFailingNodeCancelsOnlyItsDependants) {
+  // b is an independent branch; g needs the failing f.
+  write("branches.json", R"({"nodes": [{"id": "a", "type": "plugin.const", "params": {"value": 1}},
+      {"id": "b", "type": "plugin.add_one", "inputs": {"x": "a.out"}},
+      {"id": "f", "type": "plugin.fail", "inputs": {"x": "a.out"}},
+      {"id": "g", "type": "plugin.add_one", "inputs": {"x": "f.out"}}],
+    "outputs": {"b": "b.out", "g": "g.out"}})");
+  std::string common = path("branches.json") + " --cache " + path("cache") + " --out " + path("out");
+  Result first = iif("run " + common + " --report " + path("r1.json"));
+  EXPECT_EQ(first.code, 1) << first.output;
+  for (const char* line : {"error: node 'f' (plugin.fail): file missing.exr does not exist",
+                           "cancelled: node 'g' (plugin.add_one): needs the output of failed node 'f'",
+                           "not produced: output 'g' (node 'g' was cancelled: needs the output of failed node 'f')",
+                           "2 ran, 0 cached, 0 skipped, 1 failed, 1 cancelled"})
+    EXPECT_NE(first.output.find(line), std::string::npos) << line << "\n" << first.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "out/b.json"), json(2.0));  // the produced output is written
+  EXPECT_FALSE(fs::exists(dir_ / "out/g.json"));
+  json r1 = iif::read_json_file(dir_ / "r1.json");
+  EXPECT_EQ(r1["status"], "failed");
+  EXPECT_EQ(r1["failures"][0]["node"], "f");
+  EXPECT_EQ(r1["failures"][0]["message"], "file missing.exr does not exist");
+  EXPECT_EQ(r1["cancelled"][0]["node"], "g");
+  EXPECT_EQ(r1["missing_outputs"]["g"], "node 'g' was cancelled: needs the output of failed node 'f'");
+  // A re-run computes only what is missing: f (failing again); a and b come from the cache.
+  Result second = iif("run " + common + " --report " + path("r2.json"));
+  EXPECT_EQ(second.code, 1) << second.output;
+  json r2 = iif::read_json_file(dir_ / "r2.json");
+  std::map<std::string, std::string> st;
+  for (const auto& n : r2["nodes"]) st[n["id"]] = n["status"];
+  EXPECT_EQ(st["a"], "cached");
+  EXPECT_EQ(st["b"], "cached");
+  EXPECT_EQ(st["f"], "failed");
+  EXPECT_EQ(st["g"], "cancelled");
+  // --fail-fast: same exit code and error; nothing the failure did not reach is required to run.
+  Result fast = iif("run " + path("branches.json") + " --no-cache --fail-fast");
+  EXPECT_EQ(fast.code, 1) << fast.output;
+  EXPECT_NE(fast.output.find("error: node 'f' (plugin.fail): file missing.exr does not exist"), std::string::npos)
+      << fast.output;
+  // A sweep goes on after a failing variant and tabulates the failure.
+  write("fsweep.json", R"({"base": "branches.json", "grid": {"a.value": [1, 2]}})");
+  Result sw = iif("sweep " + path("fsweep.json") + " --out " + path("fsw") + " --cache " + path("cache"));
+  EXPECT_EQ(sw.code, 1) << sw.output;
+  json res = iif::read_json_file(dir_ / "fsw/results.json");
+  ASSERT_EQ(res["variants"].size(), 2u);
+  EXPECT_EQ(res["variants"][1]["status"], "failed");
+  EXPECT_EQ(res["variants"][1]["failed"], 1);
+  EXPECT_EQ(res["variants"][1]["cancelled"], 1);
+  EXPECT_EQ(res["variants"][1]["metrics"]["b.value"], 3.0);  // the independent branch still ran
 }
 
 TEST_F(CliTest, NodesListsAndDescribes) {

@@ -187,7 +187,9 @@ TEST(Executor, IndependentBranchesOverlapInTime) {
   EXPECT_GE(j->start_s, std::max(p->end_s, q->end_s));  // and the join waited for both
 }
 
-TEST(Executor, FirstFailureCancelsTheRestAndNamesTheNode) {
+// Without fail_fast a failure cancels only its dependants (executor_failure_test.cpp); here w
+// would wait for the cancellation that fail_fast brings.
+TEST(Executor, FailFastCancelsTheRestAndNamesTheNode) {
   testing::reset_runs();
   json d = json::parse(R"({"nodes": [
       {"id": "w", "type": "test.wait_cancel"},
@@ -197,9 +199,11 @@ TEST(Executor, FirstFailureCancelsTheRestAndNamesTheNode) {
     "outputs": {"j": "j.out"}})");
   RunOptions opt;
   opt.threads = 2;
+  opt.fail_fast = true;
   RunResult r = run(d, nullptr, {}, opt);
   EXPECT_EQ(r.status, RunResult::Status::Failed);
   EXPECT_EQ(r.error, "node 'bad' (test.fail): input file broken.exr is missing");
+  EXPECT_EQ(status(r, "w"), "cancelled");
   EXPECT_EQ(testing::runs_of("after"), 0);
   EXPECT_EQ(testing::runs_of("j"), 0);
   EXPECT_TRUE(r.outputs.empty());
@@ -218,6 +222,8 @@ TEST(Executor, ExternalCancelFlagStopsTheRun) {
   t.join();
   EXPECT_EQ(r.status, RunResult::Status::Cancelled);
   EXPECT_EQ(r.error, "cancelled");
+  ASSERT_EQ(r.cancelled.size(), 1u);
+  EXPECT_EQ(r.cancelled[0].reason, "the run was interrupted");
 }
 
 TEST(Executor, SigintCancels) {
@@ -317,8 +323,8 @@ TEST(Executor, WritesOutputs) {
 namespace iif {
 namespace {
 
-// A node whose parallel loop is cut short by the cancellation of a failing sibling must not
-// have its partial result cached.
+// A node whose parallel loop is cut short by the cancellation of a failing sibling (fail_fast)
+// must not have its partial result cached.
 TEST(Executor, PartialResultsOfCancelledNodesAreNotCached) {
   Registry r = testing::test_registry();
   std::atomic<bool> started{false};
@@ -347,11 +353,13 @@ TEST(Executor, PartialResultsOfCancelledNodesAreNotCached) {
   RunOptions opt;
   opt.cache = &cache;
   opt.threads = 2;
+  opt.fail_fast = true;
   opt.log = [](const LogEvent&) {};
   RunResult res = run_graph(g, r, opt);
   EXPECT_EQ(res.status, RunResult::Status::Failed);
   EXPECT_EQ(res.error, "node 'f' (test.fail_after_start): late failure");
   EXPECT_EQ(cache.memory_values(), 0u);  // p's cut-short sum was not stored
+  EXPECT_EQ(res.find("p")->status, NodeStatus::Cancelled);
 }
 
 }  // namespace

@@ -1,6 +1,11 @@
 // The executor: plans which nodes must run (only what the requested outputs need, nothing the
 // cache already holds), then runs them on a tbb::flow::graph so that independent branches run
-// concurrently. The first failure cancels the rest and becomes one error naming the node.
+// concurrently.
+//
+// Failure: a node that throws is Failed; every node that (transitively) reads its outputs is
+// Cancelled with a reason naming it; every other node keeps running and is cached as usual, so
+// a re-run computes only what is missing. RunOptions::fail_fast instead cancels the whole run at
+// the first failure. An interrupt (SIGINT, RunOptions::cancel) always cancels the whole run.
 //
 // Planning, from the requested outputs backwards: a node is needed when a requested output comes
 // from it or a node that must run consumes it. A needed node whose cache entry exists is loaded
@@ -22,7 +27,7 @@
 
 namespace iif {
 
-enum class NodeStatus { Ran, Cached, Skipped };
+enum class NodeStatus { Ran, Cached, Skipped, Failed, Cancelled };
 const char* to_string(NodeStatus s);
 
 struct NodeRecord {
@@ -34,14 +39,34 @@ struct NodeRecord {
   double start_s = 0, end_s = 0;  // since the run started; equal when the node did not run here
   uint64_t peak_rss_bytes = 0;  // process peak resident set when the node finished
   Hash128 key;
-  std::string reason;           // skip reason
+  std::string reason;           // skip reason; for Failed the error message; for Cancelled why
   std::map<std::string, double> metrics;  // short names
 };
 
+// A node that threw (or whose fingerprint did).
+struct NodeFailure {
+  std::string node, type, message;
+  std::string str() const;  // "node 'fit' (ipt.fit): <message>"
+};
+
+// A node that was planned to run and did not finish: it needs a failed node's output, or the
+// run was interrupted / failed fast. `reason` says which ("needs the output of failed node 'fit'").
+struct CancelledNode {
+  std::string node, type, reason;
+};
+
 struct RunResult {
+  // Failed: at least one node failed (whatever else happened); Cancelled: interrupted, no failure.
   enum class Status { Ok, Failed, Cancelled };
   Status status = Status::Ok;
-  std::string error;  // "node 'fit' (ipt.fit): <message>" when Failed
+  // Summary for one-line displays: the failure's str() when one node failed, "N nodes failed:
+  // <str>; <str>" when several, "cancelled" when interrupted; empty when ok.
+  std::string error;
+  std::vector<NodeFailure> failures;         // in topological order
+  std::vector<CancelledNode> cancelled;      // in topological order
+  // Requested graph outputs that were not produced (their node failed or was cancelled): name ->
+  // why. Every other requested output is in `outputs`, also when the run failed.
+  std::map<std::string, std::string> missing_outputs;
   double seconds = 0;
   std::vector<NodeRecord> nodes;              // topological order; only nodes that took part
   std::map<std::string, double> metrics;      // "<node>.<metric>"
@@ -65,6 +90,7 @@ struct RunOptions {
   bool verify = false;                // recompute cached nodes and compare content hashes
   int threads = 0;                    // 0 = all cores
   bool progress = false;              // per-node lines on stderr while running
+  bool fail_fast = false;             // the first failure cancels the whole run (else only its dependants)
   std::atomic<bool>* cancel = nullptr;  // set from outside to cancel (also see interrupt_flag())
   std::function<void(const LogEvent&)> log;  // default: warnings to stderr, info when progress
 };

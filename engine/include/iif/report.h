@@ -2,9 +2,12 @@
 // people (printed at the end of `iif run`).
 //
 //   {"status": "ok"|"failed"|"cancelled", "error"?: "...", "seconds": total,
-//    "nodes": [{"id", "type", "status": "ran"|"cached"|"skipped", "seconds", "peak_rss_bytes",
-//               "key", "reason"?, "cached"?: true, "compute_seconds", "start_s", "end_s"}],
-//    "metrics": {"<node>.<metric>": number}, "warnings"?: [...], "verify_mismatches"?: [...]}
+//    "nodes": [{"id", "type", "status": "ran"|"cached"|"skipped"|"failed"|"cancelled", "seconds",
+//               "peak_rss_bytes", "key", "reason"?, "cached"?: true, "compute_seconds", "start_s", "end_s"}],
+//    "metrics": {"<node>.<metric>": number},
+//    "failures"?: [{"node", "type", "message"}], "cancelled"?: [{"node", "type", "reason"}],
+//    "missing_outputs"?: {"<output>": "why"}, "warnings"?: [...], "verify_mismatches"?: [...]}
+// A node's "reason" is its skip reason, its error (failed) or why it was cancelled.
 #pragma once
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -17,7 +20,8 @@ namespace iif {
 nlohmann::json report_json(const RunResult& result);
 // Throws std::runtime_error when the file cannot be written (temporary file + rename).
 void write_report(const RunResult& result, const std::filesystem::path& file);
-// Node | status | seconds | ... then the metrics, one per line.
+// Node | status | seconds | ... (a failed node's error and a cancelled node's reason in
+// parentheses), the counts, then the metrics, one per line.
 std::string summary_table(const RunResult& result);
 
 }  // namespace iif

@@ -58,6 +58,7 @@ struct SweepOptions {
   int threads = 0;
   bool progress = false;
   std::atomic<bool>* cancel = nullptr;
+  bool fail_fast = false;    // RunOptions::fail_fast for every variant
   std::vector<size_t> only;  // indices of variants to run; empty = all
   std::function<void(size_t index, const SweepVariant&, const RunResult&)> on_variant;  // after each
   std::function<void(const LogEvent&)> log;

@@ -396,7 +396,9 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
         failed_fast = true;
         tgc.cancel_group_execution();
       } else {
-        log({LogLevel::Error, node.id, error + " (its dependants are cancelled; independent nodes keep running)"});
+        // A progress note for people watching a long run (shown with progress); the failure
+        // itself is reported in the result, which the caller prints at the end.
+        log({LogLevel::Info, node.id, "failed: " + error + " (its dependants are cancelled; the rest keeps running)"});
       }
     } else if (cancelled) {
       st.outcome = Outcome::Cancelled;

@@ -1,10 +1,12 @@
-// `iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults] [--set N=V]...`:
+// `iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults |
+// --difficulty easy|medium|hard] [--set N=V]...`:
 // writes a new simulated prior version into an EXISTING synthetic scene from its ground-truth
 // maps and HDR images (synth::write_scene_priors), so trying another simulator setting needs no
 // re-rendering. Reached through `iif scene priors ...` (cmd_scene.cpp forwards to it).
 #include "cmd_scene_priors.h"
 
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "synth/scene_priors.h"
@@ -12,29 +14,41 @@
 namespace iif::cli {
 
 const char* const kScenePriorsUsage =
-    "usage: iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults]\n"
-    "                        [--set NAME=VALUE]...\n\n"
+    "usage: iif scene priors --scene DIR --version NAME [--K N] [--seed S]\n"
+    "                        [--ideal | --per-sample-defaults | --difficulty easy|medium|hard] [--set NAME=VALUE]...\n\n"
     "Writes simulated single-view priors as DIR/1_single_view_prediction/NAME/{albedo,roughness,metallic}/\n"
     "from the scene's ground truth (train/BaseCol, Roughness, Metallic, IndexMA, Emit) and HDR images,\n"
     "without re-rendering, plus NAME/prior_options.json (the options and calibration PSNRs). Starts from\n"
     "the simulator defaults (--ideal: every effect off, the quantised ground truth; --per-sample-defaults:\n"
-    "the defaults before the view-level errors, every error independent per sample); --set changes one\n"
+    "the defaults before the view-level errors, every error independent per sample; --difficulty: a rung\n"
+    "of the ladder, easy = the defaults, medium / hard add errors outside the per-object affine model);\n"
+    "--set changes one\n"
     "PriorSimOptions field (scale_sigma, shading_max, view_scale_sigma, highlight_bake, detail_sigma,\n"
-    "warp_px, view_tint_sigma, view_sample_jitter, ...; the synth.make_scene params without `prior_`).\n"
+    "warp_px, view_tint_sigma, view_sample_jitter, material_scale_sigma, colour_shading, bleed_px,\n"
+    "tone_sigma, lowfreq_sigma, gloss_metal_confusion, ...; the synth.make_scene params without `prior_`).\n"
     "--seed defaults to the scene's seed from synth_report.json (0 when absent). Pick the version in a\n"
     "graph with --set candidates.version=NAME. See docs/synthetic-data.md.\n";
 
 int scene_priors_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--ideal", "--per-sample-defaults", "--quiet"}, {"--scene", "--version", "--K", "--seed", "--set"});
+  auto p = parse_args(argv, {"--ideal", "--per-sample-defaults", "--quiet"},
+                      {"--scene", "--version", "--K", "--seed", "--set", "--difficulty"});
   if (!p.positionals.empty()) throw UsageError("unexpected argument '" + p.positionals[0] + "'");
   auto scene = p.value("--scene");
   auto version = p.value("--version");
   if (!scene || !version) throw UsageError(std::string("--scene DIR and --version NAME are required\n") + kScenePriorsUsage);
-  if (p.has("--ideal") && p.has("--per-sample-defaults"))
-    throw UsageError("--ideal and --per-sample-defaults exclude each other");
-  synth::PriorSimOptions o = p.has("--ideal")                 ? synth::PriorSimOptions::none()
-                             : p.has("--per-sample-defaults") ? synth::PriorSimOptions::per_sample_defaults()
-                                                              : synth::PriorSimOptions();
+  const auto difficulty = p.value("--difficulty");
+  if (int(p.has("--ideal")) + int(p.has("--per-sample-defaults")) + int(bool(difficulty)) > 1)
+    throw UsageError("--ideal, --per-sample-defaults and --difficulty exclude each other");
+  synth::PriorSimOptions o;
+  if (p.has("--ideal")) o = synth::PriorSimOptions::none();
+  else if (p.has("--per-sample-defaults")) o = synth::PriorSimOptions::per_sample_defaults();
+  else if (difficulty) {
+    try {
+      o = synth::PriorSimOptions::preset(*difficulty);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--difficulty: ") + e.what());
+    }
+  }
   o.seed = 0;
   std::filesystem::path report = std::filesystem::path(*scene) / "synth_report.json";
   if (std::filesystem::exists(report)) {

@@ -11,7 +11,8 @@
 //
 //   synth_prior_calibration_bench SCENE_DIR [name=value ...]
 //   names: K seed and every PriorSimOptions field (prior_option_fields: scale_sigma ... view_sample_jitter);
-//   none=1 first switches every effect off
+//   none=1 first switches every effect off; difficulty=easy|medium|hard starts from that rung of
+//   PriorSimOptions::preset (later name=value pairs still apply)
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -41,7 +42,18 @@ int main(int argc, char** argv) {
     std::string k = a.substr(0, eq), v = a.substr(eq + 1);
     if (k == "K") o.K = std::atoi(v.c_str());
     else if (k == "seed") o.seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (k == "none") {
+    else if (k == "difficulty") {
+      PriorSimOptions z;
+      try {
+        z = PriorSimOptions::preset(v);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
+      }
+      z.K = o.K;
+      z.seed = o.seed;
+      o = z;
+    } else if (k == "none") {
       PriorSimOptions z = PriorSimOptions::none();
       z.K = o.K;
       z.seed = o.seed;

@@ -1,7 +1,7 @@
 # Synthetic indoor data set: procedural room, camera placement, rendering into the FIPT/IIF
 # layout, and the simulated single-view priors. Nodes (synth.*) join iif_nodes.
 add_library(iif_synth STATIC
-  procedural.cpp mesh_builder.cpp materials.cpp room.cpp cameras.cpp priors.cpp calibration.cpp dataset.cpp
+  procedural.cpp mesh_builder.cpp materials.cpp room.cpp cameras.cpp priors.cpp prior_hard.cpp calibration.cpp dataset.cpp
   scene_priors.cpp truth.cpp)
 target_include_directories(iif_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_synth PUBLIC iif_render iif_core iif_io TBB::tbb PRIVATE iif_warnings)

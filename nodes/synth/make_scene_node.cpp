@@ -8,7 +8,9 @@
 //   spp, views     overrides of the preset (0 = the preset's value)
 //   input          ldr: train/Image holds the PNGs (HDR copies in train/ImageHDR);
 //                  hdr: train/Image holds the EXRs (LDR copies in train/ImageLDR)
-//   priors, prior_version, K and the prior_* effect strengths (PriorSimOptions defaults)
+//   priors, prior_version, K, prior_difficulty (easy | medium | hard: PriorSimOptions::preset)
+//                  and the prior_* effect strengths (PriorSimOptions defaults; one that differs
+//                  from its default overrides the rung's value)
 //
 // Outputs
 //   files   FileSet of the whole scene folder
@@ -17,10 +19,13 @@
 // The large preset is meant for `iif scene make` (which streams to disk); through this node
 // it is held in memory (~1-2 GB).
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "synth/dataset.h"
+#include "synth/priors.h"
 
 namespace iif {
 namespace {
@@ -67,7 +72,19 @@ NodeDef make_scene_def() {
       .param_float("prior_warp_period", d.warp_period, 1, 10000, "feature size of the displacement field (px)")
       .param_float("prior_view_tint_sigma", d.view_tint_sigma, 0, 3, "std of the per-view log tint")
       .param_int("prior_view_tint_grid", d.view_tint_grid, 2, 64, "control points per image side of the per-view tint")
-      .param_float("prior_view_sample_jitter", d.view_sample_jitter, 0, 10, "relative per-sample perturbation of the view-level errors");
+      .param_float("prior_view_sample_jitter", d.view_sample_jitter, 0, 10, "relative per-sample perturbation of the view-level errors")
+      // the difficulty ladder and its errors outside the per-object affine model (synth/prior_hard.h)
+      .param_enum("prior_difficulty", "easy", {"easy", "medium", "hard"},
+                  "rung of the prior ladder (PriorSimOptions::preset); a prior_* param set to anything but "
+                  "its default overrides the rung's value")
+      .param_float("prior_material_scale_sigma", d.material_scale_sigma, 0, 3, "std of the log gain per object, shared by every view")
+      .param_float("prior_material_channel_sigma", d.material_channel_sigma, 0, 3, "std of the per-channel log gains per object, shared by every view")
+      .param_float("prior_colour_shading", d.colour_shading, 0, 5, "exponent of the HDR's chromaticity relative to the albedo baked into albedo")
+      .param_int("prior_bleed_px", d.bleed_px, 0, 64, "radius (px) of the band along object boundaries blurred across objects")
+      .param_float("prior_tone_sigma", d.tone_sigma, 0, 3, "std of the per-(view, object) log gamma and S-curve strength")
+      .param_float("prior_lowfreq_sigma", d.lowfreq_sigma, 0, 3, "std of the log gain of the per-view coloured low-frequency field")
+      .param_float("prior_lowfreq_period", d.lowfreq_period, 1, 10000, "feature size (px) of the low-frequency field")
+      .param_float("prior_gloss_metal_confusion", d.gloss_metal_confusion, 0, 1, "per (view, object) probability that glossy dielectric and metal swap");
 
   auto run = [](NodeContext& ctx) {
     synth::DatasetOptions opt;
@@ -81,33 +98,28 @@ NodeDef make_scene_def() {
     synth::PriorSimOptions& p = opt.priors;
     p.seed = opt.seed;
     p.K = ctx.param<int>("K");
-    p.scale_sigma = ctx.param<float>("prior_scale_sigma");
-    p.channel_sigma = ctx.param<float>("prior_channel_sigma");
-    p.offset_sigma = ctx.param<float>("prior_offset_sigma");
-    p.shading_max = ctx.param<float>("prior_shading_max");
-    p.tint_sigma = ctx.param<float>("prior_tint_sigma");
-    p.tint_grid = ctx.param<int>("prior_tint_grid");
-    p.noise_sigma = ctx.param<float>("prior_noise_sigma");
-    p.outlier_prob = ctx.param<float>("prior_outlier_prob");
-    p.rough_scale_sigma = ctx.param<float>("prior_rough_scale_sigma");
-    p.rough_bias_sigma = ctx.param<float>("prior_rough_bias_sigma");
-    p.rough_noise_sigma = ctx.param<float>("prior_rough_noise_sigma");
-    p.metal_bias_sigma = ctx.param<float>("prior_metal_bias_sigma");
-    p.metal_noise_sigma = ctx.param<float>("prior_metal_noise_sigma");
-    p.metal_flip_prob = ctx.param<float>("prior_metal_flip_prob");
-    p.view_shading_max = ctx.param<float>("prior_view_shading_max");
-    p.view_scale_sigma = ctx.param<float>("prior_view_scale_sigma");
-    p.view_channel_sigma = ctx.param<float>("prior_view_channel_sigma");
-    p.highlight_bake = ctx.param<float>("prior_highlight_bake");
-    p.highlight_roughness = ctx.param<float>("prior_highlight_roughness");
-    p.highlight_radius = ctx.param<int>("prior_highlight_radius");
-    p.detail_sigma = ctx.param<float>("prior_detail_sigma");
-    p.detail_period = ctx.param<float>("prior_detail_period");
-    p.warp_px = ctx.param<float>("prior_warp_px");
-    p.warp_period = ctx.param<float>("prior_warp_period");
-    p.view_tint_sigma = ctx.param<float>("prior_view_tint_sigma");
-    p.view_tint_grid = ctx.param<int>("prior_view_tint_grid");
-    p.view_sample_jitter = ctx.param<float>("prior_view_sample_jitter");
+    // The rung first; then every prior_<field> param that differs from its (easy) default.
+    {
+      const int K = p.K;
+      const uint64_t seed = p.seed;
+      p = synth::PriorSimOptions::preset(ctx.param<std::string>("prior_difficulty"));
+      p.K = K;
+      p.seed = seed;
+      synth::PriorSimOptions easy;
+      std::vector<synth::PriorOptionField> defaults = synth::prior_option_fields(easy);
+      std::vector<synth::PriorOptionField> fields = synth::prior_option_fields(p);
+      for (size_t f = 0; f < fields.size(); ++f) {
+        const std::string name = std::string("prior_") + fields[f].name;
+        if (!ctx.schema().find_param(name)) continue;  // not every field is a node param
+        if (fields[f].f) {
+          const float v = ctx.param<float>(name);
+          if (v != *defaults[f].f) *fields[f].f = v;
+        } else {
+          const int v = ctx.param<int>(name);
+          if (v != *defaults[f].i) *fields[f].i = v;
+        }
+      }
+    }
     if (opt.input != "ldr" && opt.input != "hdr") throw NodeError("input: expected ldr or hdr");
     opt.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     opt.cancelled = [&ctx] { return ctx.cancelled(); };

@@ -7,6 +7,7 @@
 
 #include "core/image_io.h"
 #include "core/rng.h"
+#include "synth/prior_hard.h"
 
 namespace iif::synth {
 
@@ -38,6 +39,34 @@ PriorSimOptions PriorSimOptions::per_sample_defaults() {
   o.highlight_bake = o.detail_sigma = o.warp_px = o.view_tint_sigma = o.view_sample_jitter = 0;
   o.detail_period = 6.0f;
   return o;
+}
+
+const char* const PriorSimOptions::kDifficulties[3] = {"easy", "medium", "hard"};
+
+PriorSimOptions PriorSimOptions::preset(const std::string& difficulty) {
+  PriorSimOptions o;
+  if (difficulty == "easy") return o;
+  if (difficulty == "medium") {
+    o.material_scale_sigma = 0.1f;
+    o.material_channel_sigma = 0.08f;
+    o.colour_shading = 0.5f;
+    o.bleed_px = 1;
+    o.tone_sigma = 0.25f;
+    o.lowfreq_sigma = 0.08f;
+    o.gloss_metal_confusion = 0.2f;
+    return o;
+  }
+  if (difficulty == "hard") {
+    o.material_scale_sigma = 0.15f;
+    o.material_channel_sigma = 0.12f;
+    o.colour_shading = 1.0f;
+    o.bleed_px = 2;
+    o.tone_sigma = 0.4f;
+    o.lowfreq_sigma = 0.15f;
+    o.gloss_metal_confusion = 0.4f;
+    return o;
+  }
+  throw std::invalid_argument("prior difficulty '" + difficulty + "': expected easy, medium or hard");
 }
 
 std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& o) {
@@ -76,6 +105,18 @@ std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& o) {
        "relative per-sample perturbation of every view-level effect"},
       {"view_faithful_prob", &o.view_faithful_prob, nullptr,
        "per (view, object, sample): probability that the sample is free of the view-level effects (multi-modal samples)"},
+      {"material_scale_sigma", &o.material_scale_sigma, nullptr,
+       "std of the log overall gain per object, shared by every view and sample (systematic bias)"},
+      {"material_channel_sigma", &o.material_channel_sigma, nullptr,
+       "std of the per-channel log gains per object, shared by every view and sample"},
+      {"colour_shading", &o.colour_shading, nullptr,
+       "exponent (x U(0.5, 1.5) per view) of the HDR's chromaticity relative to the albedo baked into albedo"},
+      {"bleed_px", nullptr, &o.bleed_px, "radius (px) of the band along object boundaries blurred across objects"},
+      {"tone_sigma", &o.tone_sigma, nullptr, "std of the per-(view, object) log gamma and S-curve of the tone curve"},
+      {"lowfreq_sigma", &o.lowfreq_sigma, nullptr, "std of the log gain of the per-view coloured low-frequency field"},
+      {"lowfreq_period", &o.lowfreq_period, nullptr, "feature size (px) of the low-frequency field"},
+      {"gloss_metal_confusion", &o.gloss_metal_confusion, nullptr,
+       "per (view, object): probability that a glossy dielectric is read as metal, or a metal as dielectric"},
   };
 }
 
@@ -383,7 +424,8 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
   const int W = albedo.width, H = albedo.height;
   const size_t n = albedo.pixels();
   if (albedo.channels < 3 || !in.roughness->same_size(albedo) || !in.metallic->same_size(albedo) ||
-      in.object_index->size() != n || (in.shading && !in.shading->same_size(albedo)))
+      in.object_index->size() != n || (in.shading && !in.shading->same_size(albedo)) ||
+      (in.shading_chroma && (!in.shading_chroma->same_size(albedo) || in.shading_chroma->channels < 3)))
     throw std::invalid_argument("simulate_priors: inputs of one view must share one resolution");
   if (o.K < 1) throw std::invalid_argument("simulate_priors: K must be >= 1");
 
@@ -407,6 +449,33 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
   Pcg32 view_shade_rng(mix_seed(o.seed, mix_seed(uint64_t(v), kViewShading)));
   const float view_gamma = o.view_shading_max * view_shade_rng.uniform();
 
+  // Section-8 errors (synth/prior_hard.h): per material, per (view, object), per view.
+  const bool use_material = o.material_scale_sigma > 0 || o.material_channel_sigma > 0;
+  const bool use_tone = o.tone_sigma > 0, use_lowfreq = o.lowfreq_sigma > 0;
+  const bool use_chroma = o.colour_shading > 0 && in.shading_chroma;
+  std::map<int32_t, Vec3f> material_bias;
+  if (use_material)
+    for (int32_t obj : objects) material_bias[obj] = material_log_bias(o, obj);
+  std::map<int32_t, bool> confused;
+  if (o.gloss_metal_confusion > 0) {
+    std::map<int32_t, std::pair<double, double>> rm;  // object: sum of roughness, metallic
+    std::map<int32_t, int> count;
+    for (size_t i = 0; i < n; ++i) {
+      if (ids[i] < 0) continue;
+      rm[ids[i]].first += in.roughness->data[i];
+      rm[ids[i]].second += in.metallic->data[i];
+      ++count[ids[i]];
+    }
+    for (const auto& [obj, sums] : rm)
+      confused[obj] = confuses_gloss_and_metal(o, v, obj, float(sums.first / count[obj]),
+                                               float(sums.second / count[obj]));
+  }
+  const float view_beta = use_chroma ? view_colour_shading(o, v) : 0.0f;
+  std::vector<DetailNoise> lowfreq_view;
+  if (use_lowfreq)
+    for (uint64_t c = 0; c < 3; ++c)
+      lowfreq_view.emplace_back(mix_seed(o.seed, mix_seed(uint64_t(v), kLowFreq), c), W, H, o.lowfreq_period);
+
   std::vector<PriorCandidate> out(size_t(o.K));
   for (int k = 0; k < o.K; ++k) {
     std::map<int32_t, ObjectError> err;
@@ -416,8 +485,20 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
       for (int c = 0; c < 3; ++c)
         e.gain[c] *= std::exp(ve.log_gain + J * o.view_scale_sigma * e.view_jitter[0] + ve.log_channel[c] +
                               J * o.view_channel_sigma * e.view_jitter[1 + c]);
+      if (use_material)
+        for (int c = 0; c < 3; ++c) e.gain[c] *= std::exp(material_bias[obj][c]);
       err[obj] = e;
     }
+    std::map<int32_t, ToneCurve> tone;
+    if (use_tone)
+      for (int32_t obj : objects) tone[obj] = draw_tone_curve(o, v, k, obj);
+    Pcg32 chroma_jitter(mix_seed(o.seed, mix_seed(uint64_t(v), uint64_t(k), kColourShading)));
+    const float beta = view_beta * std::exp(J * chroma_jitter.normal());
+    std::vector<DetailNoise> lowfreq_k;
+    if (use_lowfreq && J > 0)
+      for (uint64_t c = 0; c < 3; ++c)
+        lowfreq_k.emplace_back(mix_seed(o.seed, mix_seed(uint64_t(v), uint64_t(k), kSampleLowFreq), c), W, H,
+                               o.lowfreq_period);
 
     // This sample's version of the view-level image effects: the shared field plus J x its own.
     Pcg32 jitter(mix_seed(o.seed, mix_seed(uint64_t(v), uint64_t(k), kSampleJitter)));
@@ -490,7 +571,34 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
       }
     }
 
-    // Pass 2: image-space effects, then quantisation.
+    // Pass 2: image-space effects (the view's faithful samples skip the view-level ones), then
+    // the estimator's output stage: tone curve and bleeding across boundaries.
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        size_t i = size_t(y) * W + x;
+        Vec3f c = rgb_at(a, x, y);
+        const bool faithful = ids[i] >= 0 && err[ids[i]].faithful;
+        const float g = faithful ? sample_gamma : gamma;
+        if (in.shading && g > 0) c *= std::pow(in.shading->data[i], g);
+        if (use_chroma && !faithful) {
+          Vec3f chroma = rgb_at(*in.shading_chroma, x, y);
+          for (int ch = 0; ch < 3; ++ch) c[ch] *= std::pow(chroma[ch], beta);
+        }
+        const float fx = W > 1 ? float(x) / float(W - 1) : 0.5f, fy = H > 1 ? float(y) / float(H - 1) : 0.5f;
+        if (o.tint_sigma > 0) c *= tint.at(fx, fy);
+        if (use_view_tint && !faithful) c *= view_tint_k.at(fx, fy);
+        if (use_lowfreq && !faithful)
+          for (int ch = 0; ch < 3; ++ch) {
+            float l = lowfreq_view[size_t(ch)].at(float(x), float(y));
+            if (!lowfreq_k.empty()) l += J * lowfreq_k[size_t(ch)].at(float(x), float(y));
+            c[ch] *= std::exp(o.lowfreq_sigma * l);
+          }
+        if (use_tone && ids[i] >= 0 && !faithful) c = tone[ids[i]].apply(c);
+        set_rgb(a, x, y, c);
+      }
+    bleed_across_objects(a, ids, o.bleed_px);
+
+    // Pass 3: per-pixel noise and quantisation (roughness and metallic too).
     PriorCandidate& cand = out[size_t(k)];
     cand.albedo = ImageU8(W, H, 3);
     cand.roughness = ImageU8(W, H, 1);
@@ -499,12 +607,6 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
       for (int x = 0; x < W; ++x) {
         size_t i = size_t(y) * W + x;
         Vec3f c = rgb_at(a, x, y);
-        const bool faithful = ids[i] >= 0 && err[ids[i]].faithful;
-        const float g = faithful ? sample_gamma : gamma;
-        if (in.shading && g > 0) c *= std::pow(in.shading->data[i], g);
-        const float fx = W > 1 ? float(x) / float(W - 1) : 0.5f, fy = H > 1 ? float(y) / float(H - 1) : 0.5f;
-        if (o.tint_sigma > 0) c *= tint.at(fx, fy);
-        if (use_view_tint && !faithful) c *= view_tint_k.at(fx, fy);
         Vec3f eps{noise.normal(), noise.normal(), noise.normal()};
         float er = noise.normal(), em = noise.normal();
         c += eps * o.noise_sigma;
@@ -516,6 +618,7 @@ std::vector<PriorCandidate> simulate_priors(const PriorViewInput& in, const Prio
           r = r * e.rough_gain + e.rough_bias;
           m = m + e.metal_bias;
           if (e.metal_flip) m = 1 - m;
+          if (!confused.empty() && confused[ids[i]]) m = 1 - m;
         }
         cand.roughness.at(x, y) = quantize8(r + o.rough_noise_sigma * er);
         cand.metallic.at(x, y) = quantize8(m + o.metal_noise_sigma * em);

@@ -26,6 +26,15 @@
 //     d. a smooth per-view tint,
 //     e. a per-view share of the baked shading exponent;
 //     each optionally perturbed per sample by `view_sample_jitter`.
+//  8. errors outside the per-object affine model or off the truth's centre (synth/prior_hard.h;
+//     all 0 by default, switched on by the medium and hard rungs of preset()):
+//     a. a per-material colour / scale bias seeded by (seed, object) only, shared by every view,
+//     b. coloured baked shading: the HDR's chromaticity relative to the albedo (the light's hue,
+//        the colour of the shadows) raised to a per-view exponent,
+//     c. bleeding across object boundaries: a mask-blind blur in a band along every boundary,
+//     d. a per-(view, object) non-linear tone curve (gamma and S-curve per channel),
+//     e. a per-view coloured band-limited multiplicative field (low-frequency spatial error),
+//     f. roughness / metallic confusion: a glossy dielectric read as metal and the reverse.
 // Everything is seeded by (seed, view, sample, object), so candidates are reproducible.
 #pragma once
 #include <cstdint>
@@ -75,6 +84,21 @@ struct PriorSimOptions {
   // object right, i.e. without the view-level image effects b-d and the view's part of the baked
   // shading (its per-sample errors stay). 0 (default): every sample inherits the view's errors.
   float view_faithful_prob = 0.0f;
+  // 8. harder errors (0 disables each; all 0 = the easy rung = the calibrated defaults above)
+  float material_scale_sigma = 0.0f;    // a. std of the log overall gain per object (every view, every sample)
+  float material_channel_sigma = 0.0f;  //    std of its per-channel log gains
+  float colour_shading = 0.0f;          // b. exponent of the chroma field, x U(0.5, 1.5) per view
+  int bleed_px = 0;                     // c. radius (px) of the boundary band and of its mask-blind blur
+  float tone_sigma = 0.0f;              // d. std of log gamma and of the S-curve strength per (view, object)
+  float lowfreq_sigma = 0.0f;           // e. std of the log gain of the per-view coloured field
+  float lowfreq_period = 32.0f;         //    its feature size in pixels
+  float gloss_metal_confusion = 0.0f;   // f. per (view, object) probability that glossy dielectric <-> metal flips
+
+  // The difficulty ladder: "easy" = the defaults above (bit-identical candidates), "medium" and
+  // "hard" add the section-8 errors (values and calibration: docs/synthetic-data.md).
+  // Throws std::invalid_argument naming the three for any other name.
+  static PriorSimOptions preset(const std::string& difficulty);
+  static const char* const kDifficulties[3];
 
   // Every effect off: candidates are the quantised ground truth.
   static PriorSimOptions none();
@@ -103,6 +127,7 @@ struct PriorViewInput {
   const Image* roughness = nullptr;  // 1 channel
   const Image* metallic = nullptr;   // 1 channel
   const Image* shading = nullptr;    // optional, 1 channel (see shading_from_hdr); null = no baking
+  const Image* shading_chroma = nullptr;  // optional, 3 channels (shading_chroma_from_hdr); null = no colour baking
   const std::vector<int32_t>* object_index = nullptr;  // per pixel, -1 background
 };
 

@@ -9,6 +9,7 @@
 
 #include "core/image_io.h"
 #include "synth/calibration.h"
+#include "synth/prior_hard.h"
 
 namespace iif::synth {
 namespace {
@@ -549,6 +550,312 @@ TEST(ViewPriors, OptionsBySetPriorOption) {
   EXPECT_FALSE(set_prior_option(o, "no_such_option", "1"));
   EXPECT_THROW(set_prior_option(o, "warp_px", "abc"), std::invalid_argument);
   EXPECT_THROW(set_prior_option(o, "warp_px", "1x"), std::invalid_argument);
+}
+
+
+// FNV-1a over every byte of every candidate of views 0 and 3 of the fixture.
+uint64_t candidates_hash(const PriorSimOptions& o) {
+  Fixture f;
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const std::vector<uint8_t>& bytes) {
+    for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+  };
+  for (int view : {0, 3})
+    for (const PriorCandidate& c : simulate_priors(f.input(view), o)) {
+      mix(c.albedo.data);
+      mix(c.roughness.data);
+      mix(c.metallic.data);
+    }
+  return h;
+}
+
+// The value the simulator's defaults produced before the difficulty ladder existed
+// (commit d3f60a3): the easy rung must keep every candidate byte.
+constexpr uint64_t kDefaultsHashBeforeLadder = 0;
+
+TEST(Difficulty, EasyReproducesTheDefaultsBitForBit) {
+  EXPECT_EQ(candidates_hash(PriorSimOptions()), kDefaultsHashBeforeLadder);
+  EXPECT_EQ(candidates_hash(PriorSimOptions::preset("easy")), kDefaultsHashBeforeLadder);
+}
+
+// The section-8 fields by name, so each can be switched on alone.
+const std::vector<std::string> kHardFields = {"material_scale_sigma", "material_channel_sigma", "colour_shading",
+                                              "bleed_px",             "tone_sigma",             "lowfreq_sigma",
+                                              "gloss_metal_confusion"};
+
+// The fixture with a chroma field (a warm light on the left half, a cool one on the right).
+struct ColourFixture : Fixture {
+  Image chroma{48, 32, 3};
+  Vec3f warm{1.2f, 0.95f, 0.6f}, cool{0.8f, 1.0f, 1.4f};
+  ColourFixture() {
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        Vec3f L = x < 24 ? warm : cool;
+        set_rgb(chroma, x, y, L / luminance(L));
+      }
+  }
+  PriorViewInput input(int view = 0) const {
+    PriorViewInput in = Fixture::input(view);
+    in.shading_chroma = &chroma;
+    return in;
+  }
+};
+
+uint64_t hash_candidates(const std::vector<PriorCandidate>& cands) {
+  uint64_t h = 1469598103934665603ull;
+  for (const PriorCandidate& c : cands)
+    for (const auto* bytes : {&c.albedo.data, &c.roughness.data, &c.metallic.data})
+      for (uint8_t b : *bytes) h = (h ^ b) * 1099511628211ull;
+  return h;
+}
+
+TEST(Difficulty, EveryHardEffectIsOffAtZeroAndChangesTheOutputAlone) {
+  ColourFixture f;
+  PriorSimOptions easy = PriorSimOptions::preset("easy");
+  const uint64_t easy_hash = hash_candidates(simulate_priors(f.input(), easy));
+  // Every section-8 field is 0 on the easy rung (whose bytes the hash test above pins).
+  PriorSimOptions zeroed = easy;
+  for (const std::string& name : kHardFields) ASSERT_TRUE(set_prior_option(zeroed, name, "0")) << name;
+  EXPECT_EQ(hash_candidates(simulate_priors(f.input(), zeroed)), easy_hash);
+  for (const std::string& name : kHardFields) {
+    PriorSimOptions one = easy;
+    ASSERT_TRUE(set_prior_option(one, name, name == "bleed_px" ? "2" : (name == "gloss_metal_confusion" ? "1" : "0.3")));
+    EXPECT_NE(hash_candidates(simulate_priors(f.input(), one)), easy_hash) << name << " changes nothing";
+  }
+}
+
+TEST(Difficulty, PresetsByNameAndUnknownNamesListTheThree) {
+  PriorSimOptions medium = PriorSimOptions::preset("medium"), hard = PriorSimOptions::preset("hard");
+  EXPECT_GT(medium.tone_sigma, 0);
+  EXPECT_GT(hard.tone_sigma, medium.tone_sigma);
+  EXPECT_GT(hard.bleed_px, 0);
+  try {
+    PriorSimOptions::preset("extreme");
+    FAIL() << "no error for an unknown difficulty";
+  } catch (const std::invalid_argument& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("extreme"), std::string::npos) << m;
+    EXPECT_NE(m.find("easy, medium or hard"), std::string::npos) << m;
+  }
+  PriorSimOptions o = PriorSimOptions::none();
+  EXPECT_TRUE(set_prior_option(o, "bleed_px", "3"));
+  EXPECT_EQ(o.bleed_px, 3);
+  EXPECT_TRUE(set_prior_option(o, "colour_shading", "0.7"));
+  EXPECT_FLOAT_EQ(o.colour_shading, 0.7f);
+}
+
+// Per object, the mean of log(candidate / truth) per channel over bright pixels.
+std::map<int32_t, Vec3f> mean_log_ratio(const PriorCandidate& c, const Fixture& f) {
+  std::map<int32_t, std::pair<Vec3f, int>> acc;
+  for (size_t i = 0; i < f.ids.size(); ++i) {
+    if (f.ids[i] < 0) continue;
+    Vec3f r;
+    bool ok = true;
+    for (int ch = 0; ch < 3; ++ch) {
+      float t = f.albedo.data[3 * i + ch], v = c.albedo.data[3 * i + ch] / 255.0f;
+      ok &= t > 0.1f && v > 0.02f && v < 0.99f;
+      r[ch] = std::log(std::max(v, 1e-3f) / std::max(t, 1e-3f));
+    }
+    if (!ok) continue;
+    acc[f.ids[i]].first += r;
+    acc[f.ids[i]].second += 1;
+  }
+  std::map<int32_t, Vec3f> out;
+  for (auto& [id, a] : acc) out[id] = a.first / float(a.second);
+  return out;
+}
+
+TEST(HardPriors, MaterialBiasIsTheSameInEveryViewAndSampleAndOffTheTruth) {
+  Fixture f;
+  PriorSimOptions o = only([](PriorSimOptions& p) {
+    p.material_scale_sigma = 0.2f;
+    p.material_channel_sigma = 0.15f;
+  });
+  std::map<int32_t, Vec3f> first;
+  for (int view : {0, 3, 11})
+    for (const PriorCandidate& c : simulate_priors(f.input(view), o)) {
+      std::map<int32_t, Vec3f> r = mean_log_ratio(c, f);
+      ASSERT_EQ(r.size(), 3u);
+      if (first.empty()) first = r;
+      for (auto& [id, v] : r)
+        for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(v[ch], first[id][ch], 0.01) << "object " << id << " view " << view;
+    }
+  // Not centred on the truth: each object is off by its own gain, the analytic one.
+  for (auto& [id, v] : first) {
+    Vec3f expected = material_log_bias(o, id);
+    for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(v[ch], expected[ch], 0.01);
+    EXPECT_GT(std::fabs(v[0]) + std::fabs(v[1]) + std::fabs(v[2]), 0.03);
+  }
+  EXPECT_GT(std::fabs(first[0][0] - first[1][0]) + std::fabs(first[0][2] - first[2][2]), 0.02);
+  // Another scene seed is another estimator: other biases.
+  PriorSimOptions other = o;
+  other.seed = 7;
+  EXPECT_NE(material_log_bias(other, 0)[0], material_log_bias(o, 0)[0]);
+}
+
+TEST(HardPriors, ChromaFromHdrIsTheLightsColourAtUnitLuminance) {
+  Fixture f;
+  Image hdr(f.W, f.H, 3);
+  const Vec3f L(3.0f, 2.0f, 1.0f);  // a warm light, 2x exposure on top
+  for (int y = 0; y < f.H; ++y)
+    for (int x = 0; x < f.W; ++x) set_rgb(hdr, x, y, rgb_at(f.albedo, x, y) * L * (x < 24 ? 2.0f : 1.0f));
+  Image chroma = shading_chroma_from_hdr(hdr, f.albedo, nullptr, &f.ids, 2);
+  const Vec3f expected = L / luminance(L);
+  for (int y = 0; y < 28; ++y)
+    for (int x = 0; x < f.W; ++x) {
+      Vec3f c = rgb_at(chroma, x, y);
+      for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(c[ch], expected[ch], 1e-4) << x << "," << y;
+    }
+}
+
+TEST(HardPriors, ColouredShadingShiftsChromaTowardTheLights) {
+  ColourFixture f;
+  PriorSimOptions o = only([](PriorSimOptions& p) { p.colour_shading = 1.0f; });
+  const float beta = view_colour_shading(o, 0);
+  EXPECT_GE(beta, 0.5f);
+  EXPECT_LE(beta, 1.5f);
+  for (const PriorCandidate& c : simulate_priors(f.input(0), o)) {
+    int warmer = 0, cooler = 0, n = 0;
+    for (int y = 0; y < 28; ++y)
+      for (int x = 0; x < f.W; ++x) {
+        size_t i = size_t(y) * f.W + x;
+        Vec3f t = rgb_at(f.albedo, x, y);
+        Vec3f v(c.albedo.data[3 * i] / 255.0f, c.albedo.data[3 * i + 1] / 255.0f, c.albedo.data[3 * i + 2] / 255.0f);
+        if (t.z < 0.15f || v.x >= 0.99f) continue;
+        // The analytic value: truth x chroma^beta per channel.
+        Vec3f L = rgb_at(f.chroma, x, y);
+        for (int ch = 0; ch < 3; ++ch) EXPECT_NEAR(v[ch], t[ch] * std::pow(L[ch], beta), 0.5f / 255 + 1e-4f);
+        const double red_blue_truth = t.x / t.z, red_blue = v.x / v.z;
+        (x < 24 ? warmer : cooler) += x < 24 ? red_blue > red_blue_truth : red_blue < red_blue_truth;
+        ++n;
+      }
+    EXPECT_GT(n, 200);
+    EXPECT_EQ(warmer + cooler, n);  // warmer under the warm light, cooler under the cool one
+  }
+}
+
+TEST(HardPriors, BleedingChangesPixelsOnlyNearBoundaries) {
+  Fixture f;
+  const int r = 2;
+  PriorSimOptions o = only([](PriorSimOptions& p) { p.bleed_px = 2; });
+  auto cands = simulate_priors(f.input(), o);
+  int changed_near = 0, near = 0;
+  for (int y = 0; y < f.H; ++y)
+    for (int x = 0; x < f.W; ++x) {
+      size_t i = size_t(y) * f.W + x;
+      bool is_near = false;
+      Vec3f box(0.0f);
+      int count = 0;
+      for (int yy = std::max(0, y - r); yy <= std::min(f.H - 1, y + r); ++yy)
+        for (int xx = std::max(0, x - r); xx <= std::min(f.W - 1, x + r); ++xx) {
+          is_near |= f.ids[size_t(yy) * f.W + xx] != f.ids[i];
+          box += rgb_at(f.albedo, xx, yy);
+          ++count;
+        }
+      box = box / float(count);
+      for (int ch = 0; ch < 3; ++ch) {
+        const uint8_t got = cands[0].albedo.data[3 * i + ch];
+        if (!is_near) {
+          ASSERT_EQ(got, quantize8(f.albedo.data[3 * i + ch])) << "far pixel " << x << "," << y << " changed";
+        } else {
+          // the mask-blind box mean (to a level: the sums round differently)
+          ASSERT_NEAR(int(got), int(quantize8(box[ch])), 1) << "band pixel " << x << "," << y;
+          ++near;
+          changed_near += got != quantize8(f.albedo.data[3 * i + ch]);
+        }
+      }
+    }
+  EXPECT_GT(near, 300);
+  EXPECT_GT(changed_near, near / 2);
+}
+
+TEST(HardPriors, ToneCurveIsSharedByTheViewAndOutsideTheAffineModel) {
+  Fixture f;
+  // A ramp inside each object, so that a curve is not just a map between two stripe values.
+  for (int y = 0; y < f.H; ++y)
+    for (int x = 0; x < f.W; ++x)
+      if (f.ids[size_t(y) * f.W + x] >= 0)
+        set_rgb(f.albedo, x, y, rgb_at(f.albedo, x, y) * (0.25f + 0.75f * float(x % 16) / 15.0f) * 1.6f);
+  PriorSimOptions o = only([](PriorSimOptions& p) { p.tone_sigma = 0.5f; });
+  auto view0 = simulate_priors(f.input(0), o), view1 = simulate_priors(f.input(1), o);
+  for (const PriorCandidate& c : view0) EXPECT_EQ(c.albedo.data, view0[0].albedo.data);  // shared (jitter 0)
+  EXPECT_NE(view1[0].albedo.data, view0[0].albedo.data);
+  // The analytic curve at every pixel.
+  for (size_t i = 0; i < f.ids.size(); ++i) {
+    if (f.ids[i] < 0) continue;
+    ToneCurve t = draw_tone_curve(o, 0, 0, f.ids[i]);
+    Vec3f expected = t.apply(Vec3f(f.albedo.data[3 * i], f.albedo.data[3 * i + 1], f.albedo.data[3 * i + 2]));
+    for (int ch = 0; ch < 3; ++ch) ASSERT_EQ(view0[0].albedo.data[3 * i + ch], quantize8(expected[ch]));
+  }
+  // A per-object affine fit cannot undo it (it undoes a pure gain to > 40 dB, see above).
+  double fitted = psnr8(fit_affine_per_object(to_float(view0[0].albedo), f.albedo, f.ids), f.albedo);
+  EXPECT_LT(fitted, 40.0);
+  // The curve itself: gamma 2 is x^2; the S-curve keeps 0, 1/2 and 1 and is monotonic.
+  ToneCurve g;
+  g.gamma = Vec3f(2.0f);
+  EXPECT_NEAR(g.apply(Vec3f(0.3f)).x, 0.09f, 1e-6);
+  ToneCurve sc;
+  sc.s = Vec3f(0.9f);
+  EXPECT_NEAR(sc.apply(Vec3f(0.5f)).x, 0.5f, 1e-6);
+  EXPECT_NEAR(sc.apply(Vec3f(1.0f)).x, 1.0f, 1e-6);
+  EXPECT_LT(sc.apply(Vec3f(0.25f)).x, 0.25f);  // darker shadows, brighter highlights
+  EXPECT_GT(sc.apply(Vec3f(0.75f)).x, 0.75f);
+  for (float x = 0; x < 1; x += 0.01f) EXPECT_LT(sc.apply(Vec3f(x)).x, sc.apply(Vec3f(x + 0.01f)).x);
+}
+
+TEST(HardPriors, LowFrequencyFieldIsSmoothColouredAndSharedByTheView) {
+  Fixture f;
+  PriorSimOptions o = only([](PriorSimOptions& p) {
+    p.lowfreq_sigma = 0.2f;
+    p.lowfreq_period = 16.0f;
+  });
+  auto view0 = simulate_priors(f.input(0), o), view1 = simulate_priors(f.input(1), o);
+  for (const PriorCandidate& c : view0) EXPECT_EQ(c.albedo.data, view0[0].albedo.data);
+  EXPECT_NE(view1[0].albedo.data, view0[0].albedo.data);
+  // log(candidate / truth) per channel: smooth (small steps between neighbours), with a
+  // range well above the steps, and different per channel (coloured).
+  double max_step = 0, lo = 1e9, hi = -1e9, channel_diff = 0;
+  for (int y = 0; y < 28; ++y)
+    for (int x = 0; x + 1 < f.W; ++x) {
+      size_t i = size_t(y) * f.W + x;
+      if (f.ids[i + 1] < 0 || f.albedo.data[3 * i] < 0.25f || f.albedo.data[3 * (i + 1)] < 0.25f) continue;
+      auto lr = [&](size_t j, int ch) {
+        return std::log((view0[0].albedo.data[3 * j + ch] / 255.0) / f.albedo.data[3 * j + ch]);
+      };
+      max_step = std::max(max_step, std::fabs(lr(i, 0) - lr(i + 1, 0)));
+      lo = std::min(lo, lr(i, 0));
+      hi = std::max(hi, lr(i, 0));
+      channel_diff = std::max(channel_diff, std::fabs(lr(i, 0) - lr(i, 1)));
+    }
+  EXPECT_GT(hi - lo, 0.25);
+  EXPECT_LT(max_step, 0.12);
+  EXPECT_GT(channel_diff, 0.05);
+}
+
+TEST(HardPriors, GlossMetalConfusionFlipsOnlyGlossyDielectricsAndMetals) {
+  Fixture f;
+  for (size_t i = 0; i < f.ids.size(); ++i)
+    if (f.ids[i] == 1) f.rough.data[i] = 0.1f;  // object 1: a glossy dielectric; 0 rough, 2 metal
+  PriorSimOptions always = only([](PriorSimOptions& p) { p.gloss_metal_confusion = 1.0f; });
+  for (const PriorCandidate& c : simulate_priors(f.input(), always))
+    for (size_t i = 0; i < f.ids.size(); ++i) {
+      const uint8_t expected = f.ids[i] == 1 ? 255 : (f.ids[i] == 2 ? 0 : quantize8(f.metal.data[i]));
+      ASSERT_EQ(c.metallic.data[i], expected) << "object " << f.ids[i];
+      ASSERT_EQ(c.roughness.data[i], quantize8(f.rough.data[i]));
+      ASSERT_EQ(c.albedo.data[3 * i], quantize8(f.albedo.data[3 * i]));
+    }
+  // At p = 0.5: per (view, object), shared by the view's samples; flipped in some views only.
+  PriorSimOptions half = only([](PriorSimOptions& p) { p.gloss_metal_confusion = 0.5f; });
+  int flipped = 0;
+  const int views = 40;
+  const size_t glossy_pixel = 16 + 3;  // object 1
+  for (int v = 0; v < views; ++v) {
+    auto cands = simulate_priors(f.input(v), half);
+    for (const PriorCandidate& c : cands) ASSERT_EQ(c.metallic.data[glossy_pixel], cands[0].metallic.data[glossy_pixel]);
+    flipped += cands[0].metallic.data[glossy_pixel] == 255;
+  }
+  EXPECT_GT(flipped, 8);
+  EXPECT_LT(flipped, 32);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "core/image_io.h"
 #include "synth/calibration.h"
+#include "synth/prior_hard.h"
 
 namespace iif::synth {
 namespace fs = std::filesystem;
@@ -38,6 +39,12 @@ std::vector<PriorCandidate> simulate_view_priors(const ViewPriorTruth& t, const 
   in.metallic = t.metallic;
   in.shading = &shading;
   in.object_index = t.ids;
+  // The light's colour is computed only when it is baked (the easy rung never reads it).
+  Image chroma;
+  if (options.colour_shading > 0) {
+    chroma = shading_chroma_from_hdr(*t.hdr, *t.albedo, t.emitter, t.ids, 2);
+    in.shading_chroma = &chroma;
+  }
   return simulate_priors(in, options);
 }
 

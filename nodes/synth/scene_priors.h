@@ -35,7 +35,7 @@ struct ViewPriorScores {
 };
 
 // The view's K candidates: the shading proxy from its HDR (shading_from_hdr, radius 2, emitters
-// left out), then simulate_priors.
+// left out; with colour_shading > 0 also shading_chroma_from_hdr), then simulate_priors.
 std::vector<PriorCandidate> simulate_view_priors(const ViewPriorTruth& truth, const PriorSimOptions& options);
 
 // Simulates the view's K candidates and writes them under `prior_root`

@@ -571,7 +571,7 @@ uint64_t candidates_hash(const PriorSimOptions& o) {
 
 // The value the simulator's defaults produced before the difficulty ladder existed
 // (commit d3f60a3): the easy rung must keep every candidate byte.
-constexpr uint64_t kDefaultsHashBeforeLadder = 0;
+constexpr uint64_t kDefaultsHashBeforeLadder = 8669924586670357902ull;
 
 TEST(Difficulty, EasyReproducesTheDefaultsBitForBit) {
   EXPECT_EQ(candidates_hash(PriorSimOptions()), kDefaultsHashBeforeLadder);
@@ -771,11 +771,14 @@ TEST(HardPriors, BleedingChangesPixelsOnlyNearBoundaries) {
 
 TEST(HardPriors, ToneCurveIsSharedByTheViewAndOutsideTheAffineModel) {
   Fixture f;
-  // A ramp inside each object, so that a curve is not just a map between two stripe values.
+  // Independent ramps per channel inside each object, so that a curve is neither a map between
+  // two stripe values nor, on a one-parameter family of colours, a mix of the three channels.
   for (int y = 0; y < f.H; ++y)
     for (int x = 0; x < f.W; ++x)
       if (f.ids[size_t(y) * f.W + x] >= 0)
-        set_rgb(f.albedo, x, y, rgb_at(f.albedo, x, y) * (0.25f + 0.75f * float(x % 16) / 15.0f) * 1.6f);
+        set_rgb(f.albedo, x, y,
+                Vec3f(0.1f + 0.8f * float(x % 16) / 15.0f, 0.1f + 0.8f * float(y) / 27.0f,
+                      0.1f + 0.8f * float((x + 2 * y) % 7) / 6.0f));
   PriorSimOptions o = only([](PriorSimOptions& p) { p.tone_sigma = 0.5f; });
   auto view0 = simulate_priors(f.input(0), o), view1 = simulate_priors(f.input(1), o);
   for (const PriorCandidate& c : view0) EXPECT_EQ(c.albedo.data, view0[0].albedo.data);  // shared (jitter 0)

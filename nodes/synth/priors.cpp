@@ -43,27 +43,33 @@ PriorSimOptions PriorSimOptions::per_sample_defaults() {
 
 const char* const PriorSimOptions::kDifficulties[3] = {"easy", "medium", "hard"};
 
+// Values: calibrated on the demo scene (seed 0) with bench/synth/prior_ladder.sh so that one
+// candidate after the per-object affine fit loses ~3 dB (medium) and ~5.5 dB (hard) against
+// easy while the raw PSNR stays within ~0.4 dB of the paper's 13.1 (docs/synthetic-data.md).
 PriorSimOptions PriorSimOptions::preset(const std::string& difficulty) {
   PriorSimOptions o;
   if (difficulty == "easy") return o;
   if (difficulty == "medium") {
     o.material_scale_sigma = 0.1f;
     o.material_channel_sigma = 0.08f;
-    o.colour_shading = 0.5f;
+    o.colour_shading = 0.7f;
     o.bleed_px = 1;
-    o.tone_sigma = 0.25f;
-    o.lowfreq_sigma = 0.08f;
+    o.tone_sigma = 0.4f;
+    o.lowfreq_sigma = 0.1f;
     o.gloss_metal_confusion = 0.2f;
     return o;
   }
   if (difficulty == "hard") {
     o.material_scale_sigma = 0.15f;
     o.material_channel_sigma = 0.12f;
-    o.colour_shading = 1.0f;
-    o.bleed_px = 2;
-    o.tone_sigma = 0.4f;
-    o.lowfreq_sigma = 0.15f;
+    o.colour_shading = 1.5f;
+    o.bleed_px = 3;
+    o.tone_sigma = 0.5f;
+    o.lowfreq_sigma = 0.25f;
     o.gloss_metal_confusion = 0.4f;
+    // The affine-absorbable gains give way to the errors above, so the raw PSNR stays ~13 dB.
+    o.scale_sigma = 0.2f;
+    o.view_scale_sigma = 0.3f;
     return o;
   }
   throw std::invalid_argument("prior difficulty '" + difficulty + "': expected easy, medium or hard");

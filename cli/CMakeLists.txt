@@ -4,3 +4,10 @@ add_executable(iif ${IIF_CLI_SOURCES})
 target_link_libraries(iif PRIVATE iif::nodes_whole TBB::tbb iif_warnings)
 set_target_properties(iif PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS iif RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
+
+if(IIF_BUILD_TESTS)
+  add_test(NAME cli.scene_priors_under_train
+    COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/scene_priors_under_test
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_priors_under_test.cmake)
+  set_tests_properties(cli.scene_priors_under_train PROPERTIES LABELS cli TIMEOUT 120)
+endif()

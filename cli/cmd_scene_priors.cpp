@@ -1,4 +1,4 @@
-// `iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults] [--set N=V]...`:
+// `iif scene priors --scene DIR --version NAME [--under REL] [--K N] [--seed S] [--ideal | --per-sample-defaults] [--set N=V]...`:
 // writes a new simulated prior version into an EXISTING synthetic scene from its ground-truth
 // maps and HDR images (synth::write_scene_priors), so trying another simulator setting needs no
 // re-rendering. Reached through `iif scene priors ...` (cmd_scene.cpp forwards to it).
@@ -12,9 +12,10 @@
 namespace iif::cli {
 
 const char* const kScenePriorsUsage =
-    "usage: iif scene priors --scene DIR --version NAME [--K N] [--seed S] [--ideal | --per-sample-defaults]\n"
-    "                        [--set NAME=VALUE]...\n\n"
+    "usage: iif scene priors --scene DIR --version NAME [--under REL] [--K N] [--seed S]\n"
+    "                        [--ideal | --per-sample-defaults] [--set NAME=VALUE]...\n\n"
     "Writes simulated single-view priors as DIR/1_single_view_prediction/NAME/{albedo,roughness,metallic}/\n"
+    "(--under train: DIR/train/1_single_view_prediction/NAME/, where the published IIF pipeline writes them)\n"
     "from the scene's ground truth (train/BaseCol, Roughness, Metallic, IndexMA, Emit) and HDR images,\n"
     "without re-rendering, plus NAME/prior_options.json (the options and calibration PSNRs). Starts from\n"
     "the simulator defaults (--ideal: every effect off, the quantised ground truth; --per-sample-defaults:\n"
@@ -25,7 +26,7 @@ const char* const kScenePriorsUsage =
     "graph with --set candidates.version=NAME. See docs/synthetic-data.md.\n";
 
 int scene_priors_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--ideal", "--per-sample-defaults", "--quiet"}, {"--scene", "--version", "--K", "--seed", "--set"});
+  auto p = parse_args(argv, {"--ideal", "--per-sample-defaults", "--quiet"}, {"--scene", "--version", "--under", "--K", "--seed", "--set"});
   if (!p.positionals.empty()) throw UsageError("unexpected argument '" + p.positionals[0] + "'");
   auto scene = p.value("--scene");
   auto version = p.value("--version");
@@ -69,12 +70,22 @@ int scene_priors_main(const std::vector<std::string>& argv) {
     }
   }
   const bool quiet = p.has("--quiet");
-  synth::ScenePriorsReport r = synth::write_scene_priors(*scene, *version, o, [&](double f, const std::string& m) {
-    if (!quiet) std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * f, m.c_str());
-  });
+  const std::string under = p.value("--under").value_or("");
+  synth::ScenePriorsReport r;
+  try {
+    r = synth::write_scene_priors(
+        *scene, *version, o,
+        [&](double f, const std::string& m) {
+          if (!quiet) std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * f, m.c_str());
+        },
+        under);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--under / --version: ") + e.what());
+  }
+  const std::string where = under.empty() ? *scene : (std::filesystem::path(*scene) / under).string();
   std::printf("priors %s/1_single_view_prediction/%s: %d views x K = %d; candidate 0 albedo PSNR %.2f dB raw, "
               "%.2f dB after a per-object affine fit (mean over candidates raw %.2f dB)\n",
-              scene->c_str(), version->c_str(), r.views, r.K, r.candidate0_psnr, r.candidate0_affine_psnr,
+              where.c_str(), version->c_str(), r.views, r.K, r.candidate0_psnr, r.candidate0_affine_psnr,
               r.candidate_mean_psnr);
   return kExitOk;
 }

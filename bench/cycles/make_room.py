@@ -227,14 +227,15 @@ def build_objects(scene, spec):
             emitting_triangles += hit
         if em and emitting_triangles == 0:
             raise ValueError("%s: emit faces %s match none of its parts" % (name, sorted(faces)))
-        out.append((name, verts, tris, em, emitting_triangles))
+        out.append((name, verts, tris, em, emitting_triangles, [i for i, p in enumerate(parts)
+                                                                if "all" in faces or p in faces], m))
     return out
 
 
 def write_obj(path, objects):
     lines = ["# iif Cycles benchmark room: one `o` group per object; object id = group order"]
     base = 1
-    for name, verts, tris, _e, _n in objects:
+    for name, verts, tris, *_rest in objects:
         lines.append("o " + name)
         lines += ["v %.6f %.6f %.6f" % tuple(v) for v in verts]
         lines += ["f %d %d %d" % (t[0] + base, t[1] + base, t[2] + base) for t in tris]
@@ -309,6 +310,18 @@ def main():
     }
     with open(os.path.join(a.out, "raw", "render.json"), "w") as f:
         json.dump(meta, f, indent=1)
+    # Constant materials and the emitting triangles (global OBJ order), for our own renderer.
+    def constant(m):
+        ok = isinstance(m["base"], list) and all(isinstance(m[k], (int, float)) for k in ("roughness", "metallic"))
+        return {"base": m["base"], "roughness": m["roughness"], "metallic": m["metallic"],
+                "specular": m.get("specular", 0.5)} if ok else None
+    first, emitters = 0, []
+    for o in objects:
+        if o[3]:
+            emitters.append({"object": o[0], "radiance": o[3]["radiance"], "triangles": [first + i for i in o[5]]})
+        first += len(o[2])
+    with open(os.path.join(a.out, "raw", "materials.json"), "w") as f:
+        json.dump({"objects": [constant(o[6]) for o in objects], "emitters": emitters, "triangles": first}, f, indent=1)
 
 
 main()

@@ -70,13 +70,17 @@ def emit(faces, radiance):
     return {"faces": list(faces), "radiance": list(radiance)}
 
 
-RENDER_FULL = {"width": 160, "height": 120, "fov_x_deg": 65.0, "spp": 256, "max_bounces": 12, "views": 24}
+# flat_materials = 1 replaces every texture by the mean of its two colours / values: the variant
+# our own path tracer can render from raw/materials.json (bench/render/cycles_room_render.cpp).
+RENDER_FULL = {"width": 160, "height": 120, "fov_x_deg": 65.0, "spp": 256, "max_bounces": 12, "views": 24,
+               "flat_materials": 0}
 
 
 def tiny():
     return {
         "size": [3.0, 2.6, 2.4],
-        "render": {"width": 64, "height": 48, "fov_x_deg": 70.0, "spp": 16, "max_bounces": 4, "views": 6},
+        "render": {"width": 64, "height": 48, "fov_x_deg": 70.0, "spp": 16, "max_bounces": 4, "views": 6,
+                   "flat_materials": 0},
         "shell": {
             "floor": mat(tex("checker", 4.0, [0.75, 0.7, 0.6], [0.2, 0.22, 0.25]), 0.6),
             "ceiling": mat([0.8, 0.8, 0.78], 0.9),
@@ -336,6 +340,16 @@ def place_cameras(room, seed_text):
     return cams
 
 
+def flatten(m):
+    """The material with every texture replaced by the mean of its two colours / values."""
+    def const(x):
+        if isinstance(x, dict):
+            a, b = x["a"], x["b"]
+            return [0.5 * (p + q) for p, q in zip(a, b)] if isinstance(a, list) else 0.5 * (a + b)
+        return x
+    return {k: const(v) for k, v in m.items()}
+
+
 def resolve(name, overrides=None):
     """The full spec of room `name` (render overrides: width, height, spp, views, max_bounces)."""
     if name not in ROOMS:
@@ -345,6 +359,10 @@ def resolve(name, overrides=None):
         if k not in room["render"]:
             raise KeyError("unknown render setting '%s' (settings: %s)" % (k, ", ".join(room["render"])))
         room["render"][k] = type(room["render"][k])(v)
+    if room["render"]["flat_materials"]:
+        room["shell"] = {k: flatten(m) for k, m in room["shell"].items()}
+        for o in room["objects"]:
+            o["material"] = flatten(o["material"])
     room["name"] = name
     room["split"] = SPLIT[name]
     object_table(room)  # checks the names

@@ -130,7 +130,12 @@ nlohmann::json prior_options_json(const PriorSimOptions& options) {
 
 ScenePriorsReport write_scene_priors(const fs::path& scene_dir, const std::string& version,
                                      const PriorSimOptions& options,
-                                     const std::function<void(double, const std::string&)>& progress) {
+                                     const std::function<void(double, const std::string&)>& progress,
+                                     const std::string& under) {
+  const fs::path under_path(under);
+  bool under_ok = !under_path.is_absolute();
+  for (const fs::path& part : under_path) under_ok = under_ok && part != "..";
+  if (!under_ok) throw std::invalid_argument("prior folder '" + under + "': expected a relative folder inside the scene");
   if (version.empty() || version == "." || version == ".." || version.find('/') != std::string::npos ||
       version.find('\\') != std::string::npos)
     throw std::invalid_argument("prior version '" + version + "': expected a plain folder name");
@@ -139,7 +144,8 @@ ScenePriorsReport write_scene_priors(const fs::path& scene_dir, const std::strin
   int views = 0;
   while (has_view_truth(scene_dir, views)) ++views;
   FolderSink sink(scene_dir);
-  const std::string root = "1_single_view_prediction/" + version + "/";
+  std::string root = "1_single_view_prediction/" + version + "/";
+  if (!under_path.empty()) root = (under_path / root).generic_string();
   ScenePriorsReport rep;
   rep.views = views;
   rep.K = options.K;

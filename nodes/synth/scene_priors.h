@@ -66,9 +66,13 @@ nlohmann::json prior_options_json(const PriorSimOptions& options);
 
 // Writes prior version `version` into the existing scene `scene_dir` (every view that has
 // ground truth), plus 1_single_view_prediction/<version>/prior_options.json (the options and
-// the calibration scores). Existing files of that version are overwritten.
+// the calibration scores). Existing files of that version are overwritten. `under`: a relative
+// folder of the scene to write 1_single_view_prediction/ into instead of the scene's root;
+// "train" gives the published IIF pipeline's layout, <scene>/train/1_single_view_prediction/
+// (absolute paths and `..` are refused: the candidates stay inside the scene).
 ScenePriorsReport write_scene_priors(const std::filesystem::path& scene_dir, const std::string& version,
                                      const PriorSimOptions& options,
-                                     const std::function<void(double, const std::string&)>& progress = {});
+                                     const std::function<void(double, const std::string&)>& progress = {},
+                                     const std::string& under = {});
 
 }  // namespace iif::synth

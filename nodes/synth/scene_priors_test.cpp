@@ -78,6 +78,27 @@ TEST_F(TinySceneForPriors, IdealVersionIsTheQuantisedGroundTruth) {
   EXPECT_FALSE(fs::exists(png("ideal", "albedo", 0, 2)));
 }
 
+TEST_F(TinySceneForPriors, UnderTrainWritesThePublishedLayoutWithTheSameCandidates) {
+  PriorSimOptions o;
+  o.K = 2;
+  write_scene_priors(dir_, "top", o);
+  ScenePriorsReport r = write_scene_priors(dir_, "nested", o, {}, "train");
+  EXPECT_EQ(r.K, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "1_single_view_prediction/nested"));
+  EXPECT_TRUE(fs::exists(dir_ / "train/1_single_view_prediction/nested/prior_options.json"));
+  for (const char* g : {"albedo", "roughness", "metallic"})
+    for (int k = 0; k < 2; ++k) {
+      fs::path nested = dir_ / "train" / png("nested", g, 0, k).lexically_relative(dir_);
+      ASSERT_TRUE(fs::exists(nested)) << nested;
+      // only the folder differs: the same options and seed give byte-identical candidates
+      EXPECT_EQ(read_image_u8(nested).data, read_image_u8(png("top", g, 0, k)).data);
+    }
+  EXPECT_FALSE(fs::exists(dir_ / "train/1_single_view_prediction/nested/albedo/000_0001_002.png"));
+  EXPECT_THROW(write_scene_priors(dir_, "x", o, {}, "../outside"), std::invalid_argument);
+  EXPECT_THROW(write_scene_priors(dir_, "x", o, {}, "/tmp/abs"), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir_.parent_path() / "outside"));
+}
+
 TEST_F(TinySceneForPriors, RejectsBadVersionNamesAndScenesWithoutGroundTruth) {
   EXPECT_THROW(write_scene_priors(dir_, "../escape", PriorSimOptions()), std::invalid_argument);
   EXPECT_THROW(write_scene_priors(dir_, "", PriorSimOptions()), std::invalid_argument);

@@ -1,0 +1,30 @@
+# `iif scene priors --under train` writes the candidates where the published IIF pipeline does
+# (<scene>/train/1_single_view_prediction/<version>/), nothing at the scene's root, and refuses
+# a folder outside the scene. Run by ctest (cli.scene_priors_under_train) with -DIIF=... -DWORK=...
+file(REMOVE_RECURSE ${WORK})
+execute_process(COMMAND ${IIF} scene make --preset tiny --out ${WORK} --no-priors RESULT_VARIABLE rc OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "iif scene make failed (${rc})")
+endif()
+execute_process(COMMAND ${IIF} scene priors --scene ${WORK} --version v --under train --K 2 --quiet
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "iif scene priors --under train failed (${rc}): ${out}")
+endif()
+foreach(f albedo/000_0001_000.png albedo/003_0001_001.png roughness/000_0001_001.png metallic/002_0001_000.png prior_options.json)
+  if(NOT EXISTS ${WORK}/train/1_single_view_prediction/v/${f})
+    message(FATAL_ERROR "missing ${WORK}/train/1_single_view_prediction/v/${f}")
+  endif()
+endforeach()
+if(EXISTS ${WORK}/train/1_single_view_prediction/v/albedo/000_0001_002.png OR EXISTS ${WORK}/1_single_view_prediction/v)
+  message(FATAL_ERROR "--K 2 --under train wrote more than asked, or at the scene's root")
+endif()
+if(NOT out MATCHES "train/1_single_view_prediction/v: 4 views x K = 2")
+  message(FATAL_ERROR "unexpected summary line: ${out}")
+endif()
+execute_process(COMMAND ${IIF} scene priors --scene ${WORK} --version w --under ../outside --K 1 --quiet
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "relative folder inside the scene")
+  message(FATAL_ERROR "--under ../outside was accepted (${rc}): ${err}")
+endif()
+file(REMOVE_RECURSE ${WORK})

@@ -4,7 +4,8 @@
    candidates (K = 16 per view under train/1_single_view_prediction/simulated/) when written.
 2. Our loader: `iif run bench/cycles/load_check.json --set scene=DIR` loads the scene with
    scene.load_fipt (defaults, as graphs/fusion.json does) and the candidates with
-   fusion.import_candidates; the views and objects it reports must equal the room's.
+   fusion.import_candidates; the views and objects it reports must equal the room's, and the
+   candidate bytes views x 16 x W x H x 5 (albedo RGB, roughness, metallic).
 3. Ground truth: albedo, roughness, metallic in [0, 1]; IndexMA integral, within the OBJ's `o`
    groups, equal to object_ids.txt; every emitter is in Emit in some view, except one the room
    marks `expect: hidden` (then in none), and one marked `expect: grazing` is seen only at angles
@@ -177,8 +178,14 @@ def check_loader(d, iif, rep, log):
     if views != rep["views"] or objects != rep["objects"]:
         raise Failure("our loader read %s views / %s objects, the room has %d / %d" % (views, objects, rep["views"],
                                                                                     rep["objects"]))
-    log("  loader ok: scene.load_fipt read %d views, %d objects; %s candidate views" % (
-        views, objects, m.get("candidates.views", "?")))
+    # K = 16 candidates per view, albedo RGB + roughness + metallic, one byte each
+    expected = rep["views"] * 16 * rep["width"] * rep["height"] * 5
+    if m.get("candidates.bytes") != expected:
+        raise Failure("fusion.import_candidates read %s candidate bytes, expected %d" % (m.get("candidates.bytes"), expected))
+    for w in report.get("warnings", []):
+        log("  loader warning: %s" % w)
+    log("  loader ok: scene.load_fipt read %d views, %d objects, %d triangles; K = 16 candidates per view" % (
+        views, objects, m.get("scene.triangles", -1)))
     return m
 
 

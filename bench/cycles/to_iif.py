@@ -141,7 +141,8 @@ def convert(room_dir):
         # an emitting pixel's centre may fall just off the emitter (the pass is a footprint average):
         # a pixel whose centre is a non-emitter and whose emission is large would be a wrong id
         max_le = max((max(e["radiance"]) for e in emitter_ids.values()), default=0.0)
-        stray = emitting & ~np.isin(ids, list(emitter_ids)) & (emission.max(axis=-1) > 0.5 * max_le)
+        # (0.9: the footprint coverage of an edge pixel is a Monte-Carlo estimate and may pass 1/2)
+        stray = emitting & ~np.isin(ids, list(emitter_ids)) & (emission.max(axis=-1) > 0.9 * max_le)
         if np.any(stray):
             raise CheckError("%s: %d pixels emit at full strength on non-emitter objects" % (where, int(stray.sum())))
         on_emitter[0] += int(emitting.sum())

@@ -5,6 +5,8 @@
 // per-node time table.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -91,6 +93,40 @@ Image display(const Image& im) {
   return o;
 }
 
+// How well the final lighting pass (node `lighting`, ipt.lighting) explains the images: its
+// per-object relative residual (metrics lighting.residual.<object>), the objects above its
+// unexplained_threshold flagged, and the emitters it placed on never-observed surfaces.
+void write_lighting_section(std::ostringstream& h, const RunResult& result) {
+  const std::string residual = "lighting.residual.", power = "lighting.unobserved_power.";
+  auto metric = [&](const std::string& k, double fallback) {
+    auto it = result.metrics.find(k);
+    return it == result.metrics.end() ? fallback : it->second;
+  };
+  std::vector<std::pair<double, std::string>> rows;
+  for (const auto& [name, value] : result.metrics)
+    if (name.rfind(residual, 0) == 0) rows.emplace_back(value, name.substr(residual.size()));
+  if (rows.empty()) return;
+  std::sort(rows.rbegin(), rows.rend());
+  const double threshold = metric("lighting.unexplained_threshold", 0.3);
+  h << "<h2>Lighting: how well it explains the images</h2><p>Per object, the relative residual "
+       "sqrt(&Sigma;(rendered - observed)<sup>2</sup> / &Sigma;observed<sup>2</sup>) of the training pixels "
+       "re-rendered under the solved lighting with the fused materials (one bounce + surface light field, "
+       "the lighting solve's own model; LDR values after the camera response). All pixels: "
+    << metric("lighting.residual", NAN) << ". Objects above " << threshold
+    << " are <b>unexplained</b>: their light (or material) is not what the solve found. Emitters placed on "
+       "surfaces no view observes: "
+    << metric("lighting.unobserved_kept", 0) << " (total power " << metric("lighting.unobserved_power", 0)
+    << ", as 2&pi; &middot; radiance &middot; area).</p>\n<table><tr><th>object</th><th>relative residual</th><th></th><th>unobserved emitter power</th></tr>\n";
+  for (const auto& [value, object] : rows) {
+    h << "<tr><td>" << html_escape(object) << "</td><td>" << value << "</td><td>"
+      << (value > threshold ? "<b>unexplained</b>" : "") << "</td><td>";
+    auto it = result.metrics.find(power + object);
+    if (it != result.metrics.end()) h << it->second;
+    h << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
 void write_report_html(const fs::path& out, const fs::path& scene_dir, const RunResult& result) {
   fs::create_directories(out / "report");
   auto fused = result.outputs.count("fused_maps_data")
@@ -175,6 +211,7 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
             "doubled, a warm point light added.");
   image_row("Evaluation side by side", "compare", "input | raw candidate | ours | ground truth | error.");
 
+  write_lighting_section(h, result);
   h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
   for (const auto& [name, value] : result.metrics) h << "<tr><td>" << html_escape(name) << "</td><td>" << value << "</td></tr>\n";
   h << "</table>\n<h2>Time per node</h2><table><tr><th>node</th><th>type</th><th>status</th><th>seconds "

@@ -9,6 +9,7 @@ add_library(iif_ipt STATIC
   training_pixels.cpp
   emitter_geometry.cpp
   emitter_detection.cpp
+  emitter_columns.cpp
   emitter_reflection.cpp
   nnls.cpp
   lighting_solve.cpp
@@ -40,4 +41,6 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
+  iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

@@ -26,6 +26,8 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
           rad[3 * s.prim + c] += r[c];
         }
         o.count[s.prim]++;
+        o.pixels++;
+        o.saturated += scene.ldr && max_component(p) >= kSaturatedPixel;
       }
   }
   o.mean_pixel.assign(T, Vec3f(0));

@@ -24,7 +24,13 @@ struct TriangleObservations {
   std::vector<Vec3f> mean_pixel;     // mean image value (LDR bytes / 255, or HDR)
   std::vector<Vec3f> mean_radiance;  // mean linear radiance (inverse CRF / exposure for LDR)
   std::vector<uint32_t> count;
+  // Over every valid pixel of every view: how many, and how many LDR pixels have a channel at or
+  // above kSaturatedPixel (0 for HDR input). Most of them saturated means the exposure is lost:
+  // emission cannot be told from lit surfaces (the lighting node warns).
+  uint64_t pixels = 0, saturated = 0;
 };
+
+constexpr float kSaturatedPixel = 0.99f;
 
 TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf);
 

@@ -3,8 +3,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "core/rng.h"
 #include "ipt/nnls.h"
@@ -173,8 +175,75 @@ std::vector<double> emitter_signal(const TransportMatrix& T) {
   return s;
 }
 
+TransportMatrix merge_columns(const TransportMatrix& T, const std::vector<uint32_t>& column_of,
+                              const std::vector<int32_t>& column_object) {
+  if (column_of.size() != T.emitters) throw std::invalid_argument("merge_columns: one target column per emitter");
+  for (uint32_t c : column_of)
+    if (c >= column_object.size()) throw std::invalid_argument("merge_columns: target column out of range");
+  TransportMatrix M;
+  M.emitters = column_object.size();
+  M.emitter_object = column_object;
+  M.indirect = T.indirect;
+  std::vector<std::pair<uint32_t, Vec3f>> row;
+  for (size_t p = 0; p < T.rows(); ++p) {
+    row.clear();
+    for (uint64_t k = T.row_ptr[p]; k < T.row_ptr[p + 1]; ++k) row.emplace_back(column_of[T.col[k]], T.val[k]);
+    std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t i = 0; i < row.size(); ++i) {
+      if (i > 0 && row[i].first == row[i - 1].first) {
+        M.val.back() += row[i].second;
+        continue;
+      }
+      M.col.push_back(row[i].first);
+      M.val.push_back(row[i].second);
+    }
+    M.row_ptr.push_back(M.col.size());
+  }
+  return M;
+}
+
+std::vector<double> relative_residual_by_object(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                                const std::vector<Vec3f>& le, const LightingOptions& o,
+                                                const std::vector<int32_t>& object_of_point, size_t objects) {
+  std::vector<double> err(objects, 0.0), energy(objects, 0.0);
+  std::vector<uint8_t> seen(objects, 0);
+  for (size_t p = 0; p < T.rows() && p < object_of_point.size(); ++p) {
+    const int32_t obj = object_of_point[p];
+    if (obj < 0 || size_t(obj) >= objects) continue;
+    Vec3f L = T.radiance(p, le);
+    for (int c = 0; c < 3; ++c) {
+      double pred, y;
+      if (o.ldr) {
+        pred = std::min(o.crf.apply(c, points[p].exposure * std::max(L[c], 0.0f)), o.clamp);
+        y = std::clamp(points[p].observed[c], 0.0f, o.clamp);
+      } else {
+        pred = L[c];
+        y = points[p].observed[c];
+      }
+      err[size_t(obj)] += (pred - y) * (pred - y);
+      energy[size_t(obj)] += y * y;
+    }
+    seen[size_t(obj)] = 1;
+  }
+  std::vector<double> rel(objects, -1.0);
+  for (size_t g = 0; g < objects; ++g)
+    if (seen[g]) rel[g] = energy[g] > 0 ? std::sqrt(err[g] / energy[g]) : (err[g] > 0 ? 1.0 : 0.0);
+  return rel;
+}
+
 std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
-                                const LightingOptions& o, const std::vector<uint8_t>& active) {
+                                const LightingOptions& o, const std::vector<uint8_t>& active, SolveStats* stats) {
+  SolveStats local;
+  SolveStats& st = stats ? *stats : local;
+  st = SolveStats{};
+  const auto start = std::chrono::steady_clock::now();
+  auto remaining = [&]() -> double {
+    if (o.max_seconds <= 0) return 0;  // no limit
+    double left = o.max_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return std::max(left, 1e-6);  // at least one sweep: the result is always a solution of some pass
+  };
+  const bool penalise = o.sparsity > 0 && o.penalised.size() == T.emitters;
+  const double kappa = std::sqrt(std::max(o.sparsity, 0.0));
   const int E = int(T.emitters);
   std::vector<Vec3f> le(E, Vec3f(0));
   // Compact index over active emitters.
@@ -195,7 +264,9 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
     std::vector<double> pred(T.rows(), -1.0);  // radiance predicted by the previous pass (-1: none yet)
     std::vector<double> x;
     for (int pass = 0; pass < kClampPasses; ++pass) {
+      if (pass > 0 && st.timed_out) break;  // keep the last pass's solution
       std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
+      double data_energy = 0;  // sum w (y - indirect)^2 over the rows in the system
       for (size_t p = 0; p < T.rows(); ++p) {
         float obs = channel(points[p].observed, c);
         double y, w;
@@ -214,6 +285,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           w = 1;
         }
         double r = y - channel(T.indirect[p], c);
+        data_energy += w * r * r;
         for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i) {
           int a = idx[T.col[i]];
           if (a < 0) continue;
@@ -228,10 +300,21 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       double diag = 0;
       for (int i = 0; i < n; ++i) diag += A[size_t(i) * n + i];
       diag /= n;
+      if (penalise)  // the sparsity prior, at the data's own A_gg (before the ridge)
+        for (int e = 0; e < E; ++e)
+          if (idx[e] >= 0 && o.penalised[size_t(e)]) {
+            const int g = idx[e];
+            b[g] -= kappa * std::sqrt(std::max(A[size_t(g) * n + g], 0.0) * data_energy);
+          }
       for (int i = 0; i < n; ++i)
         if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
       add_group_smoothing(A, n, idx, T.emitter_object, o.group_smoothing, diag);
-      x = nnls_normal_equations(A, b, n, 20000, 1e-9).x;
+      NnlsResult nr = nnls_normal_equations(A, b, n, o.max_sweeps, 1e-9, remaining());
+      x = std::move(nr.x);
+      st.nnls_calls++;
+      st.sweeps += nr.sweeps;
+      st.converged = st.converged && nr.converged;
+      st.timed_out = st.timed_out || nr.timed_out;
       if (!o.ldr) break;
       // Update the predictions (weights) and the active set: a clamped pixel binds while its
       // prediction is below the clamp.
@@ -257,6 +340,40 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
     }
     for (int e = 0; e < E; ++e)
       if (idx[e] >= 0) le[e][c] = float(x[size_t(idx[e])]);
+  }
+  return le;
+}
+
+std::vector<Vec3f> solve_linear_relaxed(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                        const LightingOptions& o, std::vector<uint8_t>& active, size_t* switched_off,
+                                        SolveStats* stats) {
+  SolveStats first, second;
+  auto le = solve_linear(T, points, o, active, &first);
+  size_t off = 0;
+  bool any_left = false;
+  if (o.sparsity > 0 && o.penalised.size() == T.emitters) {
+    for (size_t e = 0; e < T.emitters; ++e) {
+      if (!active[e] || !o.penalised[e]) continue;
+      if (max_component(le[e]) > 0) {
+        any_left = true;
+      } else {
+        active[e] = 0;
+        ++off;
+      }
+    }
+  }
+  if (any_left) {
+    LightingOptions plain = o;
+    plain.sparsity = 0;
+    le = solve_linear(T, points, plain, active, &second);
+  }
+  if (switched_off) *switched_off = off;
+  if (stats) {
+    *stats = first;
+    stats->converged = first.converged && second.converged;
+    stats->timed_out = first.timed_out || second.timed_out;
+    stats->nnls_calls += second.nnls_calls;
+    stats->sweeps += second.sweeps;
   }
   return le;
 }

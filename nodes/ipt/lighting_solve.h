@@ -65,6 +65,27 @@ struct LightingOptions {
   double group_smoothing = 0;
   int iterations = 300;     // iterative method
   double learning_rate = 0.05;  // Adam, relative to the scale of the initial emission
+  // Sparsity prior (linear method) on the columns flagged in `penalised` (one flag per column;
+  // empty = none): the never-observed surfaces of ipt/emitter_columns.h. The objective gains
+  // kappa * sqrt(A_gg * E) * x_g per channel, where A_gg is the column's weighted squared transport
+  // and E the weighted energy of the data left after the indirect light (sum w (y - indirect)^2):
+  // at the optimum a penalised column stays at 0 unless emitting from it alone would lower the
+  // weighted squared residual by more than kappa^2 of E (its KKT condition, normalised). kappa =
+  // sqrt(sparsity). Scale-free: it does not depend on exposure, units or pixel count.
+  std::vector<uint8_t> penalised;
+  double sparsity = 0;
+  // Bounds of each NNLS (ipt/nnls.h): sweeps, and wall-clock seconds for the whole solve_linear
+  // call (0 = no limit), shared by its channels and active-set passes.
+  int max_sweeps = 20000;
+  double max_seconds = 0;
+};
+
+// What solve_linear did: whether every NNLS reached its tolerance, and whether the time ran out.
+struct SolveStats {
+  bool converged = true;
+  bool timed_out = false;
+  int nnls_calls = 0;
+  long sweeps = 0;
 };
 
 // The published loss (LDR) or the radiance MSE (HDR), mean over pixels and channels.
@@ -72,12 +93,36 @@ double lighting_loss(const TransportMatrix& T, const std::vector<ShadingPoint>& 
                      const LightingOptions& o);
 // active: one flag per emitter; inactive emitters stay at 0.
 std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
-                                const LightingOptions& o, const std::vector<uint8_t>& active);
+                                const LightingOptions& o, const std::vector<uint8_t>& active,
+                                SolveStats* stats = nullptr);
 std::vector<Vec3f> solve_iterative(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
                                    const LightingOptions& o, const std::vector<uint8_t>& active,
                                    std::vector<Vec3f> init, std::vector<double>* loss_curve = nullptr);
 
+// The linear solve with the sparsity prior, then relaxed (the relaxed lasso): the penalised
+// columns the prior kept at 0 are switched off in `active` (their count returned), and the rest
+// are solved again without the prior, so an emitter the prior let through gets the emission the
+// data asks for rather than a shrunken one. Without penalised columns: solve_linear.
+std::vector<Vec3f> solve_linear_relaxed(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                        const LightingOptions& o, std::vector<uint8_t>& active,
+                                        size_t* switched_off = nullptr, SolveStats* stats = nullptr);
+
 // Per emitter, the summed squared transport (0 = no pixel constrains it: "no signal").
 std::vector<double> emitter_signal(const TransportMatrix& T);
+
+// T with its columns merged: column e of T adds into column column_of[e] of the result (several
+// triangles sharing one unknown emission: an object's never-observed surface, or every detected
+// triangle of an object when detection flags most of the scene). emitter_object of the result:
+// column_object (one per new column).
+TransportMatrix merge_columns(const TransportMatrix& T, const std::vector<uint32_t>& column_of,
+                              const std::vector<int32_t>& column_object);
+
+// How well the solved lighting explains the training pixels, per object: sqrt(sum d^2 / sum y^2)
+// over the pixels on the object's triangles and the channels, with d and y in the loss's space
+// (LDR: clamped CRF(prediction) - clamped pixel; HDR: radiance). object_of_point: the object of
+// each shading point (-1: skipped). Index: object id; objects without pixels get -1.
+std::vector<double> relative_residual_by_object(const TransportMatrix& T, const std::vector<ShadingPoint>& points,
+                                                const std::vector<Vec3f>& le, const LightingOptions& o,
+                                                const std::vector<int32_t>& object_of_point, size_t objects);
 
 }  // namespace iif::ipt

@@ -198,3 +198,48 @@ TEST(LightingSolve, GroupSmoothingShrinksTheSpreadNotTheMean) {
   EXPECT_NEAR(mean_tied, 2.5, 0.1 * 2.5);
   EXPECT_NEAR(mean_tied, mean_free, 0.05 * mean_free);
 }
+
+// The sparsity prior against its closed form. One penalised column t, HDR data y: the penalised
+// minimiser of sum (y - t x)^2 / 2 + kappa sqrt(A E) x is x = max(0, (b - kappa sqrt(A E)) / A),
+// A = t.t, b = t.y, E = y.y; the relaxed solve then returns the plain least-squares b / A when x >
+// 0 and switches the column off when x = 0 (here: when the column explains less than kappa^2 of E).
+TEST(LightingSolve, SparsityPriorMatchesItsClosedFormAndRelaxes) {
+  TransportMatrix T;
+  T.emitters = 1;
+  std::vector<ShadingPoint> pts;
+  Pcg32 rng(9);
+  double A = 0, b = 0, E = 0;
+  for (int p = 0; p < 50; ++p) {
+    float t = 0.2f + rng.uniform();
+    ShadingPoint sp;
+    sp.observed = Vec3f(t * 2.0f + 0.5f * (rng.uniform() - 0.5f));  // the column explains most of y
+    pts.push_back(sp);
+    T.col.push_back(0);
+    T.val.push_back(Vec3f(t));
+    T.row_ptr.push_back(T.col.size());
+    T.indirect.push_back(Vec3f(0));
+    A += double(t) * t;
+    b += double(t) * sp.observed.x;
+    E += double(sp.observed.x) * sp.observed.x;
+  }
+  LightingOptions o;
+  o.ldr = false;
+  o.penalised = {1};
+  o.sparsity = 0.04;
+  const double expected = (b - 0.2 * std::sqrt(A * E)) / (A * (1 + o.ridge));
+  ASSERT_GT(expected, 0);
+  std::vector<uint8_t> active{1};
+  auto x = solve_linear(T, pts, o, active);
+  EXPECT_NEAR(x[0].x, expected, 1e-4 * expected);
+  size_t off = 9;
+  auto relaxed = solve_linear_relaxed(T, pts, o, active, &off);
+  EXPECT_EQ(off, 0u);
+  EXPECT_EQ(active[0], 1);
+  EXPECT_NEAR(relaxed[0].x, b / (A * (1 + o.ridge)), 1e-4 * b / A);
+  // kappa^2 above the fraction of E the column explains (b^2 / (A E)): it stays off.
+  o.sparsity = 1.01 * b * b / (A * E);
+  auto none = solve_linear_relaxed(T, pts, o, active, &off);
+  EXPECT_EQ(none[0].x, 0.0f);
+  EXPECT_EQ(off, 1u);
+  EXPECT_EQ(active[0], 0);
+}

@@ -1,13 +1,14 @@
 #include "ipt/nnls.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace iif::ipt {
 
 NnlsResult nnls_normal_equations(const std::vector<double>& A, const std::vector<double>& b, int n, int max_sweeps,
-                                 double tolerance) {
+                                 double tolerance, double max_seconds) {
   if (A.size() != size_t(n) * n || b.size() != size_t(n)) throw std::invalid_argument("nnls: size mismatch");
   NnlsResult r;
   r.x.assign(n, 0.0);
@@ -15,7 +16,13 @@ NnlsResult nnls_normal_equations(const std::vector<double>& A, const std::vector
   for (int i = 0; i < n; ++i) grad[i] = -b[i];
   double scale = 0;
   for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(A[size_t(i) * n + i]));
+  const auto start = std::chrono::steady_clock::now();
   for (r.sweeps = 0; r.sweeps < max_sweeps; ++r.sweeps) {
+    if (max_seconds > 0 && r.sweeps > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > max_seconds) {
+      r.timed_out = true;
+      break;
+    }
     double max_step = 0, max_x = 0;
     for (int i = 0; i < n; ++i) {
       double aii = A[size_t(i) * n + i];
@@ -32,6 +39,7 @@ NnlsResult nnls_normal_equations(const std::vector<double>& A, const std::vector
     r.max_step = max_step;
     if (max_step <= tolerance * std::max(max_x, 1e-30)) {
       ++r.sweeps;
+      r.converged = true;
       break;
     }
   }

@@ -77,3 +77,30 @@ TEST(Nnls, ZeroColumnGetsZero) {
   EXPECT_NEAR(r.x[0], 2.0, 1e-12);
   EXPECT_EQ(r.x[1], 0.0);
 }
+
+// The bounds: a sweep cap or a time cap ends the solve early, says so, and leaves a feasible
+// iterate no worse than x = 0; without them the same problem converges.
+TEST(Nnls, SweepAndTimeCapsEndEarlyAndSaySo) {
+  Pcg32 rng(3, 0);
+  const int n = 60, m = 80;
+  std::vector<double> M(m * n), A(n * n, 0), b(n, 0);
+  for (auto& v : M) v = rng.uniform();  // strongly correlated columns: Gauss-Seidel converges slowly
+  for (int r = 0; r < m; ++r)
+    for (int i = 0; i < n; ++i) {
+      b[i] += M[r * n + i];
+      for (int j = 0; j < n; ++j) A[i * n + j] += M[r * n + i] * M[r * n + j];
+    }
+  NnlsResult capped = nnls_normal_equations(A, b, n, 2, 1e-12);
+  EXPECT_FALSE(capped.converged);
+  EXPECT_FALSE(capped.timed_out);
+  EXPECT_EQ(capped.sweeps, 2);
+  for (double v : capped.x) EXPECT_GE(v, 0.0);
+  EXPECT_LT(objective(A, b, capped.x, n), 0.0);
+  NnlsResult timed = nnls_normal_equations(A, b, n, 1000000, 1e-12, 1e-9);
+  EXPECT_TRUE(timed.timed_out);
+  EXPECT_FALSE(timed.converged);
+  EXPECT_EQ(timed.sweeps, 1);  // the first sweep always runs
+  NnlsResult full = nnls_normal_equations(A, b, n, 1000000, 1e-9);
+  EXPECT_TRUE(full.converged);
+  EXPECT_LE(objective(A, b, full.x, n), objective(A, b, capped.x, n));
+}

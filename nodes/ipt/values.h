@@ -13,23 +13,37 @@
 
 namespace iif::ipt {
 
+// An emitter the lighting solve placed on surfaces no view observes (ipt/emitter_columns.h): one
+// piece of an object's never-observed triangles with one RGB radiance. Its triangles are in
+// EmitterSet::emitters like every other emitter; this is the report of what was inferred unseen.
+struct UnobservedEmitter {
+  int32_t object = -1;
+  uint32_t triangles = 0;  // how many
+  float area = 0;          // m^2 (scene units squared)
+  Vec3f radiance;          // W / (m^2 sr), both sides
+  Vec3f power() const { return radiance * (2.0f * 3.14159265f * area); }  // Lambertian, both sides
+};
+
 class EmitterSet final : public TypedValue<EmitterSet> {
  public:
   static constexpr const char* kTypeName = "EmitterSet";
-  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr uint32_t kTypeVersion = 2;  // v2: unobserved
   static constexpr const char* kTypeDoc = "emitting triangles with constant double-sided RGB radiance";
   Emitters emitters;                  // what the path tracer takes
   std::vector<uint32_t> pruned;       // detected triangles dropped (no signal / < 5% of the strongest)
+  std::vector<UnobservedEmitter> unobserved;  // the emitters among `emitters` that no view sees
   void serialize(Writer& w) const override {
     w.vec(emitters.triangles);
     w.vec(emitters.radiance);
     w.vec(pruned);
+    w.vec(unobserved);
   }
   static std::shared_ptr<const EmitterSet> deserialize(Reader& r) {
     auto e = std::make_shared<EmitterSet>();
     e->emitters.triangles = r.vec<uint32_t>();
     e->emitters.radiance = r.vec<Vec3f>();
     e->pruned = r.vec<uint32_t>();
+    e->unobserved = r.vec<UnobservedEmitter>();
     if (e->emitters.triangles.size() != e->emitters.radiance.size())
       throw FormatError("EmitterSet: triangle and radiance counts differ");
     return e;

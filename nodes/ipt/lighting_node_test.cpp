@@ -1,0 +1,108 @@
+// ipt.lighting as a node on the `tiny` synthetic scene: the stress case of issue 13 (every LDR
+// pixel saturated, which kept the per-triangle solve in nnls_normal_equations for more than
+// 10 min) must end, group its unknowns by object and say that the input is saturated; the
+// per-object residual report is published on the clean scene.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "fusion/material_field.h"
+#include "iif/testing.h"
+#include "ipt/surface_light_field.h"
+#include "ipt/values.h"
+#include "render/gbuffer.h"
+#include "scene/fipt_loader.h"
+#include "synth/dataset.h"
+
+namespace fs = std::filesystem;
+
+namespace iif::ipt {
+namespace {
+
+class GreyField final : public MaterialField {
+ public:
+  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
+    for (size_t i = 0; i < n; ++i) {
+      out[i] = MaterialSample{};
+      out[i].albedo = Vec3f(0.5f);
+      out[i].roughness = 0.8f;
+    }
+  }
+  std::string kind() const override { return "test_grey"; }
+  void serialize(Writer& w) const override { w.str(kind()); }
+};
+
+class TinyScene : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("iif_lighting_node_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    synth::make_scene("tiny", dir_, 0);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static std::map<std::string, ValuePtr> inputs(bool white) {
+    scene::LoadReport report;
+    std::shared_ptr<Scene> scene = scene::load_fipt(dir_, scene::LoadOptions{}, report);
+    if (white)
+      for (auto& v : scene->views) std::fill(v.image.data.begin(), v.image.data.end(), 1.0f);
+    auto g = testing::run_node(testing::builtin_node("render.gbuffer"), {}, {{"scene", scene}});
+    auto gb = g.output_as<GBuffers>("gbuffers");
+    auto slf = testing::run_node(testing::builtin_node("ipt.surface_light_field"), {},
+                                 {{"scene", scene}, {"gbuffers", gb}});
+    return {{"scene", scene}, {"gbuffers", gb}, {"slf", slf.outputs.at("slf")}, {"materials", std::make_shared<GreyField>()}};
+  }
+  static bool logged(const testing::NodeRun& r, const std::string& text) {
+    for (const auto& l : r.log)
+      if (l.find(text) != std::string::npos) return true;
+    return false;
+  }
+  static fs::path dir_;
+};
+fs::path TinyScene::dir_;
+
+const nlohmann::json kSmall = {{"spp", 8}, {"reflection_samples", 8}};
+
+TEST_F(TinyScene, SaturatedInputEndsGroupedAndSaysSo) {
+  auto run = testing::run_node(testing::builtin_node("ipt.lighting"), kSmall, inputs(true));
+  EXPECT_GT(run.metrics.at("saturated_fraction"), 0.99);
+  EXPECT_TRUE(logged(run, "input saturated")) << "no saturation warning";
+  EXPECT_EQ(run.metrics.at("emitters_grouped_by_object"), 1.0);
+  EXPECT_TRUE(logged(run, "one emission unknown per object"));
+  EXPECT_EQ(run.metrics.at("solve_converged"), 1.0);
+  auto em = run.output_as<EmitterSet>("emitters");
+  EXPECT_FALSE(em->emitters.triangles.empty());
+}
+
+// The time cap: with a solve budget of zero seconds left after the first sweep the solve still
+// ends (one sweep per NNLS) and the node warns.
+TEST_F(TinyScene, SolveTimeCapEndsWithAWarning) {
+  nlohmann::json p = kSmall;
+  p["solve_seconds"] = 1e-9;
+  p["max_emitter_unknowns"] = 1 << 24;  // per-triangle unknowns: what stalled before
+  auto in = inputs(true);
+  auto run = testing::run_node(testing::builtin_node("ipt.lighting"), p, in);
+  EXPECT_TRUE(logged(run, "time cap")) << "no time-cap warning";
+  EXPECT_EQ(run.metrics.at("solve_converged"), 0.0);
+}
+
+TEST_F(TinyScene, CleanInputReportsResidualsPerObject) {
+  auto run = testing::run_node(testing::builtin_node("ipt.lighting"), kSmall, inputs(false));
+  EXPECT_LT(run.metrics.at("saturated_fraction"), 0.5);
+  EXPECT_FALSE(logged(run, "input saturated"));
+  EXPECT_EQ(run.metrics.at("emitters_grouped_by_object"), 0.0);
+  ASSERT_TRUE(run.metrics.count("residual"));
+  size_t objects = 0;
+  for (const auto& [name, v] : run.metrics)
+    if (name.rfind("residual.", 0) == 0) {
+      ++objects;
+      EXPECT_GE(v, 0.0) << name;
+    }
+  EXPECT_GT(objects, 2u);
+  EXPECT_GE(run.metrics.at("residual_worst"), run.metrics.at("residual"));
+  EXPECT_TRUE(run.metrics.count("unobserved_candidates"));
+}
+
+}  // namespace
+}  // namespace iif::ipt

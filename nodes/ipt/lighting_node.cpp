@@ -30,9 +30,10 @@
 // (ipt/emitter_columns.h) under a sparsity prior (`unobserved_sparsity`; a piece emits only when
 // it explains light the seen emitters leave unexplained), relaxed (re-solved without the prior);
 // kept pieces are real emitters and reported in EmitterSet::unobserved and the metrics
-// unobserved_*. Bounded (v9): `solve_seconds` caps each linear solve, and when detection flags
-// more than `max_emitter_unknowns` triangles or most of the observed pixels (a saturated input)
-// each object's detected triangles share one unknown; a mostly saturated input is a warning.
+// unobserved_*. Bounded (v9): `solve_seconds` caps the linear solves (all rounds together), and when detection flags
+// more than `max_emitter_unknowns` triangles or more than `max_emitter_pixel_fraction` of the
+// observed pixels (a saturated input) each object's detected triangles share one unknown; a
+// mostly saturated input is a warning.
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -99,8 +100,7 @@ void report_residuals(NodeContext& ctx, const Mesh& mesh, const TransportMatrix&
 // The never-observed pieces share this fraction of the NEE light samples when seen emitters are
 // candidates too (SolveColumns::light_weights; only the noise depends on it).
 constexpr float kUnobservedLightShare = 0.25f;
-// Detection "flags most of the scene" when its triangles hold more than this fraction of the
-// observed pixels: one unknown per object then (ipt/emitter_columns.h).
+// More than this fraction of the pixels saturated: the input is said to be saturated.
 constexpr double kMostOfTheScene = 0.5;
 
 NodeDef make_lighting_node() {
@@ -127,9 +127,11 @@ NodeDef make_lighting_node() {
                    "a never-observed piece emits only when it alone would explain more than this fraction of the weighted squared residual the indirect light leaves (LightingOptions::sparsity)")
       .param_int("unobserved_pieces", 4, 1, 1024, "never-observed pieces per object at most (the largest; the rest join the last)")
       .param_int("max_emitter_unknowns", 2048, 1, 1 << 24,
-                 "more detected triangles than this (or detections on most of the observed pixels): one unknown per object")
+                 "more detected triangles than this: one emission unknown per object instead of per triangle")
+      .param_float("max_emitter_pixel_fraction", 0.5, 0, 1,
+                   "detected triangles on more than this fraction of the observed pixels (a saturated input): one unknown per object; 1 = never")
       .param_float("solve_seconds", 120, 0, 1e6,
-                   "wall-clock cap of each linear solve (its NNLS sweeps); reaching it is a warning; 0 = none")
+                   "wall-clock budget of the node's linear solves together (their NNLS sweeps); reaching it is a warning; 0 = none")
       .param_float("unexplained_threshold", 0.3, 0, 1e6,
                    "warn about the objects whose relative re-render residual under the solved lighting exceeds this (metrics residual.<object>)")
       .param_float("object_smoothing", 0.0, 0, 1e6,
@@ -187,8 +189,9 @@ NodeDef make_lighting_node() {
     ctx.metric("emitters_rejected_inconsistent", double(det.rejected_inconsistent));
     uint64_t detected_pixels = 0;
     for (uint32_t t : det.triangles) detected_pixels += obs.count[t];
-    const bool by_object = det.triangles.size() > size_t(ctx.param<int64_t>("max_emitter_unknowns")) ||
-                           (obs.pixels && double(detected_pixels) > kMostOfTheScene * double(obs.pixels));
+    const bool by_object =
+        det.triangles.size() > size_t(ctx.param<int64_t>("max_emitter_unknowns")) ||
+        (obs.pixels && double(detected_pixels) > ctx.param<double>("max_emitter_pixel_fraction") * double(obs.pixels));
     ctx.metric("emitters_grouped_by_object", by_object ? 1 : 0);
     if (by_object)
       ctx.warn("detection flags " + std::to_string(det.triangles.size()) + " triangles on " +
@@ -216,7 +219,7 @@ NodeDef make_lighting_node() {
     const int spp = int(ctx.param<int64_t>("spp"));
     const int reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
     const float prune_fraction = float(ctx.param<double>("prune_fraction"));
-    double seconds_transport = 0, seconds_solve = 0, rays_traced = 0;
+    double seconds_transport = 0, seconds_solve = 0, seconds_linear = 0, rays_traced = 0;
     size_t no_signal = 0, dim = 0, unobserved_rejected = 0;
     SolveStats all_stats;
 
@@ -264,7 +267,11 @@ NodeDef make_lighting_node() {
         if (m != "linear") return solve_iterative(r.T, pts, o, act, start);
         SolveStats st;
         size_t off = 0;
-        auto le = solve_linear_relaxed(r.T, pts, o, act, &off, &st);
+        LightingOptions capped = o;  // solve_seconds is the budget of all of the node's linear solves
+        if (lo.max_seconds > 0) capped.max_seconds = std::max(lo.max_seconds - seconds_linear, 1e-6);
+        auto t = Clock::now();
+        auto le = solve_linear_relaxed(r.T, pts, capped, act, &off, &st);
+        seconds_linear += since(t);
         unobserved_rejected += off;
         all_stats.converged = all_stats.converged && st.converged;
         all_stats.timed_out = all_stats.timed_out || st.timed_out;

@@ -81,9 +81,11 @@ TEST_F(TinyScene, SolveTimeCapEndsWithAWarning) {
   nlohmann::json p = kSmall;
   p["solve_seconds"] = 1e-9;
   p["max_emitter_unknowns"] = 1 << 24;  // per-triangle unknowns: what stalled before
+  p["max_emitter_pixel_fraction"] = 1.0;
   auto in = inputs(true);
   auto run = testing::run_node(testing::builtin_node("ipt.lighting"), p, in);
   EXPECT_TRUE(logged(run, "time cap")) << "no time-cap warning";
+  EXPECT_EQ(run.metrics.at("emitters_grouped_by_object"), 0.0);
   EXPECT_EQ(run.metrics.at("solve_converged"), 0.0);
 }
 

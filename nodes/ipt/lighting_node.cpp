@@ -30,10 +30,10 @@
 // (ipt/emitter_columns.h) under a sparsity prior (`unobserved_sparsity`; a piece emits only when
 // it explains light the seen emitters leave unexplained), relaxed (re-solved without the prior);
 // kept pieces are real emitters and reported in EmitterSet::unobserved and the metrics
-// unobserved_*. Bounded (v9): `solve_seconds` caps the linear solves (all rounds together), and when detection flags
-// more than `max_emitter_unknowns` triangles or more than `max_emitter_pixel_fraction` of the
-// observed pixels (a saturated input) each object's detected triangles share one unknown; a
-// mostly saturated input is a warning.
+// unobserved_*. Bounded (v9): `solve_seconds` caps the linear solves (all rounds together), and
+// when detection flags more than `max_emitter_unknowns` triangles or more than
+// `max_emitter_pixel_fraction` of the observed pixels (a saturated input) each object's
+// detected triangles share one unknown; a mostly saturated input is a warning.
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -41,7 +41,9 @@
 // Parameters: method, spp (128), reflection_samples (256), object_smoothing (0), ldr_threshold, hdr_threshold,
 //   min_object_fraction (0.5), grow_unobserved, prune_fraction (0.05),
 //   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
-//   gamma (LDR response guess without camera_response), compare.
+//   gamma (LDR response guess without camera_response), compare, unobserved_emitters (true) /
+//   unobserved_sparsity (0.01) / unobserved_pieces (4), max_emitter_unknowns (2048) /
+//   max_emitter_pixel_fraction (0.5), solve_seconds (120), unexplained_threshold (0.3).
 // Metrics: emitters_detected, emitters_rejected_inconsistent, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare), saturated_fraction,
 //   emitters_grouped_by_object, unobserved_candidates / _kept / _rejected / _power (+ unobserved_power.<object>),

@@ -16,6 +16,7 @@ add_library(iif_ipt STATIC
   cache_sampler.cpp
   transport_cache_rays.cpp
   parameter_fit.cpp
+  fit_guard.cpp
   per_object_field.cpp
   shading_points.cpp)
 target_include_directories(iif_ipt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -38,6 +39,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_emitter_reflection_test SOURCES emitter_reflection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_fit_guard_test SOURCES fit_guard_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
 endif()

@@ -194,13 +194,19 @@ LossParts fit_loss(const FitData& d, const FitParams& p, const std::vector<doubl
   return loss;
 }
 
-FitParams fit_parameters(const FitData& d, FitParams p, const FitOptions& o, FitReport& rep) {
-  const size_t n = d.size();
+FitParams fit_parameters(const FitData& d, FitParams p, const FitOptions& o, FitReport& rep,
+                         const std::vector<uint32_t>* pixels) {
+  std::vector<uint32_t> all;
+  if (pixels) {
+    all = *pixels;
+  } else {
+    all.resize(d.size());
+    std::iota(all.begin(), all.end(), 0u);
+  }
+  const size_t n = all.size();
   rep.object_pixels.assign(d.objects, 0);
-  for (size_t i = 0; i < n; ++i) rep.object_pixels[size_t(d.object[i])]++;
+  for (uint32_t i : all) rep.object_pixels[size_t(d.object[i])]++;
   const std::vector<double> crf_init = p.crf.params();
-  std::vector<uint32_t> all(n);
-  std::iota(all.begin(), all.end(), 0u);
   rep.initial = fit_loss(d, p, crf_init, all, o, nullptr, nullptr);
   if (n == 0) {
     rep.final = rep.initial;

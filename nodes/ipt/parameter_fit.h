@@ -35,6 +35,7 @@ struct FitData {
   std::vector<float> exposure;
   std::vector<Vec3f> S0, S1;                    // pixel-major, levels.size() per pixel
   std::vector<uint8_t> object_specular;         // 0: roughness/metallic frozen (diffuse skip)
+  std::vector<uint32_t> view;                   // per pixel (optional): the held-out split by view
   size_t size() const { return object.size(); }
 };
 
@@ -79,7 +80,10 @@ struct FitReport {
   std::vector<size_t> object_pixels;
 };
 
-FitParams fit_parameters(const FitData& data, FitParams init, const FitOptions& o, FitReport& report);
+// Fits on the pixels in `pixels` (indices into data; null: all of them). report.initial/final and
+// object_pixels are over the same pixels.
+FitParams fit_parameters(const FitData& data, FitParams init, const FitOptions& o, FitReport& report,
+                         const std::vector<uint32_t>* pixels = nullptr);
 
 // Checks what the data constrains (objects without pixels, grazing-only objects, roughness or
 // metallic without specular signal, CRF ranges with no samples) and returns human-readable warnings.

@@ -292,6 +292,12 @@ def main():
         t0 = time.time()
         bpy.ops.render.render(write_still=True)
         seconds.append(time.time() - t0)
+        if v % r["reference_stride"] == 0:
+            # the re-render ceiling (graphs/rerender_ceiling.json): the same view again, seeded
+            # independently, at the evaluation's sample count
+            cy.samples, cy.seed = r["reference_spp"], v + 100003
+            scene.render.filepath = os.path.join(a.out, "raw", name + "_reference.exr")
+            bpy.ops.render.render(write_still=True)
         cy.samples, cy.filter_width, cy.max_bounces = 1, 0.01, 0
         scene.render.filepath = os.path.join(a.out, "raw", name + "_id.exr")
         bpy.ops.render.render(write_still=True)

@@ -72,15 +72,18 @@ def emit(faces, radiance):
 
 # flat_materials = 1 replaces every texture by the mean of its two colours / values: the variant
 # our own path tracer can render from raw/materials.json (bench/render/cycles_room_render.cpp).
+# reference_*: every reference_stride-th view rendered a second time (independent seed) at
+# reference_spp, the re-render evaluation's views and sample count (graphs/iif.json render_eval:
+# view_stride 8, spp 512), for the ceiling of rgb_ldr_psnr (graphs/rerender_ceiling.json).
 RENDER_FULL = {"width": 160, "height": 120, "fov_x_deg": 65.0, "spp": 256, "max_bounces": 12, "views": 24,
-               "flat_materials": 0}
+               "flat_materials": 0, "reference_stride": 8, "reference_spp": 512}
 
 
 def tiny():
     return {
         "size": [3.0, 2.6, 2.4],
         "render": {"width": 64, "height": 48, "fov_x_deg": 70.0, "spp": 16, "max_bounces": 4, "views": 6,
-                   "flat_materials": 0},
+                   "flat_materials": 0, "reference_stride": 8, "reference_spp": 16},
         "shell": {
             "floor": mat(tex("checker", 4.0, [0.75, 0.7, 0.6], [0.2, 0.22, 0.25]), 0.6),
             "ceiling": mat([0.8, 0.8, 0.78], 0.9),

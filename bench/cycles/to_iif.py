@@ -92,6 +92,22 @@ def view_rays(frame, fov_x, W, H):
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
+def write_truth_emitters(room_dir, names):
+    """truth/emitters.json: every true emitting triangle (global OBJ order) and its radiance, the
+    format eval.emitters_file reads (docs/file-formats.md), so eval.emitters can score the solve's
+    power per object, seen or unseen, on a room our generator did not make."""
+    with open(os.path.join(room_dir, "raw", "materials.json")) as fh:
+        mats = json.load(fh)
+    entries = []
+    for e in mats["emitters"]:
+        obj = names.index(e["object"])
+        entries += [{"triangle": int(t), "object": obj, "radiance": [float(x) for x in e["radiance"]]}
+                    for t in e["triangles"]]
+    os.makedirs(os.path.join(room_dir, "truth"), exist_ok=True)
+    with open(os.path.join(room_dir, "truth", "emitters.json"), "w") as fh:
+        json.dump({"format": "iif.emitters", "version": 1, "emitters": entries}, fh, indent=1)
+
+
 def convert(room_dir):
     with open(os.path.join(room_dir, "room.json")) as fh:
         spec = json.load(fh)
@@ -180,6 +196,11 @@ def convert(room_dir):
         write_exr(os.path.join(t, "Metallic", name + ".exr"), np.repeat(np.clip(metal, 0, 1)[..., None], 3, -1))
         write_exr(os.path.join(t, "Emit", name + ".exr"), emission)
         write_exr(os.path.join(t, "IndexMA", name + ".exr"), np.repeat(ids[..., None].astype(np.float32), 3, -1))
+        reference = os.path.join(room_dir, "raw", name + "_reference.exr")
+        if os.path.exists(reference):
+            os.makedirs(os.path.join(room_dir, "truth", "reference"), exist_ok=True)
+            write_exr(os.path.join(room_dir, "truth", "reference", name + ".exr"), read_layers(reference)("Combined", "RGB"))
+    write_truth_emitters(room_dir, names)
     np.save(os.path.join(room_dir, "train", "Image", "cam", "exposure.npy"), np.array(exposures, dtype=np.float32))
     np.save(os.path.join(room_dir, "train", "Image", "cam", "crf.npy"), table)
     with open(os.path.join(room_dir, "train", "IndexMA", "object_ids.txt"), "w") as fh:

@@ -16,7 +16,9 @@ plus the scene's re-render ceiling (graphs/rerender_floor.json for generator sce
 graphs/rerender_ceiling.json for Cycles rooms). One cache (OUT/cache) serves every run, so a
 re-run computes only what is missing. Writes OUT/results.json and OUT/results.md (per scene and
 rung: fused and final albedo_psnr, gt_affine, roughness_l2, metallic_l2, emission_iou / log-L2,
-rgb_ldr / rgb_hdr, the ceiling, crf_l2, run time; then the mean and the worst scene of the split).
+rgb_ldr / rgb_hdr, the ceiling, crf_l2, the worst emitter's power factor max(solved/true, true/solved)
+over the true emitting objects (eval.emitters against <scene>/truth/emitters.json), run time; then the
+mean and the worst scene of the split).
 """
 import argparse
 import json
@@ -45,6 +47,7 @@ COLUMNS = [
     ("rgb_ldr", "render_eval.rgb_ldr_psnr", True),
     ("rgb_hdr", "render_eval.rgb_hdr_psnr", True),
     ("crf_l2", "render_eval.crf_l2", False),
+    ("power ×", "emitter_eval.emitter_worst_power_factor", False),
 ]
 
 
@@ -73,7 +76,8 @@ def make_scene(name, iif):
     if name == "demo" or name.startswith("synth:"):
         seed = 0 if name == "demo" else int(name.split(":")[1])
         folder = os.path.join(cache_dir(), "scenes", "demo-seed%d-protocol" % seed)
-        if not os.path.exists(os.path.join(folder, "train", "transforms.json")):
+        # synth_report.json is written last; truth/emitters.json since generator version 3
+        if not all(os.path.exists(os.path.join(folder, f)) for f in ("synth_report.json", "truth/emitters.json")):
             capture([iif, "scene", "make", "--preset", "demo", "--seed", str(seed), "--out", folder, "--quiet"])
         return folder, seed, ""
     if name.startswith("cycles:"):
@@ -169,6 +173,8 @@ def main():
 def fmt(v, key):
     if v is None:
         return "–"
+    if key.endswith("_factor"):
+        return "%.2f" % v
     return ("%.4f" % v) if key.endswith("_l2") else ("%.3f" % v) if "iou" in key else ("%.2f" % v)
 
 

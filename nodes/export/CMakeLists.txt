@@ -4,7 +4,7 @@
 find_package(TinyGLTF REQUIRED GLOBAL)  # GLOBAL: tests/integration links it too. Debian: libtinygltf-dev (shared library build of tinygltf)
 iif_find_openimageio()
 
-add_library(iif_render_metrics STATIC ../eval/render_metrics.cpp ../eval/emitter_accuracy.cpp)
+add_library(iif_render_metrics STATIC ../eval/render_metrics.cpp ../eval/emitter_accuracy.cpp ../eval/emitters_json.cpp)
 target_include_directories(iif_render_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_render_metrics PUBLIC iif_eval iif_scene iif_core PRIVATE iif_warnings)
 
@@ -32,10 +32,11 @@ if(IIF_BUILD_TESTS)
   iif_add_test(pareto_plot_test SOURCES pareto_plot_test.cpp LIBS iif_export)
 endif()
 
-# Node recipes (export.*, eval.render_metrics, eval.emitters).
+# Node recipes (export.*, eval.render_metrics, eval.emitters, eval.emitters_file).
 iif_add_nodes(
   ${CMAKE_CURRENT_SOURCE_DIR}/export_json_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/export_gltf_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/export_maps_node.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../eval/render_metrics_node.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/../eval/emitters_eval_node.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/../eval/emitters_eval_node.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../eval/emitters_file_node.cpp)

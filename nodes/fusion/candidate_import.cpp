@@ -44,9 +44,10 @@ fs::path prediction_root(const fs::path& scene_dir) {
   for (const char* r : kPredictionRoots)
     if (fs::is_directory(scene_dir / r)) found.push_back(scene_dir / r);
   if (found.empty())
-    throw std::runtime_error("no candidate folder in " + scene_dir.string() + " (expected " +
-                             "<scene>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/ or " +
-                             "<scene>/train/1_single_view_prediction/<version>/...)");
+    throw std::runtime_error("no candidate folder: neither " + (scene_dir / kPredictionRoots[0]).string() + " nor " +
+                             (scene_dir / kPredictionRoots[1]).string() +
+                             " exists (expected <version>/{albedo,roughness,metallic}/ in one of them, or "
+                             "--set candidates.path=DIR)");
   if (found.size() > 1)
     throw std::runtime_error("two candidate folders, " + found[0].string() + " and " + found[1].string() +
                              "; choose one with --set candidates.path=DIR (the folder that holds it)");

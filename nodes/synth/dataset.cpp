@@ -311,6 +311,16 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
   for (int c = 0; c < 3; ++c) crf_flat.insert(crf_flat.end(), table.curve[c].begin(), table.curve[c].end());
   sink.bytes("train/Image/cam/crf.npy", npy::encode<float>({3, int64_t(table.curve[0].size())}, crf_flat));
   sink.bytes("train/IndexMA/object_ids.txt", to_bytes(object_lines));
+  // The true emitters in the format eval.emitters_file reads (docs/file-formats.md), so the
+  // held-out protocol scores the lighting solve the same way on our scenes and on Cycles rooms.
+  nlohmann::json true_emitters = nlohmann::json::array();
+  for (size_t e = 0; e < room.emitters.triangles.size(); ++e) {
+    const uint32_t t = room.emitters.triangles[e];
+    const Vec3f le = room.emitters.radiance[e];
+    true_emitters.push_back({{"triangle", t}, {"object", room.mesh.object_id[t]}, {"radiance", {le[0], le[1], le[2]}}});
+  }
+  sink.bytes("truth/emitters.json",
+             to_bytes(nlohmann::json{{"format", "iif.emitters"}, {"version", 1}, {"emitters", true_emitters}}.dump(1) + "\n"));
 
   rep.min_views_per_object =
       rep.views_per_object.empty() ? 0 : *std::min_element(rep.views_per_object.begin(), rep.views_per_object.end());

@@ -82,8 +82,9 @@ struct DatasetOptions {
 };
 
 // Bumped whenever a preset's output changes (the demo keeps its scene in a folder named after
-// it, so a stale scene is never reused). 2: stratified ground-truth maps (RoomPreset::gt_spp).
-constexpr int kGeneratorVersion = 2;
+// it, so a stale scene is never reused). 2: stratified ground-truth maps (RoomPreset::gt_spp);
+// 3: truth/emitters.json.
+constexpr int kGeneratorVersion = 3;
 
 struct DatasetReport {
   int views = 0, objects = 0, width = 0, height = 0, spp = 0, gt_spp = 0;

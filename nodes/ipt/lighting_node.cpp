@@ -23,8 +23,9 @@
 // `object_smoothing` (linear method, default 0) pulls each triangle toward its object's mean
 // emission: one light, one colour, without fixing the mean (docs/inverse-rendering.md, "The
 // lighting solve against the truth", has what it moves). Emitters that no pixel constrains
-// are pruned ("no signal"), then those whose brightest channel is below `prune_fraction` of the
-// strongest; the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
+// are pruned ("no signal"), then the seen ones whose brightest channel is below `prune_fraction`
+// of the strongest seen one's (v10: never-observed pieces neither are pruned so nor set the
+// scale; ipt/lighting_solve.h prune_dim_emitters); the rest are re-solved. The default is "linear": see docs/inverse-rendering.md.
 // Never-observed surfaces (v9, `unobserved_emitters`, linear method): every object's triangles
 // that no view hits at a pixel centre are candidates too, one unknown per connected piece
 // (ipt/emitter_columns.h) under a sparsity prior (`unobserved_sparsity`; a piece emits only when
@@ -106,7 +107,7 @@ constexpr float kUnobservedLightShare = 0.25f;
 constexpr double kMostOfTheScene = 0.5;
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 9, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 10, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")
@@ -299,16 +300,8 @@ NodeDef make_lighting_node() {
       }
       auto t1 = Clock::now();
       r.le = solve(method, penalised, r.active, r.cols.init);
-      size_t pruned = 0;
-      float strongest = 0;
-      for (const Vec3f& l : r.le) strongest = std::max(strongest, max_component(l));
-      const float cut = prune_fraction * strongest;
-      for (size_t e = 0; e < C; ++e)
-        if (r.active[e] && !(max_component(r.le[e]) >= cut && max_component(r.le[e]) > 0)) {
-          r.active[e] = 0;
-          ++pruned;
-          ++dim;
-        }
+      const size_t pruned = prune_dim_emitters(r.le, r.cols.column_group, prune_fraction, r.active);
+      dim += pruned;
       if (pruned) r.le = solve(method, lo, r.active, r.le);  // re-solve without the pruned ones (and the prior)
       seconds_solve += since(t1);
       return r;

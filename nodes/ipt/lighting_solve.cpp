@@ -166,6 +166,23 @@ double lighting_loss(const TransportMatrix& T, const std::vector<ShadingPoint>& 
   return T.rows() ? sum / double(3 * T.rows()) : 0.0;
 }
 
+size_t prune_dim_emitters(const std::vector<Vec3f>& le, const std::vector<int32_t>& column_group, float fraction,
+                          std::vector<uint8_t>& active) {
+  if (le.size() != column_group.size() || le.size() != active.size())
+    throw std::invalid_argument("prune_dim_emitters: emission, group and active counts differ");
+  float strongest = 0;
+  for (size_t e = 0; e < le.size(); ++e)
+    if (column_group[e] < 0) strongest = std::max(strongest, max_component(le[e]));
+  const float cut = fraction * strongest;
+  size_t pruned = 0;
+  for (size_t e = 0; e < le.size(); ++e)
+    if (active[e] && column_group[e] < 0 && !(max_component(le[e]) >= cut && max_component(le[e]) > 0)) {
+      active[e] = 0;
+      ++pruned;
+    }
+  return pruned;
+}
+
 std::vector<double> emitter_signal(const TransportMatrix& T) {
   std::vector<double> s(T.emitters, 0.0);
   for (size_t k = 0; k < T.col.size(); ++k) {

@@ -107,6 +107,16 @@ std::vector<Vec3f> solve_linear_relaxed(const TransportMatrix& T, const std::vec
                                         const LightingOptions& o, std::vector<uint8_t>& active,
                                         size_t* switched_off = nullptr, SolveStats* stats = nullptr);
 
+// The lighting node's dim prune: an active seen candidate (column_group[e] < 0) is switched off
+// when its brightest channel is below `fraction` of the strongest seen candidate's (highlights
+// that got a little emission). Never-observed pieces (column_group >= 0) are left to the sparsity
+// prior, and they do not set the scale: a small hidden piece needs a radiance orders of magnitude
+// above a seen panel's for the same power, and as the reference it pruned every seen light (the
+// tiny Cycles room lost its ceiling light that way, to one 15 cm^2 triangle under a gold ball).
+// Returns how many it switched off.
+size_t prune_dim_emitters(const std::vector<Vec3f>& le, const std::vector<int32_t>& column_group, float fraction,
+                          std::vector<uint8_t>& active);
+
 // Per emitter, the summed squared transport (0 = no pixel constrains it: "no signal").
 std::vector<double> emitter_signal(const TransportMatrix& T);
 

@@ -48,6 +48,23 @@ std::vector<ShadingPoint> floor_points(const RayScene& rays, const BrdfParams& m
   return pts;
 }
 
+TEST(LightingSolve, DimPruneIsRelativeToTheSeenEmittersOnly) {
+  // A seen panel (radiance 9), a highlight that got a little emission (0.2), and a tiny hidden
+  // piece at 4000: the panel survives, the highlight goes, the piece is the prior's to decide.
+  std::vector<Vec3f> le = {{9, 8, 7}, {0.2f, 0.2f, 0.2f}, {4000, 3000, 2000}, {0, 0, 0}};
+  std::vector<int32_t> group = {-1, -1, 0, -1};
+  std::vector<uint8_t> active = {1, 1, 1, 0};
+  EXPECT_EQ(prune_dim_emitters(le, group, 0.05f, active), 1u);
+  EXPECT_EQ(active, (std::vector<uint8_t>{1, 0, 1, 0}));
+  // A never-observed piece at 0 is not pruned here either.
+  std::vector<uint8_t> again = {1, 1, 1, 1};
+  le[2] = Vec3f(0);
+  EXPECT_EQ(prune_dim_emitters(le, group, 0.05f, again), 2u);  // the highlight and the zero seen one
+  EXPECT_EQ(again, (std::vector<uint8_t>{1, 0, 1, 0}));
+  std::vector<uint8_t> short_active = {1};
+  EXPECT_THROW(prune_dim_emitters(le, group, 0.05f, short_active), std::invalid_argument);
+}
+
 }  // namespace
 
 // With an empty SLF, T * Le is the direct light at the point; the render module's path tracer

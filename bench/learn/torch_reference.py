@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A straightforward PyTorch CPU reference of NGP distribution matching (METHOD §3-4), same
+"""A straightforward PyTorch CPU reference of NGP distribution matching (docs/method.md §4-5), same
 configuration as bench/learn/ngp_bench.cpp: hash grid (L levels x 2 features, 2^log2_table
 entries, base 16, scale 1.3, dense coarse levels, xor-prime hash), 2x64 ReLU MLP without biases,
 sigmoid heads, Laplace mixture reference from K transformed candidates (softmax weights, lower

@@ -1,5 +1,6 @@
 // Our path tracer on a Cycles benchmark room (bench/cycles/), from its true materials: the
-// BRDF-model mismatch between Cycles' Principled BSDF and METHOD's GGX (docs/benchmark-family.md).
+// BRDF-model mismatch between Cycles' Principled BSDF and our GGX (docs/method.md §10;
+// docs/benchmark-family.md).
 //
 //   cycles_room_render --scene DIR --out OUT [--views 0,6,12] [--spp N] [--depth D] [--seed S] [--threads T]
 //

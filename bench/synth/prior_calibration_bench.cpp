@@ -1,8 +1,9 @@
 // Calibration of the prior simulator on an existing synthetic scene (no re-rendering): for
 // each view, simulates K candidates from the ground truth (BaseCol, Roughness, Metallic,
 // IndexMA) and the HDR image, and prints the albedo PSNR of the raw candidates and after a
-// per-object affine fit to the ground truth (the protocol of METHOD §9's ablation table,
-// where raw RGB<->X candidates score 13.11 dB and the aligned parametric model ~29.5 dB).
+// per-object affine fit to the ground truth (the protocol of docs/method.md §11.3, used for the
+// paper's ablation table, where raw RGB<->X candidates score 13.11 dB and the aligned parametric
+// model ~29.5 dB).
 //
 // It also fits the per-view mean of the K candidates ("K-mean affine"): the error that is
 // left after averaging a view's samples is the part they share (view-level errors, 7a-d in

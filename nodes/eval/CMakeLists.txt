@@ -1,4 +1,4 @@
-# Evaluation of material maps (METHOD §9): metrics library + the eval.materials node.
+# Evaluation of material maps (docs/method.md §11): metrics library + the eval.materials node.
 # (render_metrics.* in this folder are built from nodes/export/CMakeLists.txt.)
 add_library(iif_eval STATIC material_metrics.cpp materials_eval.cpp)
 target_include_directories(iif_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

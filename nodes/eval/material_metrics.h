@@ -1,5 +1,6 @@
-// Material metrics of the evaluation protocol (METHOD §9), on linear [0, 1] images that are
-// quantised to 8 bits first (as if saved to PNG), over the whole frame (background 0 in both).
+// Material metrics of the evaluation protocol (docs/method.md §11.2–11.3), on linear [0, 1] images
+// that are quantised to 8 bits first (as if saved to PNG), over the whole frame (background 0 in
+// both).
 //
 //  - mse: mean over pixels and channels of (a − b)².
 //  - psnr: 10·log10(1 / mse) (data range 1); mse = 0 gives kPsnrCap (a finite number, so it

@@ -1,5 +1,6 @@
-// Tests of the METHOD §9 material metrics: analytic PSNR/L2, the scaled and GT-affine
-// variants, and SSIM against scikit-image's structural_similarity (independent implementation).
+// Tests of the docs/method.md §11.2–11.3 material metrics: analytic PSNR/L2, the scaled and
+// GT-affine variants, and SSIM against scikit-image's structural_similarity (independent
+// implementation).
 #include "eval/material_metrics.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// The material part of the evaluation protocol (METHOD §9) over all views of a scene: the domain
-// code behind the eval.materials node.
+// The material part of the evaluation protocol (docs/method.md §11) over all views of a scene: the
+// domain code behind the eval.materials node.
 #pragma once
 #include <map>
 #include <string>

@@ -1,4 +1,4 @@
-// eval.materials — the material metrics of the evaluation protocol (METHOD §9)
+// eval.materials — the material metrics of the evaluation protocol (docs/method.md §11)
 // -----------------------------------------------------------------------------------------
 // Compares rendered material maps (fusion.render_maps) with the scene's ground truth on every
 // view, 8-bit quantised, whole frame (eval/material_metrics.h for the exact definitions), and

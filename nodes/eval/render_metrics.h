@@ -1,4 +1,4 @@
-// Extended evaluation (METHOD §9, the part after the material maps): emission masks and
+// Extended evaluation (docs/method.md §11.4, the part after the material maps): emission masks and
 // log-radiance error, re-rendered LDR/HDR images, and the camera-response error.
 //
 // Conventions, so that numbers from different runs are comparable:
@@ -38,7 +38,7 @@ float crf_table_at(const std::vector<float>& curve, float x);
 
 // The LDR a camera with response `crf` (a table) records for linear radiance `radiance` at
 // `exposure`: crf(clip(exposure * L, 0, 1)), quantised to 8 bits (returned as bytes / 255),
-// the same formula the synthetic generator uses (METHOD §0, render/crf.h).
+// the same formula the synthetic generator uses (docs/method.md §1.2, render/crf.h).
 Image ldr_from_radiance(const Image& radiance, float exposure, const CrfTable& crf);
 
 // HDR image as compared by rgb_hdr_psnr: clip(exposure * L, 0, 1), quantised to 8 bits. The
@@ -50,7 +50,8 @@ Image hdr_for_comparison(const Image& radiance, float exposure);
 
 namespace iif {
 // Whole-frame PSNR (data range 1) and SSIM of two equally sized images after 8-bit quantisation
-// of both (METHOD §9): eval/material_metrics.h's score(), the one implementation of the protocol.
+// of both (docs/method.md §11.2): eval/material_metrics.h's score(), the one implementation of the
+// protocol.
 double render_psnr(const Image& pred, const Image& truth);
 double render_ssim(const Image& pred, const Image& truth);
 }  // namespace iif

@@ -1,7 +1,7 @@
 // eval.render_metrics — extended evaluation: emission, re-rendered images, camera response
 // ------------------------------------------------------------------------------------------
-// METHOD §9 beyond the material maps. Given the final materials, the solved emitters and the
-// fitted camera response:
+// docs/method.md §11.4: the evaluation beyond the material maps. Given the final materials, the
+// solved emitters and the fitted camera response:
 //   emission_iou, emission_log_l2  emitting masks / MSE(ln(1 + E)) of the emission seen in each
 //                                  training view (emission_spp sub-pixel rays cast on the fly and
 //                                  averaged per pixel, like the stratified Emit truth) against

@@ -1,5 +1,5 @@
 // Per-view emission maps of an emitter set, rendered like the evaluation protocol renders
-// materials (METHOD §9): each pixel averages the emitted radiance of its sub-pixel hits'
+// materials (docs/method.md §11.1): each pixel averages the emitted radiance of its sub-pixel hits'
 // triangles (0 where the surface does not emit, background 0), so the map is comparable with
 // the scene's Emit ground truth.
 #pragma once

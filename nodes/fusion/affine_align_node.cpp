@@ -1,4 +1,4 @@
-// fusion.affine_align — the per-(segment, candidate) affine transforms (METHOD §2)
+// fusion.affine_align — the per-(segment, candidate) affine transforms (docs/method.md §3)
 // -----------------------------------------------------------------------------------------
 // Albedo [A | t] (3x4), roughness and metallic (α, β), and the assignment logits z = 0 of §3.
 //   init = "identity":  the published initialisation.

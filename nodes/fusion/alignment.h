@@ -1,5 +1,5 @@
-// Per-(segment, candidate) affine transforms into the shared base space (METHOD §2), and the
-// assignment logits of the Laplace fit (METHOD §3). Shapes follow the published code.
+// Per-(segment, candidate) affine transforms into the shared base space (docs/method.md §3), and
+// the assignment logits of the Laplace fit (docs/method.md §4). Shapes follow the published code.
 #pragma once
 #include <cstdint>
 #include <utility>

@@ -1,4 +1,5 @@
-// Closed-form initialisation of the METHOD §2 transforms against a robust cross-view consensus.
+// Closed-form initialisation (docs/method.md §3.3) of the §3.1 transforms against a robust
+// cross-view consensus.
 //
 // 1. Per segment s, candidate k, channel c: the mean m[s,k,c] of the candidate over the segment.
 // 2. Per object o, channel c: the consensus C[o,c] = lower median over every (segment of o,
@@ -10,7 +11,7 @@
 // 4. Per (s, k): ridge least squares of [A | t] (3x4) and (α, β) for roughness and metallic,
 //      min Σ_p ‖T·[x_p; 1] − y_p‖² + λ·N_s·‖T − T_identity‖²,
 //    solved by 4x4 / 2x2 Cholesky; λ (`ridge`) keeps the init near identity where the data is
-//    weak (flat segments) — stage 4 regularises toward identity again.
+//    weak (flat segments) — stage 4 regularises toward identity again (docs/method.md §3.2).
 #pragma once
 #include <vector>
 

@@ -1,4 +1,4 @@
-// MaterialField kinds of the aggregation baselines (METHOD §9 ablation) and of the
+// MaterialField kinds of the aggregation baselines (docs/method.md §11.6 ablation) and of the
 // "parametric model only" variant:
 //   per_view_maps  — a per-view image per modality (a raw candidate, or the Laplace mixture mean);
 //                    query(view) projects the point into that view and reads the nearest pixel.

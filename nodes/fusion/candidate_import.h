@@ -1,4 +1,4 @@
-// Reading the K single-view candidates per view from the published layout (METHOD §1):
+// Reading the K single-view candidates per view from the published layout (docs/method.md §2):
 //   <scene>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/{view}_{k:03d}.png
 // or the same under <scene>/train/ (where the published IIF pipeline writes them).
 // where {view} is the view's name ("000_0001"). The first K files in sorted order are used.

@@ -33,7 +33,7 @@ class Candidates final : public TypedValue<Candidates> {
     const auto& v = views[view];
     return &v.data[((size_t(k) * v.height + y) * v.width + x) * kCandidateChannels];
   }
-  // Linear value in [0, 1] (stored linear, no gamma: METHOD §1).
+  // Linear value in [0, 1] (stored linear, no gamma: docs/method.md §2).
   static float decode(uint8_t b) { return b * (1.0f / 255.0f); }
 
   void serialize(Writer& w) const override;

@@ -1,4 +1,4 @@
-// fusion.import_candidates — prior sampling import (METHOD §1)
+// fusion.import_candidates — prior sampling import (docs/method.md §2)
 // -----------------------------------------------------------------------------------------
 // Reads K single-view PBR candidates per view from the published layout
 //   <path>/1_single_view_prediction/<version>/{albedo,roughness,metallic}/<view>_<k>.png

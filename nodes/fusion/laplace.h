@@ -1,7 +1,7 @@
-// The per-view Laplace reference maps of METHOD §3: for every pixel of every view, the reference
-// distribution (mixture mean μ_ref, lower-median absolute deviation b_ref) of its segment's
-// transformed candidates. Output of `fusion.laplace_fit`; its mean is the "parametric model only"
-// baseline. The per-pixel math is fusion/laplace_kernel.h, shared with the NGP trainer.
+// The per-view Laplace reference maps of docs/method.md §4: for every pixel of every view, the
+// reference distribution (mixture mean μ_ref, lower-median absolute deviation b_ref) of its
+// segment's transformed candidates. Output of `fusion.laplace_fit`; its mean is the "parametric
+// model only" baseline. The per-pixel math is fusion/laplace_kernel.h, shared with the NGP trainer.
 #pragma once
 #include <cstddef>
 

@@ -1,4 +1,4 @@
-// fusion.laplace_fit — per-pixel Laplace reference distributions (METHOD §3)
+// fusion.laplace_fit — per-pixel Laplace reference distributions (docs/method.md §4)
 // -----------------------------------------------------------------------------------------
 // w_k = softmax_k(z / τ) (albedo's weight shared by RGB), μ_ref = Σ w_k x̄_k,
 // b_ref = max(lower-median_k |x̄_k − μ_ref|, 0.01), per pixel and channel, from the transformed

@@ -1,4 +1,4 @@
-// The reference distribution of METHOD §2–3, forward only, for one pixel or training ray:
+// The reference distribution of docs/method.md §3–4, forward only, for one pixel or training ray:
 //   candidate transforms  x̄ = clamp(affine(x))                      (transform_candidates)
 //   mixture weights       w = softmax(z / τ) with log-sum-exp         (softmax_tempered)
 //   reference Laplace     μ_ref = Σ w x̄, b_ref = max(lower-median |x̄ − μ_ref|, 0.01)
@@ -19,8 +19,8 @@ namespace iif {
 constexpr int kChannels = 5;        // albedo RGB, roughness, metallic
 constexpr int kGroups = 3;          // albedo, roughness, metallic
 constexpr int kMaxCandidates = 64;  // K bound of the stack-buffered per-ray kernels (the trainer's limit)
-constexpr float kScaleFloor = 0.01f;    // METHOD §3: b_ref >= 0.01 (and §4: every predicted b)
-constexpr float kRoughnessMin = 0.02f;  // METHOD §2: r̄ = clamp(α r + β, 0.02, 1)
+constexpr float kScaleFloor = 0.01f;    // docs/method.md §4.2: b_ref >= 0.01 (and §5.1: every predicted b)
+constexpr float kRoughnessMin = 0.02f;  // docs/method.md §3.1: r̄ = clamp(α r + β, 0.02, 1)
 
 // The temperature floor of every softmax here (and of the label loss in learn/laplace.h): each τ
 // the kernels divide by is max(τ, kMinTemperature); NaN becomes the floor. Why 1e-6:

@@ -1,6 +1,6 @@
-// The shared Laplace forward kernel (fusion/laplace_kernel.h, METHOD §2–3) against hand-computed
-// values, and laplace_reference_maps() against hand values and the pre-refactor golden. The
-// backward passes built on the kernel are tested in nodes/learn/laplace_test.cpp.
+// The shared Laplace forward kernel (fusion/laplace_kernel.h, docs/method.md §3–4) against
+// hand-computed values, and laplace_reference_maps() against hand values and the pre-refactor
+// golden. The backward passes built on the kernel are tested in nodes/learn/laplace_test.cpp.
 #include "fusion/laplace.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Per-view material images: what a MaterialField looks like from each training camera (the
-// evaluation protocol's renders, METHOD §9) or the per-pixel Laplace reference of METHOD §3.
-// Background pixels are 0 in every map.
+// evaluation protocol's renders, docs/method.md §11.1) or the per-pixel Laplace reference of
+// docs/method.md §4. Background pixels are 0 in every map.
 #pragma once
 #include <cstdint>
 #include <memory>

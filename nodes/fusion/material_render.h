@@ -1,6 +1,6 @@
 // Rendering a MaterialField into per-view maps: each pixel is the average of the field at its
 // sub-pixel hits; samples that miss contribute 0, so background is 0 and silhouettes are
-// anti-aliased like the ground-truth renders (METHOD §9).
+// anti-aliased like the ground-truth renders (docs/method.md §11.1).
 #pragma once
 #include <vector>
 

@@ -1,4 +1,4 @@
-// fusion.ngp_match — NGP distribution matching (METHOD §3–4)
+// fusion.ngp_match — NGP distribution matching (docs/method.md §4–5)
 // -----------------------------------------------------------------------------------------
 // Trains a neural material field f(x) -> Laplace(μ, b) for albedo RGB, roughness and metallic,
 // jointly with the per-(segment, candidate) affine transforms and assignment logits, by matching
@@ -12,8 +12,8 @@
 // Metrics: loss, data_loss, label_loss, reg_loss (last epoch means), rays_per_second, seconds,
 //          steps, training_pixels, masked_rays, sanitised_parameters, batch, tau_interval (as used).
 //
-// Every parameter of METHOD §4 is a parameter here with the published default, except batch and
-// tau_interval, which by default follow the budget rule (learn/ngp_budget.h) from the scene's
+// Every parameter of docs/method.md §5 is a parameter here with the published default, except batch
+// and tau_interval, which by default follow the budget rule (learn/ngp_budget.h) from the scene's
 // training rays: it reproduces the published values at the published size and gives a small
 // scene enough steps and decaying temperatures. graphs/sets/published.json pins the published
 // values; graphs/sets/demo.json is the demo's measured set (docs/fusion-training.md).
@@ -207,7 +207,8 @@ void run_ngp_match(NodeContext& ctx) {
 
 NodeDef make_ngp_match() {
   NodeSchema s("fusion.ngp_match", 3,
-               "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL (METHOD §3-4)");
+               "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL "
+               "(docs/method.md §4-5)");
   s.input("scene", "Scene", "mesh and cameras (jittered training rays)")
       .input("gbuffers", "GBuffers", "pixel-centre hits: scene cube and valid-pixel mask")
       .input("candidates", "Candidates")
@@ -240,14 +241,14 @@ NodeDef make_ngp_match() {
       .param_bool("learn_transforms", true,
                   "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
       .param_enum("reg_target", "identity", {"identity", "init"},
-                  "what w_reg pulls the transforms toward: identity (METHOD §2/§4) or the input alignment")
+                  "what w_reg pulls the transforms toward: identity (docs/method.md §3.2) or the input alignment")
       .param_enum("grid_optimizer", "adam", {"adam", "lazy_adam"},
                   "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
       .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")
       .param_enum("rays", "jittered", {"jittered", "centre"}, "training rays: jittered sub-pixel or pixel centres")
       .param_bool("check_object", true, "mask jittered rays whose hit object differs from the pixel's segment")
       .param_int("footprint_samples", 1, 1, 64,
-                 "sub-pixel rays per training pixel; the prediction is their mean (1 = METHOD §4, one ray)");
+                 "sub-pixel rays per training pixel; the prediction is their mean (1 = docs/method.md §5.2, one ray)");
   return NodeDef{std::move(s), run_ngp_match, nullptr};
 }
 

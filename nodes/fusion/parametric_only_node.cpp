@@ -1,4 +1,4 @@
-// fusion.parametric_only — the parametric model of METHOD §2–3 without distribution matching
+// fusion.parametric_only — the parametric model (docs/method.md §4.3), no distribution matching
 // -----------------------------------------------------------------------------------------
 // The aligned candidates (input alignment: identity or the consensus init of
 // fusion.affine_align, logits as given) fused per pixel by the Laplace mixture mean μ_ref; the

@@ -1,4 +1,4 @@
-// fusion.render_maps — the material as seen from every training view (METHOD §9 renders)
+// fusion.render_maps — the material as seen from every training view (docs/method.md §11.1 renders)
 // -----------------------------------------------------------------------------------------
 // Casts `spp` sub-pixel rays per pixel into the scene mesh on the fly (Embree, row by row: no
 // stored G-buffer, so memory does not grow with spp or the number of views), queries the

@@ -1,4 +1,4 @@
-// Building Segments (METHOD notation s = (view, object)) from per-pixel object ids.
+// Building Segments (docs/method.md §1.1: s = (view, object)) from per-pixel object ids.
 #pragma once
 #include <cstdint>
 #include <vector>

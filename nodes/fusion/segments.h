@@ -1,4 +1,4 @@
-// Segments: one object as seen in one view, s = (view, object) (METHOD notation). Alignment
+// Segments: one object as seen in one view, s = (view, object) (docs/method.md §1.1). Alignment
 // transforms and assignment logits are indexed by segment.
 #pragma once
 #include <cstdint>

@@ -1,4 +1,4 @@
-// fusion.segments — (view, object) segments (METHOD notation s = (v, o))
+// fusion.segments — (view, object) segments (docs/method.md §1.1: s = (v, o))
 // -----------------------------------------------------------------------------------------
 // Per-pixel object id from the scene's per-view segmentation (View::object_index, e.g. the
 // IndexMA maps) when present, else from the G-buffer (pixel-centre hit; with several jittered

@@ -4,7 +4,7 @@
 // and their big-endian forms '>f4' ...), C order only. A Fortran-order array, any other dtype, a
 // malformed header, a size that disagrees with the shape, or a shape other than the caller
 // expects is refused with an NpyError whose message names the file and the problem.
-// Used for Image/cam/exposure.npy (shape [N]) and crf.npy (shape [3, 1024]) of METHOD §10.
+// Used for Image/cam/exposure.npy (shape [N]) and crf.npy (shape [3, 1024]) of docs/method.md §1.3.
 #pragma once
 #include <cstdint>
 #include <filesystem>

@@ -1,6 +1,6 @@
-# Inverse path tracing (METHOD §5-7): surface light field, emitter detection + lighting solve,
-# light-transport cache, per-object parameter fit with the camera response. Domain code is the
-# iif_ipt library; node recipes (ipt.*) join iif_nodes.
+# Inverse path tracing (docs/method.md §6-9): surface light field, emitter detection + lighting
+# solve, light-transport cache, per-object parameter fit with the camera response. Domain code is
+# the iif_ipt library; node recipes (ipt.*) join iif_nodes.
 find_package(Imath CONFIG REQUIRED)
 
 add_library(iif_ipt STATIC

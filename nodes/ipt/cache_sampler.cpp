@@ -1,6 +1,6 @@
-// The sample rays of the light-transport cache (METHOD §6): cosine-weighted hemisphere rays for
-// D and GGX half-vector rays per roughness level for S0/S1, one PCG32 stream per point. One
-// scalar reference and one SIMD version written against a lane type (cache_sampler_wide.inc),
+// The sample rays of the light-transport cache (docs/method.md §7.1): cosine-weighted hemisphere
+// rays for D and GGX half-vector rays per roughness level for S0/S1, one PCG32 stream per point.
+// One scalar reference and one SIMD version written against a lane type (cache_sampler_wide.inc),
 // compiled for SSE2 (4 lanes) and AVX2 (8 lanes, chosen at run time); all three give the same
 // bits (ipt_transport_cache_test).
 #include <algorithm>

@@ -1,7 +1,7 @@
-// A camera response that is monotone by construction (METHOD §7, the IRIS role with a different
-// parametrisation): per channel a piecewise-linear curve on K intervals whose increments are
-// softplus(u_j) > 0, normalised so that f(0) = 0 and f(1) = 1. Knots sit at x_k = (k/K)^2 so that
-// the steep dark end of gamma-like responses gets most of them. Because every increment is
+// A camera response that is monotone by construction (docs/method.md §9.2, the IRIS role with a
+// different parametrisation): per channel a piecewise-linear curve on K intervals whose increments
+// are softplus(u_j) > 0, normalised so that f(0) = 0 and f(1) = 1. Knots sit at x_k = (k/K)^2 so
+// that the steep dark end of gamma-like responses gets most of them. Because every increment is
 // positive, the curve can never fold over: the 0.1 * sum relu(-dCRF) penalty of the published
 // loss is identically zero here, and the inverse is a plain search.
 #pragma once

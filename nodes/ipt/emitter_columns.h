@@ -2,12 +2,13 @@
 //
 // Never-observed surfaces (issue 13): a triangle that no training view hits at a pixel centre
 // cannot be detected from its pixels, yet real rooms are often lit by ceiling panels outside
-// every frame. METHOD's solve only knows the detected emitters, so the light of such a panel was
-// explained downstream as brighter albedo. Here every object's never-observed triangles become
-// candidate emitters, one unknown RGB radiance per connected piece (triangles that share a vertex
-// position) and at most `max_per_object` pieces per object: the largest by area, the rest joined
-// into the last. The lighting solve charges them a sparsity prior (LightingOptions::sparsity), so
-// they emit only when the observed surfaces receive light the seen emitters do not explain.
+// every frame. The published solve only knows the detected emitters (docs/method.md §6.5), so the
+// light of such a panel was explained downstream as brighter albedo. Here every object's
+// never-observed triangles become candidate emitters, one unknown RGB radiance per connected piece
+// (triangles that share a vertex position) and at most `max_per_object` pieces per object: the
+// largest by area, the rest joined into the last. The lighting solve charges them a sparsity prior
+// (LightingOptions::sparsity), so they emit only when the observed surfaces receive light the seen
+// emitters do not explain.
 //
 // Grouping by object: when detection flags most of the scene (every LDR pixel saturated) one
 // unknown per triangle makes a dense n x n normal matrix of thousands of unknowns; the lighting

@@ -1,5 +1,5 @@
-// Emitter detection (METHOD §5): per triangle, the mean of the pixels whose centre ray hits it.
-// LDR: a triangle emits when the maximum channel of its mean pixel value exceeds 0.99
+// Emitter detection (docs/method.md §6.2): per triangle, the mean of the pixels whose centre ray
+// hits it. LDR: a triangle emits when the maximum channel of its mean pixel value exceeds 0.99
 // (saturated). HDR: when the maximum channel of its mean radiance exceeds a threshold.
 // Growing (grow_unobserved): a triangle no training view sees at a pixel centre cannot be
 // detected from its pixels, yet it may emit: the top cap and the wall-facing sides of the demo's

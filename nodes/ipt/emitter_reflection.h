@@ -1,10 +1,11 @@
-// The light emitters reflect. METHOD §5 and §6 give a ray that hits an emitter the emitter's Le
-// only, but an emitting surface is also a surface: the generator's (and a real lamp's) shade
-// reflects the room. On the demo a lamp shade of albedo 0.9 in a corner lit by itself sends out
-// Le + 6 % where the cameras see it (HDR / Emit truth) and more on its wall-facing sides; a solve
-// that ignores this puts the reflection into Le (the lamp came out 15-25 % too bright with exact
-// materials and response), and a re-render, whose path tracer reflects off the emitter's material
-// as well, counts it twice (docs/inverse-rendering.md, "The lighting solve against the truth").
+// The light emitters reflect. The published lighting solve and cache give a ray that hits an
+// emitter the emitter's Le only (docs/method.md §6.3, §7.2, §13), but an emitting surface is also a
+// surface: the generator's (and a real lamp's) shade reflects the room. On the demo a lamp shade of
+// albedo 0.9 in a corner lit by itself sends out Le + 6 % where the cameras see it (HDR / Emit
+// truth) and more on its wall-facing sides; a solve that ignores this puts the reflection into Le
+// (the lamp came out 15-25 % too bright with exact materials and response), and a re-render, whose
+// path tracer reflects off the emitter's material as well, counts it twice
+// (docs/inverse-rendering.md, "The lighting solve against the truth").
 //
 // Model: per emitter triangle and side (0: the side its geometric normal points to, 1: the other),
 // the mean diffuse reflection over the triangle, k_d * mean(L_in) with cosine-sampled L_in: the

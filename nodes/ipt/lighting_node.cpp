@@ -1,4 +1,4 @@
-// ipt.lighting — emitter detection and the lighting solve (METHOD §5)
+// ipt.lighting — emitter detection and the lighting solve (docs/method.md §6)
 // -----------------------------------------------------------------------------------------
 // Detection: per triangle the mean of the pixels whose centre ray hits it; an emitter when the
 // maximum channel exceeds `ldr_threshold` (0.99, saturated) for LDR input, or `hdr_threshold`
@@ -124,7 +124,7 @@ NodeDef make_lighting_node() {
       .param_bool("grow_unobserved", true,
                   "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
       .param_bool("unobserved_emitters", true,
-                  "linear method: every object's never-observed surfaces are candidate emitters, one unknown per connected piece, under a sparsity prior (ipt/emitter_columns.h); false = METHOD's detected emitters only")
+                  "linear method: every object's never-observed surfaces are candidate emitters, one unknown per connected piece, under a sparsity prior (ipt/emitter_columns.h); false = the published detected emitters only, docs/method.md §6.5")
       .param_float("unobserved_sparsity", 0.01, 0, 1,
                    "a never-observed piece emits only when it alone would explain more than this fraction of the weighted squared residual the indirect light leaves (LightingOptions::sparsity)")
       .param_int("unobserved_pieces", 4, 1, 1024, "never-observed pieces per object at most (the largest; the rest join the last)")

@@ -1,4 +1,5 @@
-// Lighting solve (METHOD §5): per-emitter-triangle RGB emission with the materials frozen.
+// Lighting solve (docs/method.md §6.3–6.5): per-emitter-triangle RGB emission with the materials
+// frozen.
 //
 // Each training pixel is rendered with one bounce: next-event estimation on the emitter
 // triangles + BRDF sampling, power-heuristic MIS; a BRDF ray that hits a non-emitter returns the

@@ -1,4 +1,4 @@
-// Parameter fit (METHOD §7): low-dimensional inverse rendering with the transport cache.
+// Parameter fit (docs/method.md §8): low-dimensional inverse rendering with the transport cache.
 //
 // Trainable: per object o an albedo affine T_o^a = [A | t] (3x4), roughness and metallic affines
 // (alpha, beta), applied to the frozen base field means at the training pixels (identity init),

@@ -1,4 +1,4 @@
-// ipt.parameter_fit — per-object material transforms and the camera response (METHOD §7)
+// ipt.parameter_fit — per-object material transforms and the camera response (docs/method.md §8–9)
 // -----------------------------------------------------------------------------------------
 // Trains, per object, T^a (3x4), T^r and T^m (1x2) on the frozen base field means at the
 // transport cache's pixels (identity init), and for LDR input the camera response (monotone by

@@ -1,7 +1,7 @@
 // MaterialField kind "per_object_fit": the frozen base field with the parameter fit's per-object
-// transforms applied (METHOD §7): a = clamp(A a0 + t, 0, 1), r = clamp(ar r0 + br, 0.02, 1),
-// m = clamp(am m0 + bm, 0, 1). Scale heads pass through from the base field. Points with an
-// unknown object (-1 or out of range) get the base material unchanged.
+// transforms applied (docs/method.md §8.1): a = clamp(A a0 + t, 0, 1),
+// r = clamp(ar r0 + br, 0.02, 1), m = clamp(am m0 + bm, 0, 1). Scale heads pass through from the
+// base field. Points with an unknown object (-1 or out of range) get the base material unchanged.
 #pragma once
 #include <memory>
 #include <vector>

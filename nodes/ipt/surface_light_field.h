@@ -1,6 +1,6 @@
-// Surface light field (METHOD §5): a sparse voxel grid over the scene cube; each occupied voxel
-// holds the mean observed linear radiance of the pixel-centre hits inside it. It stands in for
-// indirect light: a secondary ray that hits a non-emitter returns the SLF value there.
+// Surface light field (docs/method.md §6.1): a sparse voxel grid over the scene cube; each occupied
+// voxel holds the mean observed linear radiance of the pixel-centre hits inside it. It stands in
+// for indirect light: a secondary ray that hits a non-emitter returns the SLF value there.
 //
 // Storage: sorted voxel keys (x * R + y) * R + z with their mean RGB (what is serialised), plus
 // an open-addressing hash table over the keys rebuilt on load, so a lookup is one hash probe
@@ -30,7 +30,7 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   static constexpr const char* kTypeDoc = "sparse voxel grid of mean observed linear radiance (indirect light)";
 
   SurfaceLightField() = default;
-  // Cube = scalar min/max of all hit points, padded by 1% (the METHOD §4 cube).
+  // Cube = scalar min/max of all hit points, padded by 1% (the docs/method.md §5.1 cube).
   static std::shared_ptr<SurfaceLightField> build(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf,
                                  int resolution = 256);
   // From explicit points and radiance (tests, custom sources).

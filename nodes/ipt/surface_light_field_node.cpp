@@ -1,4 +1,4 @@
-// ipt.surface_light_field — mean observed radiance on a sparse voxel grid (METHOD §5)
+// ipt.surface_light_field — mean observed radiance on a sparse voxel grid (docs/method.md §6.1)
 // -----------------------------------------------------------------------------------------
 // Every pixel-centre hit of every view contributes its linear radiance to the voxel of a
 // resolution^3 grid over the scene cube (scalar min/max of the hit points, padded by 1%) that

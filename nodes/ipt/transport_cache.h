@@ -1,4 +1,4 @@
-// Light-transport cache (METHOD §6): per training pixel (pixel-centre hit), incident light
+// Light-transport cache (docs/method.md §7): per training pixel (pixel-centre hit), incident light
 // pre-integrated against the BRDF so that the parameter fit never traces a ray:
 //   L(p) = k_d D(p) + k_s S0(p, r) + S1(p, r) + Le(p)
 //   D  = int Li (n.w)/pi dw                                   (cosine sampling)
@@ -29,7 +29,7 @@
 
 namespace iif::ipt {
 
-// How Li continues past the first hit (METHOD §7, alternation). Without materials: the
+// How Li continues past the first hit (docs/method.md §7.4, alternation). Without materials: the
 // emitter's radiance, else the SLF at the first hit. With materials (the fitted field, e.g.
 // BakedMaterials): the path is traced on through glossy surfaces (roughness <= slf_roughness)
 // by BRDF sampling with those materials, up to max_depth hits; it terminates into the SLF at the

@@ -1,4 +1,4 @@
-// ipt.transport_cache — per-pixel pre-integrated incident light (METHOD §6)
+// ipt.transport_cache — per-pixel pre-integrated incident light (docs/method.md §7)
 // -----------------------------------------------------------------------------------------
 // For each training pixel (pixel-centre hit): D (cosine sampling, `diffuse_spp`), and S0/S1 at
 // `levels` roughness levels linspace(0.02, 1, levels) (GGX half-vector sampling, `level_spp`
@@ -11,8 +11,8 @@
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
 // above `diffuse_roughness` and mean metallic below `diffuse_metallic` get only the roughness-1
 // level traced (copied to all levels); the fit then keeps their roughness/metallic fixed.
-// Alternation (METHOD §7, optional): with `path_materials` connected (the fitted field of a
-// first ipt.parameter_fit), Li is re-rendered with those materials: a sample ray that hits a
+// Alternation (docs/method.md §7.4, optional): with `path_materials` connected (the fitted field of
+// a first ipt.parameter_fit), Li is re-rendered with those materials: a sample ray that hits a
 // glossy surface (roughness <= `path_roughness`, 0.6) is path-traced on by BRDF sampling up to
 // `path_depth` hits (5), terminating into the SLF at the first rough surface; rough first hits
 // and emitters are as in the first pass. The field is baked to per-triangle textures first

@@ -185,8 +185,9 @@ TEST(UnobservedEmitters, HiddenPanelIsFoundWithItsPower) {
   const double truth = mean(kTruth) * panel_area(mesh);
   EXPECT_NEAR(panel_power / truth, 1.0, 0.2);
   EXPECT_LT(other_power, 0.1 * truth);
-  // The same data without the never-observed candidates has nothing to solve for: METHOD's
-  // solve sees no emitter at all, so everything the floor receives is unexplained.
+  // The same data without the never-observed candidates has nothing to solve for: the published
+  // solve (docs/method.md §6.5) sees no emitter at all, so everything the floor receives is
+  // unexplained.
 }
 
 // The panel in view (a third camera looks up at it): the seen emitter explains the light, the

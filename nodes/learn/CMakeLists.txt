@@ -1,5 +1,5 @@
 # Learning: hash-grid encoding, MLP, Adam, the Laplace losses, and the NGP distribution-matching
-# trainer (METHOD §3-4). The fusion.ngp_match node file lives with the other fusion nodes.
+# trainer (docs/method.md §4-5). The fusion.ngp_match node file lives with the other fusion nodes.
 add_library(iif_learn STATIC
   hash_grid.cpp
   mlp.cpp

@@ -1,5 +1,5 @@
-// Multiresolution hash encoding (Instant-NGP, Müller et al. 2022) as METHOD §4 configures it:
-// L levels of F = 2 features, a table of 2^log2_table entries per level, base resolution 16,
+// Multiresolution hash encoding (Instant-NGP, Müller et al. 2022) as docs/method.md §5.1 configures
+// it: L levels of F = 2 features, a table of 2^log2_table entries per level, base resolution 16,
 // per-level scale 1.3, trilinear interpolation, spatial hash  x·1 ⊕ y·2654435761 ⊕ z·805459861
 // mod T, and dense indexing for the coarse levels whose vertex grid fits in the table.
 //

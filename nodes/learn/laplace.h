@@ -1,4 +1,4 @@
-// The per-ray math of METHOD §2–4, forward and hand-written backward, one ray at a time:
+// The per-ray math of docs/method.md §3–5, forward and hand-written backward, one ray at a time:
 //   candidate transforms  x̄ = clamp(affine(x))          (transform_candidates[_backward])
 //   reference Laplace      μ_ref = Σ w x̄, b_ref = median|x̄ − μ_ref|   (reference_forward/backward)
 //   predicted Laplace      sigmoid heads of the MLP       (predict_heads[_backward])

@@ -1,4 +1,4 @@
-// The NGP decoder of METHOD §4: in -> 64 -> 64 -> 10, ReLU hidden layers, no biases (as
+// The NGP decoder of docs/method.md §5.1: in -> 64 -> 64 -> 10, ReLU hidden layers, no biases (as
 // tiny-cuda-nn's fully fused MLP, which Instant-NGP-based pipelines use). The 10 raw outputs go
 // through the sigmoid heads in laplace.h.
 //

@@ -3,10 +3,10 @@
 // temperature schedule, so that a plain run on a scene of any size trains a sound number of
 // steps with temperatures that decay over the run.
 //
-// Published (METHOD §4): 41.4 M rays per epoch, batch 65536 = 632 steps per epoch, 10 epochs,
-// a temperature decay every 100 steps = 63 decays over the run. On a scene 1/67 of that size the
-// same numbers give ~94 steps and no decay at all. The rule keeps what the published schedule
-// means rather than its absolute numbers:
+// Published (docs/method.md §5.5): 41.4 M rays per epoch, batch 65536 = 632 steps per epoch, 10
+// epochs, a temperature decay every 100 steps = 63 decays over the run. On a scene 1/67 of that
+// size the same numbers give ~94 steps and no decay at all. The rule keeps what the published
+// schedule means rather than its absolute numbers:
 //   batch        = the power of two nearest rays_per_epoch / 150 (at least 150 steps per
 //                  epoch: the field is step-limited on small scenes), clamped to [1024, 65536];
 //   tau_interval = total steps / 63, at least 1 (the published number of decays).

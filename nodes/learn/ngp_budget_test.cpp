@@ -8,7 +8,7 @@ namespace iif {
 namespace {
 
 TEST(NgpBudget, ReproducesThePublishedScheduleAtThePublishedSize) {
-  // ~200 views of 320x640 (METHOD §4): 41.4 M rays per epoch, 10 epochs.
+  // ~200 views of 320x640 (docs/method.md §5.5): 41.4 M rays per epoch, 10 epochs.
   NgpBudget b = ngp_budget(41'400'000, 10);
   EXPECT_EQ(b.batch, 65536);
   EXPECT_EQ(b.steps, 6320);

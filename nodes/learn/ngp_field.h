@@ -1,7 +1,7 @@
-// MaterialField of kind "ngp": the trained neural field of distribution matching (METHOD §4).
-// Queries return the mean heads (base albedo / roughness / metallic) and the Laplace scale heads
-// (uncertainty). Serialised as: kind "ngp", grid configuration, scene cube, table, MLP weights
-// (ngp_model.h).
+// MaterialField of kind "ngp": the trained neural field of distribution matching (docs/method.md
+// §5). Queries return the mean heads (base albedo / roughness / metallic) and the Laplace scale
+// heads (uncertainty). Serialised as: kind "ngp", grid configuration, scene cube, table, MLP
+// weights (ngp_model.h).
 #pragma once
 #include <memory>
 #include <string>

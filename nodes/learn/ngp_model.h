@@ -1,6 +1,6 @@
-// The neural material field of METHOD §4: scene cube normalisation -> hash grid -> MLP -> sigmoid
-// heads, as one object shared by the trainer (which owns and updates it) and the MaterialField
-// that later stages query (ngp_field.h).
+// The neural material field of docs/method.md §5.1: scene cube normalisation -> hash grid -> MLP ->
+// sigmoid heads, as one object shared by the trainer (which owns and updates it) and the
+// MaterialField that later stages query (ngp_field.h).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -14,8 +14,8 @@
 
 namespace iif {
 
-// The scalar bounding cube of METHOD §4: [lo, hi]^3 with lo/hi the min/max over all coordinates
-// of all hit points, padded by 1% of the extent on each side.
+// The scalar bounding cube of docs/method.md §5.1: [lo, hi]^3 with lo/hi the min/max over all
+// coordinates of all hit points, padded by 1% of the extent on each side.
 struct SceneCube {
   float lo = 0.0f, hi = 1.0f;
   static SceneCube from_bounds(float min_coord, float max_coord, float pad = 0.01f);

@@ -163,8 +163,9 @@ LossTerms NgpTrainer::forward_backward(const TrainingRay* rays, size_t n, float 
   const size_t P = slots_.size();
 
   // Rays come in groups of F consecutive sub-rays (one training pixel each, F = 1: one ray per
-  // pixel as METHOD §4). A group's prediction is the mean of its valid sub-rays' heads, the loss
-  // is evaluated once per group, and its head gradient is shared 1/m by the m valid sub-rays.
+  // pixel as docs/method.md §5.2). A group's prediction is the mean of its valid sub-rays' heads,
+  // the loss is evaluated once per group, and its head gradient is shared 1/m by the m valid
+  // sub-rays.
   const int F = footprint_;
   const size_t G = n / size_t(F);
   const int groups_per_block = std::max(1, NgpModel::kBlock / F);

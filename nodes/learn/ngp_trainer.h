@@ -1,5 +1,5 @@
-// NGP distribution matching (METHOD §3–4): trains the neural field, the per-(segment, candidate)
-// affine transforms and the assignment logits jointly with Adam, on batches of jittered
+// NGP distribution matching (docs/method.md §4–5): trains the neural field, the per-(segment,
+// candidate) affine transforms and the assignment logits jointly with Adam, on batches of jittered
 // training rays.
 //
 // Per valid ray (segment s, pixel p, surface point x):
@@ -38,8 +38,8 @@ struct NgpTrainConfig {
   int batch = 65536;
   float lr = 1e-2f;
   int lr_halving_epochs = 2;  // lr x0.5 every this many epochs
-  // The transforms' and logits' learning rate as a multiple of `lr` (1 = METHOD §4: one Adam
-  // learning rate for everything). Lets the field take larger steps than the alignment, whose
+  // The transforms' and logits' learning rate as a multiple of `lr` (1 = docs/method.md §5.5: one
+  // Adam learning rate for everything). Lets the field take larger steps than the alignment, whose
   // parameters are few and shared by thousands of rays each (docs/fusion-training.md).
   float alignment_lr_ratio = 1.0f;
   AdamConfig adam;
@@ -52,15 +52,15 @@ struct NgpTrainConfig {
   // false: the transforms stay at their initial values (a closed-form consensus init, say) while
   // the logits still learn; only meaningful with learn_alignment.
   bool learn_transforms = true;
-  // What the regulariser R pulls the transforms toward: false = identity (METHOD §2/§4); true =
-  // their initial values (e.g. the closed-form consensus init), i.e. R of T - T0 + identity.
+  // What the regulariser R pulls the transforms toward: false = identity (docs/method.md §3.2);
+  // true = their initial values (e.g. the closed-form consensus init), i.e. R of T - T0 + identity.
   bool reg_to_init = false;
   bool lazy_grid_adam = false;  // SparseAdam semantics on the hash table (docs: measured vs dense)
   bool sort_batch = true;       // Morton-order each batch (cache locality; the loss is a mean)
   // Sub-pixel rays per training pixel (docs/fusion-training.md, "Footprint-averaged prediction").
-  // 1 = METHOD §4: one jittered ray, the loss at its hit point. F > 1: F stratified jittered rays,
-  // the pixel's prediction is the mean of their heads (what an evaluation render averages), so
-  // the field is fitted to the texture *before* the pixel's box filter, not after it.
+  // 1 = docs/method.md §5.2: one jittered ray, the loss at its hit point. F > 1: F stratified
+  // jittered rays, the pixel's prediction is the mean of their heads (what an evaluation render
+  // averages), so the field is fitted to the texture *before* the pixel's box filter, not after it.
   int footprint_samples = 1;
   uint64_t seed = 0;
   int slots = 0;  // gradient slots; 0 = 2 x the TBB arena's concurrency

@@ -262,7 +262,7 @@ TEST(NgpTrainer, FootprintGradientMatchesFiniteDifferences) {
 }
 
 // F = 4 sub-rays at one point each give exactly the F = 1 loss at that point (the mean of equal
-// heads is the head), so the footprint path reduces to METHOD §4's per-ray loss.
+// heads is the head), so the footprint path reduces to docs/method.md §5.3's per-ray loss.
 TEST(NgpTrainer, FootprintOfEqualSubRaysEqualsSingleRayLoss) {
   Toy toy;
   toy.build(21);

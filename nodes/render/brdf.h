@@ -1,4 +1,4 @@
-// The BRDF shared by every stage (METHOD §8): Cook-Torrance, metallic workflow, GGX with
+// The BRDF shared by every stage (docs/method.md §10): Cook-Torrance, metallic workflow, GGX with
 // alpha = r^2, Schlick-GGX geometry with k = (r + 1)^2 / 8, Schlick Fresnel. Directions are unit
 // vectors pointing away from the surface; n is the shading normal.
 #pragma once
@@ -10,7 +10,7 @@ struct BrdfParams {
   Vec3f albedo{0.5f};
   float roughness = 0.5f;  // clamped to [0.02, 1] by the functions below
   float metallic = 0.0f;
-  // Scale of the specular lobe: 1 is METHOD §8 (the default everywhere); 0 leaves the pure
+  // Scale of the specular lobe: 1 is docs/method.md §10 (the default everywhere); 0 leaves the pure
   // Lambert lobe kd/pi, which closed-form tests (furnace boxes) and diffuse-only stages need.
   float specular = 1.0f;
 };

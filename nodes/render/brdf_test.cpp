@@ -1,5 +1,5 @@
-// BRDF (METHOD §8) against analytic properties: normalisation of D, sampler vs pdf, reciprocity,
-// the white furnace, energy bounds, and finite values at the edges of the domain.
+// BRDF (docs/method.md §10) against analytic properties: normalisation of D, sampler vs pdf,
+// reciprocity, the white furnace, energy bounds, and finite values at the edges of the domain.
 #include "render/brdf.h"
 
 #include <gtest/gtest.h>
@@ -59,7 +59,7 @@ TEST(Brdf, RoughnessIsClampedToTheDocumentedRange) {
 }
 
 TEST(Brdf, MatchesTheClosedFormAtOnePoint) {
-  // Independent evaluation of METHOD §8 in double precision.
+  // Independent evaluation of docs/method.md §10 in double precision.
   BrdfParams p{{0.7, 0.4, 0.2}, 0.45f, 0.3f};
   Vec3f wo = normalize(Vec3f(0.3f, -0.2f, 0.8f)), wi = normalize(Vec3f(-0.5f, 0.1f, 0.6f));
   Vec3f f = brdf_eval(p, kN, wo, wi);
@@ -217,8 +217,8 @@ TEST(Brdf, WhiteFurnace) {
 }
 
 TEST(Brdf, EnergyIsBoundedAcrossTheParameterGrid) {
-  // What holds for METHOD §8 (docs/rendering.md, "Energy"): the specular lobe alone (a white
-  // metal, F = 1) never reflects more than it receives, at any roughness and angle; the full
+  // What holds for docs/method.md §10 (docs/rendering.md, "Energy"): the specular lobe alone (a
+  // white metal, F = 1) never reflects more than it receives, at any roughness and angle; the full
   // BRDF is at most kd + that; and with albedo <= 0.8 away from grazing the sum is <= 1. The
   // diffuse and specular lobes are not coupled, so a bright dielectric at grazing incidence
   // (Schlick F -> 1) can exceed 1: that is the model, not a bug, and the bound below says by how much.

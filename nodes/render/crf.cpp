@@ -35,7 +35,7 @@ Crf::Crf(const CrfTable& table) {
     for (size_t i = 0; i < n; ++i) {
       if (!std::isfinite(src[i]))
         throw std::invalid_argument("Crf: channel " + std::to_string(ch) + " sample " + std::to_string(i) + " is not finite");
-      running = std::max(running, src[i]);  // forces monotonicity (METHOD §7)
+      running = std::max(running, src[i]);  // forces monotonicity (docs/method.md §9.1)
       dst[i] = running;
     }
   }

@@ -1,5 +1,5 @@
-// Loader for the FIPT / IRIS / IIF scene layout (METHOD §10), so their published scenes load
-// unchanged:
+// Loader for the FIPT / IRIS / IIF scene layout (docs/method.md §1.3), so their published scenes
+// load unchanged:
 //
 //   <root>/scene.obj                          mesh; object ids from `o`/`g` groups or `usemtl`
 //   <root>/train/transforms.json              camera_angle_x, frames[i].transform_matrix (c2w)

@@ -1,4 +1,4 @@
-// scene.load_fipt — a scene in the FIPT / IRIS / IIF layout (METHOD §10)
+// scene.load_fipt — a scene in the FIPT / IRIS / IIF layout (docs/method.md §1.3)
 // -----------------------------------------------------------------------------------------
 // Reads <path>/scene.obj, <path>/train/transforms.json, the input images train/Image/
 // {i:03d}_0001.exr (HDR) or .png (LDR, with Image/cam/exposure.npy), and when present the

@@ -1,4 +1,4 @@
-// Loader for the ScanNet++ / nerfstudio layout (METHOD §10, "real-data layout"):
+// Loader for the ScanNet++ / nerfstudio layout (docs/method.md §1.3, "real-data layout"):
 //
 //   <root>/<transforms>    nerfstudio transforms.json: fl_x, fl_y, cx, cy, w, h at the top level
 //                          (each may be overridden per frame), frames[i].file_path and

@@ -20,7 +20,7 @@ struct Ray {
 };
 
 // Pinhole camera in the OpenCV convention internally (x right, y down, z forward);
-// loaders convert their file's convention into this one (METHOD §10).
+// loaders convert their file's convention into this one (docs/method.md §1.3).
 struct Camera {
   int width = 0, height = 0;
   float fx = 0, fy = 0, cx = 0, cy = 0;
@@ -69,7 +69,8 @@ struct View {
   ViewTruth truth;
 };
 
-// Camera response, 3 x N samples of a monotone curve on [0, 1] (METHOD §10: crf.npy is 3 x 1024).
+// Camera response, 3 x N samples of a monotone curve on [0, 1] (docs/method.md §1.3, §9.1:
+// crf.npy is 3 x 1024).
 struct CrfTable {
   std::vector<float> curve[3];
   bool empty() const { return curve[0].empty(); }

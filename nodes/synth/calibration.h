@@ -1,7 +1,7 @@
-// Scores that calibrate the prior simulator against the paper's numbers (METHOD §9): PSNR of
-// a raw candidate against the ground-truth albedo, and PSNR after a per-object least-squares
-// affine fit of the candidate to the ground truth (the protocol of the ablation tables).
-// Both quantise to 8 bits first, as the evaluation protocol does.
+// Scores that calibrate the prior simulator against the paper's numbers (docs/method.md §11.6):
+// PSNR of a raw candidate against the ground-truth albedo, and PSNR after a per-object
+// least-squares affine fit of the candidate to the ground truth (the protocol of the ablation
+// tables). Both quantise to 8 bits first, as the evaluation protocol does.
 #pragma once
 #include <cstdint>
 #include <vector>

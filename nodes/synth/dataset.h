@@ -1,5 +1,5 @@
-// Renders a synthetic room into the FIPT / IRIS / IIF scene layout (METHOD §10) plus the
-// simulated single-view priors (METHOD §1 layout):
+// Renders a synthetic room into the FIPT / IRIS / IIF scene layout (docs/method.md §1.3) plus the
+// simulated single-view priors (docs/method.md §2 layout):
 //
 //   scene.obj                                  one `o <name>` per object (object id = order)
 //   train/transforms.json                      camera_angle_x, frames[i].transform_matrix (FIPT axes)

@@ -1,6 +1,6 @@
 // synth.make_scene — renders a procedural indoor room into the FIPT/IRIS/IIF scene layout
-// (METHOD §10) with simulated single-view priors (METHOD §1 layout), as a FileSet that the
-// engine writes under --out.
+// (docs/method.md §1.3) with simulated single-view priors (docs/method.md §2 layout), as a FileSet
+// that the engine writes under --out.
 //
 // Parameters
 //   preset         tiny | demo | large (views, resolution, spp; docs/synthetic-data.md)

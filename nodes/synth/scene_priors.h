@@ -29,7 +29,7 @@ struct ViewPriorTruth {
   const std::vector<uint8_t>* emitter = nullptr;  // pixels left out of the shading proxy
 };
 
-// Candidate-0 calibration scores of one view (METHOD §9 protocol, synth/calibration.h).
+// Candidate-0 calibration scores of one view (docs/method.md §11.3 protocol, synth/calibration.h).
 struct ViewPriorScores {
   double candidate0_psnr = 0, candidate0_affine_psnr = 0, candidate_mean_psnr = 0;
 };

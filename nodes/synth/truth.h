@@ -1,6 +1,7 @@
 // Ground-truth material maps of a synthetic view, rendered as the evaluation protocol renders
-// predictions (METHOD §9): per pixel, the mean of the procedural materials over sub-pixel
-// samples (misses contribute 0); object ids and the emitter mask from the pixel-centre ray.
+// predictions (docs/method.md §11.1): per pixel, the mean of the procedural materials over
+// sub-pixel samples (misses contribute 0); object ids and the emitter mask from the pixel-centre
+// ray.
 //
 // The truth should be the pixel's footprint average itself, not a noisy estimate of it: the
 // simulated candidates are derived from these maps, so Monte-Carlo noise here would be copied

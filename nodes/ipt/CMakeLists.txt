@@ -19,6 +19,9 @@ add_library(iif_ipt STATIC
   parameter_fit.cpp
   fit_guard.cpp
   per_object_field.cpp
+  albedo_refine.cpp
+  refine_observations.cpp
+  refined_albedo_field.cpp
   shading_points.cpp)
 target_include_directories(iif_ipt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_ipt PUBLIC iif_render iif_fusion iif_scene iif_core TBB::tbb PRIVATE Imath::Imath iif_warnings)
@@ -29,6 +32,7 @@ iif_add_nodes(
   lighting_node.cpp
   transport_cache_node.cpp
   parameter_fit_node.cpp
+  albedo_refine_node.cpp
   true_response_node.cpp)
 
 if(IIF_BUILD_TESTS)
@@ -42,6 +46,9 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_fit_guard_test SOURCES fit_guard_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_albedo_refine_test SOURCES albedo_refine_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_refined_albedo_field_test SOURCES refined_albedo_field_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_refine_observations_test SOURCES refine_observations_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)

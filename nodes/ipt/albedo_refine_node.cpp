@@ -1,0 +1,153 @@
+// ipt.albedo_refine — per-cell albedo refinement under the fitted lighting (optional stage)
+// -----------------------------------------------------------------------------------------
+// After the parameter fit, textured and small objects keep re-render error that 16 numbers per
+// object cannot fix. This node fits, per surface cell (a voxel of `cell_size`, kept apart per
+// object) and channel, one additive albedo correction d to the pixels that see the cell, with
+// the cache's incident light and the fitted camera response, regularised toward the input field:
+//   min_d  sum_pixels (clamp(CRF(e (clamp(a + d) K + S)), 0, 0.9) - clamp(I, 0, 0.9))^2
+//          + lambda * mean(J^2) * d^2
+// K = (1 - m) D + m S0(r), S = 0.04 (1 - m) S0(r) + S1(r): the fit's cache model, linear in the
+// albedo (ipt/albedo_refine.h; Gauss-Newton through the response, exact in one step for HDR).
+// `lambda` is the number of observations the input value counts as; cells with fewer than
+// `min_observations` pixels keep it. The observations are every valid pixel-centre hit
+// (`pixels: "all"`, the cache values interpolated between training pixels, ipt/refine_observations.h)
+// or only the cache's training pixels (`pixels: "cache"`), optionally a seeded `pixel_fraction`.
+//
+// Left at the input value: objects with an emitter triangle (`emitters` connected: their pixels
+// hold Le, which the cache model of a non-emitter lacks); pixels whose input metallic exceeds
+// `max_metallic` (0.5: a metal's albedo coefficient is its specular integral S0, a highlight that
+// the training grid does not resolve between its pixels; 1 includes them, the model is exact at
+// training pixels); views listed in `exclude_views` (e.g. the views a re-render metric compares
+// against, to measure generalisation rather than fit).
+//
+// Output: materials (MaterialField kind "albedo_refined": the input field + the per-cell
+// corrections; consumed like the fit's materials), report (Json). Metrics: observations,
+// cells_seen, cells_refined, cells_kept, cells_changed, mean_abs_change, loss_before,
+// loss_after, seconds. Deterministic for a fixed seed (observations sorted by cell, view, pixel).
+#include <chrono>
+
+#include "iif/registry.h"
+#include "iif/values.h"
+#include "ipt/albedo_refine.h"
+#include "ipt/fit_guard.h"
+#include "ipt/node_common.h"
+#include "ipt/refine_observations.h"
+#include "ipt/refined_albedo_field.h"
+
+namespace iif::ipt {
+namespace {
+
+NodeDef make_albedo_refine_node() {
+  NodeSchema s("ipt.albedo_refine", 1, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
+  s.input("scene", "Scene")
+      .input("gbuffers", "GBuffers", "pixel-centre hits (the cache's G-buffers)")
+      .input("cache", "TransportCache")
+      .input("materials", "MaterialField", "the field to refine (the parameter fit's materials)")
+      .optional_input("camera_response", "CameraResponse", "the fitted response (LDR); default x^(1/gamma)")
+      .optional_input("emitters", "EmitterSet", "objects with an emitter triangle are left unchanged")
+      .output("materials", "MaterialField", "kind albedo_refined: input field + per-cell albedo corrections")
+      .output("report", "Json", "cells refined / kept, mean |change|, losses, observation counts")
+      .param_float("lambda", 4.0, 0, 1e30, "observations the input albedo counts as (regulariser); large = keep the input")
+      .param_int("min_observations", 4, 1, 1 << 30, "cells with fewer informative pixels keep the input albedo")
+      .param_float("cell_size", 0.0, 0, 1e9, "cell edge in scene units (0: the scene's largest extent / 256)")
+      .param_enum("pixels", "all", {"all", "cache"},
+                  "all: every pixel-centre hit, cache values interpolated; cache: the training pixels only")
+      .param_float("pixel_fraction", 1.0, 0, 1, "seeded subset of the pixels (1 = all)")
+      .param_float("max_metallic", 0.5, 0, 1, "pixels whose input metallic is above this are not used")
+      .param_int("iterations", 6, 1, 1000, "Gauss-Newton steps per cell and channel")
+      .param_float("clamp", 0.9, 0.01, 1, "LDR clamp of the loss (the fit's)")
+      .param_float("gamma", 2.2, 0.5, 5.0, "response x^(1/gamma) without camera_response")
+      .param_json("exclude_views", nlohmann::json::array(), "view indices not used (held out)");
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    const auto t0 = std::chrono::steady_clock::now();
+    register_albedo_refined_kind();
+    auto scene = ctx.require<Scene>("scene");
+    auto gb = ctx.require<GBuffers>("gbuffers");
+    auto cache = ctx.require<TransportCache>("cache");
+    auto field = ctx.require<MaterialField>("materials");
+    auto crf_in = ctx.input_as<CameraResponse>("camera_response");
+    auto emitters = ctx.input_as<EmitterSet>("emitters");
+    check_gbuffers(*scene, *gb, ctx);
+    if (scene->ldr && !crf_in) ctx.warn("no camera_response connected: the LDR is read through x^(1/gamma)");
+    const MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
+
+    ObservationOptions oo;
+    oo.all_pixels = ctx.param<std::string>("pixels") == "all";
+    oo.pixel_fraction = ctx.param<double>("pixel_fraction");
+    oo.seed = ctx.seed();
+    oo.max_metallic = float(ctx.param<double>("max_metallic"));
+    oo.view_used.assign(scene->views.size(), 1);
+    const auto& excl = ctx.params().at("exclude_views");
+    if (!excl.is_array()) throw NodeError("exclude_views: expected an array of view indices");
+    for (const auto& v : excl) {
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || size_t(v.get<int64_t>()) >= scene->views.size())
+        throw NodeError("exclude_views: " + v.dump() + " is not a view index in [0, " + std::to_string(scene->views.size()) + ")");
+      oo.view_used[size_t(v.get<int64_t>())] = 0;
+    }
+    std::vector<std::string> emitter_objects;
+    oo.object_skipped.assign(scene->mesh.num_objects(), 0);
+    if (emitters)
+      for (uint32_t t : emitters->emitters.triangles)
+        if (t < scene->mesh.object_id.size()) {
+          const int32_t ob = scene->mesh.object_id[t];
+          if (ob >= 0 && size_t(ob) < oo.object_skipped.size() && !oo.object_skipped[size_t(ob)]) {
+            oo.object_skipped[size_t(ob)] = 1;
+            emitter_objects.push_back(object_label(size_t(ob), scene->mesh.object_names));
+          }
+        }
+
+    CellGrid grid;
+    try {
+      grid = refine_grid(scene->mesh, float(ctx.param<double>("cell_size")));
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(e.what());
+    }
+    ObservationCounts counts;
+    auto obs = gather_observations(*scene, *gb, *cache, *field, grid, oo, counts);
+    ctx.check_cancelled();
+
+    RefineOptions ro;
+    ro.ldr = scene->ldr;
+    ro.clamp = float(ctx.param<double>("clamp"));
+    ro.lambda = ctx.param<double>("lambda");
+    ro.min_observations = size_t(ctx.param<int64_t>("min_observations"));
+    ro.iterations = int(ctx.param<int64_t>("iterations"));
+    RefineResult res = refine_cells(obs, crf, ro);
+
+    nlohmann::json report{{"cell_size", grid.cell_size},
+                          {"observations", obs.size()},
+                          {"cells_seen", res.cells_seen},
+                          {"cells_refined", res.cells_refined},
+                          {"cells_kept", res.cells_kept},
+                          {"cells_changed", res.cells.size()},
+                          {"mean_abs_change", res.mean_abs_change},
+                          {"loss_before", res.loss_before},
+                          {"loss_after", res.loss_after},
+                          {"pixels_skipped", {{"emitter_objects", counts.skipped_object},
+                                              {"metallic", counts.skipped_metallic},
+                                              {"no_cache_neighbour", counts.no_cache},
+                                              {"outside_grid", counts.outside_grid}}},
+                          {"emitter_objects", emitter_objects},
+                          {"response", scene->ldr ? (crf_in ? crf_in->source : "gamma guess") : "identity (HDR)"}};
+    ctx.info("refined " + std::to_string(res.cells_refined) + " of " + std::to_string(res.cells_seen) +
+             " cells seen (" + std::to_string(obs.size()) + " observations); mean |change| " +
+             std::to_string(res.mean_abs_change));
+    ctx.metric("observations", double(obs.size()));
+    ctx.metric("cells_seen", double(res.cells_seen));
+    ctx.metric("cells_refined", double(res.cells_refined));
+    ctx.metric("cells_kept", double(res.cells_kept));
+    ctx.metric("cells_changed", double(res.cells.size()));
+    ctx.metric("mean_abs_change", res.mean_abs_change);
+    ctx.metric("loss_before", res.loss_before);
+    ctx.metric("loss_after", res.loss_after);
+    ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    ctx.output("materials", std::make_shared<RefinedAlbedoField>(field, grid, std::move(res.cells), std::move(res.delta)));
+    ctx.output("report", std::make_shared<Json>(std::move(report)));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_albedo_refine_node);
+}  // namespace iif::ipt

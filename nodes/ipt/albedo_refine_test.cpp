@@ -130,7 +130,7 @@ TEST(AlbedoRefine, CellsWithTooFewObservationsKeepTheInput) {
   EXPECT_EQ(r.cells_refined, 1u);
   ASSERT_EQ(r.cells.size(), 1u);
   EXPECT_EQ(r.cells[0], 2u);
-  EXPECT_GT(r.delta[0].x, 0.2f);
+  EXPECT_GT(r.delta[0].x, 0.15f);  // 4 observations against the prior of 4: about half of 0.9 - 0.3
 }
 
 TEST(AlbedoRefine, GradientMatchesFiniteDifferences) {

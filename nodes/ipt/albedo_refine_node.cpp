@@ -49,7 +49,8 @@ NodeDef make_albedo_refine_node() {
       .output("report", "Json", "cells refined / kept, mean |change|, losses, observation counts")
       .param_float("lambda", 4.0, 0, 1e30, "observations the input albedo counts as (regulariser); large = keep the input")
       .param_int("min_observations", 4, 1, 1 << 30, "cells with fewer informative pixels keep the input albedo")
-      .param_float("cell_size", 0.0, 0, 1e9, "cell edge in scene units (0: the scene's largest extent / 256)")
+      .param_float("cell_size", 0.0, 0, 1e9, "cell edge in scene units (0: the scene's largest extent / resolution)")
+      .param_int("resolution", 256, 1, 65000, "cells along the scene's largest extent when cell_size is 0")
       .param_enum("pixels", "all", {"all", "cache"},
                   "all: every pixel-centre hit, cache values interpolated; cache: the training pixels only")
       .param_float("pixel_fraction", 1.0, 0, 1, "seeded subset of the pixels (1 = all)")
@@ -99,7 +100,7 @@ NodeDef make_albedo_refine_node() {
 
     CellGrid grid;
     try {
-      grid = refine_grid(scene->mesh, float(ctx.param<double>("cell_size")));
+      grid = refine_grid(scene->mesh, float(ctx.param<double>("cell_size")), int(ctx.param<int64_t>("resolution")));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }

@@ -11,7 +11,7 @@
 
 namespace iif::ipt {
 
-CellGrid refine_grid(const Mesh& mesh, float cell_size) {
+CellGrid refine_grid(const Mesh& mesh, float cell_size, int resolution) {
   Vec3f lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   for (const Vec3f& p : mesh.positions)
     for (int a = 0; a < 3; ++a) {
@@ -21,7 +21,7 @@ CellGrid refine_grid(const Mesh& mesh, float cell_size) {
   if (mesh.positions.empty()) lo = hi = Vec3f(0);
   const float extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-6f});
   CellGrid g;
-  g.cell_size = cell_size > 0 ? cell_size : extent / 256.0f;
+  g.cell_size = cell_size > 0 ? cell_size : extent / float(std::max(resolution, 1));
   if (extent / g.cell_size >= float((1 << CellGrid::kAxisBits) - 2))
     throw std::invalid_argument("cell size " + std::to_string(g.cell_size) + " gives more than 65534 cells along the scene's extent " +
                                 std::to_string(extent));

@@ -37,9 +37,9 @@ struct ObservationCounts {
   size_t outside_grid = 0;
 };
 
-// The default grid: the bounding box of the mesh, cells of `cell_size` (<= 0: the largest
-// extent / 256, the surface light field's default resolution).
-CellGrid refine_grid(const Mesh& mesh, float cell_size);
+// The grid over the bounding box of the mesh, cells of `cell_size` (<= 0: the largest extent /
+// resolution; 256 is the surface light field's default resolution).
+CellGrid refine_grid(const Mesh& mesh, float cell_size, int resolution = 256);
 
 // Observations sorted by cell (then view, then pixel: independent of threads).
 std::vector<RefineObservation> gather_observations(const Scene& scene, const GBuffers& gbuffers,

@@ -3,8 +3,8 @@
 // After the parameter fit, textured and small objects keep re-render error that 16 numbers per
 // object cannot fix. This node fits, per surface cell (a voxel of `cell_size`, kept apart per
 // object; 0: the scene extent / `resolution`) and channel, one additive albedo correction d to
-// the pixels that see the cell, with
-// the cache's incident light and the fitted camera response, regularised toward the input field:
+// the pixels that see the cell, with the cache's incident light and the fitted camera response,
+// regularised toward the input field:
 //   min_d  sum_pixels (clamp(CRF(e (clamp(a + d) K + S)), 0, 0.9) - clamp(I, 0, 0.9))^2
 //          + lambda * mean(J^2) * d^2
 // K = (1 - m) D + m S0(r), S = 0.04 (1 - m) S0(r) + S1(r): the fit's cache model, linear in the

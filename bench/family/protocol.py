@@ -3,6 +3,7 @@
 
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
+                                               [--set-file graphs/sets/X.json]...
 
 Scenes (docs/results.md, "Held-out protocol"):
   tune      demo (our generator, seed 0) and the Cycles room `studio`: defaults and set files
@@ -128,6 +129,8 @@ def main():
     ap.add_argument("--split", default="held-out", choices=["held-out", "tune", "all"])
     ap.add_argument("--scenes", default="", help="comma-separated scene names instead of the split")
     ap.add_argument("--threads", default="2")
+    ap.add_argument("--set-file", action="append", default=[],
+                    help="a set file every main-graph run applies (a configuration under study; the default is none)")
     a = ap.parse_args()
     iif = os.path.abspath(a.iif)
     rungs = [r for r in a.rungs.split(",") if r]
@@ -150,7 +153,7 @@ def main():
                 t0 = time.time()
                 rc = run([iif, "run", os.path.join(ROOT, "graphs", "iif.json"), "--set", "scene=" + scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
-                          "--threads", a.threads, "--quiet"], log)
+                          "--threads", a.threads, "--quiet"] + sum([["--set-file", f] for f in a.set_file], []), log)
                 row = {"scene": name, "rung": rung, "folder": scene, "status": "ok" if rc == 0 else "failed",
                        "wall_seconds": time.time() - t0, "ceiling": ceil}
                 if os.path.exists(report):

@@ -154,7 +154,8 @@ def main():
                 rc = run([iif, "run", os.path.join(ROOT, "graphs", "iif.json"), "--set", "scene=" + scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + sum([["--set-file", f] for f in a.set_file], []), log)
-                row = {"scene": name, "rung": rung, "folder": scene, "status": "ok" if rc == 0 else "failed",
+                row = {"scene": name, "split": "tune" if name in TUNE else "held-out", "rung": rung, "folder": scene,
+                       "status": "ok" if rc == 0 else "failed",
                        "wall_seconds": time.time() - t0, "ceiling": ceil}
                 if os.path.exists(report):
                     with open(report) as f:
@@ -194,8 +195,8 @@ def table(rows, rungs):
 
     for r in rows:
         lines.append("| " + " | ".join([r["scene"], r["rung"]] + cells(r)) + " |")
-    for rung in rungs:
-        rs = [r for r in rows if r["rung"] == rung and "metrics" in r]
+    for split, rung in [(sp, ru) for sp in ("held-out", "tune") for ru in rungs]:
+        rs = [r for r in rows if r["rung"] == rung and r.get("split", "held-out") == split and "metrics" in r]
         if not rs:
             continue
         mean, worst = [], []
@@ -205,8 +206,8 @@ def table(rows, rungs):
             worst.append(fmt((min if higher else max)(vals), k) if vals else "–")
         gaps = [r["metrics"]["render_eval.rgb_ldr_psnr"] - r["ceiling"] for r in rs
                 if r["metrics"].get("render_eval.rgb_ldr_psnr") is not None and r.get("ceiling") is not None]
-        lines.append("| **mean** | %s | %s | | %s | | |" % (rung, " | ".join(mean), fmt(sum(gaps) / len(gaps), "psnr") if gaps else "–"))
-        lines.append("| **worst** | %s | %s | | %s | | |" % (rung, " | ".join(worst), fmt(min(gaps), "psnr") if gaps else "–"))
+        lines.append("| **mean, %s** | %s | %s | | %s | | |" % (split, rung, " | ".join(mean), fmt(sum(gaps) / len(gaps), "psnr") if gaps else "–"))
+        lines.append("| **worst, %s** | %s | %s | | %s | | |" % (split, rung, " | ".join(worst), fmt(min(gaps), "psnr") if gaps else "–"))
     return "\n".join(lines) + "\n"
 
 

@@ -2,27 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include "ipt/constant_field_testing.h"
 #include "ipt/lighting_solve.h"
 #include "ipt/transport_cache.h"
 #include "render/test_meshes.h"
 
 using namespace iif;
 using namespace iif::ipt;
+using iif::ipt::testing::ConstantField;
 
 namespace {
 
-class ConstantField final : public MaterialField {
- public:
-  explicit ConstantField(MaterialSample m) : m_(m) {}
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) out[i] = m_;
-  }
-  std::string kind() const override { return "test_constant"; }
-  void serialize(Writer&) const override {}
-
- private:
-  MaterialSample m_;
-};
 
 std::vector<uint32_t> object_triangles(const Mesh& m, int object) {
   std::vector<uint32_t> t;

@@ -2,29 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "ipt/constant_field_testing.h"
+
 using namespace iif;
 using namespace iif::ipt;
-
-namespace {
-// A base field for the test: constant material, its own registered kind.
-class ConstantField final : public MaterialField {
- public:
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      out[i] = MaterialSample{};
-      out[i].albedo = Vec3f(0.5f, 0.4f, 0.3f);
-      out[i].roughness = 0.6f;
-      out[i].metallic = 0.2f;
-    }
-  }
-  std::string kind() const override { return "ipt_test_constant"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-  static std::shared_ptr<const MaterialField> load(Reader&) { return std::make_shared<ConstantField>(); }
-};
-}  // namespace
+using iif::ipt::testing::ConstantField;
 
 TEST(PerObjectFitField, AppliesTransformsAndRoundTrips) {
-  MaterialField::register_kind("ipt_test_constant", &ConstantField::load);
+  ConstantField::register_kind();
   register_per_object_fit_kind();
   std::vector<double> t = FitParams::identity(2, MonotoneCrf()).object;
   t[16 + 0] = 2.0;   // object 1: red doubled

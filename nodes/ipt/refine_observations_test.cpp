@@ -6,27 +6,15 @@
 
 #include "core/image.h"
 #include "ipt/albedo_refine.h"
+#include "ipt/constant_field_testing.h"
 #include "ipt/refined_albedo_field.h"
 
 using namespace iif;
 using namespace iif::ipt;
+using iif::ipt::testing::ConstantField;
+using iif::ipt::testing::constant_sample;
 
 namespace {
-
-class ConstantField final : public MaterialField {
- public:
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      out[i] = MaterialSample{};
-      out[i].albedo = Vec3f(0.5f);
-      out[i].roughness = 1.0f;
-      out[i].metallic = 0.0f;
-    }
-  }
-  std::string kind() const override { return "ipt_refine_test_constant"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-  static std::shared_ptr<const MaterialField> load(Reader&) { return std::make_shared<ConstantField>(); }
-};
 
 constexpr int kSize = 16;  // one 16 x 16 view of the unit square z = 0; pixels x >= 8 show object 1
 float pixel_coord(int x) { return (float(x) + 0.5f) / kSize; }
@@ -93,7 +81,7 @@ struct Fixture {
 
 TEST(RefineObservations, InterpolatesTheCacheWithinAnObjectOnly) {
   Fixture f([](int, int) { return Vec3f(0.5f); }, 1.0f / 8);
-  ConstantField field;
+  ConstantField field(constant_sample(Vec3f(0.5f), 1.0f, 0.0f));
   ObservationCounts n;
   auto obs = gather_observations(f.scene, f.gb, f.cache, field, f.grid, ObservationOptions{}, n);
   ASSERT_EQ(obs.size(), size_t(kSize) * kSize);
@@ -116,7 +104,7 @@ TEST(RefineObservations, InterpolatesTheCacheWithinAnObjectOnly) {
 
 TEST(RefineObservations, CacheModeUsesTrainingPixelsAndSubsetsAreSeeded) {
   Fixture f([](int, int) { return Vec3f(0.5f); }, 1.0f / 8);
-  ConstantField field;
+  ConstantField field(constant_sample(Vec3f(0.5f), 1.0f, 0.0f));
   ObservationOptions o;
   o.all_pixels = false;
   ObservationCounts n;
@@ -143,7 +131,7 @@ TEST(RefineObservations, CacheModeUsesTrainingPixelsAndSubsetsAreSeeded) {
 
 TEST(RefineObservations, SkippedObjectsAndViewsGiveNoObservations) {
   Fixture f([](int, int) { return Vec3f(0.5f); }, 1.0f / 8);
-  ConstantField field;
+  ConstantField field(constant_sample(Vec3f(0.5f), 1.0f, 0.0f));
   ObservationOptions o;
   o.object_skipped = {0, 1};
   ObservationCounts n;
@@ -156,12 +144,12 @@ TEST(RefineObservations, SkippedObjectsAndViewsGiveNoObservations) {
 // End to end on the analytic scene: a checker the constant input cannot represent, one cell per
 // 2 x 2 pixels; observations -> per-cell solve -> field gives back the checker.
 TEST(RefineObservations, RefinedFieldRecoversTheChecker) {
-  MaterialField::register_kind("ipt_refine_test_constant", &ConstantField::load);
+  ConstantField::register_kind();
   auto truth = [](int x, int y) {
     return ((x / 2 + y / 2) % 2) ? Vec3f(0.8f, 0.7f, 0.2f) : Vec3f(0.15f, 0.3f, 0.6f);
   };
   Fixture f(truth, 1.0f / 8);
-  auto field = std::make_shared<ConstantField>();
+  auto field = std::make_shared<ConstantField>(constant_sample(Vec3f(0.5f), 1.0f, 0.0f));
   ObservationCounts n;
   auto obs = gather_observations(f.scene, f.gb, f.cache, *field, f.grid, ObservationOptions{}, n);
   RefineOptions ro;

@@ -2,28 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "ipt/constant_field_testing.h"
+
 using namespace iif;
 using namespace iif::ipt;
-
-namespace {
-class ConstantField final : public MaterialField {
- public:
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      out[i] = MaterialSample{};
-      out[i].albedo = Vec3f(0.5f, 0.4f, 0.3f);
-      out[i].roughness = 0.6f;
-      out[i].metallic = 0.2f;
-    }
-  }
-  std::string kind() const override { return "ipt_refined_test_constant"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-  static std::shared_ptr<const MaterialField> load(Reader&) { return std::make_shared<ConstantField>(); }
-};
-}  // namespace
+using iif::ipt::testing::ConstantField;
 
 TEST(RefinedAlbedoField, CorrectsPerObjectCellAndRoundTrips) {
-  MaterialField::register_kind("ipt_refined_test_constant", &ConstantField::load);
+  ConstantField::register_kind();
   register_albedo_refined_kind();
   CellGrid g;
   g.origin = Vec3f(0);

@@ -10,4 +10,8 @@ if(IIF_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/scene_priors_under_test
             -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_priors_under_test.cmake)
   set_tests_properties(cli.scene_priors_under_train PROPERTIES LABELS cli TIMEOUT 120)
+  add_test(NAME cli.keep_going
+    COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/keep_going_test
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/keep_going_test.cmake)
+  set_tests_properties(cli.keep_going PROPERTIES LABELS cli TIMEOUT 300)
 endif()

@@ -43,33 +43,39 @@ std::map<int32_t, double> power_per_object(const Mesh& mesh, const Emitters& emi
   return power;
 }
 
-// Resolves "object": a name, an id, "all", or a role (see the header).
+// Resolves what an edit acts on: exactly one of "object" (a name or an id of this scene) and
+// "role" (a selection any scene has: see the header). Roles have a key of their own so that no
+// object name can be mistaken for one, and a graph for any scene names no object.
 int32_t object_ref(const json& e, const std::string& path, const Mesh& mesh, const Emitters& emitters,
                    std::string& note) {
-  if (!e.contains("object")) fail(path + ".object", "missing (an object name, id, \"all\" or a role)");
+  if (e.contains("object") == e.contains("role"))
+    fail(path + ".object", "expected exactly one of object (a name or id) and role (all, brightest_emitter, dimmest_emitter)");
+  if (e.contains("role")) {
+    const json& r = e["role"];
+    const std::string role = r.is_string() ? r.get<std::string>() : std::string();
+    if (role == "all") return EmitterEdit::kAllObjects;
+    if (role != "brightest_emitter" && role != "dimmest_emitter")
+      fail(path + ".role", "expected all, brightest_emitter or dimmest_emitter");
+    auto power = power_per_object(mesh, emitters);
+    if (power.empty()) {
+      note = path + ".role: no emitter in the scene, so '" + role + "' matches nothing; the edit does nothing";
+      return EmitterEdit::kNoObject;
+    }
+    // std::map iterates ids in order and the comparisons are strict, so ties go to the lower id.
+    auto best = power.begin();
+    for (auto it = power.begin(); it != power.end(); ++it)
+      if (role == "brightest_emitter" ? it->second > best->second : it->second < best->second) best = it;
+    return best->first;
+  }
   const json& o = e["object"];
   if (o.is_string()) {
     const std::string name = o.get<std::string>();
-    if (name == "all") return EmitterEdit::kAllObjects;
-    if (name == "brightest_emitter" || name == "dimmest_emitter") {
-      auto power = power_per_object(mesh, emitters);
-      if (power.empty()) {
-        note = path + ".object: no emitter in the scene, so '" + name + "' matches nothing; the edit does nothing";
-        return EmitterEdit::kNoObject;
-      }
-      // std::map iterates ids in order and the comparisons are strict, so ties go to the lower id.
-      auto best = power.begin();
-      for (auto it = power.begin(); it != power.end(); ++it)
-        if (name == "brightest_emitter" ? it->second > best->second : it->second < best->second) best = it;
-      return best->first;
-    }
     for (size_t i = 0; i < mesh.object_names.size(); ++i)
       if (mesh.object_names[i] == name) return int32_t(i);
-    fail(path + ".object", "no object named '" + name + "' (or a role: all, brightest_emitter, dimmest_emitter)");
+    fail(path + ".object", "no object named '" + name + "' (to select by role on any scene: \"role\": all, brightest_emitter, dimmest_emitter)");
   }
   if (o.is_number_integer() && o.get<int64_t>() >= 0 && o.get<size_t>() < mesh.num_objects()) return o.get<int32_t>();
-  fail(path + ".object", "expected an object name, an id in [0, " + std::to_string(mesh.num_objects()) +
-                             "), \"all\", \"brightest_emitter\" or \"dimmest_emitter\"");
+  fail(path + ".object", "expected an object name or an id in [0, " + std::to_string(mesh.num_objects()) + ")");
 }
 
 // A point given absolutely (`key`) or relative to the mesh's bounding box (`key`_in_bounds).
@@ -172,7 +178,7 @@ std::vector<EmitterEdit> parse_emitter_edits(const json& edits, const Mesh& mesh
       fail(path + ".op", "unknown op '" + op + "' (expected off, scale, set, area_light, point_light)");
     }
     for (auto it = e.begin(); it != e.end(); ++it) {
-      static const char* known[] = {"op", "object", "factor", "radiance", "center", "normal", "size",
+      static const char* known[] = {"op", "object", "role", "factor", "radiance", "center", "normal", "size",
                                     "position", "intensity", "radius", "center_in_bounds", "position_in_bounds"};
       bool ok = false;
       for (const char* k : known) ok |= it.key() == k;

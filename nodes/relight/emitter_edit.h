@@ -1,15 +1,16 @@
 // Emitter edits for relighting: switch off, rescale or set the emitters of an object, or add
 // an area light or a point light. Edits are JSON (the relight node's `edits` parameter):
 //
-//   {"op": "off",   "object": "lamp"}               object: name, id, "all" or a role
+//   {"op": "off",   "object": "lamp"}               object: a name or an id of the scene
 //   {"op": "scale", "object": "ceiling_panel_0", "factor": 2.5}
 //   {"op": "set",   "object": 4, "radiance": [3, 2, 1]}
+//   {"op": "off",   "role": "brightest_emitter"}    role: instead of object, for any scene
 //   {"op": "area_light",  "center": [x,y,z], "normal": [0,0,-1], "size": [w, h], "radiance": [r,g,b]}
 //   {"op": "point_light", "position": [x,y,z], "intensity": [r,g,b], "radius": 0.02}
 //
-// Roles select an object by what the emitters say, so that a graph meant for any scene names
-// none of its objects: "brightest_emitter" / "dimmest_emitter" (the object with the largest /
-// smallest emitted power, sum of luminance x area; ties: the lower id). A role that matches no
+// Roles select by what the emitters say, so that a graph meant for any scene names none of its
+// objects: "all" (every object), "brightest_emitter" / "dimmest_emitter" (the object with the
+// largest / smallest emitted power, sum of luminance x area; ties: the lower id). A role that matches no
 // object (a scene without emitters) makes the edit a no-op, reported in `EmitterEdit::note`.
 // Positions can be given relative to the mesh's bounding box instead: "center_in_bounds" /
 // "position_in_bounds": [fx, fy, fz] with 0 = the box's minimum and 1 its maximum per axis.

@@ -2,7 +2,7 @@
 // ------------------------------------------------------------
 // Path-traces the reconstructed scene (final MaterialField baked into triangle tiles, solved
 // emitters) from training cameras after emitter edits: switch off / rescale / set an object's
-// emitters (by name, id or role: brightest_emitter, ...), add an area light or a point light
+// emitters (by object name or id, or by role: all, brightest_emitter, dimmest_emitter), add an area light or a point light
 // (relight/emitter_edit.h); roles are resolved against the solved emitters. Outputs the frames as a
 // Tensor [N, H, W, 3] (for relight.compare) and relight/<view>.{exr,png}.
 #include "iif/registry.h"

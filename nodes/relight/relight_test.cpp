@@ -179,7 +179,7 @@ TEST(Relight, ScalingAndSwitchingAreLinear) {
   Image base = render(room.mesh, mats, room.emitters, room.camera, 4);
   Image scaled = render(lit.mesh, mats, lit.emitters, room.camera, 4);
   for (size_t i = 0; i < base.data.size(); ++i) EXPECT_NEAR(scaled.data[i], 2.5f * base.data[i], 1e-4f + 1e-5f * base.data[i]);
-  auto off = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "off", "object": "all"}])"), room.mesh, room.emitters);
+  auto off = parse_emitter_edits(nlohmann::json::parse(R"([{"op": "off", "role": "all"}])"), room.mesh, room.emitters);
   EditedLighting dark = apply_emitter_edits(room.mesh, room.emitters, off);
   EXPECT_TRUE(dark.emitters.empty());
   EXPECT_EQ(mean(render(dark.mesh, mats, dark.emitters, room.camera, 4)), 0.0);
@@ -198,20 +198,20 @@ TEST(Relight, RolesSelectObjectsByEmittedPower) {
   auto parse = [&](const char* text, const Emitters& em) {
     return parse_emitter_edits(nlohmann::json::parse(text), room.mesh, em);
   };
-  EXPECT_EQ(parse(R"([{"op": "off", "object": "brightest_emitter"}])", room.emitters)[0].object, 1);
-  EXPECT_EQ(parse(R"([{"op": "off", "object": "dimmest_emitter"}])", room.emitters)[0].object, 2);
+  EXPECT_EQ(parse(R"([{"op": "off", "role": "brightest_emitter"}])", room.emitters)[0].object, 1);
+  EXPECT_EQ(parse(R"([{"op": "off", "role": "dimmest_emitter"}])", room.emitters)[0].object, 2);
   // Making the crate's light brighter than the panel's power flips the ranking.
   Emitters bright = room.emitters;
   bright.radiance.back() = Vec3f(1e4f);
-  EXPECT_EQ(parse(R"([{"op": "off", "object": "brightest_emitter"}])", bright)[0].object, 2);
+  EXPECT_EQ(parse(R"([{"op": "off", "role": "brightest_emitter"}])", bright)[0].object, 2);
 
   // Switching the brightest off leaves only the crate's triangle lit.
-  EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, parse(R"([{"op": "off", "object": "brightest_emitter"}])", room.emitters));
+  EditedLighting lit = apply_emitter_edits(room.mesh, room.emitters, parse(R"([{"op": "off", "role": "brightest_emitter"}])", room.emitters));
   ASSERT_EQ(lit.emitters.triangles.size(), 1u);
   EXPECT_EQ(lit.emitters.triangles[0], crate);
 
   // No emitters: the role matches nothing, the edit is a no-op that says so.
-  auto none = parse(R"([{"op": "scale", "object": "brightest_emitter", "factor": 3}])", Emitters{});
+  auto none = parse(R"([{"op": "scale", "role": "brightest_emitter", "factor": 3}])", Emitters{});
   EXPECT_EQ(none[0].object, EmitterEdit::kNoObject);
   EXPECT_NE(none[0].note.find("no emitter"), std::string::npos);
   EditedLighting same = apply_emitter_edits(room.mesh, room.emitters, none);
@@ -248,6 +248,10 @@ TEST(Relight, BadEditsNameTheirEntry) {
   expect_error(R"([{"op": "area_light", "center": [0,0,1], "normal": [0,0,0], "size": 1, "radiance": [1,1,1]}])",
                "edits[0].normal");
   expect_error(R"([{"op": "off", "object": 0, "colour": 1}])", "edits[0].colour");
+  // Roles have their own key: never both, never a role name given as an object.
+  expect_error(R"([{"op": "off", "object": 0, "role": "all"}])", "edits[0].object");
+  expect_error(R"([{"op": "off", "object": "brightest_emitter"}])", "edits[0].object");
+  expect_error(R"([{"op": "off", "role": "sofa"}])", "edits[0].role");
 }
 
 TEST(BakedMaterials, ReproducesASmoothFieldAndBlackensAddedGeometry) {

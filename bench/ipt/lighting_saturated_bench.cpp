@@ -22,6 +22,7 @@
 #include "fusion/material_field.h"
 #include "iif/testing.h"
 #include "ipt/values.h"
+#include "ipt/constant_field_testing.h"
 #include "render/gbuffer.h"
 #include "scene/fipt_loader.h"
 #include "synth/dataset.h"
@@ -30,19 +31,6 @@ using namespace iif;
 namespace fs = std::filesystem;
 
 namespace {
-
-class GreyField final : public MaterialField {
- public:
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      out[i] = MaterialSample{};
-      out[i].albedo = Vec3f(0.5f);
-      out[i].roughness = 0.8f;
-    }
-  }
-  std::string kind() const override { return "bench_grey"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-};
 
 void run_case(const char* name, const fs::path& root, bool white, const nlohmann::json& params) {
   scene::LoadReport report;
@@ -55,7 +43,7 @@ void run_case(const char* name, const fs::path& root, bool white, const nlohmann
   auto t0 = std::chrono::steady_clock::now();
   auto run = testing::run_node(testing::builtin_node("ipt.lighting"), params,
                                {{"scene", scene}, {"gbuffers", gb}, {"slf", slf.outputs.at("slf")},
-                                {"materials", std::make_shared<GreyField>()}});
+                                {"materials", std::make_shared<ipt::test_support::ConstantField>(ipt::test_support::constant_sample(Vec3f(0.5f), 0.8f, 0.0f))}});
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto m = [&](const char* k) { return run.metrics.count(k) ? run.metrics.at(k) : -1.0; };
   std::printf("%-13s %8.2f s  detected %6.0f  kept %6.0f  grouped %.0f  converged %.0f  sweeps %8.0f  saturated %.2f  "

@@ -7,7 +7,7 @@
 
 #include "fusion/material_field.h"
 
-namespace iif::ipt::testing {
+namespace iif::ipt::test_support {
 
 inline MaterialSample constant_sample(Vec3f albedo, float roughness, float metallic) {
   MaterialSample m;
@@ -37,4 +37,4 @@ class ConstantField final : public MaterialField {
   MaterialSample m_;
 };
 
-}  // namespace iif::ipt::testing
+}  // namespace iif::ipt::test_support

@@ -9,7 +9,7 @@
 
 using namespace iif;
 using namespace iif::ipt;
-using iif::ipt::testing::ConstantField;
+using iif::ipt::test_support::ConstantField;
 
 namespace {
 

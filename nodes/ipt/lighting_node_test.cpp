@@ -12,6 +12,7 @@
 #include "ipt/surface_light_field.h"
 #include "ipt/values.h"
 #include "render/gbuffer.h"
+#include "ipt/constant_field_testing.h"
 #include "scene/fipt_loader.h"
 #include "synth/dataset.h"
 
@@ -19,19 +20,6 @@ namespace fs = std::filesystem;
 
 namespace iif::ipt {
 namespace {
-
-class GreyField final : public MaterialField {
- public:
-  void query(int, const Vec3f*, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      out[i] = MaterialSample{};
-      out[i].albedo = Vec3f(0.5f);
-      out[i].roughness = 0.8f;
-    }
-  }
-  std::string kind() const override { return "test_grey"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-};
 
 class TinyScene : public ::testing::Test {
  protected:
@@ -51,7 +39,7 @@ class TinyScene : public ::testing::Test {
     auto gb = g.output_as<GBuffers>("gbuffers");
     auto slf = testing::run_node(testing::builtin_node("ipt.surface_light_field"), {},
                                  {{"scene", scene}, {"gbuffers", gb}});
-    return {{"scene", scene}, {"gbuffers", gb}, {"slf", slf.outputs.at("slf")}, {"materials", std::make_shared<GreyField>()}};
+    return {{"scene", scene}, {"gbuffers", gb}, {"slf", slf.outputs.at("slf")}, {"materials", std::make_shared<test_support::ConstantField>(test_support::constant_sample(Vec3f(0.5f), 0.8f, 0.0f))}};
   }
   static bool logged(const testing::NodeRun& r, const std::string& text) {
     for (const auto& l : r.log)

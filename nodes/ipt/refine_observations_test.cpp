@@ -11,8 +11,8 @@
 
 using namespace iif;
 using namespace iif::ipt;
-using iif::ipt::testing::ConstantField;
-using iif::ipt::testing::constant_sample;
+using iif::ipt::test_support::ConstantField;
+using iif::ipt::test_support::constant_sample;
 
 namespace {
 

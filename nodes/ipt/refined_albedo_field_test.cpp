@@ -6,7 +6,7 @@
 
 using namespace iif;
 using namespace iif::ipt;
-using iif::ipt::testing::ConstantField;
+using iif::ipt::test_support::ConstantField;
 
 TEST(RefinedAlbedoField, CorrectsPerObjectCellAndRoundTrips) {
   ConstantField::register_kind();

@@ -13,12 +13,16 @@
 
 #include "iif/executor.h"
 #include "iif/values.h"
+#include "engine_test_util.h"
 #include "test_nodes.h"
 
 extern char** environ;
 
 namespace iif {
 namespace {
+
+using testing::number;
+using testing::status;
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -27,21 +31,6 @@ const Registry& reg() {
   static Registry r = testing::test_registry();
   return r;
 }
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("iif_cache_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
-};
 
 json chain() {
   return json::parse(R"({"nodes": [
@@ -82,7 +71,7 @@ bool any_contains(const std::vector<std::string>& v, const std::string& s) {
 }
 
 TEST(DiskStore, RoundTripAndLayout) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   DiskStore store(dir.path());
   Hash128 key = hash_string("k");
   std::vector<unsigned char> payload = {1, 2, 3, 4, 5};
@@ -101,7 +90,7 @@ TEST(DiskStore, RoundTripAndLayout) {
 }
 
 TEST(DiskStore, DetectsCorruptionOfEveryKind) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   DiskStore store(dir.path());
   Hash128 key = hash_string("k");
   std::vector<unsigned char> payload(1000, 7);
@@ -129,7 +118,7 @@ TEST(DiskStore, DetectsCorruptionOfEveryKind) {
 }
 
 TEST(Cache, CorruptValueIsAWarningAndARecompute) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   const fs::path p = x_value_file(dir.path());
   ASSERT_TRUE(fs::exists(p));
@@ -152,7 +141,7 @@ TEST(Cache, CorruptValueIsAWarningAndARecompute) {
 }
 
 TEST(Cache, TruncatedValueIsAWarningAndARecompute) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   const fs::path p = x_value_file(dir.path());
   fs::resize_file(p, fs::file_size(p) - 3);
@@ -165,7 +154,7 @@ TEST(Cache, TruncatedValueIsAWarningAndARecompute) {
 }
 
 TEST(Cache, MissingValueWithMetaIsARecompute) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   fs::remove(x_value_file(dir.path()));
   Outcome r = run(dir.path());
@@ -174,7 +163,7 @@ TEST(Cache, MissingValueWithMetaIsARecompute) {
 }
 
 TEST(Cache, StaleTypeVersionIsARecompute) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   auto keys = compute_keys(build_graph(chain(), reg()));
   Writer w;
@@ -189,7 +178,7 @@ TEST(Cache, StaleTypeVersionIsARecompute) {
 }
 
 TEST(Cache, CorruptMetaIsARecompute) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   auto keys = compute_keys(build_graph(chain(), reg()));
   std::string junk = "{\"outputs\": 5}";
@@ -202,7 +191,7 @@ TEST(Cache, CorruptMetaIsARecompute) {
 }
 
 TEST(Cache, InterruptedWriteLeavesNoEntry) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   Hash128 key = hash_string("interrupted");
   pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
@@ -225,7 +214,7 @@ TEST(Cache, InterruptedWriteLeavesNoEntry) {
 }
 
 TEST(Cache, GcRemovesLeastRecentlyUsedFirst) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   DiskStore store(dir.path());
   std::vector<Hash128> keys;
   for (int i = 0; i < 4; ++i) {
@@ -248,7 +237,7 @@ TEST(Cache, GcRemovesLeastRecentlyUsedFirst) {
 }
 
 TEST(Cache, HitTouchesEntries) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   ASSERT_TRUE(run(dir.path()).result.ok());
   const fs::path p = x_value_file(dir.path());
   auto old = fs::file_time_type::clock::now() - std::chrono::hours(5);
@@ -286,7 +275,7 @@ pid_t spawn(const std::vector<std::string>& args) {
 }
 
 TEST(Cache, TwoProcessesOnOneCacheBothFinishCorrectly) {
-  TempDir dir;
+  testing::TempDir dir("cache_test");
   // Several independent tensors (a few MB each) so that both processes write the same entries
   // at the same time.
   json doc = json::parse(R"({"nodes": [], "outputs": {}})");

@@ -10,10 +10,14 @@
 #include "iif/executor.h"
 #include "iif/report.h"
 #include "iif/values.h"
+#include "engine_test_util.h"
 #include "test_nodes.h"
 
 namespace iif {
 namespace {
+
+using testing::number;
+using testing::status;
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -46,35 +50,11 @@ const Registry& reg() {
   return r;
 }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("iif_failure_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
-};
-
 RunResult run(const json& doc, Cache* cache, RunOptions opt = {}) {
   Graph g = build_graph(doc, reg());
   opt.cache = cache;
   opt.log = [](const LogEvent&) {};
   return run_graph(g, reg(), opt);
-}
-
-double number(const RunResult& r, const std::string& name) {
-  return std::dynamic_pointer_cast<const Number>(r.outputs.at(name))->value;
-}
-
-std::string status(const RunResult& r, const std::string& id) {
-  const NodeRecord* n = r.find(id);
-  return n ? to_string(n->status) : "absent";
 }
 
 // a -> y = 2a -> e = y + b   (an independent branch: evaluation, exports)
@@ -92,7 +72,7 @@ json two_branches() {
 }
 
 TEST(KeepGoing, AFailureCancelsOnlyItsDependantsAndTheRerunComputesOnlyThem) {
-  TempDir dir;
+  testing::TempDir dir("failure_test");
   testing::reset_runs();
   g_flaky_fails = true;
   g_flaky_runs = 0;

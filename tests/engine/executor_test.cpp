@@ -12,10 +12,14 @@
 #include <tbb/parallel_for.h>
 
 #include "iif/values.h"
+#include "engine_test_util.h"
 #include "test_nodes.h"
 
 namespace iif {
 namespace {
+
+using testing::number;
+using testing::status;
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -38,30 +42,6 @@ json diamond() {
     "outputs": {"x": "x.out", "y": "y.out"}})");
 }
 
-double number(const RunResult& r, const std::string& name) {
-  return std::dynamic_pointer_cast<const Number>(r.outputs.at(name))->value;
-}
-
-std::string status(const RunResult& r, const std::string& id) {
-  const NodeRecord* n = r.find(id);
-  return n ? to_string(n->status) : "absent";
-}
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("iif_exec_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
-};
-
 RunResult run(const json& doc, Cache* cache, std::vector<Override> o = {}, RunOptions opt = {}) {
   Graph g = build_graph(doc, reg(), o);
   opt.cache = cache;
@@ -81,7 +61,7 @@ TEST(Executor, ComputesOutputs) {
 }
 
 TEST(Executor, SecondRunExecutesNoNode) {
-  TempDir dir;
+  testing::TempDir dir("exec_test");
   {
     Cache cache(dir.path());
     ASSERT_TRUE(run(diamond(), &cache).ok());
@@ -257,7 +237,7 @@ TEST(Executor, SkipIsReportedAndCached) {
 }
 
 TEST(Executor, CachePolicies) {
-  TempDir dir;
+  testing::TempDir dir("exec_test");
   json d = json::parse(R"({"nodes": [
       {"id": "m", "type": "test.memory_src", "params": {"value": 1}},
       {"id": "u", "type": "test.uncached_src", "params": {"value": 2}},
@@ -301,7 +281,7 @@ TEST(Executor, NoCacheRunsEverythingEveryTime) {
 }
 
 TEST(Executor, WritesOutputs) {
-  TempDir dir;
+  testing::TempDir dir("exec_test");
   json d = json::parse(R"({"nodes": [{"id": "f", "type": "test.files", "params": {"name": "sub/out.txt", "text": "abc"}},
                                      {"id": "a", "type": "test.const", "params": {"value": 1.5}}],
                            "outputs": {"files": "f.files", "summary": "f.summary", "a": "a.out"}})");

@@ -43,9 +43,11 @@ inline NodeSchema& add_pass_param(NodeSchema& s) {
   return s.param_enum("pass", "final", {"final", "camera_response"},
                       "camera_response: the first pass of a two-pass graph, skipped for HDR input");
 }
+inline constexpr const char* kCameraResponsePassSkipped =
+    "HDR input: the camera-response pass is not needed (the final pass reads the HDR radiance directly)";
 inline bool skip_camera_response_pass(NodeContext& ctx, const Scene& scene) {
   if (scene.ldr || ctx.param<std::string>("pass") != "camera_response") return false;
-  ctx.skip("HDR input: the camera-response pass is not needed (the final pass reads the HDR radiance directly)");
+  ctx.skip(kCameraResponsePassSkipped);
   return true;
 }
 

@@ -83,7 +83,7 @@ NodeDef make_parameter_fit_node() {
       ctx.output("materials", field);
       ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(int(ctx.param<int64_t>("crf_intervals"))),
                                                                      false, "identity (HDR)"));
-      ctx.output("report", std::make_shared<Json>(nlohmann::json{{"skipped", "HDR input: camera-response pass not needed"}}));
+      ctx.output("report", std::make_shared<Json>(nlohmann::json{{"skipped", kCameraResponsePassSkipped}}));
       return;
     }
     auto cache = ctx.require<TransportCache>("cache");

@@ -18,6 +18,7 @@
 //
 // The large preset is meant for `iif scene make` (which streams to disk); through this node
 // it is held in memory (~1-2 GB).
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,7 +75,8 @@ NodeDef make_scene_def() {
       .param_int("prior_view_tint_grid", d.view_tint_grid, 2, 64, "control points per image side of the per-view tint")
       .param_float("prior_view_sample_jitter", d.view_sample_jitter, 0, 10, "relative per-sample perturbation of the view-level errors")
       // the difficulty ladder and its errors outside the per-object affine model (synth/prior_hard.h)
-      .param_enum("prior_difficulty", "easy", {"easy", "medium", "hard"},
+      .param_enum("prior_difficulty", "easy",
+                  {std::begin(synth::PriorSimOptions::kDifficulties), std::end(synth::PriorSimOptions::kDifficulties)},
                   "rung of the prior ladder (PriorSimOptions::preset); a prior_* param set to anything but "
                   "its default overrides the rung's value")
       .param_float("prior_material_scale_sigma", d.material_scale_sigma, 0, 3, "std of the log gain per object, shared by every view")

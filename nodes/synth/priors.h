@@ -98,7 +98,7 @@ struct PriorSimOptions {
   // "hard" add the section-8 errors (values and calibration: docs/synthetic-data.md).
   // Throws std::invalid_argument naming the three for any other name.
   static PriorSimOptions preset(const std::string& difficulty);
-  static const char* const kDifficulties[3];
+  static const char* const kDifficulties[3];  // the names preset() takes, in order
 
   // Every effect off: candidates are the quantised ground truth.
   static PriorSimOptions none();

@@ -8,6 +8,7 @@ packages=(
   nlohmann-json3-dev libtbb-dev libtinyobjloader-dev libtinygltf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-torch python3-skimage python3-openimageio
+  slurm-wlm munge  # a one-node cluster for the Slurm tests, scripts/slurm-local.sh
   blender  # Cycles (CPU, headless) renders the benchmark family, bench/cycles/; Debian's package has no Recommends
 )
 missing=()

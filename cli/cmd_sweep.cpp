@@ -1,4 +1,5 @@
-// `iif sweep FILE --out DIR`: every variant in one process against one cache.
+// `iif sweep FILE --out DIR`: every variant in one process against one cache; with --slurm, one
+// Slurm array task per variant, and --collect to tabulate them (sweep_slurm.h).
 #include <unistd.h>
 
 #include <cstdio>
@@ -8,13 +9,17 @@
 #include "iif/report.h"
 #include "iif/sweep.h"
 #include "run_graph_file.h"
+#include "sweep_slurm.h"
 
 namespace iif::cli {
 namespace {
 
 int sweep_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {"--no-cache", "--list", "--fail-fast"},
-                      {"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"});
+  std::set<std::string> flags{"--no-cache", "--list", "--fail-fast", "--collect"};
+  std::set<std::string> valued{"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"};
+  flags.insert(kSlurmFlags.begin(), kSlurmFlags.end());
+  valued.insert(kSlurmOptions.begin(), kSlurmOptions.end());
+  auto p = parse_args(argv, flags, valued);
   if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
   std::vector<std::filesystem::path> plugins;
   for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);
@@ -52,6 +57,12 @@ int sweep_main(const std::vector<std::string>& argv) {
   }
   auto out = p.value("--out");
   if (!out) throw UsageError("--out DIR is required");
+  const std::string title = "Sweep " + std::filesystem::path(p.positionals[0]).filename().string();
+  if (p.has("--collect") && p.has("--slurm")) throw UsageError("--collect and --slurm: one at a time");
+  if (p.has("--wait") && !p.has("--slurm")) throw UsageError("--wait goes with --slurm");
+  for (const auto& o : kSlurmOptions)
+    if (!p.values(o).empty() && !p.has("--slurm")) throw UsageError(o + " goes with --slurm");
+  if (p.has("--collect")) return collect_sweep(sweep, *out, title);
 
   SweepOptions options;
   for (const auto& v : p.values("--variant")) {
@@ -60,6 +71,24 @@ int sweep_main(const std::vector<std::string>& argv) {
       if (sweep.variants[i].name == v || std::to_string(i) == v) index = i;
     if (index == sweep.variants.size()) throw UsageError("--variant: no variant '" + v + "' (see --list)");
     options.only.push_back(index);
+  }
+  if (p.has("--slurm")) {
+    SweepTaskArgs task;
+    if (auto c = p.value("--cache")) task.cache = *c;
+    task.no_cache = p.has("--no-cache");
+    task.fail_fast = p.has("--fail-fast");
+    if (auto t = p.value("--threads")) task.threads = parse_int("--threads", *t);
+    for (const auto& f : p.values("--set-file")) task.set_files.emplace_back(f);
+    task.sets = p.values("--set");
+    task.plugins = plugins;
+    try {
+      return submit_sweep_array(sweep, *out, options.only, task, slurm_request_from(p), title);
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "iif sweep: %s\n", e.what());
+      return kExitFailed;
+    }
   }
   std::optional<Cache> cache;
   if (p.has("--no-cache"))
@@ -78,7 +107,7 @@ int sweep_main(const std::vector<std::string>& argv) {
     std::fflush(stdout);
   };
   auto rows = run_sweep(sweep, registry, options);
-  write_sweep_results(rows, *out, "Sweep " + std::filesystem::path(p.positionals[0]).filename().string());
+  write_sweep_results(rows, *out, title);
   std::printf("wrote %s/results.md, results.csv, results.json\n", out->c_str());
   for (const auto& r : rows)
     if (!r.result.ok()) return kExitFailed;
@@ -91,7 +120,10 @@ int sweep_main(const std::vector<std::string>& argv) {
 IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
                 "usage: iif sweep SWEEP --out DIR [--cache DIR] [--no-cache] [--threads N] [--set-file FILE]...\n"
                 "                 [--set KEY=VALUE]... [--fail-fast]\n"
-                "                 [--plugin PATH]... [--variant NAME|INDEX]... [--list]\n\n"
+                "                 [--plugin PATH]... [--variant NAME|INDEX]... [--list]\n"
+                "       iif sweep SWEEP --slurm --out DIR [--partition P] [--time T] [--mem M] [--cpus N]\n"
+                "                 [--max-parallel N] [--sbatch-arg ARG]... [--wait] [the options above]\n"
+                "       iif sweep SWEEP --collect --out DIR\n\n"
                 "Runs every variant of SWEEP (docs/graph-format.md, \"Sweeps\") in one process against one\n"
                 "cache, so nodes shared by variants run once, and writes DIR/results.md, results.csv,\n"
                 "results.json (one row per variant: overrides, status, seconds, compute seconds, per-node\n"
@@ -102,5 +134,10 @@ IIF_CLI_COMMAND("sweep", "run the variants of a sweep file and tabulate them",
                 "cache. A failing node cancels only its dependants within its variant (the variant's other\n"
                 "nodes still run and are cached) and the sweep goes on with the next variant; --fail-fast\n"
                 "stops a variant at its first failure instead.\n"
+                "--slurm submits the variants as one Slurm job array instead (one task per variant, each\n"
+                "`iif sweep SWEEP --variant K --out DIR/tasks/K` on the shared --cache, logs in DIR/logs/),\n"
+                "skipping variants that already have an ok result, and prints the job id; --collect then\n"
+                "writes DIR/results.* exactly as a local sweep would, a variant without a result being a\n"
+                "\"missing\" row. docs/cluster.md.\n" IIF_SLURM_OPTIONS_HELP
                 "Exit codes: 0 all variants ok, 1 a variant failed, 2 invalid sweep or usage.",
                 iif::cli::sweep_main);

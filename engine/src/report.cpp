@@ -53,6 +53,61 @@ nlohmann::json report_json(const RunResult& r) {
   return j;
 }
 
+namespace {
+RunResult::Status run_status_of(const std::string& s) {
+  if (s == "ok") return RunResult::Status::Ok;
+  if (s == "failed") return RunResult::Status::Failed;
+  if (s == "cancelled") return RunResult::Status::Cancelled;
+  throw std::runtime_error("status: unknown run status '" + s + "'");
+}
+NodeStatus node_status_of(const std::string& s) {
+  for (NodeStatus n : {NodeStatus::Ran, NodeStatus::Cached, NodeStatus::Skipped, NodeStatus::Failed, NodeStatus::Cancelled})
+    if (s == to_string(n)) return n;
+  throw std::runtime_error("nodes[].status: unknown node status '" + s + "'");
+}
+}  // namespace
+
+RunResult run_result_from_report(const nlohmann::json& j) {
+  RunResult r;
+  try {
+    r.status = run_status_of(j.at("status").get<std::string>());
+    r.seconds = j.at("seconds").get<double>();
+    r.error = j.value("error", std::string());
+    for (const auto& n : j.at("nodes")) {
+      NodeRecord rec;
+      rec.id = n.at("id").get<std::string>();
+      rec.type = n.at("type").get<std::string>();
+      rec.status = node_status_of(n.at("status").get<std::string>());
+      rec.seconds = n.at("seconds").get<double>();
+      rec.compute_seconds = n.at("compute_seconds").get<double>();
+      rec.peak_rss_bytes = n.value("peak_rss_bytes", uint64_t{0});
+      if (!Hash128::from_hex(n.at("key").get<std::string>(), rec.key))
+        throw std::runtime_error("nodes[" + rec.id + "].key: not 32 hex digits");
+      rec.start_s = n.value("start_s", 0.0);
+      rec.end_s = n.value("end_s", 0.0);
+      rec.reason = n.value("reason", std::string());
+      rec.from_cache = n.value("cached", false);
+      r.nodes.push_back(std::move(rec));
+    }
+    r.metrics = j.at("metrics").get<std::map<std::string, double>>();
+    // A node's own metrics are the run's "<node>.<metric>" entries under its id.
+    for (auto& rec : r.nodes)
+      for (const auto& [name, v] : r.metrics)
+        if (name.size() > rec.id.size() + 1 && name.compare(0, rec.id.size() + 1, rec.id + ".") == 0)
+          rec.metrics[name.substr(rec.id.size() + 1)] = v;
+    for (const auto& f : j.value("failures", nlohmann::json::array()))
+      r.failures.push_back({f.at("node").get<std::string>(), f.at("type").get<std::string>(), f.at("message").get<std::string>()});
+    for (const auto& c : j.value("cancelled", nlohmann::json::array()))
+      r.cancelled.push_back({c.at("node").get<std::string>(), c.at("type").get<std::string>(), c.at("reason").get<std::string>()});
+    r.missing_outputs = j.value("missing_outputs", std::map<std::string, std::string>());
+    r.warnings = j.value("warnings", std::vector<std::string>());
+    r.verify_mismatches = j.value("verify_mismatches", std::vector<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("malformed run report: ") + e.what());
+  }
+  return r;
+}
+
 void write_report(const RunResult& result, const std::filesystem::path& file) {
   std::error_code ec;
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);

@@ -129,7 +129,9 @@ double compute_seconds(const RunResult& r) {
   return s;
 }
 
-const char* status_name(const RunResult& r) {
+const char* status_name(const SweepRow& row) {
+  if (!row.missing.empty()) return "missing";
+  const RunResult& r = row.result;
   return r.status == RunResult::Status::Ok ? "ok" : r.status == RunResult::Status::Failed ? "failed" : "cancelled";
 }
 
@@ -354,7 +356,7 @@ std::vector<SweepRow> run_sweep(const Sweep& sw, const Registry& registry, const
     ro.fail_fast = options.fail_fast;
     ro.log = options.log;
     if (options.progress) std::fprintf(stderr, "== variant %zu/%zu: %s\n", i + 1, sw.variants.size(), v.name.c_str());
-    SweepRow row{v.name, v.overrides, run_graph(g, registry, ro)};
+    SweepRow row{v.name, v.overrides, run_graph(g, registry, ro), {}};
     if (options.on_variant) options.on_variant(i, v, row.result);
     const bool cancelled = row.result.status == RunResult::Status::Cancelled;
     rows.push_back(std::move(row));
@@ -370,7 +372,7 @@ json sweep_results_json(const std::vector<SweepRow>& rows) {
     for (const auto& n : r.result.nodes) node_seconds[n.id] = n.compute_seconds;
     json j{{"name", r.variant},
            {"overrides", r.overrides},
-           {"status", status_name(r.result)},
+           {"status", status_name(r)},
            {"seconds", r.result.seconds},
            {"compute_seconds", compute_seconds(r.result)},
            {"ran", r.result.count(NodeStatus::Ran)},
@@ -381,6 +383,7 @@ json sweep_results_json(const std::vector<SweepRow>& rows) {
            {"node_seconds", node_seconds},
            {"metrics", r.result.metrics}};
     if (!r.result.error.empty()) j["error"] = r.result.error;
+    if (!r.missing.empty()) j["error"] = r.missing;
     variants.push_back(std::move(j));
   }
   return json{{"variants", variants}};
@@ -398,7 +401,7 @@ std::string sweep_results_csv(const std::vector<SweepRow>& rows) {
   for (const auto& r : rows) {
     s << csv_field(r.variant);
     for (const auto& o : c.overrides) s << "," << (r.overrides.contains(o) ? csv_field(value_text(r.overrides[o])) : "");
-    s << "," << status_name(r.result) << "," << num(r.result.seconds) << "," << num(compute_seconds(r.result));
+    s << "," << status_name(r) << "," << num(r.result.seconds) << "," << num(compute_seconds(r.result));
     for (const auto& n : c.nodes) {
       const NodeRecord* rec = r.result.find(n);
       s << "," << (rec ? num(rec->compute_seconds) : "");
@@ -428,7 +431,7 @@ std::string sweep_results_markdown(const std::vector<SweepRow>& rows, const std:
   for (const auto& r : rows) {
     s << "| " << r.variant << " |";
     for (const auto& o : c.overrides) s << " " << (r.overrides.contains(o) ? value_text(r.overrides[o]) : "") << " |";
-    s << " " << status_name(r.result) << " | " << num(r.result.seconds) << " | " << num(compute_seconds(r.result)) << " |";
+    s << " " << status_name(r) << " | " << num(r.result.seconds) << " | " << num(compute_seconds(r.result)) << " |";
     for (const auto& m : c.metrics) {
       auto it = r.result.metrics.find(m);
       s << " " << (it != r.result.metrics.end() ? num(it->second) : "") << " |";
@@ -451,9 +454,13 @@ std::string sweep_results_markdown(const std::vector<SweepRow>& rows, const std:
   s << "\n(c): reused from the cache in this sweep.\n";
   bool any_error = false;
   for (const auto& r : rows) {
-    if (r.result.error.empty()) continue;
+    if (r.result.error.empty() && r.missing.empty()) continue;
     if (!any_error) s << "\n## Errors\n\n";
     any_error = true;
+    if (!r.missing.empty()) {
+      s << "- " << r.variant << ": no result: " << r.missing << "\n";
+      continue;
+    }
     if (r.result.failures.empty()) {
       s << "- " << r.variant << ": " << r.result.error << "\n";
       continue;
@@ -479,6 +486,7 @@ void write_sweep_results(const std::vector<SweepRow>& rows, const fs::path& dir,
   };
   json results = sweep_results_json(rows);
   for (size_t i = 0; i < rows.size(); ++i) {
+    if (!rows[i].missing.empty()) continue;
     std::string name = std::to_string(i) + "-" + file_safe(rows[i].variant) + ".report.json";
     write_report(rows[i].result, dir / "variants" / name);
     results["variants"][i]["report"] = "variants/" + name;
@@ -486,6 +494,39 @@ void write_sweep_results(const std::vector<SweepRow>& rows, const fs::path& dir,
   write(dir / "results.json", results.dump(2) + "\n");
   write(dir / "results.csv", sweep_results_csv(rows));
   write(dir / "results.md", sweep_results_markdown(rows, title));
+}
+
+std::optional<SweepRow> read_variant_result(const fs::path& dir, const SweepVariant& variant, std::string* why) {
+  auto fail = [&](const std::string& w) -> std::optional<SweepRow> {
+    if (why) *why = w;
+    return std::nullopt;
+  };
+  const fs::path results = dir / "results.json";
+  std::error_code ec;
+  if (!fs::exists(results, ec)) return fail("no " + results.string());
+  json doc;
+  try {
+    std::ifstream in(results);
+    doc = json::parse(in);
+  } catch (const std::exception& e) {
+    return fail(results.string() + ": " + e.what());
+  }
+  // results.json and the report are each renamed into place, but not together: a task killed
+  // between the two leaves a results.json whose report is absent, which reads as no result.
+  if (!doc.contains("variants") || !doc["variants"].is_array() || doc["variants"].size() != 1)
+    return fail(results.string() + ": expected the row of one variant");
+  const json& v = doc["variants"][0];
+  if (v.value("name", std::string()) != variant.name)
+    return fail(results.string() + ": holds variant '" + v.value("name", std::string()) + "', not '" + variant.name + "'");
+  const fs::path report = dir / v.value("report", std::string());
+  try {
+    std::ifstream in(report);
+    if (!in) return fail("no report " + report.string());
+    SweepRow row{variant.name, variant.overrides, run_result_from_report(json::parse(in)), {}};
+    return row;
+  } catch (const std::exception& e) {
+    return fail(report.string() + ": " + e.what());
+  }
 }
 
 }  // namespace iif

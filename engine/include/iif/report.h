@@ -18,6 +18,11 @@
 namespace iif {
 
 nlohmann::json report_json(const RunResult& result);
+// The inverse of report_json, for the results of runs in other processes (a Slurm task's
+// report, collected by `iif sweep --collect`): every field the report holds; the output values
+// themselves are not in a report, so `outputs` stays empty. Throws std::runtime_error naming
+// the first malformed field.
+RunResult run_result_from_report(const nlohmann::json& report);
 // Throws std::runtime_error when the file cannot be written (temporary file + rename).
 void write_report(const RunResult& result, const std::filesystem::path& file);
 // Node | status | seconds | ... (a failed node's error and a cancelled node's reason in

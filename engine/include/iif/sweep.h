@@ -15,6 +15,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -51,6 +52,9 @@ struct SweepRow {
   std::string variant;
   nlohmann::json overrides;
   RunResult result;
+  // Non-empty for a variant that has no result (a Slurm task that never ran, was cancelled or
+  // died before writing one): why. Its status in the table is "missing" and this is its error.
+  std::string missing;
 };
 
 struct SweepOptions {
@@ -72,8 +76,16 @@ std::vector<SweepRow> run_sweep(const Sweep& sweep, const Registry& registry, co
 nlohmann::json sweep_results_json(const std::vector<SweepRow>& rows);
 std::string sweep_results_csv(const std::vector<SweepRow>& rows);
 std::string sweep_results_markdown(const std::vector<SweepRow>& rows, const std::string& title = "Sweep results");
-// results.md, results.csv, results.json and variants/<k>-<name>.report.json under dir.
+// results.md, results.csv, results.json and variants/<k>-<name>.report.json under dir (a
+// missing row has no report).
 void write_sweep_results(const std::vector<SweepRow>& rows, const std::filesystem::path& dir,
                          const std::string& title = "Sweep results");
+
+// A variant run on its own (`iif sweep FILE --variant K --out DIR`, one Slurm array task): its
+// row read back from DIR/results.json and the report beside it, exactly as the task's process
+// had it. nullopt when DIR holds no result for `variant` (absent, half-written or another
+// variant's), with *why saying which.
+std::optional<SweepRow> read_variant_result(const std::filesystem::path& dir, const SweepVariant& variant,
+                                            std::string* why = nullptr);
 
 }  // namespace iif

@@ -27,10 +27,11 @@ std::string slurm_array_spec(std::vector<size_t> tasks, int max_parallel) {
     while (j + 1 < tasks.size() && tasks[j + 1] == tasks[j] + 1) ++j;
     if (!spec.empty()) spec += ",";
     spec += std::to_string(tasks[i]);
-    if (j > i) spec += "-" + std::to_string(tasks[j]);
+    // Two appends rather than "-" + to_string(): GCC 12 warns falsely (-Wrestrict) on the latter.
+    if (j > i) spec.append("-").append(std::to_string(tasks[j]));
     i = j + 1;
   }
-  if (max_parallel > 0) spec += "%" + std::to_string(max_parallel);
+  if (max_parallel > 0) spec.append("%").append(std::to_string(max_parallel));
   return spec;
 }
 

@@ -29,6 +29,7 @@ target_compile_definitions(engine_plugin_test PRIVATE
   IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>")
 add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi)
 iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes LABELS engine)
+iif_add_test(engine_slurm_script_test SOURCES slurm_script_test.cpp LIBS iif_engine LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)
 
 # The example plugin built out of tree against the installed SDK and run through the CLI twice.

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "test_nodes.h"
 
@@ -204,6 +205,76 @@ TEST_F(SweepTest, PatternKeysInASweep) {
   EXPECT_EQ(g.find("b")->params["value"], json(20.0));
   EXPECT_EQ(g.find("x")->params["factor"], json(3.0));
   EXPECT_EQ(sw.variants[0].name, "*x.factor=3");
+}
+
+// A Slurm sweep: every variant runs alone (`--variant k --out DIR/tasks/k`, in another process)
+// and the collected table must equal a local sweep's: same rows, order, metrics and node keys;
+// a failed variant keeps its failure; a variant without a result is a "missing" row.
+TEST_F(SweepTest, VariantsRunAloneCollectIntoTheLocalTable) {
+  json j = json::parse(R"({"base": "graphs/base.json", "grid": {"x.factor": [1, 2]},
+                           "variants": [{"name": "broken", "swap": {"x": {"type": "test.fail", "params": {"message": "boom"}}}},
+                                        {"name": "never ran"}]})");
+  Sweep sw = load_sweep(write_sweep(j), reg());
+  Cache local_cache;
+  SweepOptions opt;
+  opt.cache = &local_cache;
+  auto local = run_sweep(sw, reg(), opt);
+  ASSERT_EQ(local.size(), 4u);
+
+  Cache shared(dir_ / "cache");
+  for (size_t k = 0; k < 3; ++k) {  // "never ran" is never run
+    SweepOptions one;
+    one.cache = &shared;
+    one.only = {k};
+    write_sweep_results(run_sweep(sw, reg(), one), dir_ / "tasks" / std::to_string(k));
+  }
+  std::vector<SweepRow> collected;
+  for (size_t k = 0; k < sw.variants.size(); ++k) {
+    std::string why;
+    auto row = read_variant_result(dir_ / "tasks" / std::to_string(k), sw.variants[k], &why);
+    if (k == 3) {
+      EXPECT_FALSE(row);
+      EXPECT_NE(why.find("results.json"), std::string::npos) << why;
+      collected.push_back({sw.variants[k].name, sw.variants[k].overrides, {}, "never started"});
+      continue;
+    }
+    ASSERT_TRUE(row) << why;
+    collected.push_back(std::move(*row));
+  }
+  // Another variant's folder is not this variant's result.
+  EXPECT_FALSE(read_variant_result(dir_ / "tasks/0", sw.variants[1]));
+
+  json a = sweep_results_json(local)["variants"], b = sweep_results_json(collected)["variants"];
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(a[k]["name"], b[k]["name"]);
+    EXPECT_EQ(a[k]["overrides"], b[k]["overrides"]);
+    EXPECT_EQ(a[k]["status"], b[k]["status"]);
+    EXPECT_EQ(a[k]["metrics"], b[k]["metrics"]) << k;
+    ASSERT_EQ(local[k].result.nodes.size(), collected[k].result.nodes.size());
+    for (size_t n = 0; n < local[k].result.nodes.size(); ++n) {
+      EXPECT_EQ(local[k].result.nodes[n].id, collected[k].result.nodes[n].id);
+      EXPECT_EQ(local[k].result.nodes[n].key, collected[k].result.nodes[n].key);
+      EXPECT_EQ(local[k].result.nodes[n].metrics, collected[k].result.nodes[n].metrics);
+    }
+  }
+  EXPECT_EQ(b[2]["status"], "failed");
+  ASSERT_EQ(collected[2].result.failures.size(), 1u);
+  EXPECT_EQ(collected[2].result.failures[0].message, local[2].result.failures[0].message);
+  EXPECT_EQ(b[3]["status"], "missing");
+  EXPECT_EQ(b[3]["error"], "never started");
+
+  write_sweep_results(collected, dir_ / "out");
+  std::ifstream md(dir_ / "out/results.md");
+  std::string text((std::istreambuf_iterator<char>(md)), {});
+  EXPECT_NE(text.find("| never ran |  |  | missing |"), std::string::npos) << text;
+  EXPECT_NE(text.find("- never ran: no result: never started"), std::string::npos) << text;
+  EXPECT_NE(text.find("boom"), std::string::npos);
+  // The CSV has the same columns as the local sweep's.
+  std::istringstream local_csv(sweep_results_csv(local)), collected_csv(sweep_results_csv(collected));
+  std::string h1, h2;
+  std::getline(local_csv, h1);
+  std::getline(collected_csv, h2);
+  EXPECT_EQ(h1, h2);
 }
 
 }  // namespace

@@ -126,6 +126,8 @@ fs::path DiskStore::entry_path(const Hash128& key) const {
   return root_ / "objects" / h.substr(0, 2) / h.substr(2);
 }
 
+fs::path DiskStore::lock_path(const Hash128& key) const { return root_ / "locks" / (key.hex() + ".lock"); }
+
 std::function<void()>& DiskStore::mid_write_hook() {
   static std::function<void()> hook;
   return hook;
@@ -288,6 +290,13 @@ DiskStore::GcResult DiskStore::gc(uint64_t max_bytes) const {
     }
     total += f.size;
     entries.push_back(std::move(f));
+  }
+  // Locks left by killed processes (a live holder touches its lock every few seconds).
+  std::error_code ec;
+  for (fs::directory_iterator it(root_ / "locks", ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code e2;
+    if (it->path().extension() == ".lock" && it->last_write_time(e2) < stale_temp && !e2 && fs::remove(it->path(), e2))
+      ++g.removed;
   }
   std::sort(entries.begin(), entries.end(), [](const FileInfo& a, const FileInfo& b) { return a.mtime < b.mtime; });
   for (const auto& f : entries) {

@@ -167,6 +167,7 @@ void install_sigint_handler() {
   sa.sa_handler = iif_on_sigint;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
 std::map<std::string, Hash128> compute_keys(const Graph& graph) {
@@ -267,6 +268,25 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
   // Plan, consumers before producers (reverse topological order).
   for (const auto& [name, ref] : requested) state[index.at(ref.node)].ports_needed.insert(ref.port);
   Cache* cache = options.cache;
+  // The ports somebody reads of a node whose meta entry st.cached_meta was found, loaded into
+  // st.values; false (and nothing kept) when one cannot be read.
+  auto load_cached = [&](const GraphNode& node, NodeState& st) {
+    const auto t_load = Clock::now();
+    for (const auto& port : st.ports_needed) {
+      std::string w;
+      ValuePtr v = cache->load_value(st.record.key, port, registry, node.def->cache == CachePolicy::Disk, &w);
+      if (!w.empty()) warn(node_label(node) + ": " + w);
+      if (!v) {
+        st.values.clear();
+        st.cached_meta.reset();
+        return false;
+      }
+      st.values[port] = std::move(v);
+    }
+    st.record.seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
+    st.record.peak_rss_bytes = peak_rss_bytes();
+    return true;
+  };
   for (size_t i = n; i-- > 0;) {
     if (!in_closure[i] || state[i].ports_needed.empty()) continue;
     const GraphNode& node = graph.nodes[i];
@@ -286,28 +306,7 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
       std::string warning;
       st.cached_meta = cache->find_meta(key, allow_disk, &warning);
       if (!warning.empty()) warn(warning);
-      if (st.cached_meta && !options.verify) {
-        const auto t_load = Clock::now();
-        bool loaded = true;
-        for (const auto& port : st.ports_needed) {
-          std::string w;
-          ValuePtr v = cache->load_value(key, port, registry, allow_disk, &w);
-          if (!w.empty()) warn(node_label(node) + ": " + w);
-          if (!v) {
-            loaded = false;
-            break;
-          }
-          st.values[port] = std::move(v);
-        }
-        if (loaded) {
-          st.plan = Plan::Cached;
-          st.record.seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
-          st.record.peak_rss_bytes = peak_rss_bytes();
-        } else {
-          st.values.clear();
-          st.cached_meta.reset();
-        }
-      }
+      if (st.cached_meta && !options.verify && load_cached(node, st)) st.plan = Plan::Cached;
     }
     if (st.plan == Plan::Run)
       for (const auto& [port, ref] : node.inputs) state[index.at(ref.node)].ports_needed.insert(ref.port);
@@ -361,6 +360,37 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
       st.outcome = Outcome::Cancelled;
       st.message = run_cancel_reason();
       return;
+    }
+    // Another process on the same disk cache (a Slurm task, a second terminal) may be computing
+    // this very node: wait for its entry and read it rather than compute it twice. The lock is
+    // held until this node's entry is stored (or it failed).
+    std::unique_ptr<CacheLock> entry_lock;
+    if (cache && cache->disk() && node.def->cache == CachePolicy::Disk && !options.verify) {
+      CacheClaim claim = claim_cache_entry(*cache->disk(), st.record.key, is_cancelled, options.cache_lock);
+      if (!claim.note.empty()) warn(node_label(node) + ": " + claim.note);
+      if (claim.ready) {
+        std::string w;
+        st.cached_meta = cache->find_meta(st.record.key, true, &w);
+        if (!w.empty()) warn(w);
+        if (st.cached_meta && load_cached(node, st)) {
+          st.record.seconds += claim.waited_s;
+          st.plan = Plan::Cached;  // recorded as a cache hit below, with the stored metrics
+          st.outcome = Outcome::Done;
+          size_t k = ++finished;
+          if (options.progress) {
+            std::lock_guard lock(mutex);
+            std::fprintf(stderr, "[%zu/%zu] %-24s %-8s %8.3f s  %s (computed by another process; waited %.1f s)\n", k,
+                         to_run.size(), node.id.c_str(), "cached", st.record.seconds, node.type.c_str(), claim.waited_s);
+          }
+          return;
+        }
+      }
+      entry_lock = std::move(claim.lock);
+      if (is_cancelled()) {
+        st.outcome = Outcome::Cancelled;
+        st.message = run_cancel_reason();
+        return;
+      }
     }
     ExecContext ctx(node, std::move(inputs), is_cancelled, log, options.progress);
     const auto start = Clock::now();

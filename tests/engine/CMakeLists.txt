@@ -22,6 +22,9 @@ iif_add_test(engine_executor_failure_test SOURCES executor_failure_test.cpp LIBS
 iif_add_test(engine_cache_test SOURCES cache_test.cpp LIBS iif_engine_testnodes LABELS engine)
 target_compile_definitions(engine_cache_test PRIVATE IIF_TEST_RUNNER="$<TARGET_FILE:iif_engine_test_runner>")
 add_dependencies(engine_cache_test iif_engine_test_runner)
+iif_add_test(engine_cache_lock_test SOURCES cache_lock_test.cpp LIBS iif_engine_testnodes LABELS engine)
+target_compile_definitions(engine_cache_lock_test PRIVATE IIF_TEST_RUNNER="$<TARGET_FILE:iif_engine_test_runner>")
+add_dependencies(engine_cache_lock_test iif_engine_test_runner)
 iif_add_test(engine_plugin_test SOURCES plugin_test.cpp LIBS iif_engine_testnodes LABELS engine)
 target_compile_definitions(engine_plugin_test PRIVATE
   IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>"

@@ -219,6 +219,21 @@ TEST(Executor, SigintCancels) {
   EXPECT_EQ(r.status, RunResult::Status::Cancelled);
 }
 
+TEST(Executor, SigtermCancelsLikeSigint) {  // scancel, a Slurm time limit
+  json d = json::parse(R"({"nodes": [{"id": "w", "type": "test.wait_cancel"}], "outputs": {"w": "w.out"}})");
+  install_sigint_handler();
+  std::thread t([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ::raise(SIGTERM);
+  });
+  RunResult r = run(d, nullptr);
+  t.join();
+  interrupt_flag() = false;
+  EXPECT_EQ(r.status, RunResult::Status::Cancelled);
+  ASSERT_EQ(r.cancelled.size(), 1u);
+  EXPECT_EQ(r.cancelled[0].reason, "the run was interrupted");
+}
+
 TEST(Executor, SkipIsReportedAndCached) {
   Cache cache;
   json d = json::parse(R"({"nodes": [

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -181,6 +182,40 @@ void add_test_nodes(Registry& r) {
                 ctx.output("out", std::make_shared<Number>(++k));
               }},
              "test");
+  r.add_node({NodeSchema("test.slow", 1,
+                         "Creates the file `marker` (when set), then takes `ms` milliseconds or until the file "
+                         "`release` exists; outputs x + `value`. A node visibly in progress, for tests with several "
+                         "processes on one cache.")
+                  .optional_input("x", "Number")
+                  .output("out", "Number")
+                  .param_float("value", 0.0, std::nullopt, std::nullopt, "the number")
+                  .param_int("ms", 1000, 0, 600000, "the longest it takes")
+                  .param_string("marker", std::string(), "file created when the node starts")
+                  .param_string("release", std::string(), "file whose existence ends the node early"),
+              [](NodeContext& ctx) {
+                count(ctx);
+                if (auto m = ctx.param<std::string>("marker"); !m.empty()) std::ofstream(m) << "started\n";
+                const std::string release = ctx.param<std::string>("release");
+                const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ctx.param<int64_t>("ms"));
+                while (std::chrono::steady_clock::now() < until && (release.empty() || !std::ifstream(release))) {
+                  ctx.check_cancelled();
+                  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                }
+                ctx.output("out", std::make_shared<Number>(ctx.param<double>("value") + num(ctx, "x")));
+              }},
+             "test");
+  NodeDef touch{NodeSchema("test.touch", 1, "Creates the file `path` whenever it runs (never cached); outputs x + `value`.")
+                    .optional_input("x", "Number")
+                    .output("out", "Number")
+                    .param_float("value", 0.0, std::nullopt, std::nullopt, "the number")
+                    .param_string("path", std::string(), "file to create"),
+                [](NodeContext& ctx) {
+                  count(ctx);
+                  if (auto p = ctx.param<std::string>("path"); !p.empty()) std::ofstream(p) << "ran\n";
+                  ctx.output("out", std::make_shared<Number>(ctx.param<double>("value") + num(ctx, "x")));
+                }};
+  touch.cache = CachePolicy::None;
+  r.add_node(std::move(touch), "test");
   NodeDef mem{NodeSchema("test.memory_src", 1, "Like test.const, cached in memory only.")
                   .output("out", "Number")
                   .param_float("value", 0.0, std::nullopt, std::nullopt, "the number"),

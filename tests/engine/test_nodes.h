@@ -8,7 +8,7 @@
 namespace iif::testing {
 
 // Registers test.* nodes: const, add, scale, fail, rendezvous, wait_cancel, skip, files, typed,
-// tensor, unstable, memory_src, uncached_src.
+// tensor, unstable, slow, touch, memory_src, uncached_src.
 void add_test_nodes(Registry& registry);
 Registry test_registry();  // built-ins + test nodes
 

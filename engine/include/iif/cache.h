@@ -4,6 +4,8 @@
 // entry is one file: a header (magic, format version, type name, type version, payload length,
 // checksum) and the serialised payload. Writes go to a temporary file beside the entry and are
 // renamed into place, so a reader sees a whole entry or none, whatever runs concurrently or dies.
+// Two processes about to compute the same node coordinate through a lock file (cache_lock.h), so
+// that the second waits for the first's entry instead of computing it again.
 // A corrupt, truncated or stale entry reads as a miss with a warning, never as a value.
 //
 // What is stored per node run: one value entry per output port (key = value_key(node key, port))
@@ -51,6 +53,8 @@ class DiskStore {
   explicit DiskStore(std::filesystem::path root);
   const std::filesystem::path& root() const { return root_; }
   std::filesystem::path entry_path(const Hash128& key) const;
+  // <root>/locks/<key>.lock: held while a process computes the node `key` (cache_lock.h).
+  std::filesystem::path lock_path(const Hash128& key) const;
 
   // Atomic write (temporary file + rename). Returns false and sets *warning on an I/O error.
   bool write(const Hash128& key, std::string_view type_name, uint32_t type_version,
@@ -81,7 +85,7 @@ class DiskStore {
     uint64_t freed_bytes = 0, kept_bytes = 0;
   };
   // Removes least recently used entries until the store holds at most max_bytes, and temporary
-  // files older than an hour.
+  // files and locks older than an hour (a live lock is touched every few seconds).
   GcResult gc(uint64_t max_bytes) const;
 
   // Test hook: called while an entry's temporary file is half written (simulates a killed writer).

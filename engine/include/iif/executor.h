@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "iif/cache.h"
+#include "iif/cache_lock.h"
 #include "iif/graph.h"
 
 namespace iif {
@@ -93,6 +94,9 @@ struct RunOptions {
   bool fail_fast = false;             // the first failure cancels the whole run (else only its dependants)
   std::atomic<bool>* cancel = nullptr;  // set from outside to cancel (also see interrupt_flag())
   std::function<void(const LogEvent&)> log;  // default: warnings to stderr, info when progress
+  // A disk-cached node that another process is computing on the same cache is waited for and
+  // read, not computed twice (cache_lock.h); these bound the wait.
+  CacheLockOptions cache_lock;
 };
 
 // Throws GraphValidationError for unknown output names; node failures are in the result.
@@ -101,7 +105,9 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
 // The cache key of every node of the graph (by id), computed without running anything.
 std::map<std::string, Hash128> compute_keys(const Graph& graph);
 
-// SIGINT support: the handler sets interrupt_flag(), which every run polls.
+// Interrupts: the handler sets interrupt_flag(), which every run polls. It handles SIGINT
+// (Ctrl-C) and SIGTERM (scancel, a batch system's time limit, a shutdown), so that a stopped
+// run ends cancelled with its cache entries and locks in order and its report written.
 std::atomic<bool>& interrupt_flag();
 void install_sigint_handler();
 

@@ -12,14 +12,28 @@
 #include "sweep_slurm.h"
 
 namespace iif::cli {
+
+const std::set<std::string>& sweep_flags() {
+  static const std::set<std::string> f = [] {
+    std::set<std::string> f{"--no-cache", "--list", "--fail-fast", "--collect"};
+    f.insert(kSlurmFlags.begin(), kSlurmFlags.end());
+    return f;
+  }();
+  return f;
+}
+const std::set<std::string>& sweep_options() {
+  static const std::set<std::string> o = [] {
+    std::set<std::string> o{"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"};
+    o.insert(kSlurmOptions.begin(), kSlurmOptions.end());
+    return o;
+  }();
+  return o;
+}
+
 namespace {
 
 int sweep_main(const std::vector<std::string>& argv) {
-  std::set<std::string> flags{"--no-cache", "--list", "--fail-fast", "--collect"};
-  std::set<std::string> valued{"--out", "--cache", "--threads", "--plugin", "--set-file", "--set", "--variant"};
-  flags.insert(kSlurmFlags.begin(), kSlurmFlags.end());
-  valued.insert(kSlurmOptions.begin(), kSlurmOptions.end());
-  auto p = parse_args(argv, flags, valued);
+  auto p = parse_args(argv, sweep_flags(), sweep_options());
   if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
   std::vector<std::filesystem::path> plugins;
   for (const auto& v : p.values("--plugin")) plugins.emplace_back(v);

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -74,6 +75,21 @@ void wait_for_job(const std::string& job_id) {
     }
     std::this_thread::sleep_for(std::chrono::seconds(2));
   }
+}
+
+std::optional<std::set<size_t>> queued_array_tasks(const std::vector<std::string>& job_ids) {
+  std::set<size_t> queued;
+  for (const auto& id : job_ids) {
+    Captured c = capture("squeue -r -h -o %K -j " + shell_quote(id));
+    if (c.status != 0) {
+      if (c.out.find("Invalid job id") != std::string::npos) continue;  // purged: it ended
+      return std::nullopt;
+    }
+    std::istringstream lines(c.out);
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty() && line.find_first_not_of("0123456789") == std::string::npos) queued.insert(std::stoul(line));
+  }
+  return queued;
 }
 
 std::filesystem::path self_executable() {

@@ -2,6 +2,7 @@
 // an array to end. The script itself is iif::sbatch_array_script (engine, unit-tested).
 #pragma once
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -33,6 +34,10 @@ SlurmRequest slurm_request_from(const ParsedArgs& args);
 std::string sbatch_submit(const std::filesystem::path& script);
 // Blocks until no task of the job is pending or running (polls squeue every 2 s).
 void wait_for_job(const std::string& job_id);
+// The array indices of the jobs' tasks that are still pending or running (`squeue -r`); a job
+// the controller no longer knows has ended. nullopt when squeue cannot be asked (not installed,
+// no controller): then nobody knows.
+std::optional<std::set<size_t>> queued_array_tasks(const std::vector<std::string>& job_ids);
 
 // This program's absolute path, for the command an array task runs: on a cluster it must be on
 // the shared file system too (docs/cluster.md).

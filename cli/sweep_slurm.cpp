@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <set>
 
 #include "iif/cache.h"
 
@@ -48,17 +49,43 @@ std::string last_log_line(const fs::path& out, size_t k) {
   return fs::relative(newest, out).string() + (last.empty() ? " (empty)" : ": " + last);
 }
 
+// The job ids of every earlier submission into this folder (DIR/slurm/jobs.tsv).
+std::vector<std::string> submitted_jobs(const fs::path& out) {
+  std::vector<std::string> ids;
+  std::ifstream in(out / "slurm" / "jobs.tsv");
+  for (std::string line; std::getline(in, line);)
+    if (auto id = line.substr(0, line.find('\t')); !id.empty()) ids.push_back(id);
+  return ids;
+}
+
+// The variants of earlier submissions that are still pending or running: never submitted twice.
+std::set<size_t> still_queued(const fs::path& out) {
+  const auto jobs = submitted_jobs(out);
+  if (jobs.empty()) return {};
+  return queued_array_tasks(jobs).value_or(std::set<size_t>{});
+}
+
 }  // namespace
 
 int submit_sweep_array(const Sweep& sweep, const fs::path& out_arg, const std::vector<size_t>& only,
                        const SweepTaskArgs& task, SlurmRequest request, const std::string& title) {
   const fs::path out = fs::absolute(out_arg).lexically_normal();
-  std::vector<size_t> todo, done;
-  for (size_t k : all_or(only, sweep.variants.size()))
-    (has_ok_result(out, k, sweep.variants[k]) ? done : todo).push_back(k);
+  std::vector<size_t> todo, done, queued;
+  const std::set<size_t> in_queue = still_queued(out);
+  for (size_t k : all_or(only, sweep.variants.size())) {
+    if (has_ok_result(out, k, sweep.variants[k]))
+      done.push_back(k);
+    else
+      (in_queue.count(k) ? queued : todo).push_back(k);
+  }
+  if (!queued.empty())
+    std::printf("%zu variant(s) still pending or running from an earlier submission, not submitted again: %s\n",
+                queued.size(), slurm_array_spec(queued).c_str());
   if (todo.empty()) {
-    std::printf("every variant already has a result under %s/tasks; nothing submitted\n", out.c_str());
-    return collect_sweep(sweep, out, title);
+    std::printf("every variant already has a result under %s/tasks or is queued; nothing submitted\n", out.c_str());
+    if (request.wait)
+      for (const auto& id : submitted_jobs(out)) wait_for_job(id);
+    return queued.empty() || request.wait ? collect_sweep(sweep, out, title) : kExitOk;
   }
   fs::create_directories(out / "logs");
   fs::create_directories(out / "slurm");
@@ -106,12 +133,22 @@ int submit_sweep_array(const Sweep& sweep, const fs::path& out_arg, const std::v
   if (!request.wait) return kExitOk;
   wait_for_job(id);
   std::printf("job %s ended\n", id.c_str());
+  for (const auto& earlier : submitted_jobs(out))  // variants of an earlier array still running
+    if (!queued.empty() && earlier != id) wait_for_job(earlier);
   return collect_sweep(sweep, out, title);
 }
 
 int collect_sweep(const Sweep& sweep, const fs::path& out, const std::string& title) {
+  // A local sweep's folder has neither: collecting there would replace its table by "missing" rows.
+  std::error_code ec;
+  if (!fs::exists(out / "slurm", ec) && !fs::exists(out / "tasks", ec)) {
+    std::fprintf(stderr, "iif sweep: %s has no slurm/ or tasks/ folder: nothing was submitted there with --slurm\n",
+                 out.c_str());
+    return kExitUsage;
+  }
   std::vector<SweepRow> rows;
   size_t ok = 0, failed = 0, missing = 0;
+  std::optional<std::set<size_t>> queued;  // asked of squeue once, when a variant has no result
   for (size_t k = 0; k < sweep.variants.size(); ++k) {
     const SweepVariant& v = sweep.variants[k];
     std::string why;
@@ -127,7 +164,8 @@ int collect_sweep(const Sweep& sweep, const fs::path& out, const std::string& ti
       continue;
     }
     ++missing;
-    SweepRow row{v.name, v.overrides, {}, last_log_line(out, k)};
+    if (!queued) queued = still_queued(out);
+    SweepRow row{v.name, v.overrides, {}, queued->count(k) ? "still pending or running" : last_log_line(out, k)};
     row.result.status = RunResult::Status::Cancelled;
     std::printf("[%zu] %-40s missing  %s\n", k, v.name.c_str(), row.missing.c_str());
     rows.push_back(std::move(row));

@@ -8,6 +8,7 @@
 #pragma once
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@
 #include "slurm_submit.h"
 
 namespace iif::cli {
+
+// What `iif sweep` accepts (flags, options taking a value), for commands that forward to it.
+const std::set<std::string>& sweep_flags();
+const std::set<std::string>& sweep_options();
 
 // The options of the submitting command line that every task repeats (absolute paths, since a
 // task starts in DIR).
@@ -37,7 +42,8 @@ int submit_sweep_array(const Sweep& sweep, const std::filesystem::path& out, con
 
 // Reads every variant's task result and writes DIR/results.* like a local sweep (same rows in the
 // same order); a variant without one is a "missing" row naming its last log line. Prints a
-// line per variant that is not ok. Returns 0 when every variant is ok, else 1.
+// line per variant that is not ok. Returns 0 when every variant is ok, else 1; 2 (nothing
+// written) when DIR was never a --slurm folder.
 int collect_sweep(const Sweep& sweep, const std::filesystem::path& out, const std::string& title);
 
 }  // namespace iif::cli

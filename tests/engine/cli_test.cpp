@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,8 +41,9 @@ class CliTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
-  Result iif(const std::string& args) {
-    std::string cmd = std::string(IIF_CLI) + " " + args + " --plugin " + IIF_PLUGIN_GOOD + " 2>&1";
+  // `env` goes before the program: "PATH=... " to put stand-ins for sbatch / squeue first.
+  Result iif(const std::string& args, const std::string& env = "") {
+    std::string cmd = env + std::string(IIF_CLI) + " " + args + " --plugin " + IIF_PLUGIN_GOOD + " 2>&1";
     if (args.rfind("cache", 0) == 0 || args.find("--help") != std::string::npos)
       cmd = std::string(IIF_CLI) + " " + args + " 2>&1";
     Result r{0, {}};
@@ -207,6 +209,148 @@ TEST_F(CliTest, SetFilesForRunValidateAndSweep) {
   res = iif::read_json_file(dir_ / "sw2/results.json");
   EXPECT_EQ(res["variants"][0]["metrics"]["b.value"], 8.0);
   EXPECT_EQ(iif("validate " + path("sweeps/s.json")).code, 0);
+}
+
+// --slurm and --collect without a cluster: a stand-in sbatch keeps the script and prints a job
+// id, a stand-in squeue lists the tasks named in a file, and the test plays the cluster by running
+// the script once per array index (tests/cluster/ does it on a real one).
+TEST_F(CliTest, SlurmSubmitCollectAndResubmitWithAStandInSbatch) {
+  fs::create_directories(dir_ / "bin");
+  write("bin/sbatch", "#!/bin/sh\nn=$(cat " + path("next_id") + " 2>/dev/null || echo 100)\n" +
+                          "cp \"$2\" " + path("submitted_") + "$n.sbatch\necho $((n + 1)) > " + path("next_id") +
+                          "\necho \"$n\"\n");
+  write("bin/squeue", "#!/bin/sh\ncat " + path("queued") + " 2>/dev/null\nexit 0\n");
+  fs::permissions(dir_ / "bin/sbatch", fs::perms::owner_all);
+  fs::permissions(dir_ / "bin/squeue", fs::perms::owner_all);
+  const std::string env = "PATH=" + path("bin") + ":$PATH ";
+  const std::string common = path("sweep.json") + " --out " + path("sl") + " --cache " + path("cache");
+
+  Result r = iif("sweep " + common + " --slurm --max-parallel 2 --time 5:00 --sbatch-arg=--qos=low", env);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("submitted job 100: 3 variant(s) as array 0-2%2"), std::string::npos) << r.output;
+  std::ifstream in(dir_ / "sl/slurm/array.sbatch");
+  const std::string script((std::istreambuf_iterator<char>(in)), {});
+  for (const std::string& part : {std::string("#SBATCH --array=0-2%2\n"), std::string("#SBATCH --time=5:00\n"),
+                                  std::string("#SBATCH --qos=low\n"), "#SBATCH --output=" + path("sl/logs") + "/%a-%A.out",
+                                  " sweep " + path("sweep.json") + " --variant \"$SLURM_ARRAY_TASK_ID\" --out " +
+                                      path("sl/tasks") + "/\"$SLURM_ARRAY_TASK_ID\" --cache " + path("cache"),
+                                  std::string(" --plugin ") + IIF_PLUGIN_GOOD})
+    EXPECT_NE(script.find(part), std::string::npos) << part << " in\n" << script;
+  EXPECT_TRUE(fs::exists(dir_ / "submitted_100.sbatch"));
+
+  // The cluster runs tasks 0 and 1; task 2 never starts.
+  auto run_task = [&](int k) {
+    return std::system(("cd " + path("sl") + " && SLURM_ARRAY_TASK_ID=" + std::to_string(k) + " bash " +
+                        path("sl/slurm/array.sbatch") + " > " + path("sl/logs/") + std::to_string(k) + "-100.out 2>&1")
+                           .c_str());
+  };
+  ASSERT_EQ(run_task(0), 0);
+  ASSERT_EQ(run_task(1), 0);
+  r = iif("sweep " + path("sweep.json") + " --collect --out " + path("sl"), env);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("collected 3 variant(s): 2 ok, 0 failed, 1 missing"), std::string::npos) << r.output;
+  json res = iif::read_json_file(dir_ / "sl/results.json");
+  EXPECT_EQ(res["variants"][0]["metrics"]["b.value"], 2.0);
+  EXPECT_EQ(res["variants"][1]["metrics"]["b.value"], 3.0);
+  EXPECT_EQ(res["variants"][2]["status"], "missing");
+  EXPECT_EQ(res["variants"][2]["error"], "no task log: the task never started");
+
+  // Task 2 is still queued: not submitted again.
+  write("queued", "2\n");
+  r = iif("sweep " + common + " --slurm", env);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("still pending or running from an earlier submission, not submitted again: 2"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "submitted_101.sbatch"));
+  EXPECT_NE(iif("sweep " + path("sweep.json") + " --collect --out " + path("sl"), env).output.find("still pending or running"),
+            std::string::npos);
+  // It died: a re-submission runs only it.
+  fs::remove(dir_ / "queued");
+  r = iif("sweep " + common + " --slurm", env);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("submitted job 101: 1 variant(s) as array 2 (2 already have a result)"), std::string::npos)
+      << r.output;
+  ASSERT_EQ(run_task(2), 0);
+  r = iif("sweep " + path("sweep.json") + " --collect --out " + path("sl"), env);
+  EXPECT_EQ(r.code, 0) << r.output;
+  // The collected table is the local sweep's.
+  ASSERT_EQ(iif("sweep " + path("sweep.json") + " --out " + path("local") + " --no-cache").code, 0);
+  json local = iif::read_json_file(dir_ / "local/results.json"), collected = iif::read_json_file(dir_ / "sl/results.json");
+  ASSERT_EQ(local["variants"].size(), collected["variants"].size());
+  for (size_t k = 0; k < local["variants"].size(); ++k) {
+    EXPECT_EQ(local["variants"][k]["name"], collected["variants"][k]["name"]);
+    EXPECT_EQ(local["variants"][k]["metrics"], collected["variants"][k]["metrics"]);
+    EXPECT_EQ(collected["variants"][k]["status"], "ok");
+  }
+  r = iif("sweep " + common + " --slurm", env);
+  EXPECT_NE(r.output.find("nothing submitted"), std::string::npos) << r.output;
+
+  // Usage errors: Slurm options without --slurm, --collect with --slurm.
+  EXPECT_EQ(iif("sweep " + common + " --time 5:00").code, 2);
+  EXPECT_EQ(iif("sweep " + common + " --wait").code, 2);
+  EXPECT_EQ(iif("sweep " + common + " --slurm --collect", env).code, 2);
+  // sbatch's refusal is reported, with exit 1.
+  write("bin/sbatch", "#!/bin/sh\necho 'sbatch: error: invalid partition specified: nope' >&2\nexit 1\n");
+  fs::remove_all(dir_ / "sl/tasks/2");
+  r = iif("sweep " + common + " --slurm --partition nope", env);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("sbatch failed: sbatch: error: invalid partition specified: nope"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, BatchRunsAGraphOverSceneFolders) {
+  write("scened.json", R"({"vars": {"start": 1, "scene": null},
+      "nodes": [{"id": "a", "type": "plugin.const", "params": {"value": "${start}"}},
+                {"id": "b", "type": "plugin.add_one", "inputs": {"x": "a.out"}}],
+      "outputs": {"b": "b.out"}})");
+  for (const char* d : {"rooms/studio", "rooms/office", "other/office"}) fs::create_directories(dir_ / d);
+  write("rooms/list.txt", "# the family\nstudio\n\n" + path("other/office") + "\n");
+  Result r = iif("batch " + path("scened.json") + " " + path("rooms/office") + " --scenes " + path("rooms/list.txt") +
+                 " --out " + path("b") + " --no-cache --set start=4");
+  ASSERT_EQ(r.code, 0) << r.output;
+  json doc = iif::read_json_file(dir_ / "b/scened.batch.json");
+  EXPECT_EQ(doc["base"], path("scened.json"));
+  ASSERT_EQ(doc["variants"].size(), 3u);
+  // Two folders named "office": those rows are named by their paths.
+  EXPECT_EQ(doc["variants"][0]["name"], path("rooms/office"));
+  EXPECT_EQ(doc["variants"][1]["name"], "studio");
+  EXPECT_EQ(doc["variants"][2]["name"], path("other/office"));
+  EXPECT_EQ(doc["variants"][1]["set"]["scene"], path("rooms/studio"));
+  json res = iif::read_json_file(dir_ / "b/results.json");
+  ASSERT_EQ(res["variants"].size(), 3u);
+  EXPECT_EQ(res["variants"][1]["name"], "studio");
+  EXPECT_EQ(res["variants"][1]["overrides"]["scene"], path("rooms/studio"));
+  EXPECT_EQ(res["variants"][1]["metrics"]["b.value"], 5.0);  // --set applies to every scene
+  std::ifstream md(dir_ / "b/results.md");
+  EXPECT_NE(std::string((std::istreambuf_iterator<char>(md)), {}).find("| studio | " + path("rooms/studio") + " | ok |"),
+            std::string::npos);
+  // A local batch's folder is not a Slurm one: collecting there would replace its table.
+  r = iif("batch --collect --out " + path("b"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("nothing was submitted there with --slurm"), std::string::npos) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "b/results.json")["variants"][1]["status"], "ok");
+  r = iif("batch " + path("scened.json") + " " + path("rooms/office") + " --scenes " + path("rooms/list.txt") + " --out " +
+          path("b") + " --list");
+  EXPECT_NE(r.output.find("1\tstudio"), std::string::npos) << r.output;
+
+  // Refusals: another scene list into the same folder, --set scene, a missing folder, a sweep file.
+  r = iif("batch " + path("scened.json") + " " + path("rooms/studio") + " --out " + path("b") + " --no-cache");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("is a batch of other scenes or another graph"), std::string::npos) << r.output;
+  r = iif("batch " + path("scened.json") + " " + path("rooms/studio") + " --out " + path("b2") + " --set scene=/x");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("the scenes are the batch's rows"), std::string::npos) << r.output;
+  r = iif("batch " + path("scened.json") + " " + path("rooms/nowhere") + " --out " + path("b3"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("scene '" + path("rooms/nowhere") + "' is not a folder"), std::string::npos) << r.output;
+  write("rooms/bad.txt", "studio\nnowhere\n");
+  r = iif("batch " + path("scened.json") + " --scenes " + path("rooms/bad.txt") + " --out " + path("b4"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(path("rooms/bad.txt") + ":2: '" + path("rooms/nowhere") + "' is not a folder"), std::string::npos)
+      << r.output;
+  r = iif("batch " + path("sweep.json") + " " + path("rooms/studio") + " --out " + path("b5"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("is a sweep file"), std::string::npos) << r.output;
+  EXPECT_EQ(iif("batch " + path("scened.json") + " --out " + path("b6")).code, 2);  // no scenes
 }
 
 TEST_F(CliTest, CacheStatsAndGc) {

@@ -147,7 +147,7 @@ int collect_sweep(const Sweep& sweep, const fs::path& out, const std::string& ti
     return kExitUsage;
   }
   std::vector<SweepRow> rows;
-  size_t ok = 0, failed = 0, missing = 0;
+  size_t ok = 0, failed = 0, cancelled = 0, missing = 0;
   std::optional<std::set<size_t>> queued;  // asked of squeue once, when a variant has no result
   for (size_t k = 0; k < sweep.variants.size(); ++k) {
     const SweepVariant& v = sweep.variants[k];
@@ -156,7 +156,7 @@ int collect_sweep(const Sweep& sweep, const fs::path& out, const std::string& ti
       if (row->result.ok()) {
         ++ok;
       } else {
-        ++failed;
+        ++(row->result.status == RunResult::Status::Failed ? failed : cancelled);
         std::printf("[%zu] %-40s %s  %s\n", k, v.name.c_str(), row->result.status == RunResult::Status::Failed ? "FAILED" : "cancelled",
                     row->result.error.c_str());
       }
@@ -171,8 +171,10 @@ int collect_sweep(const Sweep& sweep, const fs::path& out, const std::string& ti
     rows.push_back(std::move(row));
   }
   write_sweep_results(rows, out, title);
-  std::printf("collected %zu variant(s): %zu ok, %zu failed, %zu missing; wrote %s/results.md, results.csv, results.json\n",
-              rows.size(), ok, failed, missing, out.c_str());
+  std::printf(
+      "collected %zu variant(s): %zu ok, %zu failed, %zu cancelled, %zu missing; wrote %s/results.md, results.csv, "
+      "results.json\n",
+      rows.size(), ok, failed, cancelled, missing, out.c_str());
   return ok == rows.size() ? kExitOk : kExitFailed;
 }
 

@@ -248,7 +248,7 @@ TEST_F(CliTest, SlurmSubmitCollectAndResubmitWithAStandInSbatch) {
   ASSERT_EQ(run_task(1), 0);
   r = iif("sweep " + path("sweep.json") + " --collect --out " + path("sl"), env);
   EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("collected 3 variant(s): 2 ok, 0 failed, 1 missing"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("collected 3 variant(s): 2 ok, 0 failed, 0 cancelled, 1 missing"), std::string::npos) << r.output;
   json res = iif::read_json_file(dir_ / "sl/results.json");
   EXPECT_EQ(res["variants"][0]["metrics"]["b.value"], 2.0);
   EXPECT_EQ(res["variants"][1]["metrics"]["b.value"], 3.0);

@@ -6,7 +6,11 @@ may the metrics that are timings (`fuse.seconds`, `fuse.rays_per_second`, `light
 a last name part starting with "seconds" or ending with "per_second"), which are measured, not
 computed. Exit 0 when equal, 1 naming every difference.
 
-    compare_sweeps.py LOCAL_DIR SLURM_DIR
+    compare_sweeps.py LOCAL_DIR SLURM_DIR [--ran-once NODES_JSON]
+
+--ran-once: also require that no disk-cached node (by cache key) ran in more than one of
+SLURM_DIR's variants: tasks that run at once on one cache wait for each other's nodes instead of
+computing them twice (the cache lock). NODES_JSON is `iif nodes --json`, for the cache policies.
 """
 import json
 import os
@@ -37,7 +41,7 @@ def computed(metrics):
     return {k: v for k, v in (metrics or {}).items() if not is_timing(k)}
 
 
-def main(a_dir, b_dir):
+def main(a_dir, b_dir, ran_once_nodes=None):
     a, ra, ha = load(a_dir)
     b, rb, hb = load(b_dir)
     diffs = []
@@ -66,6 +70,19 @@ def main(a_dir, b_dir):
         for node in sorted(set(na) & set(nb)):
             if na[node]["key"] != nb[node]["key"]:
                 diffs.append("%s: node %s key %s vs %s" % (name, node, na[node]["key"], nb[node]["key"]))
+    if ran_once_nodes:
+        with open(ran_once_nodes) as f:
+            policy = {n["id"]: n["cache"] for n in json.load(f)["nodes"]}
+        runs = {}
+        for v, r in zip(b, rb):
+            for n in (r or {}).get("nodes", []):
+                if n["status"] == "ran" and policy.get(n["type"]) == "disk":
+                    runs.setdefault((n["id"], n["key"]), []).append(v["name"])
+        for (node, key), names in sorted(runs.items()):
+            if len(names) > 1:
+                diffs.append("node %s (key %s) ran in %d variants: %s" % (node, key, len(names), names))
+        print("compare_sweeps: %d disk-cached node results in %s, each computed once: %s"
+              % (len(runs), b_dir, all(len(n) == 1 for n in runs.values())))
     if diffs:
         print("compare_sweeps: %s and %s differ:" % (a_dir, b_dir))
         for d in diffs:
@@ -80,6 +97,11 @@ def main(a_dir, b_dir):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    nodes = None
+    if len(args) == 4 and args[2] == "--ran-once":
+        nodes = args[3]
+        args = args[:2]
+    if len(args) != 2:
         sys.exit(__doc__)
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(args[0], args[1], nodes))

@@ -3,7 +3,8 @@
 # (scripts/slurm-local.sh), against the same sweep run locally:
 #
 #   1. a 4-variant sweep of the tiny synthetic scene, 2 array tasks at a time, one shared cache:
-#      the collected table equals the local run's (variants, order, metrics, node cache keys);
+#      the collected table equals the local run's (variants, order, metrics, node cache keys),
+#      and no disk-cached node ran in two tasks;
 #   2. submitting it again submits nothing (every variant has a result);
 #   3. the same sweep on a cold cache with one running task cancelled (scancel): the collect
 #      step reports that variant as not ok, a re-submission runs only that variant, and the
@@ -76,8 +77,9 @@ grep -q '^#SBATCH --time=10:00$' "$out/slurm/array.sbatch" || fail "no --time li
 for k in 0 1 2 3; do
   ls "$out"/logs/"$k"-*.out >/dev/null 2>&1 || fail "no log of task $k under $out/logs"
 done
-/usr/bin/env python3 "$here/compare_sweeps.py" "$work/local" "$out"
-say "slurm sweep equals the local one"
+"$iif" nodes --json >"$work/nodes.json"
+/usr/bin/env python3 "$here/compare_sweeps.py" "$work/local" "$out" --ran-once "$work/nodes.json"
+say "slurm sweep equals the local one; no disk-cached node was computed by two tasks"
 
 # 2. Nothing left to run.
 "$iif" sweep "$sweep" --slurm --out "$out" --cache "$work/cache_slurm" | tee "$work/submit2.txt"

@@ -45,6 +45,17 @@ fs::path view_file(const fs::path& dir, const std::string& name) {
   return !fs::exists(exr, ec) && fs::exists(png, ec) ? png : exr;
 }
 
+// The folder of the input images. The published layout keeps them in train/Image/ (.exr or
+// .png); scenes that carry both (our generator's LDR scenes, bench/cycles/) keep the HDR
+// renders beside the PNGs in train/ImageHDR/, which `images: hdr` reads when Image/ has none.
+fs::path input_image_dir(const fs::path& train, ImageKind kind) {
+  const fs::path image = train / "Image", hdr = train / "ImageHDR";
+  const std::string first = fipt_view_name(0) + ".exr";
+  std::error_code ec;
+  if (kind == ImageKind::Hdr && !fs::exists(image / first, ec) && fs::exists(hdr / first, ec)) return hdr;
+  return image;
+}
+
 }  // namespace
 
 std::string fipt_view_name(size_t i) {
@@ -55,7 +66,7 @@ std::string fipt_view_name(size_t i) {
 
 std::vector<fs::path> fipt_input_files(const fs::path& root) {
   std::vector<fs::path> files{root / "scene.obj", root / "train" / "transforms.json"};
-  for (const char* d : {"Image", "IndexMA", "BaseCol", "Roughness", "Metallic", "Emit"})
+  for (const char* d : {"Image", "ImageHDR", "IndexMA", "BaseCol", "Roughness", "Metallic", "Emit"})
     for (auto& f : files_under(root / "train" / d)) files.push_back(f);
   return files;
 }
@@ -65,7 +76,8 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
   std::error_code ec;
   if (!fs::is_directory(root, ec)) fail(root, "scene folder not found");
   if (opt.scale_down < 1) fail(root, "scale_down must be >= 1");
-  const fs::path train = root / "train", image_dir = train / "Image";
+  const fs::path train = root / "train";
+  const fs::path image_dir = input_image_dir(train, opt.images);
   const fs::path tf_path = train / "transforms.json";
 
   // Cameras.
@@ -96,7 +108,7 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
 
   // Exposures (LDR) and the ground-truth response.
   std::vector<float> exposure(n_frames, 1.0f);
-  const fs::path exp_path = image_dir / "cam" / "exposure.npy";
+  const fs::path exp_path = train / "Image" / "cam" / "exposure.npy";
   if (ldr) {
     if (fs::exists(exp_path, ec)) {
       npy::Array a = read_npy(exp_path, report);
@@ -118,7 +130,7 @@ std::shared_ptr<Scene> load_fipt(const fs::path& root, const LoadOptions& opt, L
   auto scene = std::make_shared<Scene>();
   scene->root = root;
   scene->ldr = ldr;
-  const fs::path crf_path = image_dir / "cam" / "crf.npy";
+  const fs::path crf_path = train / "Image" / "cam" / "crf.npy";
   if (opt.load_truth && fs::exists(crf_path, ec)) {
     npy::Array a = read_npy(crf_path, report);
     if (a.shape.size() != 2 || a.shape[0] != 3 || a.shape[1] < 2)

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -142,6 +143,32 @@ TEST(FiptLoader, LoadsLdrWithExposures) {
   for (size_t k = 0; k < expect.data.size(); ++k)
     ASSERT_FLOAT_EQ(s->views[1].image.data[k], float(quantize8(expect.data[k])) / 255.0f);
   EXPECT_TRUE(rep.warnings.empty());
+}
+
+// An LDR scene that also carries its HDR renders in train/ImageHDR/ (our generator's and
+// bench/cycles/' layout): auto and ldr read the PNGs, hdr reads the EXRs beside them.
+TEST(FiptLoader, HdrFromImageHdrBesideLdrPngs) {
+  FiptFixture fx("ldr_and_hdr");
+  fx.ldr = true;
+  fx.write_all();
+  std::filesystem::create_directories(fx.train() / "ImageHDR");
+  for (int i = 0; i < fx.views; ++i) {
+    Image im = fx.view_image(i);
+    for (float& v : im.data) v *= 3.0f;  // radiance above 1: not what the PNGs hold
+    write_image(fx.train() / "ImageHDR" / (fipt_view_name(i) + ".exr"), im);
+  }
+  LoadReport rep;
+  EXPECT_TRUE(load_fipt(fx.root, {}, rep)->ldr);
+  LoadOptions hdr;
+  hdr.images = ImageKind::Hdr;
+  auto s = load_fipt(fx.root, hdr, rep);
+  EXPECT_FALSE(s->ldr);
+  EXPECT_EQ(s->views[1].exposure, 1.0f);
+  Image expect = fx.view_image(1);
+  for (size_t k = 0; k < expect.data.size(); ++k) ASSERT_FLOAT_EQ(s->views[1].image.data[k], 3.0f * expect.data[k]);
+  EXPECT_FALSE(s->truth_crf.curve[0].empty());  // the response still comes from Image/cam/crf.npy
+  auto files = fipt_input_files(fx.root);
+  EXPECT_NE(std::find(files.begin(), files.end(), fx.train() / "ImageHDR" / "000_0001.exr"), files.end());
 }
 
 TEST(FiptLoader, LdrWithoutExposureWarnsAndUsesOne) {

@@ -11,7 +11,8 @@
 // Parameters
 //   path          scene folder (required)
 //   object_from   "group" (`o`/`g` names, default) or "material" (`usemtl` names)
-//   images        "auto" (.exr when present, else .png), "hdr", "ldr"
+//   images        "auto" (.exr when present, else .png), "hdr", "ldr"; "hdr" reads
+//                 train/ImageHDR/*.exr when Image/ holds only PNGs (scenes that carry both)
 //   nan_policy    "refuse" (default) or "sanitize" (NaN/Inf -> 0, counted)
 //   max_views     first N views only (0 = all)
 //   scale_down    integer downsampling factor of every view (1 = full resolution)
@@ -31,7 +32,7 @@ NodeDef make_load_fipt_node() {
   NodeSchema s("scene.load_fipt", 1, "a scene in the FIPT/IRIS/IIF folder layout: mesh, posed views, exposures, truth");
   s.output("scene", "Scene", "mesh with object ids, posed views, images, exposures, optional ground truth");
   scene::add_common_load_params(s)
-      .param_enum("images", "auto", {"auto", "hdr", "ldr"}, "input images: .exr (HDR) or .png (LDR); auto prefers .exr")
+      .param_enum("images", "auto", {"auto", "hdr", "ldr"}, "input images: .exr (HDR) or .png (LDR); auto prefers .exr; hdr falls back to train/ImageHDR/")
       .param_bool("load_truth", true, "read BaseCol/Roughness/Metallic/Emit and crf.npy when present");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {

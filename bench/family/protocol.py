@@ -3,7 +3,7 @@
 
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
-                                               [--set-file graphs/sets/X.json]...
+                                               [--inputs ldr,hdr] [--set-file graphs/sets/X.json]...
 
 Scenes (docs/results.md, "Held-out protocol"):
   tune      demo (our generator, seed 0) and the Cycles room `studio`: defaults and set files
@@ -13,6 +13,7 @@ Scenes (docs/results.md, "Held-out protocol"):
 For every scene and prior rung (easy / medium / hard, `iif scene priors --difficulty`), the main
 graph runs exactly as a user runs it, with only the scene and the candidate version set:
     iif run graphs/iif.json --set scene=DIR --set candidates.version=RUNG
+(HDR input, `--inputs hdr`: plus `--set scene.images=hdr`, which reads the scene's train/ImageHDR/),
 plus the scene's re-render ceiling (graphs/rerender_floor.json for generator scenes,
 graphs/rerender_ceiling.json for Cycles rooms). One cache (OUT/cache) serves every run, so a
 re-run computes only what is missing. Writes OUT/results.json and OUT/results.md (per scene and
@@ -129,6 +130,7 @@ def main():
     ap.add_argument("--split", default="held-out", choices=["held-out", "tune", "all"])
     ap.add_argument("--scenes", default="", help="comma-separated scene names instead of the split")
     ap.add_argument("--threads", default="2")
+    ap.add_argument("--inputs", default="ldr", help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr)")
     ap.add_argument("--set-file", action="append", default=[],
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
     a = ap.parse_args()
@@ -137,6 +139,12 @@ def main():
     for r in rungs:
         if r not in RUNGS:
             raise SystemExit("--rungs: unknown rung '%s' (easy, medium, hard)" % r)
+    inputs = [i for i in a.inputs.split(",") if i]
+    for i in inputs:
+        if i not in ("ldr", "hdr"):
+            raise SystemExit("--inputs: unknown input '%s' (ldr, hdr)" % i)
+    # The table's rung column: the rung, plus " hdr" for HDR input.
+    labels = [r + ("" if i == "ldr" else " " + i) for i in inputs for r in rungs]
     scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
     os.makedirs(a.out, exist_ok=True)
     cache = os.path.join(a.out, "cache")
@@ -146,15 +154,17 @@ def main():
             scene, seed, under = make_scene(name, iif)
             tag = name.replace(":", "-")
             ceil = ceiling(scene, seed, iif, cache, os.path.join(a.out, tag), log)
-            for rung in rungs:
+            for inp, rung in [(i, r) for i in inputs for r in rungs]:
                 ensure_priors(scene, under, rung, iif)
-                out = os.path.join(a.out, tag, rung)
+                label = rung + ("" if inp == "ldr" else " " + inp)
+                out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
                 rc = run([iif, "run", os.path.join(ROOT, "graphs", "iif.json"), "--set", "scene=" + scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
-                          "--threads", a.threads, "--quiet"] + sum([["--set-file", f] for f in a.set_file], []), log)
-                row = {"scene": name, "split": "tune" if name in TUNE else "held-out", "rung": rung, "folder": scene,
+                          "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +
+                         sum([["--set-file", f] for f in a.set_file], []), log)
+                row = {"scene": name, "split": "tune" if name in TUNE else "held-out", "rung": label, "folder": scene,
                        "status": "ok" if rc == 0 else "failed",
                        "wall_seconds": time.time() - t0, "ceiling": ceil}
                 if os.path.exists(report):
@@ -164,10 +174,10 @@ def main():
                     row["compute_seconds"] = sum(n.get("compute_seconds", 0) for n in rep.get("nodes", []))
                     row["warnings"] = len(rep.get("warnings", []))
                 rows.append(row)
-                print("%-16s %-6s %s" % (name, rung, row["status"]), flush=True)
+                print("%-16s %-10s %s" % (name, label, row["status"]), flush=True)
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump(rows, f, indent=1)
-    md = table(rows, rungs)
+    md = table(rows, labels)
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write(md)
     print(md)

@@ -20,6 +20,7 @@ add_library(iif_ipt STATIC
   fit_guard.cpp
   per_object_field.cpp
   albedo_refine.cpp
+  refine_guard.cpp
   refine_observations.cpp
   refined_albedo_field.cpp
   shading_points.cpp)
@@ -47,6 +48,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_fit_guard_test SOURCES fit_guard_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_albedo_refine_test SOURCES albedo_refine_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_refine_guard_test SOURCES refine_guard_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_refined_albedo_field_test SOURCES refined_albedo_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_refine_observations_test SOURCES refine_observations_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)

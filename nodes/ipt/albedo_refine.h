@@ -31,6 +31,7 @@ struct RefineObservation {
   Vec3f rest;         // S: the part of L that does not depend on a
   Vec3f observed;     // the pixel: LDR in [0, 1] or HDR radiance
   float exposure = 1;
+  uint32_t view = 0;  // the pixel's view (the held-out split, ipt/refine_guard.h)
 };
 
 struct RefineOptions {

@@ -21,10 +21,17 @@
 // training pixels); views listed in `exclude_views` (e.g. the views a re-render metric compares
 // against, to measure generalisation rather than fit).
 //
+// Guard (`holdout`, default on; ipt/refine_guard.h): the views (or, per object with fewer than
+// `holdout_min_pixels` observations there, a seeded pixel subset) that the parameter fit holds
+// out are kept out of the refinement too; an object keeps its corrections only where they lower
+// the data loss of its held-out observations below (1 - `holdout_margin`) x the input's, else
+// all its cells go back to the input value and the node warns, naming the object.
+//
 // Output: materials (MaterialField kind "albedo_refined": the input field + the per-cell
 // corrections; consumed like the fit's materials), report (Json). Metrics: observations,
 // cells_seen, cells_refined, cells_kept, cells_changed, mean_abs_change, loss_before,
-// loss_after, seconds. Deterministic for a fixed seed (observations sorted by cell, view, pixel).
+// loss_after, holdout_observations, reverted_objects, holdout_loss_input, holdout_loss_final,
+// seconds. Deterministic for a fixed seed (observations sorted by cell, view, pixel).
 #include <chrono>
 
 #include "iif/registry.h"
@@ -32,6 +39,7 @@
 #include "ipt/albedo_refine.h"
 #include "ipt/fit_guard.h"
 #include "ipt/node_common.h"
+#include "ipt/refine_guard.h"
 #include "ipt/refine_observations.h"
 #include "ipt/refined_albedo_field.h"
 
@@ -39,7 +47,7 @@ namespace iif::ipt {
 namespace {
 
 NodeDef make_albedo_refine_node() {
-  NodeSchema s("ipt.albedo_refine", 1, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
+  NodeSchema s("ipt.albedo_refine", 2, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (the cache's G-buffers)")
       .input("cache", "TransportCache")
@@ -59,7 +67,12 @@ NodeDef make_albedo_refine_node() {
       .param_int("iterations", 6, 1, 1000, "Gauss-Newton steps per cell and channel")
       .param_float("clamp", 0.9, 0.01, 1, "LDR clamp of the loss (the fit's)")
       .param_float("gamma", 2.2, 0.5, 5.0, "response x^(1/gamma) without camera_response")
-      .param_json("exclude_views", nlohmann::json::array(), "view indices not used (held out)");
+      .param_json("exclude_views", nlohmann::json::array(), "view indices not used at all")
+      .param_bool("holdout", true, "hold out views (or pixels) and keep an object's corrections only where they lower their error")
+      .param_int("holdout_stride", 8, 2, 100000, "one view in holdout_stride (v % stride == stride / 2) is held out")
+      .param_float("holdout_margin", 0.02, 0, 1, "keep corrections only below (1 - margin) x the input's held-out loss")
+      .param_int("holdout_min_pixels", 64, 1, 1LL << 30,
+                 "an object with fewer observations in the held-out views holds out a pixel subset instead");
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -115,7 +128,19 @@ NodeDef make_albedo_refine_node() {
     ro.lambda = ctx.param<double>("lambda");
     ro.min_observations = size_t(ctx.param<int64_t>("min_observations"));
     ro.iterations = int(ctx.param<int64_t>("iterations"));
-    RefineResult res = refine_cells(obs, crf, ro);
+    GuardedRefinement guarded;
+    const bool holdout = ctx.param<bool>("holdout");
+    if (holdout) {
+      HoldoutOptions ho;
+      ho.stride = int(ctx.param<int64_t>("holdout_stride"));
+      ho.margin = ctx.param<double>("holdout_margin");
+      ho.min_pixels = size_t(ctx.param<int64_t>("holdout_min_pixels"));
+      ho.seed = ctx.seed();
+      guarded = refine_cells_guarded(obs, scene->mesh.num_objects(), crf, ro, ho);
+    } else {
+      guarded.result = refine_cells(obs, crf, ro);
+    }
+    RefineResult& res = guarded.result;
 
     nlohmann::json report{{"cell_size", grid.cell_size},
                           {"observations", obs.size()},
@@ -132,6 +157,28 @@ NodeDef make_albedo_refine_node() {
                                               {"outside_grid", counts.outside_grid}}},
                           {"emitter_objects", emitter_objects},
                           {"response", scene->ldr ? (crf_in ? crf_in->source : "gamma guess") : "identity (HDR)"}};
+    nlohmann::json per_object = nlohmann::json::array();
+    for (size_t ob = 0; ob < guarded.objects.size(); ++ob) {
+      const RefineVerdict& v = guarded.objects[ob];
+      if (!v.cells) continue;
+      const std::string name = object_label(ob, scene->mesh.object_names);
+      per_object.push_back({{"object", ob}, {"name", name}, {"cells", v.cells}, {"holdout_observations", v.held_out},
+                            {"holdout_mode", guarded.split.object_mode[ob] == HoldoutMode::views ? "views" : "pixels"},
+                            {"holdout_loss_input", v.loss_input}, {"holdout_loss_refined", v.loss_refined},
+                            {"guard", v.kept ? "refined" : v.held_out ? "reverted" : "no pixels"}});
+      if (!v.kept)
+        ctx.warn(name + ": its refinement does not lower the held-out error by " +
+                 std::to_string(int(100 * ctx.param<double>("holdout_margin") + 0.5)) + "% (" +
+                 std::to_string(v.loss_input) + " -> " + std::to_string(v.loss_refined) + " over " +
+                 std::to_string(v.held_out) + " held-out observations); its " + std::to_string(v.cells) +
+                 " cells keep the input albedo");
+    }
+    report["holdout"] = {{"enabled", holdout},
+                         {"held_out_observations", guarded.split.held_out.size()},
+                         {"reverted_objects", guarded.reverted_objects},
+                         {"loss_input", guarded.holdout_loss_input},
+                         {"loss_final", guarded.holdout_loss_final},
+                         {"objects", per_object}};
     ctx.info("refined " + std::to_string(res.cells_refined) + " of " + std::to_string(res.cells_seen) +
              " cells seen (" + std::to_string(obs.size()) + " observations); mean |change| " +
              std::to_string(res.mean_abs_change));
@@ -143,6 +190,10 @@ NodeDef make_albedo_refine_node() {
     ctx.metric("mean_abs_change", res.mean_abs_change);
     ctx.metric("loss_before", res.loss_before);
     ctx.metric("loss_after", res.loss_after);
+    ctx.metric("holdout_observations", double(guarded.split.held_out.size()));
+    ctx.metric("reverted_objects", double(guarded.reverted_objects));
+    ctx.metric("holdout_loss_input", guarded.holdout_loss_input);
+    ctx.metric("holdout_loss_final", guarded.holdout_loss_final);
     ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     ctx.output("materials", std::make_shared<RefinedAlbedoField>(field, grid, std::move(res.cells), std::move(res.delta)));
     ctx.output("report", std::make_shared<Json>(std::move(report)));

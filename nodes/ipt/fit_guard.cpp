@@ -25,32 +25,37 @@ bool in_pixel_subset(uint32_t index, const HoldoutOptions& o) {
 
 }  // namespace
 
-HoldoutSplit split_holdout(const FitData& d, const HoldoutOptions& o) {
+HoldoutSplit split_holdout(const std::vector<uint32_t>& view, const std::vector<int32_t>& object, size_t objects,
+                           const HoldoutOptions& o) {
   if (o.stride < 2) throw std::invalid_argument("holdout stride must be at least 2, got " + std::to_string(o.stride));
-  const size_t n = d.size();
+  const size_t n = object.size();
   HoldoutSplit s;
-  s.object_mode.assign(d.objects, HoldoutMode::pixels);
-  s.object_held_out.assign(d.objects, 0);
-  const bool have_views = d.view.size() == n;
+  s.object_mode.assign(objects, HoldoutMode::pixels);
+  s.object_held_out.assign(objects, 0);
+  const bool have_views = view.size() == n;
   std::set<uint32_t> views;
-  if (have_views) views.insert(d.view.begin(), d.view.end());
+  if (have_views) views.insert(view.begin(), view.end());
   // Views split only where there are enough views that held-out ones exist on both sides.
   const bool by_views = have_views && views.size() >= 2 * size_t(o.stride);
-  auto view_held = [&](size_t i) { return int(d.view[i] % uint32_t(o.stride)) == o.stride / 2; };
+  auto view_held = [&](size_t i) { return int(view[i] % uint32_t(o.stride)) == o.stride / 2; };
   if (by_views) {
-    std::vector<size_t> in_held_views(d.objects, 0);
+    std::vector<size_t> in_held_views(objects, 0);
     for (size_t i = 0; i < n; ++i)
-      if (view_held(i)) in_held_views[size_t(d.object[i])]++;
-    for (size_t ob = 0; ob < d.objects; ++ob)
+      if (view_held(i)) in_held_views[size_t(object[i])]++;
+    for (size_t ob = 0; ob < objects; ++ob)
       if (in_held_views[ob] >= std::max<size_t>(1, o.min_pixels)) s.object_mode[ob] = HoldoutMode::views;
   }
   for (size_t i = 0; i < n; ++i) {
-    const size_t ob = size_t(d.object[i]);
+    const size_t ob = size_t(object[i]);
     const bool held = s.object_mode[ob] == HoldoutMode::views ? view_held(i) : in_pixel_subset(uint32_t(i), o);
     (held ? s.held_out : s.train).push_back(uint32_t(i));
     if (held) s.object_held_out[ob]++;
   }
   return s;
+}
+
+HoldoutSplit split_holdout(const FitData& d, const HoldoutOptions& o) {
+  return split_holdout(d.view, d.object, d.objects, o);
 }
 
 FitParams guard_fit(const FitData& d, const FitParams& fitted, const HoldoutSplit& split, const FitOptions& fo,

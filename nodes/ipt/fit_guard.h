@@ -48,6 +48,11 @@ struct HoldoutSplit {
   std::vector<size_t> object_held_out;    // per object: held-out pixels
 };
 
+// The split of any list of observations, given each one's view and object (view empty: every
+// object uses the pixel subset; the subset draws from the observation's index in the list).
+// Shared by the fit's guard and the albedo refinement's (ipt/refine_guard.h).
+HoldoutSplit split_holdout(const std::vector<uint32_t>& view, const std::vector<int32_t>& object, size_t objects,
+                           const HoldoutOptions& o);
 // Needs d.view (one entry per pixel) for the view split; without it every object uses pixels.
 HoldoutSplit split_holdout(const FitData& d, const HoldoutOptions& o);
 

@@ -196,6 +196,7 @@ std::vector<RefineObservation> gather_observations(const Scene& scene, const GBu
       ob.rest = s0 * (0.04f * (1 - mm)) + s1;
       ob.observed = rgb_at(view.image, xy[q].first, xy[q].second);
       ob.exposure = view.exposure > 0 ? view.exposure : 1.0f;
+      ob.view = uint32_t(v);
       out.push_back(ob);
     }
     n.used = out.size();

@@ -24,6 +24,7 @@ struct CellGrid {
   static constexpr int kAxisBits = 16;  // cells per axis < 65536; objects < 65536
   // Packs (object, ix, iy, iz); false when the point or the object is outside the grid's range.
   bool key(int32_t object, const Vec3f& p, uint64_t& out) const;
+  static int32_t object_of(uint64_t key) { return int32_t(key >> (3 * kAxisBits)); }
 };
 
 class RefinedAlbedoField final : public MaterialField {

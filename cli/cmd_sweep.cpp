@@ -33,6 +33,9 @@ const std::set<std::string>& sweep_options() {
 namespace {
 
 int sweep_main(const std::vector<std::string>& argv) {
+  // First, so that a Slurm task stopped (SIGTERM) while it loads still ends with a cancelled
+  // result rather than none; --wait polls the flag too.
+  install_sigint_handler();
   auto p = parse_args(argv, sweep_flags(), sweep_options());
   if (p.positionals.size() != 1) throw UsageError("expected one SWEEP file");
   std::vector<std::filesystem::path> plugins;
@@ -113,7 +116,6 @@ int sweep_main(const std::vector<std::string>& argv) {
   if (auto t = p.value("--threads")) options.threads = parse_int("--threads", *t);
   options.progress = ::isatty(STDERR_FILENO) != 0;
   options.fail_fast = p.has("--fail-fast");
-  install_sigint_handler();
   options.on_variant = [](size_t i, const SweepVariant& v, const RunResult& r) {
     std::printf("[%zu] %-40s %-9s %8.3f s  %zu ran, %zu cached%s%s\n", i, v.name.c_str(),
                 r.ok() ? "ok" : (r.status == RunResult::Status::Failed ? "FAILED" : "cancelled"), r.seconds,

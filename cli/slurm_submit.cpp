@@ -1,6 +1,8 @@
 // sbatch / squeue from the iif program (see slurm_submit.h).
 #include "slurm_submit.h"
 
+#include "iif/executor.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -63,6 +65,9 @@ std::string sbatch_submit(const std::filesystem::path& script) {
 
 void wait_for_job(const std::string& job_id) {
   for (int failures = 0;;) {
+    if (interrupt_flag())
+      throw std::runtime_error("interrupted while waiting; job " + job_id + " keeps running (scancel " + job_id +
+                               " stops it); collect later with --collect");
     // Pending and running tasks only (squeue's default states); an array that ended lists nothing.
     Captured c = capture("squeue -h -o %i -j " + shell_quote(job_id));
     if (c.status == 0 && trimmed(c.out).empty()) return;

@@ -32,7 +32,8 @@ SlurmRequest slurm_request_from(const ParsedArgs& args);
 // `sbatch --parsable SCRIPT`; returns the job id. Throws std::runtime_error with sbatch's message
 // (or that sbatch is not installed / SLURM_CONF names no running cluster).
 std::string sbatch_submit(const std::filesystem::path& script);
-// Blocks until no task of the job is pending or running (polls squeue every 2 s).
+// Blocks until no task of the job is pending or running (polls squeue every 2 s). Throws
+// std::runtime_error when interrupted (Ctrl-C: the job keeps running).
 void wait_for_job(const std::string& job_id);
 // The array indices of the jobs' tasks that are still pending or running (`squeue -r`); a job
 // the controller no longer knows has ended. nullopt when squeue cannot be asked (not installed,

@@ -91,20 +91,19 @@ cache="$work/cache_slurm2"
 "$iif" sweep "$sweep" --slurm --max-parallel 2 --cpus 1 --out "$out" --cache "$cache" | tee "$work/submit3.txt"
 job="$(sed -n 's/^submitted job \([0-9]*\):.*/\1/p' "$work/submit3.txt")"
 [ -n "$job" ] || fail "no job id in: $(cat "$work/submit3.txt")"
-# A task that is running iif: its log has the batch script's first line; then let it get into
-# the graph (a variant takes a few seconds) before cancelling it, so that iif gets the SIGTERM.
-task=""
+# Task 1 (fuse.epochs=60, the longest of the first two) once it runs iif: its log has the batch
+# script's first line. It starts beside task 0, waits for the nodes they share (the cache lock),
+# then trains for a few seconds; the SIGTERM reaches iif in the middle of that.
+cancelled=1
+task="${job}_$cancelled"
+started=""
 for _ in $(seq 600); do
-  for t in $(squeue -h -j "$job" -t RUNNING -o %i 2>/dev/null); do
-    if grep -q "^iif: task ${t#*_} of job $job" "$out/logs/${t#*_}-$job.out" 2>/dev/null; then task="$t"; break; fi
-  done
-  [ -n "$task" ] && break
+  if grep -q "^iif: task $cancelled of job $job" "$out/logs/$cancelled-$job.out" 2>/dev/null; then started=1; break; fi
   sleep 0.1
 done
-[ -n "$task" ] || fail "no task of job $job started running"
+[ -n "$started" ] || fail "task $task never started"
 sleep 1
 scancel "$task"
-cancelled="${task#*_}"
 say "cancelled task $task (variant $cancelled) while it ran"
 for _ in $(seq 300); do
   [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ] && break
@@ -116,7 +115,9 @@ set +e
 rc=${PIPESTATUS[0]}
 set -e
 [ "$rc" -eq 1 ] || fail "collect after a cancelled task exited $rc, expected 1"
-grep -q "^\[$cancelled\] " "$work/collect3.txt" || fail "the collect step did not name variant $cancelled"
+grep -q "^\[$cancelled\] .* cancelled " "$work/collect3.txt" || fail "the collect step did not name variant $cancelled as cancelled"
+# iif got the SIGTERM and ended the run cleanly: the task wrote a cancelled result.
+grep -q '"status": "cancelled"' "$out/tasks/$cancelled/results.json" || fail "task $cancelled wrote no cancelled result"
 "$iif" sweep "$sweep" --slurm --max-parallel 2 --cpus 1 --out "$out" --cache "$cache" --wait | tee "$work/submit4.txt"
 grep -q "^submitted job [0-9]*: 1 variant(s) as array $cancelled%2 (3 already have a result)" "$work/submit4.txt" ||
   fail "the re-submission was not exactly variant $cancelled"

@@ -33,13 +33,16 @@ struct LoadOptions {
   int scale_down = 1;   // integer downsampling factor of every per-view image
   bool load_truth = true;
   int index_offset = 0;  // id map value v -> mesh object v - index_offset; negative -> background (-1)
-  // nerfstudio only
+  // nerfstudio and COLMAP (images_dir, mesh, face_property)
   std::string transforms;    // relative to the scene root; empty = search the usual names
   std::string mesh;          // relative to the scene root; empty = search the usual names
   std::string face_property; // PLY face property holding object ids; empty = object_id, then label, ...
   std::string segmentation;  // folder (relative to root) of per-view object id maps; empty = none
   std::string images_dir;    // folder (relative to root) that frames' file_path is relative to; empty = the transforms.json folder
   float pose_tolerance = 1e-3f;  // max |R^T R - I| entry accepted as a rotation
+  // COLMAP only
+  std::string sparse;            // model folder relative to the root; empty = sparse/0, then sparse
+  bool components_when_unlabeled = true;  // a mesh without labels: objects = connected components (else one object)
 };
 
 struct LoadReport {

@@ -23,6 +23,17 @@ inline NodeSchema& add_common_load_params(NodeSchema& s) {
                  "object id maps: written value v is mesh object v - index_offset; negative = background");
 }
 
+// The parameters scene.load_colmap adds to the common ones.
+inline NodeSchema& add_colmap_load_params(NodeSchema& s) {
+  return s.param_string("sparse", "", "COLMAP model folder relative to path (empty: sparse/0, then sparse)")
+      .param_string("images_dir", "", "image folder relative to path (empty: images)")
+      .param_string("mesh", "", "mesh file relative to path (empty: scene.obj, mesh.ply, scene.ply)")
+      .param_string("face_property", "", "PLY face property holding object ids (empty: object_id, label, ...)")
+      .param_enum("unlabeled_objects", "components", {"components", "single"},
+                  "a mesh without per-face labels: objects are its connected components, or one object")
+      .param_bool("load_truth", true, "read ground_truth/{BaseCol,Roughness,Metallic,Emit} when present");
+}
+
 inline LoadOptions options_from_params(const nlohmann::json& p) {
   LoadOptions o;
   o.object_from = p.at("object_from").get<std::string>() == "material" ? ObjectFrom::Material : ObjectFrom::Group;
@@ -31,6 +42,8 @@ inline LoadOptions options_from_params(const nlohmann::json& p) {
   o.scale_down = int(p.at("scale_down").get<int64_t>());
   o.index_offset = int(p.at("index_offset").get<int64_t>());
   if (p.contains("load_truth")) o.load_truth = p.at("load_truth").get<bool>();
+  if (p.contains("unlabeled_objects"))
+    o.components_when_unlabeled = p.at("unlabeled_objects").get<std::string>() == "components";
   if (p.contains("images")) {
     auto k = p.at("images").get<std::string>();
     o.images = k == "hdr" ? ImageKind::Hdr : k == "ldr" ? ImageKind::Ldr : ImageKind::Auto;
@@ -38,7 +51,7 @@ inline LoadOptions options_from_params(const nlohmann::json& p) {
   for (auto [key, field] : {std::pair{"transforms", &LoadOptions::transforms}, std::pair{"mesh", &LoadOptions::mesh},
                             std::pair{"face_property", &LoadOptions::face_property},
                             std::pair{"segmentation", &LoadOptions::segmentation},
-                            std::pair{"images_dir", &LoadOptions::images_dir}})
+                            std::pair{"images_dir", &LoadOptions::images_dir}, std::pair{"sparse", &LoadOptions::sparse}})
     if (p.contains(key)) o.*field = p.at(key).get<std::string>();
   return o;
 }

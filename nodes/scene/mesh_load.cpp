@@ -129,7 +129,7 @@ Mesh load_obj_mesh(const fs::path& path, ObjectFrom from, LoadReport& report) {
   return mesh;
 }
 
-Mesh load_ply_mesh(const fs::path& path, const std::string& face_property, LoadReport& report) {
+Mesh load_ply_mesh(const fs::path& path, const std::string& face_property, LoadReport& report, bool* labelled) {
   ply::PlyMesh pm;
   try {
     pm = ply::read(path);
@@ -155,10 +155,11 @@ Mesh load_ply_mesh(const fs::path& path, const std::string& face_property, LoadR
     for (auto& [n, v] : pm.face_properties) have += (have.empty() ? "" : ", ") + n;
     fail(path, "face property '" + prop + "' not found (face properties: " + (have.empty() ? "none" : have) + ")");
   }
+  if (labelled) *labelled = !prop.empty();
   if (prop.empty()) {
     mesh.object_names = {"scene"};
     mesh.object_id.assign(mesh.triangles.size(), 0);
-    report.warn(path.string() + ": no per-face object id property; the whole mesh is object 0");
+    if (!labelled) report.warn(path.string() + ": no per-face object id property; the whole mesh is object 0");
   } else {
     const auto& vals = pm.face_properties.at(prop);
     constexpr double kMaxId = 65535;

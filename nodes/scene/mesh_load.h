@@ -19,7 +19,10 @@ namespace iif::scene {
 Mesh load_obj_mesh(const std::filesystem::path& path, ObjectFrom from, LoadReport& report);
 // `face_property`: empty = the first of object_id, objectId, instance, instance_id, label,
 // segment_id, material_index present.
-Mesh load_ply_mesh(const std::filesystem::path& path, const std::string& face_property, LoadReport& report);
+// `labelled`: when given, receives whether a face property gave the ids, and the "whole mesh is
+// object 0" warning is left to the caller.
+Mesh load_ply_mesh(const std::filesystem::path& path, const std::string& face_property, LoadReport& report,
+                   bool* labelled = nullptr);
 
 // Checks and cleans a loaded mesh, naming `file` in every error: refuses an empty mesh,
 // non-finite vertices, vertex indices or object ids out of range; drops degenerate triangles

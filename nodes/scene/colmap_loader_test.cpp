@@ -8,12 +8,15 @@
 #include <cmath>
 
 #include "scene/colmap_camera.h"
+#include "scene/colmap_export.h"
 #include "scene/colmap_fixture.h"
+#include "scene/fipt_fixture.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
 using namespace iif::scene;
 using iif::scene::testing::ColmapFixture;
+using iif::scene::testing::FiptFixture;
 
 #define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
 
@@ -309,4 +312,66 @@ TEST(ColmapLoader, InputFilesCoverModelMeshImagesAndTruth) {
   EXPECT_TRUE(has(fx.root / "images" / "view_1.png"));
   EXPECT_TRUE(has(fx.root / "ground_truth" / "BaseCol" / "view_0.exr"));
   EXPECT_NO_THROW(colmap_input_files(fx.root / "nonexistent", {}));
+}
+
+// A FIPT scene written as a COLMAP folder (colmap_export.h) loads as the same Scene: poses
+// (through COLMAP's world-to-camera quaternions), intrinsics, images, truth, per-pixel ids and
+// the mesh's objects. Both model encodings.
+TEST(ColmapLoader, AFiptSceneExportedAsColmapLoadsAsTheSameScene) {
+  FiptFixture fx("export");
+  fx.write_all();
+  LoadReport rep;
+  auto fipt = load_fipt(fx.root, {}, rep);
+  for (bool binary : {false, true}) {
+    const fs::path out = fx.root.string() + (binary ? "_colmap_bin" : "_colmap_txt");
+    ColmapExportOptions eo;
+    eo.binary = binary;
+    write_colmap_folder(*fipt, out, eo);
+    EXPECT_TRUE(fs::exists(out / "sparse" / "0" / (binary ? "images.bin" : "images.txt")));
+    auto col = load_colmap(out, {}, rep);
+    fs::remove_all(out);
+    ASSERT_EQ(col->views.size(), fipt->views.size());
+    EXPECT_EQ(col->ldr, fipt->ldr);
+    for (size_t i = 0; i < fipt->views.size(); ++i) {
+      const View &a = fipt->views[i], &b = col->views[i];
+      EXPECT_EQ(b.name, a.name);
+      EXPECT_EQ(b.camera.width, a.camera.width);
+      EXPECT_FLOAT_EQ(b.camera.fx, a.camera.fx);
+      EXPECT_FLOAT_EQ(b.camera.cy, a.camera.cy);
+      for (int k = 0; k < 16; ++k) EXPECT_NEAR(b.camera.c2w.m[k], a.camera.c2w.m[k], 1e-6f) << a.name << " entry " << k;
+      EXPECT_EQ(b.image.data, a.image.data);
+      EXPECT_EQ(b.object_index, a.object_index);
+      EXPECT_EQ(b.truth.albedo.data, a.truth.albedo.data);
+      EXPECT_EQ(b.truth.roughness.data, a.truth.roughness.data);
+      EXPECT_EQ(b.truth.metallic.data, a.truth.metallic.data);
+      EXPECT_EQ(b.truth.emission.data, a.truth.emission.data);
+    }
+    EXPECT_EQ(col->mesh.positions.size(), fipt->mesh.positions.size());
+    EXPECT_EQ(col->mesh.triangles, fipt->mesh.triangles);
+    EXPECT_EQ(col->mesh.object_id, fipt->mesh.object_id);
+    EXPECT_EQ(col->mesh.object_names, fipt->mesh.object_names);
+  }
+}
+
+TEST(ColmapExport, ModelHasOnePinholePerDistinctIntrinsicsAndTheMeshAsPoints) {
+  Scene s;
+  s.mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 2, 0}};
+  for (int i = 0; i < 3; ++i) {
+    View v;
+    v.name = "v" + std::to_string(i);
+    v.camera = {8, 6, i == 2 ? 9.0f : 7.0f, 7.0f, 4.0f, 3.0f, Mat4()};
+    s.views.push_back(v);
+  }
+  ColmapModel m = colmap_model_of(s, ".png", 2);
+  ASSERT_EQ(m.cameras.size(), 2u);
+  EXPECT_EQ(m.cameras[1].params, (std::vector<double>{9, 7, 4, 3}));
+  EXPECT_EQ(m.images[2].camera_id, 2u);
+  EXPECT_EQ(m.images[1].name, "v1.png");
+  // Identity c2w: COLMAP's identity quaternion and zero translation.
+  EXPECT_EQ(m.images[0].qvec, (std::array<double, 4>{1, 0, 0, 0}));
+  EXPECT_EQ(m.images[0].tvec, (std::array<double, 3>{0, 0, 0}));
+  // 5 vertices, at most 2 points: every third vertex.
+  ASSERT_EQ(m.points.size(), 2u);
+  EXPECT_EQ(m.points[1].x, 1.0f);
+  EXPECT_EQ(m.points[1].y, 1.0f);
 }

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "iif/registry.h"
+#include "scene/colmap_fixture.h"
 #include "scene/fipt_fixture.h"
 
 namespace iif {
@@ -110,6 +111,77 @@ TEST(LoadNerfstudioNode, IsRegisteredWithItsParameters) {
   FakeContext ctx(def->schema, {{"path", "/nonexistent/scannetpp/scene"}});
   EXPECT_THROW(def->run(ctx), NodeError);
   EXPECT_FALSE(def->fingerprint(ctx.params()).is_zero());  // missing files hash, never throw
+}
+
+using scene::testing::ColmapFixture;
+
+std::string node_error(const NodeDef* def, FakeContext& ctx) {
+  try {
+    def->run(ctx);
+  } catch (const NodeError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LoadColmapNode, OutputsTheSceneAndNamesABadCameraModel) {
+  ColmapFixture fx("node");
+  fx.write_all();
+  Registry reg = Registry::with_builtins();
+  const NodeDef* def = reg.find_node("scene.load_colmap");
+  ASSERT_NE(def, nullptr);
+  EXPECT_EQ(def->cache, CachePolicy::Memory);
+  FakeContext ctx(def->schema, {{"path", fx.root.string()}});
+  def->run(ctx);
+  auto s = std::dynamic_pointer_cast<const Scene>(ctx.out.at("scene"));
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->views.size(), 3u);
+  EXPECT_EQ(ctx.metrics.at("views"), 3.0);
+  Hash128 a = def->fingerprint(ctx.params());
+  fx.model.cameras[0].model = scene::ColmapModelId::Fov;
+  fx.model.cameras[0].params = {20, 22, 7.5, 5, 0.1};
+  fx.write_model();
+  EXPECT_NE(def->fingerprint(ctx.params()), a);
+  FakeContext bad(def->schema, {{"path", fx.root.string()}});
+  std::string e = node_error(def, bad);
+  EXPECT_NE(e.find("cameras.txt: camera 1: camera model FOV is not supported"), std::string::npos) << e;
+}
+
+TEST(LoadSceneNode, RecognisesTheLayoutAndLoadsWhatItsOwnLoaderLoads) {
+  Registry reg = Registry::with_builtins();
+  const NodeDef* def = reg.find_node("scene.load");
+  ASSERT_NE(def, nullptr);
+  EXPECT_EQ(def->cache, CachePolicy::Memory);
+  ColmapFixture col("scene_node");
+  col.write_all();
+  FiptFixture fipt("scene_node");
+  fipt.write_all();
+  for (auto [root, own] : {std::pair{col.root, "scene.load_colmap"}, std::pair{fipt.root, "scene.load_fipt"}}) {
+    FakeContext ctx(def->schema, {{"path", root.string()}});
+    def->run(ctx);
+    FakeContext own_ctx(reg.find_node(own)->schema, {{"path", root.string()}});
+    reg.find_node(own)->run(own_ctx);
+    auto s = std::dynamic_pointer_cast<const Scene>(ctx.out.at("scene"));
+    auto t = std::dynamic_pointer_cast<const Scene>(own_ctx.out.at("scene"));
+    ASSERT_TRUE(s && t);
+    EXPECT_EQ(s->content_hash(), t->content_hash()) << own;
+    EXPECT_EQ(ctx.metrics, own_ctx.metrics) << own;
+    EXPECT_EQ(def->fingerprint(ctx.params()), def->fingerprint(ctx.params()));
+  }
+  // Named: the layout's loader runs and says what is missing.
+  FakeContext named(def->schema, {{"path", col.root.string()}, {"layout", "fipt"}});
+  EXPECT_NE(node_error(def, named).find("transforms.json"), std::string::npos);
+  // A parameter the layout does not read, set: an error naming it.
+  FakeContext stray(def->schema, {{"path", fipt.root.string()}, {"sparse", "sparse/1"}});
+  std::string e = node_error(def, stray);
+  EXPECT_NE(e.find("parameter 'sparse' = \"sparse/1\" applies to the colmap layout only, but the scene is loaded as fipt"),
+            std::string::npos) << e;
+  FakeContext stray2(def->schema, {{"path", col.root.string()}, {"images", "hdr"}});
+  EXPECT_NE(node_error(def, stray2).find("parameter 'images'"), std::string::npos);
+  // Nothing recognisable: the run says so, the fingerprint does not throw.
+  FakeContext none(def->schema, {{"path", (col.root / "images").string()}});
+  EXPECT_NE(node_error(def, none).find("no scene layout recognised"), std::string::npos);
+  EXPECT_FALSE(def->fingerprint(none.params()).is_zero());
 }
 
 TEST(SceneValue, SerialisationRoundTripsALoadedScene) {

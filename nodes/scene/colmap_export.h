@@ -5,6 +5,8 @@
 // folder with known poses, to test the COLMAP path against the layout a scene was made in, and
 // the images + camera centres that a run of the real COLMAP (then model_aligner) starts from.
 //
+// EXR files are written as half floats (core/image_io.h), as the synthetic generator writes them,
+// so a scene read from such files round-trips bit for bit.
 // Not kept: exposures and the camera response (a COLMAP folder has no place for them; LDR views
 // with exposures other than 1 therefore do not round-trip).
 #pragma once

@@ -91,8 +91,8 @@ TEST(ColmapLoader, CameraProjectsKnownPointsAsColmapsConventionSays) {
   auto s = load_colmap(fx.root, {}, rep);
   ASSERT_EQ(s->views.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
-    // Views are in name order: view_1 is images[0], view_2 images[1].
-    const ColmapImage& im = fx.model.images[i];
+    // Views are in name order: view_1 is images[1], view_2 is images[0].
+    const ColmapImage& im = fx.model.images[1 - i];
     const Camera& cam = s->views[i].camera;
     ASSERT_EQ(s->views[i].name, fs::path(im.name).stem().string());
     // COLMAP: X_cam = R(q) X + t; pixel = (fx X_cam.x / X_cam.z + cx, fy X_cam.y / X_cam.z + cy),
@@ -149,7 +149,7 @@ TEST(ColmapLoader, HdrImageOfTheSameStemStandsInAndTruthIsReadByName) {
   auto s = load_colmap(fx.root, {}, rep);
   EXPECT_FALSE(s->ldr);
   ASSERT_TRUE(s->has_truth());
-  EXPECT_FLOAT_EQ(s->views[2].truth.albedo.at(0, 0, 1), 0.3f);
+  EXPECT_NEAR(s->views[2].truth.albedo.at(0, 0, 1), 0.3f, 1e-3f);  // EXR files are half floats
   EXPECT_EQ(s->views[1].truth.roughness.channels, 1);
   EXPECT_EQ(s->views[1].object_index[5], 3);
   EXPECT_EQ(s->views[0].object_index[5], -1);
@@ -176,7 +176,7 @@ TEST(ColmapLoader, UnlabelledMeshGivesObjectsFromConnectedComponents) {
   auto one = load_colmap(fx.root, single, rep);
   EXPECT_EQ(one->mesh.num_objects(), 1u);
   // An OBJ with groups keeps them.
-  std::ofstream(fx.root / "scene.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\no floor\nf 1 2 3\no wall\nf 1 3 4\n";
+  std::ofstream(fx.root / "scene.obj") << "v -2 -1 0\nv 2 -1 0\nv 2 1 0\nv -2 1 0\no floor\nf 1 2 3\no wall\nf 1 3 4\n";
   auto obj = load_colmap(fx.root, {}, rep);  // scene.obj comes before scene.ply
   EXPECT_EQ(obj->mesh.object_names, (std::vector<std::string>{"floor", "wall"}));
 }

@@ -1,0 +1,138 @@
+// The COLMAP pose study's two C++ steps (bench/scene/colmap_pose_study.sh runs the whole study):
+//
+//   colmap_pose_study prepare OUT [--preset demo] [--views N] [--width W] [--height H]
+//                                 [--spp S] [--gt-spp G] [--seed K]
+//     renders a synthetic room (LDR input, with the HDR beside it) into OUT/fipt, then writes
+//       OUT/exact/          the COLMAP layout with the exact poses (PINHOLE), HDR images,
+//                           scene.obj, ground_truth/, the candidates and truth/emitters.json
+//       OUT/photos/<view>.png   the LDR images, for COLMAP's feature extraction
+//       OUT/ref_images.txt  "<view>.png X Y Z" per view: the true camera centres, for
+//                           colmap model_aligner
+//   colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE
+//     pose error of a model against the exact one, image by image (by name): rotation angle of
+//     R_exact R_otherᵀ in degrees, camera-centre distance in cm (the synthetic room is in
+//     metres), and the other model's intrinsics; one JSON object on stdout.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/image_io.h"
+#include "scene/colmap_export.h"
+#include "scene/colmap_model.h"
+#include "scene/fipt_loader.h"
+#include "synth/dataset.h"
+
+namespace fs = std::filesystem;
+using namespace iif;
+
+namespace {
+
+int prepare(const fs::path& out, const std::map<std::string, std::string>& args) {
+  auto arg = [&](const std::string& k, int def) { return args.count(k) ? std::stoi(args.at(k)) : def; };
+  synth::DatasetOptions d;
+  d.preset = synth::preset_by_name(args.count("--preset") ? args.at("--preset") : "demo");
+  d.preset.views = arg("--views", d.preset.views);
+  d.preset.width = arg("--width", d.preset.width);
+  d.preset.height = arg("--height", d.preset.height);
+  d.preset.spp = arg("--spp", d.preset.spp);
+  d.preset.gt_spp = arg("--gt-spp", d.preset.gt_spp);
+  d.seed = uint64_t(arg("--seed", 0));
+  d.input = "ldr";
+  fs::create_directories(out / "fipt");
+  synth::FolderSink sink(out / "fipt");
+  synth::DatasetReport rep = synth::generate_dataset(d, sink);
+  std::cerr << "rendered " << rep.views << " views " << rep.width << "x" << rep.height << "\n";
+
+  scene::LoadOptions hdr;
+  hdr.images = scene::ImageKind::Hdr;  // train/ImageHDR: the study compares poses, not exposures
+  scene::LoadReport lr;
+  auto s = scene::load_fipt(out / "fipt", hdr, lr);
+  scene::write_colmap_folder(*s, out / "exact");
+  for (const char* dir : {"1_single_view_prediction", "truth"})
+    fs::copy(out / "fipt" / dir, out / "exact" / dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::create_directories(out / "photos");
+  std::FILE* ref = std::fopen((out / "ref_images.txt").c_str(), "w");
+  if (!ref) throw std::runtime_error((out / "ref_images.txt").string() + ": cannot write");
+  for (const View& v : s->views) {
+    fs::copy_file(out / "fipt" / "train" / "Image" / (v.name + ".png"), out / "photos" / (v.name + ".png"),
+                  fs::copy_options::overwrite_existing);
+    Vec3f c = v.camera.c2w.translation();
+    std::fprintf(ref, "%s.png %.9g %.9g %.9g\n", v.name.c_str(), c.x, c.y, c.z);
+  }
+  std::fclose(ref);
+  return 0;
+}
+
+// Rotation matrix (world-to-camera) of a COLMAP image, row-major.
+std::array<double, 9> rotation(const scene::ColmapImage& im) {
+  Mat4 c2w = scene::colmap_cam_to_world(im.qvec, im.tvec);
+  std::array<double, 9> r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r[i * 3 + j] = c2w(j, i);
+  return r;
+}
+
+int compare(const fs::path& exact_dir, const fs::path& other_dir) {
+  scene::LoadReport rep;
+  scene::ColmapModel a = scene::read_colmap_model(exact_dir, rep), b = scene::read_colmap_model(other_dir, rep);
+  std::map<std::string, const scene::ColmapImage*> by_name;
+  for (const auto& im : a.images) by_name[fs::path(im.name).stem().string()] = &im;
+  std::vector<double> rot, trans;
+  nlohmann::json per_image = nlohmann::json::object();
+  for (const auto& im : b.images) {
+    auto it = by_name.find(fs::path(im.name).stem().string());
+    if (it == by_name.end()) continue;
+    auto ra = rotation(*it->second), rb = rotation(im);
+    // trace(Ra Rbᵀ) = 1 + 2 cos(angle)
+    double tr = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) tr += ra[i * 3 + k] * rb[i * 3 + k];
+    double angle = std::acos(std::clamp((tr - 1) / 2, -1.0, 1.0)) * 180.0 / M_PI;
+    Vec3f ca = scene::colmap_cam_to_world(it->second->qvec, it->second->tvec).translation();
+    Vec3f cb = scene::colmap_cam_to_world(im.qvec, im.tvec).translation();
+    double cm = 100.0 * double(length(ca - cb));
+    rot.push_back(angle);
+    trans.push_back(cm);
+    per_image[im.name] = {{"rotation_deg", angle}, {"translation_cm", cm}};
+  }
+  auto stats = [](std::vector<double> v) {
+    if (v.empty()) return nlohmann::json();
+    std::sort(v.begin(), v.end());
+    double mean = 0;
+    for (double x : v) mean += x / double(v.size());
+    return nlohmann::json{{"mean", mean}, {"median", v[v.size() / 2]}, {"max", v.back()}};
+  };
+  nlohmann::json cams = nlohmann::json::array();
+  for (const auto& c : b.cameras)
+    cams.push_back({{"id", c.id}, {"model", scene::colmap_model_name(c.model)}, {"width", c.width},
+                    {"height", c.height}, {"params", c.params}});
+  nlohmann::json j{{"images_exact", a.images.size()}, {"images_registered", rot.size()},
+                   {"rotation_deg", stats(rot)}, {"translation_cm", stats(trans)}, {"cameras", cams},
+                   {"exact_camera", a.cameras.empty() ? nlohmann::json() : nlohmann::json(a.cameras[0].params)},
+                   {"points", b.points.size()}, {"per_image", per_image}};
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc >= 3 && std::string(argv[1]) == "prepare") {
+      std::map<std::string, std::string> args;
+      for (int i = 3; i + 1 < argc; i += 2) args[argv[i]] = argv[i + 1];
+      return prepare(argv[2], args);
+    }
+    if (argc == 4 && std::string(argv[1]) == "compare") return compare(argv[2], argv[3]);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  std::cerr << "usage: colmap_pose_study prepare OUT [--preset P --views N --width W --height H --spp S --gt-spp G --seed K]\n"
+               "       colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE\n";
+  return 2;
+}

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The COLMAP pose study (docs/results.md, "Poses from COLMAP"): render a synthetic room, run the
+# real COLMAP on its LDR images (CPU SIFT: feature_extractor, exhaustive_matcher, mapper, then
+# model_aligner to the known camera centres), run graphs/iif.json on the COLMAP folder with
+# COLMAP's poses and on the same folder with the exact poses, and print the pose error and both
+# runs' metrics.
+#
+#   bench/scene/colmap_pose_study.sh OUT [BUILD] [-- prepare options, e.g. --views 48 --width 320 --height 240]
+#   IIF_SETS="--set-file graphs/sets/quick.json" adds options to both pipeline runs.
+set -euo pipefail
+OUT=${1:?usage: colmap_pose_study.sh OUT [BUILD] [-- prepare options]}
+BUILD=${2:-build}
+shift $(( $# >= 2 ? 2 : 1 ))
+[[ ${1:-} == "--" ]] && shift
+STUDY=$BUILD/bench/colmap_pose_study
+IIF=$BUILD/bin/iif
+command -v colmap >/dev/null || { echo "colmap not found (apt-get install colmap)"; exit 2; }
+mkdir -p "$OUT"
+t0=$(date +%s)
+"$STUDY" prepare "$OUT" "$@"
+t1=$(date +%s)
+
+# COLMAP: one camera for all images (the renders share intrinsics), SIMPLE_RADIAL as COLMAP
+# picks by default, so the loader's undistortion is exercised and the focal length is estimated.
+DB=$OUT/colmap.db
+rm -f "$DB"
+colmap feature_extractor --database_path "$DB" --image_path "$OUT/photos" \
+  --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL --SiftExtraction.use_gpu 0 >"$OUT/colmap.log" 2>&1
+colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$OUT/colmap.log" 2>&1
+rm -rf "$OUT/mapped" && mkdir -p "$OUT/mapped"
+colmap mapper --database_path "$DB" --image_path "$OUT/photos" --output_path "$OUT/mapped" >>"$OUT/colmap.log" 2>&1
+[[ -d $OUT/mapped/0 ]] || { echo "mapper reconstructed nothing (see $OUT/colmap.log)"; exit 1; }
+# The largest model is 0 in COLMAP's output; align it to the true camera centres (metres).
+rm -rf "$OUT/aligned" && mkdir -p "$OUT/aligned"
+colmap model_aligner --input_path "$OUT/mapped/0" --output_path "$OUT/aligned" --ref_images_path "$OUT/ref_images.txt" \
+  --ref_is_gps 0 --alignment_type custom --robust_alignment 1 --robust_alignment_max_error 0.05 >>"$OUT/colmap.log" 2>&1
+t2=$(date +%s)
+
+# The COLMAP-pose folder: the exact folder's files with COLMAP's model in sparse/0.
+rm -rf "$OUT/colmap_poses"
+cp -r "$OUT/exact" "$OUT/colmap_poses"
+rm -rf "$OUT/colmap_poses/sparse" && mkdir -p "$OUT/colmap_poses/sparse"
+cp -r "$OUT/aligned" "$OUT/colmap_poses/sparse/0"
+"$STUDY" compare "$OUT/exact/sparse/0" "$OUT/colmap_poses/sparse/0" >"$OUT/pose_error.json"
+
+for run in exact colmap_poses; do
+  # shellcheck disable=SC2086
+  "$IIF" run graphs/iif.json --set scene="$OUT/$run" --no-cache --quiet --threads "$(nproc)" \
+    --output metrics --output fused_metrics --output render_metrics ${IIF_SETS:-} \
+    --out "$OUT/run_$run" --report "$OUT/run_$run.report.json" >"$OUT/run_$run.log" 2>&1 || { echo "run $run failed: $OUT/run_$run.log"; exit 1; }
+done
+t3=$(date +%s)
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+pe = json.load(open(f"{out}/pose_error.json"))
+print(f"registered {pe['images_registered']}/{pe['images_exact']} images, {pe['points']} points")
+print("rotation deg   mean %.4f median %.4f max %.4f" % tuple(pe['rotation_deg'][k] for k in ('mean', 'median', 'max')))
+print("translation cm mean %.3f median %.3f max %.3f" % tuple(pe['translation_cm'][k] for k in ('mean', 'median', 'max')))
+print("camera", pe['cameras'], "exact", pe['exact_camera'])
+rows = {}
+for run in ("exact", "colmap_poses"):
+    for name in ("fused_metrics", "metrics", "render_metrics"):
+        try:
+            m = json.load(open(f"{out}/run_{run}/{name}.json"))
+        except FileNotFoundError:
+            continue
+        for k, v in m.items():
+            if isinstance(v, (int, float)):
+                rows.setdefault(f"{name}.{k}", {})[run] = v
+print(f"{'metric':48s} {'exact':>10s} {'colmap':>10s} {'diff':>8s}")
+for k, r in sorted(rows.items()):
+    a, b = r.get("exact"), r.get("colmap_poses")
+    d = "" if a is None or b is None else f"{b - a:+8.3f}"
+    print(f"{k:48s} {a if a is None else round(a, 4)!s:>10s} {b if b is None else round(b, 4)!s:>10s} {d}")
+PY
+echo "times: render+export $((t1 - t0)) s, colmap $((t2 - t1)) s, two pipeline runs $((t3 - t2)) s"

@@ -23,11 +23,17 @@ inline NodeSchema& add_common_load_params(NodeSchema& s) {
                  "object id maps: written value v is mesh object v - index_offset; negative = background");
 }
 
-// The parameters scene.load_colmap adds to the common ones.
-inline NodeSchema& add_colmap_load_params(NodeSchema& s) {
+// The parameters scene.load_colmap adds to the common ones. `any_layout`: the descriptions of
+// scene.load, where images_dir and mesh also serve the nerfstudio layout.
+inline NodeSchema& add_colmap_load_params(NodeSchema& s, bool any_layout = false) {
   return s.param_string("sparse", "", "COLMAP model folder relative to path (empty: sparse/0, then sparse)")
-      .param_string("images_dir", "", "image folder relative to path (empty: images)")
-      .param_string("mesh", "", "mesh file relative to path (empty: scene.obj, mesh.ply, scene.ply)")
+      .param_string("images_dir", "",
+                    any_layout ? "colmap: image folder (empty: images); nerfstudio: folder file_path is relative to "
+                                 "(empty: beside transforms.json); relative to path"
+                               : "image folder relative to path (empty: images)")
+      .param_string("mesh", "",
+                    any_layout ? "mesh file relative to path (empty: the layout's usual names, docs/file-formats.md)"
+                               : "mesh file relative to path (empty: scene.obj, mesh.ply, scene.ply)")
       .param_string("face_property", "", "PLY face property holding object ids (empty: object_id, label, ...)")
       .param_enum("unlabeled_objects", "components", {"components", "single"},
                   "a mesh without per-face labels: objects are its connected components, or one object")

@@ -77,7 +77,7 @@ NodeDef make_load_scene_node() {
       .param_enum("images", "auto", {"auto", "hdr", "ldr"}, "fipt: input images .exr (HDR) or .png (LDR); auto prefers .exr")
       .param_string("transforms", "", "nerfstudio: transforms.json relative to path (empty: search the usual places)")
       .param_string("segmentation", "", "nerfstudio: folder of per-view object id maps <image stem>.png|.exr (empty: none)");
-  scene::add_colmap_load_params(s);
+  scene::add_colmap_load_params(s, /*any_layout=*/true);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     scene::SceneLayout layout;

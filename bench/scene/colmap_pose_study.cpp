@@ -1,7 +1,8 @@
 // The COLMAP pose study's two C++ steps (bench/scene/colmap_pose_study.sh runs the whole study):
 //
 //   colmap_pose_study prepare OUT [--preset demo] [--views N] [--width W] [--height H]
-//                                 [--spp S] [--gt-spp G] [--seed K]
+//                                 [--spp S] [--gt-spp G] [--seed K] [--cameras orbit|coverage]
+//                                 [--clamp RADIANCE]
 //     renders a synthetic room (LDR input, with the HDR beside it) into OUT/fipt, then writes
 //       OUT/exact/          the COLMAP layout with the exact poses (PINHOLE), HDR images,
 //                           scene.obj, ground_truth/, the candidates and truth/emitters.json
@@ -42,6 +43,8 @@ int prepare(const fs::path& out, const std::map<std::string, std::string>& args)
   d.preset.gt_spp = arg("--gt-spp", d.preset.gt_spp);
   d.seed = uint64_t(arg("--seed", 0));
   d.input = "ldr";
+  d.cameras = args.count("--cameras") ? args.at("--cameras") : "orbit";
+  if (args.count("--clamp")) d.preset.clamp_radiance = std::stof(args.at("--clamp"));
   fs::create_directories(out / "fipt");
   synth::FolderSink sink(out / "fipt");
   synth::DatasetReport rep = synth::generate_dataset(d, sink);

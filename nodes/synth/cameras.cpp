@@ -54,6 +54,26 @@ bool in_free_space(const SynthRoom& room, const Vec3f& p, float clearance) {
 
 }  // namespace
 
+std::vector<Camera> orbit_cameras(const SynthRoom& room, const CameraPlacementOptions& opt) {
+  const Vec3f c = 0.5f * (room.room_lo + room.room_hi);
+  const float inset = opt.wall_margin + 0.25f;
+  const float rx = std::max(0.1f, 0.5f * (room.room_hi.x - room.room_lo.x) - inset);
+  const float ry = std::max(0.1f, 0.5f * (room.room_hi.y - room.room_lo.y) - inset);
+  const float mid_h = 0.5f * (opt.min_height + opt.max_height), amp_h = 0.5f * (opt.max_height - opt.min_height);
+  std::vector<Camera> cams;
+  for (int i = 0; i < opt.views; ++i) {
+    const float a = 2.0f * kPi * float(i) / float(opt.views);
+    const float z = room.room_lo.z + mid_h + amp_h * std::sin(3.0f * a);
+    Vec3f eye{c.x + rx * std::cos(a), c.y + ry * std::sin(a), z};
+    // Toward the centre until outside the furniture (0.1 m clear), at most to 30% of the radius.
+    for (float s = 1.0f; s > 0.3f && !in_free_space(room, eye, 0.1f); s -= 0.05f)
+      eye = {c.x + s * rx * std::cos(a), c.y + s * ry * std::sin(a), z};
+    const Vec3f target{c.x - 0.3f * (eye.x - c.x), c.y - 0.3f * (eye.y - c.y), room.room_lo.z + 0.8f};
+    cams.push_back(look_at(eye, target, opt.width, opt.height, opt.fov_x_deg));
+  }
+  return cams;
+}
+
 Coverage measure_coverage(const RayScene& rays, const std::vector<Camera>& cameras, size_t num_objects,
                           float min_fraction) {
   Coverage cov;

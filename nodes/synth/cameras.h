@@ -51,4 +51,12 @@ Coverage measure_coverage(const RayScene& rays, const std::vector<Camera>& camer
 std::vector<Camera> place_cameras(const SynthRoom& room, const RayScene& rays, const CameraPlacementOptions& options,
                                   uint64_t seed);
 
+// A capture path for structure from motion (the COLMAP study, docs/results.md): `views` cameras
+// walking once around an ellipse inside the room (`wall_margin` + 0.25 m from the walls, moved
+// toward the centre while inside a furniture box), each looking across the room at a point just
+// past its centre, the height rising and falling between min_height and max_height. Neighbours
+// see mostly the same surfaces from a few degrees apart, which SIFT matching needs and the
+// coverage placement (views as different as possible) does not give.
+std::vector<Camera> orbit_cameras(const SynthRoom& room, const CameraPlacementOptions& options);
+
 }  // namespace iif::synth

@@ -182,7 +182,10 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
   RayScene rays(room.mesh);
   const CameraPlacementOptions cpo = CameraPlacementOptions::for_preset(P);
   progress(0.01, "placing cameras");
-  std::vector<Camera> cams = place_cameras(room, rays, cpo, mix_seed(opt.seed, 1));
+  if (opt.cameras != "coverage" && opt.cameras != "orbit")
+    throw std::invalid_argument("cameras must be 'coverage' or 'orbit', got '" + opt.cameras + "'");
+  std::vector<Camera> cams =
+      opt.cameras == "orbit" ? orbit_cameras(room, cpo) : place_cameras(room, rays, cpo, mix_seed(opt.seed, 1));
   if (int(cams.size()) < P.views)
     throw std::runtime_error("camera placement found only " + std::to_string(cams.size()) + " of " +
                              std::to_string(P.views) + " views");

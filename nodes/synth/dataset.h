@@ -68,6 +68,9 @@ struct DatasetOptions {
   int spp = 0;                 // 0: the preset's
   int views = 0;               // 0: the preset's
   std::string input = "ldr";   // which images go into train/Image: "ldr" (PNG) or "hdr" (EXR)
+  // "coverage": place_cameras (views chosen for object coverage, as different as possible);
+  // "orbit": orbit_cameras (a walk around the room, for structure from motion).
+  std::string cameras = "coverage";
   // Auto-exposure: the `exposure_percentile` of non-emitter pixel luminance maps to
   // `exposure_target` before the CRF, times a seeded per-view jitter in [1/j, j].
   float exposure_percentile = 0.9f;

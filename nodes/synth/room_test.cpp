@@ -179,5 +179,33 @@ TEST(Cameras, DemoPlacementSeesEveryObjectFromSeveralViews) {
     EXPECT_GE(cov.views_per_object[o], 2) << room.objects[o].name;
 }
 
+// The orbit path: inside the room and clear of the walls, neighbours close together (an
+// ellipse step) and turned by a few degrees, every camera looking across the room's centre.
+TEST(Cameras, OrbitWalksAroundTheRoomWithOverlappingNeighbours) {
+  SynthRoom room = make_room(0);
+  CameraPlacementOptions opt;
+  opt.views = 48;
+  auto cams = orbit_cameras(room, opt);
+  ASSERT_EQ(cams.size(), 48u);
+  const Vec3f c = 0.5f * (room.room_lo + room.room_hi);
+  const float perimeter_bound = 2.0f * kPi * 0.5f * std::max(room.room_hi.x - room.room_lo.x, room.room_hi.y - room.room_lo.y);
+  for (size_t i = 0; i < cams.size(); ++i) {
+    const Vec3f e = cams[i].c2w.translation();
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_GT(e[k], room.room_lo[k] + opt.wall_margin) << i;
+      EXPECT_LT(e[k], room.room_hi[k] - opt.wall_margin) << i;
+    }
+    EXPECT_GE(e.z, room.room_lo.z + opt.min_height - 1e-4f);
+    EXPECT_LE(e.z, room.room_lo.z + opt.max_height + 1e-4f);
+    const Vec3f forward{cams[i].c2w(0, 2), cams[i].c2w(1, 2), cams[i].c2w(2, 2)};
+    const Vec3f to_centre{c.x - e.x, c.y - e.y, 0.0f};
+    EXPECT_GT(dot(forward, normalize(to_centre)), 0.7f) << i;
+    const Camera& n = cams[(i + 1) % cams.size()];
+    EXPECT_LT(length(n.c2w.translation() - e), 2.0f * perimeter_bound / 48.0f) << i;
+    const Vec3f nf{n.c2w(0, 2), n.c2w(1, 2), n.c2w(2, 2)};
+    EXPECT_GT(dot(forward, nf), std::cos(20.0f * kPi / 180.0f)) << i;
+  }
+}
+
 }  // namespace
 }  // namespace iif::synth

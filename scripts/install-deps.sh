@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-torch python3-skimage python3-openimageio
   blender  # Cycles (CPU, headless) renders the benchmark family, bench/cycles/; Debian's package has no Recommends
+  colmap   # structure from motion (CPU SIFT) for the COLMAP pose study and its test, bench/scene/colmap_pose_study.sh
 )
 missing=()
 for p in "${packages[@]}"; do

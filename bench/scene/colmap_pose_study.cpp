@@ -2,17 +2,23 @@
 //
 //   colmap_pose_study prepare OUT [--preset demo] [--views N] [--width W] [--height H]
 //                                 [--spp S] [--gt-spp G] [--seed K] [--cameras orbit|coverage]
-//                                 [--clamp RADIANCE]
+//                                 [--clamp RADIANCE] [--sfm-photos albedo|ldr]
 //     renders a synthetic room (LDR input, with the HDR beside it) into OUT/fipt, then writes
 //       OUT/exact/          the COLMAP layout with the exact poses (PINHOLE), HDR images,
 //                           scene.obj, ground_truth/, the candidates and truth/emitters.json
-//       OUT/photos/<view>.png   the LDR images, for COLMAP's feature extraction
+//       OUT/photos/<view>.png   the images COLMAP's feature extraction sees: by default the true
+//                           albedo (gamma 2.2, 8 bit), since SIFT on our path-traced LDR at
+//                           affordable spp finds mostly noise (docs/results.md, "Poses from
+//                           COLMAP"); --sfm-photos ldr gives it the pipeline's LDR input
 //       OUT/ref_images.txt  "<view>.png X Y Z" per view: the true camera centres, for
 //                           colmap model_aligner
 //   colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE
 //     pose error of a model against the exact one, image by image (by name): rotation angle of
 //     R_exact R_otherᵀ in degrees, camera-centre distance in cm (the synthetic room is in
 //     metres), and the other model's intrinsics; one JSON object on stdout.
+//   colmap_pose_study load DIR
+//     loads DIR through scene.load's layout recognition; prints layout, views, objects and the
+//     loader's warnings as JSON (the SfM test checks a COLMAP folder loads).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +31,7 @@
 #include "scene/colmap_export.h"
 #include "scene/colmap_model.h"
 #include "scene/fipt_loader.h"
+#include "scene/scene_layout.h"
 #include "synth/dataset.h"
 
 namespace fs = std::filesystem;
@@ -57,12 +64,20 @@ int prepare(const fs::path& out, const std::map<std::string, std::string>& args)
   scene::write_colmap_folder(*s, out / "exact");
   for (const char* dir : {"1_single_view_prediction", "truth"})
     fs::copy(out / "fipt" / dir, out / "exact" / dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::string photos = args.count("--sfm-photos") ? args.at("--sfm-photos") : "albedo";
+  if (photos != "albedo" && photos != "ldr") throw std::runtime_error("--sfm-photos must be albedo or ldr");
   fs::create_directories(out / "photos");
   std::FILE* ref = std::fopen((out / "ref_images.txt").c_str(), "w");
   if (!ref) throw std::runtime_error((out / "ref_images.txt").string() + ": cannot write");
   for (const View& v : s->views) {
-    fs::copy_file(out / "fipt" / "train" / "Image" / (v.name + ".png"), out / "photos" / (v.name + ".png"),
-                  fs::copy_options::overwrite_existing);
+    if (photos == "ldr") {
+      fs::copy_file(out / "fipt" / "train" / "Image" / (v.name + ".png"), out / "photos" / (v.name + ".png"),
+                    fs::copy_options::overwrite_existing);
+    } else {
+      Image a = v.truth.albedo;
+      for (float& x : a.data) x = std::pow(std::clamp(x, 0.0f, 1.0f), 1.0f / 2.2f);
+      write_image(out / "photos" / (v.name + ".png"), a);
+    }
     Vec3f c = v.camera.c2w.translation();
     std::fprintf(ref, "%s.png %.9g %.9g %.9g\n", v.name.c_str(), c.x, c.y, c.z);
   }
@@ -121,6 +136,16 @@ int compare(const fs::path& exact_dir, const fs::path& other_dir) {
   return 0;
 }
 
+int load(const fs::path& dir) {
+  scene::LoadReport rep;
+  scene::SceneLayout layout = scene::detect_layout(dir, {});
+  auto s = scene::load_scene(dir, layout, {}, rep);
+  nlohmann::json j{{"layout", scene::layout_name(layout)}, {"views", s->views.size()},
+                   {"objects", s->mesh.num_objects()}, {"has_truth", s->has_truth()}, {"warnings", rep.warnings}};
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,11 +156,13 @@ int main(int argc, char** argv) {
       return prepare(argv[2], args);
     }
     if (argc == 4 && std::string(argv[1]) == "compare") return compare(argv[2], argv[3]);
+    if (argc == 3 && std::string(argv[1]) == "load") return load(argv[2]);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
   std::cerr << "usage: colmap_pose_study prepare OUT [--preset P --views N --width W --height H --spp S --gt-spp G --seed K]\n"
-               "       colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE\n";
+               "       colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE\n"
+               "       colmap_pose_study load DIR\n";
   return 2;
 }

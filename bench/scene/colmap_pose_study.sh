@@ -14,33 +14,19 @@ shift $(( $# >= 2 ? 2 : 1 ))
 [[ ${1:-} == "--" ]] && shift
 STUDY=$BUILD/bench/colmap_pose_study
 IIF=$BUILD/bin/iif
-command -v colmap >/dev/null || { echo "colmap not found (apt-get install colmap)"; exit 2; }
 mkdir -p "$OUT"
 t0=$(date +%s)
 "$STUDY" prepare "$OUT" "$@"
 t1=$(date +%s)
 
-# COLMAP: one camera for all images (the renders share intrinsics), SIMPLE_RADIAL as COLMAP
-# picks by default, so the loader's undistortion is exercised and the focal length is estimated.
-DB=$OUT/colmap.db
-rm -f "$DB"
-colmap feature_extractor --database_path "$DB" --image_path "$OUT/photos" \
-  --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL --SiftExtraction.use_gpu 0 >"$OUT/colmap.log" 2>&1
-colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$OUT/colmap.log" 2>&1
-rm -rf "$OUT/mapped" && mkdir -p "$OUT/mapped"
-colmap mapper --database_path "$DB" --image_path "$OUT/photos" --output_path "$OUT/mapped" >>"$OUT/colmap.log" 2>&1
-[[ -d $OUT/mapped/0 ]] || { echo "mapper reconstructed nothing (see $OUT/colmap.log)"; exit 1; }
-# The largest model is 0 in COLMAP's output; align it to the true camera centres (metres).
-rm -rf "$OUT/aligned" && mkdir -p "$OUT/aligned"
-colmap model_aligner --input_path "$OUT/mapped/0" --output_path "$OUT/aligned" --ref_images_path "$OUT/ref_images.txt" \
-  --ref_is_gps 0 --alignment_type custom --robust_alignment 1 --robust_alignment_max_error 0.05 >>"$OUT/colmap.log" 2>&1
+"$(dirname "$0")/colmap_sfm.sh" "$OUT/photos" "$OUT/ref_images.txt" "$OUT/sfm"
 t2=$(date +%s)
 
 # The COLMAP-pose folder: the exact folder's files with COLMAP's model in sparse/0.
 rm -rf "$OUT/colmap_poses"
 cp -r "$OUT/exact" "$OUT/colmap_poses"
 rm -rf "$OUT/colmap_poses/sparse" && mkdir -p "$OUT/colmap_poses/sparse"
-cp -r "$OUT/aligned" "$OUT/colmap_poses/sparse/0"
+cp -r "$OUT/sfm/aligned" "$OUT/colmap_poses/sparse/0"
 "$STUDY" compare "$OUT/exact/sparse/0" "$OUT/colmap_poses/sparse/0" >"$OUT/pose_error.json"
 
 for run in exact colmap_poses; do

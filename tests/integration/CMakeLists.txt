@@ -2,3 +2,10 @@
 iif_add_test(scene_roundtrip_test SOURCES scene_roundtrip_test.cpp LIBS iif_scene iif_synth iif_render LABELS integration)
 iif_add_test(pipeline_test SOURCES pipeline_test.cpp LIBS iif::nodes_whole TinyGLTF::TinyGLTF LABELS integration)
 iif_add_test(colmap_pipeline_test SOURCES colmap_pipeline_test.cpp LIBS iif::nodes_whole LABELS integration)
+# Real COLMAP on rendered views (skipped where colmap is not installed): tests/integration/colmap_sfm_test.sh.
+if(IIF_BUILD_BENCH)  # the test drives bench/scene/colmap_pose_study
+  add_test(NAME colmap.sfm_poses
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/colmap_sfm_test.sh $<TARGET_FILE:colmap_pose_study>
+            ${CMAKE_BINARY_DIR}/colmap_sfm_test)
+  set_tests_properties(colmap.sfm_poses PROPERTIES LABELS "integration;colmap" TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()

@@ -6,7 +6,10 @@
 # runs' metrics.
 #
 #   bench/scene/colmap_pose_study.sh OUT [BUILD] [-- prepare options, e.g. --views 48 --width 320 --height 240]
-#   IIF_SETS="--set-file graphs/sets/quick.json" adds options to both pipeline runs.
+#   IIF_SETS (default "--set-file graphs/sets/demo.json") and IIF_OUTPUTS (default the fused and
+#   final material metrics; add "--output render_metrics" for the re-render metrics, which cost
+#   more than the rest) go to both pipeline runs. The measurement in docs/results.md:
+#   bench/scene/colmap_pose_study.sh /tmp/cps build -- --views 36 --width 256 --height 192 --spp 48 --gt-spp 16 --clamp 20
 set -euo pipefail
 OUT=${1:?usage: colmap_pose_study.sh OUT [BUILD] [-- prepare options]}
 BUILD=${2:-build}
@@ -32,7 +35,7 @@ cp -r "$OUT/sfm/aligned" "$OUT/colmap_poses/sparse/0"
 for run in exact colmap_poses; do
   # shellcheck disable=SC2086
   "$IIF" run graphs/iif.json --set scene="$OUT/$run" --no-cache --quiet --threads "$(nproc)" \
-    --output metrics --output fused_metrics --output render_metrics ${IIF_SETS:-} \
+    ${IIF_OUTPUTS:---output metrics --output fused_metrics} ${IIF_SETS:---set-file graphs/sets/demo.json} \
     --out "$OUT/run_$run" --report "$OUT/run_$run.report.json" >"$OUT/run_$run.log" 2>&1 || { echo "run $run failed: $OUT/run_$run.log"; exit 1; }
 done
 t3=$(date +%s)

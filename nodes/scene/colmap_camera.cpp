@@ -59,6 +59,34 @@ Vec2f colmap_distort(const ColmapCamera& c, Vec2f uv) {
   }
 }
 
+namespace {
+
+// Source position of undistorted pixel (x, y) in the distorted image's sample grid (pixel
+// centres at integers), clamped to the image; `outside` counts positions that had to be clamped.
+Vec2f source_position(const ColmapCamera& c, const PinholeFromColmap& p, int x, int y, int W, int H, size_t& outside) {
+  Vec2f uv{(x + 0.5f - p.cx) / p.fx, (y + 0.5f - p.cy) / p.fy};
+  Vec2f d = colmap_distort(c, uv);
+  // Continuous position in the distorted image, then to sample-grid coordinates (centres at +0.5).
+  float sx = p.fx * d.x + p.cx - 0.5f, sy = p.fy * d.y + p.cy - 0.5f;
+  if (sx < -0.5f || sy < -0.5f || sx > W - 0.5f || sy > H - 0.5f) ++outside;
+  return {std::clamp(sx, 0.0f, float(W - 1)), std::clamp(sy, 0.0f, float(H - 1))};
+}
+
+}  // namespace
+
+std::vector<int32_t> undistort_ids(const std::vector<int32_t>& ids, const ColmapCamera& c) {
+  const PinholeFromColmap p = pinhole_from_colmap(c, {});
+  const int W = p.width, H = p.height;
+  std::vector<int32_t> out(ids.size(), -1);
+  size_t outside = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      Vec2f s = source_position(c, p, x, y, W, H, outside);
+      out[size_t(y) * W + x] = ids[size_t(std::lround(s.y)) * W + size_t(std::lround(s.x))];
+    }
+  return out;
+}
+
 Image undistort_image(const Image& src, const ColmapCamera& c, size_t& outside) {
   const PinholeFromColmap p = pinhole_from_colmap(c, {});
   Image out(src.width, src.height, src.channels);
@@ -66,13 +94,8 @@ Image undistort_image(const Image& src, const ColmapCamera& c, size_t& outside) 
   const int W = src.width, H = src.height;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      Vec2f uv{(x + 0.5f - p.cx) / p.fx, (y + 0.5f - p.cy) / p.fy};
-      Vec2f d = colmap_distort(c, uv);
-      // Continuous position in the distorted image, then to sample-grid coordinates (centres at +0.5).
-      float sx = p.fx * d.x + p.cx - 0.5f, sy = p.fy * d.y + p.cy - 0.5f;
-      if (sx < -0.5f || sy < -0.5f || sx > W - 0.5f || sy > H - 0.5f) ++outside;
-      sx = std::clamp(sx, 0.0f, float(W - 1));
-      sy = std::clamp(sy, 0.0f, float(H - 1));
+      const Vec2f s = source_position(c, p, x, y, W, H, outside);
+      const float sx = s.x, sy = s.y;
       int x0 = std::min(int(sx), W - 1), y0 = std::min(int(sy), H - 1);
       int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
       float ax = sx - x0, ay = sy - y0;

@@ -40,4 +40,8 @@ Vec2f colmap_distort(const ColmapCamera& cam, Vec2f uv);
 // intrinsics. `outside` receives the number of output pixels that sampled outside the image.
 Image undistort_image(const Image& distorted, const ColmapCamera& cam, size_t& outside);
 
+// The same resampling for a per-pixel object id map (row-major, cam.width x cam.height), with
+// the nearest source pixel instead of bilinear interpolation (ids must not blend).
+std::vector<int32_t> undistort_ids(const std::vector<int32_t>& ids, const ColmapCamera& cam);
+
 }  // namespace iif::scene

@@ -234,10 +234,12 @@ std::shared_ptr<Scene> load_colmap(const fs::path& root, const LoadOptions& opt,
     if (pv.undistort) view.image = undistort_image(view.image, *pv.camera, outside[n]);
     for (int t = 0; t < 4; ++t) {
       if (!have_truth[t]) continue;
-      // Truth is of the scene, so it is taken as already undistorted (rendered with the pinhole).
+      // Truth maps are per image, on the photo's pixel grid, so they are undistorted with it.
       fs::path p = truth_file(truth_dir / kTruthFolders[t].name, stem);
       Image im = read_image_checked(p, kTruthFolders[t].channels, opt.nan_policy, rep);
       check_resolution(p, im.width, im.height, cam.width, cam.height, pv.file.string());
+      size_t ignored = 0;
+      if (pv.undistort) im = undistort_image(im, *pv.camera, ignored);
       view.truth.*kTruthFolders[t].field = std::move(im);
     }
     if (have_index) {
@@ -245,6 +247,7 @@ std::shared_ptr<Scene> load_colmap(const fs::path& root, const LoadOptions& opt,
       IdMap m = read_id_map(p, rep);
       check_resolution(p, m.width, m.height, cam.width, cam.height, pv.file.string());
       view.object_index = to_object_index(m, opt.index_offset, n_objects, p);
+      if (pv.undistort) view.object_index = undistort_ids(view.object_index, *pv.camera);
     }
     if (opt.scale_down > 1) {
       const int s = opt.scale_down;

@@ -193,12 +193,21 @@ TEST(ColmapLoader, DistortedModelsAreUndistortedIntoThePinhole) {
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
         for (int c = 0; c < 3; ++c) ramp.at(x, y, c) = float(x) + 0.5f;
-    write_image(fx.root / "images" / (fs::path(im.name).stem().string() + ".exr"), ramp);
+    const std::string stem = fs::path(im.name).stem().string();
+    write_image(fx.root / "images" / (stem + ".exr"), ramp);
+    // Truth and ids on the photo's pixel grid: the same ramp, and object 3 left of x = 20, 1 right.
+    write_image(fx.root / "ground_truth" / "BaseCol" / (stem + ".exr"), ramp);
+    Image ids(W, H, 1);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) ids.at(x, y) = x < 20 ? 3.0f : 1.0f;
+    write_image(fx.root / "ground_truth" / "IndexMA" / (stem + ".exr"), ids);
   }
   fx.write_ply(true);
   LoadReport rep;
   auto s = load_colmap(fx.root, {}, rep);
   const View& v = s->views[0];
+  // The truth is resampled with the photo; the ids with the nearest source pixel.
+  EXPECT_EQ(v.truth.albedo.data, v.image.data);
   EXPECT_FLOAT_EQ(v.camera.fx, float(f));
   EXPECT_FLOAT_EQ(v.camera.fy, float(f * 1.1));
   // Undistorted pixel (x, y) shows the photo at the OpenCV-distorted position of its ray:
@@ -211,6 +220,9 @@ TEST(ColmapLoader, DistortedModelsAreUndistortedIntoThePinhole) {
       double xd = f * ud + cx;
       if (xd < 0.5 || xd > W - 0.5) continue;  // clamped at the edge
       EXPECT_NEAR(v.image.at(x, y, 0), xd, 1e-3) << x << "," << y;
+      if (std::abs(xd - 20.0) > 0.01) {
+        EXPECT_EQ(v.object_index[size_t(y) * W + x], xd < 20.0 ? 3 : 1) << x << "," << y;
+      }
       max_shift = std::max(max_shift, std::abs(xd - (x + 0.5)));
     }
   EXPECT_GT(max_shift, 2.0);  // the distortion is not negligible, so the test means something

@@ -4,9 +4,8 @@
 # CPU SIFT (feature_extractor, one SIMPLE_RADIAL camera for all images, as COLMAP picks by
 # default), exhaustive_matcher, mapper, then model_aligner to REF_IMAGES ("<name> X Y Z" per
 # line). Writes OUT/colmap.db, OUT/mapped/<k>/, OUT/aligned/ (the largest model, aligned) and
-# OUT/colmap.log. Exit 1 when the mapper finds no model. COLMAP_MATCHER=sequential matches each
-# image with its 8 successors by name instead of all pairs (for views taken along a path, as the
-# orbit's are; the CI test uses it to stay within its time).
+# OUT/colmap.log. Exit 1 when the mapper finds no model. (Sequential matching, each image with
+# its 8 successors, registered 26 of the 36 orbit views where exhaustive matching registers 34.)
 set -euo pipefail
 PHOTOS=${1:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT}
 REF=${2:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT}
@@ -18,12 +17,7 @@ DB=$OUT/colmap.db
 rm -f "$DB" "$LOG"
 colmap feature_extractor --database_path "$DB" --image_path "$PHOTOS" \
   --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL --SiftExtraction.use_gpu 0 >>"$LOG" 2>&1
-if [[ ${COLMAP_MATCHER:-exhaustive} == sequential ]]; then
-  colmap sequential_matcher --database_path "$DB" --SiftMatching.use_gpu 0 --SequentialMatching.overlap 8 \
-    --SequentialMatching.quadratic_overlap 0 >>"$LOG" 2>&1
-else
-  colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$LOG" 2>&1
-fi
+colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$LOG" 2>&1
 rm -rf "$OUT/mapped" && mkdir -p "$OUT/mapped"
 colmap mapper --database_path "$DB" --image_path "$PHOTOS" --output_path "$OUT/mapped" >>"$LOG" 2>&1
 [[ -d $OUT/mapped/0 ]] || { echo "colmap mapper reconstructed nothing (see $LOG)"; exit 1; }

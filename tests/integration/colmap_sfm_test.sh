@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Poses that are not exact, in CI: render a synthetic room along an orbit (36 views, 256x192),
-# run the real COLMAP on it (bench/scene/colmap_sfm.sh: CPU SIFT, sequential matching, mapper,
+# run the real COLMAP on it (bench/scene/colmap_sfm.sh: CPU SIFT, exhaustive matching, mapper,
 # model_aligner to the true camera centres), and check that COLMAP registers most views with
 # poses close to the truth and that its folder (SIMPLE_RADIAL camera: undistorted on load) loads
 # through scene.load. The pose study (bench/scene/colmap_pose_study.sh, docs/results.md) runs
@@ -13,7 +13,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 command -v colmap >/dev/null || { echo "colmap not installed: skipped (scripts/install-deps.sh installs it)"; exit 77; }
 rm -rf "$WORK" && mkdir -p "$WORK"
 "$STUDY" prepare "$WORK" --preset demo --views 36 --width 256 --height 192 --spp 4 --gt-spp 16
-COLMAP_MATCHER=sequential "$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm"
+"$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm"
 cp -r "$WORK/exact" "$WORK/colmap_poses"
 rm -rf "$WORK/colmap_poses/sparse" && mkdir -p "$WORK/colmap_poses/sparse"
 cp -r "$WORK/sfm/aligned" "$WORK/colmap_poses/sparse/0"

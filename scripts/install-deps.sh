@@ -10,6 +10,7 @@ packages=(
   python3-numpy python3-torch python3-skimage python3-openimageio
   slurm-wlm munge  # a one-node cluster for the Slurm tests, scripts/slurm-local.sh
   blender  # Cycles (CPU, headless) renders the benchmark family, bench/cycles/; Debian's package has no Recommends
+  colmap   # structure from motion (CPU SIFT) for the COLMAP pose study and its test, bench/scene/colmap_pose_study.sh
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,28 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <stdexcept>
 #include <unordered_map>
+
+#include "core/union_find.h"
 
 namespace iif::ipt {
 namespace {
 
 int32_t object_of(const Mesh& mesh, size_t t) { return t < mesh.object_id.size() ? mesh.object_id[t] : -1; }
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void join(uint32_t a, uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 }  // namespace
 
@@ -56,7 +43,7 @@ std::vector<UnobservedGroup> unobserved_groups(const Mesh& mesh, const std::vect
       if (v >= mesh.positions.size()) continue;
       uint64_t k = key(mesh.positions[v]) * 1000003ull ^ uint64_t(uint32_t(object_of(mesh, t)));
       auto [it, inserted] = first_at.emplace(k, i);
-      if (!inserted && object_of(mesh, cand[it->second]) == object_of(mesh, t)) uf.join(i, it->second);
+      if (!inserted && object_of(mesh, cand[it->second]) == object_of(mesh, t)) uf.unite(i, it->second);
     }
   }
   // Pieces per object.

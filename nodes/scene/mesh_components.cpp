@@ -5,23 +5,9 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "core/union_find.h"
+
 namespace iif::scene {
-namespace {
-
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-}  // namespace
 
 size_t objects_from_components(Mesh& mesh, size_t min_triangles) {
   const size_t nv = mesh.positions.size();

@@ -166,12 +166,14 @@ NodeDef make_albedo_refine_node() {
                             {"holdout_mode", guarded.split.object_mode[ob] == HoldoutMode::views ? "views" : "pixels"},
                             {"holdout_loss_input", v.loss_input}, {"holdout_loss_refined", v.loss_refined},
                             {"guard", v.kept ? "refined" : v.held_out ? "reverted" : "no pixels"}});
-      if (!v.kept)
-        ctx.warn(name + ": its refinement does not lower the held-out error by " +
-                 std::to_string(int(100 * ctx.param<double>("holdout_margin") + 0.5)) + "% (" +
-                 std::to_string(v.loss_input) + " -> " + std::to_string(v.loss_refined) + " over " +
-                 std::to_string(v.held_out) + " held-out observations); its " + std::to_string(v.cells) +
-                 " cells keep the input albedo");
+      if (v.kept) continue;
+      const std::string why =
+          v.held_out ? "its refinement does not lower the held-out error by " +
+                           std::to_string(int(100 * ctx.param<double>("holdout_margin") + 0.5)) + "% (" +
+                           std::to_string(v.loss_input) + " -> " + std::to_string(v.loss_refined) + " over " +
+                           std::to_string(v.held_out) + " held-out observations)"
+                     : "no held-out observation sees the cells its refinement changed";
+      ctx.warn(name + ": " + why + "; its " + std::to_string(v.cells) + " cells keep the input albedo");
     }
     report["holdout"] = {{"enabled", holdout},
                          {"held_out_observations", guarded.split.held_out.size()},

@@ -11,6 +11,7 @@
 #include "scene/colmap_export.h"
 #include "scene/colmap_fixture.h"
 #include "scene/fipt_fixture.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
@@ -18,18 +19,15 @@ using namespace iif::scene;
 using iif::scene::testing::ColmapFixture;
 using iif::scene::testing::FiptFixture;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
 
+using iif::scene::testing::error_of;
+
 std::string load_error(const fs::path& root, const LoadOptions& opt = {}) {
-  LoadReport rep;
-  try {
+  return error_of([&] {
+    LoadReport rep;
     load_colmap(root, opt, rep);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 bool has_warning(const LoadReport& r, const std::string& part) {

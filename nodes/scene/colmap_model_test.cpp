@@ -2,6 +2,7 @@
 // read back identically, poses convert both ways, and each damaged file fails naming the file
 // and the entry.
 #include "scene/colmap_model.h"
+#include "scene/load_test_util.h"
 
 #include <unistd.h>
 
@@ -13,9 +14,9 @@ namespace fs = std::filesystem;
 using namespace iif;
 using namespace iif::scene;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
+
+using iif::scene::testing::error_of;
 
 struct TempDir {
   fs::path path;
@@ -39,13 +40,10 @@ ColmapModel sample_model() {
 }
 
 std::string load_error(const fs::path& dir) {
-  LoadReport rep;
-  try {
+  return error_of([&] {
+    LoadReport rep;
     read_colmap_model(dir, rep);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 }  // namespace

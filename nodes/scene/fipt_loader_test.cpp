@@ -15,6 +15,7 @@
 
 #include "core/image_io.h"
 #include "scene/fipt_fixture.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
@@ -23,17 +24,14 @@ using iif::scene::testing::FiptFixture;
 
 namespace {
 
-std::string load_error(const fs::path& root, const LoadOptions& opt = {}) {
-  LoadReport rep;
-  try {
-    load_fipt(root, opt, rep);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
-}
+using iif::scene::testing::error_of;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
+std::string load_error(const fs::path& root, const LoadOptions& opt = {}) {
+  return error_of([&] {
+    LoadReport rep;
+    load_fipt(root, opt, rep);
+  });
+}
 
 Mat4 rotation_pose(float ax, float ay, float az, Vec3f t) {
   // R = Rz(az) Ry(ay) Rx(ax)

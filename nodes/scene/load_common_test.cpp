@@ -12,23 +12,16 @@
 #include <limits>
 
 #include "core/image_io.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
 using namespace iif::scene;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
-}
+using iif::scene::testing::error_of;
+
 
 struct TempDir {
   fs::path p = fs::temp_directory_path() / ("iif_lc_" + std::to_string(::getpid()));

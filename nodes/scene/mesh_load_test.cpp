@@ -11,14 +11,15 @@
 #include <set>
 
 #include "io/ply.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
 using namespace iif::scene;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
+
+using iif::scene::testing::error_of;
 
 struct TempDir {
   fs::path p = fs::temp_directory_path() / ("iif_mesh_" + std::to_string(::getpid()));
@@ -30,14 +31,6 @@ struct TempDir {
   }
 };
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const char* kObj =
     "mtllib missing.mtl\n"

@@ -12,15 +12,16 @@
 
 #include "core/image_io.h"
 #include "io/ply.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
 using namespace iif::scene;
 using nlohmann::json;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
+
+using iif::scene::testing::error_of;
 
 struct NsFixture {
   fs::path root;
@@ -57,13 +58,10 @@ struct NsFixture {
 };
 
 std::string load_error(const fs::path& root, const LoadOptions& opt = {}) {
-  LoadReport rep;
-  try {
+  return error_of([&] {
+    LoadReport rep;
     load_nerfstudio(root, opt, rep);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "scene/colmap_fixture.h"
 #include "scene/fipt_fixture.h"
+#include "scene/load_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace iif;
@@ -15,17 +16,12 @@ using namespace iif::scene;
 using iif::scene::testing::ColmapFixture;
 using iif::scene::testing::FiptFixture;
 
-#define EXPECT_HAS(msg, part) EXPECT_NE((msg).find(part), std::string::npos) << "message: " << (msg)
-
 namespace {
 
+using iif::scene::testing::error_of;
+
 std::string detect_error(const fs::path& root, const LoadOptions& opt = {}) {
-  try {
-    detect_layout(root, opt);
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
+  return error_of([&] { detect_layout(root, opt); });
 }
 
 }  // namespace

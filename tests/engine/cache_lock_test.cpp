@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,14 +16,13 @@
 #include "engine_test_util.h"
 #include "iif/cache.h"
 
-extern char** environ;
-
 namespace iif {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace std::chrono_literals;
+using testing::spawn;
 
 std::string host() {
   char name[256] = {};
@@ -38,15 +36,6 @@ void set_mtime_ago(const fs::path& file, std::chrono::seconds ago) {
   times[0].tv_sec -= ago.count();
   times[1] = times[0];
   ASSERT_EQ(::utimensat(AT_FDCWD, file.c_str(), times, 0), 0);
-}
-
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  return pid;
 }
 
 // The pid of a process that has exited and been reaped.

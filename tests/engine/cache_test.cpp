@@ -8,7 +8,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <spawn.h>
 #include <thread>
 
 #include "iif/executor.h"
@@ -16,13 +15,12 @@
 #include "engine_test_util.h"
 #include "test_nodes.h"
 
-extern char** environ;
-
 namespace iif {
 namespace {
 
 using testing::number;
 using testing::status;
+using testing::spawn;
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -263,15 +261,6 @@ TEST(Cache, DefaultDirFollowsXdg) {
   ::unsetenv("XDG_CACHE_HOME");
   ::setenv("HOME", "/home/someone", 1);
   EXPECT_EQ(default_cache_dir(), fs::path("/home/someone/.cache/iif"));
-}
-
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  return pid;
 }
 
 TEST(Cache, TwoProcessesOnOneCacheBothFinishCorrectly) {

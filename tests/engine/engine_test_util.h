@@ -1,10 +1,13 @@
-// Helpers the engine tests share: a temporary folder per test, and reading a run's results.
+// Helpers the engine tests share: a temporary folder per test, reading a run's results, and
+// starting a second process (the cache's concurrent-writer tests).
 #pragma once
+#include <spawn.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "iif/executor.h"
 #include "iif/values.h"
@@ -40,6 +43,17 @@ inline double number(const RunResult& r, const std::string& name) {
 inline std::string status(const RunResult& r, const std::string& id) {
   const NodeRecord* n = r.find(id);
   return n ? to_string(n->status) : "absent";
+}
+
+// Starts args[0] (a path, not searched on PATH) with args as its argv and this environment;
+// the child's pid, or -1 when it could not be started.
+inline pid_t spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  return pid;
 }
 
 }  // namespace iif::testing

@@ -32,18 +32,7 @@ NodeDef make_load_colmap_node() {
   s.output("scene", "Scene", "mesh with object ids, posed views, images, optional ground truth");
   scene::add_common_load_params(s);
   scene::add_colmap_load_params(s);
-  NodeDef def{std::move(s), nullptr, nullptr};
-  def.run = [](NodeContext& ctx) {
-    scene::run_loader(ctx, [](const auto& root, const auto& opt, auto& report, const auto& progress) {
-      return scene::load_colmap(root, opt, report, progress);
-    });
-  };
-  def.fingerprint = [](const nlohmann::json& params) {
-    std::filesystem::path root = params.at("path").get<std::string>();
-    return scene::fingerprint_files(scene::colmap_input_files(root, scene::options_from_params(params)));
-  };
-  def.cache = CachePolicy::Memory;
-  return def;
+  return scene::loader_node(std::move(s), &scene::load_colmap, &scene::colmap_input_files);
 }
 
 }  // namespace

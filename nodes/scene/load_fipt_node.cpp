@@ -34,18 +34,9 @@ NodeDef make_load_fipt_node() {
   scene::add_common_load_params(s)
       .param_enum("images", "auto", {"auto", "hdr", "ldr"}, "input images: .exr (HDR) or .png (LDR); auto prefers .exr; hdr falls back to train/ImageHDR/")
       .param_bool("load_truth", true, "read BaseCol/Roughness/Metallic/Emit and crf.npy when present");
-  NodeDef def{std::move(s), nullptr, nullptr};
-  def.run = [](NodeContext& ctx) {
-    scene::run_loader(ctx, [](const auto& root, const auto& opt, auto& report, const auto& progress) {
-      return scene::load_fipt(root, opt, report, progress);
-    });
-  };
-  def.fingerprint = [](const nlohmann::json& params) {
-    std::filesystem::path root = params.at("path").get<std::string>();
-    return scene::fingerprint_files(scene::fipt_input_files(root));
-  };
-  def.cache = CachePolicy::Memory;
-  return def;
+  // The FIPT layout's file list does not depend on the options.
+  auto inputs = [](const std::filesystem::path& root, const scene::LoadOptions&) { return scene::fipt_input_files(root); };
+  return scene::loader_node(std::move(s), &scene::load_fipt, inputs);
 }
 
 }  // namespace

@@ -35,18 +35,7 @@ NodeDef make_load_nerfstudio_node() {
       .param_string("mesh", "", "mesh file relative to path (empty: search the usual names)")
       .param_string("face_property", "", "PLY face property holding object ids (empty: object_id, label, ...)")
       .param_string("segmentation", "", "folder of per-view object id maps named <image stem>.png|.exr (empty: none)");
-  NodeDef def{std::move(s), nullptr, nullptr};
-  def.run = [](NodeContext& ctx) {
-    scene::run_loader(ctx, [](const auto& root, const auto& opt, auto& report, const auto& progress) {
-      return scene::load_nerfstudio(root, opt, report, progress);
-    });
-  };
-  def.fingerprint = [](const nlohmann::json& params) {
-    std::filesystem::path root = params.at("path").get<std::string>();
-    return scene::fingerprint_files(scene::nerfstudio_input_files(root, scene::options_from_params(params)));
-  };
-  def.cache = CachePolicy::Memory;
-  return def;
+  return scene::loader_node(std::move(s), &scene::load_nerfstudio, &scene::nerfstudio_input_files);
 }
 
 }  // namespace

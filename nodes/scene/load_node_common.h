@@ -1,5 +1,5 @@
 // Shared by the scene.load_* node recipes: parameter -> LoadOptions, running a loader with the
-// node's progress / cancellation / warnings / metrics, and the file fingerprint.
+// node's progress / cancellation / warnings / metrics, and the recipe of a one-layout loader node.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -88,6 +88,21 @@ void run_loader(NodeContext& ctx, LoadFn&& load) {
   ctx.metric("sanitized_values", double(report.sanitized_values));
   ctx.metric("files_read", double(report.files.size()));
   ctx.output("scene", std::move(scene));
+}
+
+// The recipe of a one-layout loader node (scene.load_fipt, _nerfstudio, _colmap): `load` run by
+// run_loader; the fingerprint hashes the files `inputs(root, options)` names, so an edited
+// file on disk is a new key; memory-cached.
+template <class LoadFn, class InputsFn>
+NodeDef loader_node(NodeSchema schema, LoadFn load, InputsFn inputs) {
+  NodeDef def{std::move(schema), nullptr, nullptr};
+  def.run = [load](NodeContext& ctx) { run_loader(ctx, load); };
+  def.fingerprint = [inputs](const nlohmann::json& params) {
+    const std::filesystem::path root = params.at("path").get<std::string>();
+    return fingerprint_files(inputs(root, options_from_params(params)));
+  };
+  def.cache = CachePolicy::Memory;
+  return def;
 }
 
 }  // namespace iif::scene

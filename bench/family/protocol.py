@@ -143,8 +143,8 @@ def main():
     for i in inputs:
         if i not in ("ldr", "hdr"):
             raise SystemExit("--inputs: unknown input '%s' (ldr, hdr)" % i)
-    # The table's rung column: the rung, plus " hdr" for HDR input.
-    labels = [r + ("" if i == "ldr" else " " + i) for i in inputs for r in rungs]
+    # One run per (input, rung); the table's rung column is the rung, plus " hdr" for HDR input.
+    runs = [(i, r, r + ("" if i == "ldr" else " " + i)) for i in inputs for r in rungs]
     scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
     os.makedirs(a.out, exist_ok=True)
     cache = os.path.join(a.out, "cache")
@@ -154,9 +154,8 @@ def main():
             scene, seed, under = make_scene(name, iif)
             tag = name.replace(":", "-")
             ceil = ceiling(scene, seed, iif, cache, os.path.join(a.out, tag), log)
-            for inp, rung in [(i, r) for i in inputs for r in rungs]:
+            for inp, rung, label in runs:
                 ensure_priors(scene, under, rung, iif)
-                label = rung + ("" if inp == "ldr" else " " + inp)
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
@@ -177,7 +176,7 @@ def main():
                 print("%-16s %-10s %s" % (name, label, row["status"]), flush=True)
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump(rows, f, indent=1)
-    md = table(rows, labels)
+    md = table(rows, [label for _, _, label in runs])
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write(md)
     print(md)

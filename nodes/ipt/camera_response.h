@@ -12,6 +12,10 @@
 
 namespace iif::ipt {
 
+// An LDR channel at or above this is saturated: the true radiance is at least its inverse
+// response, by how much is unknown.
+constexpr float kSaturatedPixel = 0.99f;
+
 class MonotoneCrf {
  public:
   explicit MonotoneCrf(int intervals = 32);  // identity curve

@@ -30,8 +30,6 @@ struct TriangleObservations {
   uint64_t pixels = 0, saturated = 0;
 };
 
-constexpr float kSaturatedPixel = 0.99f;
-
 TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf);
 
 struct DetectionOptions {

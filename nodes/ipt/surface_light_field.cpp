@@ -18,11 +18,21 @@ Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, cons
   return Vec3f(crf.inverse(0, c.x), crf.inverse(1, c.y), crf.inverse(2, c.z)) / e;
 }
 
+uint8_t clipped_channels(const Vec3f& ldr) {
+  uint8_t m = 0;
+  for (int c = 0; c < 3; ++c)
+    if (ldr[c] >= kSaturatedPixel) m |= uint8_t(1u << c);
+  return m;
+}
+
 std::shared_ptr<SurfaceLightField> SurfaceLightField::from_points(const std::vector<Vec3f>& points,
                                                  const std::vector<Vec3f>& radiance, int resolution,
-                                                 Vec3f cube_min, float cube_size) {
+                                                 Vec3f cube_min, float cube_size,
+                                                 const std::vector<uint8_t>* clipped, SlfBuildStats* stats) {
   if (resolution < 1 || resolution > 1024) throw std::invalid_argument("SurfaceLightField: resolution in [1, 1024]");
   if (points.size() != radiance.size()) throw std::invalid_argument("SurfaceLightField: points/radiance sizes differ");
+  if (clipped && clipped->size() != points.size())
+    throw std::invalid_argument("SurfaceLightField: points/clipped sizes differ");
   auto fp = std::make_shared<SurfaceLightField>();
   SurfaceLightField& f = *fp;
   f.res_ = resolution;
@@ -34,29 +44,54 @@ std::shared_ptr<SurfaceLightField> SurfaceLightField::from_points(const std::vec
     int64_t k = f.key_of(points[i]);
     if (k >= 0 && is_finite(radiance[i])) kp.emplace_back(uint32_t(k), uint32_t(i));
   }
+  SlfBuildStats st;
   std::sort(kp.begin(), kp.end());  // (key, index): fixed summation order, deterministic
   for (size_t i = 0; i < kp.size();) {
     size_t j = i;
-    double s[3] = {0, 0, 0};
+    double sum[3] = {0, 0, 0};
+    int64_t n[3] = {0, 0, 0};
+    float clipped_max[3] = {0, 0, 0};
     for (; j < kp.size() && kp[j].first == kp[i].first; ++j) {
-      const Vec3f& r = radiance[kp[j].second];
-      s[0] += r.x, s[1] += r.y, s[2] += r.z;
+      const uint32_t p = kp[j].second;
+      const uint8_t mask = clipped ? (*clipped)[p] : 0;
+      for (int c = 0; c < 3; ++c) {
+        const float r = radiance[p][c];
+        if (mask & (1u << c)) {
+          clipped_max[c] = std::max(clipped_max[c], r);
+          ++st.clipped_readings;
+        } else {
+          sum[c] += r;
+          ++n[c];
+        }
+      }
     }
-    double n = double(j - i);
+    Vec3f v;
+    for (int c = 0; c < 3; ++c) {
+      if (n[c]) {
+        v[c] = float(sum[c] / double(n[c]));
+      } else {
+        v[c] = clipped_max[c];
+        ++st.clipped_only_channels;
+      }
+    }
+    st.channels += 3;
     f.keys_.push_back(kp[i].first);
-    f.values_.push_back(Vec3f(float(s[0] / n), float(s[1] / n), float(s[2] / n)));
+    f.values_.push_back(v);
     i = j;
   }
+  st.readings = 3 * kp.size();
+  if (stats) *stats = st;
   f.build_table();
   return fp;
 }
 
 std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf,
-                                           int resolution) {
+                                           int resolution, SlfBuildStats* stats) {
   if (gb.views.size() != scene.views.size())
     throw std::invalid_argument("SurfaceLightField: GBuffers has " + std::to_string(gb.views.size()) +
                                 " views, the scene " + std::to_string(scene.views.size()));
   std::vector<Vec3f> pts, rad;
+  std::vector<uint8_t> clipped;
   Vec3f lo(1e30f), hi(-1e30f);
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const auto& g = gb.views[v];
@@ -69,14 +104,15 @@ std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, 
         if (!s.valid()) continue;
         pts.push_back(s.position);
         rad.push_back(observed_radiance(scene, view, x, y, crf));
+        clipped.push_back(scene.ldr ? clipped_channels(rgb_at(view.image, x, y)) : 0);
         lo = vmin(lo, s.position);
         hi = vmax(hi, s.position);
       }
   }
-  if (pts.empty()) return from_points({}, {}, resolution, Vec3f(0), 1);
+  if (pts.empty()) return from_points({}, {}, resolution, Vec3f(0), 1, nullptr, stats);
   float size = max_component(hi - lo);
   float pad = 0.01f * std::max(size, 1e-6f);
-  return from_points(pts, rad, resolution, lo - Vec3f(pad), size + 2 * pad);
+  return from_points(pts, rad, resolution, lo - Vec3f(pad), size + 2 * pad, &clipped, stats);
 }
 
 void SurfaceLightField::build_table() {

@@ -2,6 +2,12 @@
 // voxel holds the mean observed linear radiance of the pixel-centre hits inside it. It stands in
 // for indirect light: a secondary ray that hits a non-emitter returns the SLF value there.
 //
+// Saturated LDR channels are lower bounds, not readings: averaged in, they made the lit walls
+// around a lamp too dim, and the lighting solve made up for the missing indirect light with
+// brighter emitters (the demo's LDR power x1.74 where HDR gave x1.05). Per voxel and channel the
+// mean is over the unclipped readings (another view at a lower exposure often has one); a channel
+// with none keeps the largest lower bound (the tightest).
+//
 // Storage: sorted voxel keys (x * R + y) * R + z with their mean RGB (what is serialised), plus
 // an open-addressing hash table over the keys rebuilt on load, so a lookup is one hash probe
 // chain (the transport cache does ~10^8 of them).
@@ -22,6 +28,15 @@ namespace iif::ipt {
 
 // Linear radiance of a view's pixel: HDR as is, LDR = inverse CRF(pixel) / exposure.
 Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf);
+// Bit c set: LDR channel c is saturated (>= kSaturatedPixel), so its radiance is a lower bound.
+uint8_t clipped_channels(const Vec3f& ldr);
+
+// What a build saw, per (voxel, channel): readings are pixel channels; a clipped-only channel had
+// no unclipped reading and holds the largest of its lower bounds.
+struct SlfBuildStats {
+  size_t readings = 0, clipped_readings = 0;
+  size_t channels = 0, clipped_only_channels = 0;
+};
 
 class SurfaceLightField final : public TypedValue<SurfaceLightField> {
  public:
@@ -32,10 +47,12 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   SurfaceLightField() = default;
   // Cube = scalar min/max of all hit points, padded by 1% (the docs/method.md §5.1 cube).
   static std::shared_ptr<SurfaceLightField> build(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf,
-                                 int resolution = 256);
-  // From explicit points and radiance (tests, custom sources).
+                                 int resolution = 256, SlfBuildStats* stats = nullptr);
+  // From explicit points and radiance (tests, custom sources); clipped: one clipped_channels()
+  // mask per point (none: every reading counts).
   static std::shared_ptr<SurfaceLightField> from_points(const std::vector<Vec3f>& points, const std::vector<Vec3f>& radiance,
-                                       int resolution, Vec3f cube_min, float cube_size);
+                                       int resolution, Vec3f cube_min, float cube_size,
+                                       const std::vector<uint8_t>* clipped = nullptr, SlfBuildStats* stats = nullptr);
 
   // Mean radiance of the voxel holding p; an empty voxel falls back to the mean of its occupied
   // 26 neighbours, else 0 (surfaces never seen by any view).

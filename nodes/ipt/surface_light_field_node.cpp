@@ -4,14 +4,18 @@
 // resolution^3 grid over the scene cube (scalar min/max of the hit points, padded by 1%) that
 // holds it; each occupied voxel keeps the mean. HDR pixels are radiance as is; LDR pixels are
 // inverted through the camera response (the connected `camera_response`, else x^(1/gamma) with
-// the `gamma` guess) and divided by the view's exposure. The grid stands in for indirect light
+// the `gamma` guess) and divided by the view's exposure; a saturated LDR channel is a lower bound
+// and counts only where its voxel has no unclipped reading of that channel (then the largest
+// bound is kept; surface_light_field.h says why). The grid stands in for indirect light
 // in the lighting solve and the transport cache: a secondary ray that hits a non-emitter
 // returns the SLF value there.
 //
 // Parameters
 //   resolution  grid cells per axis (default 256)
 //   gamma       initial camera-response guess for LDR input without a camera_response (2.2)
-// Metrics: voxels (occupied), seconds.
+// Metrics: voxels (occupied), clipped_reading_fraction (of the pixel channels),
+//   clipped_only_fraction (of the voxel channels: no unclipped reading, a lower bound), seconds.
+// Version 2: saturated readings no longer enter the means (HDR output unchanged).
 #include <chrono>
 
 #include "iif/registry.h"
@@ -22,7 +26,7 @@ namespace iif::ipt {
 namespace {
 
 NodeDef make_surface_light_field_node() {
-  NodeSchema s("ipt.surface_light_field", 1, "sparse voxel grid of the mean observed linear radiance of the views");
+  NodeSchema s("ipt.surface_light_field", 2, "sparse voxel grid of the mean observed linear radiance of the views");
   s.input("scene", "Scene", "mesh, views, images, exposures")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .optional_input("camera_response", "CameraResponse", "LDR inverse response; default x^(1/gamma)")
@@ -42,9 +46,13 @@ NodeDef make_surface_light_field_node() {
     check_gbuffers(*scene, *g, ctx);
     auto crf_in = ctx.input_as<CameraResponse>("camera_response");
     MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
-    auto slf = SurfaceLightField::build(*scene, *g, crf, int(ctx.param<int64_t>("resolution")));
+    SlfBuildStats stats;
+    auto slf = SurfaceLightField::build(*scene, *g, crf, int(ctx.param<int64_t>("resolution")), &stats);
     if (slf->voxels() == 0) ctx.warn("no pixel hits the mesh: the surface light field is empty (indirect light 0)");
     ctx.metric("voxels", double(slf->voxels()));
+    ctx.metric("clipped_reading_fraction", stats.readings ? double(stats.clipped_readings) / double(stats.readings) : 0.0);
+    ctx.metric("clipped_only_fraction",
+               stats.channels ? double(stats.clipped_only_channels) / double(stats.channels) : 0.0);
     ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     ctx.output("slf", slf);
   };

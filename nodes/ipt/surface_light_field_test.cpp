@@ -24,6 +24,36 @@ TEST(SurfaceLightField, VoxelMeanAndNeighbourFallback) {
   EXPECT_EQ(f->lookup({-1, 0, 0}).x, 0);
 }
 
+TEST(SurfaceLightField, SaturatedChannelsAreLowerBoundsNotReadings) {
+  // One voxel, three readings. Red: unclipped 2 and 4, clipped 1 (a brighter view at a longer
+  // exposure): the mean of the unclipped, 3. Green: clipped 1 and 1.5 only: the tightest bound,
+  // 1.5. Blue: no clipping, the plain mean.
+  std::vector<Vec3f> p{{0.5f, 0.5f, 0.5f}, {0.5f, 0.6f, 0.5f}, {0.4f, 0.5f, 0.5f}};
+  std::vector<Vec3f> r{{2, 1, 1}, {4, 1.5f, 2}, {1, 1, 3}};
+  std::vector<uint8_t> clipped{0b010, 0b010, 0b011};
+  SlfBuildStats st;
+  auto f = SurfaceLightField::from_points(p, r, 4, Vec3f(0), 4, &clipped, &st);
+  Vec3f v = f->lookup(p[0]);
+  EXPECT_FLOAT_EQ(v.x, 3);
+  EXPECT_FLOAT_EQ(v.y, 1.5f);
+  EXPECT_FLOAT_EQ(v.z, 2);
+  EXPECT_EQ(st.readings, 9u);
+  EXPECT_EQ(st.clipped_readings, 4u);
+  EXPECT_EQ(st.channels, 3u);
+  EXPECT_EQ(st.clipped_only_channels, 1u);
+  // Without masks every reading counts (HDR, and the old behaviour).
+  auto g = SurfaceLightField::from_points(p, r, 4, Vec3f(0), 4);
+  EXPECT_NEAR(g->lookup(p[0]).x, 7.0f / 3, 2e-3);  // stored as half
+  std::vector<uint8_t> short_mask{0};
+  EXPECT_THROW(SurfaceLightField::from_points(p, r, 4, Vec3f(0), 4, &short_mask), std::invalid_argument);
+}
+
+TEST(ClippedChannels, PerChannelAtTheSaturationLevel) {
+  EXPECT_EQ(clipped_channels({0.5f, 0.5f, 0.5f}), 0);
+  EXPECT_EQ(clipped_channels({1.0f, 0.2f, kSaturatedPixel}), 0b101);
+  EXPECT_EQ(clipped_channels({0.98f, 1.0f, 0.0f}), 0b010);
+}
+
 TEST(SurfaceLightField, SerialisationRoundTrip) {
   std::vector<Vec3f> p, r;
   for (int i = 0; i < 500; ++i) {

@@ -162,8 +162,9 @@ namespace {
 int run_main(const std::vector<std::string>& argv) { return run_graph_file(parse_run_args(argv)); }
 
 int validate_main(const std::vector<std::string>& argv) {
-  auto p = parse_args(argv, {}, {"--set", "--set-file", "--plugin"});
+  auto p = parse_args(argv, {"--expand", "--keys"}, {"--set", "--set-file", "--plugin"});
   if (p.positionals.empty()) throw UsageError("expected at least one GRAPH file");
+  const bool expand = p.has("--expand"), keys = p.has("--keys");
   std::vector<Override> overrides;
   try {
     const auto files = p.values("--set-file");
@@ -186,8 +187,17 @@ int validate_main(const std::vector<std::string>& argv) {
         std::printf("%s: ok (sweep of %zu variants)\n", file.c_str(), s.variants.size());
         continue;
       }
+      if (expand) {  // the graph with its includes expanded: what one would write by hand
+        std::vector<GraphError> errors;
+        ExpandedGraph e = expand_includes(doc, std::filesystem::absolute(file).parent_path(), errors);
+        if (!errors.empty()) throw GraphValidationError(std::move(errors));
+        std::printf("%s\n", e.doc.dump(2).c_str());
+        continue;
+      }
       Graph g = load_graph(file, registry, overrides);
       std::printf("%s: ok (%zu nodes, %zu outputs)\n", file.c_str(), g.nodes.size(), g.outputs.size());
+      if (keys)  // fingerprints read the scene's files: a key needs the scene that --set names
+        for (const auto& [id, key] : compute_keys(g)) std::printf("%s %s %s\n", id.c_str(), g.find(id)->type.c_str(), key.hex().c_str());
     } catch (const GraphValidationError& e) {
       std::fprintf(stderr, "%s: invalid:\n", file.c_str());
       for (const auto& err : e.errors()) std::fprintf(stderr, "  %s\n", err.str().c_str());
@@ -216,7 +226,11 @@ const std::string kRunHelp = std::string(
 
 IIF_CLI_COMMAND("run", "run a graph", iif::cli::kRunHelp, iif::cli::run_main);
 IIF_CLI_COMMAND("validate", "check graphs without running them",
-                "usage: iif validate FILE... [--set-file FILE]... [--set KEY=VALUE]... [--plugin PATH]...\n\n"
+                "usage: iif validate FILE... [--set-file FILE]... [--set KEY=VALUE]... [--plugin PATH]... [--expand] [--keys]\n\n"
                 "Parses and validates each graph (or sweep file, with every variant) against the node schemas and prints every error with its\n"
-                "JSON path. Exit codes: 0 all valid, 2 at least one invalid.",
+                "JSON path. Exit codes: 0 all valid, 2 at least one invalid.\n\n"
+                "  --expand  print each graph with its includes expanded (JSON), what one would write by hand,\n"
+                "            instead of validating it (errors of the includes are still reported)\n"
+                "  --keys    after the ok line, one line per node: id, type, cache key (fingerprints read the\n"
+                "            scene's files, so --set scene=DIR must name a real scene)",
                 iif::cli::validate_main);

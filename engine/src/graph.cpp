@@ -315,6 +315,16 @@ json read_json_file(const std::filesystem::path& file) {
 
 Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  const size_t before = errors.size();
+  ExpandedGraph expanded = expand_includes(doc, graph_dir, errors);
+  // A broken include would leave every wire to it dangling: report the include alone.
+  if (errors.size() > before) return Graph{};
+  return build_graph(expanded, registry, overrides, graph_dir, errors);
+}
+
+Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  const json& doc = expanded.doc;
   Graph g;
   if (!doc.is_object()) {
     errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
@@ -354,6 +364,7 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     json params = json::object();
     json raw_params = json::object();
     std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
+    std::set<std::string> text_params;                   // ExpandedGraph::Origin::text_params
     json inputs = json::object();
   };
   std::vector<GraphNode> nodes;
@@ -364,7 +375,8 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
   } else {
     const auto& arr = doc["nodes"];
     for (size_t i = 0; i < arr.size(); ++i) {
-      const std::string path = "nodes[" + std::to_string(i) + "]";
+      const ExpandedGraph::Origin* origin = i < expanded.origins.size() ? &expanded.origins[i] : nullptr;
+      const std::string path = origin ? origin->path : "nodes[" + std::to_string(i) + "]";
       const auto& n = arr[i];
       if (!n.is_object()) {
         errors.push_back({path, "expected a node object {\"id\", \"type\", \"params\", \"inputs\"}, got " + show(n)});
@@ -398,6 +410,10 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
           errors.push_back({path + ".seed", "expected integer >= 0, got " + show(s)});
       }
       Raw raw;
+      if (origin) {
+        raw.override_paths = origin->param_paths;
+        raw.text_params.insert(origin->text_params.begin(), origin->text_params.end());
+      }
       if (n.contains("params")) {
         if (n["params"].is_object())
           raw.raw_params = n["params"];
@@ -428,6 +444,7 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
         if (glob_match(id, nodes[i].id)) {
           raws[i].raw_params[param] = o->value;
           raws[i].override_paths[param] = o->where() + " (node '" + nodes[i].id + "')";
+          raws[i].text_params.erase(param);
           ++matched;
         }
       if (matched == 0) {
@@ -439,11 +456,15 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     }
     auto it = by_id.find(id);
     if (it == by_id.end()) {
-      errors.push_back({o->where(), "no node '" + id + "' in the graph"});
+      std::string hint;
+      if (auto inc = expanded.includes.find(id); inc != expanded.includes.end())
+        hint = " ('" + id + "' is an include; its nodes are " + join(inc->second) + ")";
+      errors.push_back({o->where(), "no node '" + id + "' in the graph" + hint});
       continue;
     }
     raws[it->second].raw_params[param] = o->value;
     raws[it->second].override_paths[param] = o->where();
+    raws[it->second].text_params.erase(param);
   }
 
   // Parameters: substitute, type-check, fill defaults.
@@ -465,7 +486,9 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
         continue;
       }
       json v = subst.apply(it.value(), path);
-      if (auto c = check_param(*spec, v, it.value(), path, errors)) params[spec->name] = *c;
+      // An included graph's "${var}" was substituted by the expansion: it was written as a string.
+      const json raw_text = raw.text_params.count(it.key()) ? json("${}") : it.value();
+      if (auto c = check_param(*spec, v, raw_text, path, errors)) params[spec->name] = *c;
     }
     for (const auto& spec : schema.params) {
       if (params.contains(spec.name) || raw.raw_params.contains(spec.name)) continue;

@@ -306,15 +306,22 @@ Sweep load_sweep(const fs::path& file, const Registry& registry, const std::vect
 }
 
 Graph build_variant_graph(const Sweep& sw, const SweepVariant& v, const Registry& registry) {
-  json doc = sw.base_doc;
+  const fs::path base_dir = fs::absolute(sw.base_file).parent_path();
   std::vector<GraphError> errors;
+  // Includes first, so that a swap names a node by its expanded id ("crf_fit") like --set does.
+  ExpandedGraph expanded = expand_includes(sw.base_doc, base_dir, errors);
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  json& doc = expanded.doc;
   for (auto it = v.swaps.begin(); it != v.swaps.end(); ++it) {
     const std::string& id = it.key();
     const json& swap = it.value();
     json* node = nullptr;
     if (doc.contains("nodes") && doc["nodes"].is_array())
-      for (auto& n : doc["nodes"])
-        if (n.is_object() && n.value("id", "") == id) node = &n;
+      for (size_t k = 0; k < doc["nodes"].size(); ++k)
+        if (json& n = doc["nodes"][k]; n.is_object() && n.value("id", "") == id) {
+          node = &n;
+          if (k < expanded.origins.size()) expanded.origins[k] = {expanded.origins[k].path, {}, {}};  // its params are the swap's now
+        }
     if (!node) {
       errors.push_back({"swap " + id, "no node '" + id + "' in the base graph"});
       continue;
@@ -336,7 +343,8 @@ Graph build_variant_graph(const Sweep& sw, const SweepVariant& v, const Registry
     (*node)["inputs"] = inputs;
   }
   if (!errors.empty()) throw GraphValidationError(std::move(errors));
-  Graph g = build_graph(doc, registry, v.sets, fs::absolute(sw.base_file).parent_path());
+  Graph g = build_graph(expanded, registry, v.sets, base_dir, errors);
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
   g.file = sw.base_file;
   return g;
 }

@@ -17,6 +17,7 @@ foreach(p plugin_good plugin_dup plugin_bad_abi)
 endforeach()
 
 iif_add_test(engine_graph_test SOURCES graph_test.cpp LIBS iif_engine_testnodes LABELS engine)
+iif_add_test(engine_graph_include_test SOURCES graph_include_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_executor_test SOURCES executor_test.cpp LIBS iif_engine_testnodes TBB::tbb LABELS engine)
 iif_add_test(engine_executor_failure_test SOURCES executor_failure_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_cache_test SOURCES cache_test.cpp LIBS iif_engine_testnodes LABELS engine)
@@ -64,7 +65,7 @@ if(NOT IIF_ENGINE_ONLY)
   add_test(NAME engine.shipped_make_scene_validates COMMAND iif validate ${CMAKE_SOURCE_DIR}/graphs/make_scene.json)
   # A graph written as a variant of iif.json stays one (tests/engine/graph_variant_check.py).
   add_test(NAME engine.texel_refine_graph_is_iif_plus_refine
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
             ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/iif_texel_refine.json)
   set_tests_properties(engine.texel_refine_graph_is_iif_plus_refine PROPERTIES LABELS engine)
   set_tests_properties(engine.shipped_graphs_validate engine.shipped_make_scene_validates PROPERTIES LABELS engine)

@@ -3,21 +3,31 @@
 must stay one: every node of the base is in the variant with the same type and parameters, and
 an input or a graph output may differ only by reading one of the variant's own new nodes. Copies drift apart
 silently otherwise (the COLMAP change moved iif.json to scene.load and not the copy, so the two
-stopped sharing a cache). Until graphs can include graphs (issue 16) this check keeps them in step.
+stopped sharing a cache). Both now include their shared stages from graphs/parts/; what is left
+written out twice (the evaluation and export nodes, which read the variant's own materials) this
+check keeps in step. Graphs with includes are compared as expanded by `IIF validate --expand`:
+node by node, as the engine builds them.
 
-    graph_variant_check.py BASE.json VARIANT.json
+    graph_variant_check.py [--iif IIF] BASE.json VARIANT.json
 """
 import json
+import subprocess
 import sys
 
 
-def load(path):
+def load(path, iif):
     with open(path) as f:
-        return json.load(f)
+        doc = json.load(f)
+    if not any("graph" in n for n in doc.get("nodes", [])):
+        return doc
+    if not iif:
+        sys.exit("graph_variant_check: %s includes graphs: give --iif IIF to expand them" % path)
+    out = subprocess.run([iif, "validate", "--expand", path], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
 
 
-def main(base_path, variant_path):
-    base_doc, variant_doc = load(base_path), load(variant_path)
+def main(base_path, variant_path, iif=None):
+    base_doc, variant_doc = load(base_path, iif), load(variant_path, iif)
     base = {n["id"]: n for n in base_doc["nodes"]}
     variant = {n["id"]: n for n in variant_doc["nodes"]}
     new = set(variant) - set(base)
@@ -52,6 +62,10 @@ def main(base_path, variant_path):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    iif = None
+    if args[:1] == ["--iif"] and len(args) >= 2:
+        iif, args = args[1], args[2:]
+    if len(args) != 2:
         sys.exit(__doc__)
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(args[0], args[1], iif))

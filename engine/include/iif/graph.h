@@ -97,12 +97,44 @@ bool is_pattern_key(std::string_view key);
 // Reads a JSON file; throws std::runtime_error naming the file and the parse position.
 nlohmann::json read_json_file(const std::filesystem::path& file);
 
+// Included graphs (docs/graph-format.md, "Including graphs"): a node {"id", "graph": FILE, ...}
+// stands for FILE's nodes, copied in under prefixed ids ("<id>_<inner>" unless "prefix" says
+// otherwise), with FILE's variables and its nodes' parameters set from the node's "params", its
+// declared inputs wired from the node's "inputs", and its outputs reachable as "<id>.<output>".
+// Expansion happens before anything else, so an expanded graph is exactly the graph one would
+// write by hand: same ids, params, wires, seeds, and so the same cache keys.
+struct ExpandedGraph {
+  // Where an expanded node came from, for messages: "nodes[6] -> parts/pass.json: nodes[1]";
+  // its parameters set by the including node's params ("nodes[6].params.lighting.x").
+  struct Origin {
+    std::string path;
+    std::map<std::string, std::string> param_paths;
+    // Parameters written as a string "${var}" whose variable of the included graph had a number
+    // or boolean: a string parameter takes such a value as text, as it does for a top-level var.
+    std::vector<std::string> text_params;
+  };
+  nlohmann::json doc;           // the graph with every include replaced by its nodes
+  std::vector<Origin> origins;  // one per doc["nodes"][i]
+  // Top-level include id -> the ids of the nodes it expanded to (for "--set crf.x" hints).
+  std::map<std::string, std::vector<std::string>> includes;
+};
+
+// Expands every include of `doc` (recursively; FILE is relative to `graph_dir`, the including
+// file's folder). Errors (missing file, cycle, unknown variable / input / output of an included
+// graph) name the file and the JSON path; the document is only usable when there are none.
+ExpandedGraph expand_includes(const nlohmann::json& doc, const std::filesystem::path& graph_dir,
+                              std::vector<GraphError>& errors);
+
 // Builds and validates a graph from a JSON document. `graph_dir` is the value of the built-in
 // variable ${graph_dir}. Throws GraphValidationError listing every problem.
 Graph build_graph(const nlohmann::json& doc, const Registry& registry, const std::vector<Override>& overrides = {},
                   const std::filesystem::path& graph_dir = {});
 // Same, but returns the errors instead of throwing (the graph is only usable when none).
 Graph build_graph(const nlohmann::json& doc, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir, std::vector<GraphError>& errors);
+
+// Same, from a document whose includes are expanded already (a sweep swaps nodes in between).
+Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors);
 
 // read_json_file + build_graph with ${graph_dir} = the file's folder.

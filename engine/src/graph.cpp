@@ -318,8 +318,13 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
   const size_t before = errors.size();
   ExpandedGraph expanded = expand_includes(doc, graph_dir, errors);
   // A broken include would leave every wire to it dangling: report the include alone.
-  if (errors.size() > before) return Graph{};
-  return build_graph(expanded, registry, overrides, graph_dir, errors);
+  Graph g = errors.size() > before ? Graph{} : build_graph(expanded, registry, overrides, graph_dir, errors);
+  // A wire an include gives to several of its nodes is one mistake: report it once.
+  std::set<std::string> seen;
+  auto first = std::remove_if(errors.begin() + static_cast<std::ptrdiff_t>(before), errors.end(),
+                              [&](const GraphError& e) { return !seen.insert(e.str()).second; });
+  errors.erase(first, errors.end());
+  return g;
 }
 
 Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const std::vector<Override>& overrides,
@@ -365,6 +370,7 @@ Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const
     json raw_params = json::object();
     std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
     std::set<std::string> text_params;                   // ExpandedGraph::Origin::text_params
+    std::map<std::string, std::string> input_paths;      // port -> the include input that wired it
     json inputs = json::object();
   };
   std::vector<GraphNode> nodes;
@@ -413,6 +419,7 @@ Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const
       if (origin) {
         raw.override_paths = origin->param_paths;
         raw.text_params.insert(origin->text_params.begin(), origin->text_params.end());
+        raw.input_paths = origin->input_paths;
       }
       if (n.contains("params")) {
         if (n["params"].is_object())
@@ -531,6 +538,8 @@ Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const
     for (auto it = inputs.begin(); it != inputs.end(); ++it) {
       std::string path = node.path + ".inputs." + it.key();
       const PortSpec* in = node.def ? node.def->schema.find_input(it.key()) : nullptr;
+      // A wire an include gave: a mistake in it is the include's (nodes[6].inputs.gbuffers).
+      if (auto bound = raws[i].input_paths.find(it.key()); bound != raws[i].input_paths.end() && in) path = bound->second;
       if (node.def && !in) {
         std::vector<std::string> known;
         for (const auto& p : node.def->schema.inputs) known.push_back(p.name);

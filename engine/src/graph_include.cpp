@@ -153,7 +153,8 @@ class Expander {
         include(n, path, dir, level);
         continue;
       }
-      ExpandedGraph::Origin origin{path, {}, {}};
+      ExpandedGraph::Origin origin;
+      origin.path = path;
       if (subst && n.is_object()) {
         if (n.contains("params") && n["params"].is_object())
           for (auto it = n["params"].begin(); it != n["params"].end(); ++it) {
@@ -208,8 +209,12 @@ class Expander {
     for (size_t k = 0; k < level.nodes.size(); ++k) {
       json& n = level.nodes[k];
       if (!n.is_object() || !n.contains("inputs") || !n["inputs"].is_object()) continue;
-      for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it)
-        if (it.value().is_string()) it.value() = through(it.value().get<std::string>(), level.origins[k].path + ".inputs." + it.key());
+      const auto& paths = level.origins[k].input_paths;
+      for (auto it = n["inputs"].begin(); it != n["inputs"].end(); ++it) {
+        if (!it.value().is_string()) continue;
+        auto p = paths.find(it.key());
+        it.value() = through(it.value().get<std::string>(), p != paths.end() ? p->second : level.origins[k].path + ".inputs." + it.key());
+      }
     }
     if (level.outputs.is_object())
       for (auto it = level.outputs.begin(); it != level.outputs.end(); ++it)
@@ -375,14 +380,17 @@ class Expander {
 
     // Into this graph's ids: the prefix on every node, a bare input name replaced by the wire
     // the include gives it (an optional input left unconnected drops the wire).
-    auto wire_here = [&](const std::string& w, const std::string& at, bool& drop) -> std::string {
+    auto wire_here = [&](const std::string& w, const std::string& at, bool& drop, std::string* bound_at = nullptr) -> std::string {
       drop = false;
       if (w.find("${") != std::string::npos) {
         errors_.push_back({at, "a wire of an included graph cannot depend on the including graph's variables: " + show(w)});
         return w;
       }
       if (w.find('.') != std::string::npos) return prefix + w;
-      if (inputs.contains(w) && inputs[w].is_string()) return inputs[w].get<std::string>();
+      if (inputs.contains(w) && inputs[w].is_string()) {
+        if (bound_at) *bound_at = path + ".inputs." + w;
+        return inputs[w].get<std::string>();
+      }
       drop = true;
       if (!declared_inputs.contains(w))
         errors_.push_back({at, label + " declares no input '" + w + "' (inputs: " + join(keys_of(declared_inputs)) +
@@ -405,8 +413,10 @@ class Expander {
             continue;
           }
           bool drop = false;
-          std::string w = wire_here(it.value().get<std::string>(), inner.origins[k].path + ".inputs." + it.key(), drop);
+          std::string bound_at;
+          std::string w = wire_here(it.value().get<std::string>(), inner.origins[k].path + ".inputs." + it.key(), drop, &bound_at);
           if (!drop) wired[it.key()] = w;
+          if (!bound_at.empty()) inner.origins[k].input_paths[it.key()] = bound_at;  // the outermost include that wired it
         }
         in["inputs"] = std::move(wired);
       }

@@ -320,7 +320,10 @@ Graph build_variant_graph(const Sweep& sw, const SweepVariant& v, const Registry
       for (size_t k = 0; k < doc["nodes"].size(); ++k)
         if (json& n = doc["nodes"][k]; n.is_object() && n.value("id", "") == id) {
           node = &n;
-          if (k < expanded.origins.size()) expanded.origins[k] = {expanded.origins[k].path, {}, {}};  // its params are the swap's now
+          if (k < expanded.origins.size()) {  // its params are the swap's now
+            expanded.origins[k].param_paths.clear();
+            expanded.origins[k].text_params.clear();
+          }
         }
     if (!node) {
       errors.push_back({"swap " + id, "no node '" + id + "' in the base graph"});

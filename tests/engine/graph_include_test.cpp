@@ -192,7 +192,12 @@ TEST_F(GraphIncludeTest, ErrorsNameTheFileAndTheJsonPath) {
     {"id": "q", "graph": "parts/pass.json", "params": {"label": [1]}, "inputs": {"x": "src.out", "c": "src.outt"}}],
     "outputs": {}})"));
   EXPECT_ERROR(e, "nodes[1].params.fit.factor: expected number, got \"x\"");
-  EXPECT_ERROR(e, "nodes[2] -> parts/pass.json: nodes[0].inputs.c: node 'src' (test.const) has no output 'outt'");
+  // A bad wire the include gives is the include's mistake, reported once however many nodes read it.
+  EXPECT_ERROR(e, "nodes[2].inputs.c: node 'src' (test.const) has no output 'outt'");
+  EXPECT_EQ(e.size(), 2u) << ::testing::PrintToString(e);
+  e = errors(json::parse(R"({"nodes": [{"id": "src", "type": "test.const"},
+    {"id": "p", "graph": "parts/pass.json", "inputs": {"x": "src.outt"}}], "outputs": {}})"));
+  EXPECT_EQ(e, std::vector<std::string>{"nodes[1].inputs.x: node 'src' (test.const) has no output 'outt' (outputs: out)"});
   // An include id is not a node: --set says which nodes it stands for.
   EXPECT_ERROR(errors(including(), {Override::parse("crf.factor=1")}),
                "--set crf.factor: no node 'crf' in the graph ('crf' is an include; its nodes are crf_lighting, crf_fit, crf_typed)");

@@ -112,6 +112,9 @@ struct ExpandedGraph {
     // Parameters written as a string "${var}" whose variable of the included graph had a number
     // or boolean: a string parameter takes such a value as text, as it does for a top-level var.
     std::vector<std::string> text_params;
+    // Inputs wired by an include's "inputs" (an input of the included graph): port -> the JSON
+    // path of that wire ("nodes[6].inputs.gbuffers"), where a mistake in it is reported.
+    std::map<std::string, std::string> input_paths;
   };
   nlohmann::json doc;           // the graph with every include replaced by its nodes
   std::vector<Origin> origins;  // one per doc["nodes"][i]

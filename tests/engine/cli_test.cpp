@@ -96,6 +96,30 @@ TEST_F(CliTest, ExitCodes) {
   EXPECT_NE(help.output.find("usage: iif run GRAPH"), std::string::npos);
 }
 
+// `validate --expand` prints what a graph's includes expand to; `--keys` the cache keys, which a
+// graph and its hand-written expansion share.
+TEST_F(CliTest, ValidateExpandsIncludesAndPrintsKeys) {
+  write("part.json", R"({"inputs": {"x": {}}, "nodes": [{"id": "b", "type": "plugin.add_one", "inputs": {"x": "x"}}],
+                        "outputs": {"out": "b.out"}})");
+  write("inc.json", R"({"vars": {"start": 1},
+    "nodes": [{"id": "a", "type": "plugin.const", "params": {"value": "${start}"}},
+              {"id": "p", "graph": "part.json", "prefix": "", "inputs": {"x": "a.out"}}],
+    "outputs": {"b": "p.out"}})");
+  Result e = iif("validate --expand " + path("inc.json"));
+  ASSERT_EQ(e.code, 0) << e.output;
+  json expanded = json::parse(e.output);
+  EXPECT_EQ(expanded["nodes"][1], json::parse(R"({"id": "b", "type": "plugin.add_one", "inputs": {"x": "a.out"}})"));
+  EXPECT_EQ(expanded["outputs"]["b"], "b.out");
+  Result k1 = iif("validate --keys " + path("inc.json")), k2 = iif("validate --keys " + path("good.json"));
+  ASSERT_EQ(k1.code, 0) << k1.output;
+  EXPECT_NE(k1.output.find("\nb plugin.add_one "), std::string::npos) << k1.output;
+  EXPECT_EQ(k1.output.substr(k1.output.find('\n')), k2.output.substr(k2.output.find('\n')));  // same keys
+  write("part.json", R"({"nodes": [], "vars": {}, "inputs": {}})");
+  Result bad = iif("validate --expand " + path("inc.json"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("nodes[1].inputs.x: part.json has no input 'x'"), std::string::npos) << bad.output;
+}
+
 TEST_F(CliTest, AFailingNodeCancelsOnlyItsDependants) {
   // b is an independent branch; g needs the failing f.
   write("branches.json", R"({"nodes": [{"id": "a", "type": "plugin.const", "params": {"value": 1}},

@@ -313,12 +313,32 @@ json read_json_file(const std::filesystem::path& file) {
   }
 }
 
+namespace {
+
+// Whether expand_includes has anything to do: without includes the document is built as it is
+// (no copy: building a 1000-node graph is benchmarked, bench/engine).
+bool has_includes(const json& doc) {
+  if (!doc.is_object() || doc.contains("inputs")) return doc.is_object();
+  if (!doc.contains("nodes") || !doc["nodes"].is_array()) return false;
+  return std::any_of(doc["nodes"].begin(), doc["nodes"].end(), [](const json& n) { return n.is_object() && n.contains("graph"); });
+}
+
+// The graph of a document without includes; `expanded` says where its nodes came from (empty
+// for a document that had none).
+Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
+                 std::vector<GraphError>& errors);
+
+}  // namespace
+
 Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  static const ExpandedGraph no_includes;
+  if (!has_includes(doc)) return build_flat(doc, no_includes, registry, overrides, graph_dir, errors);
   const size_t before = errors.size();
   ExpandedGraph expanded = expand_includes(doc, graph_dir, errors);
   // A broken include would leave every wire to it dangling: report the include alone.
-  Graph g = errors.size() > before ? Graph{} : build_graph(expanded, registry, overrides, graph_dir, errors);
+  Graph g = errors.size() > before ? Graph{} : build_flat(expanded.doc, expanded, registry, overrides, graph_dir, errors);
   // A wire an include gives to several of its nodes is one mistake: report it once.
   std::set<std::string> seen;
   auto first = std::remove_if(errors.begin() + static_cast<std::ptrdiff_t>(before), errors.end(),
@@ -329,7 +349,14 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
 
 Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
-  const json& doc = expanded.doc;
+  return build_flat(expanded.doc, expanded, registry, overrides, graph_dir, errors);
+}
+
+namespace {
+
+Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
+                 std::vector<GraphError>& errors) {
   Graph g;
   if (!doc.is_object()) {
     errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
@@ -643,6 +670,8 @@ Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const
   for (size_t i : order) g.nodes.push_back(std::move(nodes[i]));
   return g;
 }
+
+}  // namespace
 
 json validate_params(const NodeSchema& schema, const json& given) {
   std::vector<GraphError> errors;

@@ -313,8 +313,50 @@ json read_json_file(const std::filesystem::path& file) {
   }
 }
 
+namespace {
+
+// Whether expand_includes has anything to do: without includes the document is built as it is
+// (no copy: building a 1000-node graph is benchmarked, bench/engine).
+bool has_includes(const json& doc) {
+  if (!doc.is_object() || doc.contains("inputs")) return doc.is_object();
+  if (!doc.contains("nodes") || !doc["nodes"].is_array()) return false;
+  return std::any_of(doc["nodes"].begin(), doc["nodes"].end(), [](const json& n) { return n.is_object() && n.contains("graph"); });
+}
+
+// The graph of a document without includes; `expanded` says where its nodes came from (empty
+// for a document that had none).
+Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
+                 std::vector<GraphError>& errors);
+
+}  // namespace
+
 Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  static const ExpandedGraph no_includes;
+  if (!has_includes(doc)) return build_flat(doc, no_includes, registry, overrides, graph_dir, errors);
+  const size_t before = errors.size();
+  ExpandedGraph expanded = expand_includes(doc, graph_dir, errors);
+  // A broken include would leave every wire to it dangling: report the include alone.
+  Graph g = errors.size() > before ? Graph{} : build_flat(expanded.doc, expanded, registry, overrides, graph_dir, errors);
+  // A wire an include gives to several of its nodes is one mistake: report it once.
+  std::set<std::string> seen;
+  auto first = std::remove_if(errors.begin() + static_cast<std::ptrdiff_t>(before), errors.end(),
+                              [&](const GraphError& e) { return !seen.insert(e.str()).second; });
+  errors.erase(first, errors.end());
+  return g;
+}
+
+Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const std::vector<Override>& overrides,
+                  const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
+  return build_flat(expanded.doc, expanded, registry, overrides, graph_dir, errors);
+}
+
+namespace {
+
+Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
+                 std::vector<GraphError>& errors) {
   Graph g;
   if (!doc.is_object()) {
     errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
@@ -354,6 +396,8 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     json params = json::object();
     json raw_params = json::object();
     std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
+    std::set<std::string> text_params;                   // ExpandedGraph::Origin::text_params
+    std::map<std::string, std::string> input_paths;      // port -> the include input that wired it
     json inputs = json::object();
   };
   std::vector<GraphNode> nodes;
@@ -364,7 +408,8 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
   } else {
     const auto& arr = doc["nodes"];
     for (size_t i = 0; i < arr.size(); ++i) {
-      const std::string path = "nodes[" + std::to_string(i) + "]";
+      const ExpandedGraph::Origin* origin = i < expanded.origins.size() ? &expanded.origins[i] : nullptr;
+      const std::string path = origin ? origin->path : "nodes[" + std::to_string(i) + "]";
       const auto& n = arr[i];
       if (!n.is_object()) {
         errors.push_back({path, "expected a node object {\"id\", \"type\", \"params\", \"inputs\"}, got " + show(n)});
@@ -398,6 +443,11 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
           errors.push_back({path + ".seed", "expected integer >= 0, got " + show(s)});
       }
       Raw raw;
+      if (origin) {
+        raw.override_paths = origin->param_paths;
+        raw.text_params.insert(origin->text_params.begin(), origin->text_params.end());
+        raw.input_paths = origin->input_paths;
+      }
       if (n.contains("params")) {
         if (n["params"].is_object())
           raw.raw_params = n["params"];
@@ -428,6 +478,7 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
         if (glob_match(id, nodes[i].id)) {
           raws[i].raw_params[param] = o->value;
           raws[i].override_paths[param] = o->where() + " (node '" + nodes[i].id + "')";
+          raws[i].text_params.erase(param);
           ++matched;
         }
       if (matched == 0) {
@@ -439,11 +490,15 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     }
     auto it = by_id.find(id);
     if (it == by_id.end()) {
-      errors.push_back({o->where(), "no node '" + id + "' in the graph"});
+      std::string hint;
+      if (auto inc = expanded.includes.find(id); inc != expanded.includes.end())
+        hint = " ('" + id + "' is an include; its nodes are " + join(inc->second) + ")";
+      errors.push_back({o->where(), "no node '" + id + "' in the graph" + hint});
       continue;
     }
     raws[it->second].raw_params[param] = o->value;
     raws[it->second].override_paths[param] = o->where();
+    raws[it->second].text_params.erase(param);
   }
 
   // Parameters: substitute, type-check, fill defaults.
@@ -465,7 +520,9 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
         continue;
       }
       json v = subst.apply(it.value(), path);
-      if (auto c = check_param(*spec, v, it.value(), path, errors)) params[spec->name] = *c;
+      // An included graph's "${var}" was substituted by the expansion: it was written as a string.
+      const json raw_text = raw.text_params.count(it.key()) ? json("${}") : it.value();
+      if (auto c = check_param(*spec, v, raw_text, path, errors)) params[spec->name] = *c;
     }
     for (const auto& spec : schema.params) {
       if (params.contains(spec.name) || raw.raw_params.contains(spec.name)) continue;
@@ -508,6 +565,8 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
     for (auto it = inputs.begin(); it != inputs.end(); ++it) {
       std::string path = node.path + ".inputs." + it.key();
       const PortSpec* in = node.def ? node.def->schema.find_input(it.key()) : nullptr;
+      // A wire an include gave: a mistake in it is the include's (nodes[6].inputs.gbuffers).
+      if (auto bound = raws[i].input_paths.find(it.key()); bound != raws[i].input_paths.end() && in) path = bound->second;
       if (node.def && !in) {
         std::vector<std::string> known;
         for (const auto& p : node.def->schema.inputs) known.push_back(p.name);
@@ -611,6 +670,8 @@ Graph build_graph(const json& doc, const Registry& registry, const std::vector<O
   for (size_t i : order) g.nodes.push_back(std::move(nodes[i]));
   return g;
 }
+
+}  // namespace
 
 json validate_params(const NodeSchema& schema, const json& given) {
   std::vector<GraphError> errors;

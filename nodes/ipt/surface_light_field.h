@@ -3,8 +3,7 @@
 // for indirect light: a secondary ray that hits a non-emitter returns the SLF value there.
 //
 // Saturated LDR channels are lower bounds, not readings: averaged in, they made the lit walls
-// around a lamp too dim, and the lighting solve made up for the missing indirect light with
-// brighter emitters (the demo's LDR power x1.74 where HDR gave x1.05). Per voxel and channel the
+// around a lamp too dim (indirect light biased low near every light). Per voxel and channel the
 // mean is over the unclipped readings (another view at a lower exposure often has one); a channel
 // with none keeps the largest lower bound (the tightest).
 //

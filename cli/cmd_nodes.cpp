@@ -106,7 +106,7 @@ int nodes_main(const std::vector<std::string>& argv) {
   if (!p.positionals.empty()) {
     const NodeDef* def = registry.find_node(p.positionals[0]);
     if (!def) {
-      std::fprintf(stderr, "iif nodes: unknown node type '%s'\n", p.positionals[0].c_str());
+      std::fprintf(stderr, "iif nodes: %s\n", registry.unknown_node_message(p.positionals[0]).c_str());
       return kExitUsage;
     }
     if (p.has("--json")) {
@@ -119,9 +119,11 @@ int nodes_main(const std::vector<std::string>& argv) {
     }
     return kExitOk;
   }
+  // A listing with a plugin missing is incomplete: it still prints, and exits 2 (docs/cli.md).
+  const int listing_code = registry.failed_plugins().empty() ? kExitOk : kExitUsage;
   if (p.has("--markdown")) {
-    markdown(registry);
-    return kExitOk;
+    markdown(registry);  // the failures went to stderr (make_registry): the reference stays clean
+    return listing_code;
   }
   if (p.has("--json")) {
     nlohmann::json all = nlohmann::json::array();
@@ -133,8 +135,10 @@ int nodes_main(const std::vector<std::string>& argv) {
     }
     nlohmann::json types = nlohmann::json::array();
     for (const TypeInfo* t : registry.types()) types.push_back({{"name", t->name}, {"version", t->version}, {"doc", t->doc}});
-    std::printf("%s\n", nlohmann::json{{"nodes", all}, {"types", types}}.dump(2).c_str());
-    return kExitOk;
+    nlohmann::json doc{{"nodes", all}, {"types", types}};
+    for (const auto& f : registry.failed_plugins()) doc["failed_plugins"].push_back({{"path", f.path}, {"reason", f.reason}});
+    std::printf("%s\n", doc.dump(2).c_str());
+    return listing_code;
   }
   for (const NodeDef* def : registry.nodes()) {
     std::string doc = def->schema.doc.substr(0, def->schema.doc.find_first_of(".\n"));
@@ -143,7 +147,11 @@ int nodes_main(const std::vector<std::string>& argv) {
   std::printf("\nvalue types:");
   for (const TypeInfo* t : registry.types()) std::printf(" %s", t->name.c_str());
   std::printf("\n");
-  return kExitOk;
+  if (!registry.failed_plugins().empty()) {
+    std::printf("\nplugins that failed to load (their node types are missing above):\n");
+    for (const auto& f : registry.failed_plugins()) std::printf("  %s\n    %s\n", f.path.c_str(), f.reason.c_str());
+  }
+  return listing_code;
 }
 
 }  // namespace
@@ -153,5 +161,7 @@ IIF_CLI_COMMAND("nodes", "list node types, or describe one",
                 "usage: iif nodes [ID] [--json] [--markdown] [--plugin PATH]...\n\n"
                 "Without ID: one line per node type and the value types. With ID: the node's full schema\n"
                 "(ports, parameters with defaults, ranges and docs). --json prints the same as JSON;\n"
-                "--markdown prints the reference of every node (docs/nodes.md).",
+                "--markdown prints the reference of every node (docs/nodes.md).\n\n"
+                "A plugin that fails to load is named with its reason (on stderr, and at the end of the\n"
+                "list or as \"failed_plugins\" in --json); the listing then exits with code 2.",
                 iif::cli::nodes_main);

@@ -60,6 +60,10 @@ RunArgs parse_run_args(const std::vector<std::string>& argv) {
 Registry make_registry(const std::vector<std::filesystem::path>& plugins) {
   Registry r = Registry::with_builtins();
   r.load_plugins(plugins);
+  // Once per command: a stale library stops only the graphs that need its node types (their
+  // "unknown node type" error names it again, with the reason).
+  for (const auto& f : r.failed_plugins())
+    std::fprintf(stderr, "warning: %s (its node types are unavailable; going on without it)\n", f.message().c_str());
   return r;
 }
 

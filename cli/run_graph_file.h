@@ -38,7 +38,9 @@ RunArgs parse_run_args(const std::vector<std::string>& args);
 std::vector<Override> command_line_overrides(const std::vector<std::filesystem::path>& set_files,
                                              const std::vector<std::string>& sets);
 
-// The built-in nodes plus the plugins named by `plugins` and IIF_PLUGIN_PATH; throws on a bad plugin.
+// The built-in nodes plus the plugins named by `plugins` and IIF_PLUGIN_PATH. A plugin that
+// fails to load is warned about on stderr (once, naming the file and why) and left out; see
+// Registry::failed_plugins().
 Registry make_registry(const std::vector<std::filesystem::path>& plugins);
 
 // Loads, validates and runs the graph, prints the table and every failure / cancelled node /

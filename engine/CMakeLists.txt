@@ -3,8 +3,11 @@
 file(GLOB IIF_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(iif_engine SHARED ${IIF_ENGINE_SOURCES})
 add_library(iif::engine ALIAS iif_engine)
+# iif/version.h is generated from the project version: plugins record it (iif/build_info.h).
+configure_file(include/iif/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/iif/version.h @ONLY)
 target_include_directories(iif_engine PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(iif_engine
   PUBLIC nlohmann_json::nlohmann_json
@@ -20,7 +23,8 @@ install(TARGETS iif_engine EXPORT iifTargets COMPONENT sdk
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/iif DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk)
+install(DIRECTORY include/iif DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/iif/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/iif COMPONENT sdk)
 install(EXPORT iifTargets NAMESPACE iif:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif COMPONENT sdk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/iifConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/iifConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif)

@@ -433,7 +433,7 @@ Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry&
       } else {
         node.type = n["type"].get<std::string>();
         node.def = registry.find_node(node.type);
-        if (!node.def) errors.push_back({path + ".type", "unknown node type '" + node.type + "' (see `iif nodes`)"});
+        if (!node.def) errors.push_back({path + ".type", registry.unknown_node_message(node.type)});
       }
       if (n.contains("seed")) {
         const auto& s = n["seed"];

@@ -332,7 +332,7 @@ Graph build_variant_graph(const Sweep& sw, const SweepVariant& v, const Registry
     const std::string type = swap.value("type", "");
     const NodeDef* def = registry.find_node(type);
     if (!def) {
-      errors.push_back({"swap " + id + ".type", "unknown node type '" + type + "'"});
+      errors.push_back({"swap " + id + ".type", registry.unknown_node_message(type)});
       continue;
     }
     (*node)["type"] = type;

@@ -9,11 +9,19 @@ add_executable(iif_engine_test_runner engine_test_runner.cpp)
 target_link_libraries(iif_engine_test_runner PRIVATE iif_engine_testnodes TBB::tbb iif_warnings)
 set_target_properties(iif_engine_test_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-# Plugins built in the test tree: a good one, one with the same node id, one built for another ABI.
+# Plugins built in the test tree: a good one, one with the same node id, one built for another ABI,
+# and three whose build information claims another nlohmann-json, SDK minor or C++ library.
 foreach(p plugin_good plugin_dup plugin_bad_abi)
   add_library(iif_test_${p} MODULE plugins/${p}.cpp)
   target_link_libraries(iif_test_${p} PRIVATE iif_engine iif_warnings)
   set_target_properties(iif_test_${p} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins PREFIX "")
+endforeach()
+foreach(bad json sdk stdlib)
+  add_library(iif_test_plugin_bad_${bad} MODULE plugins/plugin_bad_build.cpp)
+  string(TOUPPER ${bad} BAD)
+  target_compile_definitions(iif_test_plugin_bad_${bad} PRIVATE IIF_TEST_BAD_${BAD})
+  target_link_libraries(iif_test_plugin_bad_${bad} PRIVATE iif_engine iif_warnings)
+  set_target_properties(iif_test_plugin_bad_${bad} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins PREFIX "")
 endforeach()
 
 iif_add_test(engine_graph_test SOURCES graph_test.cpp LIBS iif_engine_testnodes LABELS engine)
@@ -30,8 +38,12 @@ iif_add_test(engine_plugin_test SOURCES plugin_test.cpp LIBS iif_engine_testnode
 target_compile_definitions(engine_plugin_test PRIVATE
   IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>"
   IIF_PLUGIN_DUP="$<TARGET_FILE:iif_test_plugin_dup>"
-  IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>")
-add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi)
+  IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>"
+  IIF_PLUGIN_BAD_JSON="$<TARGET_FILE:iif_test_plugin_bad_json>"
+  IIF_PLUGIN_BAD_SDK="$<TARGET_FILE:iif_test_plugin_bad_sdk>"
+  IIF_PLUGIN_BAD_STDLIB="$<TARGET_FILE:iif_test_plugin_bad_stdlib>")
+add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif_test_plugin_bad_abi
+  iif_test_plugin_bad_json iif_test_plugin_bad_sdk iif_test_plugin_bad_stdlib)
 iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_slurm_script_test SOURCES slurm_script_test.cpp LIBS iif_engine LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)
@@ -49,8 +61,9 @@ endif()
 if(NOT IIF_ENGINE_ONLY)
   iif_add_test(engine_cli_test SOURCES cli_test.cpp LIBS iif_engine LABELS engine)
   target_compile_definitions(engine_cli_test PRIVATE IIF_CLI="$<TARGET_FILE:iif>"
-    IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>")
-  add_dependencies(engine_cli_test iif iif_test_plugin_good)
+    IIF_PLUGIN_GOOD="$<TARGET_FILE:iif_test_plugin_good>"
+    IIF_PLUGIN_BAD_ABI="$<TARGET_FILE:iif_test_plugin_bad_abi>")
+  add_dependencies(engine_cli_test iif iif_test_plugin_good iif_test_plugin_bad_abi)
 endif()
 
 # The shipped graphs, sweep files (with the set files they reference) and set files validate

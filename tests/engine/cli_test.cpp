@@ -42,8 +42,10 @@ class CliTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
   // `env` goes before the program: "PATH=... " to put stand-ins for sbatch / squeue first.
-  Result iif(const std::string& args, const std::string& env = "") {
-    std::string cmd = env + std::string(IIF_CLI) + " " + args + " --plugin " + IIF_PLUGIN_GOOD + " 2>&1";
+  // `stderr_too` false: stdout only (for JSON that warnings on stderr would break).
+  Result iif(const std::string& args, const std::string& env = "", bool stderr_too = true) {
+    std::string cmd = env + std::string(IIF_CLI) + " " + args + " --plugin " + IIF_PLUGIN_GOOD +
+                      (stderr_too ? " 2>&1" : " 2>/dev/null");
     if (args.rfind("cache", 0) == 0 || args.find("--help") != std::string::npos)
       cmd = std::string(IIF_CLI) + " " + args + " 2>&1";
     Result r{0, {}};
@@ -178,6 +180,56 @@ TEST_F(CliTest, NodesListsAndDescribes) {
   EXPECT_EQ(j["source"], fs::canonical(IIF_PLUGIN_GOOD).string());
   Result md = iif("nodes --markdown");
   EXPECT_NE(md.output.find("### `plugin.const` (version 1)"), std::string::npos);
+}
+
+// A stale library in IIF_PLUGIN_PATH (here: a file that is not a library, and one built for
+// another ABI) stops only what needs it: other graphs run and validate with one warning per
+// file; a graph of a type it may have provided fails naming the type, the file and why (exit 2);
+// `iif nodes` lists the failures and exits 2 (docs/cli.md).
+TEST_F(CliTest, AStalePluginStopsOnlyWhatNeedsIt) {
+  fs::create_directories(dir_ / "plugins");
+  write("plugins/stale.so", "not a shared library\n");
+  const std::string stale = fs::canonical(dir_ / "plugins/stale.so").string();
+  const std::string bad_abi = fs::canonical(IIF_PLUGIN_BAD_ABI).string();
+  const std::string env = "IIF_PLUGIN_PATH=" + path("plugins") + ":" + bad_abi + " ";
+  auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+
+  Result run = iif("run " + path("good.json") + " --no-cache --out " + path("out"), env);
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "out/b.json"), json(2.0));
+  EXPECT_EQ(count(run.output, "warning: plugin " + stale + ": cannot load: "), 1u) << run.output;
+  EXPECT_EQ(count(run.output, "warning: plugin " + bad_abi + ": built for iif ABI version 99"), 1u) << run.output;
+  EXPECT_EQ(iif("validate " + path("good.json"), env).code, 0);
+
+  write("scale.json", R"({"nodes": [{"id": "s", "type": "example.scale"}], "outputs": {"s": "s.out"}})");
+  for (const char* cmd : {"run --no-cache", "validate"}) {
+    Result r = iif(std::string(cmd) + " " + path("scale.json"), env);
+    EXPECT_EQ(r.code, 2) << cmd << r.output;
+    EXPECT_NE(r.output.find("nodes[0].type: unknown node type 'example.scale'; it may come from one of the plugins that failed "
+                            "to load: plugin " + stale + ": cannot load: "),
+              std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("; plugin " + bad_abi + ": built for iif ABI version 99"), std::string::npos) << r.output;
+  }
+
+  Result list = iif("nodes", env);
+  EXPECT_EQ(list.code, 2) << list.output;
+  EXPECT_NE(list.output.find("plugin.const"), std::string::npos) << list.output;  // the rest is listed
+  EXPECT_NE(list.output.find("plugins that failed to load"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find("  " + stale + "\n    cannot load: "), std::string::npos) << list.output;
+  Result js = iif("nodes --json", env, false);
+  EXPECT_EQ(js.code, 2);
+  json j = json::parse(js.output);
+  ASSERT_EQ(j["failed_plugins"].size(), 2u) << js.output;
+  EXPECT_EQ(j["failed_plugins"][0]["path"], stale);
+  EXPECT_EQ(iif("nodes plugin.const", env).code, 0);  // a node that is there is described
+  Result unknown = iif("nodes example.scale", env);
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.output.find("unknown node type 'example.scale'; it may come from"), std::string::npos) << unknown.output;
+  EXPECT_EQ(iif("nodes", "IIF_PLUGIN_PATH= ").code, 0);  // no failures: exit 0
 }
 
 TEST_F(CliTest, SweepWritesTables) {

@@ -21,6 +21,15 @@ struct TypeInfo {
   std::function<ValuePtr(Reader&)> deserialize;
 };
 
+// A plugin that load_plugins() could not load: the file as named, and why (the dlopen error,
+// a missing entry point, an ABI / SDK / nlohmann-json / C++ library mismatch naming both
+// sides, a registration error or an id clash).
+struct PluginFailure {
+  std::string path;
+  std::string reason;
+  std::string message() const { return "plugin " + path + ": " + reason; }
+};
+
 template <class T>
 TypeInfo type_info_of() {
   return {T::kTypeName, T::kTypeVersion, T::kTypeDoc, [](Reader& r) -> ValuePtr { return T::deserialize(r); }};
@@ -46,11 +55,19 @@ class Registry {
   std::vector<const TypeInfo*> types() const;
 
   // Loads a plugin shared library; the same file (by canonical path) twice is a no-op.
-  // Throws std::runtime_error naming the file on ABI mismatch, missing entry point, or id clash.
+  // Throws std::runtime_error "plugin <file>: <reason>" when it cannot be loaded (see
+  // PluginFailure); a refused plugin registers nothing.
   void load_plugin(const std::filesystem::path& path);
   // Every plugin file named by --plugin paths and by the IIF_PLUGIN_PATH environment variable
-  // (':'-separated files or folders; a folder contributes its *.so files).
+  // (':'-separated files or folders; a folder contributes its *.so files). Never throws for a
+  // bad plugin: one stale library must not stop the commands that do not need it. Each failure
+  // is recorded once (failed_plugins()), and a graph naming a node type that is not registered
+  // gets an error that names those failures (unknown_node_message()).
   void load_plugins(const std::vector<std::filesystem::path>& paths, bool use_env = true);
+  const std::vector<PluginFailure>& failed_plugins() const { return failed_plugins_; }
+  // "unknown node type 'x' ..." followed by every plugin that failed to load and why, since one
+  // of them may have provided the type.
+  std::string unknown_node_message(std::string_view id) const;
 
  private:
   std::map<std::string, NodeDef, std::less<>> nodes_;
@@ -58,6 +75,7 @@ class Registry {
   std::map<std::string, TypeInfo, std::less<>> types_;
   std::map<std::string, std::string, std::less<>> type_sources_;
   std::vector<std::string> loaded_plugins_;
+  std::vector<PluginFailure> failed_plugins_;
 };
 
 // Static registration of built-ins: IIF_REGISTER_NODE(fn) where fn() returns a NodeDef,

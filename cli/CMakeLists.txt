@@ -14,4 +14,8 @@ if(IIF_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/keep_going_test
             -P ${CMAKE_CURRENT_SOURCE_DIR}/keep_going_test.cmake)
   set_tests_properties(cli.keep_going PROPERTIES LABELS cli TIMEOUT 300)
+  add_test(NAME cli.verify_ignores_timings
+    COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/verify_timings_test
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/verify_timings_test.cmake)
+  set_tests_properties(cli.verify_ignores_timings PROPERTIES LABELS cli TIMEOUT 120)
 endif()

@@ -14,6 +14,8 @@
 #include <tbb/global_control.h>
 #include <tbb/task_group.h>
 
+#include "iif/verify.h"
+
 namespace iif {
 namespace {
 
@@ -457,7 +459,8 @@ RunResult run_graph(const Graph& graph, const Registry& registry, const RunOptio
       for (const auto& [port, value] : ctx.outputs) {
         std::string w;
         ValuePtr old = cache->load_value(st.record.key, port, registry, node.def->cache == CachePolicy::Disk, &w);
-        if (old && old->content_hash() != value->content_hash()) {
+        // Timing fields of a Json report change every run; they are not the output (verify.h).
+        if (old && verify_hash(*old) != verify_hash(*value)) {
           std::lock_guard lock(mutex);
           result.verify_mismatches.push_back(node_label(node) + " version " + std::to_string(node.def->schema.version) +
                                              ": output '" + port +

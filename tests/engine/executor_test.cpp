@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include "iif/values.h"
+#include "iif/verify.h"
 #include "engine_test_util.h"
 #include "test_nodes.h"
 
@@ -286,6 +287,38 @@ TEST(Executor, VerifyReportsNodesThatForgotToBumpTheirVersion) {
   EXPECT_EQ(r.count(NodeStatus::Ran), 2u);
   ASSERT_EQ(r.verify_mismatches.size(), 1u);
   EXPECT_NE(r.verify_mismatches[0].find("node 'u' (test.unstable) version 1: output 'out' differs"), std::string::npos);
+}
+
+// A report's timing fields change every run: --verify ignores them, and only them.
+TEST(Executor, VerifyIgnoresTimingFieldsOfJsonOutputs) {
+  Cache cache;
+  json d = json::parse(R"({"nodes": [{"id": "t", "type": "test.timed_report"},
+                                     {"id": "u", "type": "test.timed_report", "params": {"unstable": true}}],
+                           "outputs": {"t": "t.report", "u": "u.report"}})");
+  ASSERT_TRUE(run(d, &cache).ok());
+  RunOptions opt;
+  opt.verify = true;
+  RunResult r = run(d, &cache, {}, opt);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.count(NodeStatus::Ran), 2u);
+  ASSERT_EQ(r.verify_mismatches.size(), 1u);
+  EXPECT_NE(r.verify_mismatches[0].find("node 'u' (test.timed_report) version 1: output 'report' differs"), std::string::npos)
+      << r.verify_mismatches[0];
+}
+
+TEST(Verify, TimingNamesAndHash) {
+  for (const char* yes : {"seconds", "seconds_total", "seconds_render", "solve_seconds", "compute_seconds"})
+    EXPECT_TRUE(is_timing_name(yes)) << yes;
+  for (const char* no : {"secondsx", "seconds_", "_seconds", "time", "psnr", "xseconds", "views"}) EXPECT_FALSE(is_timing_name(no)) << no;
+  Json a(json{{"psnr", 30}, {"seconds_total", 1.0}, {"objects", {{{"id", 1}, {"fit_seconds", 3}}}}});
+  Json b(json{{"psnr", 30}, {"seconds_total", 9.0}, {"objects", {{{"id", 1}, {"fit_seconds", 4}}}}});
+  Json c(json{{"psnr", 31}, {"seconds_total", 1.0}, {"objects", {{{"id", 1}, {"fit_seconds", 3}}}}});
+  EXPECT_NE(a.content_hash(), b.content_hash());
+  EXPECT_EQ(verify_hash(a), verify_hash(b));
+  EXPECT_NE(verify_hash(a), verify_hash(c));
+  Number one(1), two(2);  // other types: their content hash
+  EXPECT_EQ(verify_hash(one), one.content_hash());
+  EXPECT_NE(verify_hash(one), verify_hash(two));
 }
 
 TEST(Executor, NoCacheRunsEverythingEveryTime) {

@@ -182,6 +182,21 @@ void add_test_nodes(Registry& r) {
                 ctx.output("out", std::make_shared<Number>(++k));
               }},
              "test");
+  r.add_node({NodeSchema("test.timed_report", 1,
+                         "A Json report whose timing fields (seconds, seconds_*, *_seconds, at any depth) differ "
+                         "every run; with `unstable`, so does its `count` field.")
+                  .output("report", "Json")
+                  .param_bool("unstable", false, "also change a field that is not a timing"),
+              [](NodeContext& ctx) {
+                count(ctx);
+                static std::atomic<int> k{0};
+                const double t = ++k;
+                nlohmann::json rep = {{"psnr", 31.5}, {"seconds", t}, {"seconds_total", t}, {"secondsx", 1},
+                                      {"views", {{{"id", 0}, {"solve_seconds", t}}, {{"id", 1}, {"solve_seconds", 2 * t}}}}};
+                if (ctx.param<bool>("unstable")) rep["count"] = t;
+                ctx.output("report", std::make_shared<Json>(std::move(rep)));
+              }},
+             "test");
   r.add_node({NodeSchema("test.slow", 1,
                          "Creates the file `marker` (when set), then takes `ms` milliseconds or until the file "
                          "`release` exists; outputs x + `value`. A node visibly in progress, for tests with several "

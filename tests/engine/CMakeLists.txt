@@ -81,6 +81,11 @@ if(NOT IIF_ENGINE_ONLY)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
             ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/iif_texel_refine.json)
   set_tests_properties(engine.texel_refine_graph_is_iif_plus_refine PROPERTIES LABELS engine)
+  # docs/nodes.md is the generated node reference: regenerated whenever a node changes.
+  add_test(NAME engine.nodes_md_is_generated
+    COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DDOC=${CMAKE_SOURCE_DIR}/docs/nodes.md
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/nodes_md_test.cmake)
+  set_tests_properties(engine.nodes_md_is_generated PROPERTIES LABELS engine)
   set_tests_properties(engine.shipped_graphs_validate engine.shipped_make_scene_validates PROPERTIES LABELS engine)
   file(GLOB IIF_SHIPPED_SETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/graphs/sets/*.json)
   foreach(set_file ${IIF_SHIPPED_SETS})

@@ -232,6 +232,23 @@ TEST_F(CliTest, AStalePluginStopsOnlyWhatNeedsIt) {
   EXPECT_EQ(iif("nodes", "IIF_PLUGIN_PATH= ").code, 0);  // no failures: exit 0
 }
 
+// core.number, the built-in constant, feeds a Number input; its value is a parameter like any.
+TEST_F(CliTest, CoreNumberFeedsANumberInput) {
+  write("number.json", R"({"nodes": [{"id": "k", "type": "core.number", "params": {"value": 4}},
+                                     {"id": "b", "type": "plugin.add_one", "inputs": {"x": "k.out"}}],
+                          "outputs": {"b": "b.out", "k": "k.out"}})");
+  Result r = iif("run " + path("number.json") + " --no-cache --out " + path("out") + " --set k.value=-2.5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(iif::read_json_file(dir_ / "out/b.json"), json(-1.5));
+  EXPECT_EQ(iif::read_json_file(dir_ / "out/k.json"), json(-2.5));
+  Result d = iif("nodes core.number --json", "", false);
+  ASSERT_EQ(d.code, 0) << d.output;
+  json j = json::parse(d.output);
+  EXPECT_EQ(j["outputs"][0]["type"], "Number");
+  EXPECT_EQ(j["params"][0]["name"], "value");
+  EXPECT_EQ(j["source"], "built-in");
+}
+
 TEST_F(CliTest, SweepWritesTables) {
   Result r = iif("sweep " + path("sweep.json") + " --out " + path("sw") + " --cache " + path("cache"));
   ASSERT_EQ(r.code, 0) << r.output;

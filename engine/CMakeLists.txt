@@ -26,6 +26,9 @@ install(TARGETS iif_engine EXPORT iifTargets COMPONENT sdk
 install(DIRECTORY include/iif DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/iif/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/iif COMPONENT sdk)
 install(EXPORT iifTargets NAMESPACE iif:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif COMPONENT sdk)
+# The package reports the ABI version the headers define (one source of truth: iif/build_info.h).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/iif/build_info.h IIF_ABI_LINE REGEX "^#define IIF_ABI_VERSION ")
+string(REGEX REPLACE "^#define IIF_ABI_VERSION ([0-9]+)u.*" "\\1" IIF_ABI_VERSION "${IIF_ABI_LINE}")
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/iifConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/iifConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/iif)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/iifConfigVersion.cmake

@@ -1,4 +1,5 @@
-# The example plugin, built out of tree against the installed SDK and run through the iif CLI:
+# The example plugin, built out of tree against the installed SDK and run through the iif CLI;
+# then the same for the C++ and CMake blocks of docs/plugins.md, exactly as written there:
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -P plugin_install_test.cmake
 file(REMOVE_RECURSE ${WORK})
 function(run_checked)
@@ -40,3 +41,35 @@ foreach(i 1 2)
   endforeach()
 endforeach()
 message(STATUS "example plugin: built against the installed SDK, ran, and was cached on the second run")
+
+# The first ```<lang> block of docs/plugins.md.
+file(READ ${SOURCE_DIR}/docs/plugins.md doc)
+function(doc_block lang out)
+  string(FIND "${doc}" "```${lang}\n" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "docs/plugins.md has no ```${lang} block")
+  endif()
+  string(LENGTH "```${lang}\n" open)
+  math(EXPR at "${at} + ${open}")
+  string(SUBSTRING "${doc}" ${at} -1 rest)
+  string(FIND "${rest}" "\n```" end)
+  math(EXPR end "${end} + 1")
+  string(SUBSTRING "${rest}" 0 ${end} block)
+  set(${out} "${block}" PARENT_SCOPE)
+endfunction()
+doc_block(cpp cpp)
+doc_block(cmake cmake)
+file(WRITE ${WORK}/doc_plugin/example_scale.cpp "${cpp}")
+file(WRITE ${WORK}/doc_plugin/CMakeLists.txt "${cmake}")
+run_checked(${CMAKE_COMMAND} -S ${WORK}/doc_plugin -B ${WORK}/doc_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+run_checked(${CMAKE_COMMAND} --build ${WORK}/doc_build)
+# `iif nodes` exits 2 when a plugin fails to load: 0 says the snippet's plugin loaded.
+run_checked(${IIF} nodes example.scale --plugin ${WORK}/doc_build/iif_example.so)
+run_checked(${IIF} run ${SOURCE_DIR}/plugins/example/example.json --plugin ${WORK}/doc_build/iif_example.so --no-cache
+            --out ${WORK}/doc_out --quiet)
+file(READ ${WORK}/doc_out/result.json result)
+string(STRIP "${result}" result)
+if(NOT result STREQUAL "60.0")
+  message(FATAL_ERROR "docs/plugins.md snippet: expected 60.0, got ${result}")
+endif()
+message(STATUS "docs/plugins.md: its C++ and CMake blocks build as written, load and run")

@@ -323,14 +323,16 @@ bool has_includes(const json& doc) {
   return std::any_of(doc["nodes"].begin(), doc["nodes"].end(), [](const json& n) { return n.is_object() && n.contains("graph"); });
 }
 
-// The graph of a document without includes; `expanded` says where its nodes came from (empty
-// for a document that had none).
+// The graph of a document without includes, built by the phases after expansion (parse,
+// override, resolve, wire, order; below); `expanded` says where its nodes came from (empty for a
+// document that had none).
 Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
                  const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
                  std::vector<GraphError>& errors);
 
 }  // namespace
 
+// The pipeline: expand the includes (graph_include.cpp), then build_flat.
 Graph build_graph(const json& doc, const Registry& registry, const std::vector<Override>& overrides,
                   const std::filesystem::path& graph_dir, std::vector<GraphError>& errors) {
   static const ExpandedGraph no_includes;
@@ -354,228 +356,261 @@ Graph build_graph(const ExpandedGraph& expanded, const Registry& registry, const
 
 namespace {
 
-Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
-                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
-                 std::vector<GraphError>& errors) {
-  Graph g;
-  if (!doc.is_object()) {
-    errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
-    return g;
-  }
-  check_keys(doc, {"seed", "vars", "nodes", "outputs", "doc", "description"}, "", errors);
+// The phases of build_flat, in pipeline order: parse, override, resolve, wire, order (the
+// includes are expanded before, by build_graph). Each phase appends its errors and goes on, so
+// that one pass reports every problem.
 
+// A node as parsed, before its parameters and wires are resolved: what the later phases need
+// beside the GraphNode.
+struct RawNode {
+  json raw_params = json::object();                    // as written (or overridden), before ${var}
+  std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
+  std::set<std::string> text_params;                   // ExpandedGraph::Origin::text_params
+  std::map<std::string, std::string> input_paths;      // port -> the include input that wired it
+  json inputs = json::object();                        // as written, before ${var}
+};
+
+// The parse phase's result: the document's seed and declared variables, and its nodes with
+// identity and type (so that wiring errors can name types), in file order.
+struct ParsedGraph {
+  uint64_t seed = 0;
+  json declared = json::object();  // "vars": the file's variable defaults
+  std::vector<GraphNode> nodes;    // id, type, def, explicit_seed, path; nothing resolved yet
+  std::vector<RawNode> raws;       // one per node
+  std::map<std::string, size_t> by_id;
+};
+
+// parse: one node object of the document, appended to `p` unless it has no usable id.
+void parse_node(const json& n, const std::string& path, const ExpandedGraph::Origin* origin, const Registry& registry,
+                ParsedGraph& p, std::vector<GraphError>& errors) {
+  if (!n.is_object()) {
+    errors.push_back({path, "expected a node object {\"id\", \"type\", \"params\", \"inputs\"}, got " + show(n)});
+    return;
+  }
+  check_keys(n, {"id", "type", "params", "inputs", "seed", "doc"}, path, errors);
+  GraphNode node;
+  node.path = path;
+  if (!n.contains("id") || !n["id"].is_string() || !valid_id(n["id"].get<std::string>())) {
+    errors.push_back({path + ".id", "expected an id of letters, digits, '_' or '-', got " +
+                                        (n.contains("id") ? show(n["id"]) : std::string("nothing"))});
+    return;
+  }
+  node.id = n["id"].get<std::string>();
+  if (auto it = p.by_id.find(node.id); it != p.by_id.end()) {
+    errors.push_back({path + ".id", "duplicate id '" + node.id + "' (first used by " + p.nodes[it->second].path + ")"});
+    return;
+  }
+  if (!n.contains("type") || !n["type"].is_string()) {
+    errors.push_back({path + ".type", "expected a node type id string"});
+  } else {
+    node.type = n["type"].get<std::string>();
+    node.def = registry.find_node(node.type);
+    if (!node.def) errors.push_back({path + ".type", registry.unknown_node_message(node.type)});
+  }
+  if (n.contains("seed")) {
+    const auto& s = n["seed"];
+    if (s.is_number_unsigned() || (s.is_number_integer() && s.get<int64_t>() >= 0))
+      node.explicit_seed = s.get<uint64_t>();
+    else
+      errors.push_back({path + ".seed", "expected integer >= 0, got " + show(s)});
+  }
+  RawNode raw;
+  if (origin) {
+    raw.override_paths = origin->param_paths;
+    raw.text_params.insert(origin->text_params.begin(), origin->text_params.end());
+    raw.input_paths = origin->input_paths;
+  }
+  if (n.contains("params")) {
+    if (n["params"].is_object())
+      raw.raw_params = n["params"];
+    else
+      errors.push_back({path + ".params", "expected an object, got " + show(n["params"])});
+  }
+  if (n.contains("inputs")) {
+    if (n["inputs"].is_object())
+      raw.inputs = n["inputs"];
+    else
+      errors.push_back({path + ".inputs", "expected an object {\"port\": \"node.port\"}, got " + show(n["inputs"])});
+  }
+  p.by_id[node.id] = p.nodes.size();
+  p.nodes.push_back(std::move(node));
+  p.raws.push_back(std::move(raw));
+}
+
+// parse: the document's keys, "seed", "vars" and "nodes" (with `expanded` saying where each
+// node came from, for messages); takes a JSON object, returns the nodes unresolved.
+ParsedGraph parse_document(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                           std::vector<GraphError>& errors) {
+  ParsedGraph p;
+  check_keys(doc, {"seed", "vars", "nodes", "outputs", "doc", "description"}, "", errors);
   if (doc.contains("seed")) {
     const auto& s = doc["seed"];
     if (s.is_number_unsigned() || (s.is_number_integer() && s.get<int64_t>() >= 0))
-      g.seed = s.get<uint64_t>();
+      p.seed = s.get<uint64_t>();
     else
       errors.push_back({"seed", "expected integer >= 0, got " + show(s)});
   }
-
-  // Variables: file defaults, the built-in ${graph_dir}, then --set overrides.
-  json declared = json::object();
   if (doc.contains("vars")) {
     if (doc["vars"].is_object())
-      declared = doc["vars"];
+      p.declared = doc["vars"];
     else
       errors.push_back({"vars", "expected an object of variable defaults, got " + show(doc["vars"])});
   }
-  g.vars = declared;
-  g.vars["graph_dir"] = graph_dir.empty() ? std::string(".") : graph_dir.string();
-  std::vector<const Override*> param_overrides;
-  for (const auto& o : overrides) {
-    if (o.key.find('.') != std::string::npos)
-      param_overrides.push_back(&o);
-    else
-      g.vars[o.key] = o.value;
-  }
-  Substituter subst(g.vars, errors);
-
-  // Nodes: identity and type first, so that wiring errors can name types.
-  struct Raw {
-    json params = json::object();
-    json raw_params = json::object();
-    std::map<std::string, std::string> override_paths;  // param -> "--set id.param"
-    std::set<std::string> text_params;                   // ExpandedGraph::Origin::text_params
-    std::map<std::string, std::string> input_paths;      // port -> the include input that wired it
-    json inputs = json::object();
-  };
-  std::vector<GraphNode> nodes;
-  std::vector<Raw> raws;
-  std::map<std::string, size_t> by_id;
   if (!doc.contains("nodes") || !doc["nodes"].is_array()) {
     errors.push_back({"nodes", "expected an array of nodes"});
-  } else {
-    const auto& arr = doc["nodes"];
-    for (size_t i = 0; i < arr.size(); ++i) {
-      const ExpandedGraph::Origin* origin = i < expanded.origins.size() ? &expanded.origins[i] : nullptr;
-      const std::string path = origin ? origin->path : "nodes[" + std::to_string(i) + "]";
-      const auto& n = arr[i];
-      if (!n.is_object()) {
-        errors.push_back({path, "expected a node object {\"id\", \"type\", \"params\", \"inputs\"}, got " + show(n)});
-        continue;
-      }
-      check_keys(n, {"id", "type", "params", "inputs", "seed", "doc"}, path, errors);
-      GraphNode node;
-      node.path = path;
-      if (!n.contains("id") || !n["id"].is_string() || !valid_id(n["id"].get<std::string>())) {
-        errors.push_back({path + ".id", "expected an id of letters, digits, '_' or '-', got " +
-                                            (n.contains("id") ? show(n["id"]) : std::string("nothing"))});
-        continue;
-      }
-      node.id = n["id"].get<std::string>();
-      if (auto it = by_id.find(node.id); it != by_id.end()) {
-        errors.push_back({path + ".id", "duplicate id '" + node.id + "' (first used by " + nodes[it->second].path + ")"});
-        continue;
-      }
-      if (!n.contains("type") || !n["type"].is_string()) {
-        errors.push_back({path + ".type", "expected a node type id string"});
-      } else {
-        node.type = n["type"].get<std::string>();
-        node.def = registry.find_node(node.type);
-        if (!node.def) errors.push_back({path + ".type", registry.unknown_node_message(node.type)});
-      }
-      if (n.contains("seed")) {
-        const auto& s = n["seed"];
-        if (s.is_number_unsigned() || (s.is_number_integer() && s.get<int64_t>() >= 0))
-          node.explicit_seed = s.get<uint64_t>();
-        else
-          errors.push_back({path + ".seed", "expected integer >= 0, got " + show(s)});
-      }
-      Raw raw;
-      if (origin) {
-        raw.override_paths = origin->param_paths;
-        raw.text_params.insert(origin->text_params.begin(), origin->text_params.end());
-        raw.input_paths = origin->input_paths;
-      }
-      if (n.contains("params")) {
-        if (n["params"].is_object())
-          raw.raw_params = n["params"];
-        else
-          errors.push_back({path + ".params", "expected an object, got " + show(n["params"])});
-      }
-      if (n.contains("inputs")) {
-        if (n["inputs"].is_object())
-          raw.inputs = n["inputs"];
-        else
-          errors.push_back({path + ".inputs", "expected an object {\"port\": \"node.port\"}, got " + show(n["inputs"])});
-      }
-      by_id[node.id] = nodes.size();
-      nodes.push_back(std::move(node));
-      raws.push_back(std::move(raw));
-    }
+    return p;
   }
+  const auto& arr = doc["nodes"];
+  for (size_t i = 0; i < arr.size(); ++i) {
+    const ExpandedGraph::Origin* origin = i < expanded.origins.size() ? &expanded.origins[i] : nullptr;
+    const std::string path = origin ? origin->path : "nodes[" + std::to_string(i) + "]";
+    parse_node(arr[i], path, origin, registry, p, errors);
+  }
+  return p;
+}
 
-  // Parameter overrides from --set node.param=value, in order (a later one wins). They change
-  // the nodes' params before anything is hashed, so a node's cache key moves only when one of
-  // its own parameters does, whether the override named it or a pattern matched it.
-  for (const Override* o : param_overrides) {
-    auto dot = o->key.find('.');
-    std::string id = o->key.substr(0, dot), param = o->key.substr(dot + 1);
+// override: the graph's variables — the file's defaults, the built-in ${graph_dir}, then the
+// overrides without a dot, in order (a later one wins).
+json graph_variables(const json& declared, const std::filesystem::path& graph_dir, const std::vector<Override>& overrides) {
+  json vars = declared;
+  vars["graph_dir"] = graph_dir.empty() ? std::string(".") : graph_dir.string();
+  for (const auto& o : overrides)
+    if (o.key.find('.') == std::string::npos) vars[o.key] = o.value;
+  return vars;
+}
+
+// override: one parameter of one node set by `where` ("--set fit.epochs").
+void set_param(RawNode& raw, const std::string& param, const json& value, const std::string& where) {
+  raw.raw_params[param] = value;
+  raw.override_paths[param] = where;
+  raw.text_params.erase(param);
+}
+
+// override: the parameter overrides (--set node.param=value, set files), in order (a later one
+// wins), written into the nodes' raw params. They change the params before anything is hashed,
+// so a node's cache key moves only when one of its own parameters does, whether the override
+// named it or a pattern matched it.
+void apply_param_overrides(const std::vector<Override>& overrides, const ExpandedGraph& expanded, ParsedGraph& p,
+                           std::vector<GraphError>& errors) {
+  for (const Override& o : overrides) {
+    auto dot = o.key.find('.');
+    if (dot == std::string::npos) continue;  // a variable: graph_variables
+    std::string id = o.key.substr(0, dot), param = o.key.substr(dot + 1);
     if (id.find('*') != std::string::npos) {
       size_t matched = 0;
-      for (size_t i = 0; i < nodes.size(); ++i)
-        if (glob_match(id, nodes[i].id)) {
-          raws[i].raw_params[param] = o->value;
-          raws[i].override_paths[param] = o->where() + " (node '" + nodes[i].id + "')";
-          raws[i].text_params.erase(param);
+      for (size_t i = 0; i < p.nodes.size(); ++i)
+        if (glob_match(id, p.nodes[i].id)) {
+          set_param(p.raws[i], param, o.value, o.where() + " (node '" + p.nodes[i].id + "')");
           ++matched;
         }
       if (matched == 0) {
         std::vector<std::string> known;
-        for (const auto& n : nodes) known.push_back(n.id);
-        errors.push_back({o->where(), "the pattern '" + id + "' matches no node id (nodes: " + join(known) + ")"});
+        for (const auto& n : p.nodes) known.push_back(n.id);
+        errors.push_back({o.where(), "the pattern '" + id + "' matches no node id (nodes: " + join(known) + ")"});
       }
       continue;
     }
-    auto it = by_id.find(id);
-    if (it == by_id.end()) {
+    auto it = p.by_id.find(id);
+    if (it == p.by_id.end()) {
       std::string hint;
       if (auto inc = expanded.includes.find(id); inc != expanded.includes.end())
         hint = " ('" + id + "' is an include; its nodes are " + join(inc->second) + ")";
-      errors.push_back({o->where(), "no node '" + id + "' in the graph" + hint});
+      errors.push_back({o.where(), "no node '" + id + "' in the graph" + hint});
       continue;
     }
-    raws[it->second].raw_params[param] = o->value;
-    raws[it->second].override_paths[param] = o->where();
-    raws[it->second].text_params.erase(param);
+    set_param(p.raws[it->second], param, o.value, o.where());
   }
+}
 
-  // Parameters: substitute, type-check, fill defaults.
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    GraphNode& node = nodes[i];
-    Raw& raw = raws[i];
-    node.seed = node.explicit_seed ? *node.explicit_seed : derive_node_seed(g.seed, node.id);
-    if (!node.def) continue;
-    const NodeSchema& schema = node.def->schema;
-    json params = json::object();
-    for (auto it = raw.raw_params.begin(); it != raw.raw_params.end(); ++it) {
-      auto op = raw.override_paths.find(it.key());
-      std::string path = op != raw.override_paths.end() ? op->second : node.path + ".params." + it.key();
-      const ParamSpec* spec = schema.find_param(it.key());
-      if (!spec) {
-        std::vector<std::string> known;
-        for (const auto& p : schema.params) known.push_back(p.name);
-        errors.push_back({path, "unknown parameter of " + schema.id + " (parameters: " + join(known) + ")"});
-        continue;
-      }
-      json v = subst.apply(it.value(), path);
-      // An included graph's "${var}" was substituted by the expansion: it was written as a string.
-      const json raw_text = raw.text_params.count(it.key()) ? json("${}") : it.value();
-      if (auto c = check_param(*spec, v, raw_text, path, errors)) params[spec->name] = *c;
-    }
-    for (const auto& spec : schema.params) {
-      if (params.contains(spec.name) || raw.raw_params.contains(spec.name)) continue;
-      if (spec.default_value.is_null()) {
-        if (spec.type == ParamType::Json) {
-          params[spec.name] = nullptr;  // a JSON parameter may legitimately default to null
-          continue;
-        }
-        errors.push_back({node.path + ".params." + spec.name,
-                          "missing required parameter (" + expected_text(spec).substr(9) +
-                              (spec.doc.empty() ? "" : ": " + spec.doc) + ")"});
-        continue;
-      }
-      params[spec.name] = spec.type == ParamType::Float ? json(spec.default_value.get<double>()) : spec.default_value;
-    }
-    node.params = std::move(params);
-  }
-
-  // Wiring.
-  auto producer_type = [&](const PortRef& ref, const std::string& path) -> const PortSpec* {
-    auto it = by_id.find(ref.node);
-    if (it == by_id.end()) {
-      errors.push_back({path, "no node '" + ref.node + "' in the graph"});
-      return nullptr;
-    }
-    const GraphNode& src = nodes[it->second];
-    if (!src.def) return nullptr;  // its unknown type is reported already
-    const PortSpec* out = src.def->schema.find_output(ref.port);
-    if (!out) {
+// resolve: one node's parameters — substituted, type-checked against its schema, and every
+// parameter not given filled with its default; returns the canonical params object.
+json resolve_node_params(const GraphNode& node, const RawNode& raw, Substituter& subst, std::vector<GraphError>& errors) {
+  const NodeSchema& schema = node.def->schema;
+  json params = json::object();
+  for (auto it = raw.raw_params.begin(); it != raw.raw_params.end(); ++it) {
+    auto op = raw.override_paths.find(it.key());
+    std::string path = op != raw.override_paths.end() ? op->second : node.path + ".params." + it.key();
+    const ParamSpec* spec = schema.find_param(it.key());
+    if (!spec) {
       std::vector<std::string> known;
-      for (const auto& p : src.def->schema.outputs) known.push_back(p.name);
-      errors.push_back({path, "node '" + ref.node + "' (" + src.type + ") has no output '" + ref.port +
-                                  "' (outputs: " + join(known) + ")"});
+      for (const auto& p : schema.params) known.push_back(p.name);
+      errors.push_back({path, "unknown parameter of " + schema.id + " (parameters: " + join(known) + ")"});
+      continue;
     }
-    return out;
-  };
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    GraphNode& node = nodes[i];
-    const json inputs = subst.apply(raws[i].inputs, node.path + ".inputs");
+    json v = subst.apply(it.value(), path);
+    // An included graph's "${var}" was substituted by the expansion: it was written as a string.
+    const json raw_text = raw.text_params.count(it.key()) ? json("${}") : it.value();
+    if (auto c = check_param(*spec, v, raw_text, path, errors)) params[spec->name] = *c;
+  }
+  for (const auto& spec : schema.params) {
+    if (params.contains(spec.name) || raw.raw_params.contains(spec.name)) continue;
+    if (spec.default_value.is_null()) {
+      if (spec.type == ParamType::Json) {
+        params[spec.name] = nullptr;  // a JSON parameter may legitimately default to null
+        continue;
+      }
+      errors.push_back({node.path + ".params." + spec.name,
+                        "missing required parameter (" + expected_text(spec).substr(9) +
+                            (spec.doc.empty() ? "" : ": " + spec.doc) + ")"});
+      continue;
+    }
+    params[spec.name] = spec.type == ParamType::Float ? json(spec.default_value.get<double>()) : spec.default_value;
+  }
+  return params;
+}
+
+// resolve: every node's seed (its own, else derived from the graph seed) and params (nodes of an
+// unknown type keep none).
+void resolve_params(ParsedGraph& p, Substituter& subst, std::vector<GraphError>& errors) {
+  for (size_t i = 0; i < p.nodes.size(); ++i) {
+    GraphNode& node = p.nodes[i];
+    node.seed = node.explicit_seed ? *node.explicit_seed : derive_node_seed(p.seed, node.id);
+    if (node.def) node.params = resolve_node_params(node, p.raws[i], subst, errors);
+  }
+}
+
+// wire: the output port `ref` names, or nullptr with an error when there is none (nullptr
+// without one when the producer's type is unknown: that is reported already).
+const PortSpec* producer_port(const PortRef& ref, const std::string& path, const ParsedGraph& p,
+                              std::vector<GraphError>& errors) {
+  auto it = p.by_id.find(ref.node);
+  if (it == p.by_id.end()) {
+    errors.push_back({path, "no node '" + ref.node + "' in the graph"});
+    return nullptr;
+  }
+  const GraphNode& src = p.nodes[it->second];
+  if (!src.def) return nullptr;
+  const PortSpec* out = src.def->schema.find_output(ref.port);
+  if (!out) {
+    std::vector<std::string> known;
+    for (const auto& port : src.def->schema.outputs) known.push_back(port.name);
+    errors.push_back({path, "node '" + ref.node + "' (" + src.type + ") has no output '" + ref.port +
+                                "' (outputs: " + join(known) + ")"});
+  }
+  return out;
+}
+
+// wire: each node's inputs (GraphNode::inputs) after ${var} substitution, checked against the
+// ports and types at both ends, and every required input present.
+void wire_inputs(ParsedGraph& p, Substituter& subst, std::vector<GraphError>& errors) {
+  for (size_t i = 0; i < p.nodes.size(); ++i) {
+    GraphNode& node = p.nodes[i];
+    const RawNode& raw = p.raws[i];
+    const json inputs = subst.apply(raw.inputs, node.path + ".inputs");
     for (auto it = inputs.begin(); it != inputs.end(); ++it) {
       std::string path = node.path + ".inputs." + it.key();
       const PortSpec* in = node.def ? node.def->schema.find_input(it.key()) : nullptr;
       // A wire an include gave: a mistake in it is the include's (nodes[6].inputs.gbuffers).
-      if (auto bound = raws[i].input_paths.find(it.key()); bound != raws[i].input_paths.end() && in) path = bound->second;
+      if (auto bound = raw.input_paths.find(it.key()); bound != raw.input_paths.end() && in) path = bound->second;
       if (node.def && !in) {
         std::vector<std::string> known;
-        for (const auto& p : node.def->schema.inputs) known.push_back(p.name);
+        for (const auto& port : node.def->schema.inputs) known.push_back(port.name);
         errors.push_back({path, "unknown input port of " + node.type + " (inputs: " + join(known) + ")"});
         continue;
       }
       auto ref = parse_ref(it.value(), path, errors);
       if (!ref) continue;
-      const PortSpec* out = producer_type(*ref, path);
+      const PortSpec* out = producer_port(*ref, path, p, errors);
       if (in && out && !types_match(out->type, in->type))
         errors.push_back({path, "type mismatch: " + ref->str() + " is " + out->type + ", input '" + in->name +
                                     "' expects " + in->type});
@@ -587,34 +622,77 @@ Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry&
           errors.push_back({node.path + ".inputs." + in.name, "missing required input (" + in.type +
                                                                   (in.doc.empty() ? "" : ": " + in.doc) + ")"});
   }
+}
 
-  // Graph outputs.
-  if (doc.contains("outputs")) {
-    const json outs = subst.apply(doc["outputs"], "outputs");
-    if (!outs.is_object()) {
-      errors.push_back({"outputs", "expected an object {\"name\": \"node.port\"}, got " + show(outs)});
-    } else {
-      for (auto it = outs.begin(); it != outs.end(); ++it) {
-        std::string path = "outputs." + it.key();
-        auto ref = parse_ref(it.value(), path, errors);
-        if (!ref) continue;
-        producer_type(*ref, path);
-        g.outputs.emplace_back(it.key(), *ref);
-      }
-    }
-  } else {
+// wire: the document's "outputs" (name -> port, file order), each checked to name an output port.
+std::vector<std::pair<std::string, PortRef>> wire_outputs(const json& doc, const ParsedGraph& p, Substituter& subst,
+                                                          std::vector<GraphError>& errors) {
+  std::vector<std::pair<std::string, PortRef>> outputs;
+  if (!doc.contains("outputs")) {
     errors.push_back({"outputs", "missing: a graph names its outputs, {\"name\": \"node.port\"}"});
+    return outputs;
   }
+  const json outs = subst.apply(doc["outputs"], "outputs");
+  if (!outs.is_object()) {
+    errors.push_back({"outputs", "expected an object {\"name\": \"node.port\"}, got " + show(outs)});
+    return outputs;
+  }
+  for (auto it = outs.begin(); it != outs.end(); ++it) {
+    std::string path = "outputs." + it.key();
+    auto ref = parse_ref(it.value(), path, errors);
+    if (!ref) continue;
+    producer_port(*ref, path, p, errors);
+    outputs.emplace_back(it.key(), *ref);
+  }
+  return outputs;
+}
 
-  // Variables given on the command line that nothing declares or uses are typos.
+// Variables given on the command line that nothing declares or uses are typos. Known only once
+// every ${var} has been substituted (`referenced`).
+void check_variable_overrides(const std::vector<Override>& overrides, const json& declared,
+                              const std::set<std::string>& referenced, std::vector<GraphError>& errors) {
   for (const auto& o : overrides)
-    if (o.key.find('.') == std::string::npos && !declared.contains(o.key) && !subst.referenced().count(o.key)) {
+    if (o.key.find('.') == std::string::npos && !declared.contains(o.key) && !referenced.count(o.key)) {
       std::vector<std::string> known;
       for (auto k = declared.begin(); k != declared.end(); ++k) known.push_back(k.key());
       errors.push_back({o.where(), "unknown variable (variables: " + join(known) + ")"});
     }
+}
 
-  // Topological order (Kahn); what remains is on or behind a cycle: report one cycle by name.
+// order: one cycle among the nodes not `done` by the topological sort, "a -> b -> a" in
+// producer -> consumer reading order. Walks producer links from the first such node until one
+// repeats: that loop is a cycle.
+std::string describe_cycle(const std::vector<GraphNode>& nodes, const std::map<std::string, size_t>& by_id,
+                           const std::vector<bool>& done) {
+  const size_t n = nodes.size();
+  size_t start = 0;
+  while (done[start]) ++start;
+  std::vector<size_t> walk;
+  std::vector<int> pos(n, -1);
+  size_t cur = start;
+  while (pos[cur] < 0) {
+    pos[cur] = static_cast<int>(walk.size());
+    walk.push_back(cur);
+    size_t next = cur;
+    for (const auto& [port, ref] : nodes[cur].inputs)
+      if (auto it = by_id.find(ref.node); it != by_id.end() && !done[it->second]) {
+        next = it->second;
+        break;
+      }
+    cur = next;
+  }
+  std::vector<std::string> names;
+  for (size_t k = static_cast<size_t>(pos[cur]); k < walk.size(); ++k) names.push_back(nodes[walk[k]].id);
+  std::reverse(names.begin(), names.end());
+  names.push_back(names.front());
+  return join(names, " -> ");
+}
+
+// order: the nodes' indices, producers first (Kahn). Among the ready nodes the smallest file
+// index goes first: a stable order that keeps the file's order where it can. Nodes on or behind
+// a cycle follow in file order, and one cycle is reported by name.
+std::vector<size_t> topological_order(const std::vector<GraphNode>& nodes, const std::map<std::string, size_t>& by_id,
+                                      std::vector<GraphError>& errors) {
   const size_t n = nodes.size();
   std::vector<std::vector<size_t>> consumers(n);
   std::vector<size_t> indegree(n, 0);
@@ -631,7 +709,6 @@ Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry&
   for (size_t i = 0; i < n; ++i)
     if (indegree[i] == 0) ready.push_back(i);
   while (!ready.empty()) {
-    // Smallest file index first: a stable order that keeps the file's order where it can.
     auto mn = std::min_element(ready.begin(), ready.end());
     size_t i = *mn;
     ready.erase(mn);
@@ -640,34 +717,33 @@ Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry&
       if (--indegree[c] == 0) ready.push_back(c);
   }
   if (order.size() != n) {
-    // Walk producer links from a node left over until a node repeats: that loop is a cycle.
     std::vector<bool> done(n, false);
     for (size_t i : order) done[i] = true;
-    size_t start = 0;
-    while (done[start]) ++start;
-    std::vector<size_t> walk;
-    std::vector<int> pos(n, -1);
-    size_t cur = start;
-    while (pos[cur] < 0) {
-      pos[cur] = static_cast<int>(walk.size());
-      walk.push_back(cur);
-      size_t next = cur;
-      for (const auto& [port, ref] : nodes[cur].inputs)
-        if (auto it = by_id.find(ref.node); it != by_id.end() && !done[it->second]) {
-          next = it->second;
-          break;
-        }
-      cur = next;
-    }
-    std::vector<std::string> names;
-    for (size_t k = static_cast<size_t>(pos[cur]); k < walk.size(); ++k) names.push_back(nodes[walk[k]].id);
-    std::reverse(names.begin(), names.end());  // producer -> consumer reading order
-    names.push_back(names.front());
-    errors.push_back({"nodes", "cycle: " + join(names, " -> ")});
+    errors.push_back({"nodes", "cycle: " + describe_cycle(nodes, by_id, done)});
     for (size_t i = 0; i < n; ++i)
       if (!done[i]) order.push_back(i);
   }
-  for (size_t i : order) g.nodes.push_back(std::move(nodes[i]));
+  return order;
+}
+
+Graph build_flat(const json& doc, const ExpandedGraph& expanded, const Registry& registry,
+                 const std::vector<Override>& overrides, const std::filesystem::path& graph_dir,
+                 std::vector<GraphError>& errors) {
+  Graph g;
+  if (!doc.is_object()) {
+    errors.push_back({"", "a graph is a JSON object with \"nodes\" and \"outputs\", got " + show(doc)});
+    return g;
+  }
+  ParsedGraph p = parse_document(doc, expanded, registry, errors);
+  g.seed = p.seed;
+  g.vars = graph_variables(p.declared, graph_dir, overrides);
+  apply_param_overrides(overrides, expanded, p, errors);
+  Substituter subst(g.vars, errors);
+  resolve_params(p, subst, errors);
+  wire_inputs(p, subst, errors);
+  g.outputs = wire_outputs(doc, p, subst, errors);
+  check_variable_overrides(overrides, p.declared, subst.referenced(), errors);
+  for (size_t i : topological_order(p.nodes, p.by_id, errors)) g.nodes.push_back(std::move(p.nodes[i]));
   return g;
 }
 

@@ -28,6 +28,9 @@ iif_add_test(engine_graph_test SOURCES graph_test.cpp LIBS iif_engine_testnodes 
 iif_add_test(engine_graph_include_test SOURCES graph_include_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_executor_test SOURCES executor_test.cpp LIBS iif_engine_testnodes TBB::tbb LABELS engine)
 iif_add_test(engine_executor_failure_test SOURCES executor_failure_test.cpp LIBS iif_engine_testnodes LABELS engine)
+# The planner on its own: an internal header of the engine (engine/src/planner.h), not the SDK.
+iif_add_test(engine_planner_test SOURCES planner_test.cpp LIBS iif_engine_testnodes LABELS engine)
+target_include_directories(engine_planner_test PRIVATE ${CMAKE_SOURCE_DIR}/engine/src)
 iif_add_test(engine_cache_test SOURCES cache_test.cpp LIBS iif_engine_testnodes LABELS engine)
 target_compile_definitions(engine_cache_test PRIVATE IIF_TEST_RUNNER="$<TARGET_FILE:iif_engine_test_runner>")
 add_dependencies(engine_cache_test iif_engine_test_runner)

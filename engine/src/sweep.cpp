@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -135,17 +136,19 @@ const char* status_name(const SweepRow& row) {
   return r.status == RunResult::Status::Ok ? "ok" : r.status == RunResult::Status::Failed ? "failed" : "cancelled";
 }
 
-}  // namespace
+// The phases of parse_sweep, in order. Each appends its errors and goes on, so that one pass
+// reports every problem of the sweep file.
 
-Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registry, const std::vector<Override>& extra) {
-  std::vector<GraphError> errors;
-  Sweep sw;
-  sw.file = file;
-  const std::string dir = fs::absolute(file).parent_path().string();
-  if (!doc.is_object()) throw GraphValidationError(std::vector<GraphError>{{"", "a sweep is a JSON object with \"base\""}});
+// parse: the sweep's own keys.
+void check_sweep_keys(const json& doc, std::vector<GraphError>& errors) {
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (!std::set<std::string>{"base", "set_files", "set", "grid", "swaps", "variants", "outputs", "doc", "description"}.count(it.key()))
       errors.push_back({it.key(), "unknown key (allowed: base, set_files, set, grid, swaps, variants, outputs, doc)"});
+}
+
+// parse: "base", the base graph's file (relative to `dir`, the sweep's folder) and document, into
+// sw. Without it nothing else can be checked: throws GraphValidationError with every error so far.
+void read_base(const json& doc, const std::string& dir, Sweep& sw, std::vector<GraphError>& errors) {
   if (!doc.contains("base") || !doc["base"].is_string()) {
     errors.push_back({"base", "expected the path of the base graph, relative to the sweep file"});
     throw GraphValidationError(std::move(errors));
@@ -157,27 +160,37 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
     errors.push_back({"base", e.what()});
     throw GraphValidationError(std::move(errors));
   }
-  // Precedence, later wins: the sweep's set_files (in order), its "set", the variant's set_files,
-  // its "set" (or grid values), then the command line (`extra`: --set-file, then --set).
+}
+
+// parse: the overrides every variant starts from: the sweep's set_files (in order), then its "set".
+std::vector<Override> common_overrides(const json& doc, const std::string& dir, std::vector<GraphError>& errors) {
   std::vector<Override> common_sets;
   if (doc.contains("set_files")) common_sets = set_files_of(doc["set_files"], dir, "set_files", errors);
   json common = doc.value("set", json::object());
   if (!common.is_object()) errors.push_back({"set", "expected an object of overrides {\"key\": value}"});
   if (common.is_object())
     for (auto& o : overrides_of(common, dir)) common_sets.push_back(std::move(o));
-  if (doc.contains("outputs")) {
-    if (doc["outputs"].is_array() && std::all_of(doc["outputs"].begin(), doc["outputs"].end(), [](const json& j) { return j.is_string(); }))
-      sw.outputs = doc["outputs"].get<std::vector<std::string>>();
-    else
-      errors.push_back({"outputs", "expected an array of graph output names"});
-  }
+  return common_sets;
+}
 
-  // Axes of the product: each grid key (override values) and each swapped node (alternatives).
-  struct Axis {
-    std::string key;
-    bool is_swap;
-    std::vector<json> values;
-  };
+// parse: "outputs", the graph outputs every variant computes (empty: all).
+std::vector<std::string> sweep_outputs(const json& doc, std::vector<GraphError>& errors) {
+  if (!doc.contains("outputs")) return {};
+  if (doc["outputs"].is_array() && std::all_of(doc["outputs"].begin(), doc["outputs"].end(), [](const json& j) { return j.is_string(); }))
+    return doc["outputs"].get<std::vector<std::string>>();
+  errors.push_back({"outputs", "expected an array of graph output names"});
+  return {};
+}
+
+// One axis of the product: a grid key (override values) or a swapped node (alternatives).
+struct Axis {
+  std::string key;
+  bool is_swap;
+  std::vector<json> values;
+};
+
+// variants: the axes of "grid" (in key order), then of "swaps".
+std::vector<Axis> sweep_axes(const json& doc, std::vector<GraphError>& errors) {
   std::vector<Axis> axes;
   if (doc.contains("grid")) {
     if (!doc["grid"].is_object()) errors.push_back({"grid", "expected {\"key\": [values...]}"});
@@ -200,90 +213,116 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
         axes.push_back({it.key(), true, std::vector<json>(alts.begin(), alts.end())});
       }
   }
-  if (!axes.empty()) {
-    std::vector<size_t> idx(axes.size(), 0);
-    for (;;) {
-      SweepVariant v;
-      v.sets = common_sets;
-      std::string name;
-      for (size_t a = 0; a < axes.size(); ++a) {
-        const json& val = axes[a].values[idx[a]];
-        std::string label = axes[a].is_swap ? swap_label(val) : value_text(val);
-        name += (name.empty() ? "" : ",") + axes[a].key + "=" + label;
-        if (axes[a].is_swap) {
-          v.swaps[axes[a].key] = val;
-          v.overrides[axes[a].key] = label;
-        } else {
-          v.sets.push_back({axes[a].key, with_sweep_dir(val, dir), {}});
-          v.overrides[axes[a].key] = val;
-        }
-      }
-      v.name = name;
-      sw.variants.push_back(std::move(v));
-      size_t a = axes.size();
-      while (a-- > 0) {
-        if (++idx[a] < axes[a].values.size()) break;
-        idx[a] = 0;
-      }
-      if (a == static_cast<size_t>(-1)) break;
-    }
-  }
-  if (doc.contains("variants")) {
-    if (!doc["variants"].is_array()) errors.push_back({"variants", "expected an array of {\"name\", \"set\", \"swap\"}"});
-    else
-      for (size_t i = 0; i < doc["variants"].size(); ++i) {
-        const json& e = doc["variants"][i];
-        const std::string path = "variants[" + std::to_string(i) + "]";
-        if (!e.is_object() || !e.contains("name") || !e["name"].is_string()) {
-          errors.push_back({path, "expected {\"name\": \"...\", \"set\"?: {...}, \"swap\"?: {...}}"});
-          continue;
-        }
-        SweepVariant v;
-        v.name = e["name"].get<std::string>();
-        v.sets = common_sets;
-        for (auto it = e.begin(); it != e.end(); ++it)
-          if (it.key() != "name" && it.key() != "set_files" && it.key() != "set" && it.key() != "swap" && it.key() != "doc")
-            errors.push_back({path + "." + it.key(), "unknown key (allowed: name, set_files, set, swap, doc)"});
-        if (e.contains("set_files"))
-          for (auto& o : set_files_of(e["set_files"], dir, path + ".set_files", errors)) {
-            v.overrides[o.key] = o.value;
-            v.sets.push_back(std::move(o));
-          }
-        if (e.contains("set")) {
-          if (!e["set"].is_object()) errors.push_back({path + ".set", "expected an object"});
-          else
-            for (auto& o : overrides_of(e["set"], dir)) {
-              v.overrides[o.key] = o.value;
-              v.sets.push_back(std::move(o));
-            }
-        }
-        if (e.contains("swap")) {
-          if (!e["swap"].is_object()) errors.push_back({path + ".swap", "expected {\"node id\": swap}"});
-          else
-            for (auto it = e["swap"].begin(); it != e["swap"].end(); ++it) {
-              check_swap(it.value(), path + ".swap." + it.key(), errors);
-              v.swaps[it.key()] = it.value();
-              v.overrides[it.key()] = swap_label(it.value());
-            }
-        }
-        sw.variants.push_back(std::move(v));
-      }
-  }
-  if (sw.variants.empty()) {
-    SweepVariant v;
-    v.name = "base";
-    v.sets = common_sets;
-    sw.variants.push_back(std::move(v));
-  }
-  for (auto& v : sw.variants) v.sets.insert(v.sets.end(), extra.begin(), extra.end());
-  {
-    std::set<std::string> names;
-    for (const auto& v : sw.variants)
-      if (!names.insert(v.name).second) errors.push_back({"variants", "two variants are named '" + v.name + "'"});
-  }
-  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  return axes;
+}
 
-  // Every variant must build before any runs.
+// variants: one per combination of the axes' values (the last axis varies fastest), named
+// "key=label,key=label"; none without axes.
+std::vector<SweepVariant> product_variants(const std::vector<Axis>& axes, const std::vector<Override>& common_sets,
+                                           const std::string& dir) {
+  std::vector<SweepVariant> variants;
+  if (axes.empty()) return variants;
+  std::vector<size_t> idx(axes.size(), 0);
+  for (;;) {
+    SweepVariant v;
+    v.sets = common_sets;
+    std::string name;
+    for (size_t a = 0; a < axes.size(); ++a) {
+      const json& val = axes[a].values[idx[a]];
+      std::string label = axes[a].is_swap ? swap_label(val) : value_text(val);
+      name += (name.empty() ? "" : ",") + axes[a].key + "=" + label;
+      if (axes[a].is_swap) {
+        v.swaps[axes[a].key] = val;
+        v.overrides[axes[a].key] = label;
+      } else {
+        v.sets.push_back({axes[a].key, with_sweep_dir(val, dir), {}});
+        v.overrides[axes[a].key] = val;
+      }
+    }
+    v.name = name;
+    variants.push_back(std::move(v));
+    size_t a = axes.size();
+    while (a-- > 0) {
+      if (++idx[a] < axes[a].values.size()) break;
+      idx[a] = 0;
+    }
+    if (a == static_cast<size_t>(-1)) break;
+  }
+  return variants;
+}
+
+// variants: one entry of "variants" ({"name", "set_files"?, "set"?, "swap"?}) at `path`; nullopt
+// when it has no name.
+std::optional<SweepVariant> listed_variant(const json& e, const std::string& path, const std::vector<Override>& common_sets,
+                                           const std::string& dir, std::vector<GraphError>& errors) {
+  if (!e.is_object() || !e.contains("name") || !e["name"].is_string()) {
+    errors.push_back({path, "expected {\"name\": \"...\", \"set\"?: {...}, \"swap\"?: {...}}"});
+    return std::nullopt;
+  }
+  SweepVariant v;
+  v.name = e["name"].get<std::string>();
+  v.sets = common_sets;
+  for (auto it = e.begin(); it != e.end(); ++it)
+    if (it.key() != "name" && it.key() != "set_files" && it.key() != "set" && it.key() != "swap" && it.key() != "doc")
+      errors.push_back({path + "." + it.key(), "unknown key (allowed: name, set_files, set, swap, doc)"});
+  if (e.contains("set_files"))
+    for (auto& o : set_files_of(e["set_files"], dir, path + ".set_files", errors)) {
+      v.overrides[o.key] = o.value;
+      v.sets.push_back(std::move(o));
+    }
+  if (e.contains("set")) {
+    if (!e["set"].is_object()) errors.push_back({path + ".set", "expected an object"});
+    else
+      for (auto& o : overrides_of(e["set"], dir)) {
+        v.overrides[o.key] = o.value;
+        v.sets.push_back(std::move(o));
+      }
+  }
+  if (e.contains("swap")) {
+    if (!e["swap"].is_object()) errors.push_back({path + ".swap", "expected {\"node id\": swap}"});
+    else
+      for (auto it = e["swap"].begin(); it != e["swap"].end(); ++it) {
+        check_swap(it.value(), path + ".swap." + it.key(), errors);
+        v.swaps[it.key()] = it.value();
+        v.overrides[it.key()] = swap_label(it.value());
+      }
+  }
+  return v;
+}
+
+// variants: every entry of "variants", in order.
+std::vector<SweepVariant> listed_variants(const json& doc, const std::vector<Override>& common_sets, const std::string& dir,
+                                          std::vector<GraphError>& errors) {
+  std::vector<SweepVariant> variants;
+  if (!doc.contains("variants")) return variants;
+  if (!doc["variants"].is_array()) {
+    errors.push_back({"variants", "expected an array of {\"name\", \"set\", \"swap\"}"});
+    return variants;
+  }
+  for (size_t i = 0; i < doc["variants"].size(); ++i)
+    if (auto v = listed_variant(doc["variants"][i], "variants[" + std::to_string(i) + "]", common_sets, dir, errors))
+      variants.push_back(std::move(*v));
+  return variants;
+}
+
+// variants: without grid, swaps or variants, the base graph with the common overrides alone.
+SweepVariant base_variant(const std::vector<Override>& common_sets) {
+  SweepVariant v;
+  v.name = "base";
+  v.sets = common_sets;
+  return v;
+}
+
+// check: no two variants share a name.
+void check_variant_names(const std::vector<SweepVariant>& variants, std::vector<GraphError>& errors) {
+  std::set<std::string> names;
+  for (const auto& v : variants)
+    if (!names.insert(v.name).second) errors.push_back({"variants", "two variants are named '" + v.name + "'"});
+}
+
+// check: every variant's graph builds and has the sweep's outputs, before any runs; a variant's
+// errors are prefixed "variants[i] (name)".
+void check_variants_build(const Sweep& sw, const Registry& registry, std::vector<GraphError>& errors) {
   for (size_t i = 0; i < sw.variants.size(); ++i) {
     try {
       Graph g = build_variant_graph(sw, sw.variants[i], registry);
@@ -297,6 +336,29 @@ Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registr
                           err.message});
     }
   }
+}
+
+}  // namespace
+
+Sweep parse_sweep(const json& doc, const fs::path& file, const Registry& registry, const std::vector<Override>& extra) {
+  std::vector<GraphError> errors;
+  Sweep sw;
+  sw.file = file;
+  const std::string dir = fs::absolute(file).parent_path().string();
+  if (!doc.is_object()) throw GraphValidationError(std::vector<GraphError>{{"", "a sweep is a JSON object with \"base\""}});
+  check_sweep_keys(doc, errors);
+  read_base(doc, dir, sw, errors);
+  // Precedence, later wins: the sweep's set_files (in order), its "set", the variant's set_files,
+  // its "set" (or grid values), then the command line (`extra`: --set-file, then --set).
+  const std::vector<Override> common_sets = common_overrides(doc, dir, errors);
+  sw.outputs = sweep_outputs(doc, errors);
+  sw.variants = product_variants(sweep_axes(doc, errors), common_sets, dir);
+  for (auto& v : listed_variants(doc, common_sets, dir, errors)) sw.variants.push_back(std::move(v));
+  if (sw.variants.empty()) sw.variants.push_back(base_variant(common_sets));
+  for (auto& v : sw.variants) v.sets.insert(v.sets.end(), extra.begin(), extra.end());
+  check_variant_names(sw.variants, errors);
+  if (!errors.empty()) throw GraphValidationError(std::move(errors));
+  check_variants_build(sw, registry, errors);
   if (!errors.empty()) throw GraphValidationError(std::move(errors));
   return sw;
 }

@@ -208,7 +208,10 @@ std::vector<Axis> sweep_axes(const json& doc, std::vector<GraphError>& errors) {
     else
       for (auto it = doc["swaps"].begin(); it != doc["swaps"].end(); ++it) {
         json alts = it.value().is_array() ? it.value() : json::array({it.value()});
-        if (alts.empty()) errors.push_back({"swaps." + it.key(), "expected at least one swap"});
+        if (alts.empty()) {
+          errors.push_back({"swaps." + it.key(), "expected at least one swap"});
+          continue;  // an axis without values has no product: it once crashed product_variants
+        }
         for (size_t i = 0; i < alts.size(); ++i) check_swap(alts[i], "swaps." + it.key() + "[" + std::to_string(i) + "]", errors);
         axes.push_back({it.key(), true, std::vector<json>(alts.begin(), alts.end())});
       }

@@ -114,6 +114,9 @@ TEST_F(SweepTest, EveryVariantIsValidatedBeforeAnythingRuns) {
   EXPECT_NE(m.find("swap ghost: no node 'ghost' in the base graph"), std::string::npos) << m;
   m = message(json::parse(R"({"base": "graphs/base.json", "swaps": {"x": [{"type": "test.nope", "extra": 1}]}})"));
   EXPECT_NE(m.find("swaps.x[0].extra: unknown key"), std::string::npos) << m;
+  // An empty list of swaps is an error, not an axis of no values (that read past its end).
+  m = message(json::parse(R"({"base": "graphs/base.json", "grid": {"x.factor": [1, 2]}, "swaps": {"x": []}})"));
+  EXPECT_EQ(m, "swaps.x: expected at least one swap");
   EXPECT_THROW(load_sweep(write_sweep({{"grid", {}}}), reg()), GraphValidationError);  // no base
   EXPECT_THROW(load_sweep(write_sweep({{"base", "graphs/base.json"}, {"outputs", {"nope"}}}), reg()), GraphValidationError);
 }

@@ -13,6 +13,7 @@ add_library(iif_ipt STATIC
   emitter_reflection.cpp
   nnls.cpp
   lighting_solve.cpp
+  lighting_pipeline.cpp
   transport_cache.cpp
   cache_sampler.cpp
   transport_cache_rays.cpp
@@ -52,6 +53,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_refined_albedo_field_test SOURCES refined_albedo_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_refine_observations_test SOURCES refine_observations_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
+  iif_add_test(ipt_lighting_pipeline_test SOURCES lighting_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

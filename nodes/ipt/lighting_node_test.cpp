@@ -9,6 +9,8 @@
 
 #include "fusion/material_field.h"
 #include "iif/testing.h"
+#include "ipt/lighting_pipeline.h"
+#include "ipt/node_common.h"
 #include "ipt/surface_light_field.h"
 #include "ipt/values.h"
 #include "render/gbuffer.h"
@@ -92,6 +94,43 @@ TEST_F(TinyScene, CleanInputReportsResidualsPerObject) {
   EXPECT_GT(objects, 2u);
   EXPECT_GE(run.metrics.at("residual_worst"), run.metrics.at("residual"));
   EXPECT_TRUE(run.metrics.count("unobserved_candidates"));
+}
+
+// The node is an adapter of solve_lighting (ipt/lighting_pipeline.h): with the same inputs,
+// options and seed it publishes the result's metrics (the wall-clock times aside), its log in
+// order, and its emitters.
+TEST_F(TinyScene, NodePublishesWhatTheLightingPipelineReturns) {
+  auto in = inputs(false);
+  const uint64_t seed = 5;
+  auto run = testing::run_node(testing::builtin_node("ipt.lighting"), kSmall, in, seed);
+  auto scene = std::dynamic_pointer_cast<const Scene>(in.at("scene"));
+  LightingPipelineOptions o;
+  o.spp = kSmall.at("spp").get<int>();
+  o.reflection_samples = kSmall.at("reflection_samples").get<int>();
+  o.seed = seed;
+  LightingResult r = solve_lighting(*scene, *std::dynamic_pointer_cast<const GBuffers>(in.at("gbuffers")),
+                                    *std::dynamic_pointer_cast<const SurfaceLightField>(in.at("slf")),
+                                    *std::dynamic_pointer_cast<const MaterialField>(in.at("materials")),
+                                    response_for(*scene, nullptr, 2.2), o);
+  ASSERT_EQ(run.metrics.size(), r.metrics.size());
+  for (const auto& [name, v] : r.metrics) {
+    ASSERT_TRUE(run.metrics.count(name)) << name;
+    if (name.find("seconds") == std::string::npos) EXPECT_EQ(run.metrics.at(name), v) << name;
+  }
+  size_t next = 0;  // the node may log more (its input checks) before
+  for (const auto& m : r.log) {
+    const std::string line = (m.level == LightingMessage::Level::Warning ? "warning: " : "info: ") + m.text;
+    while (next < run.log.size() && run.log[next] != line) ++next;
+    ASSERT_LT(next, run.log.size()) << "not published in order: " << line;
+  }
+  auto em = run.output_as<EmitterSet>("emitters");
+  EXPECT_EQ(em->emitters.triangles, r.emitters->emitters.triangles);
+  ASSERT_EQ(em->emitters.radiance.size(), r.emitters->emitters.radiance.size());
+  for (size_t i = 0; i < em->emitters.radiance.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(em->emitters.radiance[i][c], r.emitters->emitters.radiance[i][c]);
+  EXPECT_EQ(em->pruned, r.emitters->pruned);
+  EXPECT_EQ(em->unobserved.size(), r.emitters->unobserved.size());
+  EXPECT_EQ(run.skipped, !r.skipped.empty());
 }
 
 }  // namespace

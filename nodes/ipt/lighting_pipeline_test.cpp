@@ -1,0 +1,109 @@
+// solve_lighting (ipt/lighting_pipeline.h) without a graph: a closed room lit by one ceiling panel
+// (ipt/lit_room_testing.h) must come out with the panel as its emitter and the panel's radiance.
+#include "ipt/lighting_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ipt/lit_room_testing.h"
+
+using namespace iif;
+using namespace iif::ipt;
+
+namespace {
+
+using test_support::kPanel;
+using Room = test_support::LitRoom;
+const Vec3f kTruth = test_support::kPanelRadiance;
+
+LightingPipelineOptions small_options() {
+  LightingPipelineOptions o;
+  o.spp = 32;
+  o.reflection_samples = 16;
+  o.seed = 7;
+  return o;
+}
+
+}  // namespace
+
+TEST(LightingPipeline, FindsThePanelOfAClosedRoom) {
+  const Room room;
+  LightingResult r = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), small_options());
+  ASSERT_TRUE(r.skipped.empty()) << r.skipped;
+  const EmitterSet& es = *r.emitters;
+  ASSERT_EQ(es.emitters.triangles.size(), es.emitters.radiance.size());
+  // Both panel triangles are seen, detected and kept, with the panel's radiance (up to the
+  // transport's and the images' Monte-Carlo noise: 0.3 % when written).
+  for (uint32_t t : room.panel) {
+    auto it = std::find(es.emitters.triangles.begin(), es.emitters.triangles.end(), t);
+    ASSERT_NE(it, es.emitters.triangles.end()) << "panel triangle " << t << " is not an emitter";
+    const Vec3f le = es.emitters.radiance[size_t(it - es.emitters.triangles.begin())];
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(le[c] / kTruth[c], 1.0, 0.03) << "triangle " << t << " channel " << c;
+  }
+  // Whatever else the never-observed candidates kept carries next to none of the panel's power.
+  double panel_power = 0, other_power = 0;
+  for (size_t i = 0; i < es.emitters.triangles.size(); ++i) {
+    const uint32_t t = es.emitters.triangles[i];
+    const Vec3f& le = es.emitters.radiance[i];
+    const double p = (double(le.x) + le.y + le.z) / 3.0 * triangle_area(room.scene.mesh, t);
+    (room.scene.mesh.object_id[t] == kPanel ? panel_power : other_power) += p;
+  }
+  EXPECT_LT(other_power, 0.05 * panel_power);
+  // The metrics say the same, and the light explains the images.
+  EXPECT_EQ(r.metrics.at("emitters_detected"), 2.0);
+  EXPECT_EQ(r.metrics.at("emitters_kept"), double(es.emitters.triangles.size()));
+  EXPECT_EQ(r.metrics.at("unobserved_kept"), double(es.unobserved.size()));
+  EXPECT_EQ(r.metrics.at("emitters_grouped_by_object"), 0.0);
+  EXPECT_EQ(r.metrics.at("solve_converged"), 1.0);
+  EXPECT_EQ(r.metrics.at("saturated_fraction"), 0.0);  // HDR input
+  EXPECT_GT(r.metrics.at("pixels"), 1000.0);
+  EXPECT_LT(r.metrics.at("residual"), 0.05);  // 0.018 when written
+  EXPECT_TRUE(r.metrics.count("residual.object1"));
+  EXPECT_TRUE(r.warnings().empty()) << r.warnings().front();
+}
+
+// Same inputs and options, same result: the transport's samples come from the seed only.
+TEST(LightingPipeline, IsAFunctionOfItsInputsAndSeed) {
+  const Room room;
+  auto o = small_options();
+  o.unobserved_emitters = false;
+  LightingResult a = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), o);
+  LightingResult b = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), o);
+  EXPECT_EQ(a.emitters->emitters.triangles, b.emitters->emitters.triangles);
+  ASSERT_EQ(a.emitters->emitters.radiance.size(), b.emitters->emitters.radiance.size());
+  for (size_t i = 0; i < a.emitters->emitters.radiance.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(a.emitters->emitters.radiance[i][c], b.emitters->emitters.radiance[i][c]);
+  EXPECT_EQ(a.metrics.at("loss"), b.metrics.at("loss"));
+  EXPECT_EQ(a.metrics.at("unobserved_candidates"), 0.0);
+}
+
+// Nothing bright enough and no never-observed candidate: a warning and a skip, no emitters.
+TEST(LightingPipeline, NoEmitterIsASkipWithAWarning) {
+  const Room room;
+  auto o = small_options();
+  o.unobserved_emitters = false;
+  o.detection.hdr_threshold = 1e6f;
+  LightingResult r = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), o);
+  EXPECT_FALSE(r.skipped.empty());
+  EXPECT_TRUE(r.emitters->emitters.empty());
+  ASSERT_EQ(r.warnings().size(), 1u);
+  EXPECT_NE(r.warnings()[0].find("no emitter detected"), std::string::npos);
+  EXPECT_EQ(r.metrics.at("emitters_kept"), 0.0);
+  EXPECT_FALSE(r.metrics.count("loss"));
+}
+
+// The iterative method cannot take the never-observed candidates (they need the linear solve's
+// prior): a warning, and the detected panel alone.
+TEST(LightingPipeline, IterativeMethodWarnsAboutUnobservedCandidates) {
+  const Room room;
+  auto o = small_options();
+  o.method = LightingMethod::Iterative;
+  o.iterations = 50;
+  LightingResult r = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), o);
+  ASSERT_FALSE(r.warnings().empty());
+  EXPECT_NE(r.warnings()[0].find("unobserved_emitters needs method \"linear\""), std::string::npos);
+  EXPECT_EQ(r.metrics.at("unobserved_candidates"), 0.0);
+  EXPECT_TRUE(r.emitters->unobserved.empty());
+}

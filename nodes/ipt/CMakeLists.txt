@@ -15,6 +15,7 @@ add_library(iif_ipt STATIC
   lighting_solve.cpp
   lighting_pipeline.cpp
   transport_cache.cpp
+  transport_cache_build.cpp
   cache_sampler.cpp
   transport_cache_rays.cpp
   parameter_fit.cpp
@@ -54,6 +55,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_refine_observations_test SOURCES refine_observations_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
   iif_add_test(ipt_lighting_pipeline_test SOURCES lighting_pipeline_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_transport_cache_build_test SOURCES transport_cache_build_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

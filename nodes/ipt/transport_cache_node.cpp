@@ -26,14 +26,13 @@
 //   path_roughness (0.6), texel_budget (2^21).
 // Metrics: pixels, rays, seconds, rays_per_second, diffuse_objects, specular_objects,
 //   rays_saved_diffuse_skip, path_rays (extra rays of the alternation's path continuation).
-#include <array>
+// The cache is built by ipt/transport_cache_build.h (build_transport_cache); this file reads the
+// parameters into its options, bakes path_materials and publishes its result.
 #include <chrono>
 
 #include "iif/registry.h"
-#include "ipt/emitter_reflection.h"
 #include "ipt/node_common.h"
-#include "ipt/shading_points.h"
-#include "ipt/transport_cache.h"
+#include "ipt/transport_cache_build.h"
 #include "relight/baked_materials.h"
 
 namespace iif::ipt {
@@ -81,132 +80,49 @@ NodeDef make_transport_cache_node() {
     auto field = ctx.input_as<MaterialField>("materials");
     check_gbuffers(*scene, *g, ctx);
 
-    CacheOptions o;
-    o.seed = ctx.seed();
-    o.diffuse_spp = int(ctx.param<int64_t>("diffuse_spp"));
+    TransportCacheBuildOptions o;
+    CacheOptions& sampling = o.sampling;
+    sampling.seed = ctx.seed();
+    sampling.diffuse_spp = int(ctx.param<int64_t>("diffuse_spp"));
     const int L = int(ctx.param<int64_t>("levels"));
     const auto spp_json = ctx.params().at("level_spp");
     if (!spp_json.is_array() || int(spp_json.size()) != L)
       throw NodeError("parameter level_spp: expected an array of " + std::to_string(L) + " integers (one per level)");
-    o.levels.clear();
-    o.level_spp.clear();
+    sampling.levels.clear();
+    sampling.level_spp.clear();
     for (int l = 0; l < L; ++l) {
-      o.levels.push_back(0.02f + (1.0f - 0.02f) * float(l) / float(L - 1));
+      sampling.levels.push_back(0.02f + (1.0f - 0.02f) * float(l) / float(L - 1));
       if (!spp_json[l].is_number_integer() || spp_json[l].get<int64_t>() < 0)
         throw NodeError("parameter level_spp[" + std::to_string(l) + "]: expected an integer >= 0");
-      o.level_spp.push_back(int(spp_json[l].get<int64_t>()));
+      sampling.level_spp.push_back(int(spp_json[l].get<int64_t>()));
     }
+    o.max_pixels = size_t(ctx.param<int64_t>("max_pixels"));
+    o.pixel_stride = int(ctx.param<int64_t>("pixel_stride"));
+    o.reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
+    o.skip_diffuse = ctx.param<bool>("skip_diffuse");
+    o.diffuse_roughness = ctx.param<double>("diffuse_roughness");
+    o.diffuse_metallic = ctx.param<double>("diffuse_metallic");
+    o.denoise = ctx.param<bool>("denoise");
+    o.denoise_radius = int(ctx.param<int64_t>("denoise_radius"));
+    o.path_depth = int(ctx.param<int64_t>("path_depth"));
+    o.path_roughness = float(ctx.param<double>("path_roughness"));
+    o.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
+    o.check_cancelled = [&ctx] { ctx.check_cancelled(); };
 
-    auto sel = select_training_pixels(*g, int(ctx.param<int64_t>("pixel_stride")),
-                                      size_t(ctx.param<int64_t>("max_pixels")));
-    if (sel.stride > 1)
-      ctx.info("training pixels: " + std::to_string(sel.pixels.size()) + " of " + std::to_string(sel.valid_hits) +
-               " hits (grid stride " + std::to_string(sel.stride) + ")");
-    auto pts = make_cache_points(*scene, *g, sel);
-    const size_t n_obj = scene->mesh.num_objects();
-    std::vector<int32_t> object(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) object[i] = g->views[sel.pixels[i].view].at(sel.pixels[i].x, sel.pixels[i].y).object;
-
-    // Which objects are diffuse in the fused field.
-    std::vector<uint8_t> specular(n_obj, 1);
-    size_t diffuse_objects = 0, skipped_pixels = 0;
-    if (field && ctx.param<bool>("skip_diffuse")) {
-      auto mats = query_materials(*g, sel, *field);
-      std::vector<double> r(n_obj, 0), m(n_obj, 0), c(n_obj, 0);
-      for (size_t i = 0; i < pts.size(); ++i) {
-        if (object[i] < 0 || size_t(object[i]) >= n_obj) continue;
-        r[object[i]] += mats[i].roughness;
-        m[object[i]] += mats[i].metallic;
-        c[object[i]] += 1;
-      }
-      for (size_t ob = 0; ob < n_obj; ++ob)
-        if (c[ob] > 0 && r[ob] / c[ob] > ctx.param<double>("diffuse_roughness") &&
-            m[ob] / c[ob] < ctx.param<double>("diffuse_metallic")) {
-          specular[ob] = 0;
-          ++diffuse_objects;
-        }
-      for (size_t i = 0; i < pts.size(); ++i)
-        if (object[i] >= 0 && size_t(object[i]) < n_obj && !specular[object[i]]) {
-          pts[i].specular = false;
-          ++skipped_pixels;
-        }
-    }
-    uint64_t saved = 0;
-    for (int l = 0; l + 1 < L; ++l) saved += uint64_t(o.level_spp[l]) * skipped_pixels;
-    if (diffuse_objects)  // a partial skip: reported, the node still ran
-      ctx.info("skip: " + std::to_string(diffuse_objects) + " of " + std::to_string(n_obj) +
-               " objects are diffuse in the fused field: only their roughness-1 specular level is traced (" +
-               std::to_string(saved) + " rays saved)");
-
-    // Without Embree's robust flag: 1.2-1.4x faster traversal; a rare miss exactly on a shared
-    // edge costs one Monte-Carlo sample (docs/benchmarks.md).
-    RayScene rays(scene->mesh, /*robust=*/false);
-    EmitterGeometry em(scene->mesh, emitters->emitters.triangles);
+    // The alternation's fitted field, baked to per-triangle textures: a lookup per path hit.
     auto path_field = ctx.input_as<MaterialField>("path_materials");
     std::unique_ptr<BakedMaterials> baked;
-    PathContinuation path;
     if (path_field) {
       ctx.progress(0.02, "baking path_materials");
       AtlasOptions atlas;
       atlas.texel_budget = ctx.param<int64_t>("texel_budget");
       baked = std::make_unique<BakedMaterials>(scene->mesh, *path_field, atlas);
-      path.materials = baked.get();
-      path.max_depth = int(ctx.param<int64_t>("path_depth"));
-      path.slf_roughness = float(ctx.param<double>("path_roughness"));
-      ctx.info("alternation: Li path-traced with path_materials through surfaces with roughness <= " +
-               std::to_string(path.slf_roughness) + ", up to " + std::to_string(path.max_depth) + " hits");
     }
-    // What a ray that hits an emitter carries: its Le, plus (with the base field) the light it
-    // reflects, on each side (ipt/emitter_reflection.h; the lighting solve's model).
-    const int reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
-    std::array<std::vector<Vec3f>, 2> outgoing{emitters->emitters.radiance, emitters->emitters.radiance};
-    if (field && reflection_samples > 0)
-      outgoing = emitter_reflection(rays, em, *slf, *field, reflection_samples, ctx.seed() ^ 0x5bd1e995u)
-                     .outgoing_all(emitters->emitters.radiance);
-    IncidentLight li(rays, em, outgoing[0], *slf, path, &outgoing[1]);
-    ctx.progress(0.05, "integrating " + std::to_string(pts.size()) + " pixels");
-    auto t1 = std::chrono::steady_clock::now();
-    std::vector<float> values;
-    uint64_t path_rays = 0;
-    uint64_t nrays = integrate_cache(li, em, emitters->emitters.radiance, pts, o, rays.scene_epsilon(), values, &path_rays);
-    double trace_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    ctx.check_cancelled();
-    if (ctx.param<bool>("denoise")) {
-      std::vector<Vec3f> eyes;
-      std::vector<std::pair<int, int>> sizes;
-      for (size_t v = 0; v < scene->views.size(); ++v) {
-        eyes.push_back(scene->views[v].camera.c2w.translation());
-        sizes.emplace_back(g->views[v].width, g->views[v].height);
-      }
-      denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, int(ctx.param<int64_t>("denoise_radius")), values);
-    }
-
-    auto cache = std::make_shared<TransportCache>();
-    cache->levels = o.levels;
-    cache->stride = sel.stride;
-    cache->pixels = sel.pixels;
-    cache->object = object;
-    cache->object_specular = specular;
-    cache->rays = nrays;
-    const int F = cache_floats(L);
-    cache->data.resize(pts.size() * F);
-    for (size_t i = 0; i < pts.size(); ++i) {
-      cache->prim.push_back(pts[i].prim);
-      cache->position.push_back(pts[i].position);
-      cache->cos_view.push_back(dot(pts[i].normal, pts[i].wo));
-      cache->sees_emitter.push_back(pts[i].prim >= 0 && em.of_prim(uint32_t(pts[i].prim)) >= 0);
-      cache->set(i, &values[i * F]);
-    }
-    ctx.metric("pixels", double(pts.size()));
-    ctx.metric("rays", double(nrays));
-    if (path_field) ctx.metric("path_rays", double(path_rays));
-    ctx.metric("seconds_trace", trace_s);
-    ctx.metric("rays_per_second", trace_s > 0 ? double(nrays) / trace_s : 0.0);
-    ctx.metric("diffuse_objects", double(diffuse_objects));
-    ctx.metric("specular_objects", double(n_obj - diffuse_objects));
-    ctx.metric("rays_saved_diffuse_skip", double(saved));
+    TransportCacheBuild built = build_transport_cache(*scene, *g, *slf, *emitters, field.get(), baked.get(), o);
+    for (const auto& m : built.log) ctx.info(m);
+    for (const auto& [name, value] : built.metrics) ctx.metric(name, value);
     ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ctx.output("cache", cache);
+    ctx.output("cache", std::move(built.cache));
   };
   return def;
 }

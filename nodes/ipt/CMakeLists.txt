@@ -19,6 +19,7 @@ add_library(iif_ipt STATIC
   cache_sampler.cpp
   transport_cache_rays.cpp
   parameter_fit.cpp
+  parameter_fit_pipeline.cpp
   fit_guard.cpp
   per_object_field.cpp
   albedo_refine.cpp
@@ -56,6 +57,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
   iif_add_test(ipt_lighting_pipeline_test SOURCES lighting_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_build_test SOURCES transport_cache_build_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_parameter_fit_pipeline_test SOURCES parameter_fit_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

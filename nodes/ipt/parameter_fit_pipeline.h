@@ -1,0 +1,54 @@
+// The parameter fit of ipt.parameter_fit (docs/method.md §8-9) on a transport cache, as a plain
+// function: the fit data (the cache's pixels less those that see an emitter, the base field's
+// means there) -> the held-out split (ipt/fit_guard.h) -> fit_parameters (ipt/parameter_fit.h)
+// -> the guard -> diagnostics and plausibility warnings -> the report. The node file reads its
+// parameters into ParameterFitOptions and publishes the ParameterFitResult (the per-object field,
+// the camera response, the report); unit tests call fit_with_cache directly. What each option does:
+// the node's parameters (ipt/parameter_fit_node.cpp).
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fusion/material_field.h"
+#include "ipt/fit_guard.h"
+#include "ipt/parameter_fit.h"
+#include "ipt/transport_cache.h"
+#include "scene/scene.h"
+
+namespace iif::ipt {
+
+// Defaults are the node's parameter defaults (which differ from FitOptions' in w_roughness and
+// steps_per_epoch). fit.ldr is the scene's; fit.fit_crf applies to LDR input only.
+struct ParameterFitOptions {
+  FitOptions fit = [] {
+    FitOptions f;
+    f.w_roughness = 0;
+    f.steps_per_epoch = 200;
+    return f;
+  }();
+  bool holdout = true;  // hold out views (or pixels) and keep an object's fit only where it helps there
+  HoldoutOptions guard;
+};
+
+// What the node publishes.
+struct ParameterFitResult {
+  FitParams params;          // after the guard: what the output field and camera response hold
+  bool crf_fitted = false;   // the response was fitted (LDR input with fit.fit_crf)
+  nlohmann::json report;     // per-object transforms, the guard's verdicts, losses, warnings
+  // pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, warnings, and with
+  // the holdout holdout_pixels, reverted_objects, holdout_loss_fused / _fitted / _final.
+  std::map<std::string, double> metrics;
+  std::vector<std::string> infos, warnings;  // in order, the infos first
+};
+
+// base: the frozen base field; initial_crf: the response to start from (identity for HDR);
+// spread (optional): the candidates' per-object spread for the plausibility check (null: skipped,
+// an info says so). Throws std::invalid_argument for a cache pixel of a view the scene lacks.
+ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cache, const MaterialField& base,
+                                  const MonotoneCrf& initial_crf, const CandidateSpread* spread,
+                                  const ParameterFitOptions& options);
+
+}  // namespace iif::ipt

@@ -1,6 +1,7 @@
 // Graph parsing and validation. One pass collects every error (with its JSON path) so that a
 // user fixes a graph in one edit, not one error per run.
 #include "iif/graph.h"
+#include "substitute.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,11 +27,6 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   return s.empty() ? "none" : s;
 }
 
-std::string show(const json& j) {
-  std::string s = j.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
-
 bool valid_id(const std::string& id) {
   if (id.empty()) return false;
   return std::all_of(id.begin(), id.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
@@ -43,49 +39,12 @@ class Substituter {
   Substituter(const json& vars, std::vector<GraphError>& errors) : vars_(vars), errors_(errors) {}
 
   json apply(const json& v, const std::string& path) {
-    if (v.is_string()) return apply_string(v.get<std::string>(), path);
-    if (v.is_array()) {
-      json out = json::array();
-      for (size_t i = 0; i < v.size(); ++i) out.push_back(apply(v[i], path + "[" + std::to_string(i) + "]"));
-      return out;
-    }
-    if (v.is_object()) {
-      json out = json::object();
-      for (auto it = v.begin(); it != v.end(); ++it) out[it.key()] = apply(it.value(), path + "." + it.key());
-      return out;
-    }
-    return v;
+    return substitute_variables(v, path, [this](const std::string& name, const std::string& p) { return lookup(name, p); },
+                                errors_);
   }
   const std::set<std::string>& referenced() const { return referenced_; }
 
  private:
-  json apply_string(const std::string& s, const std::string& path) {
-    if (s.find("${") == std::string::npos) return s;
-    if (s.size() > 3 && s.rfind("${", 0) == 0 && s.back() == '}' && s.find('}') == s.size() - 1) {
-      std::string name = s.substr(2, s.size() - 3);
-      if (const json* val = lookup(name, path)) return *val;
-      return s;
-    }
-    std::string out;
-    size_t i = 0;
-    while (i < s.size()) {
-      size_t open = s.find("${", i);
-      if (open == std::string::npos) {
-        out += s.substr(i);
-        break;
-      }
-      size_t close = s.find('}', open);
-      if (close == std::string::npos) {
-        errors_.push_back({path, "unterminated '${' in " + show(s)});
-        return s;
-      }
-      out += s.substr(i, open - i);
-      std::string name = s.substr(open + 2, close - open - 2);
-      if (const json* val = lookup(name, path)) out += val->is_string() ? val->get<std::string>() : val->dump();
-      i = close + 1;
-    }
-    return out;
-  }
   const json* lookup(const std::string& name, const std::string& path) {
     referenced_.insert(name);
     auto it = vars_.find(name);

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "iif/graph.h"
+#include "substitute.h"
 
 namespace iif {
 namespace {
@@ -25,11 +26,6 @@ std::vector<std::string> keys_of(const json& obj) {
   if (obj.is_object())
     for (auto it = obj.begin(); it != obj.end(); ++it) k.push_back(it.key());
   return k;
-}
-
-std::string show(const json& j) {
-  std::string s = j.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
 }
 
 // Letters, digits, '_', '-' (what a node id may hold); empty allowed (a prefix may be empty).
@@ -54,47 +50,11 @@ class PartVars {
       : values_(values), file_(std::move(file)), errors_(errors) {}
 
   json apply(const json& v, const std::string& path) const {
-    if (v.is_string()) return apply_string(v.get<std::string>(), path);
-    if (v.is_array()) {
-      json out = json::array();
-      for (size_t i = 0; i < v.size(); ++i) out.push_back(apply(v[i], path + "[" + std::to_string(i) + "]"));
-      return out;
-    }
-    if (v.is_object()) {
-      json out = json::object();
-      for (auto it = v.begin(); it != v.end(); ++it) out[it.key()] = apply(it.value(), path + "." + it.key());
-      return out;
-    }
-    return v;
+    return substitute_variables(v, path, [this](const std::string& name, const std::string& p) { return lookup(name, p); },
+                                errors_);
   }
 
  private:
-  json apply_string(const std::string& s, const std::string& path) const {
-    if (s.find("${") == std::string::npos) return s;
-    if (is_whole_var(s)) {
-      const json* val = lookup(s.substr(2, s.size() - 3), path);
-      return val ? *val : json(s);
-    }
-    std::string out;
-    size_t i = 0;
-    while (i < s.size()) {
-      size_t open = s.find("${", i);
-      if (open == std::string::npos) {
-        out += s.substr(i);
-        break;
-      }
-      size_t close = s.find('}', open);
-      if (close == std::string::npos) {
-        errors_.push_back({path, "unterminated '${' in " + show(s)});
-        return s;
-      }
-      out += s.substr(i, open - i);
-      if (const json* val = lookup(s.substr(open + 2, close - open - 2), path))
-        out += val->is_string() ? val->get<std::string>() : val->dump();
-      i = close + 1;
-    }
-    return out;
-  }
   const json* lookup(const std::string& name, const std::string& path) const {
     auto it = values_.find(name);
     if (it == values_.end()) {

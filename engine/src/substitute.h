@@ -1,0 +1,31 @@
+// ${name} substitution in a JSON value: the one rule of graph variables (docs/graph-format.md),
+// used by a graph's own variables (graph.cpp) and by an included graph's (graph_include.cpp).
+// A whole-string "${x}" becomes x's value, so "epochs": "${epochs}" stays a number; inside a
+// longer string the value is spliced in as text. Internal to the engine, not installed.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "iif/graph.h"
+
+namespace iif {
+
+// A JSON value as an error message quotes it: dumped, cut to 80 characters.
+inline std::string show(const nlohmann::json& j) {
+  std::string s = j.dump();
+  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
+}
+
+// The value of a variable at a JSON path, or nullptr after recording in the caller's errors why
+// there is none (unknown, or no value given); a failed whole-string reference is kept as written.
+using VariableLookup = std::function<const nlohmann::json*(const std::string& name, const std::string& path)>;
+
+// v with every ${...} replaced; path is v's JSON path (errors name it, arrays and objects extend
+// it); an unterminated "${" is recorded in errors and its string kept.
+nlohmann::json substitute_variables(const nlohmann::json& v, const std::string& path, const VariableLookup& lookup,
+                                    std::vector<GraphError>& errors);
+
+}  // namespace iif

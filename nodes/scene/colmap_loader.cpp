@@ -18,15 +18,6 @@ namespace {
 const char* const kMeshCandidates[] = {"scene.obj", "mesh.ply", "scene.ply"};
 const char* const kImageExtensions[] = {".exr", ".hdr", ".png", ".jpg", ".jpeg", ".JPG", ".PNG", ".JPEG"};
 
-struct TruthFolder {
-  const char* name;
-  int channels;
-  Image ViewTruth::*field;
-};
-const TruthFolder kTruthFolders[] = {{"BaseCol", 3, &ViewTruth::albedo},
-                                     {"Roughness", 1, &ViewTruth::roughness},
-                                     {"Metallic", 1, &ViewTruth::metallic},
-                                     {"Emit", 3, &ViewTruth::emission}};
 
 std::string lower_ext(const fs::path& p) {
   std::string e = p.extension().string();

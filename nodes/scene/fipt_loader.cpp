@@ -157,17 +157,6 @@ std::vector<Mat4> read_poses(const json& frames, size_t n_views, float tolerance
   return c2w_file;
 }
 
-// views: the optional ground-truth folders of train/ and the field of ViewTruth each fills.
-struct TruthFolder {
-  const char* name;
-  int channels;
-  Image ViewTruth::*field;
-};
-const TruthFolder kTruthFolders[] = {{"BaseCol", 3, &ViewTruth::albedo},
-                                     {"Roughness", 1, &ViewTruth::roughness},
-                                     {"Metallic", 1, &ViewTruth::metallic},
-                                     {"Emit", 3, &ViewTruth::emission}};
-
 // views: what reading one view needs besides its index — the folders, and what the scene-level
 // phases found.
 struct ViewInputs {

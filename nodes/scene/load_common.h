@@ -53,6 +53,18 @@ struct LoadReport {
   void warn(std::string w) { warnings.push_back(std::move(w)); }
 };
 
+// The ground-truth folders of the FIPT names (beside the images: train/ in the FIPT layout,
+// ground_truth/ in a COLMAP folder), one image per view, and the field of ViewTruth each fills.
+struct TruthFolder {
+  const char* name;
+  int channels;
+  Image ViewTruth::*field;
+};
+inline constexpr TruthFolder kTruthFolders[] = {{"BaseCol", 3, &ViewTruth::albedo},
+                                                {"Roughness", 1, &ViewTruth::roughness},
+                                                {"Metallic", 1, &ViewTruth::metallic},
+                                                {"Emit", 3, &ViewTruth::emission}};
+
 // JSON file (errors: missing, unreadable, invalid JSON with the parser's message).
 nlohmann::json read_json(const std::filesystem::path& path, LoadReport& report);
 // A 4x4 row-major matrix from nested arrays; `what` names the frame in errors.

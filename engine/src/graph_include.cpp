@@ -33,12 +33,6 @@ bool id_chars(const std::string& s) {
   return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
 }
 
-bool is_whole_var(const json& v) {
-  if (!v.is_string()) return false;
-  const auto& s = v.get_ref<const std::string&>();
-  return s.size() > 3 && s.rfind("${", 0) == 0 && s.back() == '}' && s.find('}') == s.size() - 1;
-}
-
 // The ${name} of an included graph, replaced by the value its including node gave (or the
 // included graph's default). Those values are JSON written in the including graph and may hold
 // that graph's own ${...}: they are left in place for it to substitute, exactly as if the value
@@ -119,7 +113,7 @@ class Expander {
         if (n.contains("params") && n["params"].is_object())
           for (auto it = n["params"].begin(); it != n["params"].end(); ++it) {
             json v = subst->apply(it.value(), path + ".params." + it.key());
-            if (is_whole_var(it.value()) && (v.is_number() || v.is_boolean())) origin.text_params.push_back(it.key());
+            if (it.value().is_string() && is_whole_reference(it.value().get<std::string>()) && (v.is_number() || v.is_boolean())) origin.text_params.push_back(it.key());
             it.value() = std::move(v);
           }
         if (n.contains("inputs")) n["inputs"] = subst->apply(n["inputs"], path + ".inputs");

@@ -5,10 +5,6 @@ namespace {
 
 using json = nlohmann::json;
 
-bool is_whole_reference(const std::string& s) {
-  return s.size() > 3 && s.rfind("${", 0) == 0 && s.back() == '}' && s.find('}') == s.size() - 1;
-}
-
 json substitute_string(const std::string& s, const std::string& path, const VariableLookup& lookup,
                        std::vector<GraphError>& errors) {
   if (s.find("${") == std::string::npos) return s;
@@ -38,6 +34,10 @@ json substitute_string(const std::string& s, const std::string& path, const Vari
 }
 
 }  // namespace
+
+bool is_whole_reference(const std::string& s) {
+  return s.size() > 3 && s.rfind("${", 0) == 0 && s.back() == '}' && s.find('}') == s.size() - 1;
+}
 
 json substitute_variables(const json& v, const std::string& path, const VariableLookup& lookup,
                           std::vector<GraphError>& errors) {

@@ -19,6 +19,9 @@ inline std::string show(const nlohmann::json& j) {
   return s.size() > 80 ? s.substr(0, 77) + "..." : s;
 }
 
+// Whether s is one reference and nothing else ("${x}"): such a string becomes x's value itself.
+bool is_whole_reference(const std::string& s);
+
 // The value of a variable at a JSON path, or nullptr after recording in the caller's errors why
 // there is none (unknown, or no value given); a failed whole-string reference is kept as written.
 using VariableLookup = std::function<const nlohmann::json*(const std::string& name, const std::string& path)>;

@@ -19,7 +19,10 @@ colmap feature_extractor --database_path "$DB" --image_path "$PHOTOS" \
   --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL --SiftExtraction.use_gpu 0 >>"$LOG" 2>&1
 colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$LOG" 2>&1
 rm -rf "$OUT/mapped" && mkdir -p "$OUT/mapped"
-colmap mapper --database_path "$DB" --image_path "$PHOTOS" --output_path "$OUT/mapped" >>"$LOG" 2>&1
+# One mapper thread: with all cores the order in which images register depends on thread timing,
+# so the same photos gave 36/36 views alone and 16/36 under a loaded ctest -j2 (the seed is fixed).
+colmap mapper --database_path "$DB" --image_path "$PHOTOS" --output_path "$OUT/mapped" \
+  --Mapper.num_threads 1 >>"$LOG" 2>&1
 [[ -d $OUT/mapped/0 ]] || { echo "colmap mapper reconstructed nothing (see $LOG)"; exit 1; }
 # COLMAP numbers its models by size, largest first: align model 0 to the true camera centres
 # (metres), robustly (a camera more than 5 cm off after alignment does not vote).

@@ -1,6 +1,7 @@
 // Graph parsing and validation. One pass collects every error (with its JSON path) so that a
 // user fixes a graph in one edit, not one error per run.
 #include "iif/graph.h"
+#include "node_id.h"
 #include "substitute.h"
 
 #include <algorithm>
@@ -25,11 +26,6 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
   for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
   return s.empty() ? "none" : s;
-}
-
-bool valid_id(const std::string& id) {
-  if (id.empty()) return false;
-  return std::all_of(id.begin(), id.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
 }
 
 // ${name} substitution. A string that is exactly "${name}" becomes the variable's JSON value
@@ -349,7 +345,7 @@ void parse_node(const json& n, const std::string& path, const ExpandedGraph::Ori
   check_keys(n, {"id", "type", "params", "inputs", "seed", "doc"}, path, errors);
   GraphNode node;
   node.path = path;
-  if (!n.contains("id") || !n["id"].is_string() || !valid_id(n["id"].get<std::string>())) {
+  if (!n.contains("id") || !n["id"].is_string() || !is_valid_node_id(n["id"].get<std::string>())) {
     errors.push_back({path + ".id", "expected an id of letters, digits, '_' or '-', got " +
                                         (n.contains("id") ? show(n["id"]) : std::string("nothing"))});
     return;

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "iif/graph.h"
+#include "node_id.h"
 #include "substitute.h"
 
 namespace iif {
@@ -26,11 +27,6 @@ std::vector<std::string> keys_of(const json& obj) {
   if (obj.is_object())
     for (auto it = obj.begin(); it != obj.end(); ++it) k.push_back(it.key());
   return k;
-}
-
-// Letters, digits, '_', '-' (what a node id may hold); empty allowed (a prefix may be empty).
-bool id_chars(const std::string& s) {
-  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
 }
 
 // The ${name} of an included graph, replaced by the value its including node gave (or the
@@ -226,7 +222,7 @@ class Expander {
     for (auto it = n.begin(); it != n.end(); ++it)
       if (!std::set<std::string>{"id", "graph", "prefix", "params", "inputs", "doc"}.count(it.key()))
         errors_.push_back({path + "." + it.key(), "unknown key of an include (allowed: id, graph, prefix, params, inputs, doc)"});
-    if (!n.contains("id") || !n["id"].is_string() || n["id"].get<std::string>().empty() || !id_chars(n["id"].get<std::string>())) {
+    if (!n.contains("id") || !n["id"].is_string() || !is_valid_node_id(n["id"].get<std::string>())) {
       errors_.push_back({path + ".id", "expected an id of letters, digits, '_' or '-', got " +
                                           (n.contains("id") ? show(n["id"]) : std::string("nothing"))});
       return;
@@ -242,7 +238,7 @@ class Expander {
     }
     std::string prefix = id + "_";
     if (n.contains("prefix")) {
-      if (!n["prefix"].is_string() || !id_chars(n["prefix"].get<std::string>())) {
+      if (!n["prefix"].is_string() || !has_only_id_chars(n["prefix"].get<std::string>())) {
         errors_.push_back({path + ".prefix", "expected a string of letters, digits, '_' or '-' (may be empty), got " + show(n["prefix"])});
         return;
       }

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Poses that are not exact, in CI: render a synthetic room along an orbit (36 views, 256x192),
-# run the real COLMAP on it (bench/scene/colmap_sfm.sh: CPU SIFT, exhaustive matching, mapper,
-# model_aligner to the true camera centres), and check that COLMAP registers most views with
-# poses close to the truth and that its folder (SIMPLE_RADIAL camera: undistorted on load) loads
-# through scene.load. The pose study (bench/scene/colmap_pose_study.sh, docs/results.md) runs
+# run the real COLMAP on it (bench/scene/colmap_sfm.sh: CPU SIFT, exhaustive matching, mapper
+# started from the camera's focal length, model_aligner to the true camera centres), and check
+# that COLMAP registers most views with poses close to the truth and that its folder
+# (SIMPLE_RADIAL camera: undistorted on load) loads through scene.load. The pose study (bench/scene/colmap_pose_study.sh, docs/results.md) runs
 # the whole pipeline on such poses; this test keeps the path from rendering to loading working.
 #   colmap_sfm_test.sh COLMAP_POSE_STUDY_BINARY WORK_DIR      exit 77 (skipped) without colmap
 set -euo pipefail
@@ -13,7 +13,10 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 command -v colmap >/dev/null || { echo "colmap not installed: skipped (scripts/install-deps.sh installs it)"; exit 77; }
 rm -rf "$WORK" && mkdir -p "$WORK"
 "$STUDY" prepare "$WORK" --preset demo --views 36 --width 256 --height 192 --spp 4 --gt-spp 16
-"$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm"
+# COLMAP starts from the rendering camera's focal length, as a photo's EXIF would give it (and
+# refines it): from 1.2 x the width it once settled on 15 of 36 views and a focal 35 % short.
+FOCAL=$(awk '!/^#/ && NF >= 5 {print $5; exit}' "$WORK/exact/sparse/0/cameras.txt")
+"$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm" "$FOCAL"
 cp -r "$WORK/exact" "$WORK/colmap_poses"
 rm -rf "$WORK/colmap_poses/sparse" && mkdir -p "$WORK/colmap_poses/sparse"
 cp -r "$WORK/sfm/aligned" "$WORK/colmap_poses/sparse/0"

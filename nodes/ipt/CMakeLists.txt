@@ -23,6 +23,7 @@ add_library(iif_ipt STATIC
   fit_guard.cpp
   per_object_field.cpp
   albedo_refine.cpp
+  albedo_refine_pipeline.cpp
   refine_guard.cpp
   refine_observations.cpp
   refined_albedo_field.cpp
@@ -58,6 +59,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_lighting_pipeline_test SOURCES lighting_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_build_test SOURCES transport_cache_build_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_pipeline_test SOURCES parameter_fit_pipeline_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_albedo_refine_pipeline_test SOURCES albedo_refine_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

@@ -32,15 +32,16 @@
 // cells_seen, cells_refined, cells_kept, cells_changed, mean_abs_change, loss_before,
 // loss_after, holdout_observations, reverted_objects, holdout_loss_input, holdout_loss_final,
 // seconds. Deterministic for a fixed seed (observations sorted by cell, view, pixel).
+// The refinement is ipt/albedo_refine_pipeline.h (refine_albedo_with_cache); this file reads the
+// parameters into its options and publishes its result.
 #include <chrono>
+#include <memory>
+#include <stdexcept>
 
 #include "iif/registry.h"
 #include "iif/values.h"
-#include "ipt/albedo_refine.h"
-#include "ipt/fit_guard.h"
+#include "ipt/albedo_refine_pipeline.h"
 #include "ipt/node_common.h"
-#include "ipt/refine_guard.h"
-#include "ipt/refine_observations.h"
 #include "ipt/refined_albedo_field.h"
 
 namespace iif::ipt {
@@ -87,118 +88,38 @@ NodeDef make_albedo_refine_node() {
     if (scene->ldr && !crf_in) ctx.warn("no camera_response connected: the LDR is read through x^(1/gamma)");
     const MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
 
-    ObservationOptions oo;
-    oo.all_pixels = ctx.param<std::string>("pixels") == "all";
-    oo.pixel_fraction = ctx.param<double>("pixel_fraction");
-    oo.seed = ctx.seed();
-    oo.max_metallic = float(ctx.param<double>("max_metallic"));
-    oo.view_used.assign(scene->views.size(), 1);
-    const auto& excl = ctx.params().at("exclude_views");
-    if (!excl.is_array()) throw NodeError("exclude_views: expected an array of view indices");
-    for (const auto& v : excl) {
-      if (!v.is_number_integer() || v.get<int64_t>() < 0 || size_t(v.get<int64_t>()) >= scene->views.size())
-        throw NodeError("exclude_views: " + v.dump() + " is not a view index in [0, " + std::to_string(scene->views.size()) + ")");
-      oo.view_used[size_t(v.get<int64_t>())] = 0;
-    }
-    std::vector<std::string> emitter_objects;
-    oo.object_skipped.assign(scene->mesh.num_objects(), 0);
-    if (emitters)
-      for (uint32_t t : emitters->emitters.triangles)
-        if (t < scene->mesh.object_id.size()) {
-          const int32_t ob = scene->mesh.object_id[t];
-          if (ob >= 0 && size_t(ob) < oo.object_skipped.size() && !oo.object_skipped[size_t(ob)]) {
-            oo.object_skipped[size_t(ob)] = 1;
-            emitter_objects.push_back(object_label(size_t(ob), scene->mesh.object_names));
-          }
-        }
+    AlbedoRefineOptions o;
+    o.refine.clamp = float(ctx.param<double>("clamp"));
+    o.refine.lambda = ctx.param<double>("lambda");
+    o.refine.min_observations = size_t(ctx.param<int64_t>("min_observations"));
+    o.refine.iterations = int(ctx.param<int64_t>("iterations"));
+    o.cell_size = float(ctx.param<double>("cell_size"));
+    o.resolution = int(ctx.param<int64_t>("resolution"));
+    o.all_pixels = ctx.param<std::string>("pixels") == "all";
+    o.pixel_fraction = ctx.param<double>("pixel_fraction");
+    o.max_metallic = float(ctx.param<double>("max_metallic"));
+    o.exclude_views = ctx.params().at("exclude_views");
+    o.holdout = ctx.param<bool>("holdout");
+    o.guard.stride = int(ctx.param<int64_t>("holdout_stride"));
+    o.guard.margin = ctx.param<double>("holdout_margin");
+    o.guard.min_pixels = size_t(ctx.param<int64_t>("holdout_min_pixels"));
+    o.guard.seed = ctx.seed();
+    o.seed = ctx.seed();
+    if (crf_in) o.response_name = crf_in->source;
+    o.check_cancelled = [&ctx] { ctx.check_cancelled(); };
 
-    CellGrid grid;
+    AlbedoRefineResult r;
     try {
-      grid = refine_grid(scene->mesh, float(ctx.param<double>("cell_size")), int(ctx.param<int64_t>("resolution")));
+      r = refine_albedo_with_cache(*scene, *gb, *cache, *field, crf, emitters.get(), o);
     } catch (const std::invalid_argument& e) {
-      throw NodeError(e.what());
+      throw NodeError(e.what());  // an exclude_views entry that is no view of the scene, a cell size too small
     }
-    ObservationCounts counts;
-    auto obs = gather_observations(*scene, *gb, *cache, *field, grid, oo, counts);
-    ctx.check_cancelled();
-
-    RefineOptions ro;
-    ro.ldr = scene->ldr;
-    ro.clamp = float(ctx.param<double>("clamp"));
-    ro.lambda = ctx.param<double>("lambda");
-    ro.min_observations = size_t(ctx.param<int64_t>("min_observations"));
-    ro.iterations = int(ctx.param<int64_t>("iterations"));
-    GuardedRefinement guarded;
-    const bool holdout = ctx.param<bool>("holdout");
-    if (holdout) {
-      HoldoutOptions ho;
-      ho.stride = int(ctx.param<int64_t>("holdout_stride"));
-      ho.margin = ctx.param<double>("holdout_margin");
-      ho.min_pixels = size_t(ctx.param<int64_t>("holdout_min_pixels"));
-      ho.seed = ctx.seed();
-      guarded = refine_cells_guarded(obs, scene->mesh.num_objects(), crf, ro, ho);
-    } else {
-      guarded.result = refine_cells(obs, crf, ro);
-    }
-    RefineResult& res = guarded.result;
-
-    nlohmann::json report{{"cell_size", grid.cell_size},
-                          {"observations", obs.size()},
-                          {"cells_seen", res.cells_seen},
-                          {"cells_refined", res.cells_refined},
-                          {"cells_kept", res.cells_kept},
-                          {"cells_changed", res.cells.size()},
-                          {"mean_abs_change", res.mean_abs_change},
-                          {"loss_before", res.loss_before},
-                          {"loss_after", res.loss_after},
-                          {"pixels_skipped", {{"emitter_objects", counts.skipped_object},
-                                              {"metallic", counts.skipped_metallic},
-                                              {"no_cache_neighbour", counts.no_cache},
-                                              {"outside_grid", counts.outside_grid}}},
-                          {"emitter_objects", emitter_objects},
-                          {"response", scene->ldr ? (crf_in ? crf_in->source : "gamma guess") : "identity (HDR)"}};
-    nlohmann::json per_object = nlohmann::json::array();
-    for (size_t ob = 0; ob < guarded.objects.size(); ++ob) {
-      const RefineVerdict& v = guarded.objects[ob];
-      if (!v.cells) continue;
-      const std::string name = object_label(ob, scene->mesh.object_names);
-      per_object.push_back({{"object", ob}, {"name", name}, {"cells", v.cells}, {"holdout_observations", v.held_out},
-                            {"holdout_mode", guarded.split.object_mode[ob] == HoldoutMode::views ? "views" : "pixels"},
-                            {"holdout_loss_input", v.loss_input}, {"holdout_loss_refined", v.loss_refined},
-                            {"guard", v.kept ? "refined" : v.held_out ? "reverted" : "no pixels"}});
-      if (v.kept) continue;
-      const std::string why =
-          v.held_out ? "its refinement does not lower the held-out error by " +
-                           std::to_string(int(100 * ctx.param<double>("holdout_margin") + 0.5)) + "% (" +
-                           std::to_string(v.loss_input) + " -> " + std::to_string(v.loss_refined) + " over " +
-                           std::to_string(v.held_out) + " held-out observations)"
-                     : "no held-out observation sees the cells its refinement changed";
-      ctx.warn(name + ": " + why + "; its " + std::to_string(v.cells) + " cells keep the input albedo");
-    }
-    report["holdout"] = {{"enabled", holdout},
-                         {"held_out_observations", guarded.split.held_out.size()},
-                         {"reverted_objects", guarded.reverted_objects},
-                         {"loss_input", guarded.holdout_loss_input},
-                         {"loss_final", guarded.holdout_loss_final},
-                         {"objects", per_object}};
-    ctx.info("refined " + std::to_string(res.cells_refined) + " of " + std::to_string(res.cells_seen) +
-             " cells seen (" + std::to_string(obs.size()) + " observations); mean |change| " +
-             std::to_string(res.mean_abs_change));
-    ctx.metric("observations", double(obs.size()));
-    ctx.metric("cells_seen", double(res.cells_seen));
-    ctx.metric("cells_refined", double(res.cells_refined));
-    ctx.metric("cells_kept", double(res.cells_kept));
-    ctx.metric("cells_changed", double(res.cells.size()));
-    ctx.metric("mean_abs_change", res.mean_abs_change);
-    ctx.metric("loss_before", res.loss_before);
-    ctx.metric("loss_after", res.loss_after);
-    ctx.metric("holdout_observations", double(guarded.split.held_out.size()));
-    ctx.metric("reverted_objects", double(guarded.reverted_objects));
-    ctx.metric("holdout_loss_input", guarded.holdout_loss_input);
-    ctx.metric("holdout_loss_final", guarded.holdout_loss_final);
+    for (const auto& w : r.warnings) ctx.warn(w);
+    for (const auto& m : r.infos) ctx.info(m);
+    for (const auto& [name, value] : r.metrics) ctx.metric(name, value);
     ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ctx.output("materials", std::make_shared<RefinedAlbedoField>(field, grid, std::move(res.cells), std::move(res.delta)));
-    ctx.output("report", std::make_shared<Json>(std::move(report)));
+    ctx.output("materials", std::make_shared<RefinedAlbedoField>(field, r.grid, std::move(r.cells), std::move(r.delta)));
+    ctx.output("report", std::make_shared<Json>(std::move(r.report)));
   };
   return def;
 }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 
+#include "error_text.h"
 #include "iif/graph.h"
 #include "node_id.h"
 #include "substitute.h"
@@ -15,19 +16,6 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
-  return s.empty() ? "none" : s;
-}
-
-std::vector<std::string> keys_of(const json& obj) {
-  std::vector<std::string> k;
-  if (obj.is_object())
-    for (auto it = obj.begin(); it != obj.end(); ++it) k.push_back(it.key());
-  return k;
-}
 
 // The ${name} of an included graph, replaced by the value its including node gave (or the
 // included graph's default). Those values are JSON written in the including graph and may hold

@@ -1,4 +1,5 @@
 #include "substitute.h"
+#include "error_text.h"
 
 namespace iif {
 namespace {

@@ -13,12 +13,6 @@
 
 namespace iif {
 
-// A JSON value as an error message quotes it: dumped, cut to 80 characters.
-inline std::string show(const nlohmann::json& j) {
-  std::string s = j.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
-
 // Whether s is one reference and nothing else ("${x}"): such a string becomes x's value itself.
 bool is_whole_reference(const std::string& s);
 

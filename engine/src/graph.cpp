@@ -1,10 +1,10 @@
-// Building a graph (iif/graph.h) from its JSON document: the load phases, in pipeline order —
-// expand (graph_include.cpp), parse, override, resolve, wire, order (graph_order.h) — each a
-// function below, and build_graph at the end calling them by name. Each phase appends its errors
-// and goes on, so that one pass reports every error (with its JSON path) and a user fixes a graph
-// in one edit, not one error per run. What the phases share lives beside: parameter checks
-// (graph_params.h), wires (port_ref.h), ${var} (graph_substituter.h), overrides and set files
-// (overrides.cpp), message text (error_text.h).
+// Building a graph (iif/graph.h) from its JSON document, in pipeline order: expand the includes
+// (graph_include.cpp), then parse, override, resolve and wire (the phases below, each a function
+// of its own), then order (graph_order.h); build_flat and build_graph at the end call them by
+// name. Each phase appends its errors and goes on, so that one pass reports every error (with its
+// JSON path) and a user fixes a graph in one edit, not one error per run. What the phases share
+// lives beside: parameter checks (graph_params.h), wires (port_ref.h), ${var}
+// (graph_substituter.h), overrides and set files (overrides.cpp), message text (error_text.h).
 #include "iif/graph.h"
 
 #include <algorithm>
@@ -185,7 +185,8 @@ json graph_variables(const json& declared, const std::filesystem::path& graph_di
   return vars;
 }
 
-// override: sets one parameter of one node's raw params, named in messages by `where` ("--set fit.epochs").
+// override: sets one parameter of one node's raw params; messages name it by `where`
+// ("--set fit.epochs").
 void set_param(RawNode& raw, const std::string& param, const json& value, const std::string& where) {
   raw.raw_params[param] = value;
   raw.override_paths[param] = where;
@@ -193,9 +194,9 @@ void set_param(RawNode& raw, const std::string& param, const json& value, const 
 }
 
 // override: takes the parameter overrides (--set node.param=value, set files) and writes them
-// into the nodes' raw params, in order (a later one wins). They change the params before anything is hashed,
-// so a node's cache key moves only when one of its own parameters does, whether the override
-// named it or a pattern matched it.
+// into the nodes' raw params, in order (a later one wins). They change the params before
+// anything is hashed, so a node's cache key moves only when one of its own parameters does,
+// whether the override named it or a pattern matched it.
 void apply_param_overrides(const std::vector<Override>& overrides, const ExpandedGraph& expanded, ParsedGraph& p,
                            std::vector<GraphError>& errors) {
   for (const Override& o : overrides) {

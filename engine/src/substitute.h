@@ -1,7 +1,8 @@
 // ${name} substitution in a JSON value: the one rule of graph variables (docs/graph-format.md),
-// used by a graph's own variables (graph.cpp) and by an included graph's (graph_include.cpp).
-// A whole-string "${x}" becomes x's value, so "epochs": "${epochs}" stays a number; inside a
-// longer string the value is spliced in as text. Internal to the engine, not installed.
+// used by a graph's own variables (graph_substituter.h) and by an included graph's
+// (graph_include.cpp). A whole-string "${x}" becomes x's value, so "epochs": "${epochs}" stays a
+// number; inside a longer string the value is spliced in as text. Internal to the engine, not
+// installed.
 #pragma once
 #include <functional>
 #include <string>

@@ -1,7 +1,8 @@
 // ${name} substitution in a JSON value: the one rule of graph variables (docs/graph-format.md),
-// used by a graph's own variables (graph.cpp) and by an included graph's (graph_include.cpp).
-// A whole-string "${x}" becomes x's value, so "epochs": "${epochs}" stays a number; inside a
-// longer string the value is spliced in as text. Internal to the engine, not installed.
+// used by a graph's own variables (graph_substituter.h) and by an included graph's
+// (graph_include.cpp). A whole-string "${x}" becomes x's value, so "epochs": "${epochs}" stays a
+// number; inside a longer string the value is spliced in as text. Internal to the engine, not
+// installed.
 #pragma once
 #include <functional>
 #include <string>
@@ -12,12 +13,6 @@
 #include "iif/graph.h"
 
 namespace iif {
-
-// A JSON value as an error message quotes it: dumped, cut to 80 characters.
-inline std::string show(const nlohmann::json& j) {
-  std::string s = j.dump();
-  return s.size() > 80 ? s.substr(0, 77) + "..." : s;
-}
 
 // Whether s is one reference and nothing else ("${x}"): such a string becomes x's value itself.
 bool is_whole_reference(const std::string& s);

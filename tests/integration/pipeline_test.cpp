@@ -102,6 +102,14 @@ TEST_F(Pipeline, WholeMethodRunsAndItsOutputsAreSound) {
     EXPECT_EQ(n->status, NodeStatus::Ran) << id;
   }
 
+  // The lighting is solved once more with the fitted materials, and the outputs use that solve.
+  for (const char* id : {"resolve_slf", "resolve_lighting"}) {
+    const NodeRecord* n = r.find(id);
+    ASSERT_NE(n, nullptr) << id;
+    EXPECT_EQ(n->status, NodeStatus::Ran) << id;
+  }
+  EXPECT_EQ(g.find("export_json")->inputs.at("emitters").node, "resolve_lighting");
+
   // Warm re-run: nothing executes.
   RunResult again = run_graph(g, registry, opt);
   ASSERT_TRUE(again.ok()) << again.error;
@@ -134,7 +142,7 @@ TEST_F(Pipeline, HdrInputSkipsTheCameraResponsePass) {
     EXPECT_EQ(n->status, NodeStatus::Skipped) << id;
     EXPECT_NE(n->reason.find("HDR input"), std::string::npos) << id << ": " << n->reason;
   }
-  for (const char* id : {"slf", "lighting", "cache", "fit", "render_eval"}) {
+  for (const char* id : {"slf", "lighting", "cache", "fit", "resolve_slf", "resolve_lighting", "render_eval"}) {
     const NodeRecord* n = r.find(id);
     ASSERT_NE(n, nullptr) << id;
     EXPECT_EQ(n->status, NodeStatus::Ran) << id;

@@ -5,6 +5,7 @@
 
 #include "error_text.h"
 #include "iif/graph.h"
+#include "substitute.h"
 
 namespace iif {
 
@@ -47,26 +48,6 @@ bool glob_match(std::string_view pattern, std::string_view text) {
   return p == pattern.size();
 }
 
-namespace {
-
-// A set file's value with every ${set_dir} in its strings replaced by the file's folder `dir`
-// (before the graph's own ${var} substitution, which would call set_dir an unknown variable).
-json with_set_dir(const json& v, const std::string& dir) {
-  if (v.is_string()) {
-    std::string s = v.get<std::string>();
-    for (size_t p; (p = s.find("${set_dir}")) != std::string::npos;) s.replace(p, 10, dir);
-    return s;
-  }
-  if (v.is_array() || v.is_object()) {
-    json out = v;
-    for (auto it = out.begin(); it != out.end(); ++it) *it = with_set_dir(*it, dir);
-    return out;
-  }
-  return v;
-}
-
-}  // namespace
-
 std::vector<Override> set_file_overrides(const json& doc, const std::filesystem::path& file) {
   const std::string name = "set file " + file.string();
   if (!doc.is_object())
@@ -81,7 +62,7 @@ std::vector<Override> set_file_overrides(const json& doc, const std::filesystem:
     }
     if (it.key().empty() || it.key().front() == '.' || it.key().back() == '.')
       throw std::runtime_error(name + ": key '" + it.key() + "': expected \"node.param\" or \"variable\"");
-    out.push_back({it.key(), with_set_dir(it.value(), dir), name});
+    out.push_back({it.key(), replace_in_strings(it.value(), "${set_dir}", dir), name});
   }
   // An object has no order: patterns first, so that an exact key of the same file wins.
   std::stable_partition(out.begin(), out.end(), [](const Override& o) { return is_pattern_key(o.key); });

@@ -58,4 +58,18 @@ json substitute_variables(const json& v, const std::string& path, const Variable
   return v;
 }
 
+json replace_in_strings(const json& v, const std::string& token, const std::string& text) {
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    for (size_t p = 0; (p = s.find(token, p)) != std::string::npos; p += text.size()) s.replace(p, token.size(), text);
+    return s;
+  }
+  if (v.is_array() || v.is_object()) {
+    json out = v;
+    for (auto it = out.begin(); it != out.end(); ++it) *it = replace_in_strings(*it, token, text);
+    return out;
+  }
+  return v;
+}
+
 }  // namespace iif

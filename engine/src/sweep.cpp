@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "iif/report.h"
+#include "substitute.h"
 
 namespace iif {
 namespace fs = std::filesystem;
@@ -20,21 +21,6 @@ using nlohmann::json;
 namespace {
 
 std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
-
-// ${sweep_dir} in the sweep's own override values: the folder of the sweep file.
-json with_sweep_dir(const json& v, const std::string& dir) {
-  if (v.is_string()) {
-    std::string s = v.get<std::string>();
-    for (size_t p; (p = s.find("${sweep_dir}")) != std::string::npos;) s.replace(p, 12, dir);
-    return s;
-  }
-  if (v.is_array() || v.is_object()) {
-    json out = v;
-    for (auto it = out.begin(); it != out.end(); ++it) *it = with_sweep_dir(*it, dir);
-    return out;
-  }
-  return v;
-}
 
 std::string swap_label(const json& swap) {
   if (swap.contains("name") && swap["name"].is_string()) return swap["name"].get<std::string>();
@@ -82,7 +68,7 @@ std::vector<Override> set_files_of(const json& list, const std::string& dir, con
 
 std::vector<Override> overrides_of(const json& set, const std::string& dir) {
   std::vector<Override> o;
-  for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), with_sweep_dir(it.value(), dir), {}});
+  for (auto it = set.begin(); it != set.end(); ++it) o.push_back({it.key(), replace_in_strings(it.value(), "${sweep_dir}", dir), {}});
   // An object has no order: patterns first, so that an exact key of the same "set" wins.
   std::stable_partition(o.begin(), o.end(), [](const Override& x) { return is_pattern_key(x.key); });
   return o;
@@ -238,7 +224,7 @@ std::vector<SweepVariant> product_variants(const std::vector<Axis>& axes, const 
         v.swaps[axes[a].key] = val;
         v.overrides[axes[a].key] = label;
       } else {
-        v.sets.push_back({axes[a].key, with_sweep_dir(val, dir), {}});
+        v.sets.push_back({axes[a].key, replace_in_strings(val, "${sweep_dir}", dir), {}});
         v.overrides[axes[a].key] = val;
       }
     }

@@ -59,6 +59,25 @@ TEST_F(SweepTest, GridAndSwapsMultiplyAndVariantsAdd) {
   EXPECT_EQ(sw.variants[6].overrides["base_value"], 100);
 }
 
+// ${sweep_dir} in a sweep's common sets, grid values and variants is the sweep file's folder,
+// in nested arrays and objects too; the base graph's own variables are left to the graph.
+TEST_F(SweepTest, SweepDirIsTheSweepFilesFolder) {
+  std::ofstream(dir_ / "graphs/typed.json") << R"({"vars": {"p": "unset"},
+      "nodes": [{"id": "t", "type": "test.typed", "params": {"path": "${p}"}}], "outputs": {"out": "t.out"}})";
+  json j = json::parse(R"({"base": "graphs/typed.json",
+    "set": {"t.extra": {"files": ["${sweep_dir}/a", "x"]}},
+    "grid": {"p": ["${sweep_dir}/grid"]},
+    "variants": [{"name": "v", "set": {"p": "${sweep_dir}/v/${sweep_dir}"}}]})");
+  Sweep sw = load_sweep(write_sweep(j), reg());
+  ASSERT_EQ(sw.variants.size(), 2u);
+  const std::string dir = dir_.string();
+  Graph grid = build_variant_graph(sw, sw.variants[0], reg());
+  EXPECT_EQ(grid.find("t")->params["path"], dir + "/grid");
+  EXPECT_EQ(grid.find("t")->params["extra"]["files"], json::array({dir + "/a", "x"}));
+  Graph named = build_variant_graph(sw, sw.variants[1], reg());
+  EXPECT_EQ(named.find("t")->params["path"], dir + "/v/" + dir);
+}
+
 TEST_F(SweepTest, SharedPrefixRunsOnce) {
   json j = json::parse(R"({"base": "graphs/base.json", "grid": {"x.factor": [1, 2, 5]},
                            "variants": [{"name": "swapped", "swap": {"x": {"type": "test.skip"}}}]})");

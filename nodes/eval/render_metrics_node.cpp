@@ -12,7 +12,7 @@
 //                                  HDR (the input for HDR scenes, or `hdr_dir` for LDR scenes);
 //   crf_l2                         fitted vs true response (scene's crf.npy), 1024 samples.
 // Metrics whose truth is absent are not published (the node says which it skipped).
-// The materials are baked into triangle tiles first (relight/baked_materials.h) so path tracing
+// The materials are baked into triangle tiles first (fusion/baked_materials.h) so path tracing
 // never queries the neural field per bounce. The bake must be fine enough not to be the error
 // being measured: on the demo scene the TRUE materials baked at 2^18 texels (tiles <= 256) score
 // 24.8 dB against the input instead of 27.3 dB unbaked (walls and floor are two triangles each);
@@ -26,10 +26,10 @@
 #include "core/image_io.h"
 #include "eval/render_metrics.h"
 #include "export/emission_map.h"
+#include "fusion/baked_materials.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
-#include "relight/baked_materials.h"
 #include "render/gbuffer.h"
 #include "render/path_tracer.h"
 #include "render/ray_scene.h"

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "export/analytic_field_test_util.h"
+#include "fusion/analytic_field_test_util.h"
 
 namespace iif {
 namespace {

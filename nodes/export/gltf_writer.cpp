@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "core/image_io.h"
-#include "export/atlas_bake.h"
+#include "fusion/atlas_bake.h"
 
 namespace iif {
 
@@ -85,7 +85,7 @@ std::vector<unsigned char> write_glb(const Mesh& mesh, const MaterialField& fiel
     max_emission = std::max(max_emission, max_component(emission[t]));
   }
 
-  // Bake: every texel of every tile is one query point (export/atlas_bake.h).
+  // Bake: every texel of every tile is one query point (fusion/atlas_bake.h).
   AtlasBake baked = bake_atlas(mesh, atlas, field);
   ImageU8 base(atlas.width, atlas.height, 4, 255), mr(atlas.width, atlas.height, 3, 255),
       emis(atlas.width, atlas.height, 3, 0);

@@ -2,7 +2,7 @@
 //
 // Layout: one mesh with one primitive per object (named after the object), each with its own
 // metallic-roughness material; all materials share three textures baked into one triangle
-// atlas (export/triangle_atlas.h):
+// atlas (fusion/triangle_atlas.h):
 //   baseColorTexture          albedo, sRGB-encoded 8-bit (glTF requires sRGB for colour maps)
 //   metallicRoughnessTexture  G = roughness, B = metallic, linear 8-bit (R unused, 255)
 //   emissiveTexture           emitter radiance / max radiance, sRGB-encoded, on emitting objects,
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "export/triangle_atlas.h"
 #include "fusion/material_field.h"
+#include "fusion/triangle_atlas.h"
 #include "render/path_tracer.h"
 #include "scene/scene.h"
 

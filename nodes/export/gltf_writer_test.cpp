@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "export/analytic_field_test_util.h"
+#include "fusion/analytic_field_test_util.h"
 
 namespace iif {
 namespace {

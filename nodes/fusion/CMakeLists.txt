@@ -1,4 +1,6 @@
-# Fusion: prior import, segments, affine alignment, Laplace fit, baselines, material fields/maps.
+# Fusion: prior import, segments, affine alignment, Laplace fit, baselines, material fields/maps,
+# and a MaterialField baked into per-triangle tiles (triangle_atlas, atlas_bake, baked_materials:
+# shared by the transport cache, the render evaluation, relighting and the glTF export above).
 add_library(iif_fusion STATIC
   candidates.cpp
   segments.cpp
@@ -11,7 +13,10 @@ add_library(iif_fusion STATIC
   segment_builder.cpp
   alignment_init.cpp
   baseline_fields.cpp
-  material_render.cpp)
+  material_render.cpp
+  triangle_atlas.cpp
+  atlas_bake.cpp
+  baked_materials.cpp)
 target_include_directories(iif_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_fusion PUBLIC iif_scene iif_core PRIVATE iif_warnings)
 if(TARGET iif_render)
@@ -41,5 +46,6 @@ if(IIF_BUILD_TESTS)
   iif_add_test(fusion_candidate_import_test SOURCES candidate_import_test.cpp LIBS iif_fusion)
   iif_add_test(fusion_segment_builder_test SOURCES segment_builder_test.cpp LIBS iif_fusion)
   iif_add_test(fusion_baseline_fields_test SOURCES baseline_fields_test.cpp LIBS iif_fusion)
+  iif_add_test(triangle_atlas_test SOURCES triangle_atlas_test.cpp LIBS iif_fusion)
   iif_add_test(fusion_nodes_test SOURCES fusion_nodes_test.cpp LIBS iif::nodes_whole)
 endif()

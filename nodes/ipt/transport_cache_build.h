@@ -48,7 +48,7 @@ struct TransportCacheBuild {
 };
 
 // materials (optional): the base field, for the diffuse skip and the emitters' reflection.
-// path_materials (optional): the alternation's fitted materials (e.g. relight/baked_materials.h):
+// path_materials (optional): the alternation's fitted materials (e.g. fusion/baked_materials.h):
 // Li is path-traced on through glossy surfaces with them.
 TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& gbuffers, const SurfaceLightField& slf,
                                           const EmitterSet& emitters, const MaterialField* materials,

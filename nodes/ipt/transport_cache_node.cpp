@@ -16,7 +16,7 @@
 // glossy surface (roughness <= `path_roughness`, 0.6) is path-traced on by BRDF sampling up to
 // `path_depth` hits (5), terminating into the SLF at the first rough surface; rough first hits
 // and emitters are as in the first pass. The field is baked to per-triangle textures first
-// (relight/baked_materials.h; `texel_budget`), a lookup per hit instead of a field query.
+// (fusion/baked_materials.h; `texel_budget`), a lookup per hit instead of a field query.
 // Denoise (optional): an edge-aware cross-bilateral filter on each view's training grid, guided
 // by normal, depth and object id.
 //
@@ -30,10 +30,10 @@
 // parameters into its options, bakes path_materials and publishes its result.
 #include <chrono>
 
+#include "fusion/baked_materials.h"
 #include "iif/registry.h"
 #include "ipt/node_common.h"
 #include "ipt/transport_cache_build.h"
-#include "relight/baked_materials.h"
 
 namespace iif::ipt {
 namespace {

@@ -1,5 +1,6 @@
 # Learning: hash-grid encoding, MLP, Adam, the Laplace losses, and the NGP distribution-matching
-# trainer (docs/method.md §4-5). The fusion.ngp_match node file lives with the other fusion nodes.
+# trainer (docs/method.md §4-5), and its node, fusion.ngp_match (ngp_match_node.cpp: the node id
+# keeps the fusion prefix of the stage it belongs to; the file is here because it drives the trainer).
 add_library(iif_learn STATIC
   hash_grid.cpp
   mlp.cpp
@@ -22,10 +23,9 @@ if(IIF_BUILD_TESTS)
   endforeach()
 endif()
 
-# The node recipe lives with the other fusion nodes (owned here; see nodes/fusion/).
-iif_add_nodes(${CMAKE_SOURCE_DIR}/nodes/fusion/ngp_match_node.cpp)
+iif_add_nodes(${CMAKE_CURRENT_SOURCE_DIR}/ngp_match_node.cpp)
 if(IIF_BUILD_TESTS AND TARGET iif_render)
   # The node file is compiled into its test, so the test does not depend on every other area.
-  iif_add_test(learn_ngp_match_node_test SOURCES ngp_match_node_test.cpp ${CMAKE_SOURCE_DIR}/nodes/fusion/ngp_match_node.cpp
+  iif_add_test(learn_ngp_match_node_test SOURCES ngp_match_node_test.cpp ngp_match_node.cpp
                LIBS iif_learn iif_render)
 endif()

@@ -1,6 +1,6 @@
 # Relighting: emitter edits (switch, rescale, add area / point lights) and the path-traced
-# render of the reconstructed scene with a baked MaterialField (relight/baked_materials.h).
-add_library(iif_relight STATIC emitter_edit.cpp baked_materials.cpp relight_render.cpp)
+# render of the reconstructed scene with a baked MaterialField (fusion/baked_materials.h).
+add_library(iif_relight STATIC emitter_edit.cpp relight_render.cpp)
 target_include_directories(iif_relight PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_relight PUBLIC iif_export iif_render_metrics iif_render iif_scene iif_core TBB::tbb nlohmann_json::nlohmann_json
                       PRIVATE iif_warnings)

@@ -5,9 +5,9 @@
 // emitters (by object name or id, or by role: all, brightest_emitter, dimmest_emitter), add an area light or a point light
 // (relight/emitter_edit.h); roles are resolved against the solved emitters. Outputs the frames as a
 // Tensor [N, H, W, 3] (for relight.compare) and relight/<view>.{exr,png}.
+#include "fusion/baked_materials.h"
 #include "iif/registry.h"
 #include "ipt/values.h"
-#include "relight/baked_materials.h"
 #include "relight/relight_render.h"
 
 namespace iif {

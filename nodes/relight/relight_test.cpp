@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "export/analytic_field_test_util.h"
-#include "relight/baked_materials.h"
+#include "fusion/analytic_field_test_util.h"
+#include "fusion/baked_materials.h"
 #include "relight/emitter_edit.h"
 #include "render/path_tracer.h"
 #include "render/ray_scene.h"

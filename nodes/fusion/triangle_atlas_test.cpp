@@ -1,8 +1,8 @@
-#include "export/triangle_atlas.h"
+#include "fusion/triangle_atlas.h"
 
 #include <gtest/gtest.h>
 
-#include "export/analytic_field_test_util.h"
+#include "fusion/analytic_field_test_util.h"
 
 namespace iif {
 namespace {

@@ -1,12 +1,12 @@
-// Queries a MaterialField at every texel of a triangle atlas (export/triangle_atlas.h), in
+// Queries a MaterialField at every texel of a triangle atlas (fusion/triangle_atlas.h), in
 // parallel over triangle ranges, one batched query per range (the NGP field vectorises over
 // points, ~10-30 us per point on this machine: the bake is what costs, so it is shared by the
 // glTF export and the path tracer's baked material source).
 #pragma once
 #include <vector>
 
-#include "export/triangle_atlas.h"
 #include "fusion/material_field.h"
+#include "fusion/triangle_atlas.h"
 
 namespace iif {
 

@@ -1,4 +1,4 @@
-#include "export/atlas_bake.h"
+#include "fusion/atlas_bake.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,6 +1,6 @@
-#include "relight/baked_materials.h"
+#include "fusion/baked_materials.h"
 
-#include "export/atlas_bake.h"
+#include "fusion/atlas_bake.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,5 +1,5 @@
 // A MaterialSource for the path tracer made from a MaterialField, baked once into per-triangle
-// texture tiles (export/triangle_atlas.h) and then looked up with bilinear filtering.
+// texture tiles (fusion/triangle_atlas.h) and then looked up with bilinear filtering.
 //
 // Why bake: a path-traced image queries the material at every bounce of every sample (tens of
 // millions of lookups for one view); the NGP field costs microseconds per point, a tile lookup
@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "export/triangle_atlas.h"
 #include "fusion/material_field.h"
+#include "fusion/triangle_atlas.h"
 #include "render/path_tracer.h"
 
 namespace iif {

@@ -1,4 +1,4 @@
-#include "export/triangle_atlas.h"
+#include "fusion/triangle_atlas.h"
 
 #include <algorithm>
 #include <cmath>

@@ -51,6 +51,15 @@ iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes 
 iif_add_test(engine_slurm_script_test SOURCES slurm_script_test.cpp LIBS iif_engine LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)
 
+# The floors of nodes/<area>/ (nodes/floors.json, docs/architecture.md): no include, CMake source
+# or link against the order; and the check itself fails on trees that break each rule. Source
+# scans only, so they run in the engine-only build too.
+add_test(NAME engine.include_floors
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_floors_check.py --root ${CMAKE_SOURCE_DIR})
+add_test(NAME engine.include_floors_self_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_floors_check.py --self-test)
+set_tests_properties(engine.include_floors engine.include_floors_self_test PROPERTIES LABELS engine)
+
 # The example plugin built out of tree against the installed SDK and run through the CLI twice.
 if(NOT IIF_ENGINE_ONLY)
   add_test(NAME plugin.example_out_of_tree

@@ -8,7 +8,8 @@ Reads the floor order from nodes/floors.json and fails, one line per violation, 
   - plugins/ include anything but the installed SDK (iif/...), system headers and their own files;
   - nodes/<area>/CMakeLists.txt builds a source file of another area's folder;
   - a library defined in nodes/<area>/CMakeLists.txt (or a test there) links a library of an
-    area above it.
+    area above it;
+  - nodes/CMakeLists.txt adds the areas in another order than the floors' (or misses one).
 Violations listed in floors.json's "allow" pass; an allow entry that matches nothing fails, so
 the list only shrinks.
 
@@ -194,10 +195,29 @@ def check_cmake(root, level, order):
     return found
 
 
+def check_subdirectory_order(root, level, order):
+    """nodes/CMakeLists.txt's foreach(area ...) lists every area, lowest floor first, so that an
+    area's if(TARGET ...) sees the areas below it."""
+    path = os.path.join(root, "nodes", "CMakeLists.txt")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        for name, args in cmake_commands(f.read()):
+            if name == "foreach" and args and args[0][0] == "area":
+                listed = [a for a, _ in args[1:]]
+                line = args[0][1]
+                ranks = [level.get(a, -1) for a in listed]
+                if sorted(listed) != sorted(level) or ranks != sorted(ranks):
+                    return [("nodes/CMakeLists.txt", "order", "foreach",
+                             f"nodes/CMakeLists.txt:{line}: foreach(area {' '.join(listed)}) is not every area, lowest floor first (floors: {order})")]
+    return []
+
+
 def check(root):
     """Every violation not in the allow list, and every allow entry that matches nothing."""
     level, order, allow = load_floors(root)
-    found = check_includes(root, level, order) + check_cmake(root, level, order)
+    found = check_includes(root, level, order) + check_cmake(root, level, order) + \
+        check_subdirectory_order(root, level, order)
     errors, used = [], set()
     for file, kind, what, message in found:
         hit = next((i for i, a in enumerate(allow) if a.get("file") == file and a.get(kind) == what), None)
@@ -233,6 +253,7 @@ def self_test():
         "nodes/high/b.h": '#include "low/a.h"\n#include "mid_a/m.h"\n#include "mid_b/n.h"\n',
         "nodes/low/CMakeLists.txt": "add_library(iif_low STATIC a.cpp)  # ../high/x.cpp in a comment\n",
         "nodes/high/CMakeLists.txt": "add_library(iif_high STATIC b.cpp)\ntarget_link_libraries(iif_high PUBLIC iif_low)\n",
+        "nodes/CMakeLists.txt": "foreach(area low mid_b mid_a high)\n  add_subdirectory(${area})\nendforeach()\n",
         "engine/src/planner.h": "#pragma once\n",
         "engine/src/graph.cpp": '#include "planner.h"\n#include "iif/value.h"\n',
         "cli/main.cpp": '#include "high/b.h"\n#include "iif/graph.h"\n',
@@ -250,6 +271,9 @@ def self_test():
          "area mid_a includes mid_b/n.h, which shares its floor"),
         ("stale allow entry", {}, [{"file": "nodes/low/a.cpp", "include": "high/b.h", "why": "gone"}],
          "matches no violation any more"),
+        ("areas added out of floor order",
+         {"nodes/CMakeLists.txt": "foreach(area mid_a low mid_b high)\n  add_subdirectory(${area})\nendforeach()\n"}, [],
+         "nodes/CMakeLists.txt:1: foreach(area mid_a low mid_b high) is not every area, lowest floor first"),
         ("area not on a floor", {"nodes/extra/e.cpp": "\n"}, [], "folder nodes/extra/ is not on any floor"),
         ("engine includes an area", {"engine/src/bad.cpp": '#include "low/a.h"\n'}, [],
          "engine/src/bad.cpp:1: the engine includes low/a.h"),

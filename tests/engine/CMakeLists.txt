@@ -50,6 +50,7 @@ add_dependencies(engine_plugin_test iif_test_plugin_good iif_test_plugin_dup iif
 iif_add_test(engine_sweep_test SOURCES sweep_test.cpp LIBS iif_engine_testnodes LABELS engine)
 iif_add_test(engine_slurm_script_test SOURCES slurm_script_test.cpp LIBS iif_engine LABELS engine)
 iif_add_test(engine_values_test SOURCES values_test.cpp LIBS iif_engine_testnodes LABELS engine)
+iif_add_test(engine_param_binding_test SOURCES param_binding_test.cpp LIBS iif_engine LABELS engine)
 
 # The floors of nodes/<area>/ (nodes/floors.json, docs/architecture.md): no include, CMake source
 # or link against the order; and the check itself fails on trees that break each rule. Source

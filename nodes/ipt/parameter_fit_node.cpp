@@ -30,12 +30,13 @@
 // Metrics: pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, seconds,
 //   warnings, holdout_pixels, reverted_objects, holdout_loss_fused, holdout_loss_fitted,
 //   holdout_loss_final (pixel-weighted means over the held-out pixels).
-// The fit is ipt/parameter_fit_pipeline.h (fit_with_cache); this file reads the parameters into
-// its options and publishes its result.
+// The fit is ipt/parameter_fit_pipeline.h (fit_with_cache); this file binds the parameters to
+// its options (iif/param_binding.h: the defaults are ParameterFitOptions') and publishes its result.
 #include <chrono>
 #include <memory>
 #include <stdexcept>
 
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/node_common.h"
@@ -44,6 +45,48 @@
 
 namespace iif::ipt {
 namespace {
+
+// The node's parameters: the fit's options plus the initial camera response's, which
+// fit_with_cache takes already built.
+struct ParameterFitNodeOptions : ParameterFitOptions {
+  int crf_intervals = 32;  // pieces of the monotone response per channel
+  double gamma = 2.2;      // initial response x^(1/gamma) without a camera_response input
+};
+
+// Each parameter once: its default is the field's (ParameterFitOptions, FitOptions, HoldoutOptions).
+const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
+  using O = ParameterFitNodeOptions;
+  const auto fit = [](auto member) { return field_path(&O::fit, member); };
+  const auto guard = [](auto member) { return field_path(&O::guard, member); };
+  static const auto params =
+      ParamBinder<O>()
+          .param_enum("optimizer", fit(&FitOptions::optimizer), {"sgd", "adam"}, "published: SGD")
+          .param_float("learning_rate", fit(&FitOptions::learning_rate), 0, 1e6, "material transforms")
+          .param_float("crf_learning_rate", fit(&FitOptions::crf_learning_rate), 0, 1e6,
+                       "camera-response parameters")
+          .param_int("epochs", fit(&FitOptions::epochs), 1, 1000, "passes")
+          .param_int("batch", fit(&FitOptions::batch), 1, 1LL << 30, "pixels per step")
+          .param_int("steps_per_epoch", fit(&FitOptions::steps_per_epoch), 0, 1 << 20,
+                     "batches per epoch (reshuffled); 0 = ceil(pixels / batch)")
+          .param_float("decay", fit(&FitOptions::decay), 0, 1, "lr multiplier after each epoch but the last")
+          .param_bool("fit_crf", fit(&FitOptions::fit_crf), "fit the camera response (LDR input)")
+          .param_int("crf_intervals", &O::crf_intervals, 2, 1024, "pieces of the monotone response per channel")
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "initial response x^(1/gamma) without camera_response")
+          .param_float("w_roughness", fit(&FitOptions::w_roughness), 0, 1e3,
+                       "weight of mean|r - 1| (published 1e-3; 0 by default, see docs/inverse-rendering.md)")
+          .param_float("w_metallic", fit(&FitOptions::w_metallic), 0, 1e3, "weight of mean|m|")
+          .param_float("w_crf", fit(&FitOptions::w_crf), 0, 1e3,
+                       "weight of mean(w^2), w = CRF parameters minus their initial value")
+          .param_bool("holdout", &O::holdout,
+                      "hold out views (or pixels) and keep an object's fit only where it lowers their error")
+          .param_int("holdout_stride", guard(&HoldoutOptions::stride), 2, 100000,
+                     "one view in holdout_stride (v % stride == stride / 2) is held out")
+          .param_float("holdout_margin", guard(&HoldoutOptions::margin), 0, 1,
+                       "keep a fit only below (1 - margin) x the fused values' held-out loss")
+          .param_int("holdout_min_pixels", guard(&HoldoutOptions::min_pixels), 1, 1LL << 30,
+                     "an object with fewer pixels in the held-out views is held out by a seeded pixel subset");
+  return params;
+}
 
 NodeDef make_parameter_fit_node() {
   NodeSchema s("ipt.parameter_fit", 2, "fits per-object material transforms and the camera response with the cache");
@@ -55,36 +98,20 @@ NodeDef make_parameter_fit_node() {
       .optional_input("segments", "Segments", "with candidates: which object each candidate pixel shows")
       .output("materials", "MaterialField", "kind per_object_fit: base field + per-object transforms")
       .output("camera_response", "CameraResponse", "fitted (LDR) or identity (HDR)")
-      .output("report", "Json", "per-object transforms, losses, warnings")
-      .param_enum("optimizer", "sgd", {"sgd", "adam"}, "published: SGD")
-      .param_float("learning_rate", 10, 0, 1e6, "material transforms")
-      .param_float("crf_learning_rate", 10, 0, 1e6, "camera-response parameters")
-      .param_int("epochs", 3, 1, 1000, "passes")
-      .param_int("batch", 32768, 1, 1LL << 30, "pixels per step")
-      .param_int("steps_per_epoch", 200, 0, 1 << 20, "batches per epoch (reshuffled); 0 = ceil(pixels / batch)")
-      .param_float("decay", 0.2, 0, 1, "lr multiplier after each epoch but the last")
-      .param_bool("fit_crf", true, "fit the camera response (LDR input)")
-      .param_int("crf_intervals", 32, 2, 1024, "pieces of the monotone response per channel")
-      .param_float("gamma", 2.2, 0.5, 5.0, "initial response x^(1/gamma) without camera_response")
-      .param_float("w_roughness", 0.0, 0, 1e3, "weight of mean|r - 1| (published 1e-3; 0 by default, see docs/inverse-rendering.md)")
-      .param_float("w_metallic", 5e-3, 0, 1e3, "weight of mean|m|")
-      .param_float("w_crf", 1e-3, 0, 1e3, "weight of mean(w^2), w = CRF parameters minus their initial value")
-      .param_bool("holdout", true, "hold out views (or pixels) and keep an object's fit only where it lowers their error")
-      .param_int("holdout_stride", 8, 2, 100000, "one view in holdout_stride (v % stride == stride / 2) is held out")
-      .param_float("holdout_margin", 0.02, 0, 1, "keep a fit only below (1 - margin) x the fused values' held-out loss")
-      .param_int("holdout_min_pixels", 64, 1, 1LL << 30,
-                 "an object with fewer pixels in the held-out views is held out by a seeded pixel subset");
+      .output("report", "Json", "per-object transforms, losses, warnings");
+  parameter_fit_params().declare(s);
   add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto t0 = std::chrono::steady_clock::now();
     register_per_object_fit_kind();
+    ParameterFitNodeOptions po = parameter_fit_params().fill(ctx);
+    po.fit.seed = po.guard.seed = ctx.seed();
     auto scene = ctx.require<Scene>("scene");
     auto field = ctx.require<MaterialField>("materials");
     if (skip_camera_response_pass(ctx, *scene)) {
       ctx.output("materials", field);
-      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(int(ctx.param<int64_t>("crf_intervals"))),
-                                                                     false, "identity (HDR)"));
+      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(po.crf_intervals), false, "identity (HDR)"));
       ctx.output("report", std::make_shared<Json>(nlohmann::json{{"skipped", kCameraResponsePassSkipped}}));
       return;
     }
@@ -95,30 +122,10 @@ NodeDef make_parameter_fit_node() {
     if (bool(candidates) != bool(segments))
       throw NodeError("inputs 'candidates' and 'segments' go together (the spread needs both); connect both or neither");
     const size_t n_obj = scene->mesh.num_objects();
-
-    ParameterFitOptions po;
-    FitOptions& o = po.fit;
-    o.fit_crf = ctx.param<bool>("fit_crf");
-    o.optimizer = ctx.param<std::string>("optimizer");
-    o.learning_rate = ctx.param<double>("learning_rate");
-    o.crf_learning_rate = ctx.param<double>("crf_learning_rate");
-    o.epochs = int(ctx.param<int64_t>("epochs"));
-    o.batch = size_t(ctx.param<int64_t>("batch"));
-    o.steps_per_epoch = int(ctx.param<int64_t>("steps_per_epoch"));
-    o.decay = ctx.param<double>("decay");
-    o.w_roughness = ctx.param<double>("w_roughness");
-    o.w_metallic = ctx.param<double>("w_metallic");
-    o.w_crf = ctx.param<double>("w_crf");
-    o.seed = ctx.seed();
-    po.holdout = ctx.param<bool>("holdout");
-    po.guard.stride = int(ctx.param<int64_t>("holdout_stride"));
-    po.guard.margin = ctx.param<double>("holdout_margin");
-    po.guard.min_pixels = size_t(ctx.param<int64_t>("holdout_min_pixels"));
-    po.guard.seed = ctx.seed();
-    const int K = int(ctx.param<int64_t>("crf_intervals"));
+    const int K = po.crf_intervals;
     MonotoneCrf crf0 = !scene->ldr ? MonotoneCrf(K)
                        : crf_in    ? MonotoneCrf::from_table(crf_in->table(), K)
-                                   : MonotoneCrf::gamma(float(ctx.param<double>("gamma")), K);
+                                   : MonotoneCrf::gamma(float(po.gamma), K);
     std::unique_ptr<CandidateSpread> spread;
     if (candidates) {
       try {

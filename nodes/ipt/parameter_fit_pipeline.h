@@ -1,8 +1,8 @@
 // The parameter fit of ipt.parameter_fit (docs/method.md §8-9) on a transport cache, as a plain
 // function: the fit data (the cache's pixels less those that see an emitter, the base field's
 // means there) -> the held-out split (ipt/fit_guard.h) -> fit_parameters (ipt/parameter_fit.h)
-// -> the guard -> diagnostics and plausibility warnings -> the report. The node file reads its
-// parameters into ParameterFitOptions and publishes the ParameterFitResult (the per-object field,
+// -> the guard -> diagnostics and plausibility warnings -> the report. The node file binds its
+// parameters to ParameterFitOptions and publishes the ParameterFitResult (the per-object field,
 // the camera response, the report); unit tests call fit_with_cache directly. What each option does:
 // the node's parameters (ipt/parameter_fit_node.cpp).
 #pragma once
@@ -20,8 +20,10 @@
 
 namespace iif::ipt {
 
-// Defaults are the node's parameter defaults (which differ from FitOptions' in w_roughness and
-// steps_per_epoch). fit.ldr is the scene's; fit.fit_crf applies to LDR input only.
+// Defaults are the node's parameter defaults: ipt.parameter_fit declares its parameters from
+// these fields (iif/param_binding.h), so they are written here only. They differ from FitOptions'
+// in w_roughness (0, published 1e-3; see the node) and steps_per_epoch (200, not ceil(pixels /
+// batch)). fit.ldr is the scene's; fit.fit_crf applies to LDR input only.
 struct ParameterFitOptions {
   FitOptions fit = [] {
     FitOptions f;

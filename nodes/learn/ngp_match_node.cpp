@@ -32,6 +32,7 @@
 #include "fusion/alignment.h"
 #include "fusion/candidates.h"
 #include "fusion/segments.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "learn/ngp_budget.h"
 #include "learn/ngp_field.h"
@@ -43,36 +44,68 @@
 namespace iif {
 namespace {
 
-NgpTrainConfig config_from(const NodeContext& ctx) {
-  NgpTrainConfig c;
-  c.grid.levels = int(ctx.param<int64_t>("levels"));
-  c.grid.log2_table = int(ctx.param<int64_t>("log2_table"));
-  c.grid.base_resolution = int(ctx.param<int64_t>("base_resolution"));
-  c.grid.per_level_scale = float(ctx.param<double>("per_level_scale"));
-  c.epochs = int(ctx.param<int64_t>("epochs"));
-  c.batch = int(ctx.param<int64_t>("batch"));
-  c.lr = float(ctx.param<double>("lr"));
-  c.lr_halving_epochs = int(ctx.param<int64_t>("lr_halving_epochs"));
-  c.alignment_lr_ratio = float(ctx.param<double>("alignment_lr_ratio"));
-  c.adam.beta1 = float(ctx.param<double>("adam_beta1"));
-  c.adam.beta2 = float(ctx.param<double>("adam_beta2"));
-  c.adam.eps = float(ctx.param<double>("adam_eps"));
-  c.w_data = float(ctx.param<double>("w_data"));
-  c.w_label = float(ctx.param<double>("w_label"));
-  c.w_reg = float(ctx.param<double>("w_reg"));
-  c.tau_logit = float(ctx.param<double>("tau_logit"));
-  c.tau_err = float(ctx.param<double>("tau_err"));
-  c.tau_decay = float(ctx.param<double>("tau_decay"));
-  c.tau_interval = int(ctx.param<int64_t>("tau_interval"));
-  c.tau_floor = float(ctx.param<double>("tau_floor"));
-  c.learn_alignment = ctx.param<bool>("learn_alignment");
-  c.learn_transforms = ctx.param<bool>("learn_transforms");
-  c.reg_to_init = ctx.param<std::string>("reg_target") == "init";
-  c.lazy_grid_adam = ctx.param<std::string>("grid_optimizer") == "lazy_adam";
-  c.sort_batch = ctx.param<bool>("sort_batch");
-  c.footprint_samples = int(ctx.param<int64_t>("footprint_samples"));
-  c.seed = ctx.seed();
-  return c;
+// The node's parameters: the trainer's configuration (its defaults are the published values of
+// docs/method.md §5), except that batch and tau_interval default to the budget rule, plus how the
+// training rays are cast.
+struct NgpMatchOptions {
+  NgpTrainConfig train = [] {
+    NgpTrainConfig c;
+    c.batch = 0;          // 0: from the scene's training rays (learn/ngp_budget.h)
+    c.tau_interval = -1;  // -1: steps / 63 (learn/ngp_budget.h)
+    return c;
+  }();
+  bool jittered_rays = true;  // false: the pixel-centre G-buffer hits
+  bool check_object = true;
+};
+
+// Each parameter once: its default is the field's (NgpTrainConfig, HashGridConfig, AdamConfig).
+const ParamBinder<NgpMatchOptions>& ngp_match_params() {
+  using O = NgpMatchOptions;
+  using C = NgpTrainConfig;
+  const auto train = [](auto member) { return field_path(&O::train, member); };
+  const auto grid = [](auto member) { return field_path(&O::train, &C::grid, member); };
+  const auto adam = [](auto member) { return field_path(&O::train, &C::adam, member); };
+  static const auto params =
+      ParamBinder<O>()
+          .param_int("levels", grid(&HashGridConfig::levels), 1, 64, "hash grid levels L")
+          .param_int("log2_table", grid(&HashGridConfig::log2_table), 4, 26, "log2 of the hash table entries per level")
+          .param_int("base_resolution", grid(&HashGridConfig::base_resolution), 1, 1 << 16, "coarsest grid resolution")
+          .param_float("per_level_scale", grid(&HashGridConfig::per_level_scale), 1.0, 4.0, "resolution growth per level")
+          .param_int("epochs", train(&C::epochs), 0, 100000, "passes over all training pixels")
+          .param_int("batch", train(&C::batch), 0, 1 << 24,
+                     "rays per Adam step (0: from the scene's training rays, learn/ngp_budget.h; published 65536)")
+          .param_float("lr", train(&C::lr), 0.0, 1e6, "Adam learning rate")
+          .param_int("lr_halving_epochs", train(&C::lr_halving_epochs), 0, 100000,
+                     "halve the learning rate every this many epochs (0: never)")
+          .param_float("alignment_lr_ratio", train(&C::alignment_lr_ratio), 0.0, 1e6,
+                       "learning rate of the transforms and logits as a multiple of lr (1: one lr, as published)")
+          .param_float("adam_beta1", adam(&AdamConfig::beta1), 0.0, 0.999999, "Adam beta1")
+          .param_float("adam_beta2", adam(&AdamConfig::beta2), 0.0, 0.99999999, "Adam beta2")
+          .param_float("adam_eps", adam(&AdamConfig::eps), 0.0, 1.0, "Adam epsilon")
+          .param_float("w_data", train(&C::w_data), 0.0, 1e6, "weight of the KL data loss")
+          .param_float("w_label", train(&C::w_label), 0.0, 1e6, "weight of the label loss")
+          .param_float("w_reg", train(&C::w_reg), 0.0, 1e9, "weight of the identity regulariser")
+          .param_float("tau_logit", train(&C::tau_logit), 1e-12, 1e6, "initial temperature of the assignment softmax")
+          .param_float("tau_err", train(&C::tau_err), 1e-12, 1e6, "initial temperature of the soft labels")
+          .param_float("tau_decay", train(&C::tau_decay), 0.0, 1.0, "temperature factor every tau_interval steps")
+          .param_int("tau_interval", train(&C::tau_interval), -1, 1 << 30,
+                     "steps between temperature decays (-1: steps / 63, learn/ngp_budget.h; published 100; 0: never)")
+          .param_float("tau_floor", train(&C::tau_floor), 1e-12, 1e6, "lower bound of both temperatures")
+          .param_bool("learn_alignment", train(&C::learn_alignment),
+                      "optimise transforms and logits (false: keep the input alignment)")
+          .param_bool("learn_transforms", train(&C::learn_transforms),
+                      "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
+          .param_enum("reg_target", train(&C::reg_to_init), {{"identity", false}, {"init", true}},
+                      "what w_reg pulls the transforms toward: identity (docs/method.md §3.2) or the input alignment")
+          .param_enum("grid_optimizer", train(&C::lazy_grid_adam), {{"adam", false}, {"lazy_adam", true}},
+                      "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
+          .param_bool("sort_batch", train(&C::sort_batch), "Morton-sort each batch for cache locality (same loss; speed only)")
+          .param_enum("rays", &O::jittered_rays, {{"jittered", true}, {"centre", false}},
+                      "training rays: jittered sub-pixel or pixel centres")
+          .param_bool("check_object", &O::check_object, "mask jittered rays whose hit object differs from the pixel's segment")
+          .param_int("footprint_samples", train(&C::footprint_samples), 1, 64,
+                     "sub-pixel rays per training pixel; the prediction is their mean (1 = docs/method.md §5.2, one ray)");
+  return params;
 }
 
 void run_ngp_match(NodeContext& ctx) {
@@ -81,7 +114,9 @@ void run_ngp_match(NodeContext& ctx) {
   auto cands = ctx.require<Candidates>("candidates");
   auto segs = ctx.require<Segments>("segments");
   auto init = ctx.input_as<Alignment>("alignment");
-  NgpTrainConfig config = config_from(ctx);
+  const NgpMatchOptions options = ngp_match_params().fill(ctx);
+  NgpTrainConfig config = options.train;
+  config.seed = ctx.seed();
 
   const size_t V = scene->views.size();
   if (gbufs->views.size() != V || cands->views.size() != V || segs->pixel_segment.size() != V)
@@ -121,11 +156,11 @@ void run_ngp_match(NodeContext& ctx) {
            ", " + std::to_string(budget.steps) + " steps, temperature decay every " + std::to_string(budget.tau_interval));
   ctx.metric("batch", double(budget.batch));
   ctx.metric("tau_interval", double(budget.tau_interval));
-  for (const auto& s : segs->segments) problem.segment_object.push_back(ctx.param<bool>("check_object") ? s.object : -1);
+  for (const auto& s : segs->segments) problem.segment_object.push_back(options.check_object ? s.object : -1);
   problem.cube = SceneCube::from_bounds(lo, hi);
 
   std::unique_ptr<RayScene> rays;
-  if (ctx.param<std::string>("rays") == "jittered") {
+  if (options.jittered_rays) {
     rays = std::make_unique<RayScene>(scene->mesh);
     const RayScene* rs = rays.get();
     problem.sampler = [rs, &scene](const RayRequest* req, size_t n, RayHit* out) {
@@ -215,40 +250,8 @@ NodeDef make_ngp_match() {
       .input("segments", "Segments")
       .optional_input("alignment", "Alignment", "initial transforms and logits (identity when unconnected)")
       .output("field", "MaterialField", "the trained field (kind \"ngp\")")
-      .output("alignment", "Alignment", "learned transforms and logits")
-      .param_int("levels", 32, 1, 64, "hash grid levels L")
-      .param_int("log2_table", 19, 4, 26, "log2 of the hash table entries per level")
-      .param_int("base_resolution", 16, 1, 1 << 16, "coarsest grid resolution")
-      .param_float("per_level_scale", 1.3, 1.0, 4.0, "resolution growth per level")
-      .param_int("epochs", 10, 0, 100000, "passes over all training pixels")
-      .param_int("batch", 0, 0, 1 << 24, "rays per Adam step (0: from the scene's training rays, learn/ngp_budget.h; published 65536)")
-      .param_float("lr", 1e-2, 0.0, 1e6, "Adam learning rate")
-      .param_int("lr_halving_epochs", 2, 0, 100000, "halve the learning rate every this many epochs (0: never)")
-      .param_float("alignment_lr_ratio", 1.0, 0.0, 1e6,
-                   "learning rate of the transforms and logits as a multiple of lr (1: one lr, as published)")
-      .param_float("adam_beta1", 0.9, 0.0, 0.999999, "Adam beta1")
-      .param_float("adam_beta2", 0.999, 0.0, 0.99999999, "Adam beta2")
-      .param_float("adam_eps", 1e-8, 0.0, 1.0, "Adam epsilon")
-      .param_float("w_data", 1.0, 0.0, 1e6, "weight of the KL data loss")
-      .param_float("w_label", 1.0, 0.0, 1e6, "weight of the label loss")
-      .param_float("w_reg", 100.0, 0.0, 1e9, "weight of the identity regulariser")
-      .param_float("tau_logit", 1.0, 1e-12, 1e6, "initial temperature of the assignment softmax")
-      .param_float("tau_err", 1.0, 1e-12, 1e6, "initial temperature of the soft labels")
-      .param_float("tau_decay", 0.85, 0.0, 1.0, "temperature factor every tau_interval steps")
-      .param_int("tau_interval", -1, -1, 1 << 30, "steps between temperature decays (-1: steps / 63, learn/ngp_budget.h; published 100; 0: never)")
-      .param_float("tau_floor", 1e-3, 1e-12, 1e6, "lower bound of both temperatures")
-      .param_bool("learn_alignment", true, "optimise transforms and logits (false: keep the input alignment)")
-      .param_bool("learn_transforms", true,
-                  "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
-      .param_enum("reg_target", "identity", {"identity", "init"},
-                  "what w_reg pulls the transforms toward: identity (docs/method.md §3.2) or the input alignment")
-      .param_enum("grid_optimizer", "adam", {"adam", "lazy_adam"},
-                  "hash table optimiser: dense Adam (published) or lazy Adam on touched entries only")
-      .param_bool("sort_batch", true, "Morton-sort each batch for cache locality (same loss; speed only)")
-      .param_enum("rays", "jittered", {"jittered", "centre"}, "training rays: jittered sub-pixel or pixel centres")
-      .param_bool("check_object", true, "mask jittered rays whose hit object differs from the pixel's segment")
-      .param_int("footprint_samples", 1, 1, 64,
-                 "sub-pixel rays per training pixel; the prediction is their mean (1 = docs/method.md §5.2, one ray)");
+      .output("alignment", "Alignment", "learned transforms and logits");
+  ngp_match_params().declare(s);
   return NodeDef{std::move(s), run_ngp_match, nullptr};
 }
 

@@ -32,6 +32,8 @@
 
 namespace iif {
 
+// Defaults are the published values (docs/method.md §5); fusion.ngp_match declares its parameter
+// defaults from them (iif/param_binding.h), except batch and tau_interval (the budget rule).
 struct NgpTrainConfig {
   HashGridConfig grid;
   int epochs = 10;

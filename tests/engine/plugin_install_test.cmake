@@ -1,5 +1,6 @@
 # The example plugin, built out of tree against the installed SDK and run through the iif CLI;
-# then the same for the C++ and CMake blocks of docs/plugins.md, exactly as written there:
+# then the same for the C++ and CMake blocks of docs/plugins.md, exactly as written there (the
+# node of section 2, and the ParamBinder node of "Parameters declared once"):
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -P plugin_install_test.cmake
 file(REMOVE_RECURSE ${WORK})
 function(run_checked)
@@ -42,16 +43,24 @@ foreach(i 1 2)
 endforeach()
 message(STATUS "example plugin: built against the installed SDK, ran, and was cached on the second run")
 
-# The first ```<lang> block of docs/plugins.md.
+# The first ```<lang> block of docs/plugins.md after the text `after` (empty: from the top).
 file(READ ${SOURCE_DIR}/docs/plugins.md doc)
 function(doc_block lang out)
-  string(FIND "${doc}" "```${lang}\n" at)
+  set(text "${doc}")
+  if(ARGC GREATER 2)
+    string(FIND "${text}" "${ARGV2}" from)
+    if(from EQUAL -1)
+      message(FATAL_ERROR "docs/plugins.md has no '${ARGV2}'")
+    endif()
+    string(SUBSTRING "${text}" ${from} -1 text)
+  endif()
+  string(FIND "${text}" "```${lang}\n" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "docs/plugins.md has no ```${lang} block")
   endif()
   string(LENGTH "```${lang}\n" open)
   math(EXPR at "${at} + ${open}")
-  string(SUBSTRING "${doc}" ${at} -1 rest)
+  string(SUBSTRING "${text}" ${at} -1 rest)
   string(FIND "${rest}" "\n```" end)
   math(EXPR end "${end} + 1")
   string(SUBSTRING "${rest}" 0 ${end} block)
@@ -73,3 +82,37 @@ if(NOT result STREQUAL "60.0")
   message(FATAL_ERROR "docs/plugins.md snippet: expected 60.0, got ${result}")
 endif()
 message(STATUS "docs/plugins.md: its C++ and CMake blocks build as written, load and run")
+
+# The block of "Parameters declared once" (iif/param_binding.h), built with the same CMake block:
+# it loads, declares the struct's defaults (a float 0.5f as 0.5), and fills its options in a run.
+doc_block(cpp affine_cpp "### Parameters declared once")
+file(WRITE ${WORK}/doc_affine/example_scale.cpp "${affine_cpp}")
+file(WRITE ${WORK}/doc_affine/CMakeLists.txt "${cmake}")
+run_checked(${CMAKE_COMMAND} -S ${WORK}/doc_affine -B ${WORK}/doc_affine_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+run_checked(${CMAKE_COMMAND} --build ${WORK}/doc_affine_build)
+set(affine ${WORK}/doc_affine_build/iif_example.so)
+execute_process(COMMAND ${IIF} nodes example.affine --json --plugin ${affine} RESULT_VARIABLE rc OUTPUT_VARIABLE schema)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "iif nodes example.affine failed (${rc})")
+endif()
+set(expected "a=2.0 b=0.5 repeat=1 rounding=none")
+set(got "")
+foreach(k 0 1 2 3)
+  string(JSON name GET "${schema}" params ${k} name)
+  string(JSON def GET "${schema}" params ${k} default)
+  list(APPEND got "${name}=${def}")
+endforeach()
+list(JOIN got " " got)
+if(NOT got STREQUAL expected)
+  message(FATAL_ERROR "example.affine declares ${got}, expected ${expected}")
+endif()
+file(WRITE ${WORK}/affine.json [=[{"nodes": [{"id": "x", "type": "core.number", "params": {"value": 3}},
+  {"id": "f", "type": "example.affine", "inputs": {"x": "x.out"}, "params": {"repeat": 2, "rounding": "nearest"}}],
+ "outputs": {"result": "f.out"}}]=])
+run_checked(${IIF} run ${WORK}/affine.json --plugin ${affine} --no-cache --out ${WORK}/affine_out --quiet)
+file(READ ${WORK}/affine_out/result.json result)
+string(STRIP "${result}" result)
+if(NOT result STREQUAL "14.0")  # 2 * 3 + 0.5 = 6.5, 2 * 6.5 + 0.5 = 13.5, rounded
+  message(FATAL_ERROR "docs/plugins.md example.affine: expected 14.0, got ${result}")
+endif()
+message(STATUS "docs/plugins.md: its ParamBinder block builds as written, declares the struct's defaults and runs")

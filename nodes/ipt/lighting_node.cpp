@@ -38,25 +38,73 @@
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
-// The pipeline is ipt/lighting_pipeline.h (solve_lighting); this file reads the parameters into
-// its options and publishes its result.
+// The pipeline is ipt/lighting_pipeline.h (solve_lighting); this file binds the parameters to
+// its options (iif/param_binding.h: the defaults are LightingPipelineOptions') and publishes its result.
 //
-// Parameters: method, spp (128), reflection_samples (256), object_smoothing (0), ldr_threshold, hdr_threshold,
-//   min_object_fraction (0.5), grow_unobserved, prune_fraction (0.05),
-//   iterations / learning_rate (iterative), max_pixels (65536) / pixel_stride (training pixels),
-//   gamma (LDR response guess without camera_response), compare, unobserved_emitters (true) /
-//   unobserved_sparsity (0.01) / unobserved_pieces (4), max_emitter_unknowns (2048) /
-//   max_emitter_pixel_fraction (0.5), solve_seconds (120), unexplained_threshold (0.3).
+// Parameters: docs/nodes.md (`iif nodes ipt.lighting`); their defaults are written once, in
+//   LightingPipelineOptions (ipt/lighting_pipeline.h).
 // Metrics: emitters_detected, emitters_rejected_inconsistent, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare), saturated_fraction,
 //   emitters_grouped_by_object, unobserved_candidates / _kept / _rejected / _power (+ unobserved_power.<object>),
 //   nnls_sweeps, solve_converged, residual, residual.<object>, residual_worst, objects_unexplained.
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/lighting_pipeline.h"
 #include "ipt/node_common.h"
 
 namespace iif::ipt {
 namespace {
+
+// The node's parameters: the pipeline's options plus the response guess it reads LDR through
+// without a camera_response input (solve_lighting takes the response already built).
+struct LightingNodeOptions : LightingPipelineOptions {
+  double gamma = 2.2;
+};
+
+// Each parameter once: its default is the field's (LightingPipelineOptions, DetectionOptions).
+const ParamBinder<LightingNodeOptions>& lighting_params() {
+  using O = LightingNodeOptions;
+  const auto detection = [](auto member) { return field_path(&O::detection, member); };
+  static const auto params =
+      ParamBinder<O>()
+          .param_enum("method", &O::method, {{"linear", LightingMethod::Linear}, {"iterative", LightingMethod::Iterative}},
+                      "how the emission is solved")
+          .param_int("spp", &O::spp, 1, 65536, "one-bounce samples per training pixel")
+          .param_int("reflection_samples", &O::reflection_samples, 0, 1 << 20,
+                     "cosine rays per emitter triangle and side estimating the light emitters reflect (ipt/emitter_reflection.h); 0 = emitters carry Le only")
+          .param_float("ldr_threshold", detection(&DetectionOptions::ldr_threshold), 0, 1,
+                       "LDR: a triangle emits when its mean pixel max channel exceeds this")
+          .param_float("hdr_threshold", detection(&DetectionOptions::hdr_threshold), 0, 1e9,
+                       "HDR: a triangle emits when its mean radiance max channel exceeds this")
+          .param_float("min_object_fraction", detection(&DetectionOptions::min_object_fraction), 0, 1,
+                       "keep an object's saturated triangles only when this fraction of its observed pixels is saturated (highlights and lit patches are not)")
+          .param_bool("grow_unobserved", &O::grow_unobserved,
+                      "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
+          .param_bool("unobserved_emitters", &O::unobserved_emitters,
+                      "linear method: every object's never-observed surfaces are candidate emitters, one unknown per connected piece, under a sparsity prior (ipt/emitter_columns.h); false = the published detected emitters only, docs/method.md §6.5")
+          .param_float("unobserved_sparsity", &O::unobserved_sparsity, 0, 1,
+                       "a never-observed piece emits only when it alone would explain more than this fraction of the weighted squared residual the indirect light leaves (LightingOptions::sparsity)")
+          .param_int("unobserved_pieces", &O::unobserved_pieces, 1, 1024,
+                     "never-observed pieces per object at most (the largest; the rest join the last)")
+          .param_int("max_emitter_unknowns", &O::max_emitter_unknowns, 1, 1 << 24,
+                     "more detected triangles than this: one emission unknown per object instead of per triangle")
+          .param_float("max_emitter_pixel_fraction", &O::max_emitter_pixel_fraction, 0, 1,
+                       "detected triangles on more than this fraction of the observed pixels (a saturated input): one unknown per object; 1 = never")
+          .param_float("solve_seconds", &O::solve_seconds, 0, 1e6,
+                       "wall-clock budget of the node's linear solves together (their NNLS sweeps); reaching it is a warning; 0 = none")
+          .param_float("unexplained_threshold", &O::unexplained_threshold, 0, 1e6,
+                       "warn about the objects whose relative re-render residual under the solved lighting exceeds this (metrics residual.<object>)")
+          .param_float("object_smoothing", &O::object_smoothing, 0, 1e6,
+                       "linear method: pull each emitter toward its object's mean emission (x the normal matrix's mean diagonal; 0 = independent triangles)")
+          .param_float("prune_fraction", &O::prune_fraction, 0, 1, "prune emitters below this fraction of the strongest")
+          .param_int("iterations", &O::iterations, 1, 100000, "iterative method: Adam steps")
+          .param_float("learning_rate", &O::learning_rate, 1e-6, 10, "iterative method: Adam step, relative to the initial emission")
+          .param_int("max_pixels", &O::max_pixels, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
+          .param_int("pixel_stride", &O::pixel_stride, 1, 1024, "training-pixel grid stride (at least)")
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "camera-response guess for LDR input without camera_response")
+          .param_bool("compare", &O::compare, "run both methods and publish their losses and times");
+  return params;
+}
 
 NodeDef make_lighting_node() {
   NodeSchema s("ipt.lighting", 10, "detects emitting triangles and solves their RGB emission with materials frozen");
@@ -65,39 +113,8 @@ NodeDef make_lighting_node() {
       .input("slf", "SurfaceLightField", "indirect light")
       .input("materials", "MaterialField", "frozen base materials (fused field)")
       .optional_input("camera_response", "CameraResponse", "LDR response; default x^(1/gamma)")
-      .output("emitters", "EmitterSet")
-      .param_enum("method", "linear", {"linear", "iterative"}, "how the emission is solved")
-      .param_int("spp", 128, 1, 65536, "one-bounce samples per training pixel")
-      .param_int("reflection_samples", 256, 0, 1 << 20,
-                 "cosine rays per emitter triangle and side estimating the light emitters reflect (ipt/emitter_reflection.h); 0 = emitters carry Le only")
-      .param_float("ldr_threshold", 0.99, 0, 1, "LDR: a triangle emits when its mean pixel max channel exceeds this")
-      .param_float("hdr_threshold", 1.0, 0, 1e9, "HDR: a triangle emits when its mean radiance max channel exceeds this")
-      .param_float("min_object_fraction", 0.5, 0, 1,
-                   "keep an object's saturated triangles only when this fraction of its observed pixels is saturated (highlights and lit patches are not)")
-      .param_bool("grow_unobserved", true,
-                  "add unobserved triangles of a detected emitter's object that touch it (e.g. a lamp's top cap)")
-      .param_bool("unobserved_emitters", true,
-                  "linear method: every object's never-observed surfaces are candidate emitters, one unknown per connected piece, under a sparsity prior (ipt/emitter_columns.h); false = the published detected emitters only, docs/method.md §6.5")
-      .param_float("unobserved_sparsity", 0.01, 0, 1,
-                   "a never-observed piece emits only when it alone would explain more than this fraction of the weighted squared residual the indirect light leaves (LightingOptions::sparsity)")
-      .param_int("unobserved_pieces", 4, 1, 1024, "never-observed pieces per object at most (the largest; the rest join the last)")
-      .param_int("max_emitter_unknowns", 2048, 1, 1 << 24,
-                 "more detected triangles than this: one emission unknown per object instead of per triangle")
-      .param_float("max_emitter_pixel_fraction", 0.5, 0, 1,
-                   "detected triangles on more than this fraction of the observed pixels (a saturated input): one unknown per object; 1 = never")
-      .param_float("solve_seconds", 120, 0, 1e6,
-                   "wall-clock budget of the node's linear solves together (their NNLS sweeps); reaching it is a warning; 0 = none")
-      .param_float("unexplained_threshold", 0.3, 0, 1e6,
-                   "warn about the objects whose relative re-render residual under the solved lighting exceeds this (metrics residual.<object>)")
-      .param_float("object_smoothing", 0.0, 0, 1e6,
-                   "linear method: pull each emitter toward its object's mean emission (x the normal matrix's mean diagonal; 0 = independent triangles)")
-      .param_float("prune_fraction", 0.05, 0, 1, "prune emitters below this fraction of the strongest")
-      .param_int("iterations", 300, 1, 100000, "iterative method: Adam steps")
-      .param_float("learning_rate", 0.05, 1e-6, 10, "iterative method: Adam step, relative to the initial emission")
-      .param_int("max_pixels", 65536, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
-      .param_int("pixel_stride", 1, 1, 1024, "training-pixel grid stride (at least)")
-      .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response")
-      .param_bool("compare", false, "run both methods and publish their losses and times");
+      .output("emitters", "EmitterSet");
+  lighting_params().declare(s);
   add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
@@ -111,32 +128,11 @@ NodeDef make_lighting_node() {
     auto field = ctx.require<MaterialField>("materials");
     check_gbuffers(*scene, *g, ctx);
     auto crf_in = ctx.input_as<CameraResponse>("camera_response");
-    LightingPipelineOptions o;
-    o.method = ctx.param<std::string>("method") == "linear" ? LightingMethod::Linear : LightingMethod::Iterative;
-    o.spp = int(ctx.param<int64_t>("spp"));
-    o.reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
-    o.object_smoothing = ctx.param<double>("object_smoothing");
-    o.detection.ldr_threshold = float(ctx.param<double>("ldr_threshold"));
-    o.detection.hdr_threshold = float(ctx.param<double>("hdr_threshold"));
-    o.detection.min_object_fraction = float(ctx.param<double>("min_object_fraction"));
-    o.grow_unobserved = ctx.param<bool>("grow_unobserved");
-    o.unobserved_emitters = ctx.param<bool>("unobserved_emitters");
-    o.unobserved_sparsity = ctx.param<double>("unobserved_sparsity");
-    o.unobserved_pieces = int(ctx.param<int64_t>("unobserved_pieces"));
-    o.max_emitter_unknowns = size_t(ctx.param<int64_t>("max_emitter_unknowns"));
-    o.max_emitter_pixel_fraction = ctx.param<double>("max_emitter_pixel_fraction");
-    o.solve_seconds = ctx.param<double>("solve_seconds");
-    o.unexplained_threshold = ctx.param<double>("unexplained_threshold");
-    o.prune_fraction = float(ctx.param<double>("prune_fraction"));
-    o.iterations = int(ctx.param<int64_t>("iterations"));
-    o.learning_rate = ctx.param<double>("learning_rate");
-    o.max_pixels = size_t(ctx.param<int64_t>("max_pixels"));
-    o.pixel_stride = int(ctx.param<int64_t>("pixel_stride"));
-    o.compare = ctx.param<bool>("compare");
+    LightingNodeOptions o = lighting_params().fill(ctx);
     o.seed = ctx.seed();
     o.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     o.check_cancelled = [&ctx] { ctx.check_cancelled(); };
-    const auto crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
+    const auto crf = response_for(*scene, crf_in.get(), o.gamma);
     LightingResult r = solve_lighting(*scene, *g, *slf, *field, crf, o);
     for (const auto& m : r.log) (m.level == LightingMessage::Level::Warning ? ctx.warn(m.text) : ctx.info(m.text));
     if (!r.skipped.empty()) ctx.skip(r.skipped);

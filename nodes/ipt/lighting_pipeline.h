@@ -29,7 +29,8 @@ namespace iif::ipt {
 enum class LightingMethod { Linear, Iterative };
 const char* to_string(LightingMethod m);  // "linear", "iterative" (the node's enum values)
 
-// Defaults are the node's parameter defaults.
+// Defaults are the node's parameter defaults: ipt.lighting declares its parameters from these
+// fields (iif/param_binding.h), so they are written here only.
 struct LightingPipelineOptions {
   LightingMethod method = LightingMethod::Linear;
   int spp = 128;                 // one-bounce samples per training pixel

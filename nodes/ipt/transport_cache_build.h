@@ -21,7 +21,8 @@
 
 namespace iif::ipt {
 
-// Defaults are the node's parameter defaults.
+// Defaults are the node's parameter defaults: ipt.transport_cache declares its parameters from
+// these fields (iif/param_binding.h), so they are written here only.
 struct TransportCacheBuildOptions {
   CacheOptions sampling;     // diffuse_spp, the roughness levels and their samples, the seed
   size_t max_pixels = 65536;  // training pixels (ipt/training_pixels.h); 0 = all

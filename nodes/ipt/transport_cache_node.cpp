@@ -20,23 +20,55 @@
 // Denoise (optional): an edge-aware cross-bilateral filter on each view's training grid, guided
 // by normal, depth and object id.
 //
-// Parameters: diffuse_spp (256), level_spp ([64,128,128,128,128,128]), levels (6),
-//   reflection_samples (256), max_pixels (65536) / pixel_stride, skip_diffuse (true), diffuse_roughness (0.9),
-//   diffuse_metallic (0.05), denoise (true), denoise_radius (2), path_depth (5),
-//   path_roughness (0.6), texel_budget (2^21).
+// Parameters: docs/nodes.md (`iif nodes ipt.transport_cache`); their defaults are written once, in
+//   TransportCacheBuildOptions and CacheOptions (ipt/transport_cache_build.h, ipt/transport_cache.h).
 // Metrics: pixels, rays, seconds, rays_per_second, diffuse_objects, specular_objects,
 //   rays_saved_diffuse_skip, path_rays (extra rays of the alternation's path continuation).
-// The cache is built by ipt/transport_cache_build.h (build_transport_cache); this file reads the
-// parameters into its options, bakes path_materials and publishes its result.
+// The cache is built by ipt/transport_cache_build.h (build_transport_cache); this file binds the
+// parameters to its options (iif/param_binding.h), bakes path_materials and publishes its result.
 #include <chrono>
 
 #include "fusion/baked_materials.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/node_common.h"
 #include "ipt/transport_cache_build.h"
 
 namespace iif::ipt {
 namespace {
+
+// The node's parameters: the build's options, the roughness levels as a count and their samples
+// as JSON (the node checks the two agree and builds CacheOptions' lists from them; the defaults
+// are CacheOptions'), and the atlas that bakes path_materials.
+struct TransportCacheNodeOptions : TransportCacheBuildOptions {
+  int levels = int(CacheOptions{}.levels.size());      // linspace(0.02, 1, levels)
+  nlohmann::json level_spp = CacheOptions{}.level_spp;  // one integer per level
+  AtlasOptions atlas;
+};
+
+// Each parameter once: its default is the field's (TransportCacheBuildOptions, CacheOptions, AtlasOptions).
+const ParamBinder<TransportCacheNodeOptions>& transport_cache_params() {
+  using O = TransportCacheNodeOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_int("diffuse_spp", field_path(&O::sampling, &CacheOptions::diffuse_spp), 1, 1 << 20, "cosine samples for D")
+          .param_json("level_spp", &O::level_spp, "GGX samples per roughness level (one integer per level)")
+          .param_int("levels", &O::levels, 2, 64, "roughness levels linspace(0.02, 1, levels)")
+          .param_int("max_pixels", &O::max_pixels, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
+          .param_int("pixel_stride", &O::pixel_stride, 1, 1024, "training-pixel grid stride (at least)")
+          .param_int("reflection_samples", &O::reflection_samples, 0, 1 << 20,
+                     "with materials: cosine rays per emitter triangle and side estimating the light emitters reflect (as ipt.lighting); 0 = Le only")
+          .param_bool("skip_diffuse", &O::skip_diffuse, "trace only the roughness-1 level for objects diffuse in the field")
+          .param_float("diffuse_roughness", &O::diffuse_roughness, 0, 1, "an object is diffuse above this mean roughness ...")
+          .param_float("diffuse_metallic", &O::diffuse_metallic, 0, 1, "... and below this mean metallic")
+          .param_bool("denoise", &O::denoise, "edge-aware filter guided by normal, depth and object id")
+          .param_int("denoise_radius", &O::denoise_radius, 1, 8, "filter radius in training-grid cells")
+          .param_int("path_depth", &O::path_depth, 1, 64, "alternation: hits along Li's path at most (1 = SLF at the first hit)")
+          .param_float("path_roughness", &O::path_roughness, 0, 1, "alternation: paths terminate into the SLF above this roughness")
+          .param_int("texel_budget", field_path(&O::atlas, &AtlasOptions::texel_budget), 1024, int64_t(1) << 28,
+                     "alternation: texels of the baked path_materials");
+  return params;
+}
 
 NodeDef make_transport_cache_node() {
   NodeSchema s("ipt.transport_cache", 6, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
@@ -47,24 +79,8 @@ NodeDef make_transport_cache_node() {
       .optional_input("materials", "MaterialField", "base field: finds objects that need no specular levels")
       .optional_input("path_materials", "MaterialField",
                       "alternation: fitted materials; Li is path-traced with them through glossy surfaces")
-      .output("cache", "TransportCache")
-      .param_int("diffuse_spp", 256, 1, 1 << 20, "cosine samples for D")
-      .param_json("level_spp", nlohmann::json::array({64, 128, 128, 128, 128, 128}),
-                  "GGX samples per roughness level (one integer per level)")
-      .param_int("levels", 6, 2, 64, "roughness levels linspace(0.02, 1, levels)")
-      .param_int("max_pixels", 65536, 0, 1LL << 40, "training pixels at most (a regular grid); 0 = all")
-      .param_int("pixel_stride", 1, 1, 1024, "training-pixel grid stride (at least)")
-      .param_int("reflection_samples", 256, 0, 1 << 20,
-                 "with materials: cosine rays per emitter triangle and side estimating the light emitters reflect (as ipt.lighting); 0 = Le only")
-      .param_bool("skip_diffuse", true, "trace only the roughness-1 level for objects diffuse in the field")
-      .param_float("diffuse_roughness", 0.9, 0, 1, "an object is diffuse above this mean roughness ...")
-      .param_float("diffuse_metallic", 0.05, 0, 1, "... and below this mean metallic")
-      .param_bool("denoise", true, "edge-aware filter guided by normal, depth and object id")
-      .param_int("denoise_radius", 2, 1, 8, "filter radius in training-grid cells")
-      .param_int("path_depth", 5, 1, 64, "alternation: hits along Li's path at most (1 = SLF at the first hit)")
-      .param_float("path_roughness", 0.6, 0, 1, "alternation: paths terminate into the SLF above this roughness")
-      .param_int("texel_budget", int64_t(1) << 21, 1024, int64_t(1) << 28,
-                 "alternation: texels of the baked path_materials");
+      .output("cache", "TransportCache");
+  transport_cache_params().declare(s);
   add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
@@ -80,12 +96,11 @@ NodeDef make_transport_cache_node() {
     auto field = ctx.input_as<MaterialField>("materials");
     check_gbuffers(*scene, *g, ctx);
 
-    TransportCacheBuildOptions o;
+    TransportCacheNodeOptions o = transport_cache_params().fill(ctx);
     CacheOptions& sampling = o.sampling;
     sampling.seed = ctx.seed();
-    sampling.diffuse_spp = int(ctx.param<int64_t>("diffuse_spp"));
-    const int L = int(ctx.param<int64_t>("levels"));
-    const auto spp_json = ctx.params().at("level_spp");
+    const int L = o.levels;
+    const nlohmann::json& spp_json = o.level_spp;
     if (!spp_json.is_array() || int(spp_json.size()) != L)
       throw NodeError("parameter level_spp: expected an array of " + std::to_string(L) + " integers (one per level)");
     sampling.levels.clear();
@@ -96,16 +111,6 @@ NodeDef make_transport_cache_node() {
         throw NodeError("parameter level_spp[" + std::to_string(l) + "]: expected an integer >= 0");
       sampling.level_spp.push_back(int(spp_json[l].get<int64_t>()));
     }
-    o.max_pixels = size_t(ctx.param<int64_t>("max_pixels"));
-    o.pixel_stride = int(ctx.param<int64_t>("pixel_stride"));
-    o.reflection_samples = int(ctx.param<int64_t>("reflection_samples"));
-    o.skip_diffuse = ctx.param<bool>("skip_diffuse");
-    o.diffuse_roughness = ctx.param<double>("diffuse_roughness");
-    o.diffuse_metallic = ctx.param<double>("diffuse_metallic");
-    o.denoise = ctx.param<bool>("denoise");
-    o.denoise_radius = int(ctx.param<int64_t>("denoise_radius"));
-    o.path_depth = int(ctx.param<int64_t>("path_depth"));
-    o.path_roughness = float(ctx.param<double>("path_roughness"));
     o.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     o.check_cancelled = [&ctx] { ctx.check_cancelled(); };
 
@@ -114,9 +119,7 @@ NodeDef make_transport_cache_node() {
     std::unique_ptr<BakedMaterials> baked;
     if (path_field) {
       ctx.progress(0.02, "baking path_materials");
-      AtlasOptions atlas;
-      atlas.texel_budget = ctx.param<int64_t>("texel_budget");
-      baked = std::make_unique<BakedMaterials>(scene->mesh, *path_field, atlas);
+      baked = std::make_unique<BakedMaterials>(scene->mesh, *path_field, o.atlas);
     }
     TransportCacheBuild built = build_transport_cache(*scene, *g, *slf, *emitters, field.get(), baked.get(), o);
     for (const auto& m : built.log) ctx.info(m);

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "iif/graph.h"
 #include "iif/testing.h"
@@ -195,6 +196,27 @@ TEST(ParamBinding, AnIntegerThatDoesNotFitItsFieldIsRefused) {
             "parameter 'count' = 1099511627776 does not fit the node's 32-bit signed integer field [-2147483648, 2147483647]");
   EXPECT_EQ(refusal({{"level", 256}}), "parameter 'level' = 256 does not fit the node's 8-bit unsigned integer field [0, 255]");
   EXPECT_EQ(refusal({{"gain", 1e300}}), "parameter 'gain' = 1e+300 does not fit the node's float field");
+}
+
+TEST(ParamBinding, JsonFieldsTakeTheValueAsGivenOrConverted) {
+  struct WithJson {
+    nlohmann::json raw = nlohmann::json::array({64, 128});  // the node checks its shape
+    std::vector<int> spp{1, 2, 3};                            // converted with get<>
+  };
+  ParamBinder<WithJson> b;
+  b.param_json("raw", &WithJson::raw, "any JSON").param_json("spp", &WithJson::spp, "integers");
+  NodeSchema s("test.json", 1, "");
+  b.declare(s);
+  NodeSchema by_hand("test.json", 1, "");
+  by_hand.param_json("raw", nlohmann::json::array({64, 128}), "any JSON")
+      .param_json("spp", nlohmann::json::array({1, 2, 3}), "integers");
+  EXPECT_EQ(s.to_json().dump(), by_hand.to_json().dump());
+  WithJson w;
+  const NodeDef def{s, [&](NodeContext& ctx) { w = b.fill(ctx); }};
+  testing::run_node(def, {{"raw", {{"a", 1}}}, {"spp", {4, 5}}});
+  EXPECT_EQ(w.raw, (nlohmann::json{{"a", 1}}));
+  EXPECT_EQ(w.spp, (std::vector<int>{4, 5}));
+  EXPECT_THROW(testing::run_node(def, {{"spp", "many"}}), NodeError);
 }
 
 TEST(ParamBinding, BindingMistakesThrowWhenTheBinderIsBuilt) {

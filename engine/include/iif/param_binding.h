@@ -196,6 +196,24 @@ class ParamBinder {
     });
   }
 
+  // Any JSON as given (not validated by the engine): a nlohmann::json field takes it as is (the
+  // node checks its shape), another field is converted with get<V>(), a mismatch a NodeError.
+  ParamBinder& param_json(std::string name, auto field, std::string doc) {
+    using V = FieldType<decltype(field)>;
+    start(name).param_json(name, nlohmann::json(default_of(field)), std::move(doc));
+    return reader(std::move(name), field, [](const nlohmann::json& j, const std::string& n) -> V {
+      if constexpr (std::is_same_v<V, nlohmann::json>) {
+        return j;
+      } else {
+        try {
+          return j.get<V>();
+        } catch (const nlohmann::json::exception& e) {
+          throw NodeError("parameter '" + n + "' = " + j.dump() + ": " + e.what());
+        }
+      }
+    });
+  }
+
   // Appends the bound entries, in binding order, to the schema; returns it for chaining.
   NodeSchema& declare(NodeSchema& schema) const {
     for (const auto& p : declared_.params) {

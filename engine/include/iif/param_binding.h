@@ -24,7 +24,8 @@
 //
 // Validation stays the engine's: the graph loader checks kinds, ranges and choices before a node
 // runs. fill checks only what the schema cannot say: that an integer fits the field's type (an
-// int field of a parameter with no maximum) and that a double fits a float field. Mistakes in
+// int field of a parameter with no maximum), that a double fits a float field, and that a
+// param_json value converts to its field (unless the field is nlohmann::json itself). Mistakes in
 // the binding itself (a name bound twice, a default outside the choices, a range the field's
 // type cannot hold) throw std::logic_error when the binder is built, i.e. when the program
 // registers its nodes. docs/plugins.md, "Parameters declared once".

@@ -38,6 +38,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/albedo_refine_pipeline.h"
@@ -46,6 +47,44 @@
 
 namespace iif::ipt {
 namespace {
+
+// The node's parameters: the refinement's options plus the response guess it reads LDR through
+// without a camera_response input (refine_albedo_with_cache takes the response already built).
+struct AlbedoRefineNodeOptions : AlbedoRefineOptions {
+  double gamma = 2.2;
+};
+
+// Each parameter once: its default is the field's (AlbedoRefineOptions, RefineOptions, HoldoutOptions).
+const ParamBinder<AlbedoRefineNodeOptions>& albedo_refine_params() {
+  using O = AlbedoRefineNodeOptions;
+  const auto refine = [](auto member) { return field_path(&O::refine, member); };
+  const auto guard = [](auto member) { return field_path(&O::guard, member); };
+  static const auto params =
+      ParamBinder<O>()
+          .param_float("lambda", refine(&RefineOptions::lambda), 0, 1e30,
+                       "observations the input albedo counts as (regulariser); large = keep the input")
+          .param_int("min_observations", refine(&RefineOptions::min_observations), 1, 1 << 30,
+                     "cells with fewer informative pixels keep the input albedo")
+          .param_float("cell_size", &O::cell_size, 0, 1e9, "cell edge in scene units (0: the scene's largest extent / resolution)")
+          .param_int("resolution", &O::resolution, 1, 65000, "cells along the scene's largest extent when cell_size is 0")
+          .param_enum("pixels", &O::all_pixels, {{"all", true}, {"cache", false}},
+                      "all: every pixel-centre hit, cache values interpolated; cache: the training pixels only")
+          .param_float("pixel_fraction", &O::pixel_fraction, 0, 1, "seeded subset of the pixels (1 = all)")
+          .param_float("max_metallic", &O::max_metallic, 0, 1, "pixels whose input metallic is above this are not used")
+          .param_int("iterations", refine(&RefineOptions::iterations), 1, 1000, "Gauss-Newton steps per cell and channel")
+          .param_float("clamp", refine(&RefineOptions::clamp), 0.01, 1, "LDR clamp of the loss (the fit's)")
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "response x^(1/gamma) without camera_response")
+          .param_json("exclude_views", &O::exclude_views, "view indices not used at all")
+          .param_bool("holdout", &O::holdout,
+                      "hold out views (or pixels) and keep an object's corrections only where they lower their error")
+          .param_int("holdout_stride", guard(&HoldoutOptions::stride), 2, 100000,
+                     "one view in holdout_stride (v % stride == stride / 2) is held out")
+          .param_float("holdout_margin", guard(&HoldoutOptions::margin), 0, 1,
+                       "keep corrections only below (1 - margin) x the input's held-out loss")
+          .param_int("holdout_min_pixels", guard(&HoldoutOptions::min_pixels), 1, 1LL << 30,
+                     "an object with fewer observations in the held-out views holds out a pixel subset instead");
+  return params;
+}
 
 NodeDef make_albedo_refine_node() {
   NodeSchema s("ipt.albedo_refine", 2, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
@@ -56,24 +95,8 @@ NodeDef make_albedo_refine_node() {
       .optional_input("camera_response", "CameraResponse", "the fitted response (LDR); default x^(1/gamma)")
       .optional_input("emitters", "EmitterSet", "objects with an emitter triangle are left unchanged")
       .output("materials", "MaterialField", "kind albedo_refined: input field + per-cell albedo corrections")
-      .output("report", "Json", "cells refined / kept, mean |change|, losses, observation counts")
-      .param_float("lambda", 4.0, 0, 1e30, "observations the input albedo counts as (regulariser); large = keep the input")
-      .param_int("min_observations", 4, 1, 1 << 30, "cells with fewer informative pixels keep the input albedo")
-      .param_float("cell_size", 0.0, 0, 1e9, "cell edge in scene units (0: the scene's largest extent / resolution)")
-      .param_int("resolution", 256, 1, 65000, "cells along the scene's largest extent when cell_size is 0")
-      .param_enum("pixels", "all", {"all", "cache"},
-                  "all: every pixel-centre hit, cache values interpolated; cache: the training pixels only")
-      .param_float("pixel_fraction", 1.0, 0, 1, "seeded subset of the pixels (1 = all)")
-      .param_float("max_metallic", 0.5, 0, 1, "pixels whose input metallic is above this are not used")
-      .param_int("iterations", 6, 1, 1000, "Gauss-Newton steps per cell and channel")
-      .param_float("clamp", 0.9, 0.01, 1, "LDR clamp of the loss (the fit's)")
-      .param_float("gamma", 2.2, 0.5, 5.0, "response x^(1/gamma) without camera_response")
-      .param_json("exclude_views", nlohmann::json::array(), "view indices not used at all")
-      .param_bool("holdout", true, "hold out views (or pixels) and keep an object's corrections only where they lower their error")
-      .param_int("holdout_stride", 8, 2, 100000, "one view in holdout_stride (v % stride == stride / 2) is held out")
-      .param_float("holdout_margin", 0.02, 0, 1, "keep corrections only below (1 - margin) x the input's held-out loss")
-      .param_int("holdout_min_pixels", 64, 1, 1LL << 30,
-                 "an object with fewer observations in the held-out views holds out a pixel subset instead");
+      .output("report", "Json", "cells refined / kept, mean |change|, losses, observation counts");
+  albedo_refine_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -86,23 +109,8 @@ NodeDef make_albedo_refine_node() {
     auto emitters = ctx.input_as<EmitterSet>("emitters");
     check_gbuffers(*scene, *gb, ctx);
     if (scene->ldr && !crf_in) ctx.warn("no camera_response connected: the LDR is read through x^(1/gamma)");
-    const MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
-
-    AlbedoRefineOptions o;
-    o.refine.clamp = float(ctx.param<double>("clamp"));
-    o.refine.lambda = ctx.param<double>("lambda");
-    o.refine.min_observations = size_t(ctx.param<int64_t>("min_observations"));
-    o.refine.iterations = int(ctx.param<int64_t>("iterations"));
-    o.cell_size = float(ctx.param<double>("cell_size"));
-    o.resolution = int(ctx.param<int64_t>("resolution"));
-    o.all_pixels = ctx.param<std::string>("pixels") == "all";
-    o.pixel_fraction = ctx.param<double>("pixel_fraction");
-    o.max_metallic = float(ctx.param<double>("max_metallic"));
-    o.exclude_views = ctx.params().at("exclude_views");
-    o.holdout = ctx.param<bool>("holdout");
-    o.guard.stride = int(ctx.param<int64_t>("holdout_stride"));
-    o.guard.margin = ctx.param<double>("holdout_margin");
-    o.guard.min_pixels = size_t(ctx.param<int64_t>("holdout_min_pixels"));
+    AlbedoRefineNodeOptions o = albedo_refine_params().fill(ctx);
+    const MonotoneCrf crf = response_for(*scene, crf_in.get(), o.gamma);
     o.guard.seed = ctx.seed();
     o.seed = ctx.seed();
     if (crf_in) o.response_name = crf_in->source;

@@ -27,8 +27,9 @@
 
 namespace iif::ipt {
 
-// Defaults are the node's parameter defaults (which differ from ObservationOptions' in
-// max_metallic). refine.ldr is the scene's.
+// Defaults are the node's parameter defaults: ipt.albedo_refine declares its parameters from
+// these fields (iif/param_binding.h), so they are written here only (they differ from
+// ObservationOptions' in max_metallic). refine.ldr is the scene's.
 struct AlbedoRefineOptions {
   RefineOptions refine;          // lambda, min_observations, iterations, clamp
   float cell_size = 0;           // 0: the scene's largest extent / resolution

@@ -93,13 +93,17 @@ Image display(const Image& im) {
   return o;
 }
 
-// How well the final lighting pass (node `lighting`, ipt.lighting) explains the images: its
-// per-object relative residual (metrics lighting.residual.<object>), the objects above its
-// unexplained_threshold flagged, and the emitters it placed on never-observed surfaces.
+// How well the lighting whose emitters the outputs use explains the images: graphs/iif.json's
+// re-solve with the fitted materials (node `resolve_lighting`), else the final pass's solve with
+// the fused materials (node `lighting`, in graphs without the re-solve). Its per-object relative
+// residual (metrics <node>.residual.<object>), the objects above its unexplained_threshold
+// flagged, and the emitters it placed on never-observed surfaces.
 void write_lighting_section(std::ostringstream& h, const RunResult& result) {
-  const std::string residual = "lighting.residual.", power = "lighting.unobserved_power.";
+  const bool resolved = result.metrics.count("resolve_lighting.residual") > 0;
+  const std::string node = resolved ? "resolve_lighting." : "lighting.";
+  const std::string residual = node + "residual.", power = node + "unobserved_power.";
   auto metric = [&](const std::string& k, double fallback) {
-    auto it = result.metrics.find(k);
+    auto it = result.metrics.find(node + k);
     return it == result.metrics.end() ? fallback : it->second;
   };
   std::vector<std::pair<double, std::string>> rows;
@@ -107,15 +111,18 @@ void write_lighting_section(std::ostringstream& h, const RunResult& result) {
     if (name.rfind(residual, 0) == 0) rows.emplace_back(value, name.substr(residual.size()));
   if (rows.empty()) return;
   std::sort(rows.rbegin(), rows.rend());
-  const double threshold = metric("lighting.unexplained_threshold", 0.3);
+  const double threshold = metric("unexplained_threshold", 0.3);
   h << "<h2>Lighting: how well it explains the images</h2><p>Per object, the relative residual "
        "sqrt(&Sigma;(rendered - observed)<sup>2</sup> / &Sigma;observed<sup>2</sup>) of the training pixels "
-       "re-rendered under the solved lighting with the fused materials (one bounce + surface light field, "
-       "the lighting solve's own model; LDR values after the camera response). All pixels: "
-    << metric("lighting.residual", NAN) << ". Objects above " << threshold
+       "re-rendered under the solved lighting with the "
+    << (resolved ? "fitted materials (the lighting re-solved after the fit, node resolve_lighting)"
+                 : "fused materials (node lighting)")
+    << " (one bounce + surface light field, the lighting solve's own model; LDR values after the camera "
+       "response). All pixels: "
+    << metric("residual", NAN) << ". Objects above " << threshold
     << " are <b>unexplained</b>: their light (or material) is not what the solve found. Emitters placed on "
        "surfaces no view observes: "
-    << metric("lighting.unobserved_kept", 0) << " (total power " << metric("lighting.unobserved_power", 0)
+    << metric("unobserved_kept", 0) << " (total power " << metric("unobserved_power", 0)
     << ", as 2&pi; &middot; radiance &middot; area).</p>\n<table><tr><th>object</th><th>relative residual</th><th></th><th>unobserved emitter power</th></tr>\n";
   for (const auto& [value, object] : rows) {
     h << "<tr><td>" << html_escape(object) << "</td><td>" << value << "</td><td>"

@@ -1,32 +1,25 @@
 #!/usr/bin/env bash
 # Runs the real COLMAP on a folder of photos and aligns the result to known camera centres:
-#   bench/scene/colmap_sfm.sh PHOTOS REF_IMAGES OUT [FOCAL_PX]
+#   bench/scene/colmap_sfm.sh PHOTOS REF_IMAGES OUT [CAMERA_PARAMS]
 # CPU SIFT (feature_extractor, one SIMPLE_RADIAL camera for all images, as COLMAP picks by
 # default), exhaustive_matcher, mapper, then model_aligner to REF_IMAGES ("<name> X Y Z" per
-# line). FOCAL_PX, when given, is the focal length COLMAP starts from (what a photo's EXIF would
-# tell it; it is still refined); without it COLMAP guesses 1.2 x the image width. Writes
-# OUT/colmap.db, OUT/mapped/<k>/, OUT/aligned/ (the largest model, aligned) and OUT/colmap.log.
-# Exit 1 when the mapper finds no model. (Sequential matching, each image with its 8
+# line). CAMERA_PARAMS, when given, is the SIMPLE_RADIAL camera COLMAP starts from, "f,cx,cy,k"
+# (what a photo's EXIF would tell it; it is still refined); without it COLMAP guesses a focal
+# length of 1.2 x the image width. Writes OUT/colmap.db, OUT/mapped/<k>/, OUT/aligned/ (the
+# largest model, aligned) and OUT/colmap.log. Exit 1 when the mapper finds no model. (Sequential matching, each image with its 8
 # successors, registered 26 of the 36 orbit views where exhaustive matching registers 34.)
 set -euo pipefail
-PHOTOS=${1:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [FOCAL_PX]}
-REF=${2:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [FOCAL_PX]}
-OUT=${3:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [FOCAL_PX]}
-FOCAL=${4:-}
+PHOTOS=${1:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [CAMERA_PARAMS]}
+REF=${2:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [CAMERA_PARAMS]}
+OUT=${3:?usage: colmap_sfm.sh PHOTOS REF_IMAGES OUT [CAMERA_PARAMS]}
+CAMERA_PARAMS=${4:-}
 command -v colmap >/dev/null || { echo "colmap not found (scripts/install-deps.sh installs it)"; exit 2; }
 mkdir -p "$OUT"
 LOG=$OUT/colmap.log
 DB=$OUT/colmap.db
 rm -f "$DB" "$LOG"
 CAMERA=()
-if [[ -n $FOCAL ]]; then
-  # SIMPLE_RADIAL's parameters: f, cx, cy, k (principal point at the centre, no distortion).
-  FIRST=$(find "$PHOTOS" -maxdepth 1 -type f | sort | head -1)
-  read -r W H < <(/usr/bin/python3 -c 'import sys, OpenImageIO as oiio
-spec = oiio.ImageInput.open(sys.argv[1]).spec()
-print(spec.width, spec.height)' "$FIRST")
-  CAMERA=(--ImageReader.camera_params "$FOCAL,$(awk -v w="$W" -v h="$H" 'BEGIN {print w / 2 "," h / 2}'),0")
-fi
+[[ -n $CAMERA_PARAMS ]] && CAMERA=(--ImageReader.camera_params "$CAMERA_PARAMS")
 colmap feature_extractor --database_path "$DB" --image_path "$PHOTOS" \
   --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL "${CAMERA[@]}" --SiftExtraction.use_gpu 0 >>"$LOG" 2>&1
 colmap exhaustive_matcher --database_path "$DB" --SiftMatching.use_gpu 0 >>"$LOG" 2>&1

@@ -15,8 +15,9 @@ rm -rf "$WORK" && mkdir -p "$WORK"
 "$STUDY" prepare "$WORK" --preset demo --views 36 --width 256 --height 192 --spp 4 --gt-spp 16
 # COLMAP starts from the rendering camera's focal length, as a photo's EXIF would give it (and
 # refines it): from 1.2 x the width it once settled on 15 of 36 views and a focal 35 % short.
-FOCAL=$(awk '!/^#/ && NF >= 5 {print $5; exit}' "$WORK/exact/sparse/0/cameras.txt")
-"$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm" "$FOCAL"
+# cameras.txt: "ID PINHOLE W H fx fy cx cy" -> SIMPLE_RADIAL "f,cx,cy,k" with no distortion.
+START=$(awk '!/^#/ && NF >= 8 {print $5 "," $7 "," $8 ",0"; exit}' "$WORK/exact/sparse/0/cameras.txt")
+"$HERE/../../bench/scene/colmap_sfm.sh" "$WORK/photos" "$WORK/ref_images.txt" "$WORK/sfm" "$START"
 cp -r "$WORK/exact" "$WORK/colmap_poses"
 rm -rf "$WORK/colmap_poses/sparse" && mkdir -p "$WORK/colmap_poses/sparse"
 cp -r "$WORK/sfm/aligned" "$WORK/colmap_poses/sparse/0"

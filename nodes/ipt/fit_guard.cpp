@@ -59,7 +59,7 @@ HoldoutSplit split_holdout(const FitData& d, const HoldoutOptions& o) {
 }
 
 FitParams guard_fit(const FitData& d, const FitParams& fitted, const HoldoutSplit& split, const FitOptions& fo,
-                    double margin, std::vector<ObjectVerdict>& verdicts) {
+                    const HoldoutOptions& ho, std::vector<ObjectVerdict>& verdicts) {
   std::vector<std::vector<uint32_t>> per_object(d.objects);
   for (uint32_t i : split.held_out) per_object[size_t(d.object[i])].push_back(i);
   // The fused values under the same (fitted) camera response: the verdict is about the
@@ -68,17 +68,38 @@ FitParams guard_fit(const FitData& d, const FitParams& fitted, const HoldoutSpli
   FitOptions o = fo;
   o.fit_crf = false;  // the loss's CRF regulariser is not part of the comparison
   FitParams out = fitted;
+  const double keep_below = 1 - ho.margin;
   verdicts.assign(d.objects, {});
   for (size_t ob = 0; ob < d.objects; ++ob) {
     ObjectVerdict& v = verdicts[ob];
+    double* mine = &out.object[ob * kObjectParams];
+    const double* identity = &fused.object[ob * kObjectParams];
+    auto held_out_loss = [&] { return fit_loss(d, out, {}, per_object[ob], o, nullptr, nullptr).data; };
     v.held_out_pixels = per_object[ob].size();
     if (!per_object[ob].empty()) {
       v.loss_fused = fit_loss(d, fused, {}, per_object[ob], o, nullptr, nullptr).data;
-      v.loss_fitted = fit_loss(d, fitted, {}, per_object[ob], o, nullptr, nullptr).data;
-      v.kept = v.loss_fitted < (1 - margin) * v.loss_fused;
+      v.loss_fitted = held_out_loss();
+      v.kept = v.loss_fitted < keep_below * v.loss_fused;
     }
-    if (!v.kept)
-      std::copy_n(&fused.object[ob * kObjectParams], kObjectParams, &out.object[ob * kObjectParams]);
+    if (!v.kept) {
+      std::copy_n(identity, kObjectParams, mine);
+      v.loss_final = v.loss_fused;
+      continue;
+    }
+    v.loss_final = v.loss_fitted;
+    const bool moves_rm = d.object_specular.empty() || d.object_specular[ob];
+    // Group g's two affine parameters start at `first` (12: roughness, 14: metallic).
+    auto test_group = [&](int first, bool& tested, bool& kept, double& loss_without) {
+      tested = true;
+      const double a = mine[first], b = mine[first + 1];
+      mine[first] = identity[first], mine[first + 1] = identity[first + 1];
+      loss_without = held_out_loss();
+      kept = v.loss_final < keep_below * loss_without;
+      if (kept) mine[first] = a, mine[first + 1] = b;
+      else v.loss_final = loss_without;
+    };
+    if (moves_rm && ho.guard_roughness) test_group(12, v.roughness_tested, v.roughness_kept, v.loss_without_roughness);
+    if (moves_rm && ho.guard_metallic) test_group(14, v.metallic_tested, v.metallic_kept, v.loss_without_metallic);
   }
   return out;
 }

@@ -18,6 +18,12 @@
 //    What it cannot catch: a lighting error that is the same in every view. For a diffuse
 //    surface a missing light that scales its irradiance uniformly is, to the cache, exactly an
 //    albedo change; the plausibility warnings below are then the only signal.
+//    Then per parameter group (roughness, metallic), for an object whose transform is kept: the
+//    group's affine goes back to identity unless the kept transform's held-out loss is below
+//    (1 - margin) x the loss of the same transform with that group at identity. The images
+//    constrain roughness weakly (a diffuse-looking surface has the same pixels for most r), so
+//    the fit moves it to absorb lighting error; without this test it made the fused roughness
+//    worse on every Cycles room (docs/inverse-rendering.md, "The roughness guard").
 //
 // 2. Plausibility warnings: an albedo outside [0, 1] before the clamp (the transform wants more
 //    light than an albedo can reflect, or less than none), and a change of an object's mean
@@ -38,6 +44,9 @@ struct HoldoutOptions {
   double margin = 0.02;    // keep a fit only below (1 - margin) x the fused held-out loss
   size_t min_pixels = 64;  // fewer held-out-view pixels than this: the object uses a pixel subset
   uint64_t seed = 0;       // of the pixel subsets
+  // The per-group tests after an object's transform is kept (header comment).
+  bool guard_roughness = true;
+  bool guard_metallic = false;
 };
 
 enum class HoldoutMode : uint8_t { views, pixels };
@@ -60,14 +69,22 @@ struct ObjectVerdict {
   size_t held_out_pixels = 0;
   double loss_fused = 0, loss_fitted = 0;  // mean held-out data loss (0 without held-out pixels)
   bool kept = false;                       // the fitted transform is kept
+  // Per group tested (only for a kept transform): whether the group's fitted affine stays, and
+  // the held-out loss without it. loss_final: the loss of what the object ends with.
+  bool roughness_tested = false, roughness_kept = false;
+  bool metallic_tested = false, metallic_kept = false;
+  double loss_without_roughness = 0, loss_without_metallic = 0;
+  double loss_final = 0;
 };
 
 // Per object: compare the held-out data loss of `fitted` with that of the identity transform
 // (same camera response), and return fitted with the objects whose fit does not lower it by the
-// margin set back to identity. Objects without held-out pixels are reverted (nothing shows that
-// their fit helps). verdicts receives one entry per object.
+// margin set back to identity; then, for the kept ones, the roughness / metallic group tests that
+// `ho` enables (only on objects whose r, m the fit moves, FitData::object_specular). Objects
+// without held-out pixels are reverted (nothing shows that their fit helps). verdicts receives one
+// entry per object.
 FitParams guard_fit(const FitData& d, const FitParams& fitted, const HoldoutSplit& split, const FitOptions& fo,
-                    double margin, std::vector<ObjectVerdict>& verdicts);
+                    const HoldoutOptions& ho, std::vector<ObjectVerdict>& verdicts);
 
 // Per object: the spread (max - min over the K candidates) of candidate k's mean roughness and
 // metallic over all the object's pixels in all views. known[o] = 0 where the object has no

@@ -119,7 +119,7 @@ TEST(FitGuard, RevertsTheObjectWhoseLightIsMissing) {
   ASSERT_GT(fitted.object[1 * kObjectParams], 1.05);  // premise: the fit brightened object 1
   ASSERT_NEAR(fitted.object[0], 0.8, 0.05);           // and found the others
   std::vector<ObjectVerdict> v;
-  FitParams guarded = guard_fit(d, fitted, split, fo, 0.02, v);
+  FitParams guarded = guard_fit(d, fitted, split, fo, HoldoutOptions{}, v);
   ASSERT_EQ(v.size(), 3u);
   EXPECT_FALSE(v[1].kept);
   EXPECT_GT(v[1].loss_fitted, v[1].loss_fused);
@@ -142,7 +142,7 @@ TEST(FitGuard, KeepsEveryFitThatHelps) {
   FitReport rep;
   FitParams fitted = fit_parameters(d, FitParams::identity(3, truth.crf), fo, rep, &split.train);
   std::vector<ObjectVerdict> v;
-  FitParams guarded = guard_fit(d, fitted, split, fo, 0.02, v);
+  FitParams guarded = guard_fit(d, fitted, split, fo, HoldoutOptions{}, v);
   for (size_t ob = 0; ob < 3; ++ob) EXPECT_TRUE(v[ob].kept) << ob;
   EXPECT_EQ(guarded.object, fitted.object);
   EXPECT_TRUE(plausibility_warnings(d, fitted, nullptr, {}, &v).empty());
@@ -160,12 +160,54 @@ TEST(FitGuard, UniformMissingLightIsKeptButWarned) {
   FitReport rep;
   FitParams fitted = fit_parameters(d, FitParams::identity(3, truth.crf), fo, rep, &split.train);
   std::vector<ObjectVerdict> v;
-  guard_fit(d, fitted, split, fo, 0.02, v);
+  guard_fit(d, fitted, split, fo, HoldoutOptions{}, v);
   EXPECT_TRUE(v[1].kept);
   auto w = plausibility_warnings(d, fitted, nullptr, {"wall", "floor", "table"}, &v);
   EXPECT_TRUE(has_warning(w, "object 1 (floor): the fitted albedo transform leaves [0, 1]"));
   EXPECT_FALSE(has_warning(w, "object 0"));
   EXPECT_FALSE(has_warning(w, "object 2"));
+}
+
+// The roughness group test: a roughness the data asks for stays; a roughness move that does not
+// lower the held-out error (here: made by hand on top of the true transform) goes back to the
+// fused value while the object's albedo fit stays; with the test off, or on an object whose r, m
+// the fit does not move, nothing is tested.
+TEST(FitGuard, RoughnessStaysOnlyWhereTheHeldOutViewsAskForIt) {
+  FitData d = room(24000, 8);
+  FitParams truth = truth_scale(3, 0.8);
+  truth.object[0 * kObjectParams + 13] = 0.25;  // object 0 is rougher than its fused value
+  testdata::render_observations(d, truth, true);
+  const FitOptions fo = quick_fit();
+  HoldoutSplit split = split_holdout(d, HoldoutOptions{});
+  FitReport rep;
+  FitParams fitted = fit_parameters(d, FitParams::identity(3, truth.crf), fo, rep, &split.train);
+  ASSERT_GT(fitted.object[0 * kObjectParams + 12] * 0.5 + fitted.object[0 * kObjectParams + 13], 0.6);  // premise
+  fitted.object[1 * kObjectParams + 13] += 0.3;  // a move object 1's pixels do not ask for
+  std::vector<ObjectVerdict> v;
+  FitParams guarded = guard_fit(d, fitted, split, fo, HoldoutOptions{}, v);
+  for (size_t ob = 0; ob < 3; ++ob) {
+    EXPECT_TRUE(v[ob].kept) << ob;
+    EXPECT_TRUE(v[ob].roughness_tested) << ob;
+    EXPECT_FALSE(v[ob].metallic_tested) << ob;  // off by default
+  }
+  EXPECT_TRUE(v[0].roughness_kept);
+  EXPECT_LT(v[0].loss_final, 0.5 * v[0].loss_without_roughness);
+  EXPECT_EQ(guarded.object[0 * kObjectParams + 13], fitted.object[0 * kObjectParams + 13]);
+  EXPECT_FALSE(v[1].roughness_kept);
+  EXPECT_EQ(guarded.object[1 * kObjectParams + 12], 1.0);
+  EXPECT_EQ(guarded.object[1 * kObjectParams + 13], 0.0);
+  EXPECT_EQ(guarded.object[1 * kObjectParams + 0], fitted.object[1 * kObjectParams + 0]);  // the albedo fit stays
+  EXPECT_EQ(v[1].loss_final, v[1].loss_without_roughness);
+  EXPECT_LT(v[1].loss_final, v[1].loss_fitted);
+
+  HoldoutOptions off;
+  off.guard_roughness = false;
+  guard_fit(d, fitted, split, fo, off, v);
+  for (size_t ob = 0; ob < 3; ++ob) EXPECT_FALSE(v[ob].roughness_tested) << ob;
+  d.object_specular = {1, 0, 1};  // object 1's r, m frozen by the cache's diffuse skip
+  guard_fit(d, fitted, split, fo, HoldoutOptions{}, v);
+  EXPECT_TRUE(v[0].roughness_tested);
+  EXPECT_FALSE(v[1].roughness_tested);
 }
 
 TEST(FitGuard, PlausibilityWarningsFireOnConstructedTransformsOnly) {

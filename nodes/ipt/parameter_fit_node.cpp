@@ -17,7 +17,9 @@
 // `holdout_min_pixels` pixels there, a seeded 1-in-stride pixel subset) is kept out of the fit;
 // an object keeps its fitted transform only where that lowers its held-out data loss below
 // (1 - `holdout_margin`) x the fused values' loss, else it reverts to the fused values (a
-// warning naming it). Plausibility warnings name objects whose fitted albedo leaves [0, 1] before
+// warning naming it); then, with `holdout_roughness` (default on) / `holdout_metallic` (off), a
+// kept object's roughness / metallic affine stays only where it lowers that loss by the margin
+// against the same transform without it (an info line names the objects set back). Plausibility warnings name objects whose fitted albedo leaves [0, 1] before
 // the clamp, or whose mean roughness / metallic moves by more than the spread of their K
 // candidates (optional inputs candidates + segments).
 //
@@ -28,7 +30,7 @@
 // Outputs: materials (MaterialField kind "per_object_fit"), camera_response, report (Json:
 // per-object transforms, the guard's verdicts and held-out losses, warnings).
 // Metrics: pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, seconds,
-//   warnings, holdout_pixels, reverted_objects, holdout_loss_fused, holdout_loss_fitted,
+//   warnings, holdout_pixels, reverted_objects, reverted_roughness, reverted_metallic, holdout_loss_fused, holdout_loss_fitted,
 //   holdout_loss_final (pixel-weighted means over the held-out pixels).
 // The fit is ipt/parameter_fit_pipeline.h (fit_with_cache); this file binds the parameters to
 // its options (iif/param_binding.h: the defaults are ParameterFitOptions') and publishes its result.
@@ -84,12 +86,16 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
           .param_float("holdout_margin", guard(&HoldoutOptions::margin), 0, 1,
                        "keep a fit only below (1 - margin) x the fused values' held-out loss")
           .param_int("holdout_min_pixels", guard(&HoldoutOptions::min_pixels), 1, 1LL << 30,
-                     "an object with fewer pixels in the held-out views is held out by a seeded pixel subset");
+                     "an object with fewer pixels in the held-out views is held out by a seeded pixel subset")
+          .param_bool("holdout_roughness", guard(&HoldoutOptions::guard_roughness),
+                      "keep an object's fitted roughness only where it lowers the held-out error by the margin")
+          .param_bool("holdout_metallic", guard(&HoldoutOptions::guard_metallic),
+                      "keep an object's fitted metallic only where it lowers the held-out error by the margin");
   return params;
 }
 
 NodeDef make_parameter_fit_node() {
-  NodeSchema s("ipt.parameter_fit", 2, "fits per-object material transforms and the camera response with the cache");
+  NodeSchema s("ipt.parameter_fit", 3, "fits per-object material transforms and the camera response with the cache");
   s.input("scene", "Scene")
       .input("cache", "TransportCache")
       .input("materials", "MaterialField", "frozen base field")

@@ -3,6 +3,7 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace iif::ipt {
 
@@ -81,7 +82,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   FitReport rep;
   const FitParams fitted = fit_parameters(d, FitParams::identity(n_obj, crf0), o, rep, holdout ? &split.train : nullptr);
   std::vector<ObjectVerdict> verdicts;
-  const FitParams p = holdout ? guard_fit(d, fitted, split, o, ho.margin, verdicts) : fitted;
+  const FitParams p = holdout ? guard_fit(d, fitted, split, o, ho, verdicts) : fitted;
   const auto& names = scene.mesh.object_names;
 
   auto& warnings = result.warnings;
@@ -95,7 +96,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     verified_pixels += v.held_out_pixels;
     loss_fused += w * v.loss_fused;
     loss_fitted += w * v.loss_fitted;
-    loss_final += w * (v.kept ? v.loss_fitted : v.loss_fused);
+    loss_final += w * v.loss_final;
     if (v.kept || rep.object_pixels[ob] + v.held_out_pixels == 0) continue;
     ++reverted;
     std::ostringstream s;
@@ -107,6 +108,22 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
         << v.loss_fitted << " over " << v.held_out_pixels << " held-out pixels)";
     s << "; reverted to the fused values";
     warnings.push_back(s.str());
+  }
+  // The group tests: one info line per group naming the objects whose affine went back.
+  size_t reverted_roughness = 0, reverted_metallic = 0;
+  for (const auto& [group, tested, kept, count] :
+       {std::make_tuple("roughness", &ObjectVerdict::roughness_tested, &ObjectVerdict::roughness_kept, &reverted_roughness),
+        std::make_tuple("metallic", &ObjectVerdict::metallic_tested, &ObjectVerdict::metallic_kept, &reverted_metallic)}) {
+    std::string list;
+    for (size_t ob = 0; ob < verdicts.size(); ++ob)
+      if (verdicts[ob].*tested && !(verdicts[ob].*kept)) {
+        list += (list.empty() ? "" : ", ") + object_label(ob, names);
+        ++*count;
+      }
+    if (!list.empty())
+      result.infos.push_back(std::string("guard: the fitted ") + group + " of " + std::to_string(*count) +
+                             " object(s) does not lower the held-out error by the margin and is set back to the fused "
+                             "values: " + list);
   }
   if (verified_pixels > 0) {
     loss_fused /= double(verified_pixels);
@@ -156,7 +173,11 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
       j["holdout_pixels"] = v.held_out_pixels;
       j["holdout_loss_fused"] = v.loss_fused;
       j["holdout_loss_fitted"] = v.loss_fitted;
-      if (!v.kept) j["fitted"] = affines(&fitted.object[ob * kObjectParams]);  // what was reverted
+      j["holdout_loss_final"] = v.loss_final;
+      if (v.roughness_tested) j["roughness_guard"] = v.roughness_kept ? "fitted" : "reverted";
+      if (v.metallic_tested) j["metallic_guard"] = v.metallic_kept ? "fitted" : "reverted";
+      if (!v.kept || (v.roughness_tested && !v.roughness_kept) || (v.metallic_tested && !v.metallic_kept))
+        j["fitted"] = affines(&fitted.object[ob * kObjectParams]);  // what was reverted, wholly or in part
     }
     objs.push_back(std::move(j));
   }
@@ -173,6 +194,8 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   if (holdout) {
     metrics["holdout_pixels"] = double(split.held_out.size());
     metrics["reverted_objects"] = double(reverted);
+    metrics["reverted_roughness"] = double(reverted_roughness);
+    metrics["reverted_metallic"] = double(reverted_metallic);
     metrics["holdout_loss_fused"] = loss_fused;
     metrics["holdout_loss_fitted"] = loss_fitted;
     metrics["holdout_loss_final"] = loss_final;

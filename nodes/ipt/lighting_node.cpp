@@ -35,6 +35,11 @@
 // when detection flags more than `max_emitter_unknowns` triangles or more than
 // `max_emitter_pixel_fraction` of the observed pixels (a saturated input) each object's
 // detected triangles share one unknown; a mostly saturated input is a warning.
+// Unseen surfaces (v11, `model_unseen`, default on): a BRDF ray that hits a non-emitter where
+// the SLF has no reading (a surface no view saw) carries that surface's diffuse reflection of
+// the emitters and the SLF under the frozen field, one more bounce, instead of 0 (the 0 was
+// light the solve could explain only with brighter emitters; ipt/lighting_solve.h
+// build_transport). Metric indirect_unseen_fraction: the share of those rays.
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -46,7 +51,8 @@
 // Metrics: emitters_detected, emitters_rejected_inconsistent, emitters_grown, emitters_kept, pruned_no_signal, pruned_dim, loss, rays,
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare), saturated_fraction,
 //   emitters_grouped_by_object, unobserved_candidates / _kept / _rejected / _power (+ unobserved_power.<object>),
-//   nnls_sweeps, solve_converged, residual, residual.<object>, residual_worst, objects_unexplained.
+//   nnls_sweeps, solve_converged, residual, residual.<object>, residual_worst, objects_unexplained,
+//   indirect_unseen_fraction (of the BRDF rays that hit a non-emitter: those on a surface no view saw).
 #include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/lighting_pipeline.h"
@@ -72,6 +78,8 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
           .param_int("spp", &O::spp, 1, 65536, "one-bounce samples per training pixel")
           .param_int("reflection_samples", &O::reflection_samples, 0, 1 << 20,
                      "cosine rays per emitter triangle and side estimating the light emitters reflect (ipt/emitter_reflection.h); 0 = emitters carry Le only")
+          .param_bool("model_unseen", &O::model_unseen,
+                      "an indirect ray that hits a surface no view saw gets its diffuse reflection under the fused materials and the emitters (one more bounce, linear in Le) instead of 0 (ipt/lighting_solve.h, build_transport)")
           .param_float("ldr_threshold", detection(&DetectionOptions::ldr_threshold), 0, 1,
                        "LDR: a triangle emits when its mean pixel max channel exceeds this")
           .param_float("hdr_threshold", detection(&DetectionOptions::hdr_threshold), 0, 1e9,
@@ -107,7 +115,7 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
 }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 10, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 11, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

@@ -93,10 +93,12 @@ class Pipeline {
                               std::to_string(r.cols.columns()) + " unknowns");
     EmitterReflection reflection =
         emitter_reflection(rays_, em, slf_, materials_, opt_.reflection_samples, opt_.seed ^ 0x5bd1e995u);
-    r.T = merge_columns(build_transport(rays_, em, slf_, pts_, opt_.spp, opt_.seed, &reflection), r.cols.column_of,
+    r.T = merge_columns(build_transport(rays_, em, slf_, pts_, opt_.spp, opt_.seed, &reflection,
+                                         opt_.model_unseen ? &materials_ : nullptr), r.cols.column_of,
                         r.cols.smoothing_groups());
     seconds_transport += since(t0);
     rays_traced += double(pts_.size()) * opt_.spp * 2;  // NEE shadow ray + BRDF ray per sample
+    if (r.T.unseen_modelled) rays_traced += 2.0 * double(r.T.indirect_unseen_rays);  // their NEE + cosine ray
     rays_traced += double(r.cols.triangles.size()) * 2 * opt_.reflection_samples;  // the reflection estimate
     if (opt_.check_cancelled) opt_.check_cancelled();
     const size_t C = r.cols.columns();
@@ -345,6 +347,8 @@ LightingResult solve_lighting(const Scene& scene, const GBuffers& gbuffers, cons
   out.metric("nnls_sweeps", double(rounds.all_stats.sweeps));
   out.metric("solve_converged", rounds.all_stats.converged ? 1 : 0);
   out.metric("loss", lighting_loss(r.T, pts, r.le, lo));
+  out.metric("indirect_unseen_fraction",
+             r.T.indirect_rays ? double(r.T.indirect_unseen_rays) / double(r.T.indirect_rays) : 0.0);
   if (rounds.no_signal)
     out.info(std::to_string(rounds.no_signal) + " emitter candidates receive no signal from any training pixel: pruned");
   if (rounds.all_stats.timed_out)

@@ -35,6 +35,7 @@ struct LightingPipelineOptions {
   LightingMethod method = LightingMethod::Linear;
   int spp = 128;                 // one-bounce samples per training pixel
   int reflection_samples = 256;  // cosine rays per emitter triangle and side; 0 = Le only
+  bool model_unseen = true;      // indirect rays on surfaces no view saw: diffuse model (build_transport), not 0
   double object_smoothing = 0;   // linear method (LightingOptions::group_smoothing)
   DetectionOptions detection{0.99f, 1.0f, 1, 0.5f};
   bool grow_unobserved = true;

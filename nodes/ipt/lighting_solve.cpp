@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -33,11 +34,78 @@ void add_entry(std::vector<std::pair<uint32_t, Vec3f>>& row, uint32_t e, const V
   row.emplace_back(e, v);
 }
 
+// The shading normal of a hit, turned toward the ray that arrived along `dir`.
+Vec3f facing(const Vec3f& ng, const Vec3f& dir) { return dot(ng, dir) < 0 ? ng : -ng; }
+
+// One pixel's BRDF-ray hits on surfaces no view saw, with their path weights, and the materials
+// there (queried once per pixel, not per hit).
+struct UnseenHits {
+  std::vector<Vec3f> position, normal, weight;
+  std::vector<int32_t> object;
+  std::vector<MaterialSample> material;
+  void clear() {
+    position.clear(), normal.clear(), weight.clear(), object.clear();
+  }
+  bool empty() const { return position.empty(); }
+  size_t size() const { return position.size(); }
+  void add(const Vec3f& y, const Vec3f& n, uint32_t prim, const Mesh& mesh, const Vec3f& w) {
+    position.push_back(y);
+    normal.push_back(n);
+    weight.push_back(w);
+    object.push_back(prim < mesh.object_id.size() ? mesh.object_id[prim] : -1);
+  }
+  void query(const MaterialField& field) {
+    material.resize(size());
+    field.query(-1, position.data(), object.data(), size(), material.data());
+  }
+};
+
+// The diffuse light hit u sends back along its ray (build_transport's header comment): one NEE
+// sample and one cosine-sampled ray, power heuristic; emitter contributions go to `emit` (linear
+// in Le), a seen non-emitter's SLF value into `ind`.
+template <class Emit>
+void reflect_unseen(const RayScene& rays, const EmitterGeometry& em, const SurfaceLightField& slf,
+                    const UnseenHits& hits, size_t u, float eps, Pcg32& rng, Emit&& emit, Vec3f& ind) {
+  const MaterialSample& m = hits.material[u];
+  const Vec3f kd = m.albedo * (1.0f - m.metallic);
+  const Vec3f n = hits.normal[u];
+  const Vec3f origin = hits.position[u] + n * eps;
+  const Vec3f w = hits.weight[u] * kd;  // x cos / (pi pdf) below
+  if (!em.empty()) {
+    const float us = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+    const LightSample ls = em.sample(us, u1, u2);
+    const Vec3f d = ls.point - origin;
+    const float dist = length(d);
+    if (dist > 0 && ls.pdf_area > 0) {
+      const Vec3f wi = d / dist;
+      const float c = dot(n, wi);
+      const float pdf_l = em.pdf_solid_angle(ls.emitter, origin, ls.point, ls.normal);
+      if (c > 0 && pdf_l > 0 && !rays.occluded(origin, wi, dist * (1 - 1e-4f) - eps)) {
+        const float pdf_b = c * kInvPi;
+        emit(ls.emitter, emitter_side(ls.normal, ls.point, origin),
+             w * (c * kInvPi * power_heuristic(pdf_l, pdf_b) / pdf_l));
+      }
+    }
+  }
+  const float u1 = rng.uniform(), u2 = rng.uniform();
+  const Vec3f wi = Frame(n).to_world(sample_cosine_hemisphere(u1, u2));
+  const Hit h = rays.intersect(Ray{origin, wi});
+  if (!h.valid) return;
+  const Vec3f y = rays.hit_position(h);
+  const int e = em.of_prim(h.prim);
+  if (e >= 0) {  // cos / (pi pdf) = 1 for a cosine sample
+    const float pdf_b = std::max(dot(n, wi), 0.0f) * kInvPi;
+    emit(e, emitter_side(h.ng, y, origin), w * power_heuristic(pdf_b, em.pdf_solid_angle(e, origin, y, h.ng)));
+  } else {
+    ind += w * slf.lookup(y);
+  }
+}
+
 }  // namespace
 
 TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em, const SurfaceLightField& slf,
                                 const std::vector<ShadingPoint>& points, int spp, uint64_t seed,
-                                const EmitterReflection* reflection) {
+                                const EmitterReflection* reflection, const MaterialField* unseen_materials) {
   const size_t n = points.size();
   const bool reflects = reflection && !reflection->empty();
   // Emitter e reached on `side` with path weight v: its Le, plus what it reflects.
@@ -50,9 +118,13 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
   std::vector<std::vector<std::pair<uint32_t, Vec3f>>> rows(n);
   std::vector<Vec3f> indirect(n, Vec3f(0));
   const float eps = rays.scene_epsilon();
+  std::atomic<size_t> indirect_rays{0}, unseen_rays{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& range) {
     enable_ftz_daz();
+    size_t range_rays = 0, range_unseen = 0;
+    UnseenHits unseen;
     for (size_t p = range.begin(); p < range.end(); ++p) {
+      unseen.clear();
       const ShadingPoint& sp = points[p];
       auto& row = rows[p];
       int own = sp.prim >= 0 ? em.of_prim(uint32_t(sp.prim)) : -1;
@@ -99,12 +171,26 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
           float w = power_heuristic(bs.pdf, pdf_l);
           add_emitter(row, ind, e, emitter_side(h.ng, y, origin), bs.weight * (w * inv));
         } else {
-          ind += bs.weight * slf.lookup(y) * inv;
+          bool seen;
+          const Vec3f v = slf.lookup(y, seen);
+          ++range_rays;
+          range_unseen += !seen;
+          if (seen || !unseen_materials) ind += bs.weight * v * inv;
+          else unseen.add(rays.hit_position(h), facing(h.ng, bs.wi), h.prim, rays.mesh(),
+                          bs.weight * inv);
         }
+      }
+      if (!unseen.empty()) {
+        unseen.query(*unseen_materials);
+        for (size_t u = 0; u < unseen.size(); ++u)
+          reflect_unseen(rays, em, slf, unseen, u, eps, rng,
+                         [&](int e, int side, const Vec3f& v) { add_emitter(row, ind, e, side, v); }, ind);
       }
       indirect[p] = ind;
       std::sort(row.begin(), row.end(), [](auto& a, auto& b) { return a.first < b.first; });
     }
+    indirect_rays += range_rays;
+    unseen_rays += range_unseen;
   });
   TransportMatrix T;
   T.emitters = em.size();
@@ -114,6 +200,9 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
     T.emitter_object.push_back(tri < mesh.object_id.size() ? mesh.object_id[tri] : -1);
   }
   T.indirect = std::move(indirect);
+  T.indirect_rays = indirect_rays;
+  T.indirect_unseen_rays = unseen_rays;
+  T.unseen_modelled = unseen_materials != nullptr;
   for (size_t p = 0; p < n; ++p) {
     for (auto& [c, v] : rows[p]) {
       T.col.push_back(c);
@@ -201,6 +290,9 @@ TransportMatrix merge_columns(const TransportMatrix& T, const std::vector<uint32
   M.emitters = column_object.size();
   M.emitter_object = column_object;
   M.indirect = T.indirect;
+  M.indirect_rays = T.indirect_rays;
+  M.indirect_unseen_rays = T.indirect_unseen_rays;
+  M.unseen_modelled = T.unseen_modelled;
   std::vector<std::pair<uint32_t, Vec3f>> row;
   for (size_t p = 0; p < T.rows(); ++p) {
     row.clear();

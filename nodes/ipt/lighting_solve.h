@@ -22,6 +22,7 @@
 
 #include "ipt/camera_response.h"
 #include "ipt/emitter_geometry.h"
+#include "fusion/material_field.h"
 #include "ipt/emitter_reflection.h"
 #include "ipt/surface_light_field.h"
 #include "render/brdf.h"
@@ -44,6 +45,11 @@ struct TransportMatrix {
   std::vector<uint32_t> col;
   std::vector<Vec3f> val;
   std::vector<Vec3f> indirect;
+  // BRDF rays of build_transport that hit a non-emitter, and those of them whose surface no view
+  // saw (the SLF returns 0 there: indirect light the solve cannot count, which it can only
+  // explain as brighter emitters).
+  size_t indirect_rays = 0, indirect_unseen_rays = 0;
+  bool unseen_modelled = false;  // those rays carry the diffuse model (build_transport) rather than 0
   size_t rows() const { return indirect.size(); }
   Vec3f radiance(size_t p, const std::vector<Vec3f>& le) const;
 };
@@ -51,9 +57,19 @@ struct TransportMatrix {
 // A pixel whose own triangle is an emitter gets the row {e: 1} (it sees Le directly). With
 // `reflection`, every emitter a sample reaches also carries its reflected light (the SLF part into
 // `indirect`, the part reflected from other emitters into their columns).
+//
+// With `unseen_materials`, a BRDF ray that hits a non-emitter where the SLF has no reading (a
+// surface no view saw: most of a room's ceiling when the cameras look level, the far side of a
+// large wall triangle) no longer returns 0 there. That 0 is light the solve cannot count, and it
+// made up for it with brighter emitters (14 % of the indirect rays on the studio room, ×1.5 on
+// its ceiling panel). The hit's outgoing light is modelled instead as a diffuse reflection,
+// kd = albedo (1 - metallic) of `unseen_materials` there: one NEE sample and one cosine ray,
+// power-heuristic MIS, the emitters it reaches entering the row (still linear in Le), a
+// non-emitter the SLF value (0 again where that is unseen too: one extra bounce, no more).
 TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& emitters, const SurfaceLightField& slf,
                                 const std::vector<ShadingPoint>& points, int spp, uint64_t seed,
-                                const EmitterReflection* reflection = nullptr);
+                                const EmitterReflection* reflection = nullptr,
+                                const MaterialField* unseen_materials = nullptr);
 
 struct LightingOptions {
   bool ldr = true;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/rng.h"
+#include "ipt/constant_field_testing.h"
 
 #include "render/path_tracer.h"
 #include "render/test_meshes.h"
@@ -95,6 +96,54 @@ TEST(LightingSolve, TransportMatchesPathTracerDirectLight) {
     for (int s = 0; s < N; ++s) ref += pt.radiance(Ray{eye, normalize(pts[p].position - eye)}, opt, uint64_t(p) * N + s);
     ref = ref / float(N);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(mine[c], ref[c], 0.03f * ref[c] + 1e-3f) << "point " << p << " ch " << c;
+  }
+}
+
+// Surfaces no view saw (here: every surface, the SLF is empty). Without materials their rays
+// return 0 and T * Le is the direct light only; with them, each such ray carries that surface's
+// diffuse reflection of the emitters, so T * Le gains the second bounce. Checked against the
+// path tracer: the gain equals its depth-2 minus depth-1 radiance. The room's material is rough
+// and dielectric, so the diffuse model leaves out only the second surface's specular lobe
+// (measured: the gain comes out 5-13 % under the path tracer's, more at grazing points): 15 %
+// tolerance, where a factor pi or a missing cosine would be off by 3x or more.
+TEST(LightingSolve, UnseenSurfacesReflectTheEmittersOnceMore) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  EmitterGeometry em(mesh, tris);
+  std::vector<Vec3f> le(tris.size(), Vec3f(5, 4, 3));
+  auto slf = SurfaceLightField::from_points({}, {}, 8, Vec3f(-4), 8);
+  ConstantMaterial mat;
+  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 1.0f, 0.0f};
+  const test_support::ConstantField field(test_support::constant_sample(mat.p.albedo, 1.0f, 0.0f));
+  auto pts = floor_points(rays, mat.p, 6);
+  ASSERT_GE(pts.size(), 5u);
+  const TransportMatrix direct = build_transport(rays, em, *slf, pts, 4096, 1);
+  const TransportMatrix both = build_transport(rays, em, *slf, pts, 4096, 1, nullptr, &field);
+  EXPECT_FALSE(direct.unseen_modelled);
+  EXPECT_TRUE(both.unseen_modelled);
+  EXPECT_GT(both.indirect_rays, 0u);
+  EXPECT_EQ(both.indirect_unseen_rays, both.indirect_rays);  // nothing was seen
+
+  Emitters e{tris, le};
+  PathTracer pt(rays, mat, e);
+  Vec3f eye{0.3f, -1.0f, -2.0f};
+  for (size_t p = 0; p < pts.size(); ++p) {
+    Vec3f ref[2] = {Vec3f(0), Vec3f(0)};
+    const int N = 16384;
+    for (int depth : {1, 2}) {
+      PathTracerOptions opt;
+      opt.spp = 1;
+      opt.max_depth = depth;
+      for (int s = 0; s < N; ++s)
+        ref[depth - 1] += pt.radiance(Ray{eye, normalize(pts[p].position - eye)}, opt, uint64_t(p) * N + s);
+    }
+    const Vec3f ref_gain = (ref[1] - ref[0]) / float(N);
+    const Vec3f gain = both.radiance(p, le) - direct.radiance(p, le);
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_GT(ref_gain[c], 0.01f * ref[0][c] / float(N)) << "premise: the second bounce matters";
+      EXPECT_NEAR(gain[c], ref_gain[c], 0.15f * ref_gain[c] + 5e-4f) << "point " << p << " ch " << c;
+    }
   }
 }
 

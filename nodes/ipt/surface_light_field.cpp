@@ -193,8 +193,14 @@ int64_t SurfaceLightField::find(int64_t key) const {  // slot, -1 when absent
 }
 
 Vec3f SurfaceLightField::lookup(const Vec3f& p) const {
+  bool seen;
+  return lookup(p, seen);
+}
+
+Vec3f SurfaceLightField::lookup(const Vec3f& p, bool& seen) const {
   int64_t i = find(key_of(p));
-  if (i < 0) return Vec3f(0);
+  seen = i >= 0;
+  if (!seen) return Vec3f(0);
   const Slot& e = table_[size_t(i)];
   return {e.rgb[0], e.rgb[1], e.rgb[2]};
 }

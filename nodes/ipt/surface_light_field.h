@@ -56,6 +56,9 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   // Mean radiance of the voxel holding p; an empty voxel falls back to the mean of its occupied
   // 26 neighbours, else 0 (surfaces never seen by any view).
   Vec3f lookup(const Vec3f& p) const;
+  // lookup() that also says whether p's voxel or one of its neighbours was seen (false: the 0 of
+  // a surface no view saw, not a reading).
+  Vec3f lookup(const Vec3f& p, bool& seen) const;
   // lookup() of n points at once (out[i] = lookup(p[i]), bit for bit): the table slots of a
   // chunk of points are computed and prefetched before any is probed, so that their cache
   // misses overlap (the transport cache's hot loop; added for it).

@@ -5,7 +5,10 @@ Reads the floor order from nodes/floors.json and fails, one line per violation, 
   - a file in nodes/<area>/ includes a header of an area above it (or beside it on its floor);
   - engine/ includes any area (the engine knows no domain code);
   - cli/ includes an engine-internal header (engine/src/*.h: not the SDK);
-  - plugins/ include anything but the installed SDK (iif/...), system headers and their own files;
+  - plugins/ include anything but the installed SDK (iif/...), the headers of its domain component
+    (nodes/domain_sdk.json), system headers and their own files;
+  - a header of the domain component includes a project header outside the SDK and that list
+    (the component installs exactly the list, so it must be closed under #include);
   - nodes/<area>/CMakeLists.txt builds a source file of another area's folder;
   - a library defined in nodes/<area>/CMakeLists.txt (or a test there) links a library of an
     area above it;
@@ -42,6 +45,32 @@ def load_floors(root):
             level[area] = i
     order = " < ".join(f if isinstance(f, str) else "{" + ", ".join(f) + "}" for f in data["floors"])
     return level, "engine < " + order, data.get("allow", [])
+
+
+def load_domain_headers(root, level):
+    """The headers of the SDK's domain component (nodes/domain_sdk.json), and the violations
+    of its closure: a listed header that is missing, or includes a project header not listed."""
+    path = os.path.join(root, "nodes", "domain_sdk.json")
+    if not os.path.exists(path):
+        return set(), []
+    with open(path) as f:
+        headers = json.load(f)["headers"]
+    found = []
+    for header in headers:
+        file = os.path.join(root, "nodes", header)
+        rel = os.path.relpath(file, root)
+        if not os.path.exists(file):
+            found.append(("nodes/domain_sdk.json", "domain", header,
+                          f"nodes/domain_sdk.json: header {header} does not exist (nodes/{header})"))
+            continue
+        for number, quote, name in includes(file):
+            project = quote == '"' or name.split("/")[0] in level  # a system header (<vector>) is fine
+            if name.startswith(SDK + "/") or name in headers or not project:
+                continue
+            found.append((rel, "domain", name,
+                          f"{rel}:{number}: {header} is in the SDK's domain component (nodes/domain_sdk.json) but "
+                          f"includes {name}, which is not: list it there too, or drop the include"))
+    return set(headers), found
 
 
 def source_files(folder):
@@ -121,17 +150,20 @@ def check_includes(root, level, order):
             if internal or "engine/src/" in name:
                 found.append((rel, "include", name,
                               f"{rel}:{number}: cli includes {name}, an engine-internal header: cli may use the SDK (iif/...) and the areas"))
+    domain_headers, domain_found = load_domain_headers(root, level)
+    found += domain_found
     for file in source_files(os.path.join(root, "plugins")):
         rel = os.path.relpath(file, root)
         for number, quote, name in includes(file):
-            if name.startswith(SDK + "/"):
+            if name.startswith(SDK + "/") or name in domain_headers:
                 continue
             beside = os.path.exists(os.path.join(os.path.dirname(file), name))
             project = included_area(root, file, quote, name, level) is not None or "engine/" in name \
                 or os.path.basename(name) in engine_internal
             if project or (quote == '"' and not beside):
                 found.append((rel, "include", name,
-                              f"{rel}:{number}: plugin includes {name}: plugins build against the installed SDK only (iif/...)"))
+                              f"{rel}:{number}: plugin includes {name}: plugins build against the installed SDK only "
+                              "(iif/... and the domain headers of nodes/domain_sdk.json)"))
     return found
 
 
@@ -257,7 +289,8 @@ def self_test():
         "engine/src/planner.h": "#pragma once\n",
         "engine/src/graph.cpp": '#include "planner.h"\n#include "iif/value.h"\n',
         "cli/main.cpp": '#include "high/b.h"\n#include "iif/graph.h"\n',
-        "plugins/p/p.cpp": "#include <iif/plugin.h>\n#include <cmath>\n",
+        "plugins/p/p.cpp": "#include <iif/plugin.h>\n#include <cmath>\n#include \"low/a.h\"\n",
+        "nodes/domain_sdk.json": json.dumps({"headers": ["low/a.h"]}),
     }
     cases = [  # (name, files changed, allow list, text every error must show, or None: passes)
         ("clean tree", {}, [], None),
@@ -279,8 +312,13 @@ def self_test():
          "engine/src/bad.cpp:1: the engine includes low/a.h"),
         ("cli includes the engine's internals", {"cli/bad.cpp": '#include "planner.h"\n'}, [],
          "cli/bad.cpp:1: cli includes planner.h, an engine-internal header"),
-        ("plugin includes an area", {"plugins/p/bad.cpp": '#include "low/a.h"\n'}, [],
-         "plugins/p/bad.cpp:1: plugin includes low/a.h"),
+        ("plugin includes an area", {"plugins/p/bad.cpp": '#include "mid_a/m.h"\n'}, [],
+         "plugins/p/bad.cpp:1: plugin includes mid_a/m.h"),
+        ("domain header includes one not listed",
+         {"nodes/domain_sdk.json": json.dumps({"headers": ["low/a.h", "high/b.h"]})}, [],
+         "high/b.h is in the SDK's domain component (nodes/domain_sdk.json) but includes mid_"),
+        ("domain header missing", {"nodes/domain_sdk.json": json.dumps({"headers": ["low/a.h", "low/gone.h"]})}, [],
+         "nodes/domain_sdk.json: header low/gone.h does not exist"),
         ("cmake builds another area's file",
          {"nodes/low/CMakeLists.txt": "add_library(iif_low STATIC a.cpp\n  ../high/x.cpp)\n"}, [],
          "nodes/low/CMakeLists.txt:2: area low builds nodes/high/x.cpp, a file of area high"),

@@ -13,8 +13,13 @@ Parameters:
 Metrics:
   sum: the sum of the output's elements.
 */
-#include <iif/plugin.h>
 #include <iif/values.h>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "example_nodes.h"
 
 namespace {
 
@@ -52,4 +57,4 @@ iif::NodeDef make_scale_node() {
 
 }  // namespace
 
-IIF_PLUGIN(registry) { registry.add_node(make_scale_node()); }
+void example::add_scale_node(iif::Registry& registry) { registry.add_node(make_scale_node()); }

@@ -61,11 +61,13 @@ add_test(NAME engine.include_floors_self_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/include_floors_check.py --self-test)
 set_tests_properties(engine.include_floors engine.include_floors_self_test PROPERTIES LABELS engine)
 
-# The example plugin built out of tree against the installed SDK and run through the CLI twice.
+# The example plugin built out of tree against the installed SDK (components sdk and domain)
+# and run through the CLI: example.scale twice, example.albedo_tint between built-in nodes twice
+# (plugin_domain_check.py); and docs/plugins.md shows the example's files as they are.
 if(NOT IIF_ENGINE_ONLY)
   add_test(NAME plugin.example_out_of_tree
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
-            -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/plugin_example_test
+            -DIIF=$<TARGET_FILE:iif> -DWORK=${CMAKE_BINARY_DIR}/plugin_example_test -DPYTHON=/usr/bin/python3
             -P ${CMAKE_CURRENT_SOURCE_DIR}/plugin_install_test.cmake)
   set_tests_properties(plugin.example_out_of_tree PROPERTIES LABELS plugin TIMEOUT 300)
 endif()

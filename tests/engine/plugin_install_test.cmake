@@ -1,7 +1,9 @@
-# The example plugin, built out of tree against the installed SDK and run through the iif CLI;
-# then the same for the C++ and CMake blocks of docs/plugins.md, exactly as written there (the
-# node of section 2, and the ParamBinder node of "Parameters declared once"):
-# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -P plugin_install_test.cmake
+# The example plugin, built out of tree against the installed SDK (both components, sdk and
+# domain) and run through the iif CLI: example.scale (example.json), and the domain node
+# example.albedo_tint between built-in nodes (plugin_domain_check.py). docs/plugins.md shows
+# every file of plugins/example/ byte for byte (checked here), and its ParamBinder block
+# ("Parameters declared once") builds, as written, with its one-file CMake block:
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -DPYTHON=... -P plugin_install_test.cmake
 file(REMOVE_RECURSE ${WORK})
 function(run_checked)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -10,7 +12,9 @@ function(run_checked)
   endif()
 endfunction()
 run_checked(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix --component sdk)
-foreach(f include/iif/node.h include/iif/plugin.h include/iif/version.h include/iif/build_info.h lib/cmake/iif/iifConfig.cmake lib/cmake/iif/iifTargets.cmake)
+run_checked(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix --component domain)
+foreach(f include/iif/node.h include/iif/plugin.h include/iif/version.h include/iif/build_info.h lib/cmake/iif/iifConfig.cmake lib/cmake/iif/iifTargets.cmake
+          include/iif/domain/scene/scene.h include/iif/domain/fusion/material_field.h lib/cmake/iif/iifDomainTargets.cmake)
   if(NOT EXISTS ${WORK}/prefix/${f})
     message(FATAL_ERROR "install is missing ${f}")
   endif()
@@ -43,6 +47,11 @@ foreach(i 1 2)
 endforeach()
 message(STATUS "example plugin: built against the installed SDK, ran, and was cached on the second run")
 
+# The domain node: reads a Scene, wraps a built-in MaterialField, its field kind round-trips the cache.
+run_checked(${PYTHON} ${SOURCE_DIR}/tests/engine/plugin_domain_check.py --iif ${IIF} --plugin ${plugin}
+            --source ${SOURCE_DIR} --work ${WORK}/domain)
+message(STATUS "example.albedo_tint: reads the scene, tints the field, and its field kind loads from the disk cache")
+
 # The first ```<lang> block of docs/plugins.md after the text `after` (empty: from the top).
 file(READ ${SOURCE_DIR}/docs/plugins.md doc)
 function(doc_block lang out)
@@ -66,31 +75,49 @@ function(doc_block lang out)
   string(SUBSTRING "${rest}" 0 ${end} block)
   set(${out} "${block}" PARENT_SCOPE)
 endfunction()
-doc_block(cpp cpp)
-doc_block(cmake cmake)
-file(WRITE ${WORK}/doc_plugin/example_scale.cpp "${cpp}")
-file(WRITE ${WORK}/doc_plugin/CMakeLists.txt "${cmake}")
-run_checked(${CMAKE_COMMAND} -S ${WORK}/doc_plugin -B ${WORK}/doc_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/prefix)
-run_checked(${CMAKE_COMMAND} --build ${WORK}/doc_build)
-# `iif nodes` exits 2 when a plugin fails to load: 0 says the snippet's plugin loaded.
-run_checked(${IIF} nodes example.scale --plugin ${WORK}/doc_build/iif_example.so)
-run_checked(${IIF} run ${SOURCE_DIR}/plugins/example/example.json --plugin ${WORK}/doc_build/iif_example.so --no-cache
-            --out ${WORK}/doc_out --quiet)
-file(READ ${WORK}/doc_out/result.json result)
-string(STRIP "${result}" result)
-if(NOT result STREQUAL "60.0")
-  message(FATAL_ERROR "docs/plugins.md snippet: expected 60.0, got ${result}")
-endif()
-message(STATUS "docs/plugins.md: its C++ and CMake blocks build as written, load and run")
 
-# The block of "Parameters declared once" (iif/param_binding.h), built with the same CMake block:
-# it loads, declares the struct's defaults (a float 0.5f as 0.5), and fills its options in a run.
+# Every file of plugins/example/ appears in docs/plugins.md as the block after the line
+# "<!-- file: plugins/example/NAME -->", identical to the file: the doc cannot drift from the
+# example that the steps above build and run.
+file(GLOB example_files RELATIVE ${SOURCE_DIR}/plugins/example ${SOURCE_DIR}/plugins/example/*)
+foreach(name ${example_files})
+  set(marker "<!-- file: plugins/example/${name} -->\n")
+  string(FIND "${doc}" "${marker}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "docs/plugins.md does not show plugins/example/${name}: add a line '${marker}' and the file's text in the block after it")
+  endif()
+  string(SUBSTRING "${doc}" ${at} -1 from_marker)
+  string(FIND "${from_marker}" "```" fence)
+  string(SUBSTRING "${from_marker}" 0 ${fence} between)
+  if(NOT between STREQUAL marker)
+    message(FATAL_ERROR "docs/plugins.md: the line '<!-- file: plugins/example/${name} -->' must be followed directly by a ``` block")
+  endif()
+  string(SUBSTRING "${from_marker}" ${fence} -1 from_fence)
+  string(FIND "${from_fence}" "\n" eol)
+  math(EXPR eol "${eol} + 1")
+  string(SUBSTRING "${from_fence}" ${eol} -1 rest)
+  string(FIND "${rest}" "\n```" end)
+  math(EXPR end "${end} + 1")
+  string(SUBSTRING "${rest}" 0 ${end} block)
+  file(READ ${SOURCE_DIR}/plugins/example/${name} text)
+  if(NOT block STREQUAL text)
+    file(WRITE ${WORK}/doc_${name} "${block}")
+    message(FATAL_ERROR "docs/plugins.md shows plugins/example/${name} differently from the file; what it shows is in ${WORK}/doc_${name} (diff it with the file)")
+  endif()
+endforeach()
+list(LENGTH example_files n_files)
+message(STATUS "docs/plugins.md: shows all ${n_files} files of plugins/example/ as they are")
+
+# The block of "Parameters declared once" (iif/param_binding.h), built with the CMake block of
+# "A plugin of one file": it loads, declares the struct's defaults (a float 0.5f as 0.5), and
+# fills its options in a run.
 doc_block(cpp affine_cpp "### Parameters declared once")
-file(WRITE ${WORK}/doc_affine/example_scale.cpp "${affine_cpp}")
-file(WRITE ${WORK}/doc_affine/CMakeLists.txt "${cmake}")
+doc_block(cmake one_file_cmake "### A plugin of one file")
+file(WRITE ${WORK}/doc_affine/my_plugin.cpp "${affine_cpp}")
+file(WRITE ${WORK}/doc_affine/CMakeLists.txt "${one_file_cmake}")
 run_checked(${CMAKE_COMMAND} -S ${WORK}/doc_affine -B ${WORK}/doc_affine_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/prefix)
 run_checked(${CMAKE_COMMAND} --build ${WORK}/doc_affine_build)
-set(affine ${WORK}/doc_affine_build/iif_example.so)
+set(affine ${WORK}/doc_affine_build/my_plugin.so)
 execute_process(COMMAND ${IIF} nodes example.affine --json --plugin ${affine} RESULT_VARIABLE rc OUTPUT_VARIABLE schema)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "iif nodes example.affine failed (${rc})")

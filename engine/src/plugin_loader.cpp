@@ -29,7 +29,10 @@ std::string dlopen_reason(const char* error) {
   std::string e = error ? error : "unknown dlopen error";
   std::string r = "cannot load: " + e;
   if (e.find("undefined symbol") != std::string::npos) {
-    if (e.find("json_abi") != std::string::npos)
+    if (e.find("iif_domain_headers_") != std::string::npos)  // iif_domain_guard.cpp (nodes/CMakeLists.txt)
+      r += " (the plugin was built against the domain headers of another iif build (SDK component domain); "
+           "rebuild it against this program's)";
+    else if (e.find("json_abi") != std::string::npos)
       r += " (the plugin was built against another nlohmann-json version; rebuild it against the host's)";
     else if (e.find("_ZN3iif") != std::string::npos || e.find("_ZNK3iif") != std::string::npos)
       r += " (the plugin was built against another iif SDK; rebuild it)";

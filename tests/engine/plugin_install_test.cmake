@@ -1,6 +1,7 @@
 # The example plugin, built out of tree against the installed SDK (both components, sdk and
 # domain) and run through the iif CLI: example.scale (example.json), and the domain node
-# example.albedo_tint between built-in nodes (plugin_domain_check.py). docs/plugins.md shows
+# example.albedo_tint between built-in nodes (plugin_domain_check.py); a plugin built against
+# other domain headers is refused. docs/plugins.md shows
 # every file of plugins/example/ byte for byte (checked here), and its ParamBinder block
 # ("Parameters declared once") builds, as written, with its one-file CMake block:
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -DPYTHON=... -P plugin_install_test.cmake
@@ -51,6 +52,29 @@ message(STATUS "example plugin: built against the installed SDK, ran, and was ca
 run_checked(${PYTHON} ${SOURCE_DIR}/tests/engine/plugin_domain_check.py --iif ${IIF} --plugin ${plugin}
             --source ${SOURCE_DIR} --work ${WORK}/domain)
 message(STATUS "example.albedo_tint: reads the scene, tints the field, and its field kind loads from the disk cache")
+
+# A plugin built against other domain headers does not load: the same SDK, but with the guard
+# that iif::domain compiles into every plugin naming another identity of the domain headers.
+file(COPY ${WORK}/prefix/ DESTINATION ${WORK}/stale_prefix)
+file(READ ${WORK}/stale_prefix/lib/cmake/iif/iif_domain_guard.cpp guard)
+string(REGEX REPLACE "iif_domain_headers_[0-9a-f]+" "iif_domain_headers_0123456789abcdef" guard "${guard}")
+file(WRITE ${WORK}/stale_prefix/lib/cmake/iif/iif_domain_guard.cpp "${guard}")
+file(WRITE ${WORK}/stale/stale.cpp "#include <iif/plugin.h>\nIIF_PLUGIN(registry) { (void)registry; }\n")
+file(WRITE ${WORK}/stale/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)
+project(stale LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(iif REQUIRED COMPONENTS domain)
+add_library(stale MODULE stale.cpp)
+target_link_libraries(stale PRIVATE iif::domain)
+set_target_properties(stale PROPERTIES PREFIX \"\" CXX_VISIBILITY_PRESET hidden)
+")
+run_checked(${CMAKE_COMMAND} -S ${WORK}/stale -B ${WORK}/stale_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/stale_prefix)
+run_checked(${CMAKE_COMMAND} --build ${WORK}/stale_build)
+execute_process(COMMAND ${IIF} nodes --plugin ${WORK}/stale_build/stale.so RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT "${out}${err}" MATCHES "undefined symbol: iif_domain_headers_0123456789abcdef \\(the plugin was built against the domain headers of another iif build")
+  message(FATAL_ERROR "a plugin built against other domain headers: expected exit 2 and the reason, got ${rc}: ${out}${err}")
+endif()
+message(STATUS "a plugin built against other domain headers is refused, with the reason")
 
 # The first ```<lang> block of docs/plugins.md after the text `after` (empty: from the top).
 file(READ ${SOURCE_DIR}/docs/plugins.md doc)

@@ -21,11 +21,12 @@ Metrics:
 #include <iif/serialize.h>
 
 #include <algorithm>
-#include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "example_nodes.h"

@@ -3,7 +3,7 @@ file(GLOB IIF_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(iif ${IIF_CLI_SOURCES})
 target_link_libraries(iif PRIVATE iif::nodes_whole TBB::tbb iif_warnings)
 # Plugins built with the SDK's domain component resolve Scene / MaterialField code against iif
-# itself: it exports those symbols, and only those (nodes/domain_sdk.json).
+# itself: of the domain code it exports those symbols, and only those (nodes/domain_sdk.json).
 target_link_libraries(iif PRIVATE iif_domain_exports)
 set_target_properties(iif PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS iif RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)

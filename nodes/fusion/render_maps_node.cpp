@@ -3,13 +3,16 @@
 // Casts `spp` sub-pixel rays per pixel into the scene mesh on the fly (Embree, row by row: no
 // stored G-buffer, so memory does not grow with spp or the number of views), queries the
 // MaterialField at every hit and averages per pixel; misses count as 0 (background 0).
-// The default, 64 stratified samples, matches how the synthetic ground truth is rendered and
-// keeps the render's own Monte-Carlo error far below the errors it measures (~45 dB from the
-// exact footprint average on the demo's pixel-scale textures; docs/evaluation.md). Sub-pixel
-// positions come from a PCG32 stream per pixel seeded by (graph seed, view, pixel).
+// The default, 16 stratified samples (v3; 64 before, as the synthetic ground truth is rendered),
+// is where the metrics have converged: against 256 samples, eval.materials' albedo PSNR, gt_affine
+// PSNR and SSIM move by at most 0.01 dB / 0.001 on the demo and on the studio room, fused and
+// final, and roughness/metallic L2 by under 1e-5, at a quarter of the field queries (the maps
+// were the largest single cost of a demo run; docs/evaluation.md, "Sub-pixel samples of the
+// material maps"). Sub-pixel positions come from a PCG32 stream per pixel seeded by (graph
+// seed, view, pixel).
 //
 // Parameters
-//   spp      sub-pixel samples per pixel (default 64; a square for "stratified")
+//   spp      sub-pixel samples per pixel (default 16; a square for "stratified")
 //   pattern  stratified (default) | uniform | centre
 //   scales   also write the Laplace scale heads (uncertainty) as EXR
 //   folder   output subfolder of the files
@@ -24,8 +27,8 @@ namespace iif {
 namespace {
 
 NodeDef make_render_maps() {
-  NodeSchema s("fusion.render_maps", 2, "renders a MaterialField into per-view albedo/roughness/metallic maps");
-  add_subpixel_params(s);
+  NodeSchema s("fusion.render_maps", 3, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  add_subpixel_params(s, "", 16);
   s.input("field", "MaterialField")
       .input("scene", "Scene", "mesh (for the sub-pixel rays) and posed views")
       .output("maps", "MaterialMaps")

@@ -12,10 +12,12 @@
 
 namespace iif {
 
-// `prefix` names the parameters of a node that has other samples too ("emission_" -> emission_spp).
-inline NodeSchema& add_subpixel_params(NodeSchema& s, const std::string& prefix = "") {
+// `prefix` names the parameters of a node that has other samples too ("emission_" -> emission_spp);
+// `spp` is the node's default sample count (SubpixelSampling's, 64, unless the node measured that
+// fewer give the same metrics).
+inline NodeSchema& add_subpixel_params(NodeSchema& s, const std::string& prefix = "", int spp = SubpixelSampling{}.spp) {
   const SubpixelSampling d;
-  return s.param_int(prefix + "spp", d.spp, 1, 4096, "sub-pixel samples per pixel (a square for the stratified pattern)")
+  return s.param_int(prefix + "spp", spp, 1, 4096, "sub-pixel samples per pixel (a square for the stratified pattern)")
       .param_enum(prefix + "pattern", to_string(d.pattern), {"stratified", "uniform", "centre"},
                   "where the sub-pixel rays go (stratified: as the synthetic ground truth)");
 }

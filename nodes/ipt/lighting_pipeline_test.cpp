@@ -18,8 +18,11 @@ using test_support::kPanel;
 using Room = test_support::LitRoom;
 const Vec3f kTruth = test_support::kPanelRadiance;
 
+// The room's images hold direct light only (its default depth), so nothing lights the surfaces no
+// view saw: model_unseen off, as that world has it.
 LightingPipelineOptions small_options() {
   LightingPipelineOptions o;
+  o.model_unseen = false;
   o.spp = 32;
   o.reflection_samples = 16;
   o.seed = 7;
@@ -62,6 +65,41 @@ TEST(LightingPipeline, FindsThePanelOfAClosedRoom) {
   EXPECT_LT(r.metrics.at("residual"), 0.05);  // 0.018 when written
   EXPECT_TRUE(r.metrics.count("residual.object1"));
   EXPECT_TRUE(r.warnings().empty()) << r.warnings().front();
+}
+
+// The same room with its first bounce in the images (depth 2) and no surface light field at all
+// (no view's reading counts). The panel is pinned by its own HDR pixels either way; what the
+// model of the unseen surfaces changes is how well the floor and walls are explained: their
+// first bounce is in the transport now, so the loss halves (returning 0 for them leaves it all
+// in the residual). A modelled bounce of the wrong size (a factor pi, a missing cosine) would
+// raise the loss instead.
+TEST(LightingPipeline, UnseenSurfacesReflectLightIntoTheTransport) {
+  const Room room(test_support::kRoomMaterial, 64, 2);
+  struct Run {
+    double ratio, loss, residual;
+  };
+  auto run = [&](bool model_unseen) {
+    auto o = small_options();
+    o.model_unseen = model_unseen;
+    LightingResult r = solve_lighting(room.scene, room.gbuffers, *room.slf, *room.materials, MonotoneCrf(), o);
+    EXPECT_EQ(r.metrics.at("indirect_unseen_fraction"), 1.0);  // the SLF is empty
+    const EmitterSet& es = *r.emitters;
+    double sum = 0;
+    int n = 0;
+    for (uint32_t t : room.panel) {
+      auto it = std::find(es.emitters.triangles.begin(), es.emitters.triangles.end(), t);
+      if (it == es.emitters.triangles.end()) continue;
+      const Vec3f le = es.emitters.radiance[size_t(it - es.emitters.triangles.begin())];
+      for (int c = 0; c < 3; ++c) sum += le[c] / kTruth[c], ++n;
+    }
+    EXPECT_EQ(n, 3 * int(room.panel.size()));
+    return Run{n ? sum / n : 0.0, r.metrics.at("loss"), r.metrics.at("residual")};
+  };
+  const Run modelled = run(true), zero = run(false);
+  EXPECT_NEAR(modelled.ratio, 1.0, 0.03);
+  EXPECT_NEAR(zero.ratio, 1.0, 0.03);
+  EXPECT_LT(modelled.loss, 0.7 * zero.loss);  // 4.3e-5 against 8.8e-5 when written
+  EXPECT_LT(modelled.residual, zero.residual);  // 0.023 against 0.033
 }
 
 // Same inputs and options, same result: the transport's samples come from the seed only.

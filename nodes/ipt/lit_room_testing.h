@@ -2,7 +2,10 @@
 // parameter_fit_pipeline_test): the closed test room (render/test_meshes.h make_room, y down: the
 // ceiling is at y = -1.5) with two boxes on the floor, lit only by its ceiling panel, seen by three
 // HDR views (one looks up at the panel, two down at the floor). The images are path-traced with
-// direct light only, so the empty surface light field is the right indirect light, and through the
+// direct light only (`depth` 1, the default), so the empty surface light field is the right
+// indirect light — for a solve that gives unseen surfaces no light of their own
+// (LightingPipelineOptions::model_unseen = false); `depth` 2 adds the first bounce, which that
+// option models where the SLF is empty — and through the
 // pixel centres, as the G-buffer's rays: a pixel at the panel's edge is the panel's or the
 // ceiling's, not a mix (the pipelines model one surface per pixel).
 #pragma once
@@ -31,7 +34,7 @@ struct LitRoom {
   std::shared_ptr<ConstantField> materials;  // the true materials, everywhere `material`
   EmitterSet truth;                          // the panel's triangles with kPanelRadiance
   std::vector<uint32_t> panel;
-  explicit LitRoom(MaterialSample material = kRoomMaterial, int spp = 64) {
+  explicit LitRoom(MaterialSample material = kRoomMaterial, int spp = 64, int depth = 1) {
     materials = std::make_shared<ConstantField>(material);
     scene.mesh = test_meshes::make_room(2);
     scene.ldr = false;
@@ -47,7 +50,7 @@ struct LitRoom {
     PathTracer pt(rays, mat, truth.emitters);
     PathTracerOptions po;
     po.spp = spp;
-    po.max_depth = 1;
+    po.max_depth = depth;
     const Vec3f up(0, -1, 0);
     const std::pair<Vec3f, Vec3f> eye_target[] = {
         {{0.2f, 1.0f, -3.0f}, {0.0f, -1.5f, 0.0f}},

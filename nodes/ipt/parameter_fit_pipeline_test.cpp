@@ -31,9 +31,12 @@ TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
   auto r = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
 
   EXPECT_FALSE(r.crf_fitted);  // HDR input
-  ASSERT_EQ(r.infos.size(), 2u);
+  ASSERT_EQ(r.infos.size(), 3u) << r.infos.back();
   EXPECT_EQ(r.infos[0].rfind("skip: HDR input", 0), 0u);
-  EXPECT_EQ(r.infos[1].rfind("no candidates/segments connected", 0), 0u);
+  // The base field's roughness is the truth, so what the fit does to it is noise, which the
+  // held-out views do not confirm: the roughness guard sets it back and says so.
+  EXPECT_EQ(r.infos[1].rfind("guard: the fitted roughness of", 0), 0u) << r.infos[1];
+  EXPECT_EQ(r.infos[2].rfind("no candidates/segments connected", 0), 0u);
   size_t emitter_pixels = 0;
   for (uint8_t e : cache.cache->sees_emitter) emitter_pixels += e;
   EXPECT_EQ(r.metrics.at("dropped_emitter_pixels"), double(emitter_pixels));
@@ -51,6 +54,9 @@ TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
   EXPECT_EQ(r.report["objects"][test_support::kPanel]["pixels"], 0);
   ASSERT_EQ(r.report["objects"].size(), objects);
   EXPECT_EQ(r.report["objects"][0]["guard"], "fitted");
+  EXPECT_EQ(r.report["objects"][0]["roughness_guard"], "reverted");
+  EXPECT_EQ(rough, truth.roughness);
+  EXPECT_GE(r.metrics.at("reverted_roughness"), 1.0);
   EXPECT_EQ(r.report["crf_fitted"], false);
   EXPECT_EQ(r.report["warnings"].size(), r.warnings.size());
 }

@@ -56,7 +56,13 @@ class ColmapPipeline : public ::testing::Test {
     std::vector<Override> o;
     for (const char* s : {"fuse.epochs=2", "fuse.levels=8", "fuse.log2_table=14", "fuse.batch=4096", "candidates.K=4",
                           "*lighting.spp=16", "*cache.diffuse_spp=16", "*cache.level_spp=[4,8,8,8,8,8]",
-                          "render_eval.spp=4", "render_eval.texel_budget=16384"})
+                          "render_eval.spp=4", "render_eval.texel_budget=16384",
+                          // The two layouts give the same poses up to float rounding (quaternions),
+                          // and the roughness guard's per-object verdict (a loss ratio against a
+                          // margin) flipped on one small object between them, which moved the
+                          // re-solved lighting's rgb_hdr by 0.3 %. This test is about the layouts;
+                          // the guard has its own tests (ipt_fit_guard_test).
+                          "*fit.holdout_roughness=false"})
       o.push_back(Override::parse(s));
     o.push_back(Override::parse("scene=" + scene.string()));
     Registry registry = Registry::with_builtins();

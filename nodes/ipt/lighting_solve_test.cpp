@@ -29,10 +29,11 @@ std::vector<uint32_t> light_triangles(const Mesh& m) {
   return t;
 }
 
-// Floor points (y = 1.5, normal -y) seen from a camera near the ceiling.
+// Floor points (y = 1.5, normal -y) seen from a camera near the ceiling, at kEye.
+const Vec3f kEye{0.3f, -1.0f, -2.0f};
 std::vector<ShadingPoint> floor_points(const RayScene& rays, const BrdfParams& mat, int n) {
   std::vector<ShadingPoint> pts;
-  Vec3f eye{0.3f, -1.0f, -2.0f};
+  const Vec3f eye = kEye;
   for (int i = 0; i < n; ++i) {
     Vec3f target{-2.0f + 4.0f * float(i) / float(n - 1), 1.5f, -1.0f + 0.4f * float(i % 3)};
     Ray r{eye, normalize(target - eye)};
@@ -48,6 +49,34 @@ std::vector<ShadingPoint> floor_points(const RayScene& rays, const BrdfParams& m
   }
   return pts;
 }
+
+// make_room(4) lit by its panel at Le = (5, 4, 3), an empty SLF, one material everywhere, and
+// floor points seen from kEye: the scene of the transport-against-path-tracer tests.
+struct PanelRoom {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays{mesh};
+  std::vector<uint32_t> tris = light_triangles(mesh);
+  EmitterGeometry em{mesh, tris};
+  std::vector<Vec3f> le = std::vector<Vec3f>(tris.size(), Vec3f(5, 4, 3));
+  std::shared_ptr<SurfaceLightField> slf = SurfaceLightField::from_points({}, {}, 8, Vec3f(-4), 8);
+  ConstantMaterial mat;
+  std::vector<ShadingPoint> pts;
+  explicit PanelRoom(const BrdfParams& material) {
+    mat.p = material;
+    pts = floor_points(rays, mat.p, 6);
+  }
+  // The path tracer's radiance at floor point p, N samples at max_depth `depth`.
+  Vec3f path_traced(size_t p, int depth, int N) const {
+    Emitters e{tris, le};
+    PathTracer pt(rays, mat, e);
+    PathTracerOptions opt;
+    opt.spp = 1;
+    opt.max_depth = depth;
+    Vec3f sum(0);
+    for (int s = 0; s < N; ++s) sum += pt.radiance(Ray{kEye, normalize(pts[p].position - kEye)}, opt, uint64_t(p) * N + s);
+    return sum / float(N);
+  }
+};
 
 TEST(LightingSolve, DimPruneIsRelativeToTheSeenEmittersOnly) {
   // A seen panel (radiance 9), a highlight that got a little emission (0.2), and a tiny hidden
@@ -71,30 +100,11 @@ TEST(LightingSolve, DimPruneIsRelativeToTheSeenEmittersOnly) {
 // With an empty SLF, T * Le is the direct light at the point; the render module's path tracer
 // with max_depth 1 computes the same quantity independently.
 TEST(LightingSolve, TransportMatchesPathTracerDirectLight) {
-  Mesh mesh = test_meshes::make_room(4);
-  RayScene rays(mesh);
-  auto tris = light_triangles(mesh);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(5, 4, 3));
-  auto slf = SurfaceLightField::from_points({}, {}, 8, Vec3f(-4), 8);
-  ConstantMaterial mat;
-  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.4f, 0.3f};
-  auto pts = floor_points(rays, mat.p, 6);
-  ASSERT_GE(pts.size(), 5u);
-  TransportMatrix T = build_transport(rays, em, *slf, pts, 4096, 1);
-
-  Emitters e{tris, le};
-  PathTracer pt(rays, mat, e);
-  PathTracerOptions opt;
-  opt.spp = 1;
-  opt.max_depth = 1;
-  Vec3f eye{0.3f, -1.0f, -2.0f};
-  for (size_t p = 0; p < pts.size(); ++p) {
-    Vec3f mine = T.radiance(p, le);
-    Vec3f ref(0);
-    const int N = 8192;
-    for (int s = 0; s < N; ++s) ref += pt.radiance(Ray{eye, normalize(pts[p].position - eye)}, opt, uint64_t(p) * N + s);
-    ref = ref / float(N);
+  const PanelRoom room(BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.4f, 0.3f});
+  ASSERT_GE(room.pts.size(), 5u);
+  TransportMatrix T = build_transport(room.rays, room.em, *room.slf, room.pts, 4096, 1);
+  for (size_t p = 0; p < room.pts.size(); ++p) {
+    const Vec3f mine = T.radiance(p, room.le), ref = room.path_traced(p, 1, 8192);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(mine[c], ref[c], 0.03f * ref[c] + 1e-3f) << "point " << p << " ch " << c;
   }
 }
@@ -107,41 +117,20 @@ TEST(LightingSolve, TransportMatchesPathTracerDirectLight) {
 // (measured: the gain comes out 5-13 % under the path tracer's, more at grazing points): 15 %
 // tolerance, where a factor pi or a missing cosine would be off by 3x or more.
 TEST(LightingSolve, UnseenSurfacesReflectTheEmittersOnceMore) {
-  Mesh mesh = test_meshes::make_room(4);
-  RayScene rays(mesh);
-  auto tris = light_triangles(mesh);
-  EmitterGeometry em(mesh, tris);
-  std::vector<Vec3f> le(tris.size(), Vec3f(5, 4, 3));
-  auto slf = SurfaceLightField::from_points({}, {}, 8, Vec3f(-4), 8);
-  ConstantMaterial mat;
-  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 1.0f, 0.0f};
-  const test_support::ConstantField field(test_support::constant_sample(mat.p.albedo, 1.0f, 0.0f));
-  auto pts = floor_points(rays, mat.p, 6);
-  ASSERT_GE(pts.size(), 5u);
-  const TransportMatrix direct = build_transport(rays, em, *slf, pts, 4096, 1);
-  const TransportMatrix both = build_transport(rays, em, *slf, pts, 4096, 1, nullptr, &field);
+  const PanelRoom room(BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 1.0f, 0.0f});
+  const test_support::ConstantField field(test_support::constant_sample(room.mat.p.albedo, 1.0f, 0.0f));
+  ASSERT_GE(room.pts.size(), 5u);
+  const TransportMatrix direct = build_transport(room.rays, room.em, *room.slf, room.pts, 4096, 1);
+  const TransportMatrix both = build_transport(room.rays, room.em, *room.slf, room.pts, 4096, 1, nullptr, &field);
   EXPECT_FALSE(direct.unseen_modelled);
   EXPECT_TRUE(both.unseen_modelled);
   EXPECT_GT(both.indirect_rays, 0u);
   EXPECT_EQ(both.indirect_unseen_rays, both.indirect_rays);  // nothing was seen
-
-  Emitters e{tris, le};
-  PathTracer pt(rays, mat, e);
-  Vec3f eye{0.3f, -1.0f, -2.0f};
-  for (size_t p = 0; p < pts.size(); ++p) {
-    Vec3f ref[2] = {Vec3f(0), Vec3f(0)};
-    const int N = 16384;
-    for (int depth : {1, 2}) {
-      PathTracerOptions opt;
-      opt.spp = 1;
-      opt.max_depth = depth;
-      for (int s = 0; s < N; ++s)
-        ref[depth - 1] += pt.radiance(Ray{eye, normalize(pts[p].position - eye)}, opt, uint64_t(p) * N + s);
-    }
-    const Vec3f ref_gain = (ref[1] - ref[0]) / float(N);
-    const Vec3f gain = both.radiance(p, le) - direct.radiance(p, le);
+  for (size_t p = 0; p < room.pts.size(); ++p) {
+    const Vec3f one = room.path_traced(p, 1, 16384), two = room.path_traced(p, 2, 16384);
+    const Vec3f ref_gain = two - one, gain = both.radiance(p, room.le) - direct.radiance(p, room.le);
     for (int c = 0; c < 3; ++c) {
-      ASSERT_GT(ref_gain[c], 0.01f * ref[0][c] / float(N)) << "premise: the second bounce matters";
+      ASSERT_GT(ref_gain[c], 0.01f * one[c]) << "premise: the second bounce matters";
       EXPECT_NEAR(gain[c], ref_gain[c], 0.15f * ref_gain[c] + 5e-4f) << "point " << p << " ch " << c;
     }
   }

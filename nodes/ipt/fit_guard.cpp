@@ -204,16 +204,23 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
     const double mean_dr = dr[ob] / double(count[ob]), mean_dm = dm[ob] / double(count[ob]);
     const double sr = std::max(double(spread->roughness[ob]), double(po.spread_floor));
     const double sm = std::max(double(spread->metallic[ob]), double(po.spread_floor));
+    // A kept transform may still have had its roughness / metallic set back by the group tests.
+    auto group_verdict = [&](bool ObjectVerdict::*tested, bool ObjectVerdict::*kept, const char* what) {
+      if (!verdicts || ob >= verdicts->size() || !((*verdicts)[ob].*tested) || (*verdicts)[ob].*kept) return verdict;
+      return std::string(" (fit kept, its ") + what + " set back to the fused values)";
+    };
     if (std::abs(mean_dr) > sr) {
       std::ostringstream s;
       s << label << ": the fit moves its mean roughness by " << mean_dr << ", more than the spread of its candidates ("
-        << spread->roughness[ob] << ")" << verdict;
+        << spread->roughness[ob] << ")"
+        << group_verdict(&ObjectVerdict::roughness_tested, &ObjectVerdict::roughness_kept, "roughness");
       w.push_back(s.str());
     }
     if (std::abs(mean_dm) > sm) {
       std::ostringstream s;
       s << label << ": the fit moves its mean metallic by " << mean_dm << ", more than the spread of its candidates ("
-        << spread->metallic[ob] << ")" << verdict;
+        << spread->metallic[ob] << ")"
+        << group_verdict(&ObjectVerdict::metallic_tested, &ObjectVerdict::metallic_kept, "metallic");
       w.push_back(s.str());
     }
   }

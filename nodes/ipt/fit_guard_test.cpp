@@ -199,6 +199,11 @@ TEST(FitGuard, RoughnessStaysOnlyWhereTheHeldOutViewsAskForIt) {
   EXPECT_EQ(guarded.object[1 * kObjectParams + 0], fitted.object[1 * kObjectParams + 0]);  // the albedo fit stays
   EXPECT_EQ(v[1].loss_final, v[1].loss_without_roughness);
   EXPECT_LT(v[1].loss_final, v[1].loss_fitted);
+  // The plausibility warning about that move says what became of it.
+  const CandidateSpread spread{{0.05f, 0.05f, 0.05f}, {0.05f, 0.05f, 0.05f}, {1, 1, 1}};
+  auto w = plausibility_warnings(d, fitted, &spread, {"wall", "floor", "table"}, &v);
+  EXPECT_TRUE(has_warning(w, "object 1 (floor): the fit moves its mean roughness by"));
+  EXPECT_TRUE(has_warning(w, "(fit kept, its roughness set back to the fused values)"));
 
   HoldoutOptions off;
   off.guard_roughness = false;

@@ -95,7 +95,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
 }
 
 NodeDef make_parameter_fit_node() {
-  NodeSchema s("ipt.parameter_fit", 3, "fits per-object material transforms and the camera response with the cache");
+  NodeSchema s("ipt.parameter_fit", 4, "fits per-object material transforms and the camera response with the cache");
   s.input("scene", "Scene")
       .input("cache", "TransportCache")
       .input("materials", "MaterialField", "frozen base field")

@@ -8,7 +8,7 @@ target_link_libraries(iif_nodes PUBLIC iif_eval)
 
 add_library(iif_render_metrics STATIC render_metrics.cpp emitter_accuracy.cpp emitters_json.cpp)
 target_include_directories(iif_render_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(iif_render_metrics PUBLIC iif_eval iif_scene iif_core PRIVATE iif_warnings)
+target_link_libraries(iif_render_metrics PUBLIC iif_eval iif_render iif_scene iif_core PRIVATE iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_render_metrics)
 
 # Node recipes (eval.materials, eval.render_metrics, eval.emitters, eval.emitters_file).

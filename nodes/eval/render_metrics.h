@@ -8,13 +8,13 @@
 //  - IoU is pooled over all pixels of all views (sum of intersections / sum of unions), so a
 //    view without emitters does not count as a perfect 1. Both masks empty -> IoU 1.
 //  - log-L2 is MSE(ln(1 + E_pred), ln(1 + E_true)) over every pixel and channel of all views.
-//  - crf_l2 is the mean squared difference of the two curves sampled at 1024 points of [0, 1],
-//    over the three channels (both tables are resampled by linear interpolation first, so
-//    tables of different lengths compare).
+//  - crf_l2 (render/crf.h) is the mean squared difference of the two curves sampled at 1024
+//    points of [0, 1], over the three channels.
 #pragma once
 #include <vector>
 
 #include "core/image.h"
+#include "render/crf.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -29,12 +29,6 @@ struct EmissionScores {
 // Throws std::invalid_argument on a size mismatch.
 EmissionScores emission_scores(const std::vector<Image>& pred, const std::vector<Image>& truth,
                                float threshold = 1e-3f);
-
-// Mean squared difference of two camera-response tables (see above). Throws when either is empty.
-double crf_l2(const CrfTable& fitted, const CrfTable& truth, int samples = 1024);
-
-// Linear-interpolated value of a table curve at x in [0, 1].
-float crf_table_at(const std::vector<float>& curve, float x);
 
 // The LDR a camera with response `crf` (a table) records for linear radiance `radiance` at
 // `exposure`: crf(clip(exposure * L, 0, 1)), quantised to 8 bits (returned as bytes / 255),

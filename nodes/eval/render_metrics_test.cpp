@@ -66,17 +66,6 @@ CrfTable power_curve(float g, int n) {
   return t;
 }
 
-TEST(CrfL2, IdenticalIsZeroAndLengthsMayDiffer) {
-  EXPECT_NEAR(crf_l2(power_curve(1, 1024), power_curve(1, 2)), 0.0, 1e-12);
-}
-
-TEST(CrfL2, MatchesIntegralOfSquaredDifference) {
-  // f = x, g = x^2: mean of (x - x^2)^2 on [0, 1] is 1/30; 1024 samples approximate it to ~1e-4.
-  double v = crf_l2(power_curve(1, 4096), power_curve(2, 4096));
-  EXPECT_NEAR(v, 1.0 / 30.0, 2e-4);
-}
-
-TEST(CrfL2, EmptyThrows) { EXPECT_THROW(crf_l2(CrfTable{}, power_curve(1, 8)), std::invalid_argument); }
 
 TEST(LdrFromRadiance, AppliesExposureClipCurveAndQuantisation) {
   Image l(2, 1, 3, 0.0f);

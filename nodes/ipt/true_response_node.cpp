@@ -9,8 +9,8 @@
 //
 // Parameters
 //   intervals  pieces of the monotone curve per channel (32, as ipt.parameter_fit)
-// Metrics: table_l2 (eval's crf_l2 of the curve against the true table).
-#include "eval/render_metrics.h"
+// Metrics: table_l2 (crf_l2, render/crf.h, of the curve against the true table: what eval.render_metrics reports).
+#include "render/crf.h"
 #include "iif/registry.h"
 #include "ipt/camera_response.h"
 #include "ipt/values.h"

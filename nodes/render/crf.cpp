@@ -98,4 +98,30 @@ Image synthesize_ldr(const Image& hdr, float exposure, const Crf& crf) {
   return out;
 }
 
+float crf_table_at(const std::vector<float>& curve, float x) {
+  if (curve.empty()) throw std::invalid_argument("crf_table_at: empty curve");
+  if (curve.size() == 1) return curve[0];
+  x = std::clamp(std::isfinite(x) ? x : 0.0f, 0.0f, 1.0f);
+  float f = x * float(curve.size() - 1);
+  size_t i = std::min(size_t(f), curve.size() - 2);
+  float w = f - float(i);
+  return curve[i] * (1 - w) + curve[i + 1] * w;
+}
+
+double crf_l2(const CrfTable& fitted, const CrfTable& truth, int samples) {
+  if (fitted.empty() || truth.empty()) throw std::invalid_argument("crf_l2: a camera-response table is empty");
+  if (samples < 2) samples = 2;
+  double sum = 0;
+  for (int c = 0; c < 3; ++c) {
+    const auto& a = fitted.curve[c].empty() ? fitted.curve[0] : fitted.curve[c];
+    const auto& b = truth.curve[c].empty() ? truth.curve[0] : truth.curve[c];
+    for (int i = 0; i < samples; ++i) {
+      float x = float(i) / float(samples - 1);
+      double d = double(crf_table_at(a, x)) - double(crf_table_at(b, x));
+      sum += d * d;
+    }
+  }
+  return sum / (3.0 * samples);
+}
+
 }  // namespace iif

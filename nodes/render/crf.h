@@ -24,6 +24,15 @@ class Crf {
   std::array<std::vector<float>, 3> curve_;
 };
 
+// Linear-interpolated value of a table curve at x in [0, 1].
+float crf_table_at(const std::vector<float>& curve, float x);
+
+// Mean squared difference of two camera-response tables sampled at `samples` points of [0, 1],
+// over the three channels (both resampled by linear interpolation, so tables of different
+// lengths compare): the evaluation's crf_l2 (eval.render_metrics) and ipt.true_response's
+// table_l2. Throws std::invalid_argument when either is empty.
+double crf_l2(const CrfTable& fitted, const CrfTable& truth, int samples = 1024);
+
 // LDR = quantise8(CRF(clip(exposure * HDR, 0, 1))), returned as bytes / 255.
 Image synthesize_ldr(const Image& hdr, float exposure, const Crf& crf);
 

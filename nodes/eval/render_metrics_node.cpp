@@ -27,6 +27,7 @@
 #include "eval/render_metrics.h"
 #include "export/emission_map.h"
 #include "fusion/baked_materials.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
@@ -55,6 +56,30 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
   return h.finish();
 }
 
+// Each parameter once (iif/param_binding.h): its default is the field's.
+struct RenderMetricsOptions {
+  int spp = 128;
+  int max_depth = 16;
+  size_t view_stride = 8;
+  int64_t texel_budget = 1 << 22;
+  int max_tile = 1024;
+  std::string hdr_dir;
+};
+
+const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
+  using O = RenderMetricsOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_int("spp", &O::spp, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
+          .param_int("max_depth", &O::max_depth, 1, 64,
+                     "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
+          .param_int("view_stride", &O::view_stride, 1, 100000, "re-render every n-th training view")
+          .param_int("texel_budget", &O::texel_budget, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
+          .param_int("max_tile", &O::max_tile, 4, 4096, "largest triangle tile of the bake, texels per side")
+          .param_string("hdr_dir", &O::hdr_dir, "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
+  return params;
+}
+
 NodeDef make_render_metrics() {
   NodeSchema s("eval.render_metrics", 4,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
@@ -64,13 +89,8 @@ NodeDef make_render_metrics() {
       .input("emitters", "EmitterSet")
       .optional_input("crf", "CameraResponse", "fitted response (LDR scenes); identity when absent")
       .output("metrics", "Json", "the metrics by name")
-      .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr")
-      .param_int("spp", 128, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
-      .param_int("max_depth", 16, 1, 64, "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
-      .param_int("view_stride", 8, 1, 100000, "re-render every n-th training view")
-      .param_int("texel_budget", 1 << 22, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
-      .param_int("max_tile", 1024, 4, 4096, "largest triangle tile of the bake, texels per side")
-      .param_string("hdr_dir", std::string(), "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
+      .output("renders", "FileSet", "rerender/<view>.png (LDR) and .exr (radiance), emission/<view>.exr");
+  render_metrics_params().declare(s);
   NodeDef def{std::move(s), nullptr, hdr_dir_fingerprint};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -78,6 +98,7 @@ NodeDef make_render_metrics() {
     auto em = ctx.require<ipt::EmitterSet>("emitters");
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
     const SubpixelSampling emission_sampling = subpixel_sampling_params(ctx, "emission_");
+    const RenderMetricsOptions o = render_metrics_params().fill(ctx);
     const auto ray_scene = ray_scene_for_node(scene->mesh);
     const RayScene& rays = *ray_scene;
     nlohmann::json metrics = nlohmann::json::object();
@@ -108,18 +129,18 @@ NodeDef make_render_metrics() {
     // Re-renders.
     ctx.progress(0.05, "baking materials");
     AtlasOptions atlas;
-    atlas.texel_budget = ctx.param<int64_t>("texel_budget");
-    atlas.max_tile = int(ctx.param<int64_t>("max_tile"));
+    atlas.texel_budget = o.texel_budget;
+    atlas.max_tile = o.max_tile;
     BakedMaterials baked(scene->mesh, *field, atlas);
     PathTracer pt(rays, baked, em->emitters);
     PathTracerOptions opt;
-    opt.spp = int(ctx.param<int64_t>("spp"));
-    opt.max_depth = int(ctx.param<int64_t>("max_depth"));
+    opt.spp = o.spp;
+    opt.max_depth = o.max_depth;
     opt.seed = ctx.seed();
-    std::string hdr_dir = ctx.param<std::string>("hdr_dir");
+    const std::string& hdr_dir = o.hdr_dir;
     double ldr_psnr = 0, ldr_ssim = 0, hdr_psnr = 0, hdr_ssim = 0;
     int n_ldr = 0, n_hdr = 0;
-    size_t stride = size_t(ctx.param<int64_t>("view_stride"));
+    const size_t stride = o.view_stride;
     for (size_t v = 0; v < scene->views.size(); v += stride) {
       ctx.check_cancelled();
       ctx.progress(0.1 + 0.9 * double(v) / double(scene->views.size()), "re-rendering " + scene->views[v].name);

@@ -123,7 +123,9 @@ void write_lighting_section(std::ostringstream& h, const RunResult& result) {
     << " are <b>unexplained</b>: their light (or material) is not what the solve found. Emitters placed on "
        "surfaces no view observes: "
     << metric("unobserved_kept", 0) << " (total power " << metric("unobserved_power", 0)
-    << ", as 2&pi; &middot; radiance &middot; area).</p>\n<table><tr><th>object</th><th>relative residual</th><th></th><th>unobserved emitter power</th></tr>\n";
+    << ", as 2&pi; &middot; radiance &middot; area). Indirect rays that landed on a surface no view saw: "
+    << std::round(1000 * metric("indirect_unseen_fraction", 0)) / 10
+    << " % (their light is that surface's diffuse reflection under the frozen materials).</p>\n<table><tr><th>object</th><th>relative residual</th><th></th><th>unobserved emitter power</th></tr>\n";
   for (const auto& [value, object] : rows) {
     h << "<tr><td>" << html_escape(object) << "</td><td>" << value << "</td><td>"
       << (value > threshold ? "<b>unexplained</b>" : "") << "</td><td>";

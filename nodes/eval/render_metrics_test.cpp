@@ -59,19 +59,11 @@ TEST(EmissionScores, SizeMismatchThrows) {
   EXPECT_THROW(emission_scores({constant(2, 2, 0)}, {}), std::invalid_argument);
 }
 
-CrfTable power_curve(float g, int n) {
-  CrfTable t;
-  for (int c = 0; c < 3; ++c)
-    for (int i = 0; i < n; ++i) t.curve[c].push_back(std::pow(float(i) / float(n - 1), g));
-  return t;
-}
-
-
 TEST(LdrFromRadiance, AppliesExposureClipCurveAndQuantisation) {
   Image l(2, 1, 3, 0.0f);
   set_rgb(l, 0, 0, Vec3f(0.125f));
   set_rgb(l, 1, 0, Vec3f(10.0f));
-  Image out = ldr_from_radiance(l, 2.0f, power_curve(0.5f, 1025));  // sqrt(0.25) = 0.5
+  Image out = ldr_from_radiance(l, 2.0f, Crf::gamma(2.0f, 1025).table());  // sqrt(0.25) = 0.5
   EXPECT_NEAR(out.at(0, 0, 0), quantize8(0.5f) / 255.0f, 2.0 / 255.0);
   EXPECT_FLOAT_EQ(out.at(1, 0, 2), 1.0f);
   Image h = hdr_for_comparison(l, 2.0f);

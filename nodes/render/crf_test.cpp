@@ -106,25 +106,18 @@ TEST(Crf, LdrSynthesisQuantisesTheClippedResponse) {
   EXPECT_NEAR(ldr.data[1], std::round(255 * std::sqrt(0.2f)) / 255, 1e-6f);
 }
 
-// The evaluation's crf_l2 (moved here from eval with the function).
-CrfTable power_table(float g, int n) {
-  CrfTable t;
-  for (int c = 0; c < 3; ++c)
-    for (int i = 0; i < n; ++i) t.curve[c].push_back(std::pow(float(i) / float(n - 1), g));
-  return t;
-}
-
+// The evaluation's crf_l2 (moved here from eval with the function); x^p tables from Crf::gamma(1 / p).
 TEST(CrfL2, IdenticalIsZeroAndLengthsMayDiffer) {
-  EXPECT_NEAR(crf_l2(power_table(1, 1024), power_table(1, 2)), 0.0, 1e-12);
+  EXPECT_NEAR(crf_l2(Crf::gamma(1, 1024).table(), Crf::gamma(1, 2).table()), 0.0, 1e-12);
 }
 
 TEST(CrfL2, MatchesIntegralOfSquaredDifference) {
   // f = x, g = x^2: mean of (x - x^2)^2 on [0, 1] is 1/30; 1024 samples approximate it to ~1e-4.
-  double v = crf_l2(power_table(1, 4096), power_table(2, 4096));
+  double v = crf_l2(Crf::gamma(1, 4096).table(), Crf::gamma(0.5f, 4096).table());
   EXPECT_NEAR(v, 1.0 / 30.0, 2e-4);
 }
 
-TEST(CrfL2, EmptyThrows) { EXPECT_THROW(crf_l2(CrfTable{}, power_table(1, 8)), std::invalid_argument); }
+TEST(CrfL2, EmptyThrows) { EXPECT_THROW(crf_l2(CrfTable{}, Crf::gamma(1, 8).table()), std::invalid_argument); }
 
 }  // namespace
 }  // namespace iif

@@ -115,27 +115,20 @@ std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, 
   return from_points(pts, rad, resolution, lo - Vec3f(pad), size + 2 * pad, &clipped, stats);
 }
 
-void SurfaceLightField::build_table() {
-    auto insert_all = [&](size_t count) {
-    size_t cap = 16;
-    while (cap < count + count / 2) cap <<= 1;
-    table_.assign(cap, Slot{});
-    slot_index_.assign(cap, 0);
-    for (size_t i = 0; i < count; ++i) {
-      size_t slot = hash_key(all_keys_[i]) & (cap - 1);
-      while (table_[slot].key_plus_1) slot = (slot + 1) & (cap - 1);
-      table_[slot].key_plus_1 = all_keys_[i] + 1;
-      for (int c = 0; c < 3; ++c) table_[slot].rgb[c] = half_to_float(float_to_half(all_values_[i][c]));
-      slot_index_[slot] = uint32_t(i);
-    }
-  };
-  all_keys_ = keys_;
-  all_values_ = values_;
-  // Pass 2: every empty 26-neighbour of an occupied voxel gets the mean of its occupied
-  // neighbours (what lookup() falls back to), in sorted key order (deterministic).
-  const int64_t r = res_;
+namespace {
+
+bool holds(const std::vector<uint32_t>& sorted, int64_t key) {
+  return key >= 0 && std::binary_search(sorted.begin(), sorted.end(), uint32_t(key));
+}
+
+// The fallback ring of `keys` (sorted, with their values) on an r^3 grid: every 26-neighbour
+// that `taken` does not hold gets the mean of its neighbours among `keys`, appended in sorted key
+// order (deterministic). `taken` must hold `keys` themselves.
+template <class Taken>
+void append_fallback_ring(const std::vector<uint32_t>& keys, const std::vector<Vec3f>& values, int64_t r,
+                          Taken&& taken, std::vector<uint32_t>& out_keys, std::vector<Vec3f>& out_values) {
   std::vector<uint32_t> cand;
-  for (uint32_t k : keys_) {
+  for (uint32_t k : keys) {
     int64_t ix = k / (r * r), iy = (k / r) % r, iz = k % r;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -143,7 +136,7 @@ void SurfaceLightField::build_table() {
           int64_t x = ix + dx, y = iy + dy, z = iz + dz;
           if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
           int64_t nk = (x * r + y) * r + z;
-          if (find_occupied(nk) < 0) cand.push_back(uint32_t(nk));
+          if (!taken(nk)) cand.push_back(uint32_t(nk));
         }
   }
   std::sort(cand.begin(), cand.end());
@@ -157,20 +150,71 @@ void SurfaceLightField::build_table() {
         for (int dz = -1; dz <= 1; ++dz) {
           int64_t x = ix + dx, y = iy + dy, z = iz + dz;
           if (x < 0 || y < 0 || z < 0 || x >= r || y >= r || z >= r) continue;
-          int64_t j = find_occupied((x * r + y) * r + z);
-          if (j >= 0) {
-            sum += values_[size_t(j)];
+          auto it = std::lower_bound(keys.begin(), keys.end(), uint32_t((x * r + y) * r + z));
+          if (it != keys.end() && *it == uint32_t((x * r + y) * r + z)) {
+            sum += values[size_t(it - keys.begin())];
             ++n;
           }
         }
-    all_keys_.push_back(k);
-    all_values_.push_back(n ? sum / float(n) : Vec3f(0));
+    out_keys.push_back(k);
+    out_values.push_back(n ? sum / float(n) : Vec3f(0));
+  }
+}
+
+}  // namespace
+
+void SurfaceLightField::build_table() {
+  auto insert_all = [&](size_t count) {
+    size_t cap = 16;
+    while (cap < count + count / 2) cap <<= 1;
+    table_.assign(cap, Slot{});
+    for (size_t i = 0; i < count; ++i) {
+      size_t slot = hash_key(all_keys_[i]) & (cap - 1);
+      while (table_[slot].key_plus_1) slot = (slot + 1) & (cap - 1);
+      table_[slot].key_plus_1 = all_keys_[i] + 1;
+      for (int c = 0; c < 3; ++c) table_[slot].rgb[c] = half_to_float(float_to_half(all_values_[i][c]));
+    }
+  };
+  const int64_t r = res_;
+  // Observed voxels, then their fallback ring (what lookup() falls back to next to a reading).
+  all_keys_ = keys_;
+  all_values_ = values_;
+  append_fallback_ring(keys_, values_, r, [&](int64_t k) { return holds(keys_, k); }, all_keys_, all_values_);
+  if (!completed_keys_.empty()) {
+    // Completed voxels and their own ring, where the observed ones left the grid empty.
+    std::vector<uint32_t> observed_ring(all_keys_.begin() + ptrdiff_t(keys_.size()), all_keys_.end());
+    all_keys_.insert(all_keys_.end(), completed_keys_.begin(), completed_keys_.end());
+    all_values_.insert(all_values_.end(), completed_values_.begin(), completed_values_.end());
+    append_fallback_ring(completed_keys_, completed_values_, r,
+                         [&](int64_t k) { return holds(keys_, k) || holds(observed_ring, k) || holds(completed_keys_, k); },
+                         all_keys_, all_values_);
   }
   insert_all(all_keys_.size());
   mask_ = uint32_t(table_.size() - 1);
-  slot_index_ = {};
   all_keys_ = {};
   all_values_ = {};
+}
+
+std::shared_ptr<SurfaceLightField> SurfaceLightField::completed(std::vector<uint32_t> keys,
+                                                                std::vector<Vec3f> values) const {
+  if (keys.size() != values.size()) throw std::invalid_argument("SurfaceLightField::completed: keys/values sizes differ");
+  if (!std::is_sorted(keys.begin(), keys.end()) || std::adjacent_find(keys.begin(), keys.end()) != keys.end())
+    throw std::invalid_argument("SurfaceLightField::completed: keys must be sorted and unique");
+  const uint64_t cells = uint64_t(res_) * uint64_t(res_) * uint64_t(res_);
+  for (uint32_t k : keys)
+    if (k >= cells || find(k) >= 0)
+      throw std::invalid_argument("SurfaceLightField::completed: voxel " + std::to_string(k) +
+                                  " is outside the grid or already answered");
+  auto f = std::make_shared<SurfaceLightField>();
+  f->res_ = res_;
+  f->lo_ = lo_;
+  f->size_ = size_;
+  f->keys_ = keys_;
+  f->values_ = values_;
+  f->completed_keys_ = std::move(keys);
+  f->completed_values_ = std::move(values);
+  f->build_table();
+  return f;
 }
 
 int64_t SurfaceLightField::find_occupied(int64_t key) const {
@@ -243,6 +287,8 @@ void SurfaceLightField::serialize(Writer& w) const {
   w.pod(size_);
   w.vec(keys_);
   w.vec(values_);
+  w.vec(completed_keys_);
+  w.vec(completed_values_);
 }
 
 std::shared_ptr<const SurfaceLightField> SurfaceLightField::deserialize(Reader& r) {
@@ -252,9 +298,14 @@ std::shared_ptr<const SurfaceLightField> SurfaceLightField::deserialize(Reader& 
   f->size_ = r.pod<float>();
   f->keys_ = r.vec<uint32_t>();
   f->values_ = r.vec<Vec3f>();
-  if (f->res_ < 1 || f->res_ > 1024 || f->keys_.size() != f->values_.size() || !(f->size_ > 0))
+  f->completed_keys_ = r.vec<uint32_t>();
+  f->completed_values_ = r.vec<Vec3f>();
+  if (f->res_ < 1 || f->res_ > 1024 || f->keys_.size() != f->values_.size() || !(f->size_ > 0) ||
+      f->completed_keys_.size() != f->completed_values_.size())
     throw FormatError("SurfaceLightField: inconsistent serialised data");
-  if (!std::is_sorted(f->keys_.begin(), f->keys_.end())) throw FormatError("SurfaceLightField: keys not sorted");
+  if (!std::is_sorted(f->keys_.begin(), f->keys_.end()) ||
+      !std::is_sorted(f->completed_keys_.begin(), f->completed_keys_.end()))
+    throw FormatError("SurfaceLightField: keys not sorted");
   f->build_table();
   return f;
 }

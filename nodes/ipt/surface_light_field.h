@@ -40,7 +40,7 @@ struct SlfBuildStats {
 class SurfaceLightField final : public TypedValue<SurfaceLightField> {
  public:
   static constexpr const char* kTypeName = "SurfaceLightField";
-  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr uint32_t kTypeVersion = 2;  // v2: completed voxels
   static constexpr const char* kTypeDoc = "sparse voxel grid of mean observed linear radiance (indirect light)";
 
   SurfaceLightField() = default;
@@ -88,6 +88,16 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   }
   bool occupied(const Vec3f& p) const { return find_occupied(key_of(p)) >= 0; }
 
+  // Completion (ipt/slf_completion.h): a copy with voxels no view saw filled in, `keys` (sorted,
+  // unique, none already answered by lookup()) with their estimated radiance. Observed voxels and
+  // their fallback neighbours keep their values bit for bit; the added voxels get a fallback ring
+  // of their own (empty neighbours still unanswered, the mean of their added neighbours).
+  std::shared_ptr<SurfaceLightField> completed(std::vector<uint32_t> keys, std::vector<Vec3f> values) const;
+  size_t completed_voxels() const { return completed_keys_.size(); }
+  // The voxel key of p (x * R + y) * R + z, -1 outside the cube.
+  int64_t voxel_key(const Vec3f& p) const { return key_of(p); }
+  float voxel_size() const { return size_ / float(res_); }
+
   int resolution() const { return res_; }
   size_t voxels() const { return keys_.size(); }
   size_t table_bytes() const { return table_.size() * sizeof(Slot); }  // the lookup table (occupied + fallback)
@@ -114,6 +124,8 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   float size_ = 1;
   std::vector<uint32_t> keys_;  // sorted
   std::vector<Vec3f> values_;
+  std::vector<uint32_t> completed_keys_;  // sorted; disjoint from keys_ and their fallback ring
+  std::vector<Vec3f> completed_values_;
   // Derived on build/load, not serialised: the empty neighbours of occupied voxels with their
   // neighbour means (the fallback, precomputed so that a lookup is a single probe chain).
   std::vector<uint32_t> all_keys_;
@@ -128,7 +140,6 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   };
   std::vector<Slot, HugePageAllocator<Slot>> table_;  // huge pages: a lookup is one miss, no page walk
   uint32_t mask_ = 0;                                  // table_.size() - 1
-  std::vector<uint32_t> slot_index_;  // slot -> index into all_ (build time only)
 };
 
 }  // namespace iif::ipt

@@ -115,7 +115,9 @@ TEST_F(TinyScene, NodePublishesWhatTheLightingPipelineReturns) {
   ASSERT_EQ(run.metrics.size(), r.metrics.size());
   for (const auto& [name, v] : r.metrics) {
     ASSERT_TRUE(run.metrics.count(name)) << name;
-    if (name.find("seconds") == std::string::npos) EXPECT_EQ(run.metrics.at(name), v) << name;
+    if (name.find("seconds") == std::string::npos) {
+      EXPECT_EQ(run.metrics.at(name), v) << name;
+    }
   }
   size_t next = 0;  // the node may log more (its input checks) before
   for (const auto& m : r.log) {

@@ -89,8 +89,13 @@ TEST_F(ColmapPipeline, TheGraphRunsOnTheColmapFolderAsOnTheFiptFolder) {
     if (key.rfind("eval.", 0) != 0 && key.rfind("fused_eval.", 0) != 0 && key.rfind("render_eval.", 0) != 0) continue;
     ASSERT_TRUE(b.metrics.count(key)) << key;
     // The same Scene (colmap_loader_test checks it value for value) through the same seeded
-    // stages; the allowance covers float poses through quaternions and the thread schedule.
-    EXPECT_NEAR(b.metrics.at(key), value, 1e-3 * std::max(1.0, std::abs(value))) << key;
+    // stages; the allowance covers float poses through quaternions and the thread schedule. The
+    // re-render reads the re-solved emitters, and at this test's 16 lighting samples the float
+    // poses already move the lighting solve's per-object residuals by up to 1 % (floor 0.5245 vs
+    // 0.5302): measured rgb_hdr 18.918 vs 18.903 dB, SSIM 0.2694 vs 0.2710 (materials agree to
+    // 1e-4), so the re-render's allowance is 1 %.
+    const double tolerance = key.rfind("render_eval.", 0) == 0 ? 1e-2 : 1e-3;
+    EXPECT_NEAR(b.metrics.at(key), value, tolerance * std::max(1.0, std::abs(value))) << key;
     ++compared;
   }
   EXPECT_GT(compared, 10u);

@@ -19,10 +19,12 @@
 // The large preset is meant for `iif scene make` (which streams to disk); through this node
 // it is held in memory (~1-2 GB).
 #include <iterator>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "synth/dataset.h"
@@ -31,97 +33,129 @@
 namespace iif {
 namespace {
 
+// The prior_* effect strengths a graph asks for: PriorSimOptions' tunable fields by name
+// (synth::prior_option_fields), each starting at its easy default. The float fields are held as
+// doubles because the schema has always declared their defaults as the float widened to double
+// (0.3499999940395355 for 0.35f); a float field would declare the number as written and change
+// docs/nodes.md and the cache keys. view_faithful_prob is a field but not a parameter: it keeps
+// its default, so it never overrides the rung.
+struct PriorEffectParams {
+  std::map<std::string, double> floats;
+  std::map<std::string, int> ints;
+
+  PriorEffectParams() {
+    synth::PriorSimOptions easy;
+    for (const synth::PriorOptionField& f : synth::prior_option_fields(easy))
+      if (f.f)
+        floats[f.name] = *f.f;
+      else
+        ints[f.name] = *f.i;
+  }
+
+  // `rung` with every effect set to anything but its easy default (compared as the float the
+  // simulator uses) overriding the rung's value.
+  synth::PriorSimOptions applied_to(synth::PriorSimOptions rung) const {
+    synth::PriorSimOptions easy;
+    const std::vector<synth::PriorOptionField> defaults = synth::prior_option_fields(easy);
+    const std::vector<synth::PriorOptionField> fields = synth::prior_option_fields(rung);
+    for (size_t f = 0; f < fields.size(); ++f) {
+      if (fields[f].f) {
+        const float v = float(floats.at(fields[f].name));
+        if (v != *defaults[f].f) *fields[f].f = v;
+      } else {
+        const int v = ints.at(fields[f].name);
+        if (v != *defaults[f].i) *fields[f].i = v;
+      }
+    }
+    return rung;
+  }
+};
+
+// The node's parameters: the dataset's options (their defaults are the parameter defaults), the
+// preset and the prior rung by name, and the requested prior_* effect strengths (PriorEffectParams).
+struct MakeSceneOptions : synth::DatasetOptions {
+  std::string preset_name = synth::DatasetOptions{}.preset.name;
+  std::string prior_difficulty = "easy";  // the rung whose values are PriorSimOptions' defaults
+  PriorEffectParams prior_effects;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<MakeSceneOptions>& make_scene_params() {
+  using O = MakeSceneOptions;
+  const auto effect_f = [](const char* field) { return [field](O& o) -> double& { return o.prior_effects.floats.at(field); }; };
+  const auto effect_i = [](const char* field) { return [field](O& o) -> int& { return o.prior_effects.ints.at(field); }; };
+  static const auto params =
+      ParamBinder<O>()
+          .param_enum("preset", &O::preset_name, synth::preset_names(), "scene size: tiny (tests), demo, large (benchmarks)")
+          .param_int("seed", &O::seed, 0, {}, "seed of the layout, cameras, render noise and priors")
+          .param_int("spp", &O::spp, 0, 1 << 16, "path-traced samples per pixel; 0 = the preset's")
+          .param_int("views", &O::views, 0, 100000, "number of views; 0 = the preset's")
+          .param_enum("input", &O::input, {"ldr", "hdr"}, "which images go into train/Image")
+          .param_bool("priors", &O::write_priors, "write the simulated single-view priors")
+          .param_string("prior_version", &O::prior_version, "folder name under 1_single_view_prediction")
+          .param_int("K", field_path(&O::priors, &synth::PriorSimOptions::K), 1, 256, "candidates per view")
+          .param_float("prior_scale_sigma", effect_f("scale_sigma"), 0, 3, "std of the log overall gain per (view, object, sample)")
+          .param_float("prior_channel_sigma", effect_f("channel_sigma"), 0, 3, "std of the per-channel log gains")
+          .param_float("prior_offset_sigma", effect_f("offset_sigma"), 0, 1, "std of the additive per-channel offset")
+          .param_float("prior_shading_max", effect_f("shading_max"), 0, 3, "baked shading exponent gamma ~ U(0, max)")
+          .param_float("prior_tint_sigma", effect_f("tint_sigma"), 0, 3, "std of the low-frequency log tint")
+          .param_int("prior_tint_grid", effect_i("tint_grid"), 2, 64, "control points per image side of the tint")
+          .param_float("prior_noise_sigma", effect_f("noise_sigma"), 0, 1, "per-pixel Gaussian noise std")
+          .param_float("prior_outlier_prob", effect_f("outlier_prob"), 0, 1, "probability of an outlier per (view, object, sample)")
+          .param_float("prior_rough_scale_sigma", effect_f("rough_scale_sigma"), 0, 3, "std of the log roughness gain")
+          .param_float("prior_rough_bias_sigma", effect_f("rough_bias_sigma"), 0, 1, "std of the roughness bias")
+          .param_float("prior_rough_noise_sigma", effect_f("rough_noise_sigma"), 0, 1, "per-pixel roughness noise std")
+          .param_float("prior_metal_bias_sigma", effect_f("metal_bias_sigma"), 0, 1, "std of the metallic bias")
+          .param_float("prior_metal_noise_sigma", effect_f("metal_noise_sigma"), 0, 1, "per-pixel metallic noise std")
+          .param_float("prior_metal_flip_prob", effect_f("metal_flip_prob"), 0, 1, "probability that an object's metallic flips")
+          // view-level errors, shared by the K samples of a view (synth/priors.h 7a-e)
+          .param_float("prior_view_shading_max", effect_f("view_shading_max"), 0, 3, "per-view baked shading exponent ~ U(0, max)")
+          .param_float("prior_view_scale_sigma", effect_f("view_scale_sigma"), 0, 3, "std of the log overall gain per (view, object)")
+          .param_float("prior_view_channel_sigma", effect_f("view_channel_sigma"), 0, 3, "std of the per-channel log gains per (view, object)")
+          .param_float("prior_highlight_bake", effect_f("highlight_bake"), 0, 10, "fraction of the view's glossy highlights baked into albedo")
+          .param_float("prior_highlight_roughness", effect_f("highlight_roughness"), 0.001, 1, "roughness where the highlight weight reaches 0")
+          .param_int("prior_highlight_radius", effect_i("highlight_radius"), 1, 64, "box radius (px) of the local shading mean")
+          .param_float("prior_detail_sigma", effect_f("detail_sigma"), 0, 3, "std of the log gain of the per-view image-space detail")
+          .param_float("prior_detail_period", effect_f("detail_period"), 1, 1000, "feature size of the detail pattern (px)")
+          .param_float("prior_warp_px", effect_f("warp_px"), 0, 100, "std of the per-view texture displacement (px)")
+          .param_float("prior_warp_period", effect_f("warp_period"), 1, 10000, "feature size of the displacement field (px)")
+          .param_float("prior_view_tint_sigma", effect_f("view_tint_sigma"), 0, 3, "std of the per-view log tint")
+          .param_int("prior_view_tint_grid", effect_i("view_tint_grid"), 2, 64, "control points per image side of the per-view tint")
+          .param_float("prior_view_sample_jitter", effect_f("view_sample_jitter"), 0, 10, "relative per-sample perturbation of the view-level errors")
+          // the difficulty ladder and its errors outside the per-object affine model (synth/prior_hard.h)
+          .param_enum("prior_difficulty", &O::prior_difficulty,
+                      {std::begin(synth::PriorSimOptions::kDifficulties), std::end(synth::PriorSimOptions::kDifficulties)},
+                      "rung of the prior ladder (PriorSimOptions::preset); a prior_* param set to anything but "
+                      "its default overrides the rung's value")
+          .param_float("prior_material_scale_sigma", effect_f("material_scale_sigma"), 0, 3, "std of the log gain per object, shared by every view")
+          .param_float("prior_material_channel_sigma", effect_f("material_channel_sigma"), 0, 3, "std of the per-channel log gains per object, shared by every view")
+          .param_float("prior_colour_shading", effect_f("colour_shading"), 0, 5, "exponent of the HDR's chromaticity relative to the albedo baked into albedo")
+          .param_int("prior_bleed_px", effect_i("bleed_px"), 0, 64, "radius (px) of the band along object boundaries blurred across objects")
+          .param_float("prior_tone_sigma", effect_f("tone_sigma"), 0, 3, "std of the per-(view, object) log gamma and S-curve strength")
+          .param_float("prior_lowfreq_sigma", effect_f("lowfreq_sigma"), 0, 3, "std of the log gain of the per-view coloured low-frequency field")
+          .param_float("prior_lowfreq_period", effect_f("lowfreq_period"), 1, 10000, "feature size (px) of the low-frequency field")
+          .param_float("prior_gloss_metal_confusion", effect_f("gloss_metal_confusion"), 0, 1, "per (view, object) probability that glossy dielectric and metal swap");
+  return params;
+}
+
 NodeDef make_scene_def() {
-  const synth::PriorSimOptions d;
   NodeSchema s("synth.make_scene", synth::kGeneratorVersion,
                "Procedural indoor room rendered into the FIPT/IIF layout with ground truth and simulated "
                "RGB<->X-style priors");
   s.output("files", "FileSet", "the scene folder (scene.obj, train/..., 1_single_view_prediction/...)")
-      .output("report", "Json", "coverage, exposure and prior-calibration numbers")
-      .param_enum("preset", "demo", synth::preset_names(), "scene size: tiny (tests), demo, large (benchmarks)")
-      .param_int("seed", 0, 0, {}, "seed of the layout, cameras, render noise and priors")
-      .param_int("spp", 0, 0, 1 << 16, "path-traced samples per pixel; 0 = the preset's")
-      .param_int("views", 0, 0, 100000, "number of views; 0 = the preset's")
-      .param_enum("input", "ldr", {"ldr", "hdr"}, "which images go into train/Image")
-      .param_bool("priors", true, "write the simulated single-view priors")
-      .param_string("prior_version", std::string("simulated"), "folder name under 1_single_view_prediction")
-      .param_int("K", d.K, 1, 256, "candidates per view")
-      .param_float("prior_scale_sigma", d.scale_sigma, 0, 3, "std of the log overall gain per (view, object, sample)")
-      .param_float("prior_channel_sigma", d.channel_sigma, 0, 3, "std of the per-channel log gains")
-      .param_float("prior_offset_sigma", d.offset_sigma, 0, 1, "std of the additive per-channel offset")
-      .param_float("prior_shading_max", d.shading_max, 0, 3, "baked shading exponent gamma ~ U(0, max)")
-      .param_float("prior_tint_sigma", d.tint_sigma, 0, 3, "std of the low-frequency log tint")
-      .param_int("prior_tint_grid", d.tint_grid, 2, 64, "control points per image side of the tint")
-      .param_float("prior_noise_sigma", d.noise_sigma, 0, 1, "per-pixel Gaussian noise std")
-      .param_float("prior_outlier_prob", d.outlier_prob, 0, 1, "probability of an outlier per (view, object, sample)")
-      .param_float("prior_rough_scale_sigma", d.rough_scale_sigma, 0, 3, "std of the log roughness gain")
-      .param_float("prior_rough_bias_sigma", d.rough_bias_sigma, 0, 1, "std of the roughness bias")
-      .param_float("prior_rough_noise_sigma", d.rough_noise_sigma, 0, 1, "per-pixel roughness noise std")
-      .param_float("prior_metal_bias_sigma", d.metal_bias_sigma, 0, 1, "std of the metallic bias")
-      .param_float("prior_metal_noise_sigma", d.metal_noise_sigma, 0, 1, "per-pixel metallic noise std")
-      .param_float("prior_metal_flip_prob", d.metal_flip_prob, 0, 1, "probability that an object's metallic flips")
-      // view-level errors, shared by the K samples of a view (synth/priors.h 7a-e)
-      .param_float("prior_view_shading_max", d.view_shading_max, 0, 3, "per-view baked shading exponent ~ U(0, max)")
-      .param_float("prior_view_scale_sigma", d.view_scale_sigma, 0, 3, "std of the log overall gain per (view, object)")
-      .param_float("prior_view_channel_sigma", d.view_channel_sigma, 0, 3, "std of the per-channel log gains per (view, object)")
-      .param_float("prior_highlight_bake", d.highlight_bake, 0, 10, "fraction of the view's glossy highlights baked into albedo")
-      .param_float("prior_highlight_roughness", d.highlight_roughness, 0.001, 1, "roughness where the highlight weight reaches 0")
-      .param_int("prior_highlight_radius", d.highlight_radius, 1, 64, "box radius (px) of the local shading mean")
-      .param_float("prior_detail_sigma", d.detail_sigma, 0, 3, "std of the log gain of the per-view image-space detail")
-      .param_float("prior_detail_period", d.detail_period, 1, 1000, "feature size of the detail pattern (px)")
-      .param_float("prior_warp_px", d.warp_px, 0, 100, "std of the per-view texture displacement (px)")
-      .param_float("prior_warp_period", d.warp_period, 1, 10000, "feature size of the displacement field (px)")
-      .param_float("prior_view_tint_sigma", d.view_tint_sigma, 0, 3, "std of the per-view log tint")
-      .param_int("prior_view_tint_grid", d.view_tint_grid, 2, 64, "control points per image side of the per-view tint")
-      .param_float("prior_view_sample_jitter", d.view_sample_jitter, 0, 10, "relative per-sample perturbation of the view-level errors")
-      // the difficulty ladder and its errors outside the per-object affine model (synth/prior_hard.h)
-      .param_enum("prior_difficulty", "easy",
-                  {std::begin(synth::PriorSimOptions::kDifficulties), std::end(synth::PriorSimOptions::kDifficulties)},
-                  "rung of the prior ladder (PriorSimOptions::preset); a prior_* param set to anything but "
-                  "its default overrides the rung's value")
-      .param_float("prior_material_scale_sigma", d.material_scale_sigma, 0, 3, "std of the log gain per object, shared by every view")
-      .param_float("prior_material_channel_sigma", d.material_channel_sigma, 0, 3, "std of the per-channel log gains per object, shared by every view")
-      .param_float("prior_colour_shading", d.colour_shading, 0, 5, "exponent of the HDR's chromaticity relative to the albedo baked into albedo")
-      .param_int("prior_bleed_px", d.bleed_px, 0, 64, "radius (px) of the band along object boundaries blurred across objects")
-      .param_float("prior_tone_sigma", d.tone_sigma, 0, 3, "std of the per-(view, object) log gamma and S-curve strength")
-      .param_float("prior_lowfreq_sigma", d.lowfreq_sigma, 0, 3, "std of the log gain of the per-view coloured low-frequency field")
-      .param_float("prior_lowfreq_period", d.lowfreq_period, 1, 10000, "feature size (px) of the low-frequency field")
-      .param_float("prior_gloss_metal_confusion", d.gloss_metal_confusion, 0, 1, "per (view, object) probability that glossy dielectric and metal swap");
+      .output("report", "Json", "coverage, exposure and prior-calibration numbers");
+  make_scene_params().declare(s);
 
   auto run = [](NodeContext& ctx) {
-    synth::DatasetOptions opt;
-    opt.preset = synth::preset_by_name(ctx.param<std::string>("preset"));
-    opt.seed = ctx.param<uint64_t>("seed");
-    opt.spp = ctx.param<int>("spp");
-    opt.views = ctx.param<int>("views");
-    opt.input = ctx.param<std::string>("input");
-    opt.write_priors = ctx.param<bool>("priors");
-    opt.prior_version = ctx.param<std::string>("prior_version");
-    synth::PriorSimOptions& p = opt.priors;
-    p.seed = opt.seed;
-    p.K = ctx.param<int>("K");
-    // The rung first; then every prior_<field> param that differs from its (easy) default.
-    {
-      const int K = p.K;
-      const uint64_t seed = p.seed;
-      p = synth::PriorSimOptions::preset(ctx.param<std::string>("prior_difficulty"));
-      p.K = K;
-      p.seed = seed;
-      synth::PriorSimOptions easy;
-      std::vector<synth::PriorOptionField> defaults = synth::prior_option_fields(easy);
-      std::vector<synth::PriorOptionField> fields = synth::prior_option_fields(p);
-      for (size_t f = 0; f < fields.size(); ++f) {
-        const std::string name = std::string("prior_") + fields[f].name;
-        if (!ctx.schema().find_param(name)) continue;  // not every field is a node param
-        if (fields[f].f) {
-          const float v = ctx.param<float>(name);
-          if (v != *defaults[f].f) *fields[f].f = v;
-        } else {
-          const int v = ctx.param<int>(name);
-          if (v != *defaults[f].i) *fields[f].i = v;
-        }
-      }
-    }
+    const MakeSceneOptions o = make_scene_params().fill(ctx);
+    synth::DatasetOptions opt = o;
+    opt.preset = synth::preset_by_name(o.preset_name);
+    // The rung first (with the K and seed asked for); then every prior_* effect the graph set to
+    // anything but its (easy) default.
+    synth::PriorSimOptions rung = synth::PriorSimOptions::preset(o.prior_difficulty);
+    rung.K = o.priors.K;
+    rung.seed = o.seed;
+    opt.priors = o.prior_effects.applied_to(rung);
     if (opt.input != "ldr" && opt.input != "hdr") throw NodeError("input: expected ldr or hdr");
     opt.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     opt.cancelled = [&ctx] { return ctx.cancelled(); };

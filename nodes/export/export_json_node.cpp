@@ -5,6 +5,7 @@
 // radiance, area and power; the camera response as a 3 x N table; and every metric handed in.
 // Writes `<name>` (default reconstruction.json) into the run's output folder.
 #include "export/export_json.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/per_object_field.h"
@@ -26,6 +27,21 @@ nlohmann::json object_transforms(const MaterialField& field) {
   return arr;
 }
 
+// The node's parameters; the sample count's default is the document builder's.
+struct ExportJsonOptions {
+  std::string name = "reconstruction.json";
+  int samples = ExportJsonInputs{}.samples;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<ExportJsonOptions>& export_json_params() {
+  using O = ExportJsonOptions;
+  static const auto params = ParamBinder<O>()
+                                 .param_string("name", &O::name, "file name in the output folder")
+                                 .param_int("samples", &O::samples, 16, 1 << 24, "surface points for the per-object means");
+  return params;
+}
+
 NodeDef make_export_json() {
   NodeSchema s("export.json", 1, "per-object parameters, emitters, CRF and metrics as one JSON file");
   s.input("scene", "Scene")
@@ -35,11 +51,11 @@ NodeDef make_export_json() {
       .optional_input("metrics", "Json", "metrics to record (an object of numbers)")
       .optional_input("metrics2", "Json", "more metrics, merged")
       .output("json", "Json", "the document")
-      .output("files", "FileSet", "the document as a file")
-      .param_string("name", std::string("reconstruction.json"), "file name in the output folder")
-      .param_int("samples", 65536, 16, 1 << 24, "surface points for the per-object means");
+      .output("files", "FileSet", "the document as a file");
+  export_json_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
+    const ExportJsonOptions o = export_json_params().fill(ctx);
     auto scene = ctx.require<Scene>("scene");
     auto field = ctx.require<MaterialField>("field");
     auto em = ctx.input_as<ipt::EmitterSet>("emitters");
@@ -56,12 +72,12 @@ NodeDef make_export_json() {
     in.crf = table.empty() ? nullptr : &table;
     in.object_parameters = object_transforms(*field);
     in.metrics = metrics;
-    in.samples = int(ctx.param<int64_t>("samples"));
+    in.samples = o.samples;
     nlohmann::json doc = make_export_json(in);
     validate_export_json(doc);
     std::string text = doc.dump(1);
     ctx.output("files", std::make_shared<FileSet>(std::vector<FileSet::File>{
-                            {ctx.param<std::string>("name"), std::vector<unsigned char>(text.begin(), text.end())}}));
+                            {o.name, std::vector<unsigned char>(text.begin(), text.end())}}));
     ctx.output("json", std::make_shared<Json>(std::move(doc)));
   };
   return def;

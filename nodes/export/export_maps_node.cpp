@@ -7,6 +7,7 @@
 #include "core/image_io.h"
 #include "export/emission_map.h"
 #include "fusion/material_maps.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
@@ -16,14 +17,26 @@
 namespace iif {
 namespace {
 
+// The node's own parameter (the sub-pixel sampling ones are render/subpixel_params.h's).
+struct ExportMapsOptions {
+  std::string folder = "maps";
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<ExportMapsOptions>& export_maps_params() {
+  static const auto params =
+      ParamBinder<ExportMapsOptions>().param_string("folder", &ExportMapsOptions::folder, "folder in the output folder");
+  return params;
+}
+
 NodeDef make_export_maps() {
   NodeSchema s("export.maps", 2, "per-view albedo/roughness/metallic/emission EXR maps of the final materials");
   add_subpixel_params(s);
   s.input("scene", "Scene", "mesh and views")
       .input("maps", "MaterialMaps", "the final materials rendered per view (fusion.render_maps)")
       .optional_input("emitters", "EmitterSet")
-      .output("files", "FileSet", "maps/<view>/<modality>.exr")
-      .param_string("folder", std::string("maps"), "folder in the output folder");
+      .output("files", "FileSet", "maps/<view>/<modality>.exr");
+  export_maps_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -34,7 +47,7 @@ NodeDef make_export_maps() {
                       std::to_string(scene->views.size()));
     const SubpixelSampling sampling = subpixel_sampling_params(ctx);
     const auto rays = ray_scene_for_node(scene->mesh);
-    const std::string folder = ctx.param<std::string>("folder");
+    const std::string folder = export_maps_params().fill(ctx).folder;
     std::vector<FileSet::File> files;
     const Emitters none;
     for (size_t v = 0; v < scene->views.size(); ++v) {

@@ -7,29 +7,45 @@
 //                       identity by `ridge`; distribution matching still regularises toward
 //                       identity (R_a, R_r, R_m). Measured in docs/results.md.
 #include "fusion/alignment_init.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 
 namespace iif {
 namespace {
 
+struct AffineAlignOptions {
+  bool consensus = true;  // init: consensus_alignment, else identity
+  double ridge = 0.01;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<AffineAlignOptions>& affine_align_params() {
+  using O = AffineAlignOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_enum("init", &O::consensus, {{"identity", false}, {"consensus", true}},
+                      "identity (published) or closed-form fit against a robust per-object consensus")
+          .param_float("ridge", &O::ridge, 0.0, 1e6, "consensus init: pull toward identity, per segment pixel");
+  return params;
+}
+
 NodeDef make_affine_align() {
   NodeSchema s("fusion.affine_align", 1, "per-(segment, candidate) affine transforms into the base space, logits 0");
   s.input("candidates", "Candidates")
       .input("segments", "Segments")
-      .output("alignment", "Alignment")
-      .param_enum("init", "consensus", {"identity", "consensus"},
-                  "identity (published) or closed-form fit against a robust per-object consensus")
-      .param_float("ridge", 0.01, 0.0, 1e6, "consensus init: pull toward identity, per segment pixel");
+      .output("alignment", "Alignment");
+  affine_align_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto c = ctx.require<Candidates>("candidates");
     auto seg = ctx.require<Segments>("segments");
+    const AffineAlignOptions o = affine_align_params().fill(ctx);
     std::shared_ptr<Alignment> a;
     try {
-      if (ctx.param<std::string>("init") == "identity")
+      if (!o.consensus)
         a = std::make_shared<Alignment>(Alignment::identity(int(seg->size()), c->K));
       else
-        a = std::make_shared<Alignment>(consensus_alignment(*c, *seg, ctx.param<double>("ridge")));
+        a = std::make_shared<Alignment>(consensus_alignment(*c, *seg, o.ridge));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }

@@ -12,33 +12,50 @@
 // the only version subfolder; several are an error listing them), K (default 16).
 // Fingerprint: names, sizes and mtimes of every candidate file, so edits invalidate the cache.
 #include "fusion/candidate_import.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "scene/scene.h"
 
 namespace iif {
 namespace {
 
+struct ImportCandidatesOptions {
+  std::string path;  // "": the scene's root
+  std::string version = "auto";
+  int K = 16;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<ImportCandidatesOptions>& import_candidates_params() {
+  using O = ImportCandidatesOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_string("path", &O::path, "scene folder holding 1_single_view_prediction/ or train/1_single_view_prediction/ (\"\": the scene's root)")
+          .param_string("version", &O::version, "version subfolder (\"auto\": the only one; several are an error)")
+          .param_int("K", &O::K, 1, 1024, "candidates per view (the first K in sorted order)");
+  return params;
+}
+
 NodeDef make_import_candidates() {
   NodeSchema s("fusion.import_candidates", 2,
                "K single-view albedo/roughness/metallic candidates per view from "
                "<scene>/[train/]1_single_view_prediction/<version>/, 8-bit");
   s.input("scene", "Scene", "the posed views (names and resolutions)")
-      .output("candidates", "Candidates", "K candidates per view, 5 bytes per pixel")
-      .param_string("path", std::string(), "scene folder holding 1_single_view_prediction/ or train/1_single_view_prediction/ (\"\": the scene's root)")
-      .param_string("version", std::string("auto"), "version subfolder (\"auto\": the only one; several are an error)")
-      .param_int("K", 16, 1, 1024, "candidates per view (the first K in sorted order)");
+      .output("candidates", "Candidates", "K candidates per view, 5 bytes per pixel");
+  import_candidates_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    std::filesystem::path dir = ctx.param<std::string>("path");
+    const ImportCandidatesOptions o = import_candidates_params().fill(ctx);
+    std::filesystem::path dir = o.path;
     if (dir.empty()) dir = scene->root;
     if (dir.empty()) throw NodeError("parameter 'path' is empty and the scene has no root folder");
     std::vector<CandidateViewSpec> views;
     for (const auto& v : scene->views) views.push_back({v.name, v.camera.width, v.camera.height});
-    const int K = ctx.param<int>("K");
+    const int K = o.K;
     std::shared_ptr<Candidates> c;
     try {
-      c = import_candidates(dir, ctx.param<std::string>("version"), views, K);
+      c = import_candidates(dir, o.version, views, K);
     } catch (const NodeError&) {
       throw;
     } catch (const std::exception& e) {

@@ -6,26 +6,39 @@
 // *_scale = b_ref, background 0) — the distribution-matching targets, and (as their mean)
 // the "parametric model only" baseline (fusion.parametric_only uses the same code).
 #include "fusion/laplace.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 
 namespace iif {
 namespace {
+
+struct LaplaceFitOptions {
+  float temperature = 1.0f;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<LaplaceFitOptions>& laplace_fit_params() {
+  static const auto params = ParamBinder<LaplaceFitOptions>().param_float(
+      "temperature", &LaplaceFitOptions::temperature, 1e-6, 1e6, "softmax temperature of the assignment logits");
+  return params;
+}
 
 NodeDef make_laplace_fit() {
   NodeSchema s("fusion.laplace_fit", 1, "per-pixel Laplace reference (mixture mean, median abs deviation) per view");
   s.input("candidates", "Candidates")
       .input("segments", "Segments")
       .input("alignment", "Alignment")
-      .output("reference", "MaterialMaps", "mu_ref in the value maps, b_ref in the scale maps")
-      .param_float("temperature", 1.0, 1e-6, 1e6, "softmax temperature of the assignment logits");
+      .output("reference", "MaterialMaps", "mu_ref in the value maps, b_ref in the scale maps");
+  laplace_fit_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto c = ctx.require<Candidates>("candidates");
     auto seg = ctx.require<Segments>("segments");
     auto a = ctx.require<Alignment>("alignment");
+    const LaplaceFitOptions o = laplace_fit_params().fill(ctx);
     try {
       ctx.output("reference", std::make_shared<MaterialMaps>(
-                                  laplace_reference_maps(*c, *seg, *a, float(ctx.param<double>("temperature")))));
+                                  laplace_reference_maps(*c, *seg, *a, o.temperature)));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }

@@ -7,16 +7,28 @@
 #include "fusion/baseline_fields.h"
 #include "fusion/fusion_slot.h"
 #include "fusion/laplace.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 
 namespace iif {
 namespace {
 
+struct ParametricOnlyOptions {
+  float temperature = 1.0f;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<ParametricOnlyOptions>& parametric_only_params() {
+  static const auto params = ParamBinder<ParametricOnlyOptions>().param_float(
+      "temperature", &ParametricOnlyOptions::temperature, 1e-6, 1e6, "softmax temperature of the assignment logits");
+  return params;
+}
+
 NodeDef make_parametric_only() {
   NodeSchema s = fusion_slot_schema("fusion.parametric_only", 1,
                                     "baseline: aligned candidates fused by the Laplace mixture mean (no NGP)",
                                     {"scene", "gbuffers", "candidates", "segments"});
-  s.param_float("temperature", 1.0, 1e-6, 1e6, "softmax temperature of the assignment logits");
+  parametric_only_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -26,9 +38,10 @@ NodeDef make_parametric_only() {
     auto a = ctx.input_as<Alignment>("alignment");
     auto identity = a ? nullptr : std::make_shared<Alignment>(Alignment::identity(int(seg->size()), c->K));
     const Alignment& align = a ? *a : *identity;
+    const ParametricOnlyOptions o = parametric_only_params().fill(ctx);
     try {
       ctx.output("field", per_view_field(*scene, *g, "parametric (Laplace mixture mean)",
-                                         laplace_reference_maps(*c, *seg, align, float(ctx.param<double>("temperature")))));
+                                         laplace_reference_maps(*c, *seg, align, o.temperature)));
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }

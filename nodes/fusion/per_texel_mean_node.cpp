@@ -7,15 +7,27 @@
 // per-view colour errors.
 #include "fusion/baseline_fields.h"
 #include "fusion/fusion_slot.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 
 namespace iif {
 namespace {
 
+struct PerTexelMeanOptions {
+  float voxel_size = 0.0f;  // 0: voxel_mean picks 1/128 of the scene extent
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<PerTexelMeanOptions>& per_texel_mean_params() {
+  static const auto params = ParamBinder<PerTexelMeanOptions>().param_float(
+      "voxel_size", &PerTexelMeanOptions::voxel_size, 0.0, 1e9, "voxel edge in scene units (0: 1/128 of the scene extent)");
+  return params;
+}
+
 NodeDef make_per_texel_mean() {
   NodeSchema s = fusion_slot_schema("fusion.per_texel_mean", 1, "baseline: candidates averaged over a 3D voxel grid",
                                     {"scene", "gbuffers", "candidates", "segments"});
-  s.param_float("voxel_size", 0.0, 0.0, 1e9, "voxel edge in scene units (0: 1/128 of the scene extent)");
+  per_texel_mean_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -24,9 +36,10 @@ NodeDef make_per_texel_mean() {
     auto seg = ctx.require<Segments>("segments");
     int objects = int(scene->mesh.num_objects());
     for (const auto& sg : seg->segments) objects = std::max(objects, sg.object + 1);
+    const PerTexelMeanOptions o = per_texel_mean_params().fill(ctx);
     std::shared_ptr<VoxelMeanField> f;
     try {
-      f = voxel_mean(*c, *seg, *g, objects, float(ctx.param<double>("voxel_size")));
+      f = voxel_mean(*c, *seg, *g, objects, o.voxel_size);
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }

@@ -19,6 +19,7 @@
 // Outputs the maps and a FileSet with <folder>/{albedo,roughness,metallic}/<view>.{exr,png}
 // (+ *_scale/<view>.exr with `scales`).
 #include "fusion/material_render.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "render/subpixel_params.h"
 #include "scene/scene.h"
@@ -26,26 +27,40 @@
 namespace iif {
 namespace {
 
+// The node's own parameters (the sub-pixel sampling ones are render/subpixel_params.h's).
+struct RenderMapsOptions {
+  bool scales = false;
+  std::string folder = "maps";
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<RenderMapsOptions>& render_maps_params() {
+  using O = RenderMapsOptions;
+  static const auto params = ParamBinder<O>()
+                                 .param_bool("scales", &O::scales, "also write the Laplace scale heads (uncertainty) as EXR")
+                                 .param_string("folder", &O::folder, "output subfolder of the files");
+  return params;
+}
+
 NodeDef make_render_maps() {
   NodeSchema s("fusion.render_maps", 3, "renders a MaterialField into per-view albedo/roughness/metallic maps");
   add_subpixel_params(s, "", 16);
   s.input("field", "MaterialField")
       .input("scene", "Scene", "mesh (for the sub-pixel rays) and posed views")
       .output("maps", "MaterialMaps")
-      .output("files", "FileSet", "EXR + PNG per modality per view")
-      .param_bool("scales", false, "also write the Laplace scale heads (uncertainty) as EXR")
-      .param_string("folder", std::string("maps"), "output subfolder of the files");
+      .output("files", "FileSet", "EXR + PNG per modality per view");
+  render_maps_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto field = ctx.require<MaterialField>("field");
     auto scene = ctx.require<Scene>("scene");
     const SubpixelSampling sampling = subpixel_sampling_params(ctx);
+    const RenderMapsOptions o = render_maps_params().fill(ctx);
     const auto rays = ray_scene_for_node(scene->mesh);
     auto maps = std::make_shared<MaterialMaps>(render_material_maps(*field, *scene, *rays, sampling));
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);
-    ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, ctx.param<bool>("scales"),
-                                                                      ctx.param<std::string>("folder") + "/")));
+    ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, o.scales, o.folder + "/")));
     ctx.output("maps", maps);
   };
   return def;

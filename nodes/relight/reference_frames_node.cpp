@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "core/image_io.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "relight/relight_render.h"
@@ -20,12 +21,26 @@ namespace iif {
 namespace {
 namespace fs = std::filesystem;
 
+// views is read through selected_views (relight/relight_render.h), as the relight nodes read theirs.
+struct ReferenceFramesOptions {
+  std::string folder;
+  nlohmann::json views = nlohmann::json::array({0});
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<ReferenceFramesOptions>& reference_frames_params() {
+  using O = ReferenceFramesOptions;
+  static const auto params = ParamBinder<O>()
+                                 .param_string("folder", &O::folder, "folder of <view>.exr files")
+                                 .param_json("views", &O::views, "views to read (indices, or \"all\")");
+  return params;
+}
+
 NodeDef make_reference_frames() {
   NodeSchema s("relight.reference_frames", 1, "frames of the true scene rendered elsewhere (<folder>/<view>.exr), as a Tensor");
   s.input("scene", "Scene", "the cameras the frames were rendered from (names and resolutions)")
-      .output("images", "Tensor", "[N, H, W, 3] linear radiance")
-      .param_string("folder", std::string(), "folder of <view>.exr files")
-      .param_json("views", nlohmann::json::array({0}), "views to read (indices, or \"all\")");
+      .output("images", "Tensor", "[N, H, W, 3] linear radiance");
+  reference_frames_params().declare(s);
   auto fingerprint = [](const nlohmann::json& params) {
     std::vector<fs::path> files;
     std::error_code ec;
@@ -39,7 +54,7 @@ NodeDef make_reference_frames() {
   NodeDef def{std::move(s), nullptr, fingerprint};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    const fs::path dir = ctx.param<std::string>("folder");
+    const fs::path dir = reference_frames_params().fill(ctx).folder;
     if (dir.empty()) throw NodeError("folder: expected the folder of <view>.exr reference frames");
     auto views = selected_views(ctx, *scene);
     if (views.empty()) throw NodeError("views: no view selected");

@@ -6,12 +6,35 @@
 // (relight/emitter_edit.h); roles are resolved against the solved emitters. Outputs the frames as a
 // Tensor [N, H, W, 3] (for relight.compare) and relight/<view>.{exr,png}.
 #include "fusion/baked_materials.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/values.h"
 #include "relight/relight_render.h"
 
 namespace iif {
 namespace {
+
+// The node's own parameters (the shared ones are relight_params'): the bake's options, with a
+// smaller atlas by default (2^18 texels; AtlasOptions' is 2^21), and the output folder.
+struct RelightRenderOptions {
+  AtlasOptions atlas = [] {
+    AtlasOptions a;
+    a.texel_budget = 1 << 18;
+    return a;
+  }();
+  std::string folder = "relight/ours";
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<RelightRenderOptions>& relight_render_params() {
+  using O = RelightRenderOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_int("texel_budget", field_path(&O::atlas, &AtlasOptions::texel_budget), 1 << 10, 1 << 26,
+                     "texels of the material bake")
+          .param_string("folder", &O::folder, "output folder");
+  return params;
+}
 
 NodeDef make_relight() {
   NodeSchema s("relight.render", 3, "path-traced relighting of the reconstruction with edited emitters");
@@ -20,9 +43,7 @@ NodeDef make_relight() {
       .input("emitters", "EmitterSet")
       .output("images", "Tensor", "[N, H, W, 3] linear radiance")
       .output("files", "FileSet", "<folder>/<view>.exr and .png");
-  relight_params(s)
-      .param_int("texel_budget", 1 << 18, 1 << 10, 1 << 26, "texels of the material bake")
-      .param_string("folder", std::string("relight/ours"), "output folder");
+  relight_render_params().declare(relight_params(s));
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -31,11 +52,10 @@ NodeDef make_relight() {
     auto edits = parse_emitter_edits(ctx.params().at("edits"), scene->mesh, em->emitters);
     for (const EmitterEdit& e : edits)
       if (!e.note.empty()) ctx.warn(e.note);
-    AtlasOptions atlas;
-    atlas.texel_budget = ctx.param<int64_t>("texel_budget");
-    BakedMaterials baked(scene->mesh, *field, atlas);
+    const RelightRenderOptions o = relight_render_params().fill(ctx);
+    BakedMaterials baked(scene->mesh, *field, o.atlas);
     auto frames = render_relit(*scene, selected_views(ctx, *scene), baked, em->emitters, edits,
-                               relight_options(ctx), ctx.param<std::string>("folder"), &ctx);
+                               relight_options(ctx), o.folder, &ctx);
     ctx.output("images", frames.images);
     ctx.output("files", std::make_shared<FileSet>(std::move(frames.files)));
   };

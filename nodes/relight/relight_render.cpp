@@ -2,6 +2,7 @@
 
 #include "core/image_io.h"
 #include "eval/render_metrics.h"
+#include "iif/param_binding.h"
 #include "render/ray_scene.h"
 
 namespace iif {
@@ -66,18 +67,40 @@ RelightFrames render_relit(const Scene& scene, const std::vector<size_t>& views,
   return f;
 }
 
-NodeSchema& relight_params(NodeSchema& s) {
-  return s
-      .param_json("edits", nlohmann::json::array(), "emitter edits (relight/emitter_edit.h, docs/export.md)")
-      .param_json("views", nlohmann::json::array({0}), "training-view indices whose cameras render; [] = all")
-      .param_int("spp", 64, 1, 1 << 16, "samples per pixel")
-      .param_int("max_depth", 16, 1, 64, "bounces (Russian roulette from 3)");
+namespace {
+
+// The parameters every relight node shares. edits and views are read where they are used
+// (parse_emitter_edits, selected_views); the path tracer's options are the tracer's, with more
+// bounces by default (16; PathTracerOptions' is 5).
+struct RelightOptions {
+  nlohmann::json edits = nlohmann::json::array();
+  nlohmann::json views = nlohmann::json::array({0});
+  PathTracerOptions trace = [] {
+    PathTracerOptions o;
+    o.max_depth = 16;
+    return o;
+  }();
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<RelightOptions>& relight_binder() {
+  using O = RelightOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_json("edits", &O::edits, "emitter edits (relight/emitter_edit.h, docs/export.md)")
+          .param_json("views", &O::views, "training-view indices whose cameras render; [] = all")
+          .param_int("spp", field_path(&O::trace, &PathTracerOptions::spp), 1, 1 << 16, "samples per pixel")
+          .param_int("max_depth", field_path(&O::trace, &PathTracerOptions::max_depth), 1, 64,
+                     "bounces (Russian roulette from 3)");
+  return params;
 }
 
+}  // namespace
+
+NodeSchema& relight_params(NodeSchema& s) { return relight_binder().declare(s); }
+
 PathTracerOptions relight_options(const NodeContext& ctx) {
-  PathTracerOptions o;
-  o.spp = int(ctx.param<int64_t>("spp"));
-  o.max_depth = int(ctx.param<int64_t>("max_depth"));
+  PathTracerOptions o = relight_binder().fill(ctx).trace;
   o.seed = ctx.seed();
   return o;
 }

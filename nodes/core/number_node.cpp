@@ -11,17 +11,29 @@
 #include <memory>
 #include <optional>
 
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 
 namespace iif {
 namespace {
 
+struct NumberOptions {
+  double value = 0.0;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<NumberOptions>& number_params() {
+  static const auto params =
+      ParamBinder<NumberOptions>().param_float("value", &NumberOptions::value, std::nullopt, std::nullopt, "the number");
+  return params;
+}
+
 NodeDef make_number_def() {
   NodeSchema s("core.number", 1, "The number `value` as a Number output: a constant to start a graph from.");
-  s.output("out", "Number", "the parameter `value`")
-      .param_float("value", 0.0, std::nullopt, std::nullopt, "the number");
-  auto run = [](NodeContext& ctx) { ctx.output("out", std::make_shared<Number>(ctx.param<double>("value"))); };
+  s.output("out", "Number", "the parameter `value`");
+  number_params().declare(s);
+  auto run = [](NodeContext& ctx) { ctx.output("out", std::make_shared<Number>(number_params().fill(ctx).value)); };
   return NodeDef{std::move(s), run};
 }
 

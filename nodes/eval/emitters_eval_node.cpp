@@ -25,6 +25,7 @@
 
 #include "eval/emitter_accuracy.h"
 #include "eval/emitters_json.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
@@ -39,15 +40,26 @@ nlohmann::json triple(const std::array<double, 3>& v) {
   return nlohmann::json::array({finite_or_null(v[0]), finite_or_null(v[1]), finite_or_null(v[2])});
 }
 
+struct EmittersEvalOptions {
+  std::string reference_file;  // "": the reference is the input
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<EmittersEvalOptions>& emitters_eval_params() {
+  static const auto params = ParamBinder<EmittersEvalOptions>().param_string(
+      "reference_file", &EmittersEvalOptions::reference_file,
+      "without the reference input: a JSON file of reference emitters (a scene's truth/emitters.json); "
+      "the node skips when it does not exist");
+  return params;
+}
+
 NodeDef make_emitters_eval() {
   NodeSchema s("eval.emitters", 2, "solved emitters against reference ones: power ratio per object and channel");
   s.input("scene", "Scene", "the mesh both emitter sets index")
       .input("emitters", "EmitterSet", "the emitters to evaluate (ipt.lighting)")
       .optional_input("reference", "EmitterSet", "the reference (relight.true_emitters, or another solve)")
-      .output("metrics", "Json", "scene-wide metrics and an `objects` table (power per channel, ratios)")
-      .param_string("reference_file", std::string(),
-                    "without the reference input: a JSON file of reference emitters (a scene's truth/emitters.json); "
-                    "the node skips when it does not exist");
+      .output("metrics", "Json", "scene-wide metrics and an `objects` table (power per channel, ratios)");
+  emitters_eval_params().declare(s);
   auto fingerprint = [](const nlohmann::json& params) {
     return scene::fingerprint_files({std::filesystem::path(params.value("reference_file", std::string()))});
   };
@@ -56,7 +68,7 @@ NodeDef make_emitters_eval() {
     auto scene = ctx.require<Scene>("scene");
     auto solved = ctx.require<ipt::EmitterSet>("emitters");
     auto reference_input = ctx.input_as<ipt::EmitterSet>("reference");
-    const std::filesystem::path file = ctx.param<std::string>("reference_file");
+    const std::filesystem::path file = emitters_eval_params().fill(ctx).reference_file;
     if (bool(reference_input) == !file.empty())
       throw NodeError("give the reference either as the `reference` input or as `reference_file`, not both or neither");
     Emitters reference;

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "eval/emitters_json.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
 #include "ipt/values.h"
@@ -18,18 +19,29 @@ namespace iif {
 namespace {
 namespace fs = std::filesystem;
 
+struct EmittersFileOptions {
+  std::string path;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<EmittersFileOptions>& emitters_file_params() {
+  static const auto params = ParamBinder<EmittersFileOptions>().param_string(
+      "path", &EmittersFileOptions::path, "the JSON file with an `emitters` array of {triangle, radiance}");
+  return params;
+}
+
 NodeDef make_emitters_file() {
   NodeSchema s("eval.emitters_file", 1, "emitters read from a JSON file (a reconstruction.json, or a scene's truth/emitters.json)");
   s.input("scene", "Scene", "the mesh the triangle ids index")
-      .output("emitters", "EmitterSet", "the file's emitting triangles and their radiance")
-      .param_string("path", std::string(), "the JSON file with an `emitters` array of {triangle, radiance}");
+      .output("emitters", "EmitterSet", "the file's emitting triangles and their radiance");
+  emitters_file_params().declare(s);
   auto fingerprint = [](const nlohmann::json& params) {
     return scene::fingerprint_files({fs::path(params.value("path", std::string()))});
   };
   NodeDef def{std::move(s), nullptr, fingerprint};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    const fs::path path = ctx.param<std::string>("path");
+    const fs::path path = emitters_file_params().fill(ctx).path;
     if (path.empty()) throw NodeError("path: expected a JSON file with an `emitters` array");
     auto out = std::make_shared<ipt::EmitterSet>();
     try {

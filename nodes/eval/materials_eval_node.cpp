@@ -16,11 +16,23 @@
 #include "fusion/candidates.h"
 #include "fusion/material_maps.h"
 #include "fusion/segments.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "scene/scene.h"
 
 namespace iif {
 namespace {
+
+struct MaterialsEvalOptions {
+  bool images = true;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<MaterialsEvalOptions>& materials_eval_params() {
+  static const auto params =
+      ParamBinder<MaterialsEvalOptions>().param_bool("images", &MaterialsEvalOptions::images, "write the side-by-side PNGs");
+  return params;
+}
 
 NodeDef make_materials_eval() {
   NodeSchema s("eval.materials", 1, "albedo/roughness/metallic PSNR, SSIM, L2 (raw, scaled, GT-affine) vs ground truth");
@@ -29,8 +41,8 @@ NodeDef make_materials_eval() {
       .optional_input("candidates", "Candidates", "for the raw-candidate panel of the side-by-side images")
       .optional_input("segments", "Segments", "GT object ids where the scene has no per-view segmentation")
       .output("metrics", "Json", "the published metrics")
-      .output("files", "FileSet", "compare/<view>.png side-by-side images")
-      .param_bool("images", true, "write the side-by-side PNGs");
+      .output("files", "FileSet", "compare/<view>.png side-by-side images");
+  materials_eval_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
@@ -79,7 +91,7 @@ NodeDef make_materials_eval() {
       j[name] = value;
     }
     std::vector<FileSet::File> files;
-    if (ctx.param<bool>("images")) {
+    if (materials_eval_params().fill(ctx).images) {
       auto cands = ctx.input_as<Candidates>("candidates");
       for (size_t v = 0; v < scene->views.size(); ++v) {
         const View& view = scene->views[v];

@@ -18,6 +18,7 @@
 // Version 2: saturated readings no longer enter the means (HDR output unchanged).
 #include <chrono>
 
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/node_common.h"
 #include "ipt/surface_light_field.h"
@@ -25,14 +26,30 @@
 namespace iif::ipt {
 namespace {
 
+// The node's parameters (besides the shared `pass`): the grid resolution and the response guess
+// it reads LDR through without a camera_response input.
+struct SurfaceLightFieldNodeOptions {
+  int resolution = 256;
+  double gamma = 2.2;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<SurfaceLightFieldNodeOptions>& surface_light_field_params() {
+  using O = SurfaceLightFieldNodeOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_int("resolution", &O::resolution, 1, 1024, "grid cells per axis over the scene cube")
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "camera-response guess for LDR input without camera_response");
+  return params;
+}
+
 NodeDef make_surface_light_field_node() {
   NodeSchema s("ipt.surface_light_field", 2, "sparse voxel grid of the mean observed linear radiance of the views");
   s.input("scene", "Scene", "mesh, views, images, exposures")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .optional_input("camera_response", "CameraResponse", "LDR inverse response; default x^(1/gamma)")
-      .output("slf", "SurfaceLightField")
-      .param_int("resolution", 256, 1, 1024, "grid cells per axis over the scene cube")
-      .param_float("gamma", 2.2, 0.5, 5.0, "camera-response guess for LDR input without camera_response");
+      .output("slf", "SurfaceLightField");
+  surface_light_field_params().declare(s);
   add_pass_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
@@ -45,9 +62,10 @@ NodeDef make_surface_light_field_node() {
     auto g = ctx.require<GBuffers>("gbuffers");
     check_gbuffers(*scene, *g, ctx);
     auto crf_in = ctx.input_as<CameraResponse>("camera_response");
-    MonotoneCrf crf = response_for(*scene, crf_in.get(), ctx.param<double>("gamma"));
+    const SurfaceLightFieldNodeOptions o = surface_light_field_params().fill(ctx);
+    MonotoneCrf crf = response_for(*scene, crf_in.get(), o.gamma);
     SlfBuildStats stats;
-    auto slf = SurfaceLightField::build(*scene, *g, crf, int(ctx.param<int64_t>("resolution")), &stats);
+    auto slf = SurfaceLightField::build(*scene, *g, crf, o.resolution, &stats);
     if (slf->voxels() == 0) ctx.warn("no pixel hits the mesh: the surface light field is empty (indirect light 0)");
     ctx.metric("voxels", double(slf->voxels()));
     ctx.metric("clipped_reading_fraction", stats.readings ? double(stats.clipped_readings) / double(stats.readings) : 0.0);

@@ -12,23 +12,36 @@
 //   jitter  jittered sub-pixel positions even with spp = 1 (default false)
 // Metrics: hit_fraction (share of samples that hit the mesh).
 #include "core/rng.h"
+#include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "render/gbuffer.h"
 
 namespace iif {
 namespace {
 
+struct GBufferNodeOptions {
+  int spp = 1;
+  bool jitter = false;
+};
+
+// Each parameter once (iif/param_binding.h): its default is the field's.
+const ParamBinder<GBufferNodeOptions>& gbuffer_params() {
+  using O = GBufferNodeOptions;
+  static const auto params = ParamBinder<O>()
+                                 .param_int("spp", &O::spp, 1, 256, "rays per pixel")
+                                 .param_bool("jitter", &O::jitter, "jittered sub-pixel positions (always on when spp > 1)");
+  return params;
+}
+
 NodeDef make_gbuffer_node() {
   NodeSchema s("render.gbuffer", 1, "per-view first-hit position, shading normal, triangle and object id (Embree 3)");
   s.input("scene", "Scene", "mesh and posed views")
-      .output("gbuffers", "GBuffers", "one G-buffer per view, in the scene's view order")
-      .param_int("spp", 1, 1, 256, "rays per pixel")
-      .param_bool("jitter", false, "jittered sub-pixel positions (always on when spp > 1)");
+      .output("gbuffers", "GBuffers", "one G-buffer per view, in the scene's view order");
+  gbuffer_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
-    const int spp = int(ctx.param<int64_t>("spp"));
-    const bool jitter = ctx.param<bool>("jitter");
+    const GBufferNodeOptions o = gbuffer_params().fill(ctx);
     if (scene->mesh.triangles.empty()) throw NodeError("the scene mesh has no triangles: nothing to ray cast");
     auto out = std::make_shared<GBuffers>();
     std::unique_ptr<RayScene> rays;
@@ -43,7 +56,7 @@ NodeDef make_gbuffer_node() {
       const Camera& cam = scene->views[v].camera;
       if (cam.width <= 0 || cam.height <= 0 || !(cam.fx > 0) || !(cam.fy > 0))
         throw NodeError("view " + scene->views[v].name + ": camera has no pixels or a non-positive focal length");
-      out->views.push_back(render_gbuffer(*rays, cam, spp, jitter, mix_seed(ctx.seed(), v)));
+      out->views.push_back(render_gbuffer(*rays, cam, o.spp, o.jitter, mix_seed(ctx.seed(), v)));
       for (const auto& g : out->views.back().samples) hits += g.valid();
       total += out->views.back().samples.size();
       ctx.progress(double(v + 1) / double(scene->views.size()), "view " + scene->views[v].name);

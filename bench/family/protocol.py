@@ -4,6 +4,7 @@
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
                                                [--inputs ldr,hdr] [--set-file graphs/sets/X.json]...
+                                               [--no-own-ceiling]
 
 Scenes (docs/results.md, "Held-out protocol"):
   tune      demo (our generator, seed 0) and the Cycles room `studio`: defaults and set files
@@ -15,7 +16,11 @@ graph runs exactly as a user runs it, with only the scene and the candidate vers
     iif run graphs/iif.json --set scene=DIR --set candidates.version=RUNG
 (HDR input, `--inputs hdr`: plus `--set scene.images=hdr`, which reads the scene's train/ImageHDR/),
 plus the scene's re-render ceiling (graphs/rerender_floor.json for generator scenes,
-graphs/rerender_ceiling.json for Cycles rooms). One cache (OUT/cache) serves every run, so a
+graphs/rerender_ceiling.json for Cycles rooms: a second, independently seeded Cycles render),
+and for the Cycles rooms the ceiling through our own evaluation ("own ceiling": a perfect
+reconstruction as our field, path tracer and BRDF hold it: the field fused from ideal candidates,
+frozen, under the true emitters and response; graphs/ablations/rerender_oracles.sweep.json's
+last variant; --no-own-ceiling skips it). One cache (OUT/cache) serves every run, so a
 re-run computes only what is missing. Writes OUT/results.json and OUT/results.md (per scene and
 rung: fused and final albedo_psnr, gt_affine, roughness_l2, metallic_l2, emission_iou / log-L2,
 rgb_ldr / rgb_hdr, the ceiling, crf_l2, the worst emitter's power factor max(solved/true, true/solved)
@@ -122,6 +127,30 @@ def ceiling(scene, seed, iif, cache, out, log):
         return json.load(f)["metrics"].get(key)
 
 
+# The oracle variant of graphs/ablations/rerender_oracles.sweep.json that is a perfect
+# reconstruction through our own evaluation: the field fused from ideal candidates (the true
+# maps as every candidate), frozen, under the true emitters and the true response.
+OWN_CEILING_VARIANT = "true response, true emitters, fused materials"
+
+
+def own_ceiling(scene, under, iif, cache, out, log):
+    """A Cycles room's re-render ceiling through our renderer (render_eval's rgb_ldr_psnr of a
+    perfect reconstruction as our field, path tracer and BRDF can hold it); None if it failed."""
+    root = os.path.join(scene, under, "1_single_view_prediction", "ideal")
+    if not os.path.exists(os.path.join(root, "prior_options.json")):
+        cmd = [iif, "scene", "priors", "--scene", scene, "--version", "ideal", "--ideal", "--K", "16"]
+        capture(cmd + (["--under", under] if under else []))
+    sweep_out = os.path.join(out, "own-ceiling")
+    cmd = [iif, "sweep", os.path.join(ROOT, "graphs", "ablations", "rerender_oracles.sweep.json"),
+           "--variant", OWN_CEILING_VARIANT, "--set", "scene=" + scene, "--set", "candidates.version=ideal",
+           "--cache", cache, "--out", sweep_out]
+    if run(cmd, log) != 0:
+        return None
+    with open(os.path.join(sweep_out, "results.json")) as f:
+        variants = json.load(f)["variants"]
+    return variants[0]["metrics"].get("render_eval.rgb_ldr_psnr") if variants else None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--iif", default=os.path.join(ROOT, "build", "bin", "iif"))
@@ -133,6 +162,8 @@ def main():
     ap.add_argument("--inputs", default="ldr", help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr)")
     ap.add_argument("--set-file", action="append", default=[],
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
+    ap.add_argument("--no-own-ceiling", dest="own_ceiling", action="store_false",
+                    help="skip the Cycles rooms' ceiling through our renderer (an ideal-candidate fusion per room, ~6 min)")
     a = ap.parse_args()
     iif = os.path.abspath(a.iif)
     rungs = [r for r in a.rungs.split(",") if r]
@@ -154,6 +185,10 @@ def main():
             scene, seed, under = make_scene(name, iif)
             tag = name.replace(":", "-")
             ceil = ceiling(scene, seed, iif, cache, os.path.join(a.out, tag), log)
+            # Generator scenes' ceiling is already our renderer on the true scene; a Cycles
+            # room's is Cycles against Cycles, so it gets ours beside it.
+            own = ceil if seed is not None else (
+                own_ceiling(scene, under, iif, cache, os.path.join(a.out, tag), log) if a.own_ceiling else None)
             for inp, rung, label in runs:
                 ensure_priors(scene, under, rung, iif)
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
@@ -165,7 +200,7 @@ def main():
                          sum([["--set-file", f] for f in a.set_file], []), log)
                 row = {"scene": name, "split": "tune" if name in TUNE else "held-out", "rung": label, "folder": scene,
                        "status": "ok" if rc == 0 else "failed",
-                       "wall_seconds": time.time() - t0, "ceiling": ceil}
+                       "wall_seconds": time.time() - t0, "ceiling": ceil, "own_ceiling": own}
                 if os.path.exists(report):
                     with open(report) as f:
                         rep = json.load(f)
@@ -192,14 +227,17 @@ def fmt(v, key):
 
 
 def table(rows, rungs):
-    head = ["scene", "rung"] + [c for c, _, _ in COLUMNS] + ["ceiling", "ldr − ceiling", "compute s", "status"]
+    head = ["scene", "rung"] + [c for c, _, _ in COLUMNS] + ["ceiling", "ldr − ceiling", "own ceiling", "ldr − own",
+                                                             "compute s", "status"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
 
     def cells(r):
         m = r.get("metrics", {})
         ldr = m.get("render_eval.rgb_ldr_psnr")
         gap = (ldr - r["ceiling"]) if (ldr is not None and r.get("ceiling") is not None) else None
+        own = (ldr - r["own_ceiling"]) if (ldr is not None and r.get("own_ceiling") is not None) else None
         return [fmt(m.get(k), k) for _, k, _ in COLUMNS] + [fmt(r.get("ceiling"), "psnr"), fmt(gap, "psnr"),
+                                                             fmt(r.get("own_ceiling"), "psnr"), fmt(own, "psnr"),
                                                              "%.0f" % r.get("compute_seconds", 0), r["status"]]
 
     for r in rows:
@@ -213,10 +251,15 @@ def table(rows, rungs):
             vals = [r["metrics"][k] for r in rs if r["metrics"].get(k) is not None]
             mean.append(fmt(sum(vals) / len(vals), k) if vals else "–")
             worst.append(fmt((min if higher else max)(vals), k) if vals else "–")
-        gaps = [r["metrics"]["render_eval.rgb_ldr_psnr"] - r["ceiling"] for r in rs
-                if r["metrics"].get("render_eval.rgb_ldr_psnr") is not None and r.get("ceiling") is not None]
-        lines.append("| **mean, %s** | %s | %s | | %s | | |" % (split, rung, " | ".join(mean), fmt(sum(gaps) / len(gaps), "psnr") if gaps else "–"))
-        lines.append("| **worst, %s** | %s | %s | | %s | | |" % (split, rung, " | ".join(worst), fmt(min(gaps), "psnr") if gaps else "–"))
+        def gaps(ceiling_key):
+            return [r["metrics"]["render_eval.rgb_ldr_psnr"] - r[ceiling_key] for r in rs
+                    if r["metrics"].get("render_eval.rgb_ldr_psnr") is not None and r.get(ceiling_key) is not None]
+
+        g, o = gaps("ceiling"), gaps("own_ceiling")
+        agg = lambda v, f: fmt(f(v), "psnr") if v else "–"  # noqa: E731
+        mean_of = lambda v: sum(v) / len(v)  # noqa: E731
+        lines.append("| **mean, %s** | %s | %s | | %s | | %s | | |" % (split, rung, " | ".join(mean), agg(g, mean_of), agg(o, mean_of)))
+        lines.append("| **worst, %s** | %s | %s | | %s | | %s | | |" % (split, rung, " | ".join(worst), agg(g, min), agg(o, min)))
     return "\n".join(lines) + "\n"
 
 

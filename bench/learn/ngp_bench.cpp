@@ -1,6 +1,7 @@
 // NGP distribution matching benchmark (prints Markdown tables; numbers go to docs/benchmarks.md).
 //
 //   build-learn/bench/learn_ngp_bench [--threads N] [--quick] [--torch] [--no-scaling] [--no-demo]
+//                                     [--demo-set-only [--steps N]]
 //
 // 1. Throughput (rays/s of forward + backward + Adam, batch sampling and sorting included) at the
 //    published configuration (L 32, 2^19 entries, batch 65536, K 16), and, with --torch, the same
@@ -8,6 +9,9 @@
 //    prints the ratio.
 // 2. Scaling with levels, table size and batch size, with a time breakdown per step.
 // 3. Demo-scale end-to-end runs (published defaults vs defaults scaled to the scene).
+// 3b. Per-step throughput at graphs/sets/demo.json's configuration (L 16 at scale 1.35, 2^19,
+//    batch 4096 pixels x 4 footprint sub-rays, lazy Adam): where a small batch's step goes
+//    (--demo-set-only: just this table, --steps N steps per row).
 // 4. Dense vs lazy Adam on the hash table: time per step and albedo error against the truth of
 //    a textured synthetic scene (accuracy check of the lazy variant).
 // The synthetic scene: V views, each looking at a patch of one face of a box; 4 objects per view
@@ -183,17 +187,48 @@ double albedo_error(const Synthetic& syn, const NgpTrainer& tr) {
   return e / (3.0 * pts.size());
 }
 
+// graphs/sets/demo.json's fuse settings (what `iif demo` trains with).
+NgpTrainConfig demo_set_config() {
+  NgpTrainConfig c;
+  c.batch = 4096;
+  c.tau_interval = 20;
+  c.epochs = 6;
+  c.grid.log2_table = 19;
+  c.grid.levels = 16;
+  c.grid.per_level_scale = 1.35f;
+  c.footprint_samples = 4;
+  c.w_reg = 10.0f;
+  c.reg_to_init = true;
+  c.tau_floor = 0.1f;
+  c.lazy_grid_adam = true;
+  return c;
+}
+
+// Rates are training pixels per second (what fusion.ngp_match reports as rays_per_second); each
+// pixel casts footprint_samples sub-rays.
+void demo_set_table(const Synthetic& syn, int steps) {
+  print_header("demo set (L 16 x1.35, 2^19, batch 4096 px x 4 sub-rays, K 16), per pixel");
+  const NgpTrainConfig c = demo_set_config();
+  print_row("demo set (lazy Adam)", measure(syn, c, steps));
+  NgpTrainConfig dense = c;
+  dense.lazy_grid_adam = false;
+  print_row("demo set, dense Adam", measure(syn, dense, steps));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int threads = 2;
-  bool quick = false, torch = false, scaling = true, demo = true;
+  bool quick = false, torch = false, scaling = true, demo = true, demo_set_only = false;
+  int demo_set_steps = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--torch")) torch = true;
     else if (!std::strcmp(argv[i], "--no-scaling")) scaling = false;
     else if (!std::strcmp(argv[i], "--no-demo")) demo = false;
+    else if (!std::strcmp(argv[i], "--demo-set-only")) demo_set_only = true;
+    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) demo_set_steps = std::atoi(argv[++i]);
   }
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // line-buffered: progress visible when redirected
@@ -202,6 +237,10 @@ int main(int argc, char** argv) {
   Synthetic syn(48, 160, 120, K);  // 921 600 pixels, 192 segments
   const int S = 4 * syn.V;
   const int steps = quick ? 2 : 4;
+  if (demo_set_only) {
+    demo_set_table(syn, demo_set_steps > 0 ? demo_set_steps : 40);
+    return 0;
+  }
 
   NgpTrainConfig base;  // the published configuration
   print_header("published config (L 32, 2^19, batch 65536, K 16)");
@@ -221,6 +260,7 @@ int main(int argc, char** argv) {
   NgpTrainConfig unsorted = base;
   unsorted.sort_batch = false;
   print_row("ours, unsorted batch", measure(syn, unsorted, steps));
+  demo_set_table(syn, demo_set_steps > 0 ? demo_set_steps : (quick ? 10 : 40));
 
   if (scaling) {
     print_header("levels (2^19, batch 65536)");

@@ -1,8 +1,12 @@
 #include "learn/adam.h"
 
 #include <tbb/parallel_for.h>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 #include <cmath>
+#include <cstring>
 
 namespace iif {
 
@@ -27,6 +31,36 @@ void update_range(float* __restrict p, float* __restrict g, float* __restrict m,
     if (zero_grad) g[i] = 0.0f;
   }
 }
+// Lazy Adam over 4 consecutive floats, the lanes whose bit is set in `mask` (bit j = float j):
+// the same operations as update_one, in the same order, on SSE vectors (the baseline x86-64 ISA:
+// no FMA, so nothing is contracted and every lane rounds exactly as the scalar loop does; mul,
+// add, div and sqrt are correctly rounded IEEE operations in both). Lanes outside the mask are
+// written back unchanged; the caller owns all four floats.
+typedef float F4 __attribute__((vector_size(16)));
+typedef int32_t I4 __attribute__((vector_size(16)));
+inline void update_masked4(float* p, float* g, float* m, float* v, unsigned mask, const Coeffs& k) {
+  F4 P, G, M, V;
+  std::memcpy(&P, p, 16);
+  std::memcpy(&G, g, 16);
+  std::memcpy(&M, m, 16);
+  std::memcpy(&V, v, 16);
+  const F4 M1 = k.b1 * M + k.omb1 * G;
+  const F4 V1 = k.b2 * V + k.omb2 * G * G;
+#if defined(__SSE__)
+  const F4 root = F4(_mm_sqrt_ps(__m128(V1)));
+#else
+  F4 root;
+  for (int j = 0; j < 4; ++j) root[j] = std::sqrt(V1[j]);
+#endif
+  const F4 P1 = P - k.step * M1 / (root * k.inv_sqrt_bc2 + k.eps);
+  const I4 sel = {-int32_t(mask & 1), -int32_t((mask >> 1) & 1), -int32_t((mask >> 2) & 1), -int32_t((mask >> 3) & 1)};
+  const F4 zero = {};
+  const F4 Pn = sel ? P1 : P, Gn = sel ? zero : G, Mn = sel ? M1 : M, Vn = sel ? V1 : V;
+  std::memcpy(p, &Pn, 16);
+  std::memcpy(g, &Gn, 16);
+  std::memcpy(m, &Mn, 16);
+  std::memcpy(v, &Vn, 16);
+}
 }  // namespace
 
 void adam_update(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t, const AdamConfig& c,
@@ -45,21 +79,68 @@ void adam_update(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t
   });
 }
 
+void adam_update_lazy_reference(float* p, float* g, AdamState& s, size_t n, uint64_t* touched, float lr, int64_t t,
+                                const AdamConfig& c) {
+  const Coeffs k = coeffs(lr, t, c);
+  for (size_t w = 0; w < (n + 63) / 64; ++w) {
+    uint64_t bits = touched[w];
+    touched[w] = 0;
+    while (bits) {
+      const int b = __builtin_ctzll(bits);
+      bits &= bits - 1;
+      const size_t i = w * 64 + size_t(b);
+      if (i >= n) break;
+      update_one(p[i], g[i], s.m[i], s.v[i], k);
+      g[i] = 0.0f;
+    }
+  }
+}
+
 void adam_update_lazy(float* p, float* g, AdamState& s, size_t n, uint64_t* touched, float lr, int64_t t,
                       const AdamConfig& c) {
   const Coeffs k = coeffs(lr, t, c);
   const size_t words = (n + 63) / 64;
+  float* const m = s.m.data();
+  float* const v = s.v.data();
+  // The touched entries of a large table are scattered over ~70% of its 64-float words at the
+  // demo's batch (docs/benchmarks.md): the loop waits on memory, not on arithmetic. Two things
+  // cut that wait: 4-float groups instead of single floats (one vector load per array, half the
+  // instructions, so more misses overlap) and prefetching the groups that will be touched a few
+  // words ahead.
+  constexpr size_t kAhead = 8;  // words (measured: 2 and 4 hide less, 16 no more)
   tbb::parallel_for(tbb::blocked_range<size_t>(0, words, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    const Coeffs kk = k;
     for (size_t w = r.begin(); w < r.end(); ++w) {
       uint64_t bits = touched[w];
+      if (!bits) continue;
       touched[w] = 0;
+      const size_t base = w * 64;
+      if (w + kAhead < r.end()) {
+        const uint64_t ahead = touched[w + kAhead];
+        const size_t a = base + 64 * kAhead;
+        for (int q = 0; q < 64; q += 16)  // one 64-byte line per array and 16 floats
+          if ((ahead >> q) & 0xffff) {
+            __builtin_prefetch(p + a + q, 1);
+            __builtin_prefetch(g + a + q, 1);
+            __builtin_prefetch(m + a + q, 1);
+            __builtin_prefetch(v + a + q, 1);
+          }
+      }
+      if (base + 64 > n) {  // the last, partial word: float by float
+        for (; bits; bits &= bits - 1) {
+          const size_t i = base + size_t(__builtin_ctzll(bits));
+          if (i >= n) break;
+          update_one(p[i], g[i], m[i], v[i], kk);
+          g[i] = 0.0f;
+        }
+        continue;
+      }
       while (bits) {
-        const int b = __builtin_ctzll(bits);
-        bits &= bits - 1;
-        const size_t i = w * 64 + size_t(b);
-        if (i >= n) break;
-        update_one(p[i], g[i], s.m[i], s.v[i], k);
-        g[i] = 0.0f;
+        const int b = __builtin_ctzll(bits) & ~3;
+        const unsigned mask = unsigned(bits >> b) & 15u;
+        bits &= ~(uint64_t(15) << b);
+        const size_t i = base + size_t(b);
+        update_masked4(p + i, g + i, m + i, v + i, mask, kk);
       }
     }
   });

@@ -30,7 +30,11 @@ void adam_update(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t
 // Lazy ("sparse") Adam: only entries whose bit is set in `touched` (one bit per float) are updated;
 // the others keep p, m and v unchanged (torch.optim.SparseAdam semantics). Clears the bits it
 // consumed and zeroes the consumed gradients.
+// Updates 4-float groups and prefetches ahead; bit-identical to adam_update_lazy_reference.
 void adam_update_lazy(float* p, float* g, AdamState& s, size_t n, uint64_t* touched, float lr, int64_t t,
                       const AdamConfig& c);
+// The same update float by float, serially: the definition the fast kernel is tested against.
+void adam_update_lazy_reference(float* p, float* g, AdamState& s, size_t n, uint64_t* touched, float lr, int64_t t,
+                                const AdamConfig& c);
 
 }  // namespace iif

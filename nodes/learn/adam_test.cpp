@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
+
+#include "core/rng.h"
 
 namespace iif {
 namespace {
@@ -59,6 +62,48 @@ TEST(Adam, LazyUpdatesOnlyTouchedEntries) {
   EXPECT_EQ(bits[0], 0u);
   EXPECT_EQ(g[0], 0.0f);
   EXPECT_EQ(s.m[1], 0.0f);
+}
+
+// The 4-float, prefetching lazy kernel against the float-by-float reference loop, bit for bit:
+// sparse and dense words, single floats and pairs, a partial last word, extreme gradients, and
+// several steps (so that m and v of untouched entries must stay put).
+TEST(Adam, LazyKernelIsBitIdenticalToTheReferenceLoop) {
+  const size_t n = 64 * 3000 + 37;
+  const size_t words = (n + 63) / 64;
+  Pcg32 rng(11, 5);
+  std::vector<float> p1(n), g1(n, 0.0f);
+  for (float& x : p1) x = (rng.uniform() - 0.5f) * 2e-4f;
+  std::vector<float> p2 = p1, g2 = g1;
+  AdamState s1, s2;
+  s1.resize(n);
+  s2.resize(n);
+  const float special[] = {0.0f, -0.0f, 1e-30f, -1e30f, 3.4e38f, 1e-45f};
+  for (int t = 1; t <= 6; ++t) {
+    std::vector<uint64_t> b1(words, 0);
+    for (size_t w = 0; w < words; ++w) {
+      const uint32_t kind = rng.below(4);  // untouched, sparse, dense, all
+      for (int j = 0; j < 64; ++j) {
+        const size_t i = w * 64 + size_t(j);
+        if (i >= n) break;
+        const bool set = kind == 3 || (kind == 2 && rng.uniform() < 0.6f) || (kind == 1 && rng.uniform() < 0.05f);
+        if (!set) continue;
+        b1[w] |= uint64_t(1) << j;
+        const uint32_t r = rng.below(40);
+        g1[i] = r < 6 ? special[r] : (rng.uniform() - 0.5f) * float(r);
+      }
+    }
+    g2 = g1;
+    std::vector<uint64_t> b2 = b1;
+    const float lr = t == 3 ? 1e3f : 1e-2f;
+    adam_update_lazy(p1.data(), g1.data(), s1, n, b1.data(), lr, t, AdamConfig{});
+    adam_update_lazy_reference(p2.data(), g2.data(), s2, n, b2.data(), lr, t, AdamConfig{});
+    ASSERT_EQ(std::memcmp(p1.data(), p2.data(), n * sizeof(float)), 0) << "p, step " << t;
+    ASSERT_EQ(std::memcmp(g1.data(), g2.data(), n * sizeof(float)), 0) << "g, step " << t;
+    ASSERT_EQ(std::memcmp(s1.m.data(), s2.m.data(), n * sizeof(float)), 0) << "m, step " << t;
+    ASSERT_EQ(std::memcmp(s1.v.data(), s2.v.data(), n * sizeof(float)), 0) << "v, step " << t;
+    ASSERT_EQ(b1, b2);
+    for (uint64_t w : b1) ASSERT_EQ(w, 0u);
+  }
 }
 
 TEST(Adam, ExtremeLearningRatesStayFinite) {

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -89,23 +90,41 @@ void HashGrid::corners(const Level& level, uint32_t table_mask, Vec3f x, uint32_
   corners_impl(level, table_mask, x, idx, w);
 }
 
+// Fine levels are gathered and scattered at effectively random table entries (the spatial hash
+// spreads neighbouring vertices over the table), so both kernels wait on cache misses. They
+// compute the corners of points a little ahead of the one they gather / scatter and prefetch
+// those entries, so that many misses are in flight at once; the arithmetic is unchanged (same
+// expressions, same order), so the results are bit-identical to the one-point-at-a-time loops.
+// Measured at the demo set's grid (L 16, 2^19, 16 384 Morton-sorted points): encode 1.5x,
+// backward 1.8x faster (docs/benchmarks.md).
+namespace {
+constexpr size_t kEncodeChunk = 64;  // points whose corners are computed before their gathers
+constexpr size_t kScatterAhead = 16; // points between computing corners and scattering them
+}  // namespace
+
 IIF_MULTIVERSION void HashGrid::encode(const Vec3f* x, size_t n, float* out) const {
   const int dim = output_dim();
   const uint32_t mask = table_mask();
-  for (int l = 0; l < config_.levels; ++l) {
-    const Level& lv = levels_[l];
-    const float* table = params_.data() + lv.offset;
-    for (size_t i = 0; i < n; ++i) {
-      uint32_t idx[8];
-      float w[8];
-      corners_impl(lv, mask, x[i], idx, w);
-      float f0 = 0, f1 = 0;
-      for (int c = 0; c < 8; ++c) {
-        f0 += w[c] * table[2 * size_t(idx[c])];
-        f1 += w[c] * table[2 * size_t(idx[c]) + 1];
+  uint32_t idx[kEncodeChunk][8];
+  float w[kEncodeChunk][8];
+  for (size_t b0 = 0; b0 < n; b0 += kEncodeChunk) {
+    const size_t B = std::min(kEncodeChunk, n - b0);
+    for (int l = 0; l < config_.levels; ++l) {
+      const Level& lv = levels_[l];
+      const float* table = params_.data() + lv.offset;
+      for (size_t i = 0; i < B; ++i) {
+        corners_impl(lv, mask, x[b0 + i], idx[i], w[i]);
+        for (int c = 0; c < 8; ++c) __builtin_prefetch(table + 2 * size_t(idx[i][c]));
       }
-      out[i * dim + 2 * l] = f0;
-      out[i * dim + 2 * l + 1] = f1;
+      for (size_t i = 0; i < B; ++i) {
+        float f0 = 0, f1 = 0;
+        for (int c = 0; c < 8; ++c) {
+          f0 += w[i][c] * table[2 * size_t(idx[i][c])];
+          f1 += w[i][c] * table[2 * size_t(idx[i][c]) + 1];
+        }
+        out[(b0 + i) * dim + 2 * l] = f0;
+        out[(b0 + i) * dim + 2 * l + 1] = f1;
+      }
     }
   }
 }
@@ -116,21 +135,31 @@ IIF_MULTIVERSION void HashGrid::backward_level(int level, const Vec3f* x, size_t
   const uint32_t mask = table_mask();
   const Level& lv = levels_[level];
   float* g = grad + lv.offset;
+  // Ring of the corners of points [i, i + kScatterAhead): point j's sit in slot j % kScatterAhead.
+  uint32_t idx[kScatterAhead][8];
+  float w[kScatterAhead][8];
+  const auto prepare = [&](size_t j) {
+    uint32_t* id = idx[j % kScatterAhead];
+    corners_impl(lv, mask, x[j], id, w[j % kScatterAhead]);
+    for (int c = 0; c < 8; ++c) __builtin_prefetch(g + 2 * size_t(id[c]), 1);
+  };
+  for (size_t j = 0; j < std::min(kScatterAhead, n); ++j) prepare(j);
   for (size_t i = 0; i < n; ++i) {
+    const uint32_t* id = idx[i % kScatterAhead];
+    const float* wi = w[i % kScatterAhead];
     const float d0 = dout[i * dim + 2 * level], d1 = dout[i * dim + 2 * level + 1];
-    if (d0 == 0.0f && d1 == 0.0f) continue;  // masked ray
-    uint32_t idx[8];
-    float w[8];
-    corners_impl(lv, mask, x[i], idx, w);
-    for (int c = 0; c < 8; ++c) {
-      g[2 * size_t(idx[c])] += w[c] * d0;
-      g[2 * size_t(idx[c]) + 1] += w[c] * d1;
-    }
-    if (touched)
+    if (!(d0 == 0.0f && d1 == 0.0f)) {  // else a masked ray
       for (int c = 0; c < 8; ++c) {
-        const size_t f = lv.offset + 2 * size_t(idx[c]);
-        touched[f >> 6] |= uint64_t(3) << (f & 63);  // f even: both features share the word
+        g[2 * size_t(id[c])] += wi[c] * d0;
+        g[2 * size_t(id[c]) + 1] += wi[c] * d1;
       }
+      if (touched)
+        for (int c = 0; c < 8; ++c) {
+          const size_t f = lv.offset + 2 * size_t(id[c]);
+          touched[f >> 6] |= uint64_t(3) << (f & 63);  // f even: both features share the word
+        }
+    }
+    if (i + kScatterAhead < n) prepare(i + kScatterAhead);
   }
 }
 

@@ -31,6 +31,47 @@ void transpose(const float* w, int rows, int cols, std::vector<float>& out) {
   }
   for (int j = 0; j < H; ++j) y[j] = acc[j] > 0.0f ? acc[j] : 0.0f;
 }
+
+typedef float F4v __attribute__((vector_size(16), aligned(4)));
+// An empty asm that claims to change the products: the compiler must round them before the
+// sums, so it cannot fuse product and sum into an FMA in the AVX2 + FMA clone.
+[[gnu::always_inline]] inline void keep_rounded(F4v (&p)[3]) {
+#if defined(__x86_64__) || defined(__i386__)
+  asm("" : "+x"(p[0]), "+x"(p[1]), "+x"(p[2]));
+#else
+  asm("" : "+w"(p[0]), "+w"(p[1]), "+w"(p[2]));
+#endif
+}
+// out [B][10] = h2 [B][64] W3, W3 padded to [64][Mlp::kOutPadded].
+[[gnu::always_inline]] inline void layer3(const float* __restrict w3p, const float* __restrict h2, int B, float* __restrict out) {
+  int b = 0;
+  for (; b + 1 < B; b += 2) {
+    const float* ha = h2 + size_t(b) * H;
+    const float* hb = ha + H;
+    F4v a[3] = {}, c[3] = {};
+    for (int j = 0; j < H; ++j) {
+      const F4v* w = reinterpret_cast<const F4v*>(w3p + size_t(j) * Mlp::kOutPadded);
+      F4v pa[3], pc[3];
+      for (int q = 0; q < 3; ++q) pa[q] = ha[j] * w[q], pc[q] = hb[j] * w[q];
+      keep_rounded(pa);
+      keep_rounded(pc);
+      for (int q = 0; q < 3; ++q) a[q] += pa[q], c[q] += pc[q];
+    }
+    for (int o = 0; o < O; ++o) out[size_t(b) * O + o] = a[o / 4][o % 4], out[size_t(b + 1) * O + o] = c[o / 4][o % 4];
+  }
+  for (; b < B; ++b) {
+    const float* hb = h2 + size_t(b) * H;
+    F4v a[3] = {};
+    for (int j = 0; j < H; ++j) {
+      const F4v* w = reinterpret_cast<const F4v*>(w3p + size_t(j) * Mlp::kOutPadded);
+      F4v pa[3];
+      for (int q = 0; q < 3; ++q) pa[q] = hb[j] * w[q];
+      keep_rounded(pa);
+      for (int q = 0; q < 3; ++q) a[q] += pa[q];
+    }
+    for (int o = 0; o < O; ++o) out[size_t(b) * O + o] = a[o / 4][o % 4];
+  }
+}
 }  // namespace
 
 Mlp::Mlp(int in_dim, uint64_t seed) : in_(in_dim) {
@@ -51,23 +92,23 @@ void Mlp::refresh_transposes() {
   transpose(params_.data() + w1_offset(), in_, H, w1t_);
   transpose(params_.data() + w2_offset(), H, H, w2t_);
   transpose(params_.data() + w3_offset(), H, O, w3t_);
+  w3p_.assign(size_t(H) * kOutPadded, 0.0f);
+  for (int j = 0; j < H; ++j)
+    for (int o = 0; o < O; ++o) w3p_[size_t(j) * kOutPadded + o] = params_[w3_offset() + size_t(j) * O + o];
 }
 
 IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
   const float* w1 = params_.data() + w1_offset();
   const float* w2 = params_.data() + w2_offset();
-  const float* w3t = w3t_.data();
   for (int b = 0; b < B; ++b) {
     dense_relu(x + size_t(b) * in_, in_, w1, h1 + size_t(b) * H);
     dense_relu(h1 + size_t(b) * H, H, w2, h2 + size_t(b) * H);
-    const float* hb = h2 + size_t(b) * H;
-    for (int o = 0; o < O; ++o) {
-      float acc = 0;
-      const float* wo = w3t + size_t(o) * H;
-      for (int j = 0; j < H; ++j) acc += hb[j] * wo[j];
-      out[size_t(b) * O + o] = acc;
-    }
   }
+  // Layer 3 after the hidden layers of the whole block: out = h2 W3 with every product rounded
+  // and summed in j order from +0 (what the former one-output-at-a-time loop computed: GCC
+  // vectorised its products and kept the in-order sum, so nothing was fused). Outputs and two
+  // rays at a time are independent chains instead of 10 serial ones per ray.
+  layer3(w3p_.data(), h2, B, out);
 }
 
 IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,

@@ -17,6 +17,7 @@ class Mlp {
  public:
   static constexpr int kHidden = 64;
   static constexpr int kOut = 10;
+  static constexpr int kOutPadded = 12;  // layer-3 outputs padded to three 4-float vectors
 
   Mlp() = default;
   Mlp(int in_dim, uint64_t seed);  // Xavier-uniform weights
@@ -43,6 +44,7 @@ class Mlp {
   int in_ = 0;
   std::vector<float> params_;
   std::vector<float> w1t_, w2t_, w3t_;  // [out][in]
+  std::vector<float> w3p_;  // W3 [in][kOutPadded], zero padding (forward's layer 3)
 };
 
 }  // namespace iif

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "core/rng.h"
@@ -44,6 +45,28 @@ TEST(Mlp, ForwardMatchesNaive) {
     auto ref = naive_forward(m, x.data() + b * 12);
     for (int j = 0; j < 10; ++j) EXPECT_NEAR(o[b * 10 + j], ref[j], 1e-5);
   }
+}
+
+// Layer 3 is summed exactly as the one-output-at-a-time loop it replaced: each product rounded
+// to float, then added in hidden-unit order starting from +0 (bit for bit, the trained fields
+// depend on it). Odd B covers the one-ray tail of the two-ray loop.
+TEST(Mlp, OutputLayerIsTheInOrderSumOfRoundedProducts) {
+  Mlp m(32, 7);
+  Pcg32 rng(3, 9);
+  const int B = 7;
+  std::vector<float> x(B * 32), h1(B * 64), h2(B * 64), o(B * 10);
+  for (float& v : x) v = (rng.uniform() - 0.3f) * 3.0f;
+  m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+  const float* w3 = m.params().data() + m.w3_offset();
+  for (int b = 0; b < B; ++b)
+    for (int k = 0; k < 10; ++k) {
+      float acc = 0.0f;
+      for (int j = 0; j < 64; ++j) {
+        volatile float prod = h2[b * 64 + j] * w3[j * 10 + k];
+        acc = acc + prod;
+      }
+      EXPECT_EQ(std::memcmp(&acc, &o[b * 10 + k], sizeof(float)), 0) << b << " " << k << ": " << acc << " vs " << o[b * 10 + k];
+    }
 }
 
 TEST(Mlp, BackwardMatchesFiniteDifferences) {

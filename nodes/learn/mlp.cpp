@@ -1,5 +1,6 @@
 #include "learn/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -32,7 +33,7 @@ void transpose(const float* w, int rows, int cols, std::vector<float>& out) {
   for (int j = 0; j < H; ++j) y[j] = acc[j] > 0.0f ? acc[j] : 0.0f;
 }
 
-typedef float F4v __attribute__((vector_size(16), aligned(4)));
+typedef float F4v __attribute__((vector_size(16), aligned(4), may_alias));
 // An empty asm that claims to change the products: the compiler must round them before the
 // sums, so it cannot fuse product and sum into an FMA in the AVX2 + FMA clone.
 [[gnu::always_inline]] inline void keep_rounded(F4v (&p)[3]) {
@@ -71,6 +72,47 @@ typedef float F4v __attribute__((vector_size(16), aligned(4)));
     }
     for (int o = 0; o < O; ++o) out[size_t(b) * O + o] = a[o / 4][o % 4];
   }
+}
+
+typedef float F8v __attribute__((vector_size(32), aligned(4), may_alias));
+typedef int32_t I8v __attribute__((vector_size(32)));
+// g[i][0..64) += a[b][i] * d[b][0..64) for rays b = 0..nb in order, skipping a[b][i] == 0, for
+// rows i < rows: backward_reference's per-ray `g[j] += a_i * d[j]` (same expression, so the same
+// fusing into FMA in each clone), with the rows' accumulators held in registers across rays.
+[[gnu::always_inline]] inline void accumulate_outer(float* __restrict g, int rows, const float* __restrict a,
+                                                    int a_stride, const float (*__restrict d)[H], int nb) {
+#define load(p) (*reinterpret_cast<const F8v*>(p))
+#define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
+  int i = 0;
+  for (; i + 4 <= rows; i += 4)
+    for (int j = 0; j < H; j += 16) {
+      F8v acc[4][2];
+      for (int r = 0; r < 4; ++r) acc[r][0] = load(g + size_t(i + r) * H + j), acc[r][1] = load(g + size_t(i + r) * H + j + 8);
+      for (int b = 0; b < nb; ++b) {
+        const F8v d0 = load(d[b] + j), d1 = load(d[b] + j + 8);
+        for (int r = 0; r < 4; ++r) {
+          const float h = a[size_t(b) * a_stride + i + r];
+          const F8v hv = {h, h, h, h, h, h, h, h};
+          const I8v use = hv != 0.0f;
+          acc[r][0] = use ? acc[r][0] + hv * d0 : acc[r][0];
+          acc[r][1] = use ? acc[r][1] + hv * d1 : acc[r][1];
+        }
+      }
+      for (int r = 0; r < 4; ++r) store(g + size_t(i + r) * H + j, acc[r][0]), store(g + size_t(i + r) * H + j + 8, acc[r][1]);
+    }
+  for (; i < rows; ++i) {
+    F8v acc[H / 8];
+    for (int q = 0; q < H / 8; ++q) acc[q] = load(g + size_t(i) * H + 8 * q);
+    for (int b = 0; b < nb; ++b) {
+      const float h = a[size_t(b) * a_stride + i];
+      if (h == 0.0f) continue;
+      const F8v hv = {h, h, h, h, h, h, h, h};
+      for (int q = 0; q < H / 8; ++q) acc[q] = acc[q] + hv * load(d[b] + 8 * q);
+    }
+    for (int q = 0; q < H / 8; ++q) store(g + size_t(i) * H + 8 * q, acc[q]);
+  }
+#undef load
+#undef store
 }
 }  // namespace
 
@@ -113,6 +155,67 @@ IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, 
 
 IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                    float* dx) const {
+  // backward_reference's arithmetic, reordered: per ray, the vector-matrix products (dh2, dh1,
+  // dx) and the small layer-3 gradient; then, per block of rays, the layer-1 and layer-2 weight
+  // gradients as register-blocked outer-product sums, each gradient entry still accumulating the
+  // rays in order (so bit-identical), but loaded and stored once per block instead of once per ray.
+  float* g1 = grad + w1_offset();
+  float* g2 = grad + w2_offset();
+  float* g3 = grad + w3_offset();
+  const float* w3t = w3t_.data();
+  const float* w2t = w2t_.data();
+  const float* w1t = w1t_.data();
+  constexpr int kRays = 64;
+  alignas(32) float dh2s[kRays][H], dh1s[kRays][H];
+  for (int b0 = 0; b0 < B; b0 += kRays) {
+    const int nb = std::min(kRays, B - b0);
+    for (int r = 0; r < nb; ++r) {
+      const int b = b0 + r;
+      const float* h1b = h1 + size_t(b) * H;
+      const float* h2b = h2 + size_t(b) * H;
+      const float* db = dout + size_t(b) * O;
+      float* dh2 = dh2s[r];
+      float* dh1 = dh1s[r];
+      for (int j = 0; j < H; ++j) dh2[j] = 0;
+      for (int o = 0; o < O; ++o) {
+        const float d = db[o];
+        if (d == 0.0f) continue;
+        const float* wo = w3t + size_t(o) * H;
+        for (int j = 0; j < H; ++j) dh2[j] += d * wo[j];
+      }
+      for (int j = 0; j < H; ++j) {
+        const float hj = h2b[j];
+        if (hj == 0.0f) continue;
+        float* g = g3 + size_t(j) * O;
+        for (int o = 0; o < O; ++o) g[o] += hj * db[o];
+      }
+      for (int j = 0; j < H; ++j) dh2[j] = h2b[j] > 0.0f ? dh2[j] : 0.0f;
+      for (int j = 0; j < H; ++j) dh1[j] = 0;
+      for (int k = 0; k < H; ++k) {
+        const float d = dh2[k];
+        if (d == 0.0f) continue;
+        const float* wk = w2t + size_t(k) * H;
+        for (int j = 0; j < H; ++j) dh1[j] += d * wk[j];
+      }
+      for (int j = 0; j < H; ++j) dh1[j] = h1b[j] > 0.0f ? dh1[j] : 0.0f;
+      if (dx) {
+        float* dxb = dx + size_t(b) * in_;
+        for (int i = 0; i < in_; ++i) dxb[i] = 0;
+        for (int k = 0; k < H; ++k) {
+          const float d = dh1[k];
+          if (d == 0.0f) continue;
+          const float* wk = w1t + size_t(k) * in_;
+          for (int i = 0; i < in_; ++i) dxb[i] += d * wk[i];
+        }
+      }
+    }
+    accumulate_outer(g2, H, h1 + size_t(b0) * H, H, dh2s, nb);
+    accumulate_outer(g1, in_, x + size_t(b0) * in_, in_, dh1s, nb);
+  }
+}
+
+IIF_MULTIVERSION void Mlp::backward_reference(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+                                                  float* dx) const {
   float* g1 = grad + w1_offset();
   float* g2 = grad + w2_offset();
   float* g3 = grad + w3_offset();

@@ -39,6 +39,9 @@ class Mlp {
   // Accumulates dL/dparams into grad (layout of params()); writes dx [B][in] when dx != nullptr.
   void backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                 float* dx) const;
+  // The same, ray by ray (the definition backward() is tested against bit for bit).
+  void backward_reference(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+                          float* dx) const;
 
  private:
   int in_ = 0;

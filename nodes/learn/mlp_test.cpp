@@ -69,6 +69,32 @@ TEST(Mlp, OutputLayerIsTheInOrderSumOfRoundedProducts) {
     }
 }
 
+// The blocked backward against the ray-by-ray reference, bit for bit: weight gradients
+// accumulated onto a non-zero gradient, input gradients, a block of more than 64 rays (two
+// blocks, the second partial), an input width that is not a multiple of 4, and zero inputs /
+// zero head gradients (the skipped terms).
+TEST(Mlp, BackwardIsBitIdenticalToTheReference) {
+  for (int in : {32, 13}) {
+    Mlp m(in, 5);
+    Pcg32 rng(4, uint64_t(in));
+    const int B = 100;
+    std::vector<float> x(size_t(B) * in), h1(B * 64), h2(B * 64), o(B * 10), dout(B * 10);
+    for (float& v : x) v = rng.uniform() < 0.2f ? 0.0f : (rng.uniform() - 0.4f) * 2.0f;
+    for (float& v : dout) v = rng.uniform() < 0.1f ? 0.0f : rng.uniform() - 0.5f;
+    m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+    std::vector<float> g1(m.num_params()), g2, dx1(size_t(B) * in), dx2(size_t(B) * in);
+    for (float& v : g1) v = (rng.uniform() - 0.5f) * 1e-3f;
+    g2 = g1;
+    m.backward(x.data(), h1.data(), h2.data(), dout.data(), B, g1.data(), dx1.data());
+    m.backward_reference(x.data(), h1.data(), h2.data(), dout.data(), B, g2.data(), dx2.data());
+    EXPECT_EQ(std::memcmp(g1.data(), g2.data(), g1.size() * sizeof(float)), 0) << "in " << in;
+    EXPECT_EQ(std::memcmp(dx1.data(), dx2.data(), dx1.size() * sizeof(float)), 0) << "in " << in;
+    m.backward(x.data(), h1.data(), h2.data(), dout.data(), B, g1.data(), nullptr);
+    m.backward_reference(x.data(), h1.data(), h2.data(), dout.data(), B, g2.data(), nullptr);
+    EXPECT_EQ(std::memcmp(g1.data(), g2.data(), g1.size() * sizeof(float)), 0) << "in " << in << ", no dx";
+  }
+}
+
 TEST(Mlp, BackwardMatchesFiniteDifferences) {
   Mlp m(8, 4);
   Pcg32 rng(2, 2);

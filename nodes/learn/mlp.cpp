@@ -114,6 +114,53 @@ typedef int32_t I8v __attribute__((vector_size(32)));
 #undef load
 #undef store
 }
+
+// y[0..n) = Σ_k d[k] · rows[k][0..n), k in order from +0, skipping d[k] == 0 when kSkipZero:
+// the reference loops' `y[i] = 0; for k: [if (d != 0)] y[i] += d * row_k[i]` (same expression per
+// entry, so the same FMA fusing in each clone), with y held in registers across k instead of
+// in memory.
+template <bool kSkipZero>
+[[gnu::always_inline]] inline void matvec(const float* __restrict d, int K, const float* __restrict rows,
+                                                    int row_stride, float* __restrict y, int n) {
+#define load(p) (*reinterpret_cast<const F8v*>(p))
+#define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
+  int i0 = 0;
+  for (; i0 + 32 <= n; i0 += 32) {
+    F8v a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+      const float* r = rows + size_t(k) * row_stride + i0;
+      a0 = a0 + dv * load(r);
+      a1 = a1 + dv * load(r + 8);
+      a2 = a2 + dv * load(r + 16);
+      a3 = a3 + dv * load(r + 24);
+    }
+    store(y + i0, a0), store(y + i0 + 8, a1), store(y + i0 + 16, a2), store(y + i0 + 24, a3);
+  }
+  for (; i0 + 8 <= n; i0 += 8) {
+    F8v a = {};
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+      a = a + dv * load(rows + size_t(k) * row_stride + i0);
+    }
+    store(y + i0, a);
+  }
+  for (; i0 < n; ++i0) {
+    float a = 0.0f;
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      a += dk * rows[size_t(k) * row_stride + i0];
+    }
+    y[i0] = a;
+  }
+#undef load
+#undef store
+}
 }  // namespace
 
 Mlp::Mlp(int in_dim, uint64_t seed) : in_(in_dim) {
@@ -142,15 +189,39 @@ void Mlp::refresh_transposes() {
 IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
   const float* w1 = params_.data() + w1_offset();
   const float* w2 = params_.data() + w2_offset();
+  // Hidden layers: y[j] = relu(Σ_i x[i] w[i][j]), i in order from +0.
   for (int b = 0; b < B; ++b) {
-    dense_relu(x + size_t(b) * in_, in_, w1, h1 + size_t(b) * H);
-    dense_relu(h1 + size_t(b) * H, H, w2, h2 + size_t(b) * H);
+    float* y1 = h1 + size_t(b) * H;
+    matvec<false>(x + size_t(b) * in_, in_, w1, H, y1, H);
+    for (int j = 0; j < H; ++j) y1[j] = y1[j] > 0.0f ? y1[j] : 0.0f;
+    float* y2 = h2 + size_t(b) * H;
+    matvec<false>(y1, H, w2, H, y2, H);
+    for (int j = 0; j < H; ++j) y2[j] = y2[j] > 0.0f ? y2[j] : 0.0f;
   }
   // Layer 3 after the hidden layers of the whole block: out = h2 W3 with every product rounded
   // and summed in j order from +0 (what the former one-output-at-a-time loop computed: GCC
   // vectorised its products and kept the in-order sum, so nothing was fused). Outputs and two
   // rays at a time are independent chains instead of 10 serial ones per ray.
   layer3(w3p_.data(), h2, B, out);
+}
+
+// The former ray-by-ray forward (hidden layers through an accumulator array, layer 3 one output
+// at a time through the transposed W3): what forward() is tested against, bit for bit.
+IIF_MULTIVERSION void Mlp::forward_reference(const float* x, int B, float* h1, float* h2, float* out) const {
+  const float* w1 = params_.data() + w1_offset();
+  const float* w2 = params_.data() + w2_offset();
+  const float* w3t = w3t_.data();
+  for (int b = 0; b < B; ++b) {
+    dense_relu(x + size_t(b) * in_, in_, w1, h1 + size_t(b) * H);
+    dense_relu(h1 + size_t(b) * H, H, w2, h2 + size_t(b) * H);
+    const float* hb = h2 + size_t(b) * H;
+    for (int o = 0; o < O; ++o) {
+      float acc = 0;
+      const float* wo = w3t + size_t(o) * H;
+      for (int j = 0; j < H; ++j) acc += hb[j] * wo[j];
+      out[size_t(b) * O + o] = acc;
+    }
+  }
 }
 
 IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
@@ -176,13 +247,7 @@ IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float
       const float* db = dout + size_t(b) * O;
       float* dh2 = dh2s[r];
       float* dh1 = dh1s[r];
-      for (int j = 0; j < H; ++j) dh2[j] = 0;
-      for (int o = 0; o < O; ++o) {
-        const float d = db[o];
-        if (d == 0.0f) continue;
-        const float* wo = w3t + size_t(o) * H;
-        for (int j = 0; j < H; ++j) dh2[j] += d * wo[j];
-      }
+      matvec<true>(db, O, w3t, H, dh2, H);
       for (int j = 0; j < H; ++j) {
         const float hj = h2b[j];
         if (hj == 0.0f) continue;
@@ -190,24 +255,9 @@ IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float
         for (int o = 0; o < O; ++o) g[o] += hj * db[o];
       }
       for (int j = 0; j < H; ++j) dh2[j] = h2b[j] > 0.0f ? dh2[j] : 0.0f;
-      for (int j = 0; j < H; ++j) dh1[j] = 0;
-      for (int k = 0; k < H; ++k) {
-        const float d = dh2[k];
-        if (d == 0.0f) continue;
-        const float* wk = w2t + size_t(k) * H;
-        for (int j = 0; j < H; ++j) dh1[j] += d * wk[j];
-      }
+      matvec<true>(dh2, H, w2t, H, dh1, H);
       for (int j = 0; j < H; ++j) dh1[j] = h1b[j] > 0.0f ? dh1[j] : 0.0f;
-      if (dx) {
-        float* dxb = dx + size_t(b) * in_;
-        for (int i = 0; i < in_; ++i) dxb[i] = 0;
-        for (int k = 0; k < H; ++k) {
-          const float d = dh1[k];
-          if (d == 0.0f) continue;
-          const float* wk = w1t + size_t(k) * in_;
-          for (int i = 0; i < in_; ++i) dxb[i] += d * wk[i];
-        }
-      }
+      if (dx) matvec<true>(dh1, H, w1t, in_, dx + size_t(b) * in_, in_);
     }
     accumulate_outer(g2, H, h1 + size_t(b0) * H, H, dh2s, nb);
     accumulate_outer(g1, in_, x + size_t(b0) * in_, in_, dh1s, nb);

@@ -36,6 +36,8 @@ class Mlp {
 
   // x [B][in] -> h1 [B][64], h2 [B][64] (post-ReLU), out [B][10].
   void forward(const float* x, int B, float* h1, float* h2, float* out) const;
+  // The same, ray by ray (the definition forward() is tested against bit for bit).
+  void forward_reference(const float* x, int B, float* h1, float* h2, float* out) const;
   // Accumulates dL/dparams into grad (layout of params()); writes dx [B][in] when dx != nullptr.
   void backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                 float* dx) const;

@@ -73,6 +73,21 @@ TEST(Mlp, OutputLayerIsTheInOrderSumOfRoundedProducts) {
 // accumulated onto a non-zero gradient, input gradients, a block of more than 64 rays (two
 // blocks, the second partial), an input width that is not a multiple of 4, and zero inputs /
 // zero head gradients (the skipped terms).
+TEST(Mlp, ForwardIsBitIdenticalToTheReference) {
+  for (int in : {32, 13, 64}) {
+    Mlp m(in, 8);
+    Pcg32 rng(6, uint64_t(in));
+    const int B = 9;
+    std::vector<float> x(size_t(B) * in), h1a(B * 64), h2a(B * 64), oa(B * 10), h1b(B * 64), h2b(B * 64), ob(B * 10);
+    for (float& v : x) v = rng.uniform() < 0.2f ? 0.0f : (rng.uniform() - 0.4f) * 2.0f;
+    m.forward(x.data(), B, h1a.data(), h2a.data(), oa.data());
+    m.forward_reference(x.data(), B, h1b.data(), h2b.data(), ob.data());
+    EXPECT_EQ(std::memcmp(h1a.data(), h1b.data(), h1a.size() * sizeof(float)), 0) << "h1, in " << in;
+    EXPECT_EQ(std::memcmp(h2a.data(), h2b.data(), h2a.size() * sizeof(float)), 0) << "h2, in " << in;
+    EXPECT_EQ(std::memcmp(oa.data(), ob.data(), oa.size() * sizeof(float)), 0) << "out, in " << in;
+  }
+}
+
 TEST(Mlp, BackwardIsBitIdenticalToTheReference) {
   for (int in : {32, 13}) {
     Mlp m(in, 5);

@@ -24,42 +24,63 @@ inline void update_one(float& p, float& g, float& m, float& v, const Coeffs& k) 
   v = k.b2 * v + k.omb2 * g * g;
   p -= k.step * m / (std::sqrt(v) * k.inv_sqrt_bc2 + k.eps);
 }
+typedef float F4 __attribute__((vector_size(16)));
+typedef int32_t I4 __attribute__((vector_size(16)));
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, 16);
+  return v;
+}
+inline void store4(float* p, const F4& v) { std::memcpy(p, &v, 16); }
+inline F4 sqrt4(const F4& v) {
+#if defined(__SSE__)
+  return F4(_mm_sqrt_ps(__m128(v)));
+#else
+  F4 r;
+  for (int j = 0; j < 4; ++j) r[j] = std::sqrt(v[j]);
+  return r;
+#endif
+}
+// update_one on 4 lanes: the same operations in the same order on SSE vectors (the baseline
+// x86-64 ISA has no FMA, so nothing is contracted and every lane rounds exactly as the scalar
+// code does; mul, add, div and sqrt are correctly rounded IEEE operations in both). std::sqrt
+// in update_one also keeps GCC from vectorising the scalar loop (errno), hence these by hand.
+inline void update4(const F4& P, const F4& G, const F4& M, const F4& V, F4& P1, F4& M1, F4& V1, const Coeffs& k) {
+  M1 = k.b1 * M + k.omb1 * G;
+  V1 = k.b2 * V + k.omb2 * G * G;
+  P1 = P - k.step * M1 / (sqrt4(V1) * k.inv_sqrt_bc2 + k.eps);
+}
+
 void update_range(float* __restrict p, float* __restrict g, float* __restrict m, float* __restrict v, size_t n,
                   const Coeffs& k, bool zero_grad) {
-  for (size_t i = 0; i < n; ++i) {
+  size_t i = 0;
+  const F4 zero = {};
+  for (; i + 4 <= n; i += 4) {
+    F4 P1, M1, V1;
+    update4(load4(p + i), load4(g + i), load4(m + i), load4(v + i), P1, M1, V1, k);
+    store4(p + i, P1);
+    store4(m + i, M1);
+    store4(v + i, V1);
+    if (zero_grad) store4(g + i, zero);
+  }
+  for (; i < n; ++i) {
     update_one(p[i], g[i], m[i], v[i], k);
     if (zero_grad) g[i] = 0.0f;
   }
 }
-// Lazy Adam over 4 consecutive floats, the lanes whose bit is set in `mask` (bit j = float j):
-// the same operations as update_one, in the same order, on SSE vectors (the baseline x86-64 ISA:
-// no FMA, so nothing is contracted and every lane rounds exactly as the scalar loop does; mul,
-// add, div and sqrt are correctly rounded IEEE operations in both). Lanes outside the mask are
-// written back unchanged; the caller owns all four floats.
-typedef float F4 __attribute__((vector_size(16)));
-typedef int32_t I4 __attribute__((vector_size(16)));
+
+// Lazy Adam on the lanes of 4 consecutive floats whose bit is set in `mask` (bit j = float j);
+// lanes outside the mask are written back unchanged (the caller owns all four floats).
 inline void update_masked4(float* p, float* g, float* m, float* v, unsigned mask, const Coeffs& k) {
-  F4 P, G, M, V;
-  std::memcpy(&P, p, 16);
-  std::memcpy(&G, g, 16);
-  std::memcpy(&M, m, 16);
-  std::memcpy(&V, v, 16);
-  const F4 M1 = k.b1 * M + k.omb1 * G;
-  const F4 V1 = k.b2 * V + k.omb2 * G * G;
-#if defined(__SSE__)
-  const F4 root = F4(_mm_sqrt_ps(__m128(V1)));
-#else
-  F4 root;
-  for (int j = 0; j < 4; ++j) root[j] = std::sqrt(V1[j]);
-#endif
-  const F4 P1 = P - k.step * M1 / (root * k.inv_sqrt_bc2 + k.eps);
+  const F4 P = load4(p), G = load4(g), M = load4(m), V = load4(v);
+  F4 P1, M1, V1;
+  update4(P, G, M, V, P1, M1, V1, k);
   const I4 sel = {-int32_t(mask & 1), -int32_t((mask >> 1) & 1), -int32_t((mask >> 2) & 1), -int32_t((mask >> 3) & 1)};
   const F4 zero = {};
-  const F4 Pn = sel ? P1 : P, Gn = sel ? zero : G, Mn = sel ? M1 : M, Vn = sel ? V1 : V;
-  std::memcpy(p, &Pn, 16);
-  std::memcpy(g, &Gn, 16);
-  std::memcpy(m, &Mn, 16);
-  std::memcpy(v, &Vn, 16);
+  store4(p, sel ? P1 : P);
+  store4(g, sel ? zero : G);
+  store4(m, sel ? M1 : M);
+  store4(v, sel ? V1 : V);
 }
 }  // namespace
 
@@ -77,6 +98,15 @@ void adam_update(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t
       update_range(p + b, g + b, s.m.data() + b, s.v.data() + b, e - b, k, zero_grad);
     }
   });
+}
+
+void adam_update_reference(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t, const AdamConfig& c,
+                           bool zero_grad) {
+  const Coeffs k = coeffs(lr, t, c);
+  for (size_t i = 0; i < n; ++i) {
+    update_one(p[i], g[i], s.m[i], s.v[i], k);
+    if (zero_grad) g[i] = 0.0f;
+  }
 }
 
 void adam_update_lazy_reference(float* p, float* g, AdamState& s, size_t n, uint64_t* touched, float lr, int64_t t,

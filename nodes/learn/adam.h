@@ -26,6 +26,10 @@ struct AdamState {
 // the thread count (elementwise).
 void adam_update(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t, const AdamConfig& c,
                  bool zero_grad = true);
+// The same update float by float, serially: the definition adam_update (4-float vectors) is
+// tested against bit for bit.
+void adam_update_reference(float* p, float* g, AdamState& s, size_t n, float lr, int64_t t, const AdamConfig& c,
+                           bool zero_grad = true);
 
 // Lazy ("sparse") Adam: only entries whose bit is set in `touched` (one bit per float) are updated;
 // the others keep p, m and v unchanged (torch.optim.SparseAdam semantics). Clears the bits it

@@ -106,6 +106,36 @@ TEST(Adam, LazyKernelIsBitIdenticalToTheReferenceLoop) {
   }
 }
 
+// The vectorised dense kernel against the float-by-float loop, bit for bit (n not a multiple of 4,
+// extreme and zero gradients, with and without zeroing the gradient, several steps).
+TEST(Adam, DenseKernelIsBitIdenticalToTheReferenceLoop) {
+  const size_t n = 70000 + 3;  // above the parallel chunk, with a 3-float tail
+  Pcg32 rng(12, 6);
+  std::vector<float> p1(n);
+  for (float& x : p1) x = (rng.uniform() - 0.5f) * 2e-4f;
+  std::vector<float> p2 = p1;
+  AdamState s1, s2;
+  s1.resize(n);
+  s2.resize(n);
+  const float special[] = {0.0f, -0.0f, 1e-30f, -1e30f, 3.4e38f, 1e-45f};
+  for (int t = 1; t <= 5; ++t) {
+    std::vector<float> g1(n);
+    for (float& x : g1) {
+      const uint32_t r = rng.below(40);
+      x = r < 6 ? special[r] : (rng.uniform() - 0.5f) * float(r);
+    }
+    std::vector<float> g2 = g1;
+    const bool zero = t != 2;
+    const float lr = t == 4 ? 1e3f : 1e-2f;
+    adam_update(p1.data(), g1.data(), s1, n, lr, t, AdamConfig{}, zero);
+    adam_update_reference(p2.data(), g2.data(), s2, n, lr, t, AdamConfig{}, zero);
+    ASSERT_EQ(std::memcmp(p1.data(), p2.data(), n * sizeof(float)), 0) << "p, step " << t;
+    ASSERT_EQ(std::memcmp(g1.data(), g2.data(), n * sizeof(float)), 0) << "g, step " << t;
+    ASSERT_EQ(std::memcmp(s1.m.data(), s2.m.data(), n * sizeof(float)), 0) << "m, step " << t;
+    ASSERT_EQ(std::memcmp(s1.v.data(), s2.v.data(), n * sizeof(float)), 0) << "v, step " << t;
+  }
+}
+
 TEST(Adam, ExtremeLearningRatesStayFinite) {
   for (float lr : {1e-8f, 1e3f}) {
     std::vector<float> p = {0.5f}, g(1);

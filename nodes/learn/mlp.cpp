@@ -115,6 +115,34 @@ typedef int32_t I8v __attribute__((vector_size(32)));
 #undef store
 }
 
+// g3[j][o] += h2[b][j] * dout[b][o] for rays b = 0..nb in order, skipping h2[b][j] == 0:
+// backward_reference's per-ray `if (hj != 0) g[o] += hj * db[o]`, computed on the transposed
+// layout (8 hidden units per vector, two outputs at a time) with the accumulators in registers.
+static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pairs, hidden units in 32s");
+[[gnu::always_inline]] inline void accumulate_layer3(float* __restrict g3, const float* __restrict h2,
+                                                     const float* __restrict dout, int nb) {
+  for (int o0 = 0; o0 < O; o0 += 2)
+    for (int j0 = 0; j0 < H; j0 += 32) {
+      F8v acc[2][4];
+      for (int q = 0; q < 2; ++q)
+        for (int v = 0; v < 4; ++v)
+          for (int l = 0; l < 8; ++l) acc[q][v][l] = g3[size_t(j0 + 8 * v + l) * O + o0 + q];
+      for (int b = 0; b < nb; ++b) {
+        const float e0 = dout[size_t(b) * O + o0], e1 = dout[size_t(b) * O + o0 + 1];
+        const F8v d0 = {e0, e0, e0, e0, e0, e0, e0, e0}, d1 = {e1, e1, e1, e1, e1, e1, e1, e1};
+        for (int v = 0; v < 4; ++v) {
+          const F8v h = *reinterpret_cast<const F8v*>(h2 + size_t(b) * H + j0 + 8 * v);
+          const I8v use = h != 0.0f;
+          acc[0][v] = use ? acc[0][v] + h * d0 : acc[0][v];
+          acc[1][v] = use ? acc[1][v] + h * d1 : acc[1][v];
+        }
+      }
+      for (int q = 0; q < 2; ++q)
+        for (int v = 0; v < 4; ++v)
+          for (int l = 0; l < 8; ++l) g3[size_t(j0 + 8 * v + l) * O + o0 + q] = acc[q][v][l];
+    }
+}
+
 // y[0..n) = Σ_k d[k] · rows[k][0..n), k in order from +0, skipping d[k] == 0 when kSkipZero:
 // the reference loops' `y[i] = 0; for k: [if (d != 0)] y[i] += d * row_k[i]` (same expression per
 // entry, so the same FMA fusing in each clone), with y held in registers across k instead of
@@ -248,17 +276,12 @@ IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float
       float* dh2 = dh2s[r];
       float* dh1 = dh1s[r];
       matvec<true>(db, O, w3t, H, dh2, H);
-      for (int j = 0; j < H; ++j) {
-        const float hj = h2b[j];
-        if (hj == 0.0f) continue;
-        float* g = g3 + size_t(j) * O;
-        for (int o = 0; o < O; ++o) g[o] += hj * db[o];
-      }
       for (int j = 0; j < H; ++j) dh2[j] = h2b[j] > 0.0f ? dh2[j] : 0.0f;
       matvec<true>(dh2, H, w2t, H, dh1, H);
       for (int j = 0; j < H; ++j) dh1[j] = h1b[j] > 0.0f ? dh1[j] : 0.0f;
       if (dx) matvec<true>(dh1, H, w1t, in_, dx + size_t(b) * in_, in_);
     }
+    accumulate_layer3(g3, h2 + size_t(b0) * H, dout + size_t(b0) * O, nb);
     accumulate_outer(g2, H, h1 + size_t(b0) * H, H, dh2s, nb);
     accumulate_outer(g1, in_, x + size_t(b0) * in_, in_, dh1s, nb);
   }

@@ -1,5 +1,6 @@
 #include "learn/mlp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -31,6 +32,163 @@ void transpose(const float* w, int rows, int cols, std::vector<float>& out) {
   }
   for (int j = 0; j < H; ++j) y[j] = acc[j] > 0.0f ? acc[j] : 0.0f;
 }
+
+typedef float F4v __attribute__((vector_size(16), aligned(4), may_alias));
+// An empty asm that claims to change the products: the compiler must round them before the
+// sums, so it cannot fuse product and sum into an FMA in the AVX2 + FMA clone.
+[[gnu::always_inline]] inline void keep_rounded(F4v (&p)[3]) {
+#if defined(__x86_64__) || defined(__i386__)
+  asm("" : "+x"(p[0]), "+x"(p[1]), "+x"(p[2]));
+#else
+  asm("" : "+w"(p[0]), "+w"(p[1]), "+w"(p[2]));
+#endif
+}
+// out [B][10] = h2 [B][64] W3, W3 padded to [64][Mlp::kOutPadded].
+[[gnu::always_inline]] inline void layer3(const float* __restrict w3p, const float* __restrict h2, int B, float* __restrict out) {
+  int b = 0;
+  for (; b + 1 < B; b += 2) {
+    const float* ha = h2 + size_t(b) * H;
+    const float* hb = ha + H;
+    F4v a[3] = {}, c[3] = {};
+    for (int j = 0; j < H; ++j) {
+      const F4v* w = reinterpret_cast<const F4v*>(w3p + size_t(j) * Mlp::kOutPadded);
+      F4v pa[3], pc[3];
+      for (int q = 0; q < 3; ++q) pa[q] = ha[j] * w[q], pc[q] = hb[j] * w[q];
+      keep_rounded(pa);
+      keep_rounded(pc);
+      for (int q = 0; q < 3; ++q) a[q] += pa[q], c[q] += pc[q];
+    }
+    for (int o = 0; o < O; ++o) out[size_t(b) * O + o] = a[o / 4][o % 4], out[size_t(b + 1) * O + o] = c[o / 4][o % 4];
+  }
+  for (; b < B; ++b) {
+    const float* hb = h2 + size_t(b) * H;
+    F4v a[3] = {};
+    for (int j = 0; j < H; ++j) {
+      const F4v* w = reinterpret_cast<const F4v*>(w3p + size_t(j) * Mlp::kOutPadded);
+      F4v pa[3];
+      for (int q = 0; q < 3; ++q) pa[q] = hb[j] * w[q];
+      keep_rounded(pa);
+      for (int q = 0; q < 3; ++q) a[q] += pa[q];
+    }
+    for (int o = 0; o < O; ++o) out[size_t(b) * O + o] = a[o / 4][o % 4];
+  }
+}
+
+typedef float F8v __attribute__((vector_size(32), aligned(4), may_alias));
+typedef int32_t I8v __attribute__((vector_size(32)));
+// g[i][0..64) += a[b][i] * d[b][0..64) for rays b = 0..nb in order, skipping a[b][i] == 0, for
+// rows i < rows: backward_reference's per-ray `g[j] += a_i * d[j]` (same expression, so the same
+// fusing into FMA in each clone), with the rows' accumulators held in registers across rays.
+[[gnu::always_inline]] inline void accumulate_outer(float* __restrict g, int rows, const float* __restrict a,
+                                                    int a_stride, const float (*__restrict d)[H], int nb) {
+#define load(p) (*reinterpret_cast<const F8v*>(p))
+#define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
+  int i = 0;
+  for (; i + 4 <= rows; i += 4)
+    for (int j = 0; j < H; j += 16) {
+      F8v acc[4][2];
+      for (int r = 0; r < 4; ++r) acc[r][0] = load(g + size_t(i + r) * H + j), acc[r][1] = load(g + size_t(i + r) * H + j + 8);
+      for (int b = 0; b < nb; ++b) {
+        const F8v d0 = load(d[b] + j), d1 = load(d[b] + j + 8);
+        for (int r = 0; r < 4; ++r) {
+          const float h = a[size_t(b) * a_stride + i + r];
+          const F8v hv = {h, h, h, h, h, h, h, h};
+          const I8v use = hv != 0.0f;
+          acc[r][0] = use ? acc[r][0] + hv * d0 : acc[r][0];
+          acc[r][1] = use ? acc[r][1] + hv * d1 : acc[r][1];
+        }
+      }
+      for (int r = 0; r < 4; ++r) store(g + size_t(i + r) * H + j, acc[r][0]), store(g + size_t(i + r) * H + j + 8, acc[r][1]);
+    }
+  for (; i < rows; ++i) {
+    F8v acc[H / 8];
+    for (int q = 0; q < H / 8; ++q) acc[q] = load(g + size_t(i) * H + 8 * q);
+    for (int b = 0; b < nb; ++b) {
+      const float h = a[size_t(b) * a_stride + i];
+      if (h == 0.0f) continue;
+      const F8v hv = {h, h, h, h, h, h, h, h};
+      for (int q = 0; q < H / 8; ++q) acc[q] = acc[q] + hv * load(d[b] + 8 * q);
+    }
+    for (int q = 0; q < H / 8; ++q) store(g + size_t(i) * H + 8 * q, acc[q]);
+  }
+#undef load
+#undef store
+}
+
+// g3[j][o] += h2[b][j] * dout[b][o] for rays b = 0..nb in order, skipping h2[b][j] == 0:
+// backward_reference's per-ray `if (hj != 0) g[o] += hj * db[o]`, computed on the transposed
+// layout (8 hidden units per vector, two outputs at a time) with the accumulators in registers.
+static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pairs, hidden units in 32s");
+[[gnu::always_inline]] inline void accumulate_layer3(float* __restrict g3, const float* __restrict h2,
+                                                     const float* __restrict dout, int nb) {
+  for (int o0 = 0; o0 < O; o0 += 2)
+    for (int j0 = 0; j0 < H; j0 += 32) {
+      F8v acc[2][4];
+      for (int q = 0; q < 2; ++q)
+        for (int v = 0; v < 4; ++v)
+          for (int l = 0; l < 8; ++l) acc[q][v][l] = g3[size_t(j0 + 8 * v + l) * O + o0 + q];
+      for (int b = 0; b < nb; ++b) {
+        const float e0 = dout[size_t(b) * O + o0], e1 = dout[size_t(b) * O + o0 + 1];
+        const F8v d0 = {e0, e0, e0, e0, e0, e0, e0, e0}, d1 = {e1, e1, e1, e1, e1, e1, e1, e1};
+        for (int v = 0; v < 4; ++v) {
+          const F8v h = *reinterpret_cast<const F8v*>(h2 + size_t(b) * H + j0 + 8 * v);
+          const I8v use = h != 0.0f;
+          acc[0][v] = use ? acc[0][v] + h * d0 : acc[0][v];
+          acc[1][v] = use ? acc[1][v] + h * d1 : acc[1][v];
+        }
+      }
+      for (int q = 0; q < 2; ++q)
+        for (int v = 0; v < 4; ++v)
+          for (int l = 0; l < 8; ++l) g3[size_t(j0 + 8 * v + l) * O + o0 + q] = acc[q][v][l];
+    }
+}
+
+// y[0..n) = Σ_k d[k] · rows[k][0..n), k in order from +0, skipping d[k] == 0 when kSkipZero:
+// the reference loops' `y[i] = 0; for k: [if (d != 0)] y[i] += d * row_k[i]` (same expression per
+// entry, so the same FMA fusing in each clone), with y held in registers across k instead of
+// in memory.
+template <bool kSkipZero>
+[[gnu::always_inline]] inline void matvec(const float* __restrict d, int K, const float* __restrict rows,
+                                                    int row_stride, float* __restrict y, int n) {
+#define load(p) (*reinterpret_cast<const F8v*>(p))
+#define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
+  int i0 = 0;
+  for (; i0 + 32 <= n; i0 += 32) {
+    F8v a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+      const float* r = rows + size_t(k) * row_stride + i0;
+      a0 = a0 + dv * load(r);
+      a1 = a1 + dv * load(r + 8);
+      a2 = a2 + dv * load(r + 16);
+      a3 = a3 + dv * load(r + 24);
+    }
+    store(y + i0, a0), store(y + i0 + 8, a1), store(y + i0 + 16, a2), store(y + i0 + 24, a3);
+  }
+  for (; i0 + 8 <= n; i0 += 8) {
+    F8v a = {};
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+      a = a + dv * load(rows + size_t(k) * row_stride + i0);
+    }
+    store(y + i0, a);
+  }
+  for (; i0 < n; ++i0) {
+    float a = 0.0f;
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      if (kSkipZero && dk == 0.0f) continue;
+      a += dk * rows[size_t(k) * row_stride + i0];
+    }
+    y[i0] = a;
+  }
+#undef load
+#undef store
+}
 }  // namespace
 
 Mlp::Mlp(int in_dim, uint64_t seed) : in_(in_dim) {
@@ -51,9 +209,33 @@ void Mlp::refresh_transposes() {
   transpose(params_.data() + w1_offset(), in_, H, w1t_);
   transpose(params_.data() + w2_offset(), H, H, w2t_);
   transpose(params_.data() + w3_offset(), H, O, w3t_);
+  w3p_.assign(size_t(H) * kOutPadded, 0.0f);
+  for (int j = 0; j < H; ++j)
+    for (int o = 0; o < O; ++o) w3p_[size_t(j) * kOutPadded + o] = params_[w3_offset() + size_t(j) * O + o];
 }
 
 IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, float* out) const {
+  const float* w1 = params_.data() + w1_offset();
+  const float* w2 = params_.data() + w2_offset();
+  // Hidden layers: y[j] = relu(Σ_i x[i] w[i][j]), i in order from +0.
+  for (int b = 0; b < B; ++b) {
+    float* y1 = h1 + size_t(b) * H;
+    matvec<false>(x + size_t(b) * in_, in_, w1, H, y1, H);
+    for (int j = 0; j < H; ++j) y1[j] = y1[j] > 0.0f ? y1[j] : 0.0f;
+    float* y2 = h2 + size_t(b) * H;
+    matvec<false>(y1, H, w2, H, y2, H);
+    for (int j = 0; j < H; ++j) y2[j] = y2[j] > 0.0f ? y2[j] : 0.0f;
+  }
+  // Layer 3 after the hidden layers of the whole block: out = h2 W3 with every product rounded
+  // and summed in j order from +0 (what the former one-output-at-a-time loop computed: GCC
+  // vectorised its products and kept the in-order sum, so nothing was fused). Outputs and two
+  // rays at a time are independent chains instead of 10 serial ones per ray.
+  layer3(w3p_.data(), h2, B, out);
+}
+
+// The former ray-by-ray forward (hidden layers through an accumulator array, layer 3 one output
+// at a time through the transposed W3): what forward() is tested against, bit for bit.
+IIF_MULTIVERSION void Mlp::forward_reference(const float* x, int B, float* h1, float* h2, float* out) const {
   const float* w1 = params_.data() + w1_offset();
   const float* w2 = params_.data() + w2_offset();
   const float* w3t = w3t_.data();
@@ -72,6 +254,41 @@ IIF_MULTIVERSION void Mlp::forward(const float* x, int B, float* h1, float* h2, 
 
 IIF_MULTIVERSION void Mlp::backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                    float* dx) const {
+  // backward_reference's arithmetic, reordered: per ray, the vector-matrix products (dh2, dh1,
+  // dx) and the small layer-3 gradient; then, per block of rays, the layer-1 and layer-2 weight
+  // gradients as register-blocked outer-product sums, each gradient entry still accumulating the
+  // rays in order (so bit-identical), but loaded and stored once per block instead of once per ray.
+  float* g1 = grad + w1_offset();
+  float* g2 = grad + w2_offset();
+  float* g3 = grad + w3_offset();
+  const float* w3t = w3t_.data();
+  const float* w2t = w2t_.data();
+  const float* w1t = w1t_.data();
+  constexpr int kRays = 64;
+  alignas(32) float dh2s[kRays][H], dh1s[kRays][H];
+  for (int b0 = 0; b0 < B; b0 += kRays) {
+    const int nb = std::min(kRays, B - b0);
+    for (int r = 0; r < nb; ++r) {
+      const int b = b0 + r;
+      const float* h1b = h1 + size_t(b) * H;
+      const float* h2b = h2 + size_t(b) * H;
+      const float* db = dout + size_t(b) * O;
+      float* dh2 = dh2s[r];
+      float* dh1 = dh1s[r];
+      matvec<true>(db, O, w3t, H, dh2, H);
+      for (int j = 0; j < H; ++j) dh2[j] = h2b[j] > 0.0f ? dh2[j] : 0.0f;
+      matvec<true>(dh2, H, w2t, H, dh1, H);
+      for (int j = 0; j < H; ++j) dh1[j] = h1b[j] > 0.0f ? dh1[j] : 0.0f;
+      if (dx) matvec<true>(dh1, H, w1t, in_, dx + size_t(b) * in_, in_);
+    }
+    accumulate_layer3(g3, h2 + size_t(b0) * H, dout + size_t(b0) * O, nb);
+    accumulate_outer(g2, H, h1 + size_t(b0) * H, H, dh2s, nb);
+    accumulate_outer(g1, in_, x + size_t(b0) * in_, in_, dh1s, nb);
+  }
+}
+
+IIF_MULTIVERSION void Mlp::backward_reference(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+                                                  float* dx) const {
   float* g1 = grad + w1_offset();
   float* g2 = grad + w2_offset();
   float* g3 = grad + w3_offset();

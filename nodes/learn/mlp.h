@@ -17,6 +17,7 @@ class Mlp {
  public:
   static constexpr int kHidden = 64;
   static constexpr int kOut = 10;
+  static constexpr int kOutPadded = 12;  // layer-3 outputs padded to three 4-float vectors
 
   Mlp() = default;
   Mlp(int in_dim, uint64_t seed);  // Xavier-uniform weights
@@ -35,14 +36,20 @@ class Mlp {
 
   // x [B][in] -> h1 [B][64], h2 [B][64] (post-ReLU), out [B][10].
   void forward(const float* x, int B, float* h1, float* h2, float* out) const;
+  // The same, ray by ray (the definition forward() is tested against bit for bit).
+  void forward_reference(const float* x, int B, float* h1, float* h2, float* out) const;
   // Accumulates dL/dparams into grad (layout of params()); writes dx [B][in] when dx != nullptr.
   void backward(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
                 float* dx) const;
+  // The same, ray by ray (the definition backward() is tested against bit for bit).
+  void backward_reference(const float* x, const float* h1, const float* h2, const float* dout, int B, float* grad,
+                          float* dx) const;
 
  private:
   int in_ = 0;
   std::vector<float> params_;
   std::vector<float> w1t_, w2t_, w3t_;  // [out][in]
+  std::vector<float> w3p_;  // W3 [in][kOutPadded], zero padding (forward's layer 3)
 };
 
 }  // namespace iif

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "core/rng.h"
@@ -43,6 +44,69 @@ TEST(Mlp, ForwardMatchesNaive) {
   for (int b = 0; b < B; ++b) {
     auto ref = naive_forward(m, x.data() + b * 12);
     for (int j = 0; j < 10; ++j) EXPECT_NEAR(o[b * 10 + j], ref[j], 1e-5);
+  }
+}
+
+// Layer 3 is summed exactly as the one-output-at-a-time loop it replaced: each product rounded
+// to float, then added in hidden-unit order starting from +0 (bit for bit, the trained fields
+// depend on it). Odd B covers the one-ray tail of the two-ray loop.
+TEST(Mlp, OutputLayerIsTheInOrderSumOfRoundedProducts) {
+  Mlp m(32, 7);
+  Pcg32 rng(3, 9);
+  const int B = 7;
+  std::vector<float> x(B * 32), h1(B * 64), h2(B * 64), o(B * 10);
+  for (float& v : x) v = (rng.uniform() - 0.3f) * 3.0f;
+  m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+  const float* w3 = m.params().data() + m.w3_offset();
+  for (int b = 0; b < B; ++b)
+    for (int k = 0; k < 10; ++k) {
+      float acc = 0.0f;
+      for (int j = 0; j < 64; ++j) {
+        volatile float prod = h2[b * 64 + j] * w3[j * 10 + k];
+        acc = acc + prod;
+      }
+      EXPECT_EQ(std::memcmp(&acc, &o[b * 10 + k], sizeof(float)), 0) << b << " " << k << ": " << acc << " vs " << o[b * 10 + k];
+    }
+}
+
+// The blocked backward against the ray-by-ray reference, bit for bit: weight gradients
+// accumulated onto a non-zero gradient, input gradients, a block of more than 64 rays (two
+// blocks, the second partial), an input width that is not a multiple of 4, and zero inputs /
+// zero head gradients (the skipped terms).
+TEST(Mlp, ForwardIsBitIdenticalToTheReference) {
+  for (int in : {32, 13, 64}) {
+    Mlp m(in, 8);
+    Pcg32 rng(6, uint64_t(in));
+    const int B = 9;
+    std::vector<float> x(size_t(B) * in), h1a(B * 64), h2a(B * 64), oa(B * 10), h1b(B * 64), h2b(B * 64), ob(B * 10);
+    for (float& v : x) v = rng.uniform() < 0.2f ? 0.0f : (rng.uniform() - 0.4f) * 2.0f;
+    m.forward(x.data(), B, h1a.data(), h2a.data(), oa.data());
+    m.forward_reference(x.data(), B, h1b.data(), h2b.data(), ob.data());
+    EXPECT_EQ(std::memcmp(h1a.data(), h1b.data(), h1a.size() * sizeof(float)), 0) << "h1, in " << in;
+    EXPECT_EQ(std::memcmp(h2a.data(), h2b.data(), h2a.size() * sizeof(float)), 0) << "h2, in " << in;
+    EXPECT_EQ(std::memcmp(oa.data(), ob.data(), oa.size() * sizeof(float)), 0) << "out, in " << in;
+  }
+}
+
+TEST(Mlp, BackwardIsBitIdenticalToTheReference) {
+  for (int in : {32, 13}) {
+    Mlp m(in, 5);
+    Pcg32 rng(4, uint64_t(in));
+    const int B = 100;
+    std::vector<float> x(size_t(B) * in), h1(B * 64), h2(B * 64), o(B * 10), dout(B * 10);
+    for (float& v : x) v = rng.uniform() < 0.2f ? 0.0f : (rng.uniform() - 0.4f) * 2.0f;
+    for (float& v : dout) v = rng.uniform() < 0.1f ? 0.0f : rng.uniform() - 0.5f;
+    m.forward(x.data(), B, h1.data(), h2.data(), o.data());
+    std::vector<float> g1(m.num_params()), g2, dx1(size_t(B) * in), dx2(size_t(B) * in);
+    for (float& v : g1) v = (rng.uniform() - 0.5f) * 1e-3f;
+    g2 = g1;
+    m.backward(x.data(), h1.data(), h2.data(), dout.data(), B, g1.data(), dx1.data());
+    m.backward_reference(x.data(), h1.data(), h2.data(), dout.data(), B, g2.data(), dx2.data());
+    EXPECT_EQ(std::memcmp(g1.data(), g2.data(), g1.size() * sizeof(float)), 0) << "in " << in;
+    EXPECT_EQ(std::memcmp(dx1.data(), dx2.data(), dx1.size() * sizeof(float)), 0) << "in " << in;
+    m.backward(x.data(), h1.data(), h2.data(), dout.data(), B, g1.data(), nullptr);
+    m.backward_reference(x.data(), h1.data(), h2.data(), dout.data(), B, g2.data(), nullptr);
+    EXPECT_EQ(std::memcmp(g1.data(), g2.data(), g1.size() * sizeof(float)), 0) << "in " << in << ", no dx";
   }
 }
 

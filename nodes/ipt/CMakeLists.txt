@@ -28,7 +28,8 @@ add_library(iif_ipt STATIC
   refine_observations.cpp
   refined_albedo_field.cpp
   shading_points.cpp
-  slf_completion.cpp)
+  slf_completion.cpp
+  exposure_response.cpp)
 target_include_directories(iif_ipt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_ipt PUBLIC iif_render iif_fusion iif_scene iif_core TBB::tbb PRIVATE Imath::Imath iif_warnings)
 target_link_libraries(iif_nodes PUBLIC iif_ipt)
@@ -37,6 +38,7 @@ iif_add_nodes(
   surface_light_field_node.cpp
   lighting_node.cpp
   complete_slf_node.cpp
+  exposure_response_node.cpp
   transport_cache_node.cpp
   parameter_fit_node.cpp
   albedo_refine_node.cpp
@@ -48,6 +50,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_emitter_detection_test SOURCES emitter_detection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_surface_light_field_test SOURCES surface_light_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_slf_completion_test SOURCES slf_completion_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_exposure_response_test SOURCES exposure_response_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_solve_test SOURCES lighting_solve_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_test SOURCES transport_cache_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_emitter_reflection_test SOURCES emitter_reflection_test.cpp LIBS iif_ipt)

@@ -1,0 +1,107 @@
+// ipt.exposure_response — the camera response from the views' different exposures
+// -----------------------------------------------------------------------------------------
+// Pixel-centre hits of each view are matched in a few other views (the partner pixel and its
+// neighbours on the same surface, no depth edge; with `materials`, only rough non-metallic
+// points); the unclipped readings p_v of one point at exposures e_v are f(e_v X), one unknown
+// radiance X per point. Solved per channel in the pixel domain, alternating f and the radiances,
+// with a weak smoothness prior and the gauge f(1) = 1 (ipt/exposure_response.h). The first inverse-rendering pass reads the
+// LDR through it and its fit starts from it (graphs/iif.json), in place of the x^(1/2.2) guess.
+// docs/inverse-rendering.md, "The response from the exposures".
+//
+// When the views' exposures barely differ, or too few correspondences survive, the response is
+// not determined: the node outputs the x^(1/gamma) guess and says why (the run goes on as it did
+// without it). HDR input: the identity (nothing reads it).
+// Parameters: docs/nodes.md; defaults are ExposureResponseOptions'. Metrics: determined (0/1),
+//   readings_r/g/b, log_exposure_spread, residual_rms (mean over channels, of the pixel values), and with a
+//   true response in the scene folder (evaluation only) truth_crf_l2 and guess_crf_l2.
+#include <cmath>
+
+#include "iif/param_binding.h"
+#include "iif/registry.h"
+#include "ipt/exposure_response.h"
+#include "ipt/node_common.h"
+#include "render/crf.h"
+
+namespace iif::ipt {
+namespace {
+
+struct ExposureResponseNodeOptions {
+  ExposureResponseOptions solve;
+  int intervals = 32;
+  double gamma = 2.2;
+};
+
+const ParamBinder<ExposureResponseNodeOptions>& exposure_response_params() {
+  using O = ExposureResponseNodeOptions;
+  using S = ExposureResponseOptions;
+  static const auto params =
+      ParamBinder<O>()
+          .param_float("smoothness", field_path(&O::solve, &S::smoothness), 0, 1e6,
+                       "weight of the second differences of ln f^-1 over ln p (a power-law prior), x the data per knot")
+          .param_int("knots", field_path(&O::solve, &S::knots), 3, 1024, "knots of ln f^-1, uniform in ln p")
+          .param_int("pixel_stride", field_path(&O::solve, &S::pixel_stride), 1, 64, "pixels of each view on a grid of this stride")
+          .param_int("partners", field_path(&O::solve, &S::partners), 1, 64, "other views each pixel is matched in")
+          .param_float("min_log_spread", field_path(&O::solve, &S::min_log_spread), 0, 10,
+                       "ln(max exposure / min exposure) below which the response is left undetermined")
+          .param_float("min_roughness", field_path(&O::solve, &S::min_roughness), 0, 1, "with materials: points at least this rough")
+          .param_float("max_metallic", field_path(&O::solve, &S::max_metallic), 0, 1, "with materials: points at most this metallic")
+          .param_int("intervals", &O::intervals, 2, 1024, "pieces of the monotone response per channel (as ipt.parameter_fit's)")
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "the guess x^(1/gamma) output when the exposures determine nothing");
+  return params;
+}
+
+NodeDef make_exposure_response_node() {
+  NodeSchema s("ipt.exposure_response", 1, "the camera response from correspondences between differently exposed views");
+  s.input("scene", "Scene", "LDR views with their exposures")
+      .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
+      .optional_input("materials", "MaterialField", "the fused field: keeps only rough, non-metallic points")
+      .output("camera_response", "CameraResponse", "source \"exposures\" (or the guess, when undetermined)");
+  exposure_response_params().declare(s);
+  NodeDef def{std::move(s), nullptr, nullptr};
+  def.run = [](NodeContext& ctx) {
+    auto scene = ctx.require<Scene>("scene");
+    const ExposureResponseNodeOptions p = exposure_response_params().fill(ctx);
+    if (!scene->ldr) {
+      ctx.info("HDR input: no camera response to estimate (identity)");
+      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(p.intervals), false, "identity (HDR)"));
+      return;
+    }
+    auto g = ctx.require<GBuffers>("gbuffers");
+    check_gbuffers(*scene, *g, ctx);
+    auto materials = ctx.input_as<MaterialField>("materials");
+    ExposureResponseOptions o = p.solve;
+    o.seed = ctx.seed();
+    double lo = 1e30, hi = -1e30;
+    for (const View& v : scene->views) {
+      const double le = std::log(v.exposure > 0 ? double(v.exposure) : 1.0);
+      lo = std::min(lo, le), hi = std::max(hi, le);
+    }
+    const double spread = scene->views.empty() ? 0.0 : hi - lo;
+    ctx.progress(0.1, "matching pixels between differently exposed views");
+    const auto groups = exposure_groups(*scene, *g, materials.get(), o);
+    ExposureResponse r = solve_exposure_response(groups, spread, o, p.intervals);
+    ctx.metric("determined", r.determined ? 1.0 : 0.0);
+    ctx.metric("readings_r", double(r.readings[0]));
+    ctx.metric("readings_g", double(r.readings[1]));
+    ctx.metric("readings_b", double(r.readings[2]));
+    ctx.metric("log_exposure_spread", spread);
+    ctx.metric("residual_rms", (r.residual_rms[0] + r.residual_rms[1] + r.residual_rms[2]) / 3);
+    MonotoneCrf crf = r.determined ? r.crf : MonotoneCrf::gamma(float(p.gamma), p.intervals);
+    if (!scene->truth_crf.empty()) {  // evaluation only: how far the estimate and the guess are from the truth
+      ctx.metric("truth_crf_l2", crf_l2(crf.table(), scene->truth_crf));
+      ctx.metric("guess_crf_l2", crf_l2(MonotoneCrf::gamma(float(p.gamma), p.intervals).table(), scene->truth_crf));
+    }
+    if (!r.determined) {
+      ctx.warn("the camera response is not determined by the exposures (" + r.why + "): the x^(1/" +
+               std::to_string(p.gamma) + ") guess stands in");
+      ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), false, "gamma guess"));
+      return;
+    }
+    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, "exposures"));
+  };
+  return def;
+}
+
+}  // namespace
+IIF_REGISTER_NODE(make_exposure_response_node);
+}  // namespace iif::ipt

@@ -3,9 +3,11 @@
 // Pixel-centre hits of each view are matched in a few other views (the partner pixel and its
 // neighbours on the same surface, no depth edge; with `materials`, only rough non-metallic
 // points); the unclipped readings p_v of one point at exposures e_v are f(e_v X), one unknown
-// radiance X per point. Solved per channel in the pixel domain, alternating f and the radiances,
-// with a weak smoothness prior and the gauge f(1) = 1 (ipt/exposure_response.h). The first inverse-rendering pass reads the
-// LDR through it and its fit starts from it (graphs/iif.json), in place of the x^(1/2.2) guess.
+// radiance X per point. Solved per channel in the pixel domain by joint Levenberg-Marquardt over
+// the curve and the radiances, with a power-law smoothness prior and the gauge f(1) = 1
+// (ipt/exposure_response.h). Connected to an inverse pass's camera_response, that pass reads the
+// LDR through it and its fit starts from it, in place of the x^(1/2.2) guess; graphs/iif.json does
+// not connect it (measured on the tune scenes: the demo's materials got worse).
 // docs/inverse-rendering.md, "The response from the exposures".
 //
 // When the views' exposures barely differ, or too few correspondences survive, the response is

@@ -10,7 +10,7 @@ target_link_libraries(iif_nodes_whole INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,ii
 add_library(iif::nodes_whole ALIAS iif_nodes_whole)
 
 # Lowest floor first, so that an area's `if(TARGET ...)` sees every area below it.
-foreach(area core io scene render synth fusion learn ipt export eval relight)
+foreach(area core io scene render synth fusion calib learn ipt export eval relight)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -1,0 +1,75 @@
+// Camera poses refined against the mesh by multi-view photometric consistency (the idea of
+// Zhou & Koltun 2014, "Color map optimization for 3D reconstruction with consumer depth
+// cameras"): points sampled on the mesh should look the same in every view that sees them, so
+// each view's pose is moved until the colours it sees at those points agree with the other views.
+// Every later stage assumes a pixel sees the mesh point its pose projects to; poses from
+// structure from motion are off by pixels (docs/results.md, "Poses from COLMAP"), which costs
+// several dB of fused albedo. docs/scene-loading.md, "Refining the poses against the mesh".
+//
+// Per pyramid level (images blurred by a Gaussian, coarsest first, so that errors of a few pixels
+// lie inside the basin) and per outer iteration:
+//   1. visibility with the current poses: a depth map per view (one ray per pixel); a point is
+//      seen when its tangent plane explains the depth map at its pixel and at a ring of pixels
+//      around it (so points near depth edges or creases, whose colour depends on sub-pixel pose,
+//      are left out), it lies inside the image and is not seen too grazingly;
+//   2. per-view gains (photometric: exposure, white balance of the grey level) and the target
+//      grey value of each point seen by two or more views, the mean of the other views' samples;
+//   3. per view, a few Levenberg-Marquardt steps of a 6-DoF se(3) update of its world-to-camera
+//      transform on sum_p huber(g_v I_v(project(T_v p)) - C_v(p)), with visibility and targets
+//      fixed. Views are independent given the targets, so they run in parallel; the result does
+//      not depend on the number of threads.
+// Intrinsics stay fixed. With a mesh in the frame there is no gauge freedom: every view moves.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace iif::calib {
+
+struct PoseRefineOptions {
+  int points = 40000;           // surface points, area-uniform on the mesh
+  int levels = 4;               // pyramid levels; blur sigma halves from coarsest_blur per level
+  float coarsest_blur = 4.0f;   // Gaussian sigma (px) of the coarsest level
+  int outer_iterations = 2;     // visibility + targets recomputed this often per level
+  int inner_iterations = 10;    // joint Levenberg-Marquardt steps per outer iteration
+  float min_cos = 0.25f;        // cosine between the view ray and the surface normal, at least
+  float depth_tolerance = 0.01f;  // relative depth agreement of the visibility test
+  float huber_k = 1.345f;       // Huber threshold in robust standard deviations of the residual
+  bool exclude_edges = true;    // leave out points near depth edges and creases of a view
+  bool gains = true;            // estimate a per-view grey-level gain (else exposure only)
+  int min_points = 200;         // a view with fewer usable points keeps its pose
+  float max_rotation_deg = 5;   // a view whose update goes beyond these keeps its pose
+  float max_translation = 0.25f;  // (scene units)
+  uint64_t seed = 1;
+};
+
+struct ViewPoseReport {
+  std::string name;
+  float rotation_deg = 0;     // angle of R_new R_old^T
+  float translation = 0;      // distance between the old and the new camera centre
+  float residual_before = 0;  // RMS grey-level residual at the finest level, initial poses
+  float residual_after = 0;   // same, refined poses
+  int points_before = 0, points_after = 0;  // points used in those residuals
+  bool kept = false;          // an implausibly large update (max_rotation_deg, max_translation): pose unchanged
+};
+
+struct PoseRefineResult {
+  std::vector<Camera> cameras;  // per view, the refined camera (intrinsics unchanged)
+  std::vector<ViewPoseReport> views;
+  int surface_points = 0;
+  double seconds = 0;
+};
+
+// Throws std::invalid_argument on a scene without triangles, views or images.
+PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& options = {});
+
+// A copy of `scene` (mesh, views, images, truth) whose views have `cameras` (one per view).
+std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<Camera>& cameras);
+
+// Angle in degrees between the rotations of two camera-to-world poses.
+float rotation_difference_deg(const Mat4& a, const Mat4& b);
+
+}  // namespace iif::calib

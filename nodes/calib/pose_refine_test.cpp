@@ -1,0 +1,110 @@
+// The pose refinement on a textured room: perturbed poses come back, exact poses stay put, and
+// the result does not depend on the number of threads.
+#include "calib/pose_refine.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "calib/textured_room_testing.h"
+
+namespace iif::calib {
+namespace {
+
+struct PoseErrors {
+  std::vector<float> rotation_deg, translation;
+};
+
+PoseErrors errors(const std::vector<Camera>& est, const Scene& truth) {
+  PoseErrors e;
+  for (size_t v = 0; v < est.size(); ++v) {
+    e.rotation_deg.push_back(rotation_difference_deg(est[v].c2w, truth.views[v].camera.c2w));
+    e.translation.push_back(length(est[v].c2w.translation() - truth.views[v].camera.c2w.translation()));
+  }
+  return e;
+}
+
+float median(std::vector<float> a) {
+  std::sort(a.begin(), a.end());
+  return a[a.size() / 2];
+}
+
+const Scene& room() {
+  static const auto s = testing::textured_room();
+  return *s;
+}
+
+std::vector<Camera> cameras_of(const Scene& s) {
+  std::vector<Camera> c;
+  for (const View& v : s.views) c.push_back(v.camera);
+  return c;
+}
+
+std::shared_ptr<Scene> perturbed(float degrees, float distance, uint64_t seed) {
+  std::vector<Camera> c = cameras_of(room());
+  Pcg32 rng(seed, 7);
+  for (Camera& cam : c) cam.c2w = testing::perturb(cam.c2w, degrees, distance, rng);
+  return scene_with_cameras(room(), c);
+}
+
+TEST(PoseRefine, PerturbedPosesComeBack) {
+  const auto start = perturbed(0.5f, 0.015f, 3);
+  const PoseRefineResult r = refine_poses(*start);
+  const PoseErrors before = errors(cameras_of(*start), room());
+  const PoseErrors after = errors(r.cameras, room());
+  int good = 0;
+  for (size_t v = 0; v < after.rotation_deg.size(); ++v) {
+    std::printf("view %zu: rotation %.3f -> %.3f deg, translation %.2f -> %.2f cm, residual %.4f -> %.4f, points %d -> %d%s\n",
+                v, before.rotation_deg[v], after.rotation_deg[v], 100 * before.translation[v], 100 * after.translation[v],
+                r.views[v].residual_before, r.views[v].residual_after, r.views[v].points_before, r.views[v].points_after,
+                r.views[v].kept ? " (kept)" : "");
+    if (after.rotation_deg[v] < 0.1f && after.translation[v] < 0.003f) ++good;
+    EXPECT_LT(r.views[v].residual_after, r.views[v].residual_before) << "view " << v;
+  }
+  std::printf("median rotation %.3f -> %.3f deg, translation %.2f -> %.2f cm, %.2f s\n", median(before.rotation_deg),
+              median(after.rotation_deg), 100 * median(before.translation), 100 * median(after.translation), r.seconds);
+  EXPECT_GE(good, int(after.rotation_deg.size()) * 3 / 4);
+  EXPECT_LT(median(after.rotation_deg), 0.05f);
+  EXPECT_LT(median(after.translation), 0.002f);
+}
+
+TEST(PoseRefine, ExactPosesStayPut) {
+  const PoseRefineResult r = refine_poses(room());
+  const PoseErrors e = errors(r.cameras, room());
+  float mean = 0;
+  for (size_t v = 0; v < e.rotation_deg.size(); ++v) {
+    std::printf("view %zu: moved %.4f deg, %.3f cm\n", v, e.rotation_deg[v], 100 * e.translation[v]);
+    mean += e.rotation_deg[v] / float(e.rotation_deg.size());
+    EXPECT_LT(e.rotation_deg[v], 0.04f) << "view " << v;
+    EXPECT_LT(e.translation[v], 0.003f) << "view " << v;
+  }
+  EXPECT_LT(mean, 0.02f);
+}
+
+TEST(PoseRefine, SameResultForAnyThreadCount) {
+  const auto start = perturbed(0.5f, 0.015f, 5);
+  PoseRefineOptions o;
+  o.levels = 1;
+  o.outer_iterations = 1;
+  std::vector<Camera> one, many;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = refine_poses(*start, o).cameras;
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 4);
+    many = refine_poses(*start, o).cameras;
+  }
+  for (size_t v = 0; v < one.size(); ++v) EXPECT_EQ(one[v].c2w.m, many[v].c2w.m) << "view " << v;
+}
+
+TEST(PoseRefine, RejectsSceneWithoutImages) {
+  auto s = scene_with_cameras(room(), cameras_of(room()));
+  s->views[0].image = Image();
+  EXPECT_THROW(refine_poses(*s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace iif::calib

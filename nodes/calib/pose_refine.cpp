@@ -320,16 +320,18 @@ Problem build_problem(const RayScene& rs, const std::vector<Camera>& cams, const
 // Each view's gained grey value at its points and its derivative by the view's se(3) update.
 struct ViewSamples {
   std::vector<float> value;
-  std::vector<std::array<float, 6>> jac;
+  std::vector<std::array<float, 7>> jac;  // by the se(3) update, then by log focal scale
   std::vector<uint8_t> inside;
 };
 
 std::vector<ViewSamples> sample_views(const std::vector<Camera>& cams, const std::vector<Rigid>& T,
                                       const std::vector<GreyLevel>& L, const std::vector<SurfacePoint>& pts,
-                                      const Problem& P, bool jacobian) {
+                                      const Problem& P, bool jacobian, double focal_scale = 1.0) {
   std::vector<ViewSamples> out(T.size());
   tbb::parallel_for(size_t(0), T.size(), [&](size_t v) {
-    const Camera& c = cams[v];
+    Camera c = cams[v];
+    c.fx = float(c.fx * focal_scale);
+    c.fy = float(c.fy * focal_scale);
     const double g = P.gain[v];
     ViewSamples& vs = out[v];
     const size_t n = P.seen[v].size();
@@ -348,7 +350,8 @@ std::vector<ViewSamples> sample_views(const std::vector<Camera>& cams, const std
       const double gq[3] = {gxs * iz, gys * iz, -(gxs * q[0] + gys * q[1]) * iz * iz};  // d value / d q
       // q' = q + w x q + v: d value / dw = q x gq, d value / dv = gq.
       vs.jac[k] = {float(q[1] * gq[2] - q[2] * gq[1]), float(q[2] * gq[0] - q[0] * gq[2]),
-                   float(q[0] * gq[1] - q[1] * gq[0]), float(gq[0]), float(gq[1]), float(gq[2])};
+                   float(q[0] * gq[1] - q[1] * gq[0]), float(gq[0]), float(gq[1]), float(gq[2]),
+                   float((gxs * q[0] + gys * q[1]) * iz)};  // d value / d log f: (I_x fx x + I_y fy y) / z
     }
   });
   return out;
@@ -428,16 +431,18 @@ bool cholesky_solve(std::vector<double> A, std::vector<double> b, size_t n, std:
 // huber(g_v I_v(T_v p) - mean_u g_u I_u(T_u p)), by IRLS. With e = (1 - 11^T/n) y and weights
 // w, the Gauss-Newton blocks are H_uw = (w_u [u=w] - (w_u + w_w)/n + W/n^2) J_u^T J_w and the
 // gradient g_u = (w_u e_u - sum_v w_v e_v / n) J_u. Views in `frozen` keep their pose.
-void refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, const std::vector<GreyLevel>& L,
-                    const std::vector<SurfacePoint>& pts, const Problem& P, const std::vector<bool>& frozen,
-                    const PoseRefineOptions& o) {
-  const size_t V = T.size(), n = 6 * V;
-  std::vector<ViewSamples> S = sample_views(cams, T, L, pts, P, true);
+double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, const std::vector<GreyLevel>& L, const std::vector<SurfacePoint>& pts, const Problem& P,
+                    const std::vector<bool>& frozen, const PoseRefineOptions& o) {
+  // Unknowns: 6 per view, then the log of a focal-length scale shared by all views (frozen at 0
+  // unless refine_focal).
+  const size_t V = T.size(), n = 6 * V + 1;
+  double focal = 1.0;
+  std::vector<ViewSamples> S = sample_views(cams, T, L, pts, P, true, focal);
   double delta;
   {
     std::vector<float> a;
     for_each_residual(P, S, [&](size_t, double r, int) { a.push_back(float(std::abs(r))); });
-    if (a.empty()) return;
+    if (a.empty()) return 1.0;
     std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
     delta = std::max(1e-6, double(o.huber_k) * 1.4826 * a[a.size() / 2]);
   }
@@ -452,7 +457,7 @@ void refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, cons
       for (size_t i = 0; i + 1 < P.start.size(); ++i) {
         // The point's inside observations, their residuals and IRLS weights.
         std::array<int, 64> vv;
-        std::array<const std::array<float, 6>*, 64> jj;
+        std::array<const std::array<float, 7>*, 64> jj;
         std::array<double, 64> ww, ee;
         int m = 0;
         double sum = 0;
@@ -479,26 +484,29 @@ void refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, cons
           const size_t u = size_t(vv[size_t(a)]);
           const auto& Ju = *jj[size_t(a)];
           const double gu = ww[size_t(a)] * ee[size_t(a)] - we * inv;
-          for (int r = 0; r < 6; ++r) grad[6 * u + size_t(r)] += gu * Ju[size_t(r)];
+          for (int r = 0; r < 7; ++r) grad[r < 6 ? 6 * u + size_t(r) : n - 1] += gu * Ju[size_t(r)];
           for (int b = 0; b < m; ++b) {
             const size_t w = size_t(vv[size_t(b)]);
             const double c = (a == b ? ww[size_t(a)] : 0.0) - (ww[size_t(a)] + ww[size_t(b)]) * inv + W * inv * inv;
             const auto& Jw = *jj[size_t(b)];
-            for (int r = 0; r < 6; ++r) {
+            for (int r = 0; r < 7; ++r) {
               const double cr = c * Ju[size_t(r)];
-              double* row = &H[(6 * u + size_t(r)) * n + 6 * w];
-              for (int s2 = 0; s2 < 6; ++s2) row[s2] += cr * Jw[size_t(s2)];
+              double* row = &H[(r < 6 ? 6 * u + size_t(r) : n - 1) * n];
+              for (int s2 = 0; s2 < 6; ++s2) row[6 * w + size_t(s2)] += cr * Jw[size_t(s2)];
+              row[n - 1] += cr * Jw[6];
             }
           }
         }
       }
+      auto freeze = [&](size_t r) {
+        for (size_t c = 0; c < n; ++c) H[r * n + c] = H[c * n + r] = 0.0;
+        H[r * n + r] = 1.0;
+        grad[r] = 0.0;
+      };
       for (size_t v = 0; v < V; ++v)
         if (frozen[v])
-          for (size_t r = 6 * v; r < 6 * v + 6; ++r) {
-            for (size_t c = 0; c < n; ++c) H[r * n + c] = H[c * n + r] = 0.0;
-            H[r * n + r] = 1.0;
-            grad[r] = 0.0;
-          }
+          for (size_t r = 6 * v; r < 6 * v + 6; ++r) freeze(r);
+      if (!o.refine_focal) freeze(n - 1);
       rebuild = false;
     }
     std::vector<double> A = H, rhs(n), x;
@@ -512,10 +520,12 @@ void refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, cons
     }
     std::vector<Rigid> trial(V);
     for (size_t v = 0; v < V; ++v) trial[v] = left_update(T[v], &x[6 * v]);
-    std::vector<ViewSamples> St = sample_views(cams, trial, L, pts, P, true);
+    const double trial_focal = focal * std::exp(std::clamp(x[n - 1], -0.05, 0.05));
+    std::vector<ViewSamples> St = sample_views(cams, trial, L, pts, P, true, trial_focal);
     const double c = cost_of(P, St, delta);
     if (c < cost) {
       T = std::move(trial);
+      focal = trial_focal;
       S = std::move(St);
       cost = c;
       lambda = std::max(1e-7, lambda / 3);
@@ -524,6 +534,7 @@ void refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, cons
       lambda *= 8;
     }
   }
+  return focal;
 }
 
 // ---- the common motion of all views --------------------------------------------------------
@@ -710,8 +721,12 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
         frozen[v] = int(P.seen[v].size()) < o.min_points;
         T[v] = world_to_camera(cams[v]);
       }
-      refine_jointly(cams, T, L, pts, P, frozen, o);
-      for (size_t v = 0; v < V; ++v) cams[v] = with_pose(cams[v], T[v]);
+      const double focal = refine_jointly(cams, T, L, pts, P, frozen, o);
+      for (size_t v = 0; v < V; ++v) {
+        cams[v] = with_pose(cams[v], T[v]);
+        cams[v].fx = float(cams[v].fx * focal);
+        cams[v].fy = float(cams[v].fy * focal);
+      }
       // On the blurred levels the common motion is biased (a blur covers different surface areas in
       // different views), so only the finest level may move it.
       if (level + 1 < o.levels) remove_common_motion(cams, initial, arm);
@@ -725,7 +740,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
     r.translation = length(cams[v].c2w.translation() - initial[v].c2w.translation());
     if (r.rotation_deg > o.max_rotation_deg || r.translation > o.max_translation) {
       r.kept = true;
-      cams[v] = initial[v];
+      cams[v].c2w = initial[v].c2w;  // (a refined focal length stays)
     }
   }
   {
@@ -737,6 +752,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
       if (res.views[v].kept) res.views[v].rotation_deg = res.views[v].translation = 0;
     }
   }
+  res.focal_scale = initial[0].fx > 0 ? double(cams[0].fx) / initial[0].fx : 1.0;
   res.cameras = std::move(cams);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -9,16 +9,20 @@
 // Per pyramid level (images blurred by a Gaussian, coarsest first, so that errors of a few pixels
 // lie inside the basin) and per outer iteration:
 //   1. visibility with the current poses: a depth map per view (one ray per pixel); a point is
-//      seen when its tangent plane explains the depth map at its pixel and at a ring of pixels
+//      seen when its tangent plane explains the depth map at its pixel and at rings of pixels
 //      around it (so points near depth edges or creases, whose colour depends on sub-pixel pose,
 //      are left out), it lies inside the image and is not seen too grazingly;
-//   2. per-view gains (photometric: exposure, white balance of the grey level) and the target
-//      grey value of each point seen by two or more views, the mean of the other views' samples;
-//   3. per view, a few Levenberg-Marquardt steps of a 6-DoF se(3) update of its world-to-camera
-//      transform on sum_p huber(g_v I_v(project(T_v p)) - C_v(p)), with visibility and targets
-//      fixed. Views are independent given the targets, so they run in parallel; the result does
-//      not depend on the number of threads.
-// Intrinsics stay fixed. With a mesh in the frame there is no gauge freedom: every view moves.
+//   2. per-view gains (exposure, white balance of the grey level), fixed while the poses move;
+//   3. Levenberg-Marquardt on all poses at once (a 6-DoF se(3) update per view; optionally a
+//      focal-length scale shared by all views) on sum over points p and their views v of
+//      huber(g_v I_v(project(T_v p)) - mean_u g_u I_u(project(T_u p))), visibility fixed. The
+//      point's mean is eliminated, not alternated: alternating the mean and the poses (one view
+//      at a time against the others' mean) converges very slowly along motions that many views
+//      share, and those are the ones the images determine worst.
+// On the blurred levels the views' common motion is taken out after each outer iteration (a blur
+// covers different surface areas in different views, which biases it); the finest level may move
+// it. Intrinsics stay fixed unless refine_focal. With a mesh in the frame there is no gauge
+// freedom: every view moves. The result does not depend on the number of threads.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -33,12 +37,15 @@ struct PoseRefineOptions {
   int points = 40000;           // surface points, area-uniform on the mesh
   int levels = 4;               // pyramid levels; blur sigma halves from coarsest_blur per level
   float coarsest_blur = 4.0f;   // Gaussian sigma (px) of the coarsest level
-  int outer_iterations = 2;     // visibility + targets recomputed this often per level
+  int outer_iterations = 2;     // visibility and gains recomputed this often per level
   int inner_iterations = 10;    // joint Levenberg-Marquardt steps per outer iteration
   float min_cos = 0.25f;        // cosine between the view ray and the surface normal, at least
   float depth_tolerance = 0.01f;  // relative depth agreement of the visibility test
   float huber_k = 1.345f;       // Huber threshold in robust standard deviations of the residual
   bool exclude_edges = true;    // leave out points near depth edges and creases of a view
+  // Also refine one focal-length scale shared by all views (fx, fy of every view times the
+  // same factor; principal points stay). Off by default: intrinsics are the loader's.
+  bool refine_focal = false;
   bool gains = true;            // estimate a per-view grey-level gain (else exposure only)
   int min_points = 200;         // a view with fewer usable points keeps its pose
   float max_rotation_deg = 5;   // a view whose update goes beyond these keeps its pose
@@ -50,16 +57,17 @@ struct ViewPoseReport {
   std::string name;
   float rotation_deg = 0;     // angle of R_new R_old^T
   float translation = 0;      // distance between the old and the new camera centre
-  float residual_before = 0;  // RMS grey-level residual at the finest level, initial poses
+  float residual_before = 0;  // RMS of (gained grey level - the point's mean over its views), finest level, given poses
   float residual_after = 0;   // same, refined poses
   int points_before = 0, points_after = 0;  // points used in those residuals
   bool kept = false;          // an implausibly large update (max_rotation_deg, max_translation): pose unchanged
 };
 
 struct PoseRefineResult {
-  std::vector<Camera> cameras;  // per view, the refined camera (intrinsics unchanged)
+  std::vector<Camera> cameras;  // per view, the refined camera (intrinsics unchanged unless refine_focal)
   std::vector<ViewPoseReport> views;
   int surface_points = 0;
+  double focal_scale = 1;  // refined / given focal length (1 unless refine_focal)
   double seconds = 0;
 };
 

@@ -100,6 +100,25 @@ TEST(PoseRefine, SameResultForAnyThreadCount) {
   for (size_t v = 0; v < one.size(); ++v) EXPECT_EQ(one[v].c2w.m, many[v].c2w.m) << "view " << v;
 }
 
+TEST(PoseRefine, RefinesASharedFocalLength) {
+  // The given focal length 3 % long (as COLMAP's often is) on top of perturbed poses.
+  auto start = perturbed(0.5f, 0.015f, 9);
+  for (View& v : start->views) {
+    v.camera.fx *= 1.03f;
+    v.camera.fy *= 1.03f;
+  }
+  PoseRefineOptions o;
+  o.refine_focal = true;
+  const PoseRefineResult r = refine_poses(*start, o);
+  const PoseErrors e = errors(r.cameras, room());
+  std::printf("focal scale %.5f (truth %.5f), median rotation %.3f deg, translation %.2f cm\n", r.focal_scale, 1 / 1.03,
+              median(e.rotation_deg), 100 * median(e.translation));
+  EXPECT_NEAR(r.focal_scale, 1 / 1.03, 0.002);
+  EXPECT_NEAR(r.cameras[0].fx, room().views[0].camera.fx, 0.002 * room().views[0].camera.fx);
+  EXPECT_LT(median(e.rotation_deg), 0.1f);
+  EXPECT_LT(median(e.translation), 0.005f);
+}
+
 TEST(PoseRefine, RejectsSceneWithoutImages) {
   auto s = scene_with_cameras(room(), cameras_of(room()));
   s->views[0].image = Image();

@@ -1,8 +1,8 @@
 // calib.refine_poses — camera poses refined against the mesh by photometric consistency
 // -----------------------------------------------------------------------------------------
 // Scene -> Scene with every view's pose (View::camera.c2w) refined so that the grey levels the
-// views see at points sampled on the mesh agree (calib/pose_refine.h); intrinsics, images,
-// exposures and truth pass through. G-buffers and everything else downstream are derived from
+// views see at points sampled on the mesh agree (calib/pose_refine.h); images, exposures and
+// truth pass through, intrinsics too unless refine_focal. G-buffers and everything else downstream are derived from
 // the cameras, so they follow. A loaded per-view segmentation (View::object_index) passes
 // through too: it is an observation on the photo's pixel grid like the image, which the refined
 // pose matches better. Meant after a loader whose poses come from structure from motion; not in
@@ -12,7 +12,8 @@
 //   levels = 0 passes the scene through unchanged.
 // Metrics: mean/max_rotation_deg and mean/max_translation (the change per view),
 //   residual_before/after (mean over views of the RMS grey-level residual at the finest level),
-//   kept_views (updates rejected as implausible), surface_points, seconds.
+//   kept_views (updates rejected as implausible), surface_points, focal_scale (refined / given
+//   focal length; 1 unless refine_focal), seconds.
 #include <algorithm>
 
 #include "calib/pose_refine.h"
@@ -30,12 +31,14 @@ const ParamBinder<PoseRefineOptions>& refine_poses_params() {
           .param_int("levels", &O::levels, 0, 8, "pyramid levels, coarsest first; 0 = pass the scene through")
           .param_float("coarsest_blur", &O::coarsest_blur, 0.3, 64,
                        "Gaussian sigma in pixels of the coarsest level (halved per level); about the pose error in pixels")
-          .param_int("outer_iterations", &O::outer_iterations, 1, 32, "visibility and targets recomputed this often per level")
+          .param_int("outer_iterations", &O::outer_iterations, 1, 32, "visibility and gains recomputed this often per level")
           .param_int("inner_iterations", &O::inner_iterations, 1, 100, "joint Levenberg-Marquardt steps on all poses per outer iteration")
           .param_float("min_cos", &O::min_cos, 0, 1, "cosine between view ray and surface normal, at least")
           .param_float("depth_tolerance", &O::depth_tolerance, 1e-5, 1, "relative depth agreement of the visibility test")
           .param_float("huber_k", &O::huber_k, 0.1, 100, "Huber threshold in robust standard deviations of the residual")
           .param_bool("exclude_edges", &O::exclude_edges, "leave out points near a view's depth edges and creases")
+          .param_bool("refine_focal", &O::refine_focal,
+                      "also refine one focal-length scale shared by all views (structure from motion's focal length is often a few % off)")
           .param_bool("gains", &O::gains, "estimate a per-view grey-level gain (else HDR images are divided by the exposure)")
           .param_int("min_points", &O::min_points, 6, 1 << 22, "a view with fewer usable points keeps its pose in that outer iteration")
           .param_float("max_rotation_deg", &O::max_rotation_deg, 0, 180, "a view that turns further keeps its pose")
@@ -82,6 +85,7 @@ NodeDef make_refine_poses_node() {
     ctx.metric("residual_after", after / n);
     ctx.metric("kept_views", kept);
     ctx.metric("surface_points", r.surface_points);
+    ctx.metric("focal_scale", r.focal_scale);
     ctx.metric("seconds", r.seconds);
     ctx.info("poses refined: rotation change mean " + std::to_string(rot_sum / n) + " deg, residual " +
              std::to_string(before / n) + " -> " + std::to_string(after / n));

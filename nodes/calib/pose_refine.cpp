@@ -1,5 +1,5 @@
 // Pose refinement by photometric consistency on the mesh; the algorithm is described in
-// pose_refine.h and docs/scene-loading.md.
+// pose_refine.h and docs/file-formats.md.
 #include "calib/pose_refine.h"
 
 #include <tbb/parallel_for.h>

@@ -4,7 +4,7 @@
 // each view's pose is moved until the colours it sees at those points agree with the other views.
 // Every later stage assumes a pixel sees the mesh point its pose projects to; poses from
 // structure from motion are off by pixels (docs/results.md, "Poses from COLMAP"), which costs
-// several dB of fused albedo. docs/scene-loading.md, "Refining the poses against the mesh".
+// several dB of fused albedo. docs/file-formats.md, "Refining the poses against the mesh".
 //
 // Per pyramid level (images blurred by a Gaussian, coarsest first, so that errors of a few pixels
 // lie inside the basin) and per outer iteration:

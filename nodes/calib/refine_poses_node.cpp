@@ -6,7 +6,7 @@
 // the cameras, so they follow. A loaded per-view segmentation (View::object_index) passes
 // through too: it is an observation on the photo's pixel grid like the image, which the refined
 // pose matches better. Meant after a loader whose poses come from structure from motion; not in
-// graphs/iif.json. docs/scene-loading.md, "Refining the poses against the mesh".
+// graphs/iif.json. docs/file-formats.md, "Refining the poses against the mesh".
 //
 // Parameters: docs/nodes.md (`iif nodes calib.refine_poses`); defaults are PoseRefineOptions'.
 //   levels = 0 passes the scene through unchanged.

@@ -1,6 +1,6 @@
 // Pose refinement against the mesh (calib/pose_refine.h) on a COLMAP folder whose poses are
 // approximate, measured against the same scene with exact poses (views matched by name):
-//   pose_refine_bench EXACT_FOLDER APPROX_FOLDER [levels coarsest_blur points refine_focal]
+//   pose_refine_bench EXACT_FOLDER APPROX_FOLDER [name=value ...]
 // e.g. the COLMAP pose study's OUT/exact and OUT/colmap_poses (bench/scene/colmap_pose_study.sh).
 // Prints per view the rotation / camera-centre error before and after, then a JSON summary.
 #include <algorithm>
@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <string>
 
 #include "calib/pose_refine.h"
 #include "render/ray_scene.h"
@@ -53,7 +54,7 @@ struct Stats {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s EXACT_FOLDER APPROX_FOLDER [levels coarsest_blur points refine_focal]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s EXACT_FOLDER APPROX_FOLDER [name=value ...]\n", argv[0]);
     return 2;
   }
   scene::LoadOptions lo;
@@ -62,10 +63,27 @@ int main(int argc, char** argv) {
   auto exact = scene::load_colmap(argv[1], lo, r1);
   auto approx = scene::load_colmap(argv[2], lo, r2);
   calib::PoseRefineOptions o;
-  if (argc > 3) o.levels = std::atoi(argv[3]);
-  if (argc > 4) o.coarsest_blur = float(std::atof(argv[4]));
-  if (argc > 5) o.points = std::atoi(argv[5]);
-  if (argc > 6) o.refine_focal = std::atoi(argv[6]) != 0;
+  for (int i = 3; i < argc; ++i) {  // name=value
+    const std::string arg = argv[i];
+    const size_t eq = arg.find('=');
+    const std::string key = arg.substr(0, eq);
+    const double val = eq == std::string::npos ? 1.0 : std::atof(arg.c_str() + eq + 1);
+    if (key == "points") o.points = int(val);
+    else if (key == "levels") o.levels = int(val);
+    else if (key == "coarsest_blur") o.coarsest_blur = float(val);
+    else if (key == "outer_iterations") o.outer_iterations = int(val);
+    else if (key == "inner_iterations") o.inner_iterations = int(val);
+    else if (key == "min_cos") o.min_cos = float(val);
+    else if (key == "depth_tolerance") o.depth_tolerance = float(val);
+    else if (key == "huber_k") o.huber_k = float(val);
+    else if (key == "exclude_edges") o.exclude_edges = val != 0;
+    else if (key == "refine_focal") o.refine_focal = val != 0;
+    else if (key == "gains") o.gains = val != 0;
+    else {
+      std::fprintf(stderr, "unknown option '%s'\n", arg.c_str());
+      return 2;
+    }
+  }
   const calib::PoseRefineResult res = calib::refine_poses(*approx, o);
   std::map<std::string, const Camera*> truth;
   for (const View& v : exact->views) truth[v.name] = &v.camera;

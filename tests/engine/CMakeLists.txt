@@ -96,6 +96,10 @@ if(NOT IIF_ENGINE_ONLY)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
             ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/iif_texel_refine.json)
   set_tests_properties(engine.texel_refine_graph_is_iif_plus_refine PROPERTIES LABELS engine)
+  add_test(NAME engine.refined_poses_graph_is_iif_plus_poses
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
+            ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/ablations/iif_refined_poses.json)
+  set_tests_properties(engine.refined_poses_graph_is_iif_plus_poses PROPERTIES LABELS engine)
   # docs/nodes.md is the generated node reference: regenerated whenever a node changes.
   add_test(NAME engine.nodes_md_is_generated
     COMMAND ${CMAKE_COMMAND} -DIIF=$<TARGET_FILE:iif> -DDOC=${CMAKE_SOURCE_DIR}/docs/nodes.md

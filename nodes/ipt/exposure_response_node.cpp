@@ -39,8 +39,8 @@ const ParamBinder<ExposureResponseNodeOptions>& exposure_response_params() {
   static const auto params =
       ParamBinder<O>()
           .param_float("smoothness", field_path(&O::solve, &S::smoothness), 0, 1e6,
-                       "weight of the second differences of ln f^-1 over ln p (a power-law prior), x the data per knot")
-          .param_int("knots", field_path(&O::solve, &S::knots), 3, 1024, "knots of ln f^-1, uniform in ln p")
+                       "weight of the second differences of ln f over ln x (a power-law prior), x the data per knot")
+          .param_int("knots", field_path(&O::solve, &S::knots), 3, 1024, "knots of f, uniform in ln x over [10^-3, 1]")
           .param_int("pixel_stride", field_path(&O::solve, &S::pixel_stride), 1, 64, "pixels of each view on a grid of this stride")
           .param_int("partners", field_path(&O::solve, &S::partners), 1, 64, "other views each pixel is matched in")
           .param_float("min_log_spread", field_path(&O::solve, &S::min_log_spread), 0, 10,

@@ -5,7 +5,7 @@
 // and the fused materials (one bounce: NEE + a cosine ray into the SLF; ipt/slf_completion.h), so
 // that the cache, and the fit that reads it, sees the same light the lighting solve modelled
 // there (ipt.lighting `model_unseen`). Observed voxels keep their values bit for bit.
-// docs/inverse-rendering.md, "Completing the surface light field".
+// docs/method.md §6.6; docs/inverse-rendering.md, "Completing the surface light field".
 //
 // Parameters: docs/nodes.md (`iif nodes ipt.complete_slf`); defaults are SlfCompletionOptions'.
 //   samples = 0 passes the SLF through unchanged (the ablation).

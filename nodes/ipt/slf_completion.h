@@ -1,5 +1,5 @@
-// Completing the surface light field on surfaces no view saw (docs/inverse-rendering.md,
-// "Completing the surface light field").
+// Completing the surface light field on surfaces no view saw (docs/method.md §6.6;
+// docs/inverse-rendering.md, "Completing the surface light field").
 //
 // The SLF holds what the views observed; a secondary ray that lands on a surface no view saw
 // reads 0 there. The lighting solve models those surfaces (ipt/unseen_reflection.h), but the

@@ -94,11 +94,12 @@ def make_scene(name, iif):
     raise SystemExit("unknown scene '%s' (demo, synth:SEED, cycles:ROOM)" % name)
 
 
-def ensure_priors(scene, under, rung, iif):
-    root = os.path.join(scene, under, "1_single_view_prediction", rung)
+def ensure_priors(scene, under, version, iif, options):
+    """The prior version `version` of the scene, made with `iif scene priors ... options` unless it exists."""
+    root = os.path.join(scene, under, "1_single_view_prediction", version)
     if os.path.exists(os.path.join(root, "prior_options.json")):
         return
-    cmd = [iif, "scene", "priors", "--scene", scene, "--version", rung, "--difficulty", rung]
+    cmd = [iif, "scene", "priors", "--scene", scene, "--version", version] + options
     if under:
         cmd += ["--under", under]
     capture(cmd)
@@ -136,10 +137,7 @@ OWN_CEILING_VARIANT = "true response, true emitters, fused materials"
 def own_ceiling(scene, under, iif, cache, out, log):
     """A Cycles room's re-render ceiling through our renderer (render_eval's rgb_ldr_psnr of a
     perfect reconstruction as our field, path tracer and BRDF can hold it); None if it failed."""
-    root = os.path.join(scene, under, "1_single_view_prediction", "ideal")
-    if not os.path.exists(os.path.join(root, "prior_options.json")):
-        cmd = [iif, "scene", "priors", "--scene", scene, "--version", "ideal", "--ideal", "--K", "16"]
-        capture(cmd + (["--under", under] if under else []))
+    ensure_priors(scene, under, "ideal", iif, ["--ideal", "--K", "16"])
     sweep_out = os.path.join(out, "own-ceiling")
     cmd = [iif, "sweep", os.path.join(ROOT, "graphs", "ablations", "rerender_oracles.sweep.json"),
            "--variant", OWN_CEILING_VARIANT, "--set", "scene=" + scene, "--set", "candidates.version=ideal",
@@ -190,7 +188,7 @@ def main():
             own = ceil if seed is not None else (
                 own_ceiling(scene, under, iif, cache, os.path.join(a.out, tag), log) if a.own_ceiling else None)
             for inp, rung, label in runs:
-                ensure_priors(scene, under, rung, iif)
+                ensure_priors(scene, under, rung, iif, ["--difficulty", rung])
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()

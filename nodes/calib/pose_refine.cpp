@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "core/rng.h"
+#include "core/spd_solve.h"
 #include "render/ray_scene.h"
 
 namespace iif::calib {
@@ -176,10 +177,8 @@ std::vector<SurfacePoint> sample_surface(const RayScene& rs, int count, uint64_t
   for (int i = 0; i < count; ++i) {
     const double a = double(rng.uniform()) * total;
     const size_t t = std::min(size_t(std::upper_bound(cdf.begin(), cdf.end(), a) - cdf.begin()), cdf.size() - 1);
-    float r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
-    const auto& tri = m.triangles[t];
-    const Vec3f p = m.positions[tri[0]] * (1 - r1) + m.positions[tri[1]] * (r1 * (1 - r2)) + m.positions[tri[2]] * (r1 * r2);
-    pts.push_back({p, rs.triangle_normal(uint32_t(t))});
+    const float u1 = rng.uniform(), u2 = rng.uniform();
+    pts.push_back({triangle_point(m, t, u1, u2), rs.triangle_normal(uint32_t(t))});
   }
   return pts;
 }
@@ -401,32 +400,6 @@ double cost_of(const Problem& P, const std::vector<ViewSamples>& S, double delta
   return c + double(lost) * huber(2 * delta, delta);
 }
 
-// Solves the SPD system A x = b (n x n, row-major) by Cholesky; false when not positive definite.
-bool cholesky_solve(std::vector<double> A, std::vector<double> b, size_t n, std::vector<double>& x) {
-  for (size_t j = 0; j < n; ++j) {
-    double d = A[j * n + j];
-    for (size_t k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
-    if (!(d > 0)) return false;
-    d = std::sqrt(d);
-    A[j * n + j] = d;
-    for (size_t i = j + 1; i < n; ++i) {
-      double s = A[i * n + j];
-      for (size_t k = 0; k < j; ++k) s -= A[i * n + k] * A[j * n + k];
-      A[i * n + j] = s / d;
-    }
-  }
-  for (size_t i = 0; i < n; ++i) {
-    for (size_t k = 0; k < i; ++k) b[i] -= A[i * n + k] * b[k];
-    b[i] /= A[i * n + i];
-  }
-  for (size_t i = n; i-- > 0;) {
-    for (size_t k = i + 1; k < n; ++k) b[i] -= A[k * n + i] * b[k];
-    b[i] /= A[i * n + i];
-  }
-  x = std::move(b);
-  return true;
-}
-
 // A few LM steps on all poses at once: sum over points p and their views v of
 // huber(g_v I_v(T_v p) - mean_u g_u I_u(T_u p)), by IRLS. With e = (1 - 11^T/n) y and weights
 // w, the Gauss-Newton blocks are H_uw = (w_u [u=w] - (w_u + w_w)/n + W/n^2) J_u^T J_w and the
@@ -509,12 +482,12 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
       if (!o.refine_focal) freeze(n - 1);
       rebuild = false;
     }
-    std::vector<double> A = H, rhs(n), x;
+    std::vector<double> A = H, x(n);
     for (size_t d = 0; d < n; ++d) {
       A[d * n + d] += lambda * H[d * n + d] + 1e-12;
-      rhs[d] = -grad[d];
+      x[d] = -grad[d];
     }
-    if (!cholesky_solve(std::move(A), std::move(rhs), n, x)) {
+    if (!solve_spd(A, x, n)) {
       lambda *= 10;
       continue;
     }

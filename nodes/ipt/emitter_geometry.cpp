@@ -41,12 +41,7 @@ float EmitterGeometry::pdf_solid_angle(int e, const Vec3f& x, const Vec3f& y, co
   return select_[size_t(e)] / area_[size_t(e)] * d2 / cos_l;
 }
 
-Vec3f EmitterGeometry::point(int e, float u1, float u2) const {
-  const auto& t = mesh_->triangles[tris_[size_t(e)]];
-  const Vec3f &a = mesh_->positions[t[0]], &b = mesh_->positions[t[1]], &c = mesh_->positions[t[2]];
-  const float su = std::sqrt(u1);
-  return a * (1 - su) + b * (su * (1 - u2)) + c * (su * u2);
-}
+Vec3f EmitterGeometry::point(int e, float u1, float u2) const { return triangle_point(*mesh_, tris_[size_t(e)], u1, u2); }
 
 LightSample EmitterGeometry::sample(float u_select, float u1, float u2) const {
   LightSample s;

@@ -7,39 +7,9 @@
 #include <stdexcept>
 
 #include "core/rng.h"
+#include "core/spd_solve.h"
 
 namespace iif::ipt {
-namespace {
-
-// Dense symmetric positive definite solve (Cholesky, in place); n is tens here.
-bool solve_spd(std::vector<double>& A, std::vector<double>& b, int n) {
-  for (int j = 0; j < n; ++j) {
-    double d = A[size_t(j) * n + j];
-    for (int k = 0; k < j; ++k) d -= A[size_t(j) * n + k] * A[size_t(j) * n + k];
-    if (!(d > 0)) return false;
-    const double l = std::sqrt(d);
-    A[size_t(j) * n + j] = l;
-    for (int i = j + 1; i < n; ++i) {
-      double s = A[size_t(i) * n + j];
-      for (int k = 0; k < j; ++k) s -= A[size_t(i) * n + k] * A[size_t(j) * n + k];
-      A[size_t(i) * n + j] = s / l;
-    }
-  }
-  for (int i = 0; i < n; ++i) {  // L y = b
-    double s = b[size_t(i)];
-    for (int k = 0; k < i; ++k) s -= A[size_t(i) * n + k] * b[size_t(k)];
-    b[size_t(i)] = s / A[size_t(i) * n + i];
-  }
-  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
-    double s = b[size_t(i)];
-    for (int k = i + 1; k < n; ++k) s -= A[size_t(k) * n + i] * b[size_t(k)];
-    b[size_t(i)] = s / A[size_t(i) * n + i];
-  }
-  return true;
-}
-
-}  // namespace
-
 std::vector<ExposureGroup> exposure_groups(const Scene& scene, const GBuffers& gb, const MaterialField* materials,
                                           const ExposureResponseOptions& o) {
   const size_t nv = scene.views.size();
@@ -276,7 +246,7 @@ ExposureResponse solve_exposure_response(const std::vector<ExposureGroup>& group
       S[size_t(K - 1) * K + (K - 1)] = 1;
       bS[size_t(K - 1)] = 0;
       std::vector<double> dF = bS;
-      if (!solve_spd(S, dF, K)) {
+      if (!solve_spd(S, dF, size_t(K))) {
         mu *= 10;
         continue;
       }

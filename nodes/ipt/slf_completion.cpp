@@ -27,12 +27,10 @@ struct UnseenPoint {
 // per triangle); counts every point and those outside the cube.
 void unseen_points_of(const Mesh& mesh, uint32_t t, const SurfaceLightField& slf, size_t count, uint64_t seed,
                       std::vector<UnseenPoint>& out, size_t& outside) {
-  const auto& tri = mesh.triangles[t];
-  const Vec3f &a = mesh.positions[tri[0]], &b = mesh.positions[tri[1]], &c = mesh.positions[tri[2]];
   Pcg32 rng(seed, t);
   for (size_t i = 0; i < count; ++i) {
-    const float su = std::sqrt(rng.uniform()), u2 = rng.uniform();
-    const Vec3f p = a * (1 - su) + b * (su * (1 - u2)) + c * (su * u2);
+    const float u1 = rng.uniform(), u2 = rng.uniform();
+    const Vec3f p = triangle_point(mesh, t, u1, u2);
     const int64_t key = slf.voxel_key(p);
     if (key < 0) {
       ++outside;
@@ -92,7 +90,6 @@ SlfCompletion complete_slf(const Mesh& mesh, const SurfaceLightField& slf, const
   const float eps = rays.scene_epsilon();
   std::vector<uint32_t> keys(n_vox);
   std::vector<Vec3f> values(n_vox);
-  std::vector<uint64_t> vox_rays(n_vox, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n_vox, 64), [&](const tbb::blocked_range<size_t>& range) {
     enable_ftz_daz();
     UnseenHits hits;
@@ -115,15 +112,12 @@ SlfCompletion complete_slf(const Mesh& mesh, const SurfaceLightField& slf, const
                          [&](int e, int, const Vec3f& w) { L += w * emitters.emitters.radiance[size_t(e)]; }, L);
           side[k] += L;
         }
-      vox_rays[v] = 4 * uint64_t(o.samples);
       keys[v] = pts[begin].key;
       values[v] = (luminance(side[0]) >= luminance(side[1]) ? side[0] : side[1]) / float(o.samples);
     }
   });
-  for (size_t v = 0; v < n_vox; ++v) {
-    out.rays += vox_rays[v];
-    out.mean_radiance += values[v];
-  }
+  out.rays = 4 * uint64_t(o.samples) * n_vox;  // per sample and side: one NEE + one cosine ray (at most)
+  for (size_t v = 0; v < n_vox; ++v) out.mean_radiance += values[v];
   if (n_vox) out.mean_radiance = out.mean_radiance / float(n_vox);
   out.voxels = n_vox;
   out.slf = slf.completed(std::move(keys), std::move(values));

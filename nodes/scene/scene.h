@@ -3,6 +3,7 @@
 // every stage reads it.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -53,6 +54,14 @@ inline float triangle_area(const Mesh& m, size_t t) {
   const auto& tri = m.triangles[t];
   const Vec3f& p0 = m.positions[tri[0]];
   return 0.5f * length(cross(m.positions[tri[1]] - p0, m.positions[tri[2]] - p0));
+}
+
+// The point of triangle t of m at (u1, u2) in [0, 1)^2, uniform in area (square-root
+// parametrisation): what every sampler of mesh surfaces draws with.
+inline Vec3f triangle_point(const Mesh& m, size_t t, float u1, float u2) {
+  const auto& tri = m.triangles[t];
+  const float su = std::sqrt(u1);
+  return m.positions[tri[0]] * (1 - su) + m.positions[tri[1]] * (su * (1 - u2)) + m.positions[tri[2]] * (su * u2);
 }
 
 // Ground truth of one view (empty images when absent).

@@ -12,6 +12,7 @@
 
 #include "core/rng.h"
 #include "core/spd_solve.h"
+#include "scene/colmap_camera.h"
 #include "render/ray_scene.h"
 
 namespace iif::calib {
@@ -316,41 +317,55 @@ Problem build_problem(const RayScene& rs, const std::vector<Camera>& cams, const
 
 // ---- joint Levenberg-Marquardt over all poses ---------------------------------------------
 
+// The intrinsics shared by all views that the refinement may move: a focal-length scale and a
+// residual radial distortion k of the given images (a point at pinhole normalised coordinates
+// (x, y) shows at (x, y) (1 + k r^2), r^2 = x^2 + y^2; COLMAP's SIMPLE_RADIAL convention).
+struct SharedIntrinsics {
+  double focal_scale = 1.0;
+  double radial_k = 0.0;
+};
+
 // Each view's gained grey value at its points and its derivative by the view's se(3) update.
 struct ViewSamples {
   std::vector<float> value;
-  std::vector<std::array<float, 7>> jac;  // by the se(3) update, then by log focal scale
+  std::vector<std::array<float, 8>> jac;  // by the se(3) update, then by log focal scale and by k
   std::vector<uint8_t> inside;
 };
 
 std::vector<ViewSamples> sample_views(const std::vector<Camera>& cams, const std::vector<Rigid>& T,
                                       const std::vector<GreyLevel>& L, const std::vector<SurfacePoint>& pts,
-                                      const Problem& P, bool jacobian, double focal_scale = 1.0) {
+                                      const Problem& P, bool jacobian, SharedIntrinsics in = {}) {
   std::vector<ViewSamples> out(T.size());
+  const double k = in.radial_k;
   tbb::parallel_for(size_t(0), T.size(), [&](size_t v) {
     Camera c = cams[v];
-    c.fx = float(c.fx * focal_scale);
-    c.fy = float(c.fy * focal_scale);
+    c.fx = float(c.fx * in.focal_scale);
+    c.fy = float(c.fy * in.focal_scale);
     const double g = P.gain[v];
     ViewSamples& vs = out[v];
     const size_t n = P.seen[v].size();
     vs.value.assign(n, 0.0f);
     vs.inside.assign(n, 0);
     if (jacobian) vs.jac.assign(n, {});
-    for (size_t k = 0; k < n; ++k) {
-      const auto q = T[v].apply(pts[size_t(P.seen[v][k])].p);
+    for (size_t i = 0; i < n; ++i) {
+      const auto q = T[v].apply(pts[size_t(P.seen[v][i])].p);
+      if (q[2] <= 1e-9) continue;
+      const double iz = 1.0 / q[2], x = q[0] * iz, y = q[1] * iz, r2 = x * x + y * y, d = 1 + k * r2;
       Sample s;
-      if (q[2] <= 1e-9 || !sample(L[v], c.fx * q[0] / q[2] + c.cx, c.fy * q[1] / q[2] + c.cy, s)) continue;
-      vs.inside[k] = 1;
-      vs.value[k] = float(g * s.value);
+      if (!sample(L[v], float(c.fx * x * d + c.cx), float(c.fy * y * d + c.cy), s)) continue;
+      vs.inside[i] = 1;
+      vs.value[i] = float(g * s.value);
       if (!jacobian) continue;
-      const double iz = 1.0 / q[2];
-      const double gxs = g * s.gx * c.fx, gys = g * s.gy * c.fy;
-      const double gq[3] = {gxs * iz, gys * iz, -(gxs * q[0] + gys * q[1]) * iz * iz};  // d value / d q
+      const double a = g * s.gx * c.fx, b = g * s.gy * c.fy;  // d value / d (pixel x, y), times f
+      // d value / d (x, y) through the distortion: d(x d)/dx = d + 2k x^2, d(x d)/dy = 2k x y.
+      const double dx = a * (d + 2 * k * x * x) + b * 2 * k * x * y;
+      const double dy = a * 2 * k * x * y + b * (d + 2 * k * y * y);
+      const double gq[3] = {dx * iz, dy * iz, -(dx * x + dy * y) * iz};  // d value / d q
       // q' = q + w x q + v: d value / dw = q x gq, d value / dv = gq.
-      vs.jac[k] = {float(q[1] * gq[2] - q[2] * gq[1]), float(q[2] * gq[0] - q[0] * gq[2]),
+      vs.jac[i] = {float(q[1] * gq[2] - q[2] * gq[1]), float(q[2] * gq[0] - q[0] * gq[2]),
                    float(q[0] * gq[1] - q[1] * gq[0]), float(gq[0]), float(gq[1]), float(gq[2]),
-                   float((gxs * q[0] + gys * q[1]) * iz)};  // d value / d log f: (I_x fx x + I_y fy y) / z
+                   float((a * x + b * y) * d),    // d value / d log f
+                   float((a * x + b * y) * r2)};  // d value / d k
     }
   });
   return out;
@@ -404,24 +419,30 @@ double cost_of(const Problem& P, const std::vector<ViewSamples>& S, double delta
 // huber(g_v I_v(T_v p) - mean_u g_u I_u(T_u p)), by IRLS. With e = (1 - 11^T/n) y and weights
 // w, the Gauss-Newton blocks are H_uw = (w_u [u=w] - (w_u + w_w)/n + W/n^2) J_u^T J_w and the
 // gradient g_u = (w_u e_u - sum_v w_v e_v / n) J_u. Views in `frozen` keep their pose.
-double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, const std::vector<GreyLevel>& L, const std::vector<SurfacePoint>& pts, const Problem& P,
-                    const std::vector<bool>& frozen, const PoseRefineOptions& o) {
-  // Unknowns: 6 per view, then the log of a focal-length scale shared by all views (frozen at 0
-  // unless refine_focal).
-  const size_t V = T.size(), n = 6 * V + 1;
-  double focal = 1.0;
-  std::vector<ViewSamples> S = sample_views(cams, T, L, pts, P, true, focal);
+// `radial_k` is the residual distortion so far (it stays in the images); the returned focal
+// scale applies to `cams`, the returned k replaces radial_k.
+SharedIntrinsics refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, const std::vector<GreyLevel>& L,
+                                const std::vector<SurfacePoint>& pts, const Problem& P, const std::vector<bool>& frozen,
+                                double radial_k, const PoseRefineOptions& o) {
+  // Unknowns: 6 per view, then the log of a focal-length scale and the radial k shared by all
+  // views (frozen unless refine_focal / refine_radial).
+  constexpr size_t kShared = 2;
+  const size_t V = T.size(), n = 6 * V + kShared, first_shared = 6 * V;
+  SharedIntrinsics in{1.0, radial_k};
+  std::vector<ViewSamples> S = sample_views(cams, T, L, pts, P, true, in);
   double delta;
   {
     std::vector<float> a;
     for_each_residual(P, S, [&](size_t, double r, int) { a.push_back(float(std::abs(r))); });
-    if (a.empty()) return 1.0;
+    if (a.empty()) return in;
     std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
     delta = std::max(1e-6, double(o.huber_k) * 1.4826 * a[a.size() / 2]);
   }
   double cost = cost_of(P, S, delta);
   double lambda = 1e-3;
   std::vector<double> H(n * n), grad(n);
+  // Row of unknown r (0-5 the view's se(3), 6 log focal, 7 k) of a view's Jacobian.
+  auto index = [&](size_t view, int r) { return r < 6 ? 6 * view + size_t(r) : first_shared + size_t(r - 6); };
   bool rebuild = true;
   for (int it = 0; it < o.inner_iterations; ++it) {
     if (rebuild) {
@@ -430,7 +451,7 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
       for (size_t i = 0; i + 1 < P.start.size(); ++i) {
         // The point's inside observations, their residuals and IRLS weights.
         std::array<int, 64> vv;
-        std::array<const std::array<float, 7>*, 64> jj;
+        std::array<const std::array<float, 8>*, 64> jj;
         std::array<double, 64> ww, ee;
         int m = 0;
         double sum = 0;
@@ -457,16 +478,15 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
           const size_t u = size_t(vv[size_t(a)]);
           const auto& Ju = *jj[size_t(a)];
           const double gu = ww[size_t(a)] * ee[size_t(a)] - we * inv;
-          for (int r = 0; r < 7; ++r) grad[r < 6 ? 6 * u + size_t(r) : n - 1] += gu * Ju[size_t(r)];
+          for (int r = 0; r < 8; ++r) grad[index(u, r)] += gu * Ju[size_t(r)];
           for (int b = 0; b < m; ++b) {
             const size_t w = size_t(vv[size_t(b)]);
             const double c = (a == b ? ww[size_t(a)] : 0.0) - (ww[size_t(a)] + ww[size_t(b)]) * inv + W * inv * inv;
             const auto& Jw = *jj[size_t(b)];
-            for (int r = 0; r < 7; ++r) {
+            for (int r = 0; r < 8; ++r) {
               const double cr = c * Ju[size_t(r)];
-              double* row = &H[(r < 6 ? 6 * u + size_t(r) : n - 1) * n];
-              for (int s2 = 0; s2 < 6; ++s2) row[6 * w + size_t(s2)] += cr * Jw[size_t(s2)];
-              row[n - 1] += cr * Jw[6];
+              double* row = &H[index(u, r) * n];
+              for (int s2 = 0; s2 < 8; ++s2) row[index(w, s2)] += cr * Jw[size_t(s2)];
             }
           }
         }
@@ -479,7 +499,8 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
       for (size_t v = 0; v < V; ++v)
         if (frozen[v])
           for (size_t r = 6 * v; r < 6 * v + 6; ++r) freeze(r);
-      if (!o.refine_focal) freeze(n - 1);
+      if (!o.refine_focal) freeze(first_shared);
+      if (!o.refine_radial) freeze(first_shared + 1);
       rebuild = false;
     }
     std::vector<double> A = H, x(n);
@@ -493,12 +514,15 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
     }
     std::vector<Rigid> trial(V);
     for (size_t v = 0; v < V; ++v) trial[v] = left_update(T[v], &x[6 * v]);
-    const double trial_focal = focal * std::exp(std::clamp(x[n - 1], -0.05, 0.05));
-    std::vector<ViewSamples> St = sample_views(cams, trial, L, pts, P, true, trial_focal);
+    // Steps of the shared intrinsics are bounded: 5 % of focal length, 0.02 of k (~1.5 px at the
+    // corners of a 70 degree view) per step.
+    const SharedIntrinsics trial_in{in.focal_scale * std::exp(std::clamp(x[first_shared], -0.05, 0.05)),
+                                    in.radial_k + std::clamp(x[first_shared + 1], -0.02, 0.02)};
+    std::vector<ViewSamples> St = sample_views(cams, trial, L, pts, P, true, trial_in);
     const double c = cost_of(P, St, delta);
     if (c < cost) {
       T = std::move(trial);
-      focal = trial_focal;
+      in = trial_in;
       S = std::move(St);
       cost = c;
       lambda = std::max(1e-7, lambda / 3);
@@ -507,7 +531,7 @@ double refine_jointly(const std::vector<Camera>& cams, std::vector<Rigid>& T, co
       lambda *= 8;
     }
   }
-  return focal;
+  return in;
 }
 
 // ---- the common motion of all views --------------------------------------------------------
@@ -599,6 +623,26 @@ void remove_common_motion(std::vector<Camera>& cams, const std::vector<Camera>& 
 
 }  // namespace
 
+void remove_radial_distortion(View& view, double radial_k) {
+  // The loader's undistortion (scene/colmap_camera.h) with an OPENCV camera whose only term is k1.
+  const Camera& c = view.camera;
+  scene::ColmapCamera cam;
+  cam.model = scene::ColmapModelId::OpenCV;
+  cam.width = uint64_t(c.width);
+  cam.height = uint64_t(c.height);
+  cam.params = {c.fx, c.fy, c.cx, c.cy, radial_k, 0, 0, 0};
+  size_t outside = 0;
+  auto resample = [&](Image& im) {
+    if (!im.empty()) im = scene::undistort_image(im, cam, outside);
+  };
+  resample(view.image);
+  resample(view.truth.albedo);
+  resample(view.truth.roughness);
+  resample(view.truth.metallic);
+  resample(view.truth.emission);
+  if (!view.object_index.empty()) view.object_index = scene::undistort_ids(view.object_index, cam);
+}
+
 float rotation_difference_deg(const Mat4& a, const Mat4& b) {
   double R[9];  // R_a R_b^T; the angle from atan2(|axis|, cos), exact also for small angles
   for (int i = 0; i < 3; ++i)
@@ -611,7 +655,7 @@ float rotation_difference_deg(const Mat4& a, const Mat4& b) {
   return float(std::atan2(0.5 * std::sqrt(x * x + y * y + z * z), c) * 180.0 / 3.14159265358979323846);
 }
 
-std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<Camera>& cameras) {
+std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<Camera>& cameras, double radial_k) {
   if (cameras.size() != scene.views.size()) throw std::invalid_argument("scene_with_cameras: one camera per view");
   auto out = std::make_shared<Scene>();
   out->root = scene.root;
@@ -620,6 +664,8 @@ std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<
   out->ldr = scene.ldr;
   out->truth_crf = scene.truth_crf;
   for (size_t v = 0; v < cameras.size(); ++v) out->views[v].camera = cameras[v];
+  if (radial_k != 0)
+    tbb::parallel_for(size_t(0), out->views.size(), [&](size_t v) { remove_radial_distortion(out->views[v], radial_k); });
   return out;
 }
 
@@ -650,12 +696,12 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   const float finest = o.coarsest_blur / float(1 << std::max(0, o.levels - 1));
 
   // Residual per view at the finest level: RMS and points, for the report.
-  auto measure = [&](const std::vector<GreyLevel>& L, const std::vector<Camera>& at, std::vector<float>& rms,
-                     std::vector<int>& used) {
+  auto measure = [&](const std::vector<GreyLevel>& L, const std::vector<Camera>& at, double radial_k,
+                     std::vector<float>& rms, std::vector<int>& used) {
     const Problem P = build_problem(rs, at, L, pts, ring_of(finest), o);
     std::vector<Rigid> T(V);
     for (size_t v = 0; v < V; ++v) T[v] = world_to_camera(at[v]);
-    const std::vector<ViewSamples> S = sample_views(at, T, L, pts, P, false);
+    const std::vector<ViewSamples> S = sample_views(at, T, L, pts, P, false, {1.0, radial_k});
     std::vector<double> sq(V, 0.0);
     used.assign(V, 0);
     for_each_residual(P, S, [&](size_t j, double r, int) {
@@ -675,7 +721,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   std::vector<int> used;
   {
     const auto L = levels_at(finest);
-    measure(L, cams, rms, used);
+    measure(L, cams, 0.0, rms, used);
     for (size_t v = 0; v < V; ++v) {
       res.views[v].name = scene.views[v].name;
       res.views[v].residual_before = rms[v];
@@ -683,6 +729,9 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
     }
   }
 
+  // Visibility (build_problem) stays pinhole: a residual distortion of a few pixels at the
+  // corners only moves which points the depth-edge test leaves out.
+  double radial_k = 0;
   for (int level = 0; level < o.levels; ++level) {
     const float sigma = o.coarsest_blur / float(1 << level);
     const auto L = levels_at(sigma);
@@ -694,11 +743,12 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
         frozen[v] = int(P.seen[v].size()) < o.min_points;
         T[v] = world_to_camera(cams[v]);
       }
-      const double focal = refine_jointly(cams, T, L, pts, P, frozen, o);
+      const SharedIntrinsics in = refine_jointly(cams, T, L, pts, P, frozen, radial_k, o);
+      radial_k = in.radial_k;
       for (size_t v = 0; v < V; ++v) {
         cams[v] = with_pose(cams[v], T[v]);
-        cams[v].fx = float(cams[v].fx * focal);
-        cams[v].fy = float(cams[v].fy * focal);
+        cams[v].fx = float(cams[v].fx * in.focal_scale);
+        cams[v].fy = float(cams[v].fy * in.focal_scale);
       }
       // On the blurred levels the common motion is biased (a blur covers different surface areas in
       // different views), so only the finest level may move it.
@@ -718,7 +768,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   }
   {
     const auto L = levels_at(finest);
-    measure(L, cams, rms, used);
+    measure(L, cams, radial_k, rms, used);
     for (size_t v = 0; v < V; ++v) {
       res.views[v].residual_after = rms[v];
       res.views[v].points_after = used[v];
@@ -726,6 +776,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
     }
   }
   res.focal_scale = initial[0].fx > 0 ? double(cams[0].fx) / initial[0].fx : 1.0;
+  res.radial_k = radial_k;
   res.cameras = std::move(cams);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

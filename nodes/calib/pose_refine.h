@@ -46,6 +46,12 @@ struct PoseRefineOptions {
   // Also refine one focal-length scale shared by all views (fx, fy of every view times the
   // same factor; principal points stay). Off by default: intrinsics are the loader's.
   bool refine_focal = false;
+  // Also refine a radial distortion k shared by all views that the given images still have (a
+  // point at pinhole normalised coordinates (x, y) shows at (x, y)(1 + k r^2)): structure from
+  // motion fits one that trades against the focal length (COLMAP's SIMPLE_RADIAL k = 0.027 on
+  // distortion-free images, docs/results.md), and the loader undistorted the images by it.
+  // With k != 0, scene_with_cameras resamples every image, truth map and id map by it.
+  bool refine_radial = false;
   bool gains = true;            // estimate a per-view grey-level gain (else exposure only)
   int min_points = 200;         // a view with fewer usable points keeps its pose
   float max_rotation_deg = 5;   // a view whose update goes beyond these keeps its pose
@@ -68,14 +74,21 @@ struct PoseRefineResult {
   std::vector<ViewPoseReport> views;
   int surface_points = 0;
   double focal_scale = 1;  // refined / given focal length (1 unless refine_focal)
+  double radial_k = 0;     // residual radial distortion of the given images (0 unless refine_radial)
   double seconds = 0;
 };
 
 // Throws std::invalid_argument on a scene without triangles, views or images.
 PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& options = {});
 
-// A copy of `scene` (mesh, views, images, truth) whose views have `cameras` (one per view).
-std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<Camera>& cameras);
+// A copy of `scene` (mesh, views, images, truth) whose views have `cameras` (one per view). With
+// radial_k != 0 (PoseRefineResult::radial_k) each view is resampled by remove_radial_distortion.
+std::shared_ptr<Scene> scene_with_cameras(const Scene& scene, const std::vector<Camera>& cameras, double radial_k = 0);
+
+// Resamples the view's image, truth maps (bilinear) and object ids (nearest) into its pinhole
+// camera, taking out a residual radial distortion k (the loader's undistortion,
+// scene/colmap_camera.h).
+void remove_radial_distortion(View& view, double radial_k);
 
 // Angle in degrees between the rotations of two camera-to-world poses.
 float rotation_difference_deg(const Mat4& a, const Mat4& b);

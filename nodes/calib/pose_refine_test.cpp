@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "calib/textured_room_testing.h"
@@ -117,6 +118,80 @@ TEST(PoseRefine, RefinesASharedFocalLength) {
   EXPECT_NEAR(r.cameras[0].fx, room().views[0].camera.fx, 0.002 * room().views[0].camera.fx);
   EXPECT_LT(median(e.rotation_deg), 0.1f);
   EXPECT_LT(median(e.translation), 0.005f);
+}
+
+// The room seen through a lens with radial distortion k = 0.03 (about 3 px at the corners of
+// these 160 x 120 views), as the loader leaves images that SfM undistorted by a wrong k.
+constexpr float kTrueRadial = 0.03f;
+const Scene& distorted_room() {
+  static const auto s = testing::textured_room(12, 160, 120, 3, kTrueRadial);
+  return *s;
+}
+
+TEST(PoseRefine, RefinesAResidualRadialDistortion) {
+  std::vector<Camera> c = cameras_of(room());
+  Pcg32 rng(11, 7);
+  for (Camera& cam : c) {
+    cam.c2w = testing::perturb(cam.c2w, 0.5f, 0.015f, rng);
+    cam.fx *= 1.02f, cam.fy *= 1.02f;  // the focal length trades against k: both at once
+  }
+  const auto start = scene_with_cameras(distorted_room(), c);
+  PoseRefineOptions o;
+  o.refine_focal = o.refine_radial = true;
+  const PoseRefineResult r = refine_poses(*start, o);
+  const PoseErrors e = errors(r.cameras, room());
+  std::printf("radial k %.5f (truth %.5f), focal scale %.5f (truth %.5f), median rotation %.3f deg, translation %.2f cm\n",
+              r.radial_k, kTrueRadial, r.focal_scale, 1 / 1.02, median(e.rotation_deg), 100 * median(e.translation));
+  EXPECT_NEAR(r.radial_k, kTrueRadial, 0.003);
+  EXPECT_NEAR(r.focal_scale, 1 / 1.02, 0.002);
+  EXPECT_LT(median(e.rotation_deg), 0.1f);
+  EXPECT_LT(median(e.translation), 0.005f);
+
+  // Without the radial term the same start ends further off (the distortion pulls the poses).
+  o.refine_radial = false;
+  const PoseErrors pinhole = errors(refine_poses(*start, o).cameras, room());
+  std::printf("without refine_radial: median rotation %.3f deg, translation %.2f cm\n", median(pinhole.rotation_deg),
+              100 * median(pinhole.translation));
+  EXPECT_LT(median(e.rotation_deg), median(pinhole.rotation_deg));
+}
+
+TEST(PoseRefine, FindsNoRadialDistortionWhereThereIsNone) {
+  PoseRefineOptions o;
+  o.refine_radial = true;
+  const PoseRefineResult r = refine_poses(room(), o);
+  std::printf("radial k %.5f on distortion-free images\n", r.radial_k);
+  EXPECT_LT(std::abs(r.radial_k), 0.002);
+}
+
+TEST(PoseRefine, RemovingTheDistortionGivesThePinholeImage) {
+  // Resampled by the true k, the distorted view comes closest to the pinhole render (bilinear
+  // resampling of the texture leaves an error of its own, so "closest" is against k off by half).
+  const View& pinhole = room().views[3];
+  auto mean_abs = [&](const Image& a) {
+    double s = 0;
+    int n = 0;
+    for (int y = 8; y < a.height - 8; ++y)  // the border samples outside the distorted image
+      for (int x = 8; x < a.width - 8; ++x)
+        for (int ch = 0; ch < 3; ++ch, ++n) s += std::abs(a.at(x, y, ch) - pinhole.image.at(x, y, ch));
+    return s / n;
+  };
+  auto resampled_error = [&](double k) {
+    View v = distorted_room().views[3];
+    remove_radial_distortion(v, k);
+    return mean_abs(v.image);
+  };
+  const double before = mean_abs(distorted_room().views[3].image), at_truth = resampled_error(kTrueRadial),
+               low = resampled_error(0.5 * kTrueRadial), high = resampled_error(1.5 * kTrueRadial);
+  std::printf("mean |distorted - pinhole| %.4f; resampled by k/2 %.4f, k %.4f, 3k/2 %.4f\n", before, low, at_truth, high);
+  EXPECT_LT(at_truth, 0.5 * before);
+  EXPECT_LT(at_truth, low);
+  EXPECT_LT(at_truth, high);
+
+  // Ids are resampled by the nearest pixel: no id is blended into another.
+  View v = distorted_room().views[3];
+  v.object_index.assign(size_t(v.camera.width) * v.camera.height, 7);
+  remove_radial_distortion(v, kTrueRadial);
+  EXPECT_EQ(v.object_index, std::vector<int32_t>(v.object_index.size(), 7));
 }
 
 TEST(PoseRefine, RejectsSceneWithoutImages) {

@@ -2,7 +2,8 @@
 // -----------------------------------------------------------------------------------------
 // Scene -> Scene with every view's pose (View::camera.c2w) refined so that the grey levels the
 // views see at points sampled on the mesh agree (calib/pose_refine.h); images, exposures and
-// truth pass through, intrinsics too unless refine_focal. G-buffers and everything else downstream are derived from
+// truth pass through, intrinsics too unless refine_focal, pixels too unless refine_radial finds a
+// residual distortion (then every image, truth map and id map is resampled by it). G-buffers and everything else downstream are derived from
 // the cameras, so they follow. A loaded per-view segmentation (View::object_index) passes
 // through too: it is an observation on the photo's pixel grid like the image, which the refined
 // pose matches better. Meant after a loader whose poses come from structure from motion; not in
@@ -13,7 +14,8 @@
 // Metrics: mean/max_rotation_deg and mean/max_translation (the change per view),
 //   residual_before/after (mean over views of the RMS grey-level residual at the finest level),
 //   kept_views (updates rejected as implausible), surface_points, focal_scale (refined / given
-//   focal length; 1 unless refine_focal), seconds.
+//   focal length; 1 unless refine_focal), radial_k (the residual distortion taken out; 0 unless
+//   refine_radial), seconds.
 #include <algorithm>
 
 #include "calib/pose_refine.h"
@@ -39,6 +41,9 @@ const ParamBinder<PoseRefineOptions>& refine_poses_params() {
           .param_bool("exclude_edges", &O::exclude_edges, "leave out points near a view's depth edges and creases")
           .param_bool("refine_focal", &O::refine_focal,
                       "also refine one focal-length scale shared by all views (structure from motion's focal length is often a few % off)")
+          .param_bool("refine_radial", &O::refine_radial,
+                      "also refine one radial distortion k shared by all views that the images still have, and resample them by it "
+                      "(structure from motion's k trades against its focal length)")
           .param_bool("gains", &O::gains, "estimate a per-view grey-level gain (else HDR images are divided by the exposure)")
           .param_int("min_points", &O::min_points, 6, 1 << 22, "a view with fewer usable points keeps its pose in that outer iteration")
           .param_float("max_rotation_deg", &O::max_rotation_deg, 0, 180, "a view that turns further keeps its pose")
@@ -62,7 +67,7 @@ NodeDef make_refine_poses_node() {
     o.seed = ctx.seed();
     ctx.progress(0.05, "refining " + std::to_string(scene->views.size()) + " poses");
     const PoseRefineResult r = refine_poses(*scene, o);
-    auto out = scene_with_cameras(*scene, r.cameras);
+    auto out = scene_with_cameras(*scene, r.cameras, r.radial_k);
     double rot_sum = 0, rot_max = 0, tr_sum = 0, tr_max = 0, before = 0, after = 0;
     int kept = 0;
     for (size_t v = 0; v < r.views.size(); ++v) {
@@ -86,6 +91,7 @@ NodeDef make_refine_poses_node() {
     ctx.metric("kept_views", kept);
     ctx.metric("surface_points", r.surface_points);
     ctx.metric("focal_scale", r.focal_scale);
+    ctx.metric("radial_k", r.radial_k);
     ctx.metric("seconds", r.seconds);
     ctx.info("poses refined: rotation change mean " + std::to_string(rot_sum / n) + " deg, residual " +
              std::to_string(before / n) + " -> " + std::to_string(after / n));

@@ -29,7 +29,20 @@ inline Vec3f texture(const Vec3f& p) {
   return c;
 }
 
-inline Image render_view(const RayScene& rs, const Camera& cam, int supersample) {
+// Pinhole normalised coordinates of a point that a lens with radial distortion k shows at the
+// normalised coordinates (ud, vd): solves (u, v)(1 + k r^2) = (ud, vd) by fixed-point iteration.
+inline Vec2f undistorted_normalised(float ud, float vd, float k) {
+  float u = ud, v = vd;
+  for (int i = 0; i < 20; ++i) {
+    const float d = 1 + k * (u * u + v * v);
+    u = ud / d, v = vd / d;
+  }
+  return {u, v};
+}
+
+// radial_k != 0: the image a lens with that radial distortion would take (calib/pose_refine.h's
+// convention), i.e. each pixel shows what the pinhole camera sees at its undistorted position.
+inline Image render_view(const RayScene& rs, const Camera& cam, int supersample, float radial_k = 0) {
   Image im(cam.width, cam.height, 3);
   const Vec3f light = normalize(Vec3f(0.3f, -1.0f, 0.5f));
   tbb::parallel_for(0, cam.height, [&](int y) {
@@ -37,7 +50,12 @@ inline Image render_view(const RayScene& rs, const Camera& cam, int supersample)
       Vec3f acc{0, 0, 0};
       for (int sy = 0; sy < supersample; ++sy)
         for (int sx = 0; sx < supersample; ++sx) {
-          const Ray r = cam.ray(x + (sx + 0.5f) / supersample, y + (sy + 0.5f) / supersample);
+          float px = x + (sx + 0.5f) / supersample, py = y + (sy + 0.5f) / supersample;
+          if (radial_k != 0) {
+            const Vec2f uv = undistorted_normalised((px - cam.cx) / cam.fx, (py - cam.cy) / cam.fy, radial_k);
+            px = cam.fx * uv.x + cam.cx, py = cam.fy * uv.y + cam.cy;
+          }
+          const Ray r = cam.ray(px, py);
           const Hit h = rs.intersect(r);
           if (!h.valid) continue;
           const Vec3f p = rs.hit_position(h);
@@ -51,7 +69,9 @@ inline Image render_view(const RayScene& rs, const Camera& cam, int supersample)
 
 // The test_meshes room (6 boxes) seen by `views` cameras on an ellipse, each looking across the
 // room and down to the floor, so that neighbouring views overlap a lot.
-inline std::shared_ptr<Scene> textured_room(int views = 12, int width = 160, int height = 120, int supersample = 3) {
+// radial_k: the images taken through a lens with that radial distortion (render_view).
+inline std::shared_ptr<Scene> textured_room(int views = 12, int width = 160, int height = 120, int supersample = 3,
+                                            float radial_k = 0) {
   auto s = std::make_shared<Scene>();
   s->mesh = test_meshes::make_room(6);
   const RayScene rs(s->mesh);
@@ -62,7 +82,7 @@ inline std::shared_ptr<Scene> textured_room(int views = 12, int width = 160, int
     View view;
     view.name = "000_" + std::to_string(1000 + v).substr(1);
     view.camera = test_meshes::look_at(eye, target, {0, -1, 0}, width, height, 1.2f);
-    view.image = render_view(rs, view.camera, supersample);
+    view.image = render_view(rs, view.camera, supersample, radial_k);
     s->views.push_back(std::move(view));
   }
   return s;

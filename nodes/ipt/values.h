@@ -9,7 +9,7 @@
 
 #include "iif/value.h"
 #include "ipt/camera_response.h"
-#include "render/path_tracer.h"
+#include "render/emitters.h"
 
 namespace iif::ipt {
 
@@ -58,8 +58,8 @@ class CameraResponse final : public TypedValue<CameraResponse> {
   CameraResponse() = default;
   CameraResponse(MonotoneCrf c, bool f, std::string src) : crf(std::move(c)), fitted(f), source(std::move(src)) {}
   MonotoneCrf crf;            // the parametric curve (forward/inverse)
-  bool fitted = false;        // false: an assumption (gamma 2.2 guess, or identity for HDR)
-  std::string source;         // "gamma2.2", "fit", "identity (HDR)", "truth"
+  bool fitted = false;        // false: an assumption (a gamma guess, the initial curve, identity for HDR)
+  std::string source;         // "fit", "exposures", "truth", "gamma guess", "initial", "identity (HDR)"
   CrfTable table(int samples = 1024) const { return crf.table(samples); }  // 3 x 1024 like crf.npy
   void serialize(Writer& w) const override {
     w.pod<int32_t>(crf.intervals());

@@ -9,6 +9,7 @@
 #include "core/image.h"
 #include "core/rng.h"
 #include "render/brdf.h"
+#include "render/emitters.h"
 #include "render/ray_scene.h"
 
 namespace iif {
@@ -18,13 +19,6 @@ class MaterialSource {
  public:
   virtual ~MaterialSource() = default;
   virtual BrdfParams at(const Vec3f& position, uint32_t prim, int32_t object) const = 0;
-};
-
-// Emitting triangles, each with a constant double-sided radiance.
-struct Emitters {
-  std::vector<uint32_t> triangles;
-  std::vector<Vec3f> radiance;
-  bool empty() const { return triangles.empty(); }
 };
 
 struct PathTracerOptions {

@@ -1,5 +1,5 @@
 # An out-of-tree iif plugin, built the way a third party builds one: against the installed SDK,
-# both components (example.albedo_tint reads and returns domain values).
+# both components (example.albedo_tint and example.emitter_power read and return domain values).
 #   cmake --install <iif build> --prefix <prefix> --component sdk
 #   cmake --install <iif build> --prefix <prefix> --component domain
 #   cmake -S plugins/example -B build-example -DCMAKE_PREFIX_PATH=<prefix> && cmake --build build-example
@@ -15,7 +15,7 @@ endif()
 find_package(iif REQUIRED COMPONENTS domain)
 
 # MODULE: a library meant for dlopen, not for linking. No "lib" prefix: iif_example.so.
-add_library(iif_example MODULE example_plugin.cpp example_scale.cpp example_albedo_tint.cpp)
+add_library(iif_example MODULE example_plugin.cpp example_scale.cpp example_albedo_tint.cpp example_emitter_power.cpp)
 # iif::domain: the domain headers (include/iif/domain) on top of iif::engine. A plugin that
 # needs only the SDK's own values links iif::engine alone.
 target_link_libraries(iif_example PRIVATE iif::domain)

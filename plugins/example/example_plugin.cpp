@@ -6,4 +6,5 @@
 IIF_PLUGIN(registry) {
   example::add_scale_node(registry);
   example::add_albedo_tint_node(registry);
+  example::add_emitter_power_node(registry);
 }

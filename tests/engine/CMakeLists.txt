@@ -62,8 +62,10 @@ add_test(NAME engine.include_floors_self_test
 set_tests_properties(engine.include_floors engine.include_floors_self_test PROPERTIES LABELS engine)
 
 # The example plugin built out of tree against the installed SDK (components sdk and domain)
-# and run through the CLI: example.scale twice, example.albedo_tint between built-in nodes twice
-# (plugin_domain_check.py); and docs/plugins.md shows the example's files as they are.
+# and run through the CLI: example.scale twice, example.albedo_tint and example.emitter_power
+# between built-in nodes twice each (plugin_domain_check.py), a plugin of CameraResponse and
+# MaterialMaps (plugins/plugin_domain_values.cpp); and docs/plugins.md shows the example's files
+# as they are.
 if(NOT IIF_ENGINE_ONLY)
   add_test(NAME plugin.example_out_of_tree
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}

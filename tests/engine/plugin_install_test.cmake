@@ -1,7 +1,7 @@
 # The example plugin, built out of tree against the installed SDK (both components, sdk and
-# domain) and run through the iif CLI: example.scale (example.json), and the domain node
-# example.albedo_tint between built-in nodes (plugin_domain_check.py); a plugin built against
-# other domain headers is refused. docs/plugins.md shows
+# domain) and run through the iif CLI: example.scale (example.json), and the domain nodes
+# example.albedo_tint and example.emitter_power between built-in nodes (plugin_domain_check.py);
+# a plugin built against other domain headers is refused. docs/plugins.md shows
 # every file of plugins/example/ byte for byte (checked here), and its ParamBinder block
 # ("Parameters declared once") builds, as written, with its one-file CMake block:
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DIIF=... -DWORK=... -DPYTHON=... -P plugin_install_test.cmake
@@ -15,7 +15,9 @@ endfunction()
 run_checked(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix --component sdk)
 run_checked(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK}/prefix --component domain)
 foreach(f include/iif/node.h include/iif/plugin.h include/iif/version.h include/iif/build_info.h lib/cmake/iif/iifConfig.cmake lib/cmake/iif/iifTargets.cmake
-          include/iif/domain/scene/scene.h include/iif/domain/fusion/material_field.h lib/cmake/iif/iifDomainTargets.cmake)
+          include/iif/domain/scene/scene.h include/iif/domain/fusion/material_field.h include/iif/domain/fusion/material_maps.h
+          include/iif/domain/render/emitters.h include/iif/domain/ipt/values.h include/iif/domain/ipt/camera_response.h
+          lib/cmake/iif/iifDomainTargets.cmake)
   if(NOT EXISTS ${WORK}/prefix/${f})
     message(FATAL_ERROR "install is missing ${f}")
   endif()
@@ -48,10 +50,41 @@ foreach(i 1 2)
 endforeach()
 message(STATUS "example plugin: built against the installed SDK, ran, and was cached on the second run")
 
-# The domain node: reads a Scene, wraps a built-in MaterialField, its field kind round-trips the cache.
+# The domain nodes: example.albedo_tint reads a Scene, wraps a built-in MaterialField, and its
+# field kind round-trips the cache; example.emitter_power reads and returns an EmitterSet.
 run_checked(${PYTHON} ${SOURCE_DIR}/tests/engine/plugin_domain_check.py --iif ${IIF} --plugin ${plugin}
             --source ${SOURCE_DIR} --work ${WORK}/domain)
-message(STATUS "example.albedo_tint: reads the scene, tints the field, and its field kind loads from the disk cache")
+message(STATUS "example.albedo_tint: reads the scene, tints the field, and its field kind loads from the disk cache; "
+               "example.emitter_power: its power per object and EmitterSet agree with the built-in export, and load from the disk cache")
+
+# The other domain values: a plugin that refers to every out-of-line function of the headers of
+# CameraResponse and MaterialMaps loads (dlopen RTLD_NOW: an unexported one is 'undefined symbol'),
+# reads the scene's true response (ipt.true_response) and returns a MaterialMaps of its own.
+file(COPY ${SOURCE_DIR}/tests/engine/plugins/plugin_domain_values.cpp DESTINATION ${WORK}/domain_values)
+file(WRITE ${WORK}/domain_values/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)
+project(domain_values LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(iif REQUIRED COMPONENTS domain)
+add_library(domain_values MODULE plugin_domain_values.cpp)
+target_link_libraries(domain_values PRIVATE iif::domain)
+target_compile_options(domain_values PRIVATE -Wall -Wextra -Werror)
+set_target_properties(domain_values PROPERTIES PREFIX \"\" CXX_VISIBILITY_PRESET hidden)
+")
+run_checked(${CMAKE_COMMAND} -S ${WORK}/domain_values -B ${WORK}/domain_values_build -G Ninja -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+run_checked(${CMAKE_COMMAND} --build ${WORK}/domain_values_build)
+file(WRITE ${WORK}/domain_values.json [=[{"vars": {"scene": null},
+ "nodes": [{"id": "scene", "type": "scene.load_fipt", "params": {"path": "${scene}"}},
+  {"id": "crf", "type": "ipt.true_response", "inputs": {"scene": "scene.scene"}},
+  {"id": "probe", "type": "probe.domain_values", "inputs": {"crf": "crf.camera_response"}}],
+ "outputs": {"error": "probe.error"}}]=])
+run_checked(${IIF} run ${WORK}/domain_values.json --plugin ${WORK}/domain_values_build/domain_values.so
+            --set scene=${WORK}/domain/scene --no-cache --out ${WORK}/domain_values_out --quiet)
+file(READ ${WORK}/domain_values_out/error.json error)
+string(STRIP "${error}" error)
+if(NOT error MATCHES "^[0-9.e+-]+$" OR error GREATER 1e-4)
+  message(FATAL_ERROR "probe.domain_values: the true response's f(f^-1(y)) - y is ${error}, expected below 1e-4")
+endif()
+message(STATUS "a plugin using CameraResponse and MaterialMaps loads and runs (f(f^-1(y)) - y at most ${error})")
 
 # A plugin built against other domain headers does not load: the same SDK, but with the guard
 # that iif::domain compiles into every plugin naming another identity of the domain headers.

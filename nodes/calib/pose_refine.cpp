@@ -763,6 +763,8 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
     r.translation = length(cams[v].c2w.translation() - initial[v].c2w.translation());
     if (r.rotation_deg > o.max_rotation_deg || r.translation > o.max_translation) {
       r.kept = true;
+      r.rejected_rotation_deg = r.rotation_deg;
+      r.rejected_translation = r.translation;
       cams[v].c2w = initial[v].c2w;  // (a refined focal length stays)
     }
   }

@@ -67,6 +67,7 @@ struct ViewPoseReport {
   float residual_after = 0;   // same, refined poses
   int points_before = 0, points_after = 0;  // points used in those residuals
   bool kept = false;          // an implausibly large update (max_rotation_deg, max_translation): pose unchanged
+  float rejected_rotation_deg = 0, rejected_translation = 0;  // that update, when kept
 };
 
 struct PoseRefineResult {

@@ -17,6 +17,7 @@
 //   focal length; 1 unless refine_focal), radial_k (the residual distortion taken out; 0 unless
 //   refine_radial), seconds.
 #include <algorithm>
+#include <string>
 
 #include "calib/pose_refine.h"
 #include "iif/param_binding.h"
@@ -79,7 +80,10 @@ NodeDef make_refine_poses_node() {
       before += p.residual_before;
       after += p.residual_after;
       kept += p.kept;
-      if (p.kept) ctx.warn("view '" + p.name + "': the refined pose moved implausibly far; kept the given pose");
+      if (p.kept)
+        ctx.warn("view '" + p.name + "': the refined pose turned " + std::to_string(p.rejected_rotation_deg) + " deg and moved " +
+                 std::to_string(p.rejected_translation) + " (max_rotation_deg " + std::to_string(o.max_rotation_deg) +
+                 ", max_translation " + std::to_string(o.max_translation) + "): implausible, kept the given pose");
     }
     const double n = double(std::max<size_t>(1, r.views.size()));
     ctx.metric("mean_rotation_deg", rot_sum / n);

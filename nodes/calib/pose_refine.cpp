@@ -92,12 +92,18 @@ struct GreyLevel {
   std::vector<float> value, gx, gy;
 };
 
-std::vector<float> grey_of(const View& v, bool divide_exposure) {
+// gamma > 1 (HDR input): luminance^(1/gamma), the compression an LDR camera applies, so that
+// emitters and highlights tens of times brighter than the walls do not outweigh them.
+std::vector<float> grey_of(const View& v, bool divide_exposure, float gamma) {
   const Image& im = v.image;
   std::vector<float> g(im.pixels());
   const float s = divide_exposure && v.exposure > 0 ? 1.0f / v.exposure : 1.0f;
+  const float inv_gamma = 1.0f / gamma;
   for (int y = 0; y < im.height; ++y)
-    for (int x = 0; x < im.width; ++x) g[size_t(y) * im.width + x] = s * luminance(rgb_at(im, x, y));
+    for (int x = 0; x < im.width; ++x) {
+      const float l = s * luminance(rgb_at(im, x, y));
+      g[size_t(y) * im.width + x] = gamma == 1.0f ? l : std::pow(std::max(l, 0.0f), inv_gamma);
+    }
   return g;
 }
 
@@ -681,7 +687,8 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   const std::vector<SurfacePoint> pts = sample_surface(rs, o.points, o.seed);
   const size_t V = scene.views.size();
   std::vector<std::vector<float>> grey(V);
-  tbb::parallel_for(size_t(0), V, [&](size_t v) { grey[v] = grey_of(scene.views[v], !scene.ldr && !o.gains); });
+  tbb::parallel_for(size_t(0), V, [&](size_t v) { grey[v] = grey_of(scene.views[v], !scene.ldr && !o.gains, scene.ldr ? 1.0f : o.hdr_gamma);
+  });
 
   std::vector<Camera> initial(V), cams(V);
   for (size_t v = 0; v < V; ++v) initial[v] = cams[v] = scene.views[v].camera;

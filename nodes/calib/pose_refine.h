@@ -53,6 +53,10 @@ struct PoseRefineOptions {
   // With k != 0, scene_with_cameras resamples every image, truth map and id map by it.
   bool refine_radial = false;
   bool gains = true;            // estimate a per-view grey-level gain (else exposure only)
+  // HDR input: grey levels are luminance^(1 / hdr_gamma) (1: linear). LDR values are used as
+  // stored, already compressed by the camera. On the COLMAP pose study's path-traced HDR views
+  // the exact poses drifted 0.24 deg (poses only) with linear grey levels, 0.16 deg with 2.2.
+  float hdr_gamma = 2.2f;
   int min_points = 200;         // a view with fewer usable points keeps its pose
   float max_rotation_deg = 5;   // a view whose update goes beyond these keeps its pose
   float max_translation = 0.25f;  // (scene units)

@@ -71,17 +71,30 @@ TEST(PoseRefine, PerturbedPosesComeBack) {
   EXPECT_LT(median(after.translation), 0.002f);
 }
 
-TEST(PoseRefine, ExactPosesStayPut) {
-  const PoseRefineResult r = refine_poses(room());
+// Exact poses move by at most `max_deg` per view and `mean_deg` on average.
+void expect_stays_put(const PoseRefineOptions& o, float mean_deg, const char* what) {
+  const PoseRefineResult r = refine_poses(room(), o);
   const PoseErrors e = errors(r.cameras, room());
   float mean = 0;
   for (size_t v = 0; v < e.rotation_deg.size(); ++v) {
-    std::printf("view %zu: moved %.4f deg, %.3f cm\n", v, e.rotation_deg[v], 100 * e.translation[v]);
+    std::printf("%s, view %zu: moved %.4f deg, %.3f cm\n", what, v, e.rotation_deg[v], 100 * e.translation[v]);
     mean += e.rotation_deg[v] / float(e.rotation_deg.size());
-    EXPECT_LT(e.rotation_deg[v], 0.04f) << "view " << v;
-    EXPECT_LT(e.translation[v], 0.003f) << "view " << v;
+    EXPECT_LT(e.rotation_deg[v], 0.04f) << what << ", view " << v;
+    EXPECT_LT(e.translation[v], 0.003f) << what << ", view " << v;
   }
-  EXPECT_LT(mean, 0.02f);
+  EXPECT_LT(mean, mean_deg) << what;
+}
+
+TEST(PoseRefine, ExactPosesStayPut) {
+  // Linear grey levels (hdr_gamma 1, version 1's only mode): measured mean 0.015 deg.
+  PoseRefineOptions linear;
+  linear.hdr_gamma = 1;
+  expect_stays_put(linear, 0.02f, "linear grey levels");
+  // The default compresses these noise-free test renders (HDR, values in [0, 1]) by 1/2.2, which
+  // flattens the bright half of their texture: measured mean 0.0205 deg. On the path-traced HDR
+  // views of the COLMAP pose study the same compression halves the drift from exact poses and
+  // takes refined fused albedo from 26.79 to 28.11 dB (docs/results.md), hence the default.
+  expect_stays_put(PoseRefineOptions{}, 0.025f, "hdr_gamma 2.2");
 }
 
 TEST(PoseRefine, SameResultForAnyThreadCount) {

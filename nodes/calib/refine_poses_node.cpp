@@ -10,7 +10,8 @@
 // graphs/iif.json. docs/file-formats.md, "Refining the poses against the mesh".
 //
 // Parameters: docs/nodes.md (`iif nodes calib.refine_poses`); defaults are PoseRefineOptions'.
-//   levels = 0 passes the scene through unchanged.
+//   levels = 0 passes the scene through unchanged. Version 2: HDR grey levels compressed by
+//   hdr_gamma (2.2; version 1 used linear luminance, hdr_gamma = 1).
 // Metrics: mean/max_rotation_deg and mean/max_translation (the change per view),
 //   residual_before/after (mean over views of the RMS grey-level residual at the finest level),
 //   kept_views (updates rejected as implausible), surface_points, focal_scale (refined / given
@@ -46,6 +47,8 @@ const ParamBinder<PoseRefineOptions>& refine_poses_params() {
                       "also refine one radial distortion k shared by all views that the images still have, and resample them by it "
                       "(structure from motion's k trades against its focal length)")
           .param_bool("gains", &O::gains, "estimate a per-view grey-level gain (else HDR images are divided by the exposure)")
+          .param_float("hdr_gamma", &O::hdr_gamma, 1, 5,
+                       "HDR input: grey level = luminance^(1/hdr_gamma), so that emitters and highlights do not dominate (1: linear)")
           .param_int("min_points", &O::min_points, 6, 1 << 22, "a view with fewer usable points keeps its pose in that outer iteration")
           .param_float("max_rotation_deg", &O::max_rotation_deg, 0, 180, "a view that turns further keeps its pose")
           .param_float("max_translation", &O::max_translation, 0, 1e6, "a view that moves further (scene units) keeps its pose");
@@ -53,7 +56,7 @@ const ParamBinder<PoseRefineOptions>& refine_poses_params() {
 }
 
 NodeDef make_refine_poses_node() {
-  NodeSchema s("calib.refine_poses", 1, "camera poses refined against the mesh by multi-view photometric consistency");
+  NodeSchema s("calib.refine_poses", 2, "camera poses refined against the mesh by multi-view photometric consistency");
   s.input("scene", "Scene", "mesh, views with images and approximate poses").output("scene", "Scene");
   refine_poses_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};

@@ -20,14 +20,11 @@
 // Rays: `rays = "jittered"` casts one uniformly jittered sub-pixel ray per sample through the
 // mesh (Embree), as the published training does; `"centre"` reuses the pixel-centre G-buffer.
 // A ray that misses, or hits an object other than its pixel's segment, is masked out.
-// Implementation: nodes/learn/ngp_trainer.h.
-#include <tbb/parallel_for.h>
-
+// Implementation: nodes/learn/ngp_problem.h (pixels, cube, rays), nodes/learn/ngp_trainer.h.
 #include <algorithm>
-#include <cmath>
-#include <limits>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "fusion/alignment.h"
 #include "fusion/candidates.h"
@@ -36,9 +33,9 @@
 #include "iif/registry.h"
 #include "learn/ngp_budget.h"
 #include "learn/ngp_field.h"
+#include "learn/ngp_problem.h"
 #include "learn/ngp_trainer.h"
 #include "render/gbuffer.h"
-#include "render/ray_scene.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -118,35 +115,15 @@ void run_ngp_match(NodeContext& ctx) {
   NgpTrainConfig config = options.train;
   config.seed = ctx.seed();
 
-  const size_t V = scene->views.size();
-  if (gbufs->views.size() != V || cands->views.size() != V || segs->pixel_segment.size() != V)
-    throw NodeError("inputs disagree on the number of views: scene " + std::to_string(V) + ", gbuffers " +
-                    std::to_string(gbufs->views.size()) + ", candidates " + std::to_string(cands->views.size()) +
-                    ", segments " + std::to_string(segs->pixel_segment.size()));
-  const int K = cands->K;
-  const int S = int(segs->size());
-
-  NgpProblem problem;
-  problem.K = K;
-  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-  for (size_t v = 0; v < V; ++v) {
-    const Camera& cam = scene->views[v].camera;
-    const GBuffer& g = gbufs->views[v];
-    const auto& cv = cands->views[v];
-    const size_t HW = size_t(cam.width) * cam.height;
-    if (g.width != cam.width || g.height != cam.height || cv.width != cam.width || cv.height != cam.height ||
-        segs->pixel_segment[v].size() != HW || cv.data.size() != size_t(K) * HW * kCandidateChannels)
-      throw NodeError("view " + std::to_string(v) + ": gbuffer / candidates / segments resolution differs from the camera's " +
-                      std::to_string(cam.width) + "x" + std::to_string(cam.height));
-    problem.views.push_back({cam.width, cam.height, segs->pixel_segment[v].data(), cv.data.data()});
-    for (size_t p = 0; p < HW; ++p) {
-      const GSample& gs = g.samples[p * size_t(g.spp)];
-      const int32_t s = segs->pixel_segment[v][p];
-      if (!gs.valid() || s < 0 || s >= S || !is_finite(gs.position)) continue;
-      problem.pixels.push_back({uint32_t(v), uint32_t(p)});
-      for (int a = 0; a < 3; ++a) lo = std::min(lo, gs.position[a]), hi = std::max(hi, gs.position[a]);
-    }
+  NgpSceneProblem made;
+  try {
+    made = make_ngp_problem(*scene, *gbufs, *cands, *segs, {options.jittered_rays, options.check_object});
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
   }
+  const NgpProblem& problem = made.problem;
+  const int K = problem.K;
+  const int S = int(problem.num_segments());
   // Batch and temperature schedule from the scene's size unless given (the budget rule).
   const NgpBudget budget = ngp_budget(int64_t(problem.pixels.size()), config.epochs, config.batch > 0 ? config.batch : kAutoBudget,
                                       config.tau_interval >= 0 ? config.tau_interval : kAutoBudget);
@@ -156,42 +133,6 @@ void run_ngp_match(NodeContext& ctx) {
            ", " + std::to_string(budget.steps) + " steps, temperature decay every " + std::to_string(budget.tau_interval));
   ctx.metric("batch", double(budget.batch));
   ctx.metric("tau_interval", double(budget.tau_interval));
-  for (const auto& s : segs->segments) problem.segment_object.push_back(options.check_object ? s.object : -1);
-  problem.cube = SceneCube::from_bounds(lo, hi);
-
-  std::unique_ptr<RayScene> rays;
-  if (options.jittered_rays) {
-    rays = std::make_unique<RayScene>(scene->mesh);
-    const RayScene* rs = rays.get();
-    problem.sampler = [rs, &scene](const RayRequest* req, size_t n, RayHit* out) {
-      constexpr size_t kChunk = 1024;
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kChunk - 1) / kChunk), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<Ray> ray(kChunk);
-        std::vector<Hit> hit(kChunk);
-        for (size_t c = r.begin(); c < r.end(); ++c) {
-          const size_t b = c * kChunk, m = std::min(n - b, kChunk);
-          for (size_t i = 0; i < m; ++i) ray[i] = scene->views[req[b + i].view].camera.ray(req[b + i].u, req[b + i].v);
-          rs->intersect_many(ray.data(), hit.data(), m);
-          const auto& obj = rs->mesh().object_id;
-          for (size_t i = 0; i < m; ++i) {
-            RayHit& o = out[b + i];
-            o.valid = hit[i].valid;
-            if (!o.valid) continue;
-            o.position = ray[i].origin + ray[i].dir * hit[i].t;
-            o.object = hit[i].prim < obj.size() ? obj[hit[i].prim] : -1;
-          }
-        }
-      });
-    };
-  } else {
-    problem.sampler = [&gbufs](const RayRequest* req, size_t n, RayHit* out) {
-      for (size_t i = 0; i < n; ++i) {
-        const GBuffer& g = gbufs->views[req[i].view];
-        const GSample& s = g.samples[size_t(req[i].pixel) * size_t(g.spp)];
-        out[i] = {s.position, s.object, s.valid()};
-      }
-    };
-  }
 
   Alignment start = init ? Alignment(*init) : Alignment::identity(S, K);
   const double albedo_gain_init = start.mean_albedo_gain();

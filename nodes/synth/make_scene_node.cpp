@@ -52,22 +52,15 @@ struct PriorEffectParams {
         ints[f.name] = *f.i;
   }
 
-  // `rung` with every effect set to anything but its easy default (compared as the float the
-  // simulator uses) overriding the rung's value.
-  synth::PriorSimOptions applied_to(synth::PriorSimOptions rung) const {
-    synth::PriorSimOptions easy;
-    const std::vector<synth::PriorOptionField> defaults = synth::prior_option_fields(easy);
-    const std::vector<synth::PriorOptionField> fields = synth::prior_option_fields(rung);
-    for (size_t f = 0; f < fields.size(); ++f) {
-      if (fields[f].f) {
-        const float v = float(floats.at(fields[f].name));
-        if (v != *defaults[f].f) *fields[f].f = v;
-      } else {
-        const int v = ints.at(fields[f].name);
-        if (v != *defaults[f].i) *fields[f].i = v;
-      }
-    }
-    return rung;
+  // The effects as the simulator's options (each float field as the float the simulator uses).
+  synth::PriorSimOptions asked() const {
+    synth::PriorSimOptions o;
+    for (const synth::PriorOptionField& f : synth::prior_option_fields(o))
+      if (f.f)
+        *f.f = float(floats.at(f.name));
+      else
+        *f.i = ints.at(f.name);
+    return o;
   }
 };
 
@@ -155,7 +148,7 @@ NodeDef make_scene_def() {
     synth::PriorSimOptions rung = synth::PriorSimOptions::preset(o.prior_difficulty);
     rung.K = o.priors.K;
     rung.seed = o.seed;
-    opt.priors = o.prior_effects.applied_to(rung);
+    opt.priors = synth::rung_with_overrides(rung, o.prior_effects.asked());
     if (opt.input != "ldr" && opt.input != "hdr") throw NodeError("input: expected ldr or hdr");
     opt.progress = [&ctx](double f, const std::string& m) { ctx.progress(f, m); };
     opt.cancelled = [&ctx] { return ctx.cancelled(); };

@@ -126,6 +126,21 @@ std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& o) {
   };
 }
 
+PriorSimOptions rung_with_overrides(PriorSimOptions rung, PriorSimOptions asked) {
+  PriorSimOptions easy;
+  const std::vector<PriorOptionField> defaults = prior_option_fields(easy);
+  const std::vector<PriorOptionField> wanted = prior_option_fields(asked);
+  const std::vector<PriorOptionField> fields = prior_option_fields(rung);
+  for (size_t f = 0; f < fields.size(); ++f) {
+    if (fields[f].f) {
+      if (*wanted[f].f != *defaults[f].f) *fields[f].f = *wanted[f].f;
+    } else {
+      if (*wanted[f].i != *defaults[f].i) *fields[f].i = *wanted[f].i;
+    }
+  }
+  return rung;
+}
+
 bool set_prior_option(PriorSimOptions& o, const std::string& name, const std::string& value) {
   for (const PriorOptionField& f : prior_option_fields(o)) {
     if (name != f.name) continue;

@@ -116,6 +116,11 @@ struct PriorOptionField {
   const char* help;
 };
 std::vector<PriorOptionField> prior_option_fields(PriorSimOptions& options);
+// The rung `rung` with every tunable field of `asked` that differs from the easy default
+// (PriorSimOptions{}) in its place, the rest kept: how synth.make_scene combines prior_difficulty
+// with its prior_* params, so that a param left at (or set to) its default keeps the rung's value.
+// K and seed are not tunable fields: they stay the rung's.
+PriorSimOptions rung_with_overrides(PriorSimOptions rung, PriorSimOptions asked);
 // Sets one field from text; false when `name` is unknown. Throws std::invalid_argument for a
 // value that does not parse.
 bool set_prior_option(PriorSimOptions& options, const std::string& name, const std::string& value);

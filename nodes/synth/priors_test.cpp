@@ -644,6 +644,35 @@ TEST(Difficulty, PresetsByNameAndUnknownNamesListTheThree) {
   EXPECT_FLOAT_EQ(o.colour_shading, 0.7f);
 }
 
+TEST(Difficulty, RungWithOverridesTakesOnlyTheFieldsAskedAwayFromTheirDefault) {
+  PriorSimOptions rung = PriorSimOptions::preset("medium");
+  rung.K = 7;
+  rung.seed = 3;
+  PriorSimOptions asked;  // the easy defaults: nothing overrides
+  asked.K = 2;            // K and seed are not tunable fields: never taken
+  asked.seed = 9;
+  PriorSimOptions same = rung_with_overrides(rung, asked);
+  std::vector<PriorOptionField> got = prior_option_fields(same), want = prior_option_fields(rung);
+  for (size_t f = 0; f < got.size(); ++f) {
+    if (got[f].f) {
+      EXPECT_EQ(*got[f].f, *want[f].f) << got[f].name;
+    } else {
+      EXPECT_EQ(*got[f].i, *want[f].i) << got[f].name;
+    }
+  }
+  EXPECT_EQ(same.K, 7);
+  EXPECT_EQ(same.seed, 3u);
+  asked.scale_sigma = 0.5f;     // a float away from its default: overrides
+  asked.bleed_px = 2;           // an int away from its default: overrides medium's 1
+  asked.colour_shading = 0.0f;  // at its default: medium's 0.7 stays
+  const PriorSimOptions out = rung_with_overrides(rung, asked);
+  EXPECT_EQ(out.scale_sigma, 0.5f);
+  EXPECT_EQ(out.bleed_px, 2);
+  EXPECT_EQ(out.colour_shading, rung.colour_shading);
+  EXPECT_EQ(out.tone_sigma, rung.tone_sigma);
+  EXPECT_EQ(out.K, 7);
+}
+
 // Per object, the mean of log(candidate / truth) per channel over bright pixels.
 std::map<int32_t, Vec3f> mean_log_ratio(const PriorCandidate& c, const Fixture& f) {
   std::map<int32_t, std::pair<Vec3f, int>> acc;

@@ -75,15 +75,28 @@ double psnr_from_mse(double m) {
 
 double psnr(const Image& a, const Image& b) { return psnr_from_mse(mse(a, b)); }
 
-double ssim(const Image& a, const Image& b) {
-  check_same(a, b, "ssim");
+namespace {
+
+// SSIM's window (sigma 1.5, truncate 3.5: 11 taps) and constants, shared by ssim and ssim_debiased.
+constexpr double kSsimC1 = 0.01 * 0.01, kSsimC2 = 0.03 * 0.03;
+
+std::vector<double> ssim_window() {
   constexpr double sigma = 1.5, truncate = 3.5;
   const int r = int(truncate * sigma + 0.5);  // 5: an 11-tap window
   std::vector<double> k(2 * r + 1);
   double ks = 0;
   for (int i = -r; i <= r; ++i) ks += k[i + r] = std::exp(-0.5 * i * i / (sigma * sigma));
   for (double& v : k) v /= ks;
-  const double C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
+  return k;
+}
+
+}  // namespace
+
+double ssim(const Image& a, const Image& b) {
+  check_same(a, b, "ssim");
+  const std::vector<double> k = ssim_window();
+  const int r = int(k.size() / 2);
+  const double C1 = kSsimC1, C2 = kSsimC2;
   const int w = a.width, h = a.height;
   if (w <= 2 * r || h <= 2 * r) throw std::invalid_argument("ssim: image smaller than the 11x11 window");
   double total = 0;
@@ -207,6 +220,64 @@ ImageScores score(const Image& pred, const Image& truth) {
   s.l2 = mse(a, b);
   s.psnr = psnr_from_mse(s.l2);
   s.ssim = ssim(a, b);
+  return s;
+}
+
+double mse_debiased(const Image& a, const Image& b, const Image& truth) {
+  check_same(a, b, "mse_debiased");
+  check_same(a, truth, "mse_debiased");
+  if (a.data.empty()) return 0;
+  double s = 0;
+  for (size_t i = 0; i < a.data.size(); ++i)
+    s += (double(a.data[i]) - double(truth.data[i])) * (double(b.data[i]) - double(truth.data[i]));
+  return s / double(a.data.size());
+}
+
+double ssim_debiased(const Image& a, const Image& b, const Image& truth) {
+  check_same(a, b, "ssim_debiased");
+  check_same(a, truth, "ssim_debiased");
+  const std::vector<double> k = ssim_window();
+  const int r = int(k.size() / 2);
+  const int w = a.width, h = a.height;
+  if (w <= 2 * r || h <= 2 * r) throw std::invalid_argument("ssim_debiased: image smaller than the 11x11 window");
+  double total = 0;
+  const size_t n = size_t(w) * h;
+  for (int c = 0; c < a.channels; ++c) {
+    std::vector<double> pa(n), pb(n), m(n), y(n), ab(n), yy(n), my(n);
+    for (size_t p = 0; p < n; ++p) {
+      pa[p] = a.data[p * a.channels + c];
+      pb[p] = b.data[p * b.channels + c];
+      y[p] = truth.data[p * truth.channels + c];
+      m[p] = 0.5 * (pa[p] + pb[p]);
+      ab[p] = pa[p] * pb[p], yy[p] = y[p] * y[p], my[p] = m[p] * y[p];
+    }
+    auto ua = gaussian_filter(pa, w, h, k), ub = gaussian_filter(pb, w, h, k), um = gaussian_filter(m, w, h, k);
+    auto uy = gaussian_filter(y, w, h, k), uab = gaussian_filter(ab, w, h, k);
+    auto uyy = gaussian_filter(yy, w, h, k), umy = gaussian_filter(my, w, h, k);
+    double sum = 0;
+    for (int py = r; py < h - r; ++py)
+      for (int px = r; px < w - r; ++px) {
+        const size_t p = size_t(py) * w + px;
+        // (G*a)(G*b) and G*(ab) have the noise-free mean² and second moment as expectations
+        // (a, b independent); the cross moment with the fixed truth needs no correction.
+        const double mx2 = std::max(0.0, ua[p] * ub[p]);
+        const double vx = std::max(0.0, uab[p] - ua[p] * ub[p]);
+        const double vy = uyy[p] - uy[p] * uy[p], vxy = umy[p] - um[p] * uy[p];
+        const double num = (2 * um[p] * uy[p] + kSsimC1) * (2 * vxy + kSsimC2);
+        const double den = (mx2 + uy[p] * uy[p] + kSsimC1) * (vx + vy + kSsimC2);
+        sum += num / den;
+      }
+    total += sum / (double(w - 2 * r) * double(h - 2 * r));
+  }
+  return total / a.channels;
+}
+
+ImageScores score_debiased(const Image& a, const Image& b, const Image& truth) {
+  const Image qa = quantize_8bit(a), qb = quantize_8bit(b), qt = quantize_8bit(truth);
+  ImageScores s;
+  s.l2 = mse_debiased(qa, qb, qt);
+  s.psnr = psnr_from_mse(s.l2);
+  s.ssim = ssim_debiased(qa, qb, qt);
   return s;
 }
 

@@ -43,4 +43,22 @@ struct ImageScores {
 // Quantises both images to 8 bits, then PSNR / SSIM / MSE.
 ImageScores score(const Image& pred, const Image& truth);
 
+// The scores of a Monte-Carlo prediction without its noise, from two renders a, b of it that have
+// the same expectation and independent noise (different seeds; docs/evaluation.md, "The re-render
+// metric"). All three images are quantised to 8 bits first, as in score().
+//  - mse_debiased: mean of (a − t)(b − t). Since E[(a − t)(b − t)] = (E a − t)², it is unbiased
+//    for the squared error of the noise-free prediction E a, while mse(a, t) carries the noise's
+//    variance on top. It can be ≤ 0 when the error is below what the noise resolves
+//    (psnr_from_mse then gives kPsnrCap).
+//  - ssim_debiased: the SSIM formula with each local moment of the prediction replaced by an
+//    unbiased estimate of its noise-free value: mean G*((a+b)/2), squared mean (G*a)(G*b),
+//    second moment G*(ab), cross moment G*((a+b)/2 · t) (G the Gaussian window). The squared
+//    mean and the variance are clamped at 0 (noise can make their estimates negative). A ratio of
+//    unbiased moments, it is consistent, not exactly unbiased. With a = b both equal the plain
+//    metric of a.
+// Throws std::invalid_argument when the three sizes differ.
+double mse_debiased(const Image& a, const Image& b, const Image& truth);
+double ssim_debiased(const Image& a, const Image& b, const Image& truth);
+ImageScores score_debiased(const Image& a, const Image& b, const Image& truth);
+
 }  // namespace iif

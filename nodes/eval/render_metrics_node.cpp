@@ -11,6 +11,11 @@
 //   rgb_hdr_psnr, rgb_hdr_ssim     the same radiance as clip(exposure * L, 0, 1) against the true
 //                                  HDR (the input for HDR scenes, or `hdr_dir` for LDR scenes);
 //   crf_l2                         fitted vs true response (scene's crf.npy), 1024 samples.
+// The re-render's PSNR and SSIM are by default those of the noise-free re-render (metric
+// "debiased", docs/evaluation.md "The re-render metric"): each view is rendered twice with
+// spp/2 samples and independent seeds, and score_debiased (eval/material_metrics.h) estimates
+// from the two what the converged image scores, instead of what spp samples of noise score
+// ("plain", the metric before v5: at the demo's 512 samples still 0.6 dB under 2048's).
 // Metrics whose truth is absent are not published (the node says which it skipped).
 // The materials are baked into triangle tiles first (fusion/baked_materials.h) so path tracing
 // never queries the neural field per bounce. The bake must be fine enough not to be the error
@@ -18,12 +23,18 @@
 // 24.8 dB against the input instead of 27.3 dB unbaked (walls and floor are two triangles each);
 // 2^22 texels with tiles up to 1024 (the default) give 27.2 dB (docs/inverse-rendering.md).
 //
-// Parameters: spp, max_depth (bounces), view_stride (every n-th view is re-rendered),
+// Parameters: spp, metric, max_depth (bounces), view_stride (every n-th view is re-rendered),
 // texel_budget / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
+// Metrics seconds_bake / seconds_emission / seconds_rerender / seconds_scores say where the
+// node's time goes (docs/benchmarks.md).
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <system_error>
 
 #include "core/image_io.h"
+#include "core/rng.h"
+#include "eval/material_metrics.h"
 #include "eval/render_metrics.h"
 #include "export/emission_map.h"
 #include "fusion/baked_materials.h"
@@ -56,9 +67,49 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
   return h.finish();
 }
 
+// One view's re-render: the spp-sample image and, for the debiased metric, the two independent
+// halves it is the mean of.
+struct Rerender {
+  Image mean;
+  Image a, b;  // empty for the plain metric
+};
+
+Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOptions opt, int view, bool debiased) {
+  Rerender r;
+  if (!debiased) {
+    r.mean = pt.render(camera, opt, view);
+    return r;
+  }
+  // a keeps the plain render's seed; b gets another one, so every pixel's stream differs
+  // (render_path's mix_seed(seed, view, pixel)) and the two noises are independent.
+  const int spp = opt.spp, na = spp - spp / 2, nb = spp / 2;
+  opt.spp = na;
+  r.a = pt.render(camera, opt, view);
+  opt.spp = nb;
+  opt.seed = mix_seed(opt.seed, 0xb5eedull);
+  r.b = pt.render(camera, opt, view);
+  r.mean = r.a;
+  for (size_t i = 0; i < r.mean.data.size(); ++i)
+    r.mean.data[i] = (float(na) * r.a.data[i] + float(nb) * r.b.data[i]) / float(spp);
+  return r;
+}
+
+// Scores of a re-render, as `compared` maps radiance to the compared image, against `truth`.
+ImageScores rerender_scores(const Rerender& r, const std::function<Image(const Image&)>& compared, const Image& truth) {
+  if (r.a.empty()) return score(compared(r.mean), truth);
+  return score_debiased(compared(r.a), compared(r.b), truth);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // Each parameter once (iif/param_binding.h): its default is the field's.
+enum class RerenderMetric { Debiased, Plain };
+
 struct RenderMetricsOptions {
   int spp = 128;
+  RerenderMetric metric = RerenderMetric::Debiased;
   int max_depth = 16;
   size_t view_stride = 8;
   int64_t texel_budget = 1 << 22;
@@ -71,6 +122,9 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
   static const auto params =
       ParamBinder<O>()
           .param_int("spp", &O::spp, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
+          .param_enum("metric", &O::metric, {{"debiased", RerenderMetric::Debiased}, {"plain", RerenderMetric::Plain}},
+                      "debiased: the noise-free re-render's PSNR/SSIM, estimated from two independent spp/2 renders; "
+                      "plain: the scores of the spp-sample image, Monte-Carlo noise included")
           .param_int("max_depth", &O::max_depth, 1, 64,
                      "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
           .param_int("view_stride", &O::view_stride, 1, 100000, "re-render every n-th training view")
@@ -81,7 +135,7 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 4,
+  NodeSchema s("eval.render_metrics", 5,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   add_subpixel_params(s, "emission_");
   s.input("scene", "Scene")
@@ -99,6 +153,12 @@ NodeDef make_render_metrics() {
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
     const SubpixelSampling emission_sampling = subpixel_sampling_params(ctx, "emission_");
     const RenderMetricsOptions o = render_metrics_params().fill(ctx);
+    const bool debiased = o.metric == RerenderMetric::Debiased;
+    if (debiased && o.spp < 2)
+      throw NodeError("param 'spp' = " + std::to_string(o.spp) +
+                      ": the debiased metric renders two independent halves; give spp >= 2 or metric \"plain\"");
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
     const auto ray_scene = ray_scene_for_node(scene->mesh);
     const RayScene& rays = *ray_scene;
     nlohmann::json metrics = nlohmann::json::object();
@@ -111,6 +171,7 @@ NodeDef make_render_metrics() {
       pred_e.push_back(render_emission_map(rays, scene->views[v].camera, emission_sampling, v, em->emitters));
       if (!scene->views[v].truth.emission.empty()) true_e.push_back(scene->views[v].truth.emission);
     }
+    const double seconds_emission = seconds_since(t0);
     if (true_e.size() == pred_e.size() && !true_e.empty()) {
       EmissionScores es = emission_scores(pred_e, true_e);
       metrics["emission_iou"] = es.iou;
@@ -128,10 +189,13 @@ NodeDef make_render_metrics() {
 
     // Re-renders.
     ctx.progress(0.05, "baking materials");
+    t0 = Clock::now();
     AtlasOptions atlas;
     atlas.texel_budget = o.texel_budget;
     atlas.max_tile = o.max_tile;
     BakedMaterials baked(scene->mesh, *field, atlas);
+    const double seconds_bake = seconds_since(t0);
+    double seconds_rerender = 0, seconds_scores = 0;
     PathTracer pt(rays, baked, em->emitters);
     PathTracerOptions opt;
     opt.spp = o.spp;
@@ -145,15 +209,20 @@ NodeDef make_render_metrics() {
       ctx.check_cancelled();
       ctx.progress(0.1 + 0.9 * double(v) / double(scene->views.size()), "re-rendering " + scene->views[v].name);
       const View& view = scene->views[v];
-      Image L = pt.render(view.camera, opt, int(v));
+      t0 = Clock::now();
+      const Rerender rr = rerender_view(pt, view.camera, opt, int(v), debiased);
+      const Image& L = rr.mean;
+      seconds_rerender += seconds_since(t0);
+      t0 = Clock::now();
       files.push_back({"rerender/" + view.name + ".exr", encode_exr(L)});
       files.push_back({"emission/" + view.name + ".exr", encode_exr(pred_e[v])});
       Image hdr_truth;
       if (scene->ldr) {
-        Image pred = ldr_from_radiance(L, view.exposure, fitted);
-        files.push_back({"rerender/" + view.name + ".png", encode_png(pred)});
-        ldr_psnr += render_psnr(pred, view.image);
-        ldr_ssim += render_ssim(pred, view.image);
+        auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, view.exposure, fitted); };
+        files.push_back({"rerender/" + view.name + ".png", encode_png(ldr(L))});
+        const ImageScores sc = rerender_scores(rr, ldr, view.image);
+        ldr_psnr += sc.psnr;
+        ldr_ssim += sc.ssim;
         ++n_ldr;
         fs::path p = fs::path(hdr_dir) / (view.name + ".exr");
         std::error_code ec;
@@ -164,11 +233,13 @@ NodeDef make_render_metrics() {
       }
       if (!hdr_truth.empty()) {
         if (!hdr_truth.same_size(L)) throw NodeError("HDR truth for view " + view.name + " has another resolution");
-        Image a = hdr_for_comparison(L, view.exposure), b = hdr_for_comparison(hdr_truth, view.exposure);
-        hdr_psnr += render_psnr(a, b);
-        hdr_ssim += render_ssim(a, b);
+        auto hdr = [&](const Image& radiance) { return hdr_for_comparison(radiance, view.exposure); };
+        const ImageScores sc = rerender_scores(rr, hdr, hdr(hdr_truth));
+        hdr_psnr += sc.psnr;
+        hdr_ssim += sc.ssim;
         ++n_hdr;
       }
+      seconds_scores += seconds_since(t0);
     }
     if (n_ldr) {
       metrics["rgb_ldr_psnr"] = ldr_psnr / n_ldr;
@@ -183,6 +254,11 @@ NodeDef make_render_metrics() {
       skipped.push_back("rgb_hdr (no true HDR images: set hdr_dir)");
     }
     for (auto it = metrics.begin(); it != metrics.end(); ++it) ctx.metric(it.key(), it.value().get<double>());
+    // Timings are metrics only (not in the cached `metrics` Json, which must not change between runs).
+    ctx.metric("seconds_emission", seconds_emission);
+    ctx.metric("seconds_bake", seconds_bake);
+    ctx.metric("seconds_rerender", seconds_rerender);
+    ctx.metric("seconds_scores", seconds_scores);
     for (const auto& s : skipped) ctx.info("not evaluated: " + s);
     ctx.output("metrics", std::make_shared<Json>(metrics));
     ctx.output("renders", std::make_shared<FileSet>(std::move(files)));

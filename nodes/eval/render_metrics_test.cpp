@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "core/image_io.h"
+#include "eval/material_metrics.h"
 
 namespace iif {
 namespace {
@@ -86,5 +88,99 @@ TEST(RenderPsnrSsim, KnownValues) {
   double ma = quantize8(0.5f) / 255.0, mb = quantize8(0.5f + 10.0f / 255.0f) / 255.0;
   EXPECT_NEAR(render_ssim(a, b), (2 * ma * mb + 1e-4) / (ma * ma + mb * mb + 1e-4), 1e-6);
 }
+}  // namespace
+}  // namespace iif
+
+// The debiased re-render metric (eval/material_metrics.h: mse_debiased, ssim_debiased) on an
+// analytic case: a known prediction mu = truth + delta, and two renders of it a = mu + n1,
+// b = mu + n2 with independent Gaussian noise of standard deviation sigma.
+namespace iif {
+namespace {
+
+struct NoisyPair {
+  Image truth, mu, a, b;
+};
+
+// truth: a smooth pattern in [0.2, 0.8]; delta = +-d in a checkerboard of 4-pixel cells, so the
+// true MSE is exactly d^2.
+NoisyPair noisy_pair(int w, int h, double d, double sigma, uint32_t seed) {
+  NoisyPair p{Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 3)};
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double t = 0.5 + 0.3 * std::sin(0.3 * x + 0.7 * c) * std::cos(0.2 * y);
+        const double delta = ((x / 4 + y / 4) % 2 ? d : -d);
+        p.truth.at(x, y, c) = float(t);
+        p.mu.at(x, y, c) = float(t + delta);
+        p.a.at(x, y, c) = float(t + delta + noise(rng));
+        p.b.at(x, y, c) = float(t + delta + noise(rng));
+      }
+  return p;
+}
+
+TEST(RenderDebiasedMetric, MseRecoversTheNoiseFreeErrorThePlainOneIsBiasedBySigmaSquared) {
+  const int w = 64, h = 64;
+  const double d = 0.03, sigma = 0.05, n = double(w) * h * 3;
+  const double true_mse = d * d, s2 = sigma * sigma;
+  // Per value, (delta + n1)(delta + n2) has mean delta^2 and variance 2 delta^2 sigma^2 + sigma^4;
+  // (delta + n)^2 has mean delta^2 + sigma^2 and variance 4 delta^2 sigma^2 + 2 sigma^4. Five
+  // standard errors of the mean over n values: a false failure has probability < 1e-6.
+  const double tol_debiased = 5 * std::sqrt((2 * true_mse * s2 + s2 * s2) / n);
+  const double tol_plain = 5 * std::sqrt((4 * true_mse * s2 + 2 * s2 * s2) / n);
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    const NoisyPair p = noisy_pair(w, h, d, sigma, seed);
+    ASSERT_NEAR(mse(p.mu, p.truth), true_mse, 1e-9);
+    EXPECT_NEAR(mse_debiased(p.a, p.b, p.truth), true_mse, tol_debiased) << "seed " << seed;
+    EXPECT_NEAR(mse(p.a, p.truth), true_mse + s2, tol_plain) << "seed " << seed;
+    // The plain metric of the mean of a and b (the image the re-render writes) still carries
+    // sigma^2 / 2: the debiased estimate is not just more samples.
+    Image m = p.a;
+    for (size_t i = 0; i < m.data.size(); ++i) m.data[i] = 0.5f * (p.a.data[i] + p.b.data[i]);
+    EXPECT_NEAR(mse(m, p.truth), true_mse + s2 / 2, tol_plain) << "seed " << seed;
+  }
+}
+
+TEST(RenderDebiasedMetric, EqualsThePlainMetricWithoutNoise) {
+  const NoisyPair p = noisy_pair(32, 24, 0.02, 0.05, 7);
+  EXPECT_DOUBLE_EQ(mse_debiased(p.a, p.a, p.truth), mse(p.a, p.truth));
+  EXPECT_NEAR(ssim_debiased(p.a, p.a, p.truth), ssim(p.a, p.truth), 1e-12);
+  const ImageScores plain = score(p.a, p.truth), deb = score_debiased(p.a, p.a, p.truth);
+  EXPECT_DOUBLE_EQ(deb.psnr, plain.psnr);
+  EXPECT_NEAR(deb.ssim, plain.ssim, 1e-12);
+}
+
+TEST(RenderDebiasedMetric, SsimIsCloserToTheNoiseFreeSsimThanThePlainOne) {
+  // Not an exact identity (a ratio of unbiased moments): measured on this case the debiased SSIM
+  // is 0.922 against the noise-free 0.920 while the noise of the mean of a and b lowers the plain
+  // one to 0.831; the test asks for a tenth of the plain metric's error.
+  const NoisyPair p = noisy_pair(96, 96, 0.03, 0.05, 11);
+  const double truth_ssim = ssim(p.mu, p.truth);
+  Image m = p.a;
+  for (size_t i = 0; i < m.data.size(); ++i) m.data[i] = 0.5f * (p.a.data[i] + p.b.data[i]);
+  const double plain_err = std::fabs(ssim(m, p.truth) - truth_ssim);
+  const double debiased_err = std::fabs(ssim_debiased(p.a, p.b, p.truth) - truth_ssim);
+  EXPECT_GT(plain_err, 0.05);
+  EXPECT_LT(debiased_err, 0.1 * plain_err);
+}
+
+TEST(RenderDebiasedMetric, PsnrThroughEightBitQuantisation) {
+  // score_debiased quantises a, b and the truth as score() does; with noise far above one 8-bit
+  // step the quantisation is dithered and adds ~1/(12 * 255^2) ≈ 1.3e-6 to a 9e-4 MSE.
+  const NoisyPair p = noisy_pair(64, 64, 0.03, 0.05, 5);
+  // Measured: noise-free 30.44 dB (20 log10(1/0.03) = 30.46 before quantisation), debiased
+  // 30.50, plain 24.62.
+  const double noise_free = score(p.mu, p.truth).psnr;
+  EXPECT_NEAR(score_debiased(p.a, p.b, p.truth).psnr, noise_free, 0.3);
+  EXPECT_LT(score(p.a, p.truth).psnr, noise_free - 3.0);  // sigma^2 = 2.5e-3 on top of 9e-4
+}
+
+TEST(RenderDebiasedMetric, SizeMismatchThrows) {
+  Image a(16, 16, 3, 0.5f), b(16, 16, 3, 0.5f), t(16, 12, 3, 0.5f);
+  EXPECT_THROW(mse_debiased(a, b, t), std::invalid_argument);
+  EXPECT_THROW(ssim_debiased(a, t, a), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace iif

@@ -25,8 +25,8 @@
 //
 // Parameters: spp, metric, max_depth (bounces), view_stride (every n-th view is re-rendered),
 // texel_budget / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
-// Metrics seconds_bake / seconds_emission / seconds_rerender / seconds_scores say where the
-// node's time goes (docs/benchmarks.md).
+// Metrics seconds_bake / seconds_emission / seconds_rerender / seconds_scores and rerender_rays
+// say where the node's time goes (docs/benchmarks.md).
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -74,20 +74,21 @@ struct Rerender {
   Image a, b;  // empty for the plain metric
 };
 
-Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOptions opt, int view, bool debiased) {
+Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOptions opt, int view, bool debiased,
+                       RenderStats& stats) {
   Rerender r;
   if (!debiased) {
-    r.mean = pt.render(camera, opt, view);
+    r.mean = pt.render(camera, opt, view, &stats);
     return r;
   }
   // a keeps the plain render's seed; b gets another one, so every pixel's stream differs
   // (render_path's mix_seed(seed, view, pixel)) and the two noises are independent.
   const int spp = opt.spp, na = spp - spp / 2, nb = spp / 2;
   opt.spp = na;
-  r.a = pt.render(camera, opt, view);
+  r.a = pt.render(camera, opt, view, &stats);
   opt.spp = nb;
   opt.seed = mix_seed(opt.seed, 0xb5eedull);
-  r.b = pt.render(camera, opt, view);
+  r.b = pt.render(camera, opt, view, &stats);
   r.mean = r.a;
   for (size_t i = 0; i < r.mean.data.size(); ++i)
     r.mean.data[i] = (float(na) * r.a.data[i] + float(nb) * r.b.data[i]) / float(spp);
@@ -108,7 +109,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 enum class RerenderMetric { Debiased, Plain };
 
 struct RenderMetricsOptions {
-  int spp = 128;
+  int spp = 256;  // the debiased metric is within 0.1 dB of 2048 samples' (docs/evaluation.md)
   RerenderMetric metric = RerenderMetric::Debiased;
   int max_depth = 16;
   size_t view_stride = 8;
@@ -196,6 +197,7 @@ NodeDef make_render_metrics() {
     BakedMaterials baked(scene->mesh, *field, atlas);
     const double seconds_bake = seconds_since(t0);
     double seconds_rerender = 0, seconds_scores = 0;
+    RenderStats rerender_rays;
     PathTracer pt(rays, baked, em->emitters);
     PathTracerOptions opt;
     opt.spp = o.spp;
@@ -210,7 +212,7 @@ NodeDef make_render_metrics() {
       ctx.progress(0.1 + 0.9 * double(v) / double(scene->views.size()), "re-rendering " + scene->views[v].name);
       const View& view = scene->views[v];
       t0 = Clock::now();
-      const Rerender rr = rerender_view(pt, view.camera, opt, int(v), debiased);
+      const Rerender rr = rerender_view(pt, view.camera, opt, int(v), debiased, rerender_rays);
       const Image& L = rr.mean;
       seconds_rerender += seconds_since(t0);
       t0 = Clock::now();
@@ -258,7 +260,8 @@ NodeDef make_render_metrics() {
     ctx.metric("seconds_emission", seconds_emission);
     ctx.metric("seconds_bake", seconds_bake);
     ctx.metric("seconds_rerender", seconds_rerender);
-    ctx.metric("seconds_scores", seconds_scores);
+    ctx.metric("seconds_scores", seconds_scores);  // the scores, the files' encoding, reading the HDR truth
+    ctx.metric("rerender_rays", double(rerender_rays.total()));  // closest-hit + shadow rays of the re-renders
     for (const auto& s : skipped) ctx.info("not evaluated: " + s);
     ctx.output("metrics", std::make_shared<Json>(metrics));
     ctx.output("renders", std::make_shared<FileSet>(std::move(files)));

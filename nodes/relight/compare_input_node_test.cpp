@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/image_io.h"
+#include "eval/material_metrics.h"
 #include "eval/render_metrics.h"
 #include "iif/testing.h"
 #include "iif/values.h"
@@ -55,6 +56,30 @@ TEST(CompareInput, ScoresFramesThroughTheResponseLikeTheReRender) {
   const double expect = render_psnr(ldr_from_radiance(brighter, 2.0f, scene->truth_crf), scene->views[0].image);
   EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect, 1e-9);
   EXPECT_LT(run.metrics.at("rgb_ldr_psnr"), 60.0);
+}
+
+TEST(CompareInput, TwoIndependentRendersGiveTheDebiasedScores) {
+  const Image truth = ramp(1.0f);
+  auto scene = one_view_scene(truth);
+  const NodeDef& node = testing::builtin_node("relight.compare_input");
+  // Two frames whose noise is opposite in sign: the debiased score is score_debiased's, and it
+  // differs from the plain score of the first frame.
+  Image a = ramp(1.05f), b = ramp(1.05f);
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const float n = (i % 2 ? 0.03f : -0.03f);
+    a.data[i] += n;
+    b.data[i] -= n;
+  }
+  auto run = testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(a)}, {"frames_b", stack(b)}});
+  const CrfTable& crf = scene->truth_crf;
+  const ImageScores expect =
+      score_debiased(ldr_from_radiance(a, 2.0f, crf), ldr_from_radiance(b, 2.0f, crf), scene->views[0].image);
+  EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect.psnr, 1e-9);
+  EXPECT_NEAR(run.metrics.at("rgb_ldr_ssim"), expect.ssim, 1e-9);
+  EXPECT_GT(run.metrics.at("rgb_ldr_psnr"), render_psnr(ldr_from_radiance(a, 2.0f, crf), scene->views[0].image));
+  Image small(12, 12, 3, 0.1f);
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(a)}, {"frames_b", stack(small)}}),
+               NodeError);
 }
 
 TEST(CompareInput, WrongStackOrNoResponseIsANodeError) {

@@ -15,7 +15,7 @@
 // "debiased", docs/evaluation.md "The re-render metric"): each view is rendered twice with
 // spp/2 samples and independent seeds, and score_debiased (eval/material_metrics.h) estimates
 // from the two what the converged image scores, instead of what spp samples of noise score
-// ("plain", the metric before v5: at the demo's 512 samples still 0.6 dB under 2048's).
+// ("plain", the metric before v5: at the demo's 512 samples 0.65 dB under the converged value).
 // Metrics whose truth is absent are not published (the node says which it skipped).
 // The materials are baked into triangle tiles first (fusion/baked_materials.h) so path tracing
 // never queries the neural field per bounce. The bake must be fine enough not to be the error
@@ -25,8 +25,8 @@
 //
 // Parameters: spp, metric, max_depth (bounces), view_stride (every n-th view is re-rendered),
 // texel_budget / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
-// Metrics seconds_bake / seconds_emission / seconds_rerender / seconds_scores and rerender_rays
-// say where the node's time goes (docs/benchmarks.md).
+// Metrics seconds_emission (with the ray scene's build) / seconds_bake / seconds_rerender /
+// seconds_scores and rerender_rays say where the node's time goes (docs/benchmarks.md).
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -82,7 +82,7 @@ Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOpt
     return r;
   }
   // a keeps the plain render's seed; b gets another one, so every pixel's stream differs
-  // (render_path's mix_seed(seed, view, pixel)) and the two noises are independent.
+  // (PathTracer::render draws pixel streams from mix_seed(seed, view, pixel)): independent noises.
   const int spp = opt.spp, na = spp - spp / 2, nb = spp / 2;
   opt.spp = na;
   r.a = pt.render(camera, opt, view, &stats);
@@ -105,9 +105,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Each parameter once (iif/param_binding.h): its default is the field's.
 enum class RerenderMetric { Debiased, Plain };
 
+// Each parameter once (iif/param_binding.h): its default is the field's.
 struct RenderMetricsOptions {
   int spp = 256;  // the debiased metric is within 0.1 dB of 2048 samples' (docs/evaluation.md)
   RerenderMetric metric = RerenderMetric::Debiased;

@@ -9,11 +9,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string_view>
 
 #include "iif/cache.h"
 #include "iif/executor.h"
 #include "iif/graph.h"
 #include "iif/registry.h"
+#include "iif/verify.h"
 #include "scene/colmap_export.h"
 #include "scene/fipt_loader.h"
 #include "synth/dataset.h"
@@ -87,6 +89,9 @@ TEST_F(ColmapPipeline, TheGraphRunsOnTheColmapFolderAsOnTheFiptFolder) {
   size_t compared = 0;
   for (const auto& [key, value] : a.metrics) {
     if (key.rfind("eval.", 0) != 0 && key.rfind("fused_eval.", 0) != 0 && key.rfind("render_eval.", 0) != 0) continue;
+    // render_eval's seconds_* say where its time went: timings, not results (named as --verify
+    // leaves them out, iif/verify.h).
+    if (is_timing_name(std::string_view(key).substr(key.find('.') + 1))) continue;
     ASSERT_TRUE(b.metrics.count(key)) << key;
     // The same Scene (colmap_loader_test checks it value for value) through the same seeded
     // stages; the allowance covers float poses through quaternions and the thread schedule. The

@@ -207,6 +207,33 @@ TEST(PoseRefine, RemovingTheDistortionGivesThePinholeImage) {
   EXPECT_EQ(v.object_index, std::vector<int32_t>(v.object_index.size(), 7));
 }
 
+TEST(PoseRefine, SameIntrinsicsAndImagesForAnyThreadCount) {
+  // The shared focal scale and radial k, and the images resampled by k, as well as the poses.
+  std::vector<Camera> c = cameras_of(room());
+  Pcg32 rng(13, 7);
+  for (Camera& cam : c) cam.c2w = testing::perturb(cam.c2w, 0.5f, 0.015f, rng);
+  const auto start = scene_with_cameras(distorted_room(), c);
+  PoseRefineOptions o;
+  o.levels = 1;
+  o.outer_iterations = 1;
+  o.refine_focal = o.refine_radial = true;
+  PoseRefineResult one, many;
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+    one = refine_poses(*start, o);
+  }
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 4);
+    many = refine_poses(*start, o);
+  }
+  EXPECT_EQ(one.focal_scale, many.focal_scale);
+  EXPECT_EQ(one.radial_k, many.radial_k);
+  EXPECT_NE(one.radial_k, 0.0);
+  for (size_t v = 0; v < one.cameras.size(); ++v) EXPECT_EQ(one.cameras[v].c2w.m, many.cameras[v].c2w.m) << "view " << v;
+  const auto a = scene_with_cameras(*start, one.cameras, one.radial_k), b = scene_with_cameras(*start, many.cameras, many.radial_k);
+  for (size_t v = 0; v < a->views.size(); ++v) EXPECT_EQ(a->views[v].image.data, b->views[v].image.data) << "view " << v;
+}
+
 TEST(PoseRefine, RejectsSceneWithoutImages) {
   auto s = scene_with_cameras(room(), cameras_of(room()));
   s->views[0].image = Image();

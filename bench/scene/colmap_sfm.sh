@@ -81,7 +81,7 @@ for SEED in 0 1 2; do
   N=$([[ -d $OUT/mapped_try/0 ]] && registered "$OUT/mapped_try/0" || echo 0)
   E=$([[ -d $OUT/mapped_try/0 ]] && centre_error_cm "$OUT/mapped_try/0" || echo 1e9)
   echo "mapper seed $SEED: $N of $N_PHOTOS photos registered, median aligned centre error $E cm" | tee -a "$LOG"
-  if (( 10 * ${N:-0} >= 9 * N_PHOTOS )) && python3 -c "import sys; sys.exit(0 if float('$E') <= 5 else 1)"; then
+  if (( 10 * ${N:-0} >= 9 * N_PHOTOS )) && awk -v e="$E" 'BEGIN { exit !(e <= 5) }'; then
     GOOD=1; rm -rf "$OUT/mapped" && mv "$OUT/mapped_try" "$OUT/mapped"; break
   fi
   if (( ${N:-0} > BEST )); then BEST=${N:-0}; rm -rf "$OUT/mapped" && mv "$OUT/mapped_try" "$OUT/mapped"; fi

@@ -739,9 +739,10 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   // Visibility (build_problem) stays pinhole: a residual distortion of a few pixels at the
   // corners only moves which points the depth-edge test leaves out.
   double radial_k = 0;
+  std::vector<GreyLevel> L;  // the current level; after the loop the finest, for the final residuals
   for (int level = 0; level < o.levels; ++level) {
     const float sigma = o.coarsest_blur / float(1 << level);
-    const auto L = levels_at(sigma);
+    L = levels_at(sigma);
     for (int outer = 0; outer < o.outer_iterations; ++outer) {
       const Problem P = build_problem(rs, cams, L, pts, ring_of(sigma), o);
       std::vector<bool> frozen(V);
@@ -776,7 +777,7 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
     }
   }
   {
-    const auto L = levels_at(finest);
+    if (o.levels <= 0) L = levels_at(finest);
     measure(L, cams, radial_k, rms, used);
     for (size_t v = 0; v < V; ++v) {
       res.views[v].residual_after = rms[v];

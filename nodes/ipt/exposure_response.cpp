@@ -80,6 +80,16 @@ std::vector<ExposureGroup> exposure_groups(const Scene& scene, const GBuffers& g
   return groups;
 }
 
+double log_exposure_spread(const Scene& scene) {
+  if (scene.views.empty()) return 0.0;
+  double lo = 1e30, hi = -1e30;
+  for (const View& v : scene.views) {
+    const double le = std::log(v.exposure > 0 ? double(v.exposure) : 1.0);
+    lo = std::min(lo, le), hi = std::max(hi, le);
+  }
+  return hi - lo;
+}
+
 ExposureResponse solve_exposure_response(const std::vector<ExposureGroup>& groups, double log_spread,
                                          const ExposureResponseOptions& o, int intervals) {
   ExposureResponse r;

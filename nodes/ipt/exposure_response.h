@@ -68,6 +68,9 @@ struct ExposureResponse {
 std::vector<ExposureGroup> exposure_groups(const Scene& scene, const GBuffers& gbuffers, const MaterialField* materials,
                                          const ExposureResponseOptions& options);
 
+// max - min over the views of ln(exposure) (an unset exposure counts as 1); 0 without views.
+double log_exposure_spread(const Scene& scene);
+
 // The response from the groups (determined = false with the reason when too few correspondences
 // or too little exposure spread; crf is then the x^(1/2.2) guess).
 ExposureResponse solve_exposure_response(const std::vector<ExposureGroup>& groups, double log_exposure_spread,

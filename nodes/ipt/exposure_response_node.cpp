@@ -73,12 +73,7 @@ NodeDef make_exposure_response_node() {
     auto materials = ctx.input_as<MaterialField>("materials");
     ExposureResponseOptions o = p.solve;
     o.seed = ctx.seed();
-    double lo = 1e30, hi = -1e30;
-    for (const View& v : scene->views) {
-      const double le = std::log(v.exposure > 0 ? double(v.exposure) : 1.0);
-      lo = std::min(lo, le), hi = std::max(hi, le);
-    }
-    const double spread = scene->views.empty() ? 0.0 : hi - lo;
+    const double spread = log_exposure_spread(*scene);
     ctx.progress(0.1, "matching pixels between differently exposed views");
     const auto groups = exposure_groups(*scene, *g, materials.get(), o);
     ExposureResponse r = solve_exposure_response(groups, spread, o, p.intervals);

@@ -31,6 +31,16 @@ class MaterialField : public TypedValue<MaterialField> {
                      MaterialSample* out) const = 0;
   virtual std::string kind() const = 0;  // "ngp", "per_object_mean", ... (serialised tag)
 
+  // A field that is a pointwise transform of another one (the parameter fit's per-object affine
+  // over the fused field) names that base here, and transform_samples() applies the transform in
+  // place to the base's answers for the same points: query() equals base.query() followed by
+  // transform_samples(). A renderer that wants the maps of both fields then queries the network
+  // once per point (fusion.render_maps' base_maps). nullptr: this field transforms no other.
+  virtual const MaterialField* transform_base() const { return nullptr; }
+  virtual void transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const {
+    (void)objects, (void)n, (void)inout;
+  }
+
   // Implementations serialise their kind() first; deserialize() dispatches on it.
   static std::shared_ptr<const MaterialField> deserialize(Reader& r);
   using Loader = std::shared_ptr<const MaterialField> (*)(Reader&);

@@ -3,6 +3,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <stdexcept>
+
 #include "core/image_io.h"
 
 namespace iif {
@@ -17,9 +19,23 @@ struct RowScratch {
   std::vector<MaterialSample> res;
 };
 
-// Adds the mean of the field over each pixel's spp samples of row y (samples[x * spp + s]).
+// Adds sample i of the row (weight inv) to its pixel of m.
+void accumulate(const MaterialSample& r, int x, int y, float inv, ViewMaps& m) {
+  for (int c = 0; c < 3; ++c) {
+    m.albedo.at(x, y, c) += r.albedo[c] * inv;
+    m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
+  }
+  m.roughness.at(x, y) += r.roughness * inv;
+  m.metallic.at(x, y) += r.metallic * inv;
+  m.roughness_scale.at(x, y) += r.roughness_scale * inv;
+  m.metallic_scale.at(x, y) += r.metallic_scale * inv;
+}
+
+// Adds the mean of the field over each pixel's spp samples of row y (samples[x * spp + s]). With
+// `base` (the maps of field.transform_base()), the base is queried once and both are filled:
+// the same sums in the same order as two renders from these samples, so both are bit for bit theirs.
 void shade_row(const MaterialField& field, int view, const GSample* samples, int width, int spp, int y,
-               ViewMaps& m, RowScratch& k) {
+               ViewMaps& m, ViewMaps* base, RowScratch& k) {
   k.points.clear(), k.objects.clear(), k.where.clear();
   for (int x = 0; x < width; ++x)
     for (int s = 0; s < spp; ++s) {
@@ -30,34 +46,36 @@ void shade_row(const MaterialField& field, int view, const GSample* samples, int
       k.where.push_back(x);
     }
   k.res.resize(k.points.size());
-  if (!k.points.empty()) field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
+  if (k.points.empty()) return;
   const float inv = 1.0f / float(spp);
-  for (size_t i = 0; i < k.res.size(); ++i) {  // fixed order: deterministic sums
-    const int x = k.where[i];
-    const MaterialSample& r = k.res[i];
-    for (int c = 0; c < 3; ++c) {
-      m.albedo.at(x, y, c) += r.albedo[c] * inv;
-      m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
-    }
-    m.roughness.at(x, y) += r.roughness * inv;
-    m.metallic.at(x, y) += r.metallic * inv;
-    m.roughness_scale.at(x, y) += r.roughness_scale * inv;
-    m.metallic_scale.at(x, y) += r.metallic_scale * inv;
+  if (base) {
+    field.transform_base()->query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
+    for (size_t i = 0; i < k.res.size(); ++i) accumulate(k.res[i], k.where[i], y, inv, *base);  // fixed order
+    field.transform_samples(k.objects.data(), k.res.size(), k.res.data());
+  } else {
+    field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
   }
+  for (size_t i = 0; i < k.res.size(); ++i) accumulate(k.res[i], k.where[i], y, inv, m);  // fixed order: deterministic sums
 }
 
 }  // namespace
 
 MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
-                                  const SubpixelSampling& sampling) {
+                                  const SubpixelSampling& sampling, MaterialMaps* base_maps) {
+  if (base_maps && !field.transform_base())
+    throw std::invalid_argument("render_material_maps: base maps asked of a field that transforms no other");
   MaterialMaps out;
+  const bool with_base = base_maps != nullptr;
+  if (with_base) base_maps->views.clear();
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const Camera& cam = scene.views[v].camera;
     out.views.push_back(ViewMaps::zeros(cam.width, cam.height));
     ViewMaps& m = out.views.back();
+    ViewMaps* b = nullptr;
+    if (with_base) b = &base_maps->views.emplace_back(ViewMaps::zeros(cam.width, cam.height));
     trace_view_rows(rays, cam, sampling, v, [&](int y, const GSample* row) {
       RowScratch k;
-      shade_row(field, int(v), row, cam.width, sampling.spp, y, m, k);
+      shade_row(field, int(v), row, cam.width, sampling.spp, y, m, b, k);
     });
   }
   return out;
@@ -72,7 +90,8 @@ MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gb
     const int spp = std::max(g.spp, 1);
     tbb::parallel_for(tbb::blocked_range<int>(0, g.height), [&](const tbb::blocked_range<int>& rows) {
       RowScratch k;
-      for (int y = rows.begin(); y < rows.end(); ++y) shade_row(field, int(v), &g.at(0, y, 0), g.width, spp, y, m, k);
+      for (int y = rows.begin(); y < rows.end(); ++y)
+        shade_row(field, int(v), &g.at(0, y, 0), g.width, spp, y, m, nullptr, k);
     });
   }
   return out;

@@ -13,9 +13,12 @@
 
 namespace iif {
 
-// Casts the sub-pixel rays of every view on the fly (trace_view_rows: nothing stored).
+// Casts the sub-pixel rays of every view on the fly (trace_view_rows: nothing stored). With
+// base_maps (only for a field with a transform_base(), else std::invalid_argument), also the maps
+// of that base from the same sub-pixel hits, the network queried once per hit; both are
+// identical to rendering each field alone with the same sampling (seed included).
 MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
-                                  const SubpixelSampling& sampling);
+                                  const SubpixelSampling& sampling, MaterialMaps* base_maps = nullptr);
 // The same average over precomputed samples (render.gbuffer).
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
 

@@ -17,7 +17,13 @@
 //   scales   also write the Laplace scale heads (uncertainty) as EXR
 //   folder   output subfolder of the files
 // Outputs the maps and a FileSet with <folder>/{albedo,roughness,metallic}/<view>.{exr,png}
-// (+ *_scale/<view>.exr with `scales`).
+// (+ *_scale/<view>.exr with `scales`). With the optional input `base` (v4), also `base_maps`:
+// that second field rendered from the same sub-pixel hits. When `field` is a pointwise transform
+// of `base` (the parameter fit's per-object affine over the fused field: graphs/iif.json's
+// final_maps, whose base_maps are the fused field's maps), the network is queried once per hit
+// for both, at half the queries (both maps share this node's sub-pixel positions, so base_maps
+// is what a render_maps of the base with this node's seed gives, bit for bit); otherwise base is
+// rendered on its own, from the same positions. Without `base`, base_maps holds no views.
 #include "fusion/material_render.h"
 #include "iif/param_binding.h"
 #include "iif/registry.h"
@@ -26,6 +32,10 @@
 
 namespace iif {
 namespace {
+
+// Whether two fields are the same: after a cache load the transform's base and the graph's fused
+// field are equal copies, not one object, so compare content hashes (computed once per value).
+bool same_field(const MaterialField& a, const MaterialField& b) { return &a == &b || a.content_hash() == b.content_hash(); }
 
 // The node's own parameters (the sub-pixel sampling ones are render/subpixel_params.h's).
 struct RenderMapsOptions {
@@ -43,11 +53,16 @@ const ParamBinder<RenderMapsOptions>& render_maps_params() {
 }
 
 NodeDef make_render_maps() {
-  NodeSchema s("fusion.render_maps", 3, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  NodeSchema s("fusion.render_maps", 4, "renders a MaterialField into per-view albedo/roughness/metallic maps");
   add_subpixel_params(s, "", 16);
   s.input("field", "MaterialField")
+      .optional_input("base", "MaterialField",
+                      "a second field rendered from the same hits (base_maps); when `field` transforms it pointwise, "
+                      "the network is queried once per hit for both")
       .input("scene", "Scene", "mesh (for the sub-pixel rays) and posed views")
       .output("maps", "MaterialMaps")
+      .output("base_maps", "MaterialMaps",
+              "the maps of input `base` from the same hits (no views when `base` is not connected)")
       .output("files", "FileSet", "EXR + PNG per modality per view");
   render_maps_params().declare(s);
   NodeDef def{std::move(s), nullptr, nullptr};
@@ -57,11 +72,20 @@ NodeDef make_render_maps() {
     const SubpixelSampling sampling = subpixel_sampling_params(ctx);
     const RenderMapsOptions o = render_maps_params().fill(ctx);
     const auto rays = ray_scene_for_node(scene->mesh);
-    auto maps = std::make_shared<MaterialMaps>(render_material_maps(*field, *scene, *rays, sampling));
+    auto base_field = ctx.input_as<MaterialField>("base");
+    auto base = std::make_shared<MaterialMaps>();  // filled by the one-pass render, or replaced below
+    const bool one_pass = base_field && field->transform_base() && same_field(*field->transform_base(), *base_field);
+    auto maps = std::make_shared<MaterialMaps>(
+        render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr));
+    if (base_field && !one_pass) {
+      ctx.info("input 'base' is not the field 'field' transforms: rendered on its own");
+      base = std::make_shared<MaterialMaps>(render_material_maps(*base_field, *scene, *rays, sampling));
+    }
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);
     ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, o.scales, o.folder + "/")));
     ctx.output("maps", maps);
+    ctx.output("base_maps", base);
   };
   return def;
 }

@@ -14,16 +14,20 @@ PerObjectFitField::PerObjectFitField(std::shared_ptr<const MaterialField> base, 
 void PerObjectFitField::query(int view, const Vec3f* points, const int32_t* objects, size_t n,
                               MaterialSample* out) const {
   base_->query(view, points, objects, n, out);
+  transform_samples(objects, n, out);
+}
+
+void PerObjectFitField::transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const {
   const size_t no = this->objects();
   for (size_t i = 0; i < n; ++i) {
     int32_t o = objects ? objects[i] : -1;
     if (o < 0 || size_t(o) >= no) continue;
     Vec3f a;
     float r, m;
-    apply_object_transform(transform(size_t(o)), out[i].albedo, out[i].roughness, out[i].metallic, a, r, m);
-    out[i].albedo = a;
-    out[i].roughness = r;
-    out[i].metallic = m;
+    apply_object_transform(transform(size_t(o)), inout[i].albedo, inout[i].roughness, inout[i].metallic, a, r, m);
+    inout[i].albedo = a;
+    inout[i].roughness = r;
+    inout[i].metallic = m;
   }
 }
 

@@ -16,6 +16,8 @@ class PerObjectFitField final : public MaterialField {
   PerObjectFitField(std::shared_ptr<const MaterialField> base, std::vector<double> transforms);
   void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "per_object_fit"; }
+  const MaterialField* transform_base() const override { return base_.get(); }
+  void transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const override;
   void serialize(Writer& w) const override;
   static std::shared_ptr<const MaterialField> load(Reader& r);  // after the kind tag
 

@@ -1,0 +1,110 @@
+// fusion.render_maps with `base`: the parameter fit's field (a per-object transform of the fused
+// field) and the fused field rendered in one pass must give, bit for bit, the maps that two
+// renders from the same sub-pixel samples give; an unrelated base is rendered on its own.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fusion/material_maps.h"
+#include "fusion/material_render.h"
+#include "iif/testing.h"
+#include "ipt/constant_field_testing.h"
+#include "ipt/per_object_field.h"
+#include "render/ray_scene.h"
+#include "render/test_meshes.h"
+#include "scene/scene.h"
+
+namespace iif::ipt {
+namespace {
+
+// A field that varies within every pixel, so maps from different sub-pixel samples differ.
+class StripesField final : public MaterialField {
+ public:
+  void query(int, const Vec3f* p, const int32_t*, size_t n, MaterialSample* out) const override {
+    for (size_t i = 0; i < n; ++i) {
+      const float s = 0.5f + 0.4f * std::sin(9.0f * p[i].x) * std::cos(7.0f * p[i].y);
+      out[i] = test_support::constant_sample(Vec3f(s, 1.0f - s, 0.5f * s), 0.3f + 0.5f * s, s * s);
+    }
+  }
+  std::string kind() const override { return "ipt_test_stripes"; }
+  void serialize(Writer& w) const override { w.str(kind()); }
+};
+
+// A 12 x 8 view looking down +z at the plane z = 3: left half object 0, right half object 1.
+std::shared_ptr<Scene> plane_scene() {
+  auto scene = std::make_shared<Scene>();
+  View v;
+  v.name = "000_0001";
+  v.camera.width = 12, v.camera.height = 8, v.camera.fx = v.camera.fy = 6, v.camera.cx = 6, v.camera.cy = 4;
+  scene->views.push_back(v);
+  scene->mesh.object_names = {"a", "b"};
+  test_meshes::add_quad(scene->mesh, {-4, -2, 3}, {4, 0, 0}, {0, 4, 0}, 0);
+  test_meshes::add_quad(scene->mesh, {0, -2, 3}, {4, 0, 0}, {0, 4, 0}, 1);
+  return scene;
+}
+
+std::shared_ptr<const PerObjectFitField> fitted_over(std::shared_ptr<const MaterialField> base) {
+  std::vector<double> t = FitParams::identity(2, MonotoneCrf()).object;
+  t[16 + 0] = 1.5;    // object 1: red x 1.5 (clamped where it passes 1)
+  t[16 + 13] = -0.1;  // roughness - 0.1
+  t[14] = 0.5;        // object 0: metallic halved
+  return std::make_shared<PerObjectFitField>(std::move(base), t);
+}
+
+void expect_same(const MaterialMaps& a, const MaterialMaps& b, const char* what) {
+  ASSERT_EQ(a.views.size(), b.views.size()) << what;
+  for (size_t v = 0; v < a.views.size(); ++v) {
+    EXPECT_EQ(a.views[v].albedo.data, b.views[v].albedo.data) << what;
+    EXPECT_EQ(a.views[v].roughness.data, b.views[v].roughness.data) << what;
+    EXPECT_EQ(a.views[v].metallic.data, b.views[v].metallic.data) << what;
+    EXPECT_EQ(a.views[v].albedo_scale.data, b.views[v].albedo_scale.data) << what;
+  }
+}
+
+TEST(RenderMapsBase, OnePassEqualsTwoRendersFromTheSameSamples) {
+  auto scene = plane_scene();
+  RayScene rays(scene->mesh);
+  auto base = std::make_shared<StripesField>();
+  auto fit = fitted_over(base);
+  SubpixelSampling sampling;
+  sampling.spp = 16;
+  sampling.seed = 7;
+  MaterialMaps base_maps;
+  const MaterialMaps maps = render_material_maps(*fit, *scene, rays, sampling, &base_maps);
+  expect_same(maps, render_material_maps(*fit, *scene, rays, sampling), "the fitted field's maps");
+  expect_same(base_maps, render_material_maps(*base, *scene, rays, sampling), "the base's maps");
+  // The transform did act (object 1's red channel differs from the base's somewhere).
+  EXPECT_NE(maps.views[0].albedo.data, base_maps.views[0].albedo.data);
+  // Another seed gives other samples: the equality above is not that of a constant field.
+  SubpixelSampling other = sampling;
+  other.seed = 8;
+  EXPECT_NE(render_material_maps(*base, *scene, rays, other).views[0].albedo.data, base_maps.views[0].albedo.data);
+  EXPECT_THROW(render_material_maps(*base, *scene, rays, sampling, &base_maps), std::invalid_argument);
+}
+
+TEST(RenderMapsBase, NodeRendersAnUnrelatedBaseOnItsOwnAndNoneWithout) {
+  const NodeDef& node = testing::builtin_node("fusion.render_maps");
+  auto scene = plane_scene();
+  auto stripes = std::make_shared<StripesField>();
+  auto fit = fitted_over(stripes);
+  auto run = [&](std::map<std::string, ValuePtr> in) {
+    in["scene"] = scene;
+    return testing::run_node(node, {}, in, /*seed=*/3);
+  };
+  auto one_pass = run({{"field", fit}, {"base", stripes}});
+  auto fit_alone = run({{"field", fit}});
+  auto stripes_alone = run({{"field", stripes}});
+  expect_same(*one_pass.output_as<MaterialMaps>("maps"), *fit_alone.output_as<MaterialMaps>("maps"), "maps");
+  expect_same(*one_pass.output_as<MaterialMaps>("base_maps"), *stripes_alone.output_as<MaterialMaps>("maps"),
+              "base_maps");
+  EXPECT_TRUE(fit_alone.output_as<MaterialMaps>("base_maps")->views.empty());
+  // A base the field does not transform (a constant field) is rendered on its own.
+  auto constant = std::make_shared<test_support::ConstantField>();
+  auto unrelated = run({{"field", fit}, {"base", constant}});
+  expect_same(*unrelated.output_as<MaterialMaps>("maps"), *fit_alone.output_as<MaterialMaps>("maps"), "maps");
+  expect_same(*unrelated.output_as<MaterialMaps>("base_maps"), *run({{"field", constant}}).output_as<MaterialMaps>("maps"),
+              "an unrelated base");
+}
+
+}  // namespace
+}  // namespace iif::ipt

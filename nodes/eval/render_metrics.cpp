@@ -75,6 +75,16 @@ namespace iif {
 
 // The fusion evaluation's protocol (8-bit quantisation, Wang SSIM as scikit-image computes it),
 // so that material and re-render numbers are measured the same way.
+std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views) {
+  if (stride == 0 || max_views == 0) throw std::invalid_argument("rerender_views: stride and max_views must be >= 1");
+  std::vector<size_t> strided;
+  for (size_t v = 0; v < views; v += stride) strided.push_back(v);
+  if (strided.size() <= max_views) return strided;
+  std::vector<size_t> out;
+  for (size_t i = 0; i < max_views; ++i) out.push_back(strided[i * strided.size() / max_views]);
+  return out;
+}
+
 double render_psnr(const Image& pred, const Image& truth) { return score(pred, truth).psnr; }
 double render_ssim(const Image& pred, const Image& truth) { return score(pred, truth).ssim; }
 

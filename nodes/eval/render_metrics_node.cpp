@@ -24,7 +24,9 @@
 // 2^22 texels with tiles up to 1024 (the default) give 27.2 dB (docs/inverse-rendering.md).
 //
 // Parameters: spp, metric, max_depth (bounces), view_stride (every n-th view is re-rendered),
-// texel_budget / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
+// max_views (at most this many of those, spread evenly: the re-render is the node's cost, and
+// without a cap it grows with the views — 25 views of 640 x 320 at the method's 200), texel_budget
+// / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
 // Metrics seconds_emission (with the ray scene's build) / seconds_bake / seconds_rerender /
 // seconds_scores and rerender_rays say where the node's time goes (docs/benchmarks.md).
 #include <chrono>
@@ -113,6 +115,7 @@ struct RenderMetricsOptions {
   RerenderMetric metric = RerenderMetric::Debiased;
   int max_depth = 16;
   size_t view_stride = 8;
+  size_t max_views = 4;  // the demo's 32 views at stride 8 are 4: unchanged there
   int64_t texel_budget = 1 << 22;
   int max_tile = 1024;
   std::string hdr_dir;
@@ -129,6 +132,9 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
           .param_int("max_depth", &O::max_depth, 1, 64,
                      "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
           .param_int("view_stride", &O::view_stride, 1, 100000, "re-render every n-th training view")
+          .param_int("max_views", &O::max_views, 1, 100000,
+                     "at most this many of those views, spread evenly over them (the re-render's cost stops "
+                     "growing with the views)")
           .param_int("texel_budget", &O::texel_budget, 1 << 10, 1 << 26, "texels of the material bake used by the path tracer")
           .param_int("max_tile", &O::max_tile, 4, 4096, "largest triangle tile of the bake, texels per side")
           .param_string("hdr_dir", &O::hdr_dir, "folder of true HDR views (<view>.exr) for LDR scenes; empty: none");
@@ -206,10 +212,11 @@ NodeDef make_render_metrics() {
     const std::string& hdr_dir = o.hdr_dir;
     double ldr_psnr = 0, ldr_ssim = 0, hdr_psnr = 0, hdr_ssim = 0;
     int n_ldr = 0, n_hdr = 0;
-    const size_t stride = o.view_stride;
-    for (size_t v = 0; v < scene->views.size(); v += stride) {
+    const std::vector<size_t> selected = rerender_views(scene->views.size(), o.view_stride, o.max_views);
+    for (size_t i = 0; i < selected.size(); ++i) {
+      const size_t v = selected[i];
       ctx.check_cancelled();
-      ctx.progress(0.1 + 0.9 * double(v) / double(scene->views.size()), "re-rendering " + scene->views[v].name);
+      ctx.progress(0.1 + 0.9 * double(i) / double(selected.size()), "re-rendering " + scene->views[v].name);
       const View& view = scene->views[v];
       t0 = Clock::now();
       const Rerender rr = rerender_view(pt, view.camera, opt, int(v), debiased, rerender_rays);

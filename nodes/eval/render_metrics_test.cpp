@@ -182,5 +182,18 @@ TEST(RenderDebiasedMetric, SizeMismatchThrows) {
   EXPECT_THROW(ssim_debiased(a, t, a), std::invalid_argument);
 }
 
+TEST(RerenderViews, StrideThenAtMostMaxViewsSpreadEvenly) {
+  using V = std::vector<size_t>;
+  EXPECT_EQ(rerender_views(32, 8, 4), (V{0, 8, 16, 24}));  // the demo: the cap changes nothing
+  EXPECT_EQ(rerender_views(24, 8, 4), (V{0, 8, 16}));
+  EXPECT_EQ(rerender_views(5, 1, 10), (V{0, 1, 2, 3, 4}));
+  // 200 views at stride 8 are 25; four of them, the floor(i 25 / 4)-th: 0, 6, 12, 18.
+  EXPECT_EQ(rerender_views(200, 8, 4), (V{0, 48, 96, 144}));
+  EXPECT_EQ(rerender_views(10, 1, 3), (V{0, 3, 6}));
+  EXPECT_TRUE(rerender_views(0, 8, 4).empty());
+  EXPECT_THROW(rerender_views(10, 0, 4), std::invalid_argument);
+  EXPECT_THROW(rerender_views(10, 1, 0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace iif

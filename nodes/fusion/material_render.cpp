@@ -19,14 +19,23 @@ struct RowScratch {
   std::vector<MaterialSample> res;
 };
 
-// Adds sample i of the row (weight inv) to its pixel of m.
+// Zero maps of one view; with MapScales::Drop the three scale images stay empty.
+ViewMaps blank_maps(int width, int height, MapScales scales) {
+  if (scales == MapScales::Keep) return ViewMaps::zeros(width, height);
+  ViewMaps m;
+  m.albedo = Image(width, height, 3);
+  m.roughness = Image(width, height, 1);
+  m.metallic = Image(width, height, 1);
+  return m;
+}
+
+// Adds sample i of the row (weight inv) to its pixel of m (and to its scale images if it has them).
 void accumulate(const MaterialSample& r, int x, int y, float inv, ViewMaps& m) {
-  for (int c = 0; c < 3; ++c) {
-    m.albedo.at(x, y, c) += r.albedo[c] * inv;
-    m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
-  }
+  for (int c = 0; c < 3; ++c) m.albedo.at(x, y, c) += r.albedo[c] * inv;
   m.roughness.at(x, y) += r.roughness * inv;
   m.metallic.at(x, y) += r.metallic * inv;
+  if (m.albedo_scale.empty()) return;
+  for (int c = 0; c < 3; ++c) m.albedo_scale.at(x, y, c) += r.albedo_scale[c] * inv;
   m.roughness_scale.at(x, y) += r.roughness_scale * inv;
   m.metallic_scale.at(x, y) += r.metallic_scale * inv;
 }
@@ -61,7 +70,7 @@ void shade_row(const MaterialField& field, int view, const GSample* samples, int
 }  // namespace
 
 MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
-                                  const SubpixelSampling& sampling, MaterialMaps* base_maps) {
+                                  const SubpixelSampling& sampling, MaterialMaps* base_maps, MapScales scales) {
   if (base_maps && !field.transform_base())
     throw std::invalid_argument("render_material_maps: base maps asked of a field that transforms no other");
   MaterialMaps out;
@@ -69,10 +78,10 @@ MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene
   if (with_base) base_maps->views.clear();
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const Camera& cam = scene.views[v].camera;
-    out.views.push_back(ViewMaps::zeros(cam.width, cam.height));
+    out.views.push_back(blank_maps(cam.width, cam.height, scales));
     ViewMaps& m = out.views.back();
     ViewMaps* b = nullptr;
-    if (with_base) b = &base_maps->views.emplace_back(ViewMaps::zeros(cam.width, cam.height));
+    if (with_base) b = &base_maps->views.emplace_back(blank_maps(cam.width, cam.height, scales));
     trace_view_rows(rays, cam, sampling, v, [&](int y, const GSample* row) {
       RowScratch k;
       shade_row(field, int(v), row, cam.width, sampling.spp, y, m, b, k);

@@ -17,8 +17,12 @@ namespace iif {
 // base_maps (only for a field with a transform_base(), else std::invalid_argument), also the maps
 // of that base from the same sub-pixel hits, the network queried once per hit; both are
 // identical to rendering each field alone with the same sampling (seed included).
+// Scale heads: kept (the six images of ViewMaps) or left empty, which halves the maps' memory
+// (10 -> 5 floats a pixel: 1.6 GB per map set at 200 views of 640 x 320).
+enum class MapScales { Keep, Drop };
 MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
-                                  const SubpixelSampling& sampling, MaterialMaps* base_maps = nullptr);
+                                  const SubpixelSampling& sampling, MaterialMaps* base_maps = nullptr,
+                                  MapScales scales = MapScales::Keep);
 // The same average over precomputed samples (render.gbuffer).
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
 

@@ -14,7 +14,7 @@
 // Parameters
 //   spp      sub-pixel samples per pixel (default 16; a square for "stratified")
 //   pattern  stratified (default) | uniform | centre
-//   scales   also write the Laplace scale heads (uncertainty) as EXR
+//   scales   also keep the Laplace scale heads (uncertainty) in the maps and write them as EXR
 //   folder   output subfolder of the files
 // Outputs the maps and a FileSet with <folder>/{albedo,roughness,metallic}/<view>.{exr,png}
 // (+ *_scale/<view>.exr with `scales`). With the optional input `base` (v4), also `base_maps`:
@@ -24,6 +24,8 @@
 // for both, at half the queries (both maps share this node's sub-pixel positions, so base_maps
 // is what a render_maps of the base with this node's seed gives, bit for bit); otherwise base is
 // rendered on its own, from the same positions. Without `base`, base_maps holds no views.
+// The maps hold the Laplace scale heads only with `scales` (v5; before, always): nothing in the
+// shipped graphs reads them, and they are half of the maps' memory.
 #include "fusion/material_render.h"
 #include "iif/param_binding.h"
 #include "iif/registry.h"
@@ -47,13 +49,14 @@ struct RenderMapsOptions {
 const ParamBinder<RenderMapsOptions>& render_maps_params() {
   using O = RenderMapsOptions;
   static const auto params = ParamBinder<O>()
-                                 .param_bool("scales", &O::scales, "also write the Laplace scale heads (uncertainty) as EXR")
+                                 .param_bool("scales", &O::scales,
+                                             "also keep the Laplace scale heads (uncertainty) in the maps and write them as EXR")
                                  .param_string("folder", &O::folder, "output subfolder of the files");
   return params;
 }
 
 NodeDef make_render_maps() {
-  NodeSchema s("fusion.render_maps", 4, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  NodeSchema s("fusion.render_maps", 5, "renders a MaterialField into per-view albedo/roughness/metallic maps");
   add_subpixel_params(s, "", 16);
   s.input("field", "MaterialField")
       .optional_input("base", "MaterialField",
@@ -75,11 +78,12 @@ NodeDef make_render_maps() {
     auto base_field = ctx.input_as<MaterialField>("base");
     auto base = std::make_shared<MaterialMaps>();  // filled by the one-pass render, or replaced below
     const bool one_pass = base_field && field->transform_base() && same_field(*field->transform_base(), *base_field);
+    const MapScales scales = o.scales ? MapScales::Keep : MapScales::Drop;
     auto maps = std::make_shared<MaterialMaps>(
-        render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr));
+        render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr, scales));
     if (base_field && !one_pass) {
       ctx.info("input 'base' is not the field 'field' transforms: rendered on its own");
-      base = std::make_shared<MaterialMaps>(render_material_maps(*base_field, *scene, *rays, sampling));
+      base = std::make_shared<MaterialMaps>(render_material_maps(*base_field, *scene, *rays, sampling, nullptr, scales));
     }
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);

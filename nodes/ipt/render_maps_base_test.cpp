@@ -98,6 +98,15 @@ TEST(RenderMapsBase, NodeRendersAnUnrelatedBaseOnItsOwnAndNoneWithout) {
   expect_same(*one_pass.output_as<MaterialMaps>("base_maps"), *stripes_alone.output_as<MaterialMaps>("maps"),
               "base_maps");
   EXPECT_TRUE(fit_alone.output_as<MaterialMaps>("base_maps")->views.empty());
+  // The scale heads are kept only when asked for (half the maps' memory otherwise), in both maps.
+  EXPECT_TRUE(one_pass.output_as<MaterialMaps>("maps")->views[0].albedo_scale.empty());
+  auto with_scales = testing::run_node(node, {{"scales", true}}, {{"field", fit}, {"base", stripes}, {"scene", scene}}, 3);
+  for (const char* port : {"maps", "base_maps"}) {
+    const ViewMaps& v = with_scales.output_as<MaterialMaps>(port)->views[0];
+    ASSERT_FALSE(v.albedo_scale.empty()) << port;
+    EXPECT_FLOAT_EQ(v.albedo_scale.at(6, 4, 0), 0.01f) << port;  // the test field's scale head, averaged
+    EXPECT_EQ(v.albedo.data, one_pass.output_as<MaterialMaps>(port)->views[0].albedo.data) << port;
+  }
   // A base the field does not transform (a constant field) is rendered on its own.
   auto constant = std::make_shared<test_support::ConstantField>();
   auto unrelated = run({{"field", fit}, {"base", constant}});

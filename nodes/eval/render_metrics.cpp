@@ -73,8 +73,6 @@ Image hdr_for_comparison(const Image& radiance, float exposure) {
 
 namespace iif {
 
-// The fusion evaluation's protocol (8-bit quantisation, Wang SSIM as scikit-image computes it),
-// so that material and re-render numbers are measured the same way.
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views) {
   if (stride == 0 || max_views == 0) throw std::invalid_argument("rerender_views: stride and max_views must be >= 1");
   std::vector<size_t> strided;
@@ -85,6 +83,8 @@ std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views
   return out;
 }
 
+// The fusion evaluation's protocol (8-bit quantisation, Wang SSIM as scikit-image computes it),
+// so that material and re-render numbers are measured the same way.
 double render_psnr(const Image& pred, const Image& truth) { return score(pred, truth).psnr; }
 double render_ssim(const Image& pred, const Image& truth) { return score(pred, truth).ssim; }
 

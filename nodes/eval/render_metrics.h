@@ -43,14 +43,14 @@ Image hdr_for_comparison(const Image& radiance, float exposure);
 }  // namespace iif
 
 namespace iif {
-// Whole-frame PSNR (data range 1) and SSIM of two equally sized images after 8-bit quantisation
-// of both (docs/method.md §11.2): eval/material_metrics.h's score(), the one implementation of the
-// protocol.
 // The training views the re-render scores: every `stride`-th (0, stride, 2 stride, ...), and of
 // more than max_views of those, max_views spread evenly over them (the i-th is the
 // floor(i n / max_views)-th of the n), so the cost stops growing with the views of a large scene.
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views);
 
+// Whole-frame PSNR (data range 1) and SSIM of two equally sized images after 8-bit quantisation
+// of both (docs/method.md §11.2): eval/material_metrics.h's score(), the one implementation of the
+// protocol.
 double render_psnr(const Image& pred, const Image& truth);
 double render_ssim(const Image& pred, const Image& truth);
 }  // namespace iif

@@ -687,7 +687,8 @@ PoseRefineResult refine_poses(const Scene& scene, const PoseRefineOptions& o) {
   const std::vector<SurfacePoint> pts = sample_surface(rs, o.points, o.seed);
   const size_t V = scene.views.size();
   std::vector<std::vector<float>> grey(V);
-  tbb::parallel_for(size_t(0), V, [&](size_t v) { grey[v] = grey_of(scene.views[v], !scene.ldr && !o.gains, scene.ldr ? 1.0f : o.hdr_gamma);
+  tbb::parallel_for(size_t(0), V, [&](size_t v) {
+    grey[v] = grey_of(scene.views[v], !scene.ldr && !o.gains, scene.ldr ? 1.0f : o.hdr_gamma);
   });
 
   std::vector<Camera> initial(V), cams(V);

@@ -83,9 +83,5 @@ std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views
   return out;
 }
 
-// The fusion evaluation's protocol (8-bit quantisation, Wang SSIM as scikit-image computes it),
-// so that material and re-render numbers are measured the same way.
-double render_psnr(const Image& pred, const Image& truth) { return score(pred, truth).psnr; }
-double render_ssim(const Image& pred, const Image& truth) { return score(pred, truth).ssim; }
 
 }  // namespace iif

@@ -48,9 +48,7 @@ namespace iif {
 // floor(i n / max_views)-th of the n), so the cost stops growing with the views of a large scene.
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views);
 
-// Whole-frame PSNR (data range 1) and SSIM of two equally sized images after 8-bit quantisation
-// of both (docs/method.md §11.2): eval/material_metrics.h's score(), the one implementation of the
-// protocol.
-double render_psnr(const Image& pred, const Image& truth);
-double render_ssim(const Image& pred, const Image& truth);
+// Re-renders are scored with eval/material_metrics.h's score() (8-bit quantisation, Wang SSIM as
+// scikit-image computes it; docs/method.md §11.2) or score_debiased(), so that material and
+// re-render numbers are measured the same way.
 }  // namespace iif

@@ -79,14 +79,14 @@ namespace iif {
 namespace {
 TEST(RenderPsnrSsim, KnownValues) {
   Image a(16, 16, 1, 0.5f), b(16, 16, 1, 0.5f);
-  EXPECT_DOUBLE_EQ(render_psnr(a, b), 100.0);
-  EXPECT_NEAR(render_ssim(a, b), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(score(a, b).psnr, 100.0);
+  EXPECT_NEAR(score(a, b).ssim, 1.0, 1e-12);
   // Constant offset of 10/255: MSE = (10/255)^2 -> PSNR = 20 log10(25.5).
   for (auto& v : b.data) v = 0.5f + 10.0f / 255.0f;
-  EXPECT_NEAR(render_psnr(a, b), 20.0 * std::log10(25.5), 1e-5);  // float quantisation
+  EXPECT_NEAR(score(a, b).psnr, 20.0 * std::log10(25.5), 1e-5);  // float quantisation
   // Constant images: SSIM reduces to the luminance term (2 ma mb + C1) / (ma^2 + mb^2 + C1).
   double ma = quantize8(0.5f) / 255.0, mb = quantize8(0.5f + 10.0f / 255.0f) / 255.0;
-  EXPECT_NEAR(render_ssim(a, b), (2 * ma * mb + 1e-4) / (ma * ma + mb * mb + 1e-4), 1e-6);
+  EXPECT_NEAR(score(a, b).ssim, (2 * ma * mb + 1e-4) / (ma * ma + mb * mb + 1e-4), 1e-6);
 }
 }  // namespace
 }  // namespace iif

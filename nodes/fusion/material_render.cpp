@@ -74,14 +74,13 @@ MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene
   if (base_maps && !field.transform_base())
     throw std::invalid_argument("render_material_maps: base maps asked of a field that transforms no other");
   MaterialMaps out;
-  const bool with_base = base_maps != nullptr;
-  if (with_base) base_maps->views.clear();
+  if (base_maps) base_maps->views.clear();
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const Camera& cam = scene.views[v].camera;
     out.views.push_back(blank_maps(cam.width, cam.height, scales));
     ViewMaps& m = out.views.back();
     ViewMaps* b = nullptr;
-    if (with_base) b = &base_maps->views.emplace_back(blank_maps(cam.width, cam.height, scales));
+    if (base_maps) b = &base_maps->views.emplace_back(blank_maps(cam.width, cam.height, scales));
     trace_view_rows(rays, cam, sampling, v, [&](int y, const GSample* row) {
       RowScratch k;
       shade_row(field, int(v), row, cam.width, sampling.spp, y, m, b, k);

@@ -53,7 +53,7 @@ TEST(CompareInput, ScoresFramesThroughTheResponseLikeTheReRender) {
   // 10 % brighter radiance: the same number as the protocol's own functions give.
   const Image brighter = ramp(1.1f);
   auto run = testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(brighter)}});
-  const double expect = render_psnr(ldr_from_radiance(brighter, 2.0f, scene->truth_crf), scene->views[0].image);
+  const double expect = score(ldr_from_radiance(brighter, 2.0f, scene->truth_crf), scene->views[0].image).psnr;
   EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect, 1e-9);
   EXPECT_LT(run.metrics.at("rgb_ldr_psnr"), 60.0);
 }
@@ -76,7 +76,7 @@ TEST(CompareInput, TwoIndependentRendersGiveTheDebiasedScores) {
       score_debiased(ldr_from_radiance(a, 2.0f, crf), ldr_from_radiance(b, 2.0f, crf), scene->views[0].image);
   EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect.psnr, 1e-9);
   EXPECT_NEAR(run.metrics.at("rgb_ldr_ssim"), expect.ssim, 1e-9);
-  EXPECT_GT(run.metrics.at("rgb_ldr_psnr"), render_psnr(ldr_from_radiance(a, 2.0f, crf), scene->views[0].image));
+  EXPECT_GT(run.metrics.at("rgb_ldr_psnr"), score(ldr_from_radiance(a, 2.0f, crf), scene->views[0].image).psnr);
   Image small(12, 12, 3, 0.1f);
   EXPECT_THROW(testing::run_node(node, {{"views", {0}}}, {{"scene", scene}, {"frames", stack(a)}, {"frames_b", stack(small)}}),
                NodeError);

@@ -5,6 +5,7 @@
 // camera rendered them. Publishes relight_psnr and relight_ssim (means over the frames), and a
 // side-by-side PNG per frame (ours | truth | 4x absolute error).
 #include "core/image_io.h"
+#include "eval/material_metrics.h"
 #include "eval/render_metrics.h"
 #include "iif/registry.h"
 #include "relight/relight_render.h"
@@ -34,8 +35,9 @@ NodeDef make_relight_compare() {
       const View& v = scene->views[views[k]];
       Image a = hdr_for_comparison(frame_of(*ours, int64_t(k)), v.exposure);
       Image b = hdr_for_comparison(frame_of(*truth, int64_t(k)), v.exposure);
-      psnr += render_psnr(a, b);
-      ssim += render_ssim(a, b);
+      const ImageScores sc = score(a, b);  // one pass: PSNR and SSIM from the same quantised pair
+      psnr += sc.psnr;
+      ssim += sc.ssim;
       Image side(a.width * 3, a.height, 3);
       for (int y = 0; y < a.height; ++y)
         for (int x = 0; x < a.width; ++x) {

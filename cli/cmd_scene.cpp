@@ -65,6 +65,7 @@ int scene_main(const std::vector<std::string>& argv) {
                 r.candidate0_psnr, r.candidate0_affine_psnr);
   std::printf("time: %.1f s (render %.1f, ground truth %.1f, priors %.1f)\n", r.seconds_total, r.seconds_render,
               r.seconds_truth, r.seconds_priors);
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return kExitOk;
 }
 

@@ -19,6 +19,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS iif_export TinyGLTF::TinyGLTF)
   iif_add_test(export_json_test SOURCES export_json_test.cpp LIBS iif_export)
   iif_add_test(pareto_plot_test SOURCES pareto_plot_test.cpp LIBS iif_export)
+  iif_add_test(export_emission_map_test SOURCES emission_map_test.cpp LIBS iif_export)
 endif()
 
 # Node recipes (export.*).

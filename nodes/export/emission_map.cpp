@@ -2,6 +2,8 @@
 
 #include <unordered_map>
 
+#include "render/triangle_footprint.h"
+
 namespace iif {
 
 Image render_emission_map(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
@@ -12,11 +14,13 @@ Image render_emission_map(const RayScene& rays, const Camera& camera, const Subp
   Image out(camera.width, camera.height, 3, 0.0f);
   const int spp = sampling.spp;
   const float inv = 1.0f / float(spp);
-  trace_view_rows(rays, camera, sampling, view, [&](int y, const GSample* row) {
-    for (int x = 0; x < camera.width; ++x) {
+  // Only where an emitter can be hit: every other pixel's average is exactly the 0 it starts at.
+  const PixelMask where = triangle_footprint(rays.mesh(), camera, emitters.triangles);
+  trace_view_runs(rays, camera, sampling, view, where, [&](int y, int x0, int x1, const GSample* row) {
+    for (int x = x0; x < x1; ++x) {
       Vec3f sum(0.0f);
       for (int s = 0; s < spp; ++s) {
-        const GSample& g = row[size_t(x) * spp + s];
+        const GSample& g = row[size_t(x - x0) * spp + s];
         if (!g.valid()) continue;
         auto it = radiance.find(uint32_t(g.prim));
         if (it != radiance.end()) sum += it->second;

@@ -10,7 +10,8 @@
 
 namespace iif {
 
-// Rays cast on the fly (trace_view_rows); `view` picks the view's sub-pixel stream.
+// Rays cast on the fly, through the pixels the emitters can cover only (render/triangle_footprint.h:
+// the rest are 0 without a ray); `view` picks the view's sub-pixel stream.
 Image render_emission_map(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
                           const Emitters& emitters);
 

@@ -1,5 +1,7 @@
 #include "render/gbuffer.h"
 
+#include <algorithm>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -48,13 +50,24 @@ void check_sampling(const Camera& camera, int spp, SubpixelPattern pattern) {
 
 void trace_gbuffer_row(const RayScene& rays, const Camera& camera, int y, int spp, SubpixelPattern pattern,
                        uint64_t seed, GSample* out) {
+  trace_gbuffer_span(rays, camera, y, 0, camera.width, spp, pattern, seed, out);
+}
+
+void trace_gbuffer_span(const RayScene& rays, const Camera& camera, int y, int x0, int x1, int spp,
+                        SubpixelPattern pattern, uint64_t seed, GSample* out) {
   check_sampling(camera, spp, pattern);
   const int W = camera.width;
+  if (y < 0 || y >= camera.height || x0 < 0 || x1 > W || x0 > x1)
+    throw std::invalid_argument("trace_gbuffer_span: pixels outside the image");
   const int side = pattern == SubpixelPattern::Stratified ? stratified_side(spp) : 1;
   const float inv_side = 1.0f / float(side);
-  std::vector<Ray> batch(size_t(W) * spp);
+  // Traced: [a0, a1), the span widened to the whole-row trace's packet boundaries, so that every
+  // ray goes to Embree in the same packet as in trace_gbuffer_row (ray_scene.h: ties).
+  const int step = int(RayScene::kPacket / std::gcd(RayScene::kPacket, size_t(spp)));
+  const int a0 = x0 - x0 % step, a1 = std::min(W, (x1 + step - 1) / step * step);
+  std::vector<Ray> batch(size_t(a1 - a0) * spp);
   std::vector<Hit> hits(batch.size());
-  for (int x = 0; x < W; ++x) {
+  for (int x = a0; x < a1; ++x) {
     // The stream depends only on (seed, pixel), so the result is independent of scheduling.
     Pcg32 rng(mix_seed(seed, uint64_t(y) * uint64_t(W) + uint64_t(x)), 0x6275666665ull);
     for (int s = 0; s < spp; ++s) {
@@ -66,15 +79,16 @@ void trace_gbuffer_row(const RayScene& rays, const Camera& camera, int y, int sp
         u = x + (float(s % side) + rng.uniform()) * inv_side;
         v = y + (float(s / side) + rng.uniform()) * inv_side;
       }
-      batch[size_t(x) * spp + s] = camera.ray(u, v);
+      batch[size_t(x - a0) * spp + s] = camera.ray(u, v);
     }
   }
   rays.intersect_many(batch.data(), hits.data(), batch.size());
   const Mesh& mesh = rays.mesh();
   const bool have_ids = mesh.object_id.size() == mesh.triangles.size();
-  for (size_t i = 0; i < batch.size(); ++i) {
+  const size_t first = size_t(x0 - a0) * spp, count = size_t(x1 - x0) * spp;
+  for (size_t i = first; i < first + count; ++i) {
     const Hit& h = hits[i];
-    GSample& s = out[i];
+    GSample& s = out[i - first];
     if (!h.valid) {
       s = GSample{};
       continue;
@@ -114,6 +128,39 @@ void trace_view_rows(const RayScene& rays, const Camera& camera, const SubpixelS
     for (int y = range.begin(); y < range.end(); ++y) {
       trace_gbuffer_row(rays, camera, y, sampling.spp, sampling.pattern, seed, row.data());
       shade(y, row.data());
+    }
+  });
+}
+
+size_t PixelMask::pixels() const {
+  size_t n = 0;
+  for (uint8_t b : on) n += b != 0;
+  return n;
+}
+
+void trace_view_runs(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                     const PixelMask& mask, const std::function<void(int y, int x0, int x1, const GSample* row)>& shade) {
+  check_sampling(camera, sampling.spp, sampling.pattern);
+  if (mask.width != camera.width || mask.height != camera.height || mask.on.size() != size_t(mask.width) * mask.height)
+    throw std::invalid_argument("trace_view_runs: the pixel mask is not the camera's size");
+  const uint64_t seed = mix_seed(sampling.seed, view);
+  tbb::parallel_for(tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& range) {
+    FtzDazScope ftz;
+    std::vector<GSample> row;
+    for (int y = range.begin(); y < range.end(); ++y) {
+      const uint8_t* on = &mask.on[size_t(y) * size_t(mask.width)];
+      for (int x0 = 0; x0 < mask.width;) {
+        if (!on[x0]) {
+          ++x0;
+          continue;
+        }
+        int x1 = x0 + 1;
+        while (x1 < mask.width && on[x1]) ++x1;
+        row.resize(size_t(x1 - x0) * size_t(sampling.spp));
+        trace_gbuffer_span(rays, camera, y, x0, x1, sampling.spp, sampling.pattern, seed, row.data());
+        shade(y, x0, x1, row.data());
+        x0 = x1;
+      }
     }
   });
 }

@@ -44,6 +44,10 @@ int stratified_side(int spp);
 // sampler: G-buffers, on-the-fly evaluation renders and the synthetic ground truth use it.
 void trace_gbuffer_row(const RayScene& rays, const Camera& camera, int y, int spp, SubpixelPattern pattern,
                        uint64_t seed, GSample* out);
+// The same samples for pixels [x0, x1) of row y only, written to out[(x - x0) * spp + s]: a pixel's
+// samples do not depend on which other pixels are traced with it.
+void trace_gbuffer_span(const RayScene& rays, const Camera& camera, int y, int x0, int x1, int spp,
+                        SubpixelPattern pattern, uint64_t seed, GSample* out);
 
 GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, SubpixelPattern pattern, uint64_t seed);
 
@@ -63,6 +67,20 @@ struct SubpixelSampling {
 // be 84 GB. Rows depend only on (seed, view, pixel), not on the thread count.
 void trace_view_rows(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
                      const std::function<void(int y, const GSample* row)>& shade);
+
+// A set of pixels of an image (row-major, one byte per pixel: 1 = in the set).
+struct PixelMask {
+  int width = 0, height = 0;
+  std::vector<uint8_t> on;
+  PixelMask() = default;
+  PixelMask(int w, int h) : width(w), height(h), on(size_t(w) * size_t(h), 0) {}
+  size_t pixels() const;
+};
+// trace_view_rows over the pixels of `mask` only: shade(y, x0, x1, row) is called once per run of
+// consecutive pixels [x0, x1) of row y in the mask, with row[(x - x0) * spp + s] the samples
+// trace_view_rows gives those pixels. Rows without pixels are skipped.
+void trace_view_runs(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                     const PixelMask& mask, const std::function<void(int y, int x0, int x1, const GSample* row)>& shade);
 // spp == 1 and jitter == false: one ray through each pixel centre. Otherwise spp rays per pixel at
 // uniformly jittered positions, seeded by (seed, view index, pixel). Object id from the mesh.
 GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed);

@@ -186,8 +186,9 @@ void RayScene::intersect_many(const Ray* rays, Hit* hits, size_t n, float tnear)
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  for (size_t base = 0; base < n; base += 16) {
-    size_t m = std::min<size_t>(16, n - base);
+  static_assert(kPacket == 16, "rtcIntersect16 packets");
+  for (size_t base = 0; base < n; base += kPacket) {
+    size_t m = std::min<size_t>(kPacket, n - base);
     alignas(64) int valid[16];
     alignas(64) RTCRayHit16 rh;
     for (size_t i = 0; i < 16; ++i) {

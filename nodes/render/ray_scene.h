@@ -52,7 +52,10 @@ class RayScene {
 
   Hit intersect(const Ray& ray, float tnear = 0.0f, float tfar = std::numeric_limits<float>::infinity()) const;
   bool occluded(const Vec3f& origin, const Vec3f& dir, float tfar, float tnear = 0.0f) const;
-  // n rays at once (rtcIntersect16 under the hood where it pays).
+  // n rays at once (rtcIntersect16 under the hood where it pays), in packets of kPacket
+  // consecutive rays from rays[0]: the same ray in another packet can, at an exact tie between
+  // two triangles, come back with the other one.
+  static constexpr size_t kPacket = 16;
   void intersect_many(const Ray* rays, Hit* hits, size_t n, float tnear = 0.0f) const;
 
   // Unit normal of a triangle from its winding, (p1 - p0) x (p2 - p0); Hit::ng is this value.

@@ -106,7 +106,7 @@ std::string write_obj(const Mesh& mesh) {
 }
 
 nlohmann::json DatasetReport::to_json() const {
-  return {{"views", views},
+  nlohmann::json j = {{"views", views},
           {"objects", objects},
           {"width", width},
           {"height", height},
@@ -125,6 +125,8 @@ nlohmann::json DatasetReport::to_json() const {
           {"seconds_truth", seconds_truth},
           {"seconds_priors", seconds_priors},
           {"seconds_total", seconds_total}};
+  if (!warnings.empty()) j["warnings"] = warnings;
+  return j;
 }
 
 namespace {
@@ -203,6 +205,16 @@ DatasetReport generate_dataset(const DatasetOptions& opt, FileSink& sink) {
   rep.gt_spp = P.gt_spp;
   rep.gt_pattern = to_string(P.gt_pattern);
   rep.views_per_object.assign(n_obj, 0);
+  if (opt.input == "ldr" && P.spp < kMinLdrSpp) {
+    // The camera response and the 8-bit clip of a noisy pixel estimate are biased low (Jensen):
+    // the demo room's well-exposed pixels read 12 % darker at 4 spp than at 256, 5 % at 16, and
+    // at 4 spp the lighting solve loses two of the three lights (docs/synthetic-data.md).
+    rep.warnings.push_back("LDR images from " + std::to_string(P.spp) + " path-traced samples per pixel (< " +
+                           std::to_string(kMinLdrSpp) +
+                           "): the response applied to that much Monte-Carlo noise makes them read darker than "
+                           "the scene (4 spp: 12 % on the demo), and the lighting solve under-lights or loses "
+                           "emitters; use more samples, or --input hdr");
+  }
 
   sink.bytes("scene.obj", to_bytes(write_obj(room.mesh)));
 

@@ -89,6 +89,9 @@ struct DatasetOptions {
 // 3: truth/emitters.json.
 constexpr int kGeneratorVersion = 3;
 
+// Fewer path-traced samples than this make LDR images that are no camera's (a DatasetReport warning).
+inline constexpr int kMinLdrSpp = 16;
+
 struct DatasetReport {
   int views = 0, objects = 0, width = 0, height = 0, spp = 0, gt_spp = 0;
   std::string gt_pattern;
@@ -100,6 +103,7 @@ struct DatasetReport {
   double candidate0_affine_psnr = 0;      // after a per-object affine fit to GT (dB)
   double candidate_mean_psnr = 0;         // raw, mean over all K candidates and views
   double seconds_render = 0, seconds_truth = 0, seconds_priors = 0, seconds_total = 0;
+  std::vector<std::string> warnings;  // what makes the scene a poor test (in the JSON when any)
   nlohmann::json to_json() const;
 };
 

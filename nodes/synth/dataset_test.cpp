@@ -271,7 +271,9 @@ TEST(Dataset, HdrInputPutsExrsIntoImage) {
   o.input = "hdr";
   o.write_priors = false;
   MemorySink sink;
-  generate_dataset(o, sink);
+  const DatasetReport hdr = generate_dataset(o, sink);
+  EXPECT_TRUE(hdr.warnings.empty()) << "few samples bias the LDR only";
+  EXPECT_FALSE(hdr.to_json().contains("warnings"));
   std::set<std::string> paths;
   for (auto& f : sink.files) paths.insert(f.path);
   EXPECT_TRUE(paths.count("train/Image/000_0001.exr"));
@@ -280,6 +282,21 @@ TEST(Dataset, HdrInputPutsExrsIntoImage) {
   for (auto& p : paths) EXPECT_NE(p.rfind("1_single_view_prediction", 0), 0u) << p;
   o.input = "png";
   EXPECT_THROW(generate_dataset(o, sink), std::invalid_argument);
+}
+
+TEST(Dataset, LdrFromFewSamplesIsAWarning) {
+  DatasetOptions o;
+  o.preset = preset_by_name("tiny");
+  o.views = 1;
+  o.write_priors = false;
+  MemorySink sink;
+  ASSERT_GE(o.preset.spp, kMinLdrSpp);
+  EXPECT_TRUE(generate_dataset(o, sink).warnings.empty()) << "the tiny preset's own samples";
+  o.spp = kMinLdrSpp - 1;
+  const DatasetReport r = generate_dataset(o, sink);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("15 path-traced samples"), std::string::npos) << r.warnings[0];
+  EXPECT_EQ(r.to_json().at("warnings").size(), 1u);
 }
 
 }  // namespace

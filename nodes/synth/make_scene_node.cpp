@@ -160,6 +160,7 @@ NodeDef make_scene_def() {
     for (auto& f : sink.files) files.push_back({std::move(f.path), std::move(f.bytes)});
     ctx.output("files", std::make_shared<FileSet>(std::move(files)));
     ctx.output("report", std::make_shared<Json>(rep.to_json()));
+    for (const std::string& w : rep.warnings) ctx.warn(w);
     ctx.metric("min_views_per_object", rep.min_views_per_object);
     ctx.metric("candidate0_psnr", rep.candidate0_psnr);
     ctx.metric("candidate0_affine_psnr", rep.candidate0_affine_psnr);

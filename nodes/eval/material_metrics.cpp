@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <tbb/parallel_for.h>
+
 namespace iif {
 namespace {
 
@@ -143,74 +145,110 @@ Image scale_to_truth(const Image& pred, const Image& truth) {
   return out;
 }
 
-std::vector<Image> fit_affine_per_object(const std::vector<Image>& pred, const std::vector<Image>& truth,
-                                         const std::vector<std::vector<int32_t>>& objects) {
-  if (pred.size() != truth.size() || pred.size() != objects.size())
-    throw std::invalid_argument("fit_affine_per_object: view counts differ");
-  struct Normal {
-    double XtX[16] = {0}, XtY[12] = {0};
-  };
-  std::map<int32_t, Normal> eq;  // ordered: deterministic
-  auto object_at = [&](size_t v, size_t p) -> int32_t {
-    return objects[v].empty() ? 0 : objects[v][p];
-  };
-  for (size_t v = 0; v < pred.size(); ++v) {
-    check_same(pred[v], truth[v], "fit_affine_per_object");
-    if (pred[v].channels != 3) throw std::invalid_argument("fit_affine_per_object: expected RGB images");
-    if (!objects[v].empty() && objects[v].size() != pred[v].pixels())
-      throw std::invalid_argument("fit_affine_per_object: object map size differs from the image");
-    for (size_t p = 0; p < pred[v].pixels(); ++p) {
-      const int32_t o = object_at(v, p);
-      if (o < 0) continue;
-      Normal& e = eq[o];
-      const double x[4] = {pred[v].data[p * 3], pred[v].data[p * 3 + 1], pred[v].data[p * 3 + 2], 1.0};
-      for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 4; ++j) e.XtX[i * 4 + j] += x[i] * x[j];
-        for (int c = 0; c < 3; ++c) e.XtY[i * 3 + c] += x[i] * truth[v].data[p * 3 + c];
-      }
-    }
+namespace {
+
+// One object's normal equations of the 3x4 affine: sums of x x^T and x y^T, x = (r, g, b, 1).
+struct AffineNormal {
+  double XtX[16] = {0}, XtY[12] = {0};
+  void add(const AffineNormal& o) {
+    for (int i = 0; i < 16; ++i) XtX[i] += o.XtX[i];
+    for (int i = 0; i < 12; ++i) XtY[i] += o.XtY[i];
   }
-  // Solve each object's 4x4 normal equations (Gaussian elimination with partial pivoting). A
-  // tiny ridge keeps flat (rank-deficient) objects solvable; it does not bias well-posed fits.
-  std::map<int32_t, std::array<double, 12>> fit;
-  for (auto& [o, e] : eq) {
-    double M[4][7];
-    const double ridge = 1e-9 * (e.XtX[15] + 1.0);
+};
+
+int32_t object_at(const std::vector<int32_t>* objects, size_t p) {
+  return objects == nullptr || objects->empty() ? 0 : (*objects)[p];
+}
+
+// One view's normal equations per object, in object order.
+std::map<int32_t, AffineNormal> view_normals(const Image& pred, const Image& truth, const std::vector<int32_t>* objects) {
+  check_same(pred, truth, "fit_object_affines");
+  if (pred.channels != 3) throw std::invalid_argument("fit_object_affines: expected RGB images");
+  if (objects != nullptr && !objects->empty() && objects->size() != pred.pixels())
+    throw std::invalid_argument("fit_object_affines: object map size differs from the image");
+  std::map<int32_t, AffineNormal> eq;
+  int32_t last_object = -1;
+  AffineNormal* e = nullptr;
+  for (size_t p = 0; p < pred.pixels(); ++p) {
+    const int32_t o = object_at(objects, p);
+    if (o < 0) continue;
+    if (e == nullptr || o != last_object) {  // neighbouring pixels mostly share their object
+      e = &eq[o];
+      last_object = o;
+    }
+    const double x[4] = {pred.data[p * 3], pred.data[p * 3 + 1], pred.data[p * 3 + 2], 1.0};
     for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) M[i][j] = e.XtX[i * 4 + j] + (i == j ? ridge : 0.0);
-      for (int c = 0; c < 3; ++c) M[i][4 + c] = e.XtY[i * 3 + c];
+      for (int j = 0; j < 4; ++j) e->XtX[i * 4 + j] += x[i] * x[j];
+      for (int c = 0; c < 3; ++c) e->XtY[i * 3 + c] += x[i] * truth.data[p * 3 + c];
     }
-    for (int col = 0; col < 4; ++col) {
-      int piv = col;
-      for (int i = col + 1; i < 4; ++i)
-        if (std::fabs(M[i][col]) > std::fabs(M[piv][col])) piv = i;
-      std::swap(M[col], M[piv]);
-      const double d = M[col][col];
-      if (std::fabs(d) < 1e-300) continue;
-      for (int i = 0; i < 4; ++i) {
-        if (i == col) continue;
-        const double f = M[i][col] / d;
-        for (int j = col; j < 7; ++j) M[i][j] -= f * M[col][j];
-      }
-    }
-    std::array<double, 12> W{};  // W[i*3 + c]: weight of input i for output channel c
-    for (int i = 0; i < 4; ++i)
-      for (int c = 0; c < 3; ++c) W[i * 3 + c] = std::fabs(M[i][i]) > 1e-300 ? M[i][4 + c] / M[i][i] : 0.0;
-    fit[o] = W;
   }
-  std::vector<Image> out = pred;
-  for (size_t v = 0; v < pred.size(); ++v)
-    for (size_t p = 0; p < pred[v].pixels(); ++p) {
-      const int32_t o = object_at(v, p);
-      if (o < 0) continue;
-      const auto& W = fit[o];
-      const double x[4] = {pred[v].data[p * 3], pred[v].data[p * 3 + 1], pred[v].data[p * 3 + 2], 1.0};
-      for (int c = 0; c < 3; ++c) {
-        double s = 0;
-        for (int i = 0; i < 4; ++i) s += W[i * 3 + c] * x[i];
-        out[v].data[p * 3 + c] = float(std::clamp(s, 0.0, 1.0));
-      }
+  return eq;
+}
+
+// Solves one object's 4x4 normal equations (Gaussian elimination with partial pivoting). A tiny
+// ridge keeps flat (rank-deficient) objects solvable; it does not bias well-posed fits.
+std::array<double, 12> solve_affine(const AffineNormal& e) {
+  double M[4][7];
+  const double ridge = 1e-9 * (e.XtX[15] + 1.0);
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) M[i][j] = e.XtX[i * 4 + j] + (i == j ? ridge : 0.0);
+    for (int c = 0; c < 3; ++c) M[i][4 + c] = e.XtY[i * 3 + c];
+  }
+  for (int col = 0; col < 4; ++col) {
+    int piv = col;
+    for (int i = col + 1; i < 4; ++i)
+      if (std::fabs(M[i][col]) > std::fabs(M[piv][col])) piv = i;
+    std::swap(M[col], M[piv]);
+    const double d = M[col][col];
+    if (std::fabs(d) < 1e-300) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (i == col) continue;
+      const double f = M[i][col] / d;
+      for (int j = col; j < 7; ++j) M[i][j] -= f * M[col][j];
     }
+  }
+  std::array<double, 12> W{};
+  for (int i = 0; i < 4; ++i)
+    for (int c = 0; c < 3; ++c) W[i * 3 + c] = std::fabs(M[i][i]) > 1e-300 ? M[i][4 + c] / M[i][i] : 0.0;
+  return W;
+}
+
+}  // namespace
+
+ObjectAffines fit_object_affines(const std::vector<const Image*>& pred, const std::vector<const Image*>& truth,
+                                 const std::vector<const std::vector<int32_t>*>& objects) {
+  if (pred.size() != truth.size() || pred.size() != objects.size())
+    throw std::invalid_argument("fit_object_affines: view counts differ");
+  std::vector<std::map<int32_t, AffineNormal>> per_view(pred.size());
+  tbb::parallel_for(size_t(0), pred.size(), [&](size_t v) { per_view[v] = view_normals(*pred[v], *truth[v], objects[v]); });
+  std::map<int32_t, AffineNormal> eq;  // summed in view order: deterministic
+  for (const auto& view : per_view)
+    for (const auto& [o, e] : view) eq[o].add(e);
+  ObjectAffines fit;
+  for (const auto& [o, e] : eq) fit.weights[o] = solve_affine(e);
+  return fit;
+}
+
+Image ObjectAffines::apply(const Image& pred, const std::vector<int32_t>* objects) const {
+  Image out = pred;
+  const std::array<double, 12>* W = nullptr;
+  int32_t last_object = -1;
+  for (size_t p = 0; p < pred.pixels(); ++p) {
+    const int32_t o = object_at(objects, p);
+    if (o < 0) continue;
+    if (W == nullptr || o != last_object) {
+      auto it = weights.find(o);
+      if (it == weights.end()) throw std::invalid_argument("ObjectAffines::apply: object " + std::to_string(o) + " was not fitted");
+      W = &it->second;
+      last_object = o;
+    }
+    const double x[4] = {pred.data[p * 3], pred.data[p * 3 + 1], pred.data[p * 3 + 2], 1.0};
+    for (int c = 0; c < 3; ++c) {
+      double s = 0;
+      for (int i = 0; i < 4; ++i) s += (*W)[i * 3 + c] * x[i];
+      out.data[p * 3 + c] = float(std::clamp(s, 0.0, 1.0));
+    }
+  }
   return out;
 }
 

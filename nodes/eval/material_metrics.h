@@ -14,7 +14,9 @@
 //    that minimises the squared error over ALL views' pixels of that object (one map per 3D
 //    object, so 3D inconsistency across views is not forgiven), then clamped to [0, 1].
 #pragma once
+#include <array>
 #include <cstdint>
+#include <map>
 #include <vector>
 
 #include "core/image.h"
@@ -32,10 +34,17 @@ double ssim(const Image& a, const Image& b);
 // Per image per channel mean(truth)/mean(pred) scaling, clamped to [0, 1] (mean(pred) = 0: unchanged).
 Image scale_to_truth(const Image& pred, const Image& truth);
 
-// pred[v], truth[v], objects[v] (per pixel GT object id, -1 background or empty: one object for
-// the whole frame) of every view. Returns the fitted, clamped predictions; background unchanged.
-std::vector<Image> fit_affine_per_object(const std::vector<Image>& pred, const std::vector<Image>& truth,
-                                         const std::vector<std::vector<int32_t>>& objects);
+// gt_affine: per ground-truth object one 3x4 affine map of the predicted to the true albedo,
+// least squares over the object's pixels in every view (*pred[v], *truth[v], *objects[v]: per pixel
+// GT object id, -1 background; null or empty: one object for the whole frame). apply() gives a
+// view's fitted prediction, clamped to [0, 1], background unchanged.
+struct ObjectAffines {
+  std::map<int32_t, std::array<double, 12>> weights;  // weights[o][i * 3 + c]: input i (r, g, b, 1) -> channel c
+  Image apply(const Image& pred, const std::vector<int32_t>* objects) const;
+};
+// The views' normal equations are summed in view order, so the fit does not depend on the threads.
+ObjectAffines fit_object_affines(const std::vector<const Image*>& pred, const std::vector<const Image*>& truth,
+                                 const std::vector<const std::vector<int32_t>*>& objects);
 
 struct ImageScores {
   double psnr = 0, ssim = 0, l2 = 0;

@@ -4,6 +4,7 @@
 #include "eval/material_metrics.h"
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstdio>
@@ -105,23 +106,27 @@ TEST(MaterialMetrics, GtAffineRecoversExactAffinePerObject) {
       }
     truth.push_back(t), pred.push_back(p), objects.push_back(ids);
   }
-  auto fitted = fit_affine_per_object(pred, truth, objects);
+  const std::vector<const Image*> p = {&pred[0], &pred[1]}, t = {&truth[0], &truth[1]};
+  const ObjectAffines affines = fit_object_affines(p, t, {&objects[0], &objects[1]});
+  EXPECT_EQ(affines.weights.size(), 2u);
   for (int v = 0; v < 2; ++v) {
-    for (size_t i = 0; i < fitted[v].data.size(); ++i) ASSERT_NEAR(fitted[v].data[i], truth[v].data[i], 1e-4);
-    EXPECT_GE(score(fitted[v], truth[v]).psnr, 60.0);
+    const Image fitted = affines.apply(pred[v], &objects[v]);
+    for (size_t i = 0; i < fitted.data.size(); ++i) ASSERT_NEAR(fitted.data[i], truth[v].data[i], 1e-4);
+    EXPECT_GE(score(fitted, truth[v]).psnr, 60.0);
   }
   // A single affine for both objects cannot fit: clearly below.
-  auto one = fit_affine_per_object(pred, truth, {{}, {}});
-  EXPECT_LT(score(one[0], truth[0]).psnr, 45.0);
+  const ObjectAffines one = fit_object_affines(p, t, {nullptr, nullptr});
+  EXPECT_LT(score(one.apply(pred[0], nullptr), truth[0]).psnr, 45.0);
+  // An object the fit did not see is an error, not a silent 0.
+  std::vector<int32_t> other(objects[0].size(), 7);
+  EXPECT_THROW(affines.apply(pred[0], &other), std::invalid_argument);
 }
 
 TEST(MaterialMetrics, EvaluateMaterialsPublishesTheNames) {
-  std::vector<ViewMaterials> pred(1);
-  std::vector<ViewTruthMaterials> truth(1);
-  truth[0].albedo = textured(16, 16, 2);
-  truth[0].roughness = textured(16, 16, 3, 1);
-  truth[0].metallic = Image(16, 16, 1, 0.0f);
-  pred[0] = {truth[0].albedo, truth[0].roughness, Image(16, 16, 1, 0.1f)};
+  const Image albedo = textured(16, 16, 2), roughness = textured(16, 16, 3, 1), metallic(16, 16, 1, 0.0f),
+              pred_metallic(16, 16, 1, 0.1f);
+  std::vector<ViewMaterials> pred = {{&albedo, &roughness, &pred_metallic}};
+  std::vector<ViewTruthMaterials> truth = {{&albedo, &roughness, &metallic, nullptr}};
   auto m = evaluate_materials(pred, truth);
   for (const char* name : {"albedo_psnr", "albedo_ssim", "albedo_l2", "albedo_scaled_psnr", "albedo_gt_affine_psnr",
                            "albedo_gt_affine_ssim", "roughness_l2", "metallic_l2"})
@@ -129,6 +134,32 @@ TEST(MaterialMetrics, EvaluateMaterialsPublishesTheNames) {
   EXPECT_EQ(m["albedo_psnr"], kPsnrCap);
   EXPECT_EQ(m["albedo_l2"], 0.0);
   EXPECT_NEAR(m["metallic_l2"], std::pow(std::round(0.1 * 255) / 255, 2), 1e-9);
+}
+
+// The views are scored in parallel; the means do not depend on the thread count.
+TEST(MaterialMetrics, EvaluateMaterialsIsTheSameOnOneThread) {
+  std::vector<Image> albedo, truth_albedo, rough, truth_rough;
+  std::vector<std::vector<int32_t>> ids;
+  for (int v = 0; v < 6; ++v) {
+    albedo.push_back(textured(24, 20, 10 + v));
+    truth_albedo.push_back(textured(24, 20, 20 + v));
+    rough.push_back(textured(24, 20, 30 + v, 1));
+    truth_rough.push_back(textured(24, 20, 40 + v, 1));
+    ids.emplace_back(24 * 20);
+    for (size_t p = 0; p < ids.back().size(); ++p) ids.back()[p] = int32_t((p + v) % 3) - 1;  // -1: background
+  }
+  std::vector<ViewMaterials> pred;
+  std::vector<ViewTruthMaterials> truth;
+  for (int v = 0; v < 6; ++v) {
+    pred.push_back({&albedo[v], &rough[v], nullptr});
+    truth.push_back({&truth_albedo[v], &truth_rough[v], nullptr, &ids[v]});
+  }
+  const auto parallel = evaluate_materials(pred, truth);
+  std::map<std::string, double> serial;
+  tbb::task_arena(1).execute([&] { serial = evaluate_materials(pred, truth); });
+  EXPECT_EQ(parallel, serial);
+  EXPECT_EQ(parallel.count("metallic_l2"), 0u);  // no metallic maps: not scored
+  EXPECT_LT(parallel.at("albedo_psnr"), parallel.at("albedo_gt_affine_psnr"));
 }
 
 // SSIM against scikit-image on textured images with realistic differences (blur, colour shift,

@@ -2,38 +2,46 @@
 
 #include <stdexcept>
 
+#include <tbb/parallel_for.h>
+
 #include "eval/material_metrics.h"
 
 namespace iif {
 
 std::map<std::string, double> evaluate_materials(const std::vector<ViewMaterials>& pred,
-                                                 const std::vector<ViewTruthMaterials>& truth,
-                                                 std::vector<Image>* gt_affine_out) {
+                                                 const std::vector<ViewTruthMaterials>& truth) {
   if (pred.size() != truth.size() || pred.empty())
     throw std::invalid_argument("evaluate_materials: " + std::to_string(pred.size()) + " predicted views, " +
                                 std::to_string(truth.size()) + " ground-truth views");
-  std::vector<Image> pa, ta;
-  std::vector<std::vector<int32_t>> objs;
+  std::vector<const Image*> pa, ta;
+  std::vector<const std::vector<int32_t>*> objs;
   for (size_t v = 0; v < pred.size(); ++v) {
+    if (!pred[v].albedo || !truth[v].albedo) throw std::invalid_argument("evaluate_materials: a view without albedo");
     pa.push_back(pred[v].albedo);
     ta.push_back(truth[v].albedo);
     objs.push_back(truth[v].objects);
   }
-  std::vector<Image> fitted = fit_affine_per_object(pa, ta, objs);
+  const ObjectAffines affines = fit_object_affines(pa, ta, objs);
+  // Per view the scores by name, then their means in view order.
+  std::vector<std::vector<std::pair<std::string, ImageScores>>> scores(pred.size());
+  tbb::parallel_for(size_t(0), pred.size(), [&](size_t v) {
+    const Image& albedo = *pred[v].albedo;
+    const Image& truth_albedo = *truth[v].albedo;
+    auto& s = scores[v];
+    s.emplace_back("albedo", score(albedo, truth_albedo));
+    s.emplace_back("albedo_scaled", score(scale_to_truth(albedo, truth_albedo), truth_albedo));
+    s.emplace_back("albedo_gt_affine", score(affines.apply(albedo, truth[v].objects), truth_albedo));
+    auto scored = [](const Image* p, const Image* t) { return p && t && !t->empty(); };
+    if (scored(pred[v].roughness, truth[v].roughness)) s.emplace_back("roughness", score(*pred[v].roughness, *truth[v].roughness));
+    if (scored(pred[v].metallic, truth[v].metallic)) s.emplace_back("metallic", score(*pred[v].metallic, *truth[v].metallic));
+  });
   std::map<std::string, double> m;
-  auto add = [&](const std::string& name, const ImageScores& s) {
-    m[name + "_psnr"] += s.psnr / double(pred.size());
-    m[name + "_ssim"] += s.ssim / double(pred.size());
-    m[name + "_l2"] += s.l2 / double(pred.size());
-  };
-  for (size_t v = 0; v < pred.size(); ++v) {
-    add("albedo", score(pred[v].albedo, truth[v].albedo));
-    add("albedo_scaled", score(scale_to_truth(pred[v].albedo, truth[v].albedo), truth[v].albedo));
-    add("albedo_gt_affine", score(fitted[v], truth[v].albedo));
-    if (!truth[v].roughness.empty()) add("roughness", score(pred[v].roughness, truth[v].roughness));
-    if (!truth[v].metallic.empty()) add("metallic", score(pred[v].metallic, truth[v].metallic));
-  }
-  if (gt_affine_out) *gt_affine_out = std::move(fitted);
+  for (const auto& view : scores)
+    for (const auto& [name, sc] : view) {
+      m[name + "_psnr"] += sc.psnr / double(pred.size());
+      m[name + "_ssim"] += sc.ssim / double(pred.size());
+      m[name + "_l2"] += sc.l2 / double(pred.size());
+    }
   return m;
 }
 

@@ -20,6 +20,8 @@
 #include "iif/registry.h"
 #include "scene/scene.h"
 
+#include <tbb/parallel_for.h>
+
 namespace iif {
 namespace {
 
@@ -35,7 +37,7 @@ const ParamBinder<MaterialsEvalOptions>& materials_eval_params() {
 }
 
 NodeDef make_materials_eval() {
-  NodeSchema s("eval.materials", 1, "albedo/roughness/metallic PSNR, SSIM, L2 (raw, scaled, GT-affine) vs ground truth");
+  NodeSchema s("eval.materials", 2, "albedo/roughness/metallic PSNR, SSIM, L2 (raw, scaled, GT-affine) vs ground truth");
   s.input("scene", "Scene", "ground truth (train/{BaseCol,Roughness,Metallic})")
       .input("maps", "MaterialMaps", "rendered prediction (fusion.render_maps)")
       .optional_input("candidates", "Candidates", "for the raw-candidate panel of the side-by-side images")
@@ -59,29 +61,34 @@ NodeDef make_materials_eval() {
     auto seg = ctx.input_as<Segments>("segments");
     std::vector<ViewMaterials> pred;
     std::vector<ViewTruthMaterials> truth;
+    // GT object ids from `segments`, for the views without the scene's own segmentation; reserved
+    // up front, since truth[v].objects points into it.
+    std::vector<std::vector<int32_t>> segment_objects(scene->views.size());
     for (size_t v = 0; v < scene->views.size(); ++v) {
       const View& view = scene->views[v];
-      pred.push_back({maps->views[v].albedo, maps->views[v].roughness, maps->views[v].metallic});
-      ViewTruthMaterials t{view.truth.albedo, view.truth.roughness, view.truth.metallic, view.object_index};
-      if (t.albedo.channels != 3 || !t.albedo.same_size(pred.back().albedo))
-        throw NodeError("view '" + view.name + "': ground-truth albedo is " + std::to_string(t.albedo.width) + "x" +
-                        std::to_string(t.albedo.height) + "x" + std::to_string(t.albedo.channels) +
-                        ", the prediction " + std::to_string(pred.back().albedo.width) + "x" +
-                        std::to_string(pred.back().albedo.height) + "x3");
-      if (!t.roughness.empty() && !t.roughness.same_size(t.albedo)) t.roughness = Image();
-      if (!t.metallic.empty() && !t.metallic.same_size(t.albedo)) t.metallic = Image();
-      if (t.objects.empty() && seg && v < seg->pixel_segment.size()) {
-        t.objects.assign(seg->pixel_segment[v].size(), -1);
-        for (size_t p = 0; p < t.objects.size(); ++p)
-          if (seg->pixel_segment[v][p] >= 0) t.objects[p] = seg->segments[seg->pixel_segment[v][p]].object;
+      const ViewMaps& map = maps->views[v];
+      pred.push_back({&map.albedo, &map.roughness, &map.metallic});
+      ViewTruthMaterials t{&view.truth.albedo, &view.truth.roughness, &view.truth.metallic, &view.object_index};
+      if (t.albedo->channels != 3 || !t.albedo->same_size(map.albedo))
+        throw NodeError("view '" + view.name + "': ground-truth albedo is " + std::to_string(t.albedo->width) + "x" +
+                        std::to_string(t.albedo->height) + "x" + std::to_string(t.albedo->channels) +
+                        ", the prediction " + std::to_string(map.albedo.width) + "x" +
+                        std::to_string(map.albedo.height) + "x3");
+      if (!t.roughness->empty() && !t.roughness->same_size(*t.albedo)) t.roughness = nullptr;
+      if (!t.metallic->empty() && !t.metallic->same_size(*t.albedo)) t.metallic = nullptr;
+      if (t.objects->empty() && seg && v < seg->pixel_segment.size()) {
+        std::vector<int32_t>& ids = segment_objects[v];
+        ids.assign(seg->pixel_segment[v].size(), -1);
+        for (size_t p = 0; p < ids.size(); ++p)
+          if (seg->pixel_segment[v][p] >= 0) ids[p] = seg->segments[seg->pixel_segment[v][p]].object;
+        t.objects = &ids;
       }
-      if (!t.objects.empty() && t.objects.size() != t.albedo.pixels()) t.objects.clear();
-      truth.push_back(std::move(t));
+      if (!t.objects->empty() && t.objects->size() != t.albedo->pixels()) t.objects = nullptr;
+      truth.push_back(t);
     }
-    std::vector<Image> fitted;
     std::map<std::string, double> m;
     try {
-      m = evaluate_materials(pred, truth, &fitted);
+      m = evaluate_materials(pred, truth);
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());
     }
@@ -93,9 +100,11 @@ NodeDef make_materials_eval() {
     std::vector<FileSet::File> files;
     if (materials_eval_params().fill(ctx).images) {
       auto cands = ctx.input_as<Candidates>("candidates");
-      for (size_t v = 0; v < scene->views.size(); ++v) {
+      files.resize(scene->views.size());
+      tbb::parallel_for(size_t(0), scene->views.size(), [&](size_t v) {
         const View& view = scene->views[v];
-        const Image& ours = pred[v].albedo;
+        const Image& ours = *pred[v].albedo;
+        const Image& gt = *truth[v].albedo;
         std::vector<Image> panels;
         Image input = view.image.same_size(ours) && view.image.channels >= 3 ? view.image : Image(ours.width, ours.height, 3);
         if (!scene->ldr)
@@ -112,17 +121,17 @@ NodeDef make_materials_eval() {
           panels.push_back(raw);
         }
         panels.push_back(ours);
-        panels.push_back(truth[v].albedo);
+        panels.push_back(gt);
         Image err(ours.width, ours.height, 3);
         for (int y = 0; y < ours.height; ++y)
           for (int x = 0; x < ours.width; ++x) {
-            const Vec3f d = rgb_at(ours, x, y) - rgb_at(truth[v].albedo, x, y);
+            const Vec3f d = rgb_at(ours, x, y) - rgb_at(gt, x, y);
             set_rgb(err, x, y, Vec3f(std::min(1.0f, 4.0f * (std::fabs(d.x) + std::fabs(d.y) + std::fabs(d.z)) / 3.0f)));
           }
         panels.push_back(err);
-        files.push_back({"compare/" + (view.name.empty() ? std::to_string(v) : view.name) + ".png",
-                         encode_png(side_by_side(panels))});
-      }
+        files[v] = {"compare/" + (view.name.empty() ? std::to_string(v) : view.name) + ".png",
+                    encode_png(side_by_side(panels))};
+      });
     }
     ctx.output("metrics", std::make_shared<Json>(std::move(j)));
     ctx.output("files", std::make_shared<FileSet>(std::move(files)));

@@ -14,6 +14,8 @@
 #include "render/subpixel_params.h"
 #include "scene/scene.h"
 
+#include <tbb/parallel_for.h>
+
 namespace iif {
 namespace {
 
@@ -48,18 +50,20 @@ NodeDef make_export_maps() {
     const SubpixelSampling sampling = subpixel_sampling_params(ctx);
     const auto rays = ray_scene_for_node(scene->mesh);
     const std::string folder = export_maps_params().fill(ctx).folder;
-    std::vector<FileSet::File> files;
+    std::vector<FileSet::File> files(4 * scene->views.size());
     const Emitters none;
-    for (size_t v = 0; v < scene->views.size(); ++v) {
+    // Views in parallel (an image's EXR encoding is serial). Each view's four files keep their
+    // slots, so the FileSet does not depend on the threads.
+    tbb::parallel_for(size_t(0), scene->views.size(), [&](size_t v) {
       ctx.check_cancelled();
       const ViewMaps& m = maps->views[v];
       const std::string base = folder + "/" + scene->views[v].name + "/";
-      files.push_back({base + "albedo.exr", encode_exr(m.albedo)});
-      files.push_back({base + "roughness.exr", encode_exr(m.roughness)});
-      files.push_back({base + "metallic.exr", encode_exr(m.metallic)});
-      files.push_back({base + "emission.exr", encode_exr(render_emission_map(*rays, scene->views[v].camera, sampling, v,
-                                                                             em ? em->emitters : none))});
-    }
+      files[4 * v] = {base + "albedo.exr", encode_exr(m.albedo)};
+      files[4 * v + 1] = {base + "roughness.exr", encode_exr(m.roughness)};
+      files[4 * v + 2] = {base + "metallic.exr", encode_exr(m.metallic)};
+      files[4 * v + 3] = {base + "emission.exr", encode_exr(render_emission_map(*rays, scene->views[v].camera, sampling,
+                                                                                v, em ? em->emitters : none))};
+    });
     ctx.output("files", std::make_shared<FileSet>(std::move(files)));
   };
   return def;

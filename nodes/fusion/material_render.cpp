@@ -107,10 +107,12 @@ MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gb
 
 std::vector<FileSet::File> material_map_files(const MaterialMaps& maps, const std::vector<std::string>& names,
                                               bool with_scales, const std::string& prefix) {
-  std::vector<FileSet::File> files;
-  for (size_t v = 0; v < maps.views.size(); ++v) {
+  // Views encoded in parallel (an image's encoding is serial), joined in view order.
+  std::vector<std::vector<FileSet::File>> per_view(maps.views.size());
+  tbb::parallel_for(size_t(0), maps.views.size(), [&](size_t v) {
     const std::string name = v < names.size() && !names[v].empty() ? names[v] : std::to_string(v);
     const ViewMaps& m = maps.views[v];
+    std::vector<FileSet::File>& files = per_view[v];
     auto add = [&](const std::string& modality, const Image& im, bool png) {
       if (im.empty()) return;
       files.push_back({prefix + modality + "/" + name + ".exr", encode_exr(im)});
@@ -124,7 +126,10 @@ std::vector<FileSet::File> material_map_files(const MaterialMaps& maps, const st
       add("roughness_scale", m.roughness_scale, false);
       add("metallic_scale", m.metallic_scale, false);
     }
-  }
+  });
+  std::vector<FileSet::File> files;
+  for (auto& view : per_view)
+    for (auto& f : view) files.push_back(std::move(f));
   return files;
 }
 

@@ -61,8 +61,8 @@ NodeDef make_materials_eval() {
     auto seg = ctx.input_as<Segments>("segments");
     std::vector<ViewMaterials> pred;
     std::vector<ViewTruthMaterials> truth;
-    // GT object ids from `segments`, for the views without the scene's own segmentation; reserved
-    // up front, since truth[v].objects points into it.
+    // GT object ids from `segments`, for the views without the scene's own segmentation; one slot
+    // per view, sized up front, since truth[v].objects points into it.
     std::vector<std::vector<int32_t>> segment_objects(scene->views.size());
     for (size_t v = 0; v < scene->views.size(); ++v) {
       const View& view = scene->views[v];

@@ -174,8 +174,9 @@ NodeDef make_render_metrics() {
 
     // Emission, over every view.
     std::vector<Image> pred_e, true_e;
+    const EmissionMapper emission(rays, em->emitters);
     for (size_t v = 0; v < scene->views.size(); ++v) {
-      pred_e.push_back(render_emission_map(rays, scene->views[v].camera, emission_sampling, v, em->emitters));
+      pred_e.push_back(emission.render(scene->views[v].camera, emission_sampling, v));
       if (!scene->views[v].truth.emission.empty()) true_e.push_back(scene->views[v].truth.emission);
     }
     const double seconds_emission = seconds_since(t0);

@@ -56,7 +56,7 @@ TEST(EmissionMap, EqualsTheMapOfEveryPixelBitForBit) {
   sampling.seed = 9;
   double lit = 0;
   for (size_t v = 0; v < cams.size(); ++v) {
-    const Image got = render_emission_map(rays, cams[v], sampling, v, em);
+    const Image got = EmissionMapper(rays, em).render(cams[v], sampling, v);
     const Image want = emission_map_every_pixel(rays, cams[v], sampling, v, em);
     ASSERT_EQ(got.data.size(), want.data.size());
     for (size_t i = 0; i < got.data.size(); ++i) {
@@ -66,7 +66,8 @@ TEST(EmissionMap, EqualsTheMapOfEveryPixelBitForBit) {
   }
   EXPECT_GT(lit, 100);  // the emitters are in view
   // No emitters: an all-zero map, without a ray.
-  const Image none = render_emission_map(rays, cams[0], sampling, 0, Emitters{});
+  const Emitters no_emitters;
+  const Image none = EmissionMapper(rays, no_emitters).render(cams[0], sampling, 0);
   for (float x : none.data) ASSERT_EQ(x, 0.0f);
 }
 

@@ -52,6 +52,7 @@ NodeDef make_export_maps() {
     const std::string folder = export_maps_params().fill(ctx).folder;
     std::vector<FileSet::File> files(4 * scene->views.size());
     const Emitters none;
+    const EmissionMapper emission(*rays, em ? em->emitters : none);
     // Views in parallel (an image's EXR encoding is serial). Each view's four files keep their
     // slots, so the FileSet does not depend on the threads.
     tbb::parallel_for(size_t(0), scene->views.size(), [&](size_t v) {
@@ -61,8 +62,7 @@ NodeDef make_export_maps() {
       files[4 * v] = {base + "albedo.exr", encode_exr(m.albedo)};
       files[4 * v + 1] = {base + "roughness.exr", encode_exr(m.roughness)};
       files[4 * v + 2] = {base + "metallic.exr", encode_exr(m.metallic)};
-      files[4 * v + 3] = {base + "emission.exr", encode_exr(render_emission_map(*rays, scene->views[v].camera, sampling,
-                                                                                v, em ? em->emitters : none))};
+      files[4 * v + 3] = {base + "emission.exr", encode_exr(emission.render(scene->views[v].camera, sampling, v))};
     });
     ctx.output("files", std::make_shared<FileSet>(std::move(files)));
   };

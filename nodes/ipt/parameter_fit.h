@@ -34,6 +34,9 @@ struct FitData {
   std::vector<Vec3f> D, Le, observed;
   std::vector<float> exposure;
   std::vector<Vec3f> S0, S1;                    // pixel-major, levels.size() per pixel
+  // Optional: the part of D, S0, S1 that came from emitters (the cache's emitter part), for the
+  // emitter-colour search (ipt/emitter_tint.h); empty when the cache has none.
+  std::vector<Vec3f> D_e, S0_e, S1_e;
   std::vector<uint8_t> object_specular;         // 0: roughness/metallic frozen (diffuse skip)
   std::vector<uint32_t> view;                   // per pixel (optional): the held-out split by view
   size_t size() const { return object.size(); }

@@ -60,6 +60,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
   using O = ParameterFitNodeOptions;
   const auto fit = [](auto member) { return field_path(&O::fit, member); };
   const auto guard = [](auto member) { return field_path(&O::guard, member); };
+  const auto tint = [](auto member) { return field_path(&O::tint, member); };
   static const auto params =
       ParamBinder<O>()
           .param_enum("optimizer", fit(&FitOptions::optimizer), {"sgd", "adam"}, "published: SGD")
@@ -90,12 +91,21 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
           .param_bool("holdout_roughness", guard(&HoldoutOptions::guard_roughness),
                       "keep an object's fitted roughness only where it lowers the held-out error by the margin")
           .param_bool("holdout_metallic", guard(&HoldoutOptions::guard_metallic),
-                      "keep an object's fitted metallic only where it lowers the held-out error by the margin");
+                      "keep an object's fitted metallic only where it lowers the held-out error by the margin")
+          .param_bool("emitter_tint", &O::emitter_tint,
+                      "choose a colour gain on the emitters' light by the held-out loss before the fit (needs holdout)")
+          .param_float("tint_step", tint(&EmitterTintOptions::step), 1e-3, 1, "first step of the search, ln gain")
+          .param_float("tint_max_log", tint(&EmitterTintOptions::max_log), 0, 3, "|ln(g_R/g_G)|, |ln(g_B/g_G)| at most")
+          .param_int("tint_rounds", tint(&EmitterTintOptions::rounds), 1, 10, "passes over the two chroma axes")
+          .param_float("tint_margin", tint(&EmitterTintOptions::margin), 0, 1,
+                       "take a gain only where it lowers the held-out loss by this fraction")
+          .param_int("tint_search_epochs", tint(&EmitterTintOptions::search_epochs), 0, 1000,
+                     "epochs of each search fit (0: epochs)");
   return params;
 }
 
 NodeDef make_parameter_fit_node() {
-  NodeSchema s("ipt.parameter_fit", 4, "fits per-object material transforms and the camera response with the cache");
+  NodeSchema s("ipt.parameter_fit", 5, "fits per-object material transforms and the camera response with the cache");
   s.input("scene", "Scene")
       .input("cache", "TransportCache")
       .input("materials", "MaterialField", "frozen base field")

@@ -67,6 +67,11 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     d.exposure.push_back(view.exposure > 0 ? view.exposure : 1.0f);
     for (int l = 0; l < L; ++l) d.S0.push_back(cache.S0(i, l));
     for (int l = 0; l < L; ++l) d.S1.push_back(cache.S1(i, l));
+    if (cache.has_emitter_part()) {
+      d.D_e.push_back(cache.D_emitters(i));
+      for (int l = 0; l < L; ++l) d.S0_e.push_back(cache.S0_emitters(i, l));
+      for (int l = 0; l < L; ++l) d.S1_e.push_back(cache.S1_emitters(i, l));
+    }
     cos_sum[cache.object[i]] += cache.cos_view[i];
     cos_n[cache.object[i]] += 1;
   }
@@ -78,6 +83,24 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   const HoldoutOptions& ho = options.guard;
   HoldoutSplit split;
   if (holdout) split = split_holdout(d, ho);
+
+  EmitterTint tint;
+  if (!options.emitter_tint)
+    tint.why = "off (emitter_tint = false)";
+  else if (!holdout)
+    tint.why = "needs the holdout (holdout = false)";
+  else
+    tint = search_emitter_tint(d, split, FitParams::identity(n_obj, crf0), o, options.tint);
+  if (tint.applied) {
+    d = with_emitter_gain(d, tint.gain);
+    std::ostringstream s;
+    s << "emitters' colour: gain (" << tint.gain.x << ", " << tint.gain.y << ", " << tint.gain.z
+      << ") on their light lowers the held-out loss " << tint.loss_without << " -> " << tint.loss_with << " ("
+      << tint.trials.size() << " fits)";
+    result.infos.push_back(s.str());
+  } else if (options.emitter_tint) {
+    result.infos.push_back("emitters' colour kept as solved: " + tint.why);
+  }  // off: nothing to say, the fit is the one without the search
 
   FitReport rep;
   const FitParams fitted = fit_parameters(d, FitParams::identity(n_obj, crf0), o, rep, holdout ? &split.train : nullptr);
@@ -182,6 +205,14 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     objs.push_back(std::move(j));
   }
   report["objects"] = objs;
+  nlohmann::json trials = nlohmann::json::array();
+  for (const EmitterTintTrial& t : tint.trials) trials.push_back({t.log_r, t.log_b, t.held_out_loss});
+  report["emitter_tint"] = {{"applied", tint.applied},
+                            {"gain", {tint.gain.x, tint.gain.y, tint.gain.z}},
+                            {"held_out_loss_without", tint.loss_without},
+                            {"held_out_loss_with", tint.loss_with},
+                            {"why", tint.why},
+                            {"trials_log_r_log_b_loss", trials}};
 
   auto& metrics = result.metrics;
   metrics["pixels"] = double(d.size());
@@ -191,6 +222,10 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   metrics["data_loss"] = rep.final.data;
   metrics["steps"] = rep.steps;
   metrics["warnings"] = double(warnings.size());
+  metrics["emitter_tint_applied"] = tint.applied ? 1.0 : 0.0;
+  metrics["emitter_gain_r"] = tint.gain.x;
+  metrics["emitter_gain_g"] = tint.gain.y;
+  metrics["emitter_gain_b"] = tint.gain.z;
   if (holdout) {
     metrics["holdout_pixels"] = double(split.held_out.size());
     metrics["reverted_objects"] = double(reverted);

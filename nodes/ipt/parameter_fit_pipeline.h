@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fusion/material_field.h"
+#include "ipt/emitter_tint.h"
 #include "ipt/fit_guard.h"
 #include "ipt/parameter_fit.h"
 #include "ipt/transport_cache.h"
@@ -33,6 +34,12 @@ struct ParameterFitOptions {
   }();
   bool holdout = true;  // hold out views (or pixels) and keep an object's fit only where it helps there
   HoldoutOptions guard;
+  // Choose a colour gain on the emitters' part of the cache by the held-out loss before the fit
+  // (ipt/emitter_tint.h; needs the holdout and a cache with the emitters' part). Off: on the
+  // tune scenes the loss's minimum is not the emitters' true colour (the priors' baked shading
+  // colour follows the light within each object; docs/inverse-rendering.md).
+  bool emitter_tint = false;
+  EmitterTintOptions tint;
 };
 
 // What the node publishes.
@@ -41,7 +48,8 @@ struct ParameterFitResult {
   bool crf_fitted = false;   // the response was fitted (LDR input with fit.fit_crf)
   nlohmann::json report;     // per-object transforms, the guard's verdicts, losses, warnings
   // pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, warnings, and with
-  // the holdout holdout_pixels, reverted_objects, holdout_loss_fused / _fitted / _final.
+  // the holdout holdout_pixels, reverted_objects, holdout_loss_fused / _fitted / _final; with the
+  // emitter-colour search emitter_tint_applied, emitter_gain_r / _g / _b.
   std::map<std::string, double> metrics;
   std::vector<std::string> infos, warnings;  // in order, the infos first
 };

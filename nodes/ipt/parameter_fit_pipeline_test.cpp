@@ -60,3 +60,47 @@ TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
   EXPECT_EQ(r.report["crf_fitted"], false);
   EXPECT_EQ(r.report["warnings"].size(), r.warnings.size());
 }
+
+// With emitter_tint on, emitters solved too blue and not red enough (the cache built with the
+// panel's radiance times a colour gain) and the true albedo as the base field: in this room nearly
+// all the light on every object is the panel's, so the share of emitter light hardly varies within
+// an object and the per-object transforms absorb the colour; the held-out loss moves by 0.4 % over
+// the whole search (its minimum is not the true colour), under the 2 % margin, so the search keeps
+// the solved colour and says so instead of applying a gain the data do not determine.
+TEST(ParameterFitPipeline, TheEmitterColourSearchKeepsAColourTheDataDoNotDetermine) {
+  const test_support::LitRoom room;
+  TransportCacheBuildOptions co;
+  co.sampling.diffuse_spp = 64;
+  co.sampling.level_spp = {16, 16, 16, 32, 32, 16};
+  co.reflection_samples = 16;
+  const MaterialSample truth = test_support::kRoomMaterial;
+  const test_support::ConstantField base(test_support::constant_sample(truth.albedo, truth.roughness, truth.metallic));
+  ParameterFitOptions o;
+  o.fit.optimizer = "adam";
+  o.fit.learning_rate = 0.01;
+  o.fit.batch = 2048;
+  o.fit.steps_per_epoch = 100;
+  o.fit.w_metallic = 0;
+  o.emitter_tint = true;
+  EmitterSet tinted;
+  tinted.emitters = room.truth.emitters;
+  for (Vec3f& le : tinted.emitters.radiance) le = le * emitter_gain(-0.3, 0.3);
+  auto cache = build_transport_cache(room.scene, room.gbuffers, *room.slf, tinted, room.materials.get(), nullptr, co);
+  ASSERT_TRUE(cache.cache->has_emitter_part());
+  auto r = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
+  const auto& t = r.report["emitter_tint"];
+  EXPECT_EQ(r.metrics.at("emitter_tint_applied"), 0.0) << t.dump();
+  EXPECT_EQ(t["applied"], false);
+  EXPECT_EQ(t["gain"][0], 1.0);
+  EXPECT_GE(t["trials_log_r_log_b_loss"].size(), 5u);  // it searched
+  const double without = t["held_out_loss_without"];
+  for (const auto& trial : t["trials_log_r_log_b_loss"]) EXPECT_GT(trial[2].get<double>(), 0.98 * without);
+  bool said = false;
+  for (const auto& m : r.infos) said |= m.rfind("emitters' colour kept as solved: no emitter colour lowers", 0) == 0;
+  EXPECT_TRUE(said);
+
+  o.emitter_tint = false;  // the default: no search, no trials
+  auto off = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
+  EXPECT_EQ(off.report["emitter_tint"]["why"], "off (emitter_tint = false)");
+  EXPECT_TRUE(off.report["emitter_tint"]["trials_log_r_log_b_loss"].empty());
+}

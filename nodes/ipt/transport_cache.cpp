@@ -18,7 +18,7 @@ uint16_t float_to_half(float f) {
   return imath_float_to_half(std::clamp(f, -65504.0f, 65504.0f));
 }
 
-uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng) const {
+uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng, Vec3f* emitted_out) const {
   // The SLF-terminated rays: their probes (slot prefetched) and where their values go.
   thread_local std::vector<SurfaceLightField::Probe> probes;
   thread_local std::vector<uint32_t> idx;
@@ -34,6 +34,7 @@ uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng)
     for (size_t k = 0; k < m; ++k) {
       const size_t i = base + k;
       const int32_t prim = hk.prim[k];
+      if (emitted_out) emitted_out[i] = Vec3f(0);
       if (prim < 0) {
         out[i] = Vec3f(0);
         continue;
@@ -41,6 +42,7 @@ uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng)
       const int e = em_.of_prim(uint32_t(prim));
       if (e >= 0) {
         out[i] = emitted(e, uint32_t(prim), rays[i].dir);
+        if (emitted_out) emitted_out[i] = out[i];
         continue;
       }
       const Vec3f x = rays[i].origin + rays[i].dir * hk.t[k];
@@ -56,7 +58,9 @@ uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng)
           h.u = hk.u[k];
           h.v = hk.v[k];
           h.ng = rays_.triangle_normal(p);
-          out[i] = continue_path(rays[i], h, mat, rng, extra);
+          Vec3f from_emitters;
+          out[i] = continue_path(rays[i], h, mat, rng, extra, from_emitters);
+          if (emitted_out) emitted_out[i] = from_emitters;
           continue;
         }
       }
@@ -68,10 +72,12 @@ uint64_t IncidentLight::trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng)
   return extra;
 }
 
-Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const {
+Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra,
+                                   Vec3f& emitted_part) const {
   const Mesh& mesh = rays_.mesh();
   const float eps = rays_.scene_epsilon();
   Vec3f throughput(1), L(0);
+  emitted_part = Vec3f(0);
   for (int depth = 1;; ++depth) {
     // h: a valid hit on a non-emitter with material m, at the depth-th hit of Li's path.
     const Vec3f x = rays_.hit_position(h);
@@ -92,7 +98,8 @@ Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uin
     if (!h.valid) break;
     int e = em_.of_prim(h.prim);
     if (e >= 0) {
-      L += throughput * emitted(e, h.prim, ray.dir);
+      emitted_part = throughput * emitted(e, h.prim, ray.dir);
+      L += emitted_part;
       break;
     }
     int32_t object = h.prim < mesh.object_id.size() ? int32_t(mesh.object_id[h.prim]) : -1;
@@ -101,22 +108,67 @@ Vec3f IncidentLight::continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uin
   return L;
 }
 
+namespace {
+
+// One point's integrals from its sample radiances Li (in sample order: the same sums, in the
+// same order, as one ray at a time) into v (cache_floats(L) floats; Le untouched).
+void accumulate_point(const CachePoint& cp, const CacheOptions& o, const CacheSampleRay* samples, const Vec3f* Li,
+                      size_t n, std::vector<Vec3f>& s0, std::vector<Vec3f>& s1, float* v) {
+  const int L = int(o.levels.size());
+  Vec3f d(0);
+  std::fill(s0.begin(), s0.end(), Vec3f(0));
+  std::fill(s1.begin(), s1.end(), Vec3f(0));
+  for (size_t i = 0; i < n; ++i) {
+    const CacheSampleRay& sr = samples[i];
+    if (sr.slot == 0) {
+      d += Li[i];
+    } else {
+      s0[size_t(sr.slot - 1)] += Li[i] * sr.w0;
+      s1[size_t(sr.slot - 1)] += Li[i] * sr.w1;
+    }
+  }
+  if (o.diffuse_spp > 0) d = d / float(o.diffuse_spp);
+  v[0] = d.x, v[1] = d.y, v[2] = d.z;
+  for (int l = 0; l < L; ++l) {
+    if (!cp.specular && l != L - 1) continue;
+    const int spp = o.level_spp[l];
+    Vec3f a = s0[l], b = s1[l];
+    if (spp > 0) {
+      a = a / float(spp);
+      b = b / float(spp);
+    }
+    for (int c = 0; c < 3; ++c) {
+      v[3 + 3 * l + c] = a[c];
+      v[3 + 3 * L + 3 * l + c] = b[c];
+    }
+  }
+  if (!cp.specular)  // the skip: every level holds the roughness-1 values
+    for (int l = 0; l < L - 1; ++l)
+      for (int c = 0; c < 3; ++c) {
+        v[3 + 3 * l + c] = v[3 + 3 * (L - 1) + c];
+        v[3 + 3 * L + 3 * l + c] = v[3 + 3 * L + 3 * (L - 1) + c];
+      }
+}
+
+}  // namespace
+
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float eps,
-                         std::vector<float>& out, uint64_t* path_rays) {
+                         std::vector<float>& out, uint64_t* path_rays, std::vector<float>* emitter_part) {
   const int L = int(o.levels.size());
   if (int(o.level_spp.size()) != L) throw std::invalid_argument("CacheOptions: one spp per roughness level expected");
   const int F = cache_floats(L);
   size_t max_rays = size_t(std::max(o.diffuse_spp, 0));
   for (int spp : o.level_spp) max_rays += size_t(std::max(spp, 0));
   out.assign(points.size() * F, 0.0f);
+  if (emitter_part) emitter_part->assign(points.size() * F, 0.0f);
   std::vector<uint64_t> rays_per_point(points.size(), 0), extra_per_point(points.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
     FtzDazScope ftz;
     // Per-task scratch: one point's rays are generated, traced and shaded as one batch.
     std::vector<CacheSampleRay> samples(max_rays);
     std::vector<Ray> rays(max_rays);
-    std::vector<Vec3f> Li(max_rays);
+    std::vector<Vec3f> Li(max_rays), Li_emitters(emitter_part ? max_rays : 0);
     std::vector<Vec3f> s0(static_cast<size_t>(L)), s1(static_cast<size_t>(L));
     for (size_t p = r.begin(); p < r.end(); ++p) {
       const CachePoint& cp = points[p];
@@ -130,41 +182,10 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
       const Vec3f origin = cp.position + cp.normal * eps;
       for (size_t i = 0; i < n; ++i) rays[i] = Ray{origin, samples[i].dir};
       Pcg32 path_rng(o.seed ^ 0x9e3779b97f4a7c15ull, p);  // the path continuation's own stream
-      const uint64_t extra = li.trace(rays.data(), n, Li.data(), path_rng);
-      // Accumulate in sample order (the same sums, in the same order, as one ray at a time).
-      Vec3f d(0);
-      std::fill(s0.begin(), s0.end(), Vec3f(0));
-      std::fill(s1.begin(), s1.end(), Vec3f(0));
-      for (size_t i = 0; i < n; ++i) {
-        const CacheSampleRay& sr = samples[i];
-        if (sr.slot == 0) {
-          d += Li[i];
-        } else {
-          s0[size_t(sr.slot - 1)] += Li[i] * sr.w0;
-          s1[size_t(sr.slot - 1)] += Li[i] * sr.w1;
-        }
-      }
-      if (o.diffuse_spp > 0) d = d / float(o.diffuse_spp);
-      v[0] = d.x, v[1] = d.y, v[2] = d.z;
-      for (int l = 0; l < L; ++l) {
-        if (!cp.specular && l != L - 1) continue;
-        const int spp = o.level_spp[l];
-        Vec3f a = s0[l], b = s1[l];
-        if (spp > 0) {
-          a = a / float(spp);
-          b = b / float(spp);
-        }
-        for (int c = 0; c < 3; ++c) {
-          v[3 + 3 * l + c] = a[c];
-          v[3 + 3 * L + 3 * l + c] = b[c];
-        }
-      }
-      if (!cp.specular)  // the skip: every level holds the roughness-1 values
-        for (int l = 0; l < L - 1; ++l)
-          for (int c = 0; c < 3; ++c) {
-            v[3 + 3 * l + c] = v[3 + 3 * (L - 1) + c];
-            v[3 + 3 * L + 3 * l + c] = v[3 + 3 * L + 3 * (L - 1) + c];
-          }
+      const uint64_t extra =
+          li.trace(rays.data(), n, Li.data(), path_rng, emitter_part ? Li_emitters.data() : nullptr);
+      accumulate_point(cp, o, samples.data(), Li.data(), n, s0, s1, v);
+      if (emitter_part) accumulate_point(cp, o, samples.data(), Li_emitters.data(), n, s0, s1, &(*emitter_part)[p * F]);
       rays_per_point[p] = n + extra;
       extra_per_point[p] = extra;
     }
@@ -182,8 +203,14 @@ void TransportCache::set(size_t i, const float* values) {
   for (int k = 0; k < F; ++k) data[i * F + k] = float_to_half(values[k]);
 }
 
-Vec3f TransportCache::get(size_t i, int off) const {
-  const uint16_t* p = &data[i * floats_per_pixel() + off];
+void TransportCache::set_emitter_part(size_t i, const float* values) {
+  const int F = floats_per_pixel();
+  if (emitter_data.size() < (i + 1) * F) emitter_data.resize(pixels.size() * F);
+  for (int k = 0; k < F; ++k) emitter_data[i * F + k] = float_to_half(values[k]);
+}
+
+Vec3f TransportCache::get(const std::vector<uint16_t>& halves, size_t i, int off) const {
+  const uint16_t* p = &halves[i * floats_per_pixel() + off];
   return {half_to_float(p[0]), half_to_float(p[1]), half_to_float(p[2])};
 }
 
@@ -198,6 +225,7 @@ void TransportCache::serialize(Writer& w) const {
   w.vec(sees_emitter);
   w.vec(object_specular);
   w.vec(data);
+  w.vec(emitter_data);
   w.pod(rays);
 }
 
@@ -213,10 +241,12 @@ std::shared_ptr<const TransportCache> TransportCache::deserialize(Reader& r) {
   c->sees_emitter = r.vec<uint8_t>();
   c->object_specular = r.vec<uint8_t>();
   c->data = r.vec<uint16_t>();
+  c->emitter_data = r.vec<uint16_t>();
   c->rays = r.pod<uint64_t>();
   size_t n = c->pixels.size();
   if (c->object.size() != n || c->prim.size() != n || c->position.size() != n || c->cos_view.size() != n || c->sees_emitter.size() != n ||
-      c->data.size() != n * size_t(c->floats_per_pixel()))
+      c->data.size() != n * size_t(c->floats_per_pixel()) ||
+      (!c->emitter_data.empty() && c->emitter_data.size() != c->data.size()))
     throw FormatError("TransportCache: array sizes disagree");
   return c;
 }

@@ -69,13 +69,16 @@ class IncidentLight {
     return slf_.lookup(origin + dir * h.t);
   }
   // rays: n rays (origins may differ); out: n radiances. rng drives the path continuation
-  // (unused without materials). Returns the extra rays it traced.
-  uint64_t trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng) const;
+  // (unused without materials). emitted (optional): the part of each out[i] that an emitter
+  // gave (its direct hit, or the emitter a glossy path ended on); the rest is the SLF's.
+  // Returns the extra rays it traced.
+  uint64_t trace(const Ray* rays, size_t n, Vec3f* out, Pcg32& rng, Vec3f* emitted = nullptr) const;
   const PathContinuation& path() const { return path_; }
 
  private:
   // Continues a path whose ray hit a glossy non-emitter (material m) at hit h.
-  Vec3f continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra) const;
+  // Returns the path's radiance; emitted_part receives the part an emitter gave.
+  Vec3f continue_path(Ray ray, Hit h, BrdfParams m, Pcg32& rng, uint64_t& extra, Vec3f& emitted_part) const;
   Vec3f emitted(int e, uint32_t prim, const Vec3f& dir) const {
     if (!back_ || dot(rays_.triangle_normal(prim), dir) <= 0) return le_[size_t(e)];
     return (*back_)[size_t(e)];
@@ -128,14 +131,17 @@ inline int cache_floats(int levels) { return 6 + 6 * levels; }
 
 // Integrates the cache for each point into out (cache_floats(L) floats per point). Returns rays
 // traced; path_rays (optional) receives those of them that continued paths (the alternation).
+// emitter_part (optional): the same integrals of only the light that came from emitters (same
+// layout, Le 0), so that a gain on the emitters' radiance is D + (g - 1) D_emitters without a ray.
 uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& emitters, const std::vector<Vec3f>& le,
                          const std::vector<CachePoint>& points, const CacheOptions& o, float ray_epsilon,
-                         std::vector<float>& out, uint64_t* path_rays = nullptr);
+                         std::vector<float>& out, uint64_t* path_rays = nullptr,
+                         std::vector<float>* emitter_part = nullptr);
 
 class TransportCache final : public TypedValue<TransportCache> {
  public:
   static constexpr const char* kTypeName = "TransportCache";
-  static constexpr uint32_t kTypeVersion = 1;
+  static constexpr uint32_t kTypeVersion = 2;
   static constexpr const char* kTypeDoc = "per-pixel pre-integrated diffuse/specular incident light (half floats)";
 
   std::vector<float> levels;
@@ -147,21 +153,32 @@ class TransportCache final : public TypedValue<TransportCache> {
   std::vector<uint8_t> sees_emitter;     // the pixel's own triangle emits
   std::vector<uint8_t> object_specular;  // per object: all levels traced
   std::vector<uint16_t> data;            // half bits, cache_floats(levels) per pixel
+  // The part of D, S0, S1 that came from emitters, laid out as data (Le 0); empty when not
+  // recorded. The rest came from the SLF, so a per-channel gain g on every emitter's radiance
+  // turns D into D + (g - 1) D_emitters (the fit's emitter-colour search, ipt/emitter_tint.h).
+  std::vector<uint16_t> emitter_data;
   uint64_t rays = 0;
 
   size_t size() const { return pixels.size(); }
   int floats_per_pixel() const { return cache_floats(int(levels.size())); }
   void set(size_t i, const float* values);  // converts to half
+  void set_emitter_part(size_t i, const float* values);
+  bool has_emitter_part() const { return !emitter_data.empty(); }
   Vec3f D(size_t i) const { return get(i, 0); }
   Vec3f S0(size_t i, int level) const { return get(i, 3 + 3 * level); }
   Vec3f S1(size_t i, int level) const { return get(i, 3 + 3 * int(levels.size()) + 3 * level); }
   Vec3f Le(size_t i) const { return get(i, 3 + 6 * int(levels.size())); }
+  // The emitters' part (has_emitter_part() only).
+  Vec3f D_emitters(size_t i) const { return get(emitter_data, i, 0); }
+  Vec3f S0_emitters(size_t i, int level) const { return get(emitter_data, i, 3 + 3 * level); }
+  Vec3f S1_emitters(size_t i, int level) const { return get(emitter_data, i, 3 + 3 * int(levels.size()) + 3 * level); }
 
   void serialize(Writer& w) const override;
   static std::shared_ptr<const TransportCache> deserialize(Reader& r);
 
  private:
-  Vec3f get(size_t i, int offset) const;
+  Vec3f get(size_t i, int offset) const { return get(data, i, offset); }
+  Vec3f get(const std::vector<uint16_t>& halves, size_t i, int offset) const;
 };
 
 // Edge-aware denoise of the D/S0/S1 values (not Le), in image space on each view's training

@@ -75,9 +75,10 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
   IncidentLight li(rays, em, outgoing[0], slf, path, &outgoing[1]);
   if (opt.progress) opt.progress(0.05, "integrating " + std::to_string(pts.size()) + " pixels");
   auto t1 = std::chrono::steady_clock::now();
-  std::vector<float> values;
+  std::vector<float> values, from_emitters;
   uint64_t path_rays = 0;
-  uint64_t nrays = integrate_cache(li, em, emitters.emitters.radiance, pts, o, rays.scene_epsilon(), values, &path_rays);
+  uint64_t nrays = integrate_cache(li, em, emitters.emitters.radiance, pts, o, rays.scene_epsilon(), values, &path_rays,
+                                   &from_emitters);
   double trace_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (opt.check_cancelled) opt.check_cancelled();
   if (opt.denoise) {
@@ -88,6 +89,7 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
       sizes.emplace_back(g.views[v].width, g.views[v].height);
     }
     denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, opt.denoise_radius, values);
+    denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, opt.denoise_radius, from_emitters);
   }
 
   TransportCache& cache = *result.cache;
@@ -99,12 +101,14 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
   cache.rays = nrays;
   const int F = cache_floats(L);
   cache.data.resize(pts.size() * F);
+  cache.emitter_data.resize(pts.size() * F);
   for (size_t i = 0; i < pts.size(); ++i) {
     cache.prim.push_back(pts[i].prim);
     cache.position.push_back(pts[i].position);
     cache.cos_view.push_back(dot(pts[i].normal, pts[i].wo));
     cache.sees_emitter.push_back(pts[i].prim >= 0 && em.of_prim(uint32_t(pts[i].prim)) >= 0);
     cache.set(i, &values[i * F]);
+    cache.set_emitter_part(i, &from_emitters[i * F]);
   }
   auto& metrics = result.metrics;
   metrics["pixels"] = double(pts.size());

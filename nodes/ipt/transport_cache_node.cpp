@@ -71,7 +71,7 @@ const ParamBinder<TransportCacheNodeOptions>& transport_cache_params() {
 }
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 6, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 7, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

@@ -171,6 +171,13 @@ TEST(TransportCache, HalfStorageAndSerialisation) {
   c.set(0, v.data());
   v[v.size() - 1] = 1e6f;  // beyond the half range: saturates, never inf
   c.set(1, v.data());
+  EXPECT_FALSE(c.has_emitter_part());
+  for (float& x : v) x *= 0.5f;
+  c.set_emitter_part(0, v.data());
+  c.set_emitter_part(1, v.data());
+  EXPECT_TRUE(c.has_emitter_part());
+  EXPECT_NEAR(c.D_emitters(0).y, 0.055f, 1e-3f);
+  EXPECT_NEAR(c.S1_emitters(1, 1).x, 0.05f * 12 + 0.005f, 2e-3f);
   EXPECT_NEAR(c.D(0).y, 0.11f, 1e-3f);
   EXPECT_NEAR(c.S1(0, 1).x, 0.1f * 12 + 0.01f, 2e-3f);
   EXPECT_FLOAT_EQ(c.Le(1).z, 65504.0f);
@@ -180,6 +187,7 @@ TEST(TransportCache, HalfStorageAndSerialisation) {
   auto d = TransportCache::deserialize(r);
   EXPECT_EQ(d->content_hash(), c.content_hash());
   EXPECT_EQ(d->S0(1, 0).x, c.S0(1, 0).x);
+  EXPECT_EQ(d->S0_emitters(1, 1).z, c.S0_emitters(1, 1).z);
 }
 
 TEST(TransportCache, FastCosSinMatchesLibm) {
@@ -420,4 +428,50 @@ TEST(TransportCache, FastTraceGivesTheSameCacheAsRobustRayByRay) {
   EXPECT_EQ(nrays, ref_rays);
   EXPECT_GT(sum, 0);
   EXPECT_LT(diff / sum, 1e-4);  // bit-identical here (no hit on an edge or a voxel face)
+}
+
+// The emitters' part: with a structured SLF and glossy paths (emitters reached directly and
+// after bounces), a cache built with every emitter's radiance times a per-channel gain g equals
+// the cache plus (g - 1) times its emitters' part (the same rays and path decisions: the gain
+// changes only what an emitter hit carries); with no SLF the emitters' part is all of it.
+TEST(TransportCache, EmitterPartScalesWithTheEmittersRadiance) {
+  LitRoom room(2);
+  const RayScene& rays = room.rays;
+  Pcg32 g(5, 6);
+  auto slf = random_slf(rays, g);
+  auto empty = SurfaceLightField::from_points({}, {}, 4, Vec3f(-4), 8);
+  ConstantMaterial glossy;
+  glossy.p = BrdfParams{Vec3f(0.7f, 0.5f, 0.3f), 0.3f, 0.4f};
+  const Vec3f gain(1.4f, 0.9f, 0.5f);
+  std::vector<Vec3f> scaled(room.le.size());
+  for (size_t e = 0; e < scaled.size(); ++e) scaled[e] = room.le[e] * gain;
+  IncidentLight li(rays, room.em, room.le, *slf, PathContinuation{&glossy, 3, 0.6f});
+  IncidentLight li_scaled(rays, room.em, scaled, *slf, PathContinuation{&glossy, 3, 0.6f});
+  IncidentLight li_no_slf(rays, room.em, room.le, *empty, PathContinuation{&glossy, 3, 0.6f});
+  auto pts = floor_points(rays, Vec3f{0.3f, -1.0f, -2.0f}, 6);
+  ASSERT_GE(pts.size(), 4u);
+  CacheOptions o;
+  o.diffuse_spp = 256;
+  o.level_spp = std::vector<int>(6, 128);
+  std::vector<float> out, part, out_scaled, out_no_slf, part_no_slf;
+  uint64_t path_rays = 0;
+  integrate_cache(li, room.em, room.le, pts, o, rays.scene_epsilon(), out, &path_rays, &part);
+  EXPECT_GT(path_rays, 0u);  // some light arrives through glossy bounces
+  integrate_cache(li_scaled, room.em, room.le, pts, o, rays.scene_epsilon(), out_scaled);
+  integrate_cache(li_no_slf, room.em, room.le, pts, o, rays.scene_epsilon(), out_no_slf, nullptr, &part_no_slf);
+  const int F = cache_floats(6);
+  ASSERT_EQ(part.size(), out.size());
+  double emitter_sum = 0, slf_sum = 0;
+  for (size_t p = 0; p < pts.size(); ++p)
+    for (int k = 0; k < F - 3; ++k) {  // Le is not incident light: its part stays 0
+      const size_t i = p * F + k;
+      const float expect = out[i] + (gain[k % 3] - 1) * part[i];
+      EXPECT_NEAR(out_scaled[i], expect, 1e-4f * std::abs(expect) + 1e-6f) << "point " << p << " float " << k;
+      EXPECT_NEAR(part_no_slf[i], out_no_slf[i], 1e-6f * std::abs(out_no_slf[i]));
+      EXPECT_LE(part[i], out[i] + 1e-6f);
+      emitter_sum += part[i];
+      slf_sum += out[i] - part[i];
+    }
+  EXPECT_GT(emitter_sum, 0.0);  // both parts are there
+  EXPECT_GT(slf_sum, 0.0);
 }

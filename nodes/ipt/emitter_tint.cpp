@@ -1,0 +1,139 @@
+#include "ipt/emitter_tint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <utility>
+
+namespace iif::ipt {
+
+Vec3f emitter_gain(double log_r, double log_b) {
+  const Vec3f g(float(std::exp(log_r)), 1.0f, float(std::exp(log_b)));
+  return g / luminance(g);
+}
+
+FitData with_emitter_gain(const FitData& d, const Vec3f& gain) {
+  if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
+    throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
+  FitData out = d;
+  const Vec3f extra = gain - Vec3f(1.0f);
+  for (size_t i = 0; i < d.D.size(); ++i) out.D[i] += extra * d.D_e[i];
+  for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] += extra * d.S0_e[i];
+  for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] += extra * d.S1_e[i];
+  return out;
+}
+
+namespace {
+
+// The held-out data loss of the fit under each gain tried, memoised by its log ratios.
+class TintLoss {
+ public:
+  TintLoss(const FitData& d, const HoldoutSplit& split, const FitParams& init, const FitOptions& fit,
+           const EmitterTintOptions& o)
+      : d_(d), split_(split), init_(init), fit_(fit) {
+    fit_.fit_crf = false;  // the response would take up the colour (header comment)
+    if (o.search_epochs > 0) fit_.epochs = o.search_epochs;
+  }
+  double operator()(double log_r, double log_b) {
+    const auto key = std::make_pair(std::lround(log_r * 1e6), std::lround(log_b * 1e6));
+    if (auto it = memo_.find(key); it != memo_.end()) return it->second;
+    const FitData dg = with_emitter_gain(d_, emitter_gain(log_r, log_b));
+    FitReport rep;
+    const FitParams p = fit_parameters(dg, init_, fit_, rep, &split_.train);
+    const double loss = fit_loss(dg, p, init_.crf.params(), split_.held_out, fit_, nullptr, nullptr).data;
+    memo_[key] = loss;
+    trials_.push_back({log_r, log_b, loss});
+    return loss;
+  }
+  std::vector<EmitterTintTrial> trials() const { return trials_; }
+
+ private:
+  const FitData& d_;
+  const HoldoutSplit& split_;
+  const FitParams& init_;
+  FitOptions fit_;
+  std::map<std::pair<long, long>, double> memo_;
+  std::vector<EmitterTintTrial> trials_;
+};
+
+// One axis of the search from x (loss fx): steps of `step` toward the side that descends until the
+// loss rises or the bound is reached, then the vertex of the parabola through the last three
+// equally spaced points. f(t) is the loss at offset t along the axis.
+template <class F>
+double line_search(F&& f, double x, double fx, double step, double bound, double& f_best) {
+  double fp = x + step <= bound ? f(x + step) : fx, fm = x - step >= -bound ? f(x - step) : fx;
+  f_best = fx;
+  if (fp >= fx && fm >= fx) {  // bracketed around x
+    const double den = fp - 2 * fx + fm;
+    if (!(den > 0)) return x;
+    const double t = std::clamp(x + 0.5 * step * (fm - fp) / den, x - step, x + step);
+    const double ft = f(t);
+    if (ft < fx) f_best = ft;
+    return ft < fx ? t : x;
+  }
+  const double dir = fp < fm ? 1.0 : -1.0;
+  double prev = fx, cur = x + dir * step, fcur = std::min(fp, fm);
+  for (;;) {
+    const double next = cur + dir * step;
+    if (std::abs(next) > bound + 1e-9) break;
+    const double fnext = f(next);
+    if (fnext >= fcur) {
+      const double den = prev - 2 * fcur + fnext;
+      if (den > 0) {
+        const double t = cur + dir * 0.5 * step * (prev - fnext) / den;
+        const double ft = f(t);
+        if (ft < fcur) {
+          f_best = ft;
+          return t;
+        }
+      }
+      break;
+    }
+    prev = fcur;
+    cur = next;
+    fcur = fnext;
+  }
+  f_best = fcur;
+  return cur;
+}
+
+}  // namespace
+
+EmitterTint search_emitter_tint(const FitData& d, const HoldoutSplit& split, const FitParams& init,
+                                const FitOptions& fit, const EmitterTintOptions& o) {
+  EmitterTint result;
+  if (d.D_e.empty()) {
+    result.why = "the transport cache keeps no emitters' part";
+    return result;
+  }
+  if (split.held_out.empty() || split.train.empty()) {
+    result.why = "no held-out pixels to choose the emitters' colour on";
+    return result;
+  }
+  TintLoss loss(d, split, init, fit, o);
+  double r = 0, b = 0, f = loss(0, 0);
+  result.loss_without = f;
+  double step = o.step;
+  for (int round = 0; round < o.rounds; ++round, step *= 0.5) {
+    double fr = f;
+    r = line_search([&](double t) { return loss(t, b); }, r, f, step, o.max_log, fr);
+    f = fr;
+    double fb = f;
+    b = line_search([&](double t) { return loss(r, t); }, b, f, step, o.max_log, fb);
+    f = fb;
+  }
+  result.trials = loss.trials();
+  result.loss_with = f;
+  if (!(f < (1 - o.margin) * result.loss_without)) {
+    result.why = "no emitter colour lowers the held-out loss by " + std::to_string(100 * o.margin) + "% (" +
+                 std::to_string(result.loss_without) + " -> " + std::to_string(f) + ")";
+    result.loss_with = result.loss_without;
+    return result;
+  }
+  result.gain = emitter_gain(r, b);
+  result.applied = true;
+  return result;
+}
+
+}  // namespace iif::ipt

@@ -67,7 +67,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     d.exposure.push_back(view.exposure > 0 ? view.exposure : 1.0f);
     for (int l = 0; l < L; ++l) d.S0.push_back(cache.S0(i, l));
     for (int l = 0; l < L; ++l) d.S1.push_back(cache.S1(i, l));
-    if (cache.has_emitter_part()) {
+    if (options.emitter_tint && cache.has_emitter_part()) {
       d.D_e.push_back(cache.D_emitters(i));
       for (int l = 0; l < L; ++l) d.S0_e.push_back(cache.S0_emitters(i, l));
       for (int l = 0; l < L; ++l) d.S1_e.push_back(cache.S1_emitters(i, l));

@@ -11,22 +11,36 @@
 using namespace iif;
 using namespace iif::ipt;
 
-TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
-  const test_support::LitRoom room;
+namespace {
+
+// A cache of the room lit by `emitters` at a few samples per pixel.
+TransportCacheBuild room_cache(const test_support::LitRoom& room, const EmitterSet& emitters) {
   TransportCacheBuildOptions co;
   co.sampling.diffuse_spp = 64;
   co.sampling.level_spp = {16, 16, 16, 32, 32, 16};
   co.reflection_samples = 16;
-  auto cache = build_transport_cache(room.scene, room.gbuffers, *room.slf, room.truth, room.materials.get(), nullptr, co);
-  const MaterialSample truth = test_support::kRoomMaterial;
-  const Vec3f base_albedo = truth.albedo * 0.5f;
-  const test_support::ConstantField base(test_support::constant_sample(base_albedo, truth.roughness, truth.metallic));
+  return build_transport_cache(room.scene, room.gbuffers, *room.slf, emitters, room.materials.get(), nullptr, co);
+}
+
+ParameterFitOptions adam_fit(int steps_per_epoch) {
   ParameterFitOptions o;
   o.fit.optimizer = "adam";
   o.fit.learning_rate = 0.01;
   o.fit.batch = 2048;
-  o.fit.steps_per_epoch = 150;
+  o.fit.steps_per_epoch = steps_per_epoch;
   o.fit.w_metallic = 0;
+  return o;
+}
+
+}  // namespace
+
+TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
+  const test_support::LitRoom room;
+  auto cache = room_cache(room, room.truth);
+  const MaterialSample truth = test_support::kRoomMaterial;
+  const Vec3f base_albedo = truth.albedo * 0.5f;
+  const test_support::ConstantField base(test_support::constant_sample(base_albedo, truth.roughness, truth.metallic));
+  const ParameterFitOptions o = adam_fit(150);
   const size_t objects = room.scene.mesh.num_objects();
   auto r = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
 
@@ -69,23 +83,14 @@ TEST(ParameterFitPipeline, RecoversTheAlbedoOfTheRoom) {
 // the solved colour and says so instead of applying a gain the data do not determine.
 TEST(ParameterFitPipeline, TheEmitterColourSearchKeepsAColourTheDataDoNotDetermine) {
   const test_support::LitRoom room;
-  TransportCacheBuildOptions co;
-  co.sampling.diffuse_spp = 64;
-  co.sampling.level_spp = {16, 16, 16, 32, 32, 16};
-  co.reflection_samples = 16;
   const MaterialSample truth = test_support::kRoomMaterial;
   const test_support::ConstantField base(test_support::constant_sample(truth.albedo, truth.roughness, truth.metallic));
-  ParameterFitOptions o;
-  o.fit.optimizer = "adam";
-  o.fit.learning_rate = 0.01;
-  o.fit.batch = 2048;
-  o.fit.steps_per_epoch = 100;
-  o.fit.w_metallic = 0;
+  ParameterFitOptions o = adam_fit(100);
   o.emitter_tint = true;
   EmitterSet tinted;
   tinted.emitters = room.truth.emitters;
   for (Vec3f& le : tinted.emitters.radiance) le = le * emitter_gain(-0.3, 0.3);
-  auto cache = build_transport_cache(room.scene, room.gbuffers, *room.slf, tinted, room.materials.get(), nullptr, co);
+  auto cache = room_cache(room, tinted);
   ASSERT_TRUE(cache.cache->has_emitter_part());
   auto r = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
   const auto& t = r.report["emitter_tint"];

@@ -197,16 +197,21 @@ uint64_t integrate_cache(const IncidentLight& li, const EmitterGeometry& em, con
   return total;
 }
 
+namespace {
+
+void set_halves(std::vector<uint16_t>& halves, size_t pixels, int F, size_t i, const float* values) {
+  if (halves.size() < (i + 1) * F) halves.resize(pixels * F);
+  for (int k = 0; k < F; ++k) halves[i * F + k] = float_to_half(values[k]);
+}
+
+}  // namespace
+
 void TransportCache::set(size_t i, const float* values) {
-  const int F = floats_per_pixel();
-  if (data.size() < (i + 1) * F) data.resize(pixels.size() * F);
-  for (int k = 0; k < F; ++k) data[i * F + k] = float_to_half(values[k]);
+  set_halves(data, pixels.size(), floats_per_pixel(), i, values);
 }
 
 void TransportCache::set_emitter_part(size_t i, const float* values) {
-  const int F = floats_per_pixel();
-  if (emitter_data.size() < (i + 1) * F) emitter_data.resize(pixels.size() * F);
-  for (int k = 0; k < F; ++k) emitter_data[i * F + k] = float_to_half(values[k]);
+  set_halves(emitter_data, pixels.size(), floats_per_pixel(), i, values);
 }
 
 Vec3f TransportCache::get(const std::vector<uint16_t>& halves, size_t i, int off) const {

@@ -4,7 +4,7 @@
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
                                                [--inputs ldr,hdr] [--set-file graphs/sets/X.json]...
-                                               [--no-own-ceiling]
+                                               [--graph graphs/iif.json] [--no-own-ceiling]
 
 Scenes (docs/results.md, "Held-out protocol"):
   tune      demo (our generator, seed 0) and the Cycles room `studio`: defaults and set files
@@ -160,6 +160,9 @@ def main():
     ap.add_argument("--inputs", default="ldr", help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr)")
     ap.add_argument("--set-file", action="append", default=[],
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
+    ap.add_argument("--graph", default=os.path.join(ROOT, "graphs", "iif.json"),
+                    help="the graph every main run uses instead of graphs/iif.json (a variant under study, e.g. "
+                         "graphs/iif_texel_refine.json: it must publish the same outputs)")
     ap.add_argument("--no-own-ceiling", dest="own_ceiling", action="store_false",
                     help="skip the Cycles rooms' ceiling through our renderer (an ideal-candidate fusion per room, ~6 min)")
     a = ap.parse_args()
@@ -192,7 +195,7 @@ def main():
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
-                rc = run([iif, "run", os.path.join(ROOT, "graphs", "iif.json"), "--set", "scene=" + scene,
+                rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +
                          sum([["--set-file", f] for f in a.set_file], []), log)

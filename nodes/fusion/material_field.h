@@ -32,13 +32,15 @@ class MaterialField : public TypedValue<MaterialField> {
   virtual std::string kind() const = 0;  // "ngp", "per_object_mean", ... (serialised tag)
 
   // A field that is a pointwise transform of another one (the parameter fit's per-object affine
-  // over the fused field) names that base here, and transform_samples() applies the transform in
-  // place to the base's answers for the same points: query() equals base.query() followed by
-  // transform_samples(). A renderer that wants the maps of both fields then queries the network
-  // once per point (fusion.render_maps' base_maps). nullptr: this field transforms no other.
+  // over the fused field; the albedo refinement's per-cell corrections over the fit's) names the
+  // root of that chain here — the first field that is not itself a transform — and
+  // transform_samples() applies the whole chain in place to the root's answers for the same
+  // points: query() equals root.query() followed by transform_samples(). A renderer that wants
+  // the maps of both fields then queries the network once per point (fusion.render_maps'
+  // base_maps). nullptr: this field transforms no other.
   virtual const MaterialField* transform_base() const { return nullptr; }
-  virtual void transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const {
-    (void)objects, (void)n, (void)inout;
+  virtual void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const {
+    (void)points, (void)objects, (void)n, (void)inout;
   }
 
   // Implementations serialise their kind() first; deserialize() dispatches on it.

@@ -60,7 +60,7 @@ void shade_row(const MaterialField& field, int view, const GSample* samples, int
   if (base) {
     field.transform_base()->query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
     for (size_t i = 0; i < k.res.size(); ++i) accumulate(k.res[i], k.where[i], y, inv, *base);  // fixed order
-    field.transform_samples(k.objects.data(), k.res.size(), k.res.data());
+    field.transform_samples(k.points.data(), k.objects.data(), k.res.size(), k.res.data());
   } else {
     field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
   }

@@ -19,8 +19,9 @@
 // Outputs the maps and a FileSet with <folder>/{albedo,roughness,metallic}/<view>.{exr,png}
 // (+ *_scale/<view>.exr with `scales`). With the optional input `base` (v4), also `base_maps`:
 // that second field rendered from the same sub-pixel hits. When `field` is a pointwise transform
-// of `base` (the parameter fit's per-object affine over the fused field: graphs/iif.json's
-// final_maps, whose base_maps are the fused field's maps), the network is queried once per hit
+// of `base`, or a chain of them (the parameter fit's per-object affine over the fused field:
+// graphs/iif.json's final_maps, whose base_maps are the fused field's maps; the albedo
+// refinement's cells over that fit), the network is queried once per hit
 // for both, at half the queries (both maps share this node's sub-pixel positions, so base_maps
 // is what a render_maps of the base with this node's seed gives, bit for bit); otherwise base is
 // rendered on its own, from the same positions. Without `base`, base_maps holds no views.

@@ -14,10 +14,16 @@ PerObjectFitField::PerObjectFitField(std::shared_ptr<const MaterialField> base, 
 void PerObjectFitField::query(int view, const Vec3f* points, const int32_t* objects, size_t n,
                               MaterialSample* out) const {
   base_->query(view, points, objects, n, out);
-  transform_samples(objects, n, out);
+  apply(objects, n, out);
 }
 
-void PerObjectFitField::transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const {
+void PerObjectFitField::transform_samples(const Vec3f* points, const int32_t* objects, size_t n,
+                                          MaterialSample* inout) const {
+  base_->transform_samples(points, objects, n, inout);  // the chain below this one (none over an NGP field)
+  apply(objects, n, inout);
+}
+
+void PerObjectFitField::apply(const int32_t* objects, size_t n, MaterialSample* inout) const {
   const size_t no = this->objects();
   for (size_t i = 0; i < n; ++i) {
     int32_t o = objects ? objects[i] : -1;

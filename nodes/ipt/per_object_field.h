@@ -16,8 +16,10 @@ class PerObjectFitField final : public MaterialField {
   PerObjectFitField(std::shared_ptr<const MaterialField> base, std::vector<double> transforms);
   void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "per_object_fit"; }
-  const MaterialField* transform_base() const override { return base_.get(); }
-  void transform_samples(const int32_t* objects, size_t n, MaterialSample* inout) const override;
+  const MaterialField* transform_base() const override {
+    return base_->transform_base() ? base_->transform_base() : base_.get();
+  }
+  void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   void serialize(Writer& w) const override;
   static std::shared_ptr<const MaterialField> load(Reader& r);  // after the kind tag
 
@@ -27,6 +29,7 @@ class PerObjectFitField final : public MaterialField {
   const double* transform(size_t o) const { return &t_[o * kObjectParams]; }
 
  private:
+  void apply(const int32_t* objects, size_t n, MaterialSample* inout) const;  // this field's transforms
   std::shared_ptr<const MaterialField> base_;
   std::vector<double> t_;
 };

@@ -41,11 +41,21 @@ Vec3f RefinedAlbedoField::correction(int32_t object, const Vec3f& p) const {
 void RefinedAlbedoField::query(int view, const Vec3f* points, const int32_t* objects, size_t n,
                                MaterialSample* out) const {
   base_->query(view, points, objects, n, out);
+  apply(points, objects, n, out);
+}
+
+void RefinedAlbedoField::transform_samples(const Vec3f* points, const int32_t* objects, size_t n,
+                                           MaterialSample* inout) const {
+  base_->transform_samples(points, objects, n, inout);  // the chain below (the fit's transforms)
+  apply(points, objects, n, inout);
+}
+
+void RefinedAlbedoField::apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const {
   if (!objects || cells_.empty()) return;
   for (size_t i = 0; i < n; ++i) {
     const Vec3f d = correction(objects[i], points[i]);
     if (d.x == 0 && d.y == 0 && d.z == 0) continue;
-    for (int c = 0; c < 3; ++c) out[i].albedo[c] = std::clamp(out[i].albedo[c] + d[c], 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c) inout[i].albedo[c] = std::clamp(inout[i].albedo[c] + d[c], 0.0f, 1.0f);
   }
 }
 

@@ -34,6 +34,11 @@ class RefinedAlbedoField final : public MaterialField {
                      std::vector<Vec3f> delta);
   void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "albedo_refined"; }
+  // A pointwise transform of its base (of the base's root when the base is one itself).
+  const MaterialField* transform_base() const override {
+    return base_->transform_base() ? base_->transform_base() : base_.get();
+  }
+  void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   void serialize(Writer& w) const override;
   static std::shared_ptr<const MaterialField> load(Reader& r);  // after the kind tag
 
@@ -44,6 +49,7 @@ class RefinedAlbedoField final : public MaterialField {
   Vec3f correction(int32_t object, const Vec3f& p) const;
 
  private:
+  void apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const;  // the corrections
   std::shared_ptr<const MaterialField> base_;
   CellGrid grid_;
   std::vector<uint64_t> cells_;

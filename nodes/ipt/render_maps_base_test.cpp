@@ -10,6 +10,7 @@
 #include "iif/testing.h"
 #include "ipt/constant_field_testing.h"
 #include "ipt/per_object_field.h"
+#include "ipt/refined_albedo_field.h"
 #include "render/ray_scene.h"
 #include "render/test_meshes.h"
 #include "scene/scene.h"
@@ -80,6 +81,44 @@ TEST(RenderMapsBase, OnePassEqualsTwoRendersFromTheSameSamples) {
   other.seed = 8;
   EXPECT_NE(render_material_maps(*base, *scene, rays, other).views[0].albedo.data, base_maps.views[0].albedo.data);
   EXPECT_THROW(render_material_maps(*base, *scene, rays, sampling, &base_maps), std::invalid_argument);
+}
+
+// graphs/iif_texel_refine.json's chain: per-cell corrections (two levels) over the fit over the
+// fused field. Its transform_base() is the chain's root, so its maps and the root's come from one
+// pass, bit for bit those of separate renders; each level of the chain did act.
+TEST(RenderMapsBase, OnePassOverAChainOfTransforms) {
+  auto scene = plane_scene();
+  RayScene rays(scene->mesh);
+  auto root = std::make_shared<StripesField>();
+  auto fit = fitted_over(root);
+  // Corrections on cells of 1 unit: object 0 at x in [-4, -3), object 1 at x in [1, 2).
+  CellGrid grid;
+  grid.origin = Vec3f(-8);
+  grid.cell_size = 1;
+  auto refined = [&](std::shared_ptr<const MaterialField> base, int32_t object, float x, Vec3f d) {
+    uint64_t k;
+    EXPECT_TRUE(grid.key(object, Vec3f(x, 0.5f, 3.0f), k));
+    return std::make_shared<RefinedAlbedoField>(std::move(base), grid, std::vector<uint64_t>{k}, std::vector<Vec3f>{d});
+  };
+  auto coarse = refined(fit, 0, -3.5f, Vec3f(0.2f, -0.1f, 0.0f));
+  auto fine = refined(coarse, 1, 1.5f, Vec3f(-0.3f, 0.0f, 0.25f));
+  ASSERT_EQ(fine->transform_base(), root.get());
+  ASSERT_EQ(coarse->transform_base(), root.get());
+  SubpixelSampling sampling;
+  sampling.spp = 16;
+  sampling.seed = 5;
+  MaterialMaps root_maps;
+  const MaterialMaps maps = render_material_maps(*fine, *scene, rays, sampling, &root_maps);
+  expect_same(maps, render_material_maps(*fine, *scene, rays, sampling), "the refined field's maps");
+  expect_same(root_maps, render_material_maps(*root, *scene, rays, sampling), "the root's maps");
+  for (const MaterialField* below : {static_cast<const MaterialField*>(coarse.get()), static_cast<const MaterialField*>(fit.get())})
+    EXPECT_NE(maps.views[0].albedo.data, render_material_maps(*below, *scene, rays, sampling).views[0].albedo.data);
+  // A refinement over the root itself: the root is its base.
+  auto direct = refined(root, 0, -3.5f, Vec3f(0.2f, 0.0f, 0.0f));
+  EXPECT_EQ(direct->transform_base(), root.get());
+  MaterialMaps root_again;
+  expect_same(render_material_maps(*direct, *scene, rays, sampling, &root_again),
+              render_material_maps(*direct, *scene, rays, sampling), "a refinement of the root");
 }
 
 TEST(RenderMapsBase, NodeRendersAnUnrelatedBaseOnItsOwnAndNoneWithout) {

@@ -6,7 +6,9 @@
 // `materials`, the light that emitter reflects on the side hit: ipt/emitter_reflection.h,
 // `reflection_samples` cosine rays per triangle and side, as ipt.lighting models it; v6), the
 // SLF value otherwise. Stored in half floats. The parameter fit then renders
-// L = kd D + ks S0(r) + S1(r) + Le without tracing rays.
+// L = kd D + ks S0(r) + S1(r) + Le without tracing rays. v7: the cache also keeps the part of
+// D, S0, S1 that emitters gave (TransportCache::emitter_data), so that a colour gain on the
+// emitters is D + (g - 1) D_emitters without a ray (ipt.parameter_fit's `emitter_tint`).
 //
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
 // above `diffuse_roughness` and mean metallic below `diffuse_metallic` get only the roughness-1

@@ -62,18 +62,30 @@ void expect_same(const MaterialMaps& a, const MaterialMaps& b, const char* what)
   }
 }
 
+SubpixelSampling sixteen_samples(uint64_t seed) {
+  SubpixelSampling sampling;
+  sampling.spp = 16;
+  sampling.seed = seed;
+  return sampling;
+}
+
+// field's maps and its transform_base()'s from one pass; both must equal separate renders.
+MaterialMaps one_pass(const MaterialField& field, const Scene& scene, const RayScene& rays,
+                      const SubpixelSampling& sampling, MaterialMaps& base_maps) {
+  MaterialMaps maps = render_material_maps(field, scene, rays, sampling, &base_maps);
+  expect_same(maps, render_material_maps(field, scene, rays, sampling), "the transformed field's maps");
+  expect_same(base_maps, render_material_maps(*field.transform_base(), scene, rays, sampling), "the base's maps");
+  return maps;
+}
+
 TEST(RenderMapsBase, OnePassEqualsTwoRendersFromTheSameSamples) {
   auto scene = plane_scene();
   RayScene rays(scene->mesh);
   auto base = std::make_shared<StripesField>();
   auto fit = fitted_over(base);
-  SubpixelSampling sampling;
-  sampling.spp = 16;
-  sampling.seed = 7;
+  const SubpixelSampling sampling = sixteen_samples(7);
   MaterialMaps base_maps;
-  const MaterialMaps maps = render_material_maps(*fit, *scene, rays, sampling, &base_maps);
-  expect_same(maps, render_material_maps(*fit, *scene, rays, sampling), "the fitted field's maps");
-  expect_same(base_maps, render_material_maps(*base, *scene, rays, sampling), "the base's maps");
+  const MaterialMaps maps = one_pass(*fit, *scene, rays, sampling, base_maps);
   // The transform did act (object 1's red channel differs from the base's somewhere).
   EXPECT_NE(maps.views[0].albedo.data, base_maps.views[0].albedo.data);
   // Another seed gives other samples: the equality above is not that of a constant field.
@@ -104,21 +116,16 @@ TEST(RenderMapsBase, OnePassOverAChainOfTransforms) {
   auto fine = refined(coarse, 1, 1.5f, Vec3f(-0.3f, 0.0f, 0.25f));
   ASSERT_EQ(fine->transform_base(), root.get());
   ASSERT_EQ(coarse->transform_base(), root.get());
-  SubpixelSampling sampling;
-  sampling.spp = 16;
-  sampling.seed = 5;
+  const SubpixelSampling sampling = sixteen_samples(5);
   MaterialMaps root_maps;
-  const MaterialMaps maps = render_material_maps(*fine, *scene, rays, sampling, &root_maps);
-  expect_same(maps, render_material_maps(*fine, *scene, rays, sampling), "the refined field's maps");
-  expect_same(root_maps, render_material_maps(*root, *scene, rays, sampling), "the root's maps");
+  const MaterialMaps maps = one_pass(*fine, *scene, rays, sampling, root_maps);
   for (const MaterialField* below : {static_cast<const MaterialField*>(coarse.get()), static_cast<const MaterialField*>(fit.get())})
     EXPECT_NE(maps.views[0].albedo.data, render_material_maps(*below, *scene, rays, sampling).views[0].albedo.data);
   // A refinement over the root itself: the root is its base.
   auto direct = refined(root, 0, -3.5f, Vec3f(0.2f, 0.0f, 0.0f));
   EXPECT_EQ(direct->transform_base(), root.get());
   MaterialMaps root_again;
-  expect_same(render_material_maps(*direct, *scene, rays, sampling, &root_again),
-              render_material_maps(*direct, *scene, rays, sampling), "a refinement of the root");
+  one_pass(*direct, *scene, rays, sampling, root_again);
 }
 
 TEST(RenderMapsBase, NodeRendersAnUnrelatedBaseOnItsOwnAndNoneWithout) {

@@ -104,7 +104,7 @@ EmitterTint search_emitter_tint(const FitData& d, const HoldoutSplit& split, con
                                 const FitOptions& fit, const EmitterTintOptions& o) {
   EmitterTint result;
   if (d.D_e.empty()) {
-    result.why = "the transport cache keeps no emitters' part";
+    result.why = "the transport cache keeps no emitters' part (set the cache's emitter_part = true)";
     return result;
   }
   if (split.held_out.empty() || split.train.empty()) {

@@ -16,6 +16,9 @@
 // camera response held at its initial curve during the search (a per-channel response gain is
 // the same ambiguity and would absorb the colour). A gain that does not lower that loss by
 // `margin` is not taken: the result then says why and the fit runs as without the search.
+// Off by default (ipt.parameter_fit's emitter_tint): on the tune scenes the loss's minimum is not
+// the emitters' true colour, because the priors' baked shading colour varies with the light within
+// each object too — the very signal the search reads (measured in docs/inverse-rendering.md).
 #pragma once
 #include <string>
 #include <vector>

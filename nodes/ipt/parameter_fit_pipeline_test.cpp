@@ -13,12 +13,13 @@ using namespace iif::ipt;
 
 namespace {
 
-// A cache of the room lit by `emitters` at a few samples per pixel.
-TransportCacheBuild room_cache(const test_support::LitRoom& room, const EmitterSet& emitters) {
+// A cache of the room lit by `emitters` at a few samples per pixel (with the emitters' part).
+TransportCacheBuild room_cache(const test_support::LitRoom& room, const EmitterSet& emitters, bool emitter_part = true) {
   TransportCacheBuildOptions co;
   co.sampling.diffuse_spp = 64;
   co.sampling.level_spp = {16, 16, 16, 32, 32, 16};
   co.reflection_samples = 16;
+  co.emitter_part = emitter_part;
   return build_transport_cache(room.scene, room.gbuffers, *room.slf, emitters, room.materials.get(), nullptr, co);
 }
 
@@ -103,6 +104,14 @@ TEST(ParameterFitPipeline, TheEmitterColourSearchKeepsAColourTheDataDoNotDetermi
   bool said = false;
   for (const auto& m : r.infos) said |= m.rfind("emitters' colour kept as solved: no emitter colour lowers", 0) == 0;
   EXPECT_TRUE(said);
+
+  // A cache built without the emitters' part (the cache's default): nothing to search, and it says so.
+  auto bare = room_cache(room, tinted, /*emitter_part=*/false);
+  EXPECT_FALSE(bare.cache->has_emitter_part());
+  auto no_part = fit_with_cache(room.scene, *bare.cache, base, MonotoneCrf(32), nullptr, o);
+  EXPECT_EQ(no_part.metrics.at("emitter_tint_applied"), 0.0);
+  EXPECT_NE(no_part.report["emitter_tint"]["why"].get<std::string>().find("emitter_part = true"), std::string::npos);
+  EXPECT_EQ(bare.cache->data, cache.cache->data);  // the same D, S0, S1, Le either way
 
   o.emitter_tint = false;  // the default: no search, no trials
   auto off = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);

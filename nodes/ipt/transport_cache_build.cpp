@@ -78,7 +78,7 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
   std::vector<float> values, from_emitters;
   uint64_t path_rays = 0;
   uint64_t nrays = integrate_cache(li, em, emitters.emitters.radiance, pts, o, rays.scene_epsilon(), values, &path_rays,
-                                   &from_emitters);
+                                   opt.emitter_part ? &from_emitters : nullptr);
   double trace_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (opt.check_cancelled) opt.check_cancelled();
   if (opt.denoise) {
@@ -89,7 +89,8 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
       sizes.emplace_back(g.views[v].width, g.views[v].height);
     }
     denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, opt.denoise_radius, values);
-    denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, opt.denoise_radius, from_emitters);
+    if (opt.emitter_part)
+      denoise_cache(sel.pixels, sel.stride, pts, object, eyes, sizes, L, opt.denoise_radius, from_emitters);
   }
 
   TransportCache& cache = *result.cache;
@@ -101,14 +102,14 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
   cache.rays = nrays;
   const int F = cache_floats(L);
   cache.data.resize(pts.size() * F);
-  cache.emitter_data.resize(pts.size() * F);
+  if (opt.emitter_part) cache.emitter_data.resize(pts.size() * F);
   for (size_t i = 0; i < pts.size(); ++i) {
     cache.prim.push_back(pts[i].prim);
     cache.position.push_back(pts[i].position);
     cache.cos_view.push_back(dot(pts[i].normal, pts[i].wo));
     cache.sees_emitter.push_back(pts[i].prim >= 0 && em.of_prim(uint32_t(pts[i].prim)) >= 0);
     cache.set(i, &values[i * F]);
-    cache.set_emitter_part(i, &from_emitters[i * F]);
+    if (opt.emitter_part) cache.set_emitter_part(i, &from_emitters[i * F]);
   }
   auto& metrics = result.metrics;
   metrics["pixels"] = double(pts.size());

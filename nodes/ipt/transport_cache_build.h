@@ -34,6 +34,9 @@ struct TransportCacheBuildOptions {
   int denoise_radius = 2;
   int path_depth = 5;            // with path materials (PathContinuation)
   float path_roughness = 0.6f;
+  // Also keep the emitters' part of D, S0, S1 (TransportCache::emitter_data; twice the cache's
+  // memory), which ipt.parameter_fit's emitter_tint needs.
+  bool emitter_part = false;
   // Optional hooks: progress with a message, and a cancellation check that throws to abort.
   std::function<void(double, const std::string&)> progress;
   std::function<void()> check_cancelled;

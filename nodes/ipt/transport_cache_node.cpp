@@ -6,9 +6,9 @@
 // `materials`, the light that emitter reflects on the side hit: ipt/emitter_reflection.h,
 // `reflection_samples` cosine rays per triangle and side, as ipt.lighting models it; v6), the
 // SLF value otherwise. Stored in half floats. The parameter fit then renders
-// L = kd D + ks S0(r) + S1(r) + Le without tracing rays. v7: the cache also keeps the part of
-// D, S0, S1 that emitters gave (TransportCache::emitter_data), so that a colour gain on the
-// emitters is D + (g - 1) D_emitters without a ray (ipt.parameter_fit's `emitter_tint`).
+// L = kd D + ks S0(r) + S1(r) + Le without tracing rays. v7: with `emitter_part` the cache also
+// keeps the part of D, S0, S1 that emitters gave (TransportCache::emitter_data), so that a colour
+// gain on the emitters is D + (g - 1) D_emitters without a ray (ipt.parameter_fit's `emitter_tint`).
 //
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
 // above `diffuse_roughness` and mean metallic below `diffuse_metallic` get only the roughness-1
@@ -64,6 +64,8 @@ const ParamBinder<TransportCacheNodeOptions>& transport_cache_params() {
           .param_float("diffuse_roughness", &O::diffuse_roughness, 0, 1, "an object is diffuse above this mean roughness ...")
           .param_float("diffuse_metallic", &O::diffuse_metallic, 0, 1, "... and below this mean metallic")
           .param_bool("denoise", &O::denoise, "edge-aware filter guided by normal, depth and object id")
+          .param_bool("emitter_part", &O::emitter_part,
+                      "also keep the part of D, S0, S1 that emitters gave (twice the memory; ipt.parameter_fit's emitter_tint needs it)")
           .param_int("denoise_radius", &O::denoise_radius, 1, 8, "filter radius in training-grid cells")
           .param_int("path_depth", &O::path_depth, 1, 64, "alternation: hits along Li's path at most (1 = SLF at the first hit)")
           .param_float("path_roughness", &O::path_roughness, 0, 1, "alternation: paths terminate into the SLF above this roughness")

@@ -12,7 +12,9 @@
 // `lambda` is the number of observations the input value counts as; cells with fewer than
 // `min_observations` pixels keep it. The observations are every valid pixel-centre hit
 // (`pixels: "all"`, the cache values interpolated between training pixels, ipt/refine_observations.h)
-// or only the cache's training pixels (`pixels: "cache"`), optionally a seeded `pixel_fraction`.
+// or only the cache's training pixels (`pixels: "cache"`), optionally a seeded `pixel_fraction`;
+// above `max_observations` (4 M: 64 bytes and a field query each; a 200-view 640 x 320 scene has
+// 41 M hits) the seeded subset shrinks to about that many, and an info line says so.
 //
 // Left at the input value: objects with an emitter triangle (`emitters` connected: their pixels
 // hold Le, which the cache model of a non-emitter lacks); pixels whose input metallic exceeds
@@ -70,6 +72,8 @@ const ParamBinder<AlbedoRefineNodeOptions>& albedo_refine_params() {
           .param_enum("pixels", &O::all_pixels, {{"all", true}, {"cache", false}},
                       "all: every pixel-centre hit, cache values interpolated; cache: the training pixels only")
           .param_float("pixel_fraction", &O::pixel_fraction, 0, 1, "seeded subset of the pixels (1 = all)")
+          .param_int("max_observations", &O::max_observations, 0, 1LL << 40,
+                     "observations at most (about): above, the seeded subset shrinks to fit; 0 = no cap")
           .param_float("max_metallic", &O::max_metallic, 0, 1, "pixels whose input metallic is above this are not used")
           .param_int("iterations", refine(&RefineOptions::iterations), 1, 1000, "Gauss-Newton steps per cell and channel")
           .param_float("clamp", refine(&RefineOptions::clamp), 0.01, 1, "LDR clamp of the loss (the fit's)")

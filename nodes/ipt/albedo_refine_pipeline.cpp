@@ -20,6 +20,24 @@ std::vector<uint8_t> views_used(const nlohmann::json& exclude_views, size_t view
   return used;
 }
 
+// The pixels gather_observations draws from before its subset: the valid pixel-centre hits of
+// the used views (or, with the cache's pixels only, the cache's pixels in those views).
+size_t candidate_pixels(const GBuffers& gbuffers, const TransportCache& cache, const ObservationOptions& o) {
+  auto used = [&](size_t v) { return o.view_used.empty() || (v < o.view_used.size() && o.view_used[v]); };
+  size_t n = 0;
+  if (!o.all_pixels) {
+    for (const TrainingPixel& p : cache.pixels) n += used(p.view) ? 1 : 0;
+    return n;
+  }
+  for (size_t v = 0; v < gbuffers.views.size(); ++v) {
+    if (!used(v)) continue;
+    const GBuffer& g = gbuffers.views[v];
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) n += g.at(x, y).valid() ? 1 : 0;
+  }
+  return n;
+}
+
 // Marks in `skipped` (per object) the objects that hold one of the emitter triangles: their
 // pixels hold Le, which the cache model of a non-emitter lacks. Returns their labels, each once,
 // in the order of the triangles.
@@ -73,6 +91,13 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
   oo.seed = options.seed;
   oo.max_metallic = options.max_metallic;
   oo.view_used = views_used(options.exclude_views, scene.views.size());
+  const size_t candidates = candidate_pixels(gbuffers, cache, oo);
+  if (options.max_observations > 0 && double(candidates) * oo.pixel_fraction > double(options.max_observations)) {
+    oo.pixel_fraction = double(options.max_observations) / double(candidates);
+    out.infos.push_back("observation budget: " + std::to_string(candidates) + " pixels, a seeded " +
+                        std::to_string(oo.pixel_fraction) + " of them used (max_observations " +
+                        std::to_string(options.max_observations) + ")");
+  }
   const std::vector<std::string> emitter_objects = skip_emitter_objects(scene.mesh, emitters, oo.object_skipped);
 
   out.grid = refine_grid(scene.mesh, options.cell_size, options.resolution);

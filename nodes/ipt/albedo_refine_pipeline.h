@@ -36,6 +36,10 @@ struct AlbedoRefineOptions {
   int resolution = 256;
   bool all_pixels = true;        // the node's pixels: "all" (false: "cache")
   double pixel_fraction = 1.0;
+  // At most about this many observations (64 bytes and a field query each): above, the seeded
+  // subset's fraction shrinks by max_observations / pixels (an info says so). The demo has 0.6 M
+  // pixel-centre hits; a 200-view 640 x 320 scene has 41 M. 0 = no cap.
+  size_t max_observations = size_t(1) << 22;
   float max_metallic = 0.5f;
   // The node's exclude_views as given (JSON), so that the one check here names the entry that
   // is not a view index of this scene and the valid range, whatever its JSON type.

@@ -131,6 +131,27 @@ TEST(AlbedoRefinePipeline, MetricsAreTheNodesAndAgreeWithTheReport) {
   EXPECT_EQ(r.infos[0].rfind("refined ", 0), 0u);
 }
 
+// Above max_observations the seeded subset shrinks to about that many, and an info says so; at or
+// below it nothing changes.
+TEST(AlbedoRefinePipeline, AnObservationBudgetSubsamplesThePixels) {
+  const RefineRoom& f = refine_room();
+  const AlbedoRefineResult all = f.refine(coarse());
+  const double n = all.metrics.at("observations");
+  ASSERT_GT(n, 1000);
+  AlbedoRefineOptions o = coarse();
+  o.max_observations = size_t(n / 4);
+  const AlbedoRefineResult capped = f.refine(o);
+  EXPECT_NEAR(capped.metrics.at("observations"), n / 4, 0.1 * n / 4);
+  ASSERT_EQ(capped.infos.size(), 2u);
+  EXPECT_EQ(capped.infos[0].rfind("observation budget: ", 0), 0u) << capped.infos[0];
+  EXPECT_FALSE(has_cell_of(capped, test_support::kPanel));  // the rest of the node is the same
+  o.max_observations = size_t(1) << 30;
+  const AlbedoRefineResult roomy = f.refine(o);
+  EXPECT_EQ(roomy.metrics.at("observations"), n);
+  EXPECT_EQ(roomy.cells, all.cells);
+  EXPECT_EQ(roomy.infos.size(), 1u);
+}
+
 // Holdout off: no split, no verdicts, every correction kept. On: some observations are held
 // out, and the shell, whose albedo really is off by half, keeps its corrections, which lower
 // its held-out error.

@@ -10,45 +10,49 @@
 
 namespace iif {
 
+void EmissionScoreSums::add(const Image& p, const Image& t) {
+  if (!p.same_size(t) || p.channels < 1 || t.channels < 1)
+    throw std::invalid_argument("emission_scores: view " + std::to_string(views_) + " has mismatched image sizes");
+  const int pc = std::min(p.channels, 3), tc = std::min(t.channels, 3);
+  const int channels = std::max(pc, tc);
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      float pmax = 0, tmax = 0;
+      for (int c = 0; c < channels; ++c) {
+        // A one-channel map stands for grey radiance in every channel.
+        float pv = p.at(x, y, std::min(c, pc - 1));
+        float tv = t.at(x, y, std::min(c, tc - 1));
+        pv = std::isfinite(pv) ? std::max(pv, 0.0f) : 0.0f;
+        tv = std::isfinite(tv) ? std::max(tv, 0.0f) : 0.0f;
+        pmax = std::max(pmax, pv);
+        tmax = std::max(tmax, tv);
+        double d = std::log1p(double(pv)) - std::log1p(double(tv));
+        sq_ += d * d;
+        ++count_;
+      }
+      bool pe = pmax > threshold_, te = tmax > threshold_;
+      inter_ += (pe && te) ? 1 : 0;
+      uni_ += (pe || te) ? 1 : 0;
+    }
+  ++views_;
+}
+
+EmissionScores EmissionScoreSums::scores() const {
+  EmissionScores s;
+  s.intersection = inter_;
+  s.uni = uni_;
+  s.iou = uni_ > 0 ? inter_ / uni_ : 1.0;
+  s.log_l2 = count_ ? sq_ / double(count_) : 0.0;
+  return s;
+}
+
 EmissionScores emission_scores(const std::vector<Image>& pred, const std::vector<Image>& truth, float threshold) {
   if (pred.size() != truth.size())
     throw std::invalid_argument("emission_scores: " + std::to_string(pred.size()) + " predicted views vs " +
                                 std::to_string(truth.size()) + " true views");
-  double inter = 0, uni = 0, sq = 0;
-  size_t count = 0;
-  for (size_t v = 0; v < pred.size(); ++v) {
-    const Image& p = pred[v];
-    const Image& t = truth[v];
-    if (!p.same_size(t) || p.channels < 1 || t.channels < 1)
-      throw std::invalid_argument("emission_scores: view " + std::to_string(v) + " has mismatched image sizes");
-    int pc = std::min(p.channels, 3), tc = std::min(t.channels, 3);
-    int channels = std::max(pc, tc);
-    for (int y = 0; y < p.height; ++y)
-      for (int x = 0; x < p.width; ++x) {
-        float pmax = 0, tmax = 0;
-        for (int c = 0; c < channels; ++c) {
-          // A one-channel map stands for grey radiance in every channel.
-          float pv = p.at(x, y, std::min(c, pc - 1));
-          float tv = t.at(x, y, std::min(c, tc - 1));
-          pv = std::isfinite(pv) ? std::max(pv, 0.0f) : 0.0f;
-          tv = std::isfinite(tv) ? std::max(tv, 0.0f) : 0.0f;
-          pmax = std::max(pmax, pv);
-          tmax = std::max(tmax, tv);
-          double d = std::log1p(double(pv)) - std::log1p(double(tv));
-          sq += d * d;
-          ++count;
-        }
-        bool pe = pmax > threshold, te = tmax > threshold;
-        inter += (pe && te) ? 1 : 0;
-        uni += (pe || te) ? 1 : 0;
-      }
-  }
-  EmissionScores s;
-  s.intersection = inter;
-  s.uni = uni;
-  s.iou = uni > 0 ? inter / uni : 1.0;
-  s.log_l2 = count ? sq / double(count) : 0.0;
-  return s;
+  EmissionScoreSums sums(threshold);
+  for (size_t v = 0; v < pred.size(); ++v) sums.add(pred[v], truth[v]);
+  return sums.scores();
 }
 
 Image ldr_from_radiance(const Image& radiance, float exposure, const CrfTable& crf) {

@@ -25,8 +25,24 @@ struct EmissionScores {
   double intersection = 0, uni = 0;  // pooled pixel counts behind the IoU
 };
 
+// The pooled sums behind EmissionScores, one view at a time, so that a caller need not hold
+// every view's maps (200 views of 640 x 320 are ~0.5 GB per set). add() throws
+// std::invalid_argument when the two images differ in size or have no channel.
+class EmissionScoreSums {
+ public:
+  explicit EmissionScoreSums(float threshold = 1e-3f) : threshold_(threshold) {}
+  void add(const Image& pred, const Image& truth);
+  size_t views() const { return views_; }
+  EmissionScores scores() const;
+
+ private:
+  float threshold_;
+  double inter_ = 0, uni_ = 0, sq_ = 0;
+  size_t count_ = 0, views_ = 0;
+};
+
 // pred[i] and truth[i] are the same view; images must have equal size and >= 1 channel.
-// Throws std::invalid_argument on a size mismatch.
+// Throws std::invalid_argument on a size mismatch. The same sums as EmissionScoreSums over the views.
 EmissionScores emission_scores(const std::vector<Image>& pred, const std::vector<Image>& truth,
                                float threshold = 1e-3f);
 

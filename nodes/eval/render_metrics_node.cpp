@@ -29,9 +29,11 @@
 // / max_tile (bake resolution), hdr_dir, emission_spp / emission_pattern.
 // Metrics seconds_emission (with the ray scene's build) / seconds_bake / seconds_rerender /
 // seconds_scores and rerender_rays say where the node's time goes (docs/benchmarks.md).
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <system_error>
 
 #include "core/image_io.h"
@@ -172,16 +174,26 @@ NodeDef make_render_metrics() {
     std::vector<FileSet::File> files;
     std::vector<std::string> skipped;
 
-    // Emission, over every view.
-    std::vector<Image> pred_e, true_e;
+    // Emission, over every view, pooled view by view (no view's maps kept but the re-rendered
+    // views', whose emission/<view>.exr the files hold).
+    const std::vector<size_t> selected = rerender_views(scene->views.size(), o.view_stride, o.max_views);
+    bool every_truth = !scene->views.empty();
+    for (const View& view : scene->views) every_truth = every_truth && !view.truth.emission.empty();
+    EmissionScoreSums emission_sums;
+    std::map<size_t, Image> selected_emission;
     const EmissionMapper emission(rays, em->emitters);
     for (size_t v = 0; v < scene->views.size(); ++v) {
-      pred_e.push_back(emission.render(scene->views[v].camera, emission_sampling, v));
-      if (!scene->views[v].truth.emission.empty()) true_e.push_back(scene->views[v].truth.emission);
+      Image pred = emission.render(scene->views[v].camera, emission_sampling, v);
+      try {
+        if (every_truth) emission_sums.add(pred, scene->views[v].truth.emission);
+      } catch (const std::invalid_argument& e) {
+        throw NodeError(e.what());
+      }
+      if (std::find(selected.begin(), selected.end(), v) != selected.end()) selected_emission[v] = std::move(pred);
     }
     const double seconds_emission = seconds_since(t0);
-    if (true_e.size() == pred_e.size() && !true_e.empty()) {
-      EmissionScores es = emission_scores(pred_e, true_e);
+    if (every_truth) {
+      const EmissionScores es = emission_sums.scores();
       metrics["emission_iou"] = es.iou;
       metrics["emission_log_l2"] = es.log_l2;
     } else {
@@ -213,7 +225,6 @@ NodeDef make_render_metrics() {
     const std::string& hdr_dir = o.hdr_dir;
     double ldr_psnr = 0, ldr_ssim = 0, hdr_psnr = 0, hdr_ssim = 0;
     int n_ldr = 0, n_hdr = 0;
-    const std::vector<size_t> selected = rerender_views(scene->views.size(), o.view_stride, o.max_views);
     for (size_t i = 0; i < selected.size(); ++i) {
       const size_t v = selected[i];
       ctx.check_cancelled();
@@ -225,7 +236,7 @@ NodeDef make_render_metrics() {
       seconds_rerender += seconds_since(t0);
       t0 = Clock::now();
       files.push_back({"rerender/" + view.name + ".exr", encode_exr(L)});
-      files.push_back({"emission/" + view.name + ".exr", encode_exr(pred_e[v])});
+      files.push_back({"emission/" + view.name + ".exr", encode_exr(selected_emission.at(v))});
       Image hdr_truth;
       if (scene->ldr) {
         auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, view.exposure, fitted); };

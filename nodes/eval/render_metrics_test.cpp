@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
+
 #include <cmath>
 #include <random>
 
@@ -30,6 +33,30 @@ TEST(EmissionScores, IouIsPooledOverViews) {
   // View 0: perfect 4-pixel match; view 1: prediction misses 4 true pixels. Pooled: 4 / 8.
   Image p0(2, 2, 3, 1.0f), t0(2, 2, 3, 1.0f), p1(2, 2, 3, 0.0f), t1(2, 2, 3, 1.0f);
   EXPECT_DOUBLE_EQ(emission_scores({p0, p1}, {t0, t1}).iou, 0.5);
+}
+
+// View by view (what eval.render_metrics does, keeping no maps): the same sums in the same order.
+TEST(EmissionScores, SumsViewByViewEqualTheScoresOfAllViews) {
+  Image p0(3, 2, 3, 0.0f), t0(3, 2, 3, 0.0f), p1(3, 2, 1, 0.0f), t1(3, 2, 3, 0.0f);
+  p0.at(0, 0, 0) = 2.0f, t0.at(0, 0, 1) = 1.5f, t0.at(2, 1, 2) = 0.7f;
+  p1.at(1, 1, 0) = 0.3f, t1.at(1, 1, 0) = 0.4f, t1.at(2, 0, 1) = 3.0f;
+  const EmissionScores all = emission_scores({p0, p1}, {t0, t1});
+  EmissionScoreSums sums;
+  sums.add(p0, t0);
+  sums.add(p1, t1);
+  EXPECT_EQ(sums.views(), 2u);
+  const EmissionScores s = sums.scores();
+  EXPECT_EQ(s.iou, all.iou);
+  EXPECT_EQ(s.log_l2, all.log_l2);
+  EXPECT_EQ(s.intersection, all.intersection);
+  EXPECT_GT(s.log_l2, 0.0);
+  EXPECT_LT(s.iou, 1.0);
+  try {
+    sums.add(Image(2, 2, 3, 0.0f), t0);
+    FAIL() << "a size mismatch must throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("view 2"), std::string::npos) << e.what();
+  }
 }
 
 TEST(EmissionScores, BothEmptyIsPerfect) {

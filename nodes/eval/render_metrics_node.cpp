@@ -33,7 +33,6 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
-#include <map>
 #include <system_error>
 
 #include "core/image_io.h"
@@ -180,7 +179,7 @@ NodeDef make_render_metrics() {
     bool every_truth = !scene->views.empty();
     for (const View& view : scene->views) every_truth = every_truth && !view.truth.emission.empty();
     EmissionScoreSums emission_sums;
-    std::map<size_t, Image> selected_emission;
+    std::vector<Image> selected_emission(selected.size());  // beside selected
     const EmissionMapper emission(rays, em->emitters);
     for (size_t v = 0; v < scene->views.size(); ++v) {
       Image pred = emission.render(scene->views[v].camera, emission_sampling, v);
@@ -189,7 +188,8 @@ NodeDef make_render_metrics() {
       } catch (const std::invalid_argument& e) {
         throw NodeError(e.what());
       }
-      if (std::find(selected.begin(), selected.end(), v) != selected.end()) selected_emission[v] = std::move(pred);
+      const auto at = std::find(selected.begin(), selected.end(), v);
+      if (at != selected.end()) selected_emission[size_t(at - selected.begin())] = std::move(pred);
     }
     const double seconds_emission = seconds_since(t0);
     if (every_truth) {
@@ -236,7 +236,7 @@ NodeDef make_render_metrics() {
       seconds_rerender += seconds_since(t0);
       t0 = Clock::now();
       files.push_back({"rerender/" + view.name + ".exr", encode_exr(L)});
-      files.push_back({"emission/" + view.name + ".exr", encode_exr(selected_emission.at(v))});
+      files.push_back({"emission/" + view.name + ".exr", encode_exr(selected_emission[i])});
       Image hdr_truth;
       if (scene->ldr) {
         auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, view.exposure, fitted); };

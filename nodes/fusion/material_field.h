@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "core/math.h"
@@ -47,6 +48,37 @@ class MaterialField : public TypedValue<MaterialField> {
   static std::shared_ptr<const MaterialField> deserialize(Reader& r);
   using Loader = std::shared_ptr<const MaterialField> (*)(Reader&);
   static void register_kind(const std::string& kind, Loader loader);  // call from a static initialiser
+};
+
+// The mechanism behind transform_base() / transform_samples() for a field that is a pointwise
+// transform of a base field (the per-object fit, the albedo refinement): query() is the base's
+// query followed by apply(); transform_base() is the base's chain root (the base itself when it
+// transforms nothing); transform_samples() applies the chain below this field, then apply().
+class PointwiseTransformField : public MaterialField {
+ public:
+  void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const final {
+    base_->query(view, points, objects, n, out);
+    apply(points, objects, n, out);
+  }
+  const MaterialField* transform_base() const final {
+    return base_->transform_base() ? base_->transform_base() : base_.get();
+  }
+  void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const final {
+    base_->transform_samples(points, objects, n, inout);
+    apply(points, objects, n, inout);
+  }
+  const MaterialField& base() const { return *base_; }
+
+ protected:
+  // who names the field in the error for a missing base.
+  PointwiseTransformField(std::shared_ptr<const MaterialField> base, const char* who) : base_(std::move(base)) {
+    if (!base_) throw std::invalid_argument(std::string(who) + ": no base field");
+  }
+  // This field's own transform, in place, of the answers at these points (objects may be null).
+  virtual void apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const = 0;
+
+ private:
+  std::shared_ptr<const MaterialField> base_;
 };
 
 }  // namespace iif

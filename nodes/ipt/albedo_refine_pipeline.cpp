@@ -4,6 +4,7 @@
 
 #include "ipt/refine_guard.h"
 #include "ipt/refine_observations.h"
+#include "ipt/training_pixels.h"
 
 namespace iif::ipt {
 namespace {
@@ -23,18 +24,10 @@ std::vector<uint8_t> views_used(const nlohmann::json& exclude_views, size_t view
 // The pixels gather_observations draws from before its subset: the valid pixel-centre hits of
 // the used views (or, with the cache's pixels only, the cache's pixels in those views).
 size_t candidate_pixels(const GBuffers& gbuffers, const TransportCache& cache, const ObservationOptions& o) {
-  auto used = [&](size_t v) { return o.view_used.empty() || (v < o.view_used.size() && o.view_used[v]); };
+  const std::vector<uint8_t>* used = o.view_used.empty() ? nullptr : &o.view_used;
+  if (o.all_pixels) return count_valid_hits(gbuffers, used);
   size_t n = 0;
-  if (!o.all_pixels) {
-    for (const TrainingPixel& p : cache.pixels) n += used(p.view) ? 1 : 0;
-    return n;
-  }
-  for (size_t v = 0; v < gbuffers.views.size(); ++v) {
-    if (!used(v)) continue;
-    const GBuffer& g = gbuffers.views[v];
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) n += g.at(x, y).valid() ? 1 : 0;
-  }
+  for (const TrainingPixel& p : cache.pixels) n += !used || (p.view < used->size() && (*used)[p.view]) ? 1 : 0;
   return n;
 }
 

@@ -13,14 +13,24 @@ Vec3f emitter_gain(double log_r, double log_b) {
   return g / luminance(g);
 }
 
-FitData with_emitter_gain(const FitData& d, const Vec3f& gain) {
+namespace {
+
+// out.D, S0, S1 = d's moved by the gain on their emitters' part; out is otherwise a copy of d (only
+// those three arrays are written, so a search reuses one copy for every gain it tries).
+void move_by_emitter_gain(const FitData& d, const Vec3f& gain, FitData& out) {
   if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
     throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
-  FitData out = d;
   const Vec3f extra = gain - Vec3f(1.0f);
-  for (size_t i = 0; i < d.D.size(); ++i) out.D[i] += extra * d.D_e[i];
-  for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] += extra * d.S0_e[i];
-  for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] += extra * d.S1_e[i];
+  for (size_t i = 0; i < d.D.size(); ++i) out.D[i] = d.D[i] + extra * d.D_e[i];
+  for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] = d.S0[i] + extra * d.S0_e[i];
+  for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] = d.S1[i] + extra * d.S1_e[i];
+}
+
+}  // namespace
+
+FitData with_emitter_gain(const FitData& d, const Vec3f& gain) {
+  FitData out = d;
+  move_by_emitter_gain(d, gain, out);
   return out;
 }
 
@@ -31,17 +41,17 @@ class TintLoss {
  public:
   TintLoss(const FitData& d, const HoldoutSplit& split, const FitParams& init, const FitOptions& fit,
            const EmitterTintOptions& o)
-      : d_(d), split_(split), init_(init), fit_(fit) {
+      : d_(d), work_(d), split_(split), init_(init), fit_(fit) {
     fit_.fit_crf = false;  // the response would take up the colour (header comment)
     if (o.search_epochs > 0) fit_.epochs = o.search_epochs;
   }
   double operator()(double log_r, double log_b) {
     const auto key = std::make_pair(std::lround(log_r * 1e6), std::lround(log_b * 1e6));
     if (auto it = memo_.find(key); it != memo_.end()) return it->second;
-    const FitData dg = with_emitter_gain(d_, emitter_gain(log_r, log_b));
+    move_by_emitter_gain(d_, emitter_gain(log_r, log_b), work_);
     FitReport rep;
-    const FitParams p = fit_parameters(dg, init_, fit_, rep, &split_.train);
-    const double loss = fit_loss(dg, p, init_.crf.params(), split_.held_out, fit_, nullptr, nullptr).data;
+    const FitParams p = fit_parameters(work_, init_, fit_, rep, &split_.train);
+    const double loss = fit_loss(work_, p, init_.crf.params(), split_.held_out, fit_, nullptr, nullptr).data;
     memo_[key] = loss;
     trials_.push_back({log_r, log_b, loss});
     return loss;
@@ -50,6 +60,7 @@ class TintLoss {
 
  private:
   const FitData& d_;
+  FitData work_;  // d_ under the gain being tried
   const HoldoutSplit& split_;
   const FitParams& init_;
   FitOptions fit_;

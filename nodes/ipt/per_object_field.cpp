@@ -6,24 +6,11 @@
 namespace iif::ipt {
 
 PerObjectFitField::PerObjectFitField(std::shared_ptr<const MaterialField> base, std::vector<double> transforms)
-    : base_(std::move(base)), t_(std::move(transforms)) {
-  if (!base_) throw std::invalid_argument("PerObjectFitField: no base field");
+    : PointwiseTransformField(std::move(base), "PerObjectFitField"), t_(std::move(transforms)) {
   if (t_.size() % kObjectParams) throw std::invalid_argument("PerObjectFitField: transforms not a multiple of 16");
 }
 
-void PerObjectFitField::query(int view, const Vec3f* points, const int32_t* objects, size_t n,
-                              MaterialSample* out) const {
-  base_->query(view, points, objects, n, out);
-  apply(objects, n, out);
-}
-
-void PerObjectFitField::transform_samples(const Vec3f* points, const int32_t* objects, size_t n,
-                                          MaterialSample* inout) const {
-  base_->transform_samples(points, objects, n, inout);  // the chain below this one (none over an NGP field)
-  apply(objects, n, inout);
-}
-
-void PerObjectFitField::apply(const int32_t* objects, size_t n, MaterialSample* inout) const {
+void PerObjectFitField::apply(const Vec3f* /*points*/, const int32_t* objects, size_t n, MaterialSample* inout) const {
   const size_t no = this->objects();
   for (size_t i = 0; i < n; ++i) {
     int32_t o = objects ? objects[i] : -1;
@@ -39,7 +26,7 @@ void PerObjectFitField::apply(const int32_t* objects, size_t n, MaterialSample* 
 
 void PerObjectFitField::serialize(Writer& w) const {
   w.str(kind());
-  base_->serialize(w);
+  base().serialize(w);
   w.vec(t_);
 }
 

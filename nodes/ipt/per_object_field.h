@@ -11,26 +11,19 @@
 
 namespace iif::ipt {
 
-class PerObjectFitField final : public MaterialField {
+class PerObjectFitField final : public PointwiseTransformField {
  public:
   PerObjectFitField(std::shared_ptr<const MaterialField> base, std::vector<double> transforms);
-  void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "per_object_fit"; }
-  const MaterialField* transform_base() const override {
-    return base_->transform_base() ? base_->transform_base() : base_.get();
-  }
-  void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   void serialize(Writer& w) const override;
   static std::shared_ptr<const MaterialField> load(Reader& r);  // after the kind tag
 
-  const MaterialField& base() const { return *base_; }
   size_t objects() const { return t_.size() / kObjectParams; }
   // kObjectParams numbers of object o: A (row-major 3x3), t (3), ar, br, am, bm.
   const double* transform(size_t o) const { return &t_[o * kObjectParams]; }
 
  private:
-  void apply(const int32_t* objects, size_t n, MaterialSample* inout) const;  // this field's transforms
-  std::shared_ptr<const MaterialField> base_;
+  void apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   std::vector<double> t_;
 };
 

@@ -22,8 +22,8 @@ bool CellGrid::key(int32_t object, const Vec3f& p, uint64_t& out) const {
 
 RefinedAlbedoField::RefinedAlbedoField(std::shared_ptr<const MaterialField> base, CellGrid grid,
                                        std::vector<uint64_t> cells, std::vector<Vec3f> delta)
-    : base_(std::move(base)), grid_(grid), cells_(std::move(cells)), delta_(std::move(delta)) {
-  if (!base_) throw std::invalid_argument("RefinedAlbedoField: no base field");
+    : PointwiseTransformField(std::move(base), "RefinedAlbedoField"), grid_(grid), cells_(std::move(cells)),
+      delta_(std::move(delta)) {
   if (cells_.size() != delta_.size()) throw std::invalid_argument("RefinedAlbedoField: cells and corrections differ in count");
   if (!(grid_.cell_size > 0)) throw std::invalid_argument("RefinedAlbedoField: cell size must be > 0");
   for (size_t i = 1; i < cells_.size(); ++i)
@@ -38,18 +38,6 @@ Vec3f RefinedAlbedoField::correction(int32_t object, const Vec3f& p) const {
   return delta_[size_t(it - cells_.begin())];
 }
 
-void RefinedAlbedoField::query(int view, const Vec3f* points, const int32_t* objects, size_t n,
-                               MaterialSample* out) const {
-  base_->query(view, points, objects, n, out);
-  apply(points, objects, n, out);
-}
-
-void RefinedAlbedoField::transform_samples(const Vec3f* points, const int32_t* objects, size_t n,
-                                           MaterialSample* inout) const {
-  base_->transform_samples(points, objects, n, inout);  // the chain below (the fit's transforms)
-  apply(points, objects, n, inout);
-}
-
 void RefinedAlbedoField::apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const {
   if (!objects || cells_.empty()) return;
   for (size_t i = 0; i < n; ++i) {
@@ -61,7 +49,7 @@ void RefinedAlbedoField::apply(const Vec3f* points, const int32_t* objects, size
 
 void RefinedAlbedoField::serialize(Writer& w) const {
   w.str(kind());
-  base_->serialize(w);
+  base().serialize(w);
   w.pod(grid_.origin);
   w.pod(grid_.cell_size);
   w.vec(cells_);

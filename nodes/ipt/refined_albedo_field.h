@@ -27,30 +27,22 @@ struct CellGrid {
   static int32_t object_of(uint64_t key) { return int32_t(key >> (3 * kAxisBits)); }
 };
 
-class RefinedAlbedoField final : public MaterialField {
+class RefinedAlbedoField final : public PointwiseTransformField {
  public:
   // cells sorted and unique, delta beside them.
   RefinedAlbedoField(std::shared_ptr<const MaterialField> base, CellGrid grid, std::vector<uint64_t> cells,
                      std::vector<Vec3f> delta);
-  void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "albedo_refined"; }
-  // A pointwise transform of its base (of the base's root when the base is one itself).
-  const MaterialField* transform_base() const override {
-    return base_->transform_base() ? base_->transform_base() : base_.get();
-  }
-  void transform_samples(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   void serialize(Writer& w) const override;
   static std::shared_ptr<const MaterialField> load(Reader& r);  // after the kind tag
 
-  const MaterialField& base() const { return *base_; }
   const CellGrid& grid() const { return grid_; }
   size_t cells() const { return cells_.size(); }
   // The correction at a point (0 where none).
   Vec3f correction(int32_t object, const Vec3f& p) const;
 
  private:
-  void apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const;  // the corrections
-  std::shared_ptr<const MaterialField> base_;
+  void apply(const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* inout) const override;
   CellGrid grid_;
   std::vector<uint64_t> cells_;
   std::vector<Vec3f> delta_;

@@ -5,16 +5,28 @@
 
 namespace iif::ipt {
 
+namespace {
+bool view_on(const std::vector<uint8_t>* view_enabled, size_t v) {
+  return !view_enabled || v >= view_enabled->size() || (*view_enabled)[v];
+}
+}  // namespace
+
+size_t count_valid_hits(const GBuffers& gb, const std::vector<uint8_t>* view_enabled) {
+  size_t n = 0;
+  for (size_t v = 0; v < gb.views.size(); ++v) {
+    if (!view_on(view_enabled, v)) continue;
+    const auto& g = gb.views[v];
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) n += g.at(x, y).valid();
+  }
+  return n;
+}
+
 PixelSelection select_training_pixels(const GBuffers& gb, int stride, size_t max_pixels,
                                       const std::vector<uint8_t>* view_enabled) {
   PixelSelection sel;
-  auto enabled = [&](size_t v) { return !view_enabled || v >= view_enabled->size() || (*view_enabled)[v]; };
-  for (size_t v = 0; v < gb.views.size(); ++v) {
-    if (!enabled(v)) continue;
-    const auto& g = gb.views[v];
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) sel.valid_hits += g.at(x, y).valid();
-  }
+  auto enabled = [&](size_t v) { return view_on(view_enabled, v); };
+  sel.valid_hits = count_valid_hits(gb, view_enabled);
   int s = std::max(stride, 1);
   if (max_pixels > 0 && sel.valid_hits > max_pixels)
     s = std::max(s, int(std::ceil(std::sqrt(double(sel.valid_hits) / double(max_pixels)))));

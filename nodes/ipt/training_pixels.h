@@ -23,7 +23,11 @@ struct PixelSelection {
   std::vector<TrainingPixel> pixels;  // view-major, then row-major
 };
 
-// view_enabled (optional, one flag per view): views switched off contribute nothing.
+// The valid pixel-centre hits of the views; view_enabled (optional, one flag per view; views past
+// its end count as on): views switched off contribute nothing.
+size_t count_valid_hits(const GBuffers& gbuffers, const std::vector<uint8_t>* view_enabled = nullptr);
+
+// view_enabled as for count_valid_hits.
 PixelSelection select_training_pixels(const GBuffers& gbuffers, int stride, size_t max_pixels,
                                       const std::vector<uint8_t>* view_enabled = nullptr);
 

@@ -310,13 +310,25 @@ double ssim_debiased(const Image& a, const Image& b, const Image& truth) {
   return total / a.channels;
 }
 
-ImageScores score_debiased(const Image& a, const Image& b, const Image& truth) {
-  const Image qa = quantize_8bit(a), qb = quantize_8bit(b), qt = quantize_8bit(truth);
+ImageScores score_debiased_estimates(const Image& a, const Image& b, const Image& truth) {
+  const Image qt = quantize_8bit(truth);
   ImageScores s;
-  s.l2 = mse_debiased(qa, qb, qt);
+  s.l2 = mse_debiased(a, b, qt);
   s.psnr = psnr_from_mse(s.l2);
-  s.ssim = ssim_debiased(qa, qb, qt);
+  s.ssim = ssim_debiased(a, b, qt);
   return s;
+}
+
+ImageScores score_debiased(const Image& a, const Image& b, const Image& truth) {
+  return score_debiased_estimates(quantize_8bit(a), quantize_8bit(b), truth);
+}
+
+Image jackknife_corrected(const Image& g_mean, const Image& g_p, const Image& g_q) {
+  check_same(g_mean, g_p, "jackknife_corrected");
+  check_same(g_mean, g_q, "jackknife_corrected");
+  Image out = g_mean;
+  for (size_t i = 0; i < out.data.size(); ++i) out.data[i] = 2.0f * g_mean.data[i] - 0.5f * (g_p.data[i] + g_q.data[i]);
+  return out;
 }
 
 }  // namespace iif

@@ -69,5 +69,16 @@ ImageScores score(const Image& pred, const Image& truth);
 double mse_debiased(const Image& a, const Image& b, const Image& truth);
 double ssim_debiased(const Image& a, const Image& b, const Image& truth);
 ImageScores score_debiased(const Image& a, const Image& b, const Image& truth);
+// score_debiased for estimates a, b that are not 8-bit images (the jackknife's combinations
+// below): only the truth is quantised.
+ImageScores score_debiased_estimates(const Image& a, const Image& b, const Image& truth);
+
+// The jackknife's correction of the bias a nonlinear map g (tone curve, clamp, quantisation)
+// puts on a Monte-Carlo mean: E g(mean of k samples) = g(μ) + c/k + O(1/k²) for independent
+// samples, so from a mean m of two equal, independent parts p and q,
+//   2 g(m) − (g(p) + g(q)) / 2
+// has expectation g(μ) + O(1/k²): the 1/k term cancels (docs/evaluation.md, "The jackknife").
+// Arguments are g(m), g(p), g(q). Throws std::invalid_argument when the sizes differ.
+Image jackknife_corrected(const Image& g_mean, const Image& g_p, const Image& g_q);
 
 }  // namespace iif

@@ -11,11 +11,14 @@
 //   rgb_hdr_psnr, rgb_hdr_ssim     the same radiance as clip(exposure * L, 0, 1) against the true
 //                                  HDR (the input for HDR scenes, or `hdr_dir` for LDR scenes);
 //   crf_l2                         fitted vs true response (scene's crf.npy), 1024 samples.
-// The re-render's PSNR and SSIM are by default those of the noise-free re-render (metric
-// "debiased", docs/evaluation.md "The re-render metric"): each view is rendered twice with
-// spp/2 samples and independent seeds, and score_debiased (eval/material_metrics.h) estimates
-// from the two what the converged image scores, instead of what spp samples of noise score
-// ("plain", the metric before v5: at the demo's 512 samples 0.65 dB under the converged value).
+// The re-render's PSNR and SSIM are by default those of the noise-free re-render
+// (docs/evaluation.md "The re-render metric"): "debiased" (v5) renders each view twice with spp/2
+// samples and independent seeds, and score_debiased (eval/material_metrics.h) estimates from the
+// two what the converged image scores, instead of what spp samples of noise score ("plain", the
+// metric before v5: at the demo's 512 samples 0.65 dB under the converged value); "jackknife"
+// (the default since v6) renders four spp/4 quarters and removes from each half the bias the
+// tone curve puts on a noisy mean before scoring the two halves so (jackknife_corrected): as
+// close to the converged scores at 128 samples as "debiased" at 256.
 // Metrics whose truth is absent are not published (the node says which it skipped).
 // The materials are baked into triangle tiles first (fusion/baked_materials.h) so path tracing
 // never queries the neural field per bounce. The bake must be fine enough not to be the error
@@ -70,50 +73,77 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
   return h.finish();
 }
 
-// One view's re-render: the spp-sample image and, for the debiased metric, the two independent
-// halves it is the mean of.
+enum class RerenderMetric { Debiased, Jackknife, Plain };
+
+// One view's re-render: the spp-sample image and, for the debiased metrics, the independent
+// parts it is the mean of (two halves; for the jackknife, four quarters: halves of each half).
 struct Rerender {
   Image mean;
-  Image a, b;  // empty for the plain metric
+  std::vector<Image> parts;  // empty for the plain metric
 };
 
-Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOptions opt, int view, bool debiased,
-                       RenderStats& stats) {
+// The mean of images of equal size weighted by their sample counts (in float, in part order).
+Image weighted_mean(const std::vector<const Image*>& images, const std::vector<int>& counts) {
+  Image m = *images[0];
+  int total = 0;
+  for (int c : counts) total += c;
+  for (size_t i = 0; i < m.data.size(); ++i) {
+    float v = 0;
+    for (size_t k = 0; k < images.size(); ++k) v += float(counts[k]) * images[k]->data[i];
+    m.data[i] = v / float(total);
+  }
+  return m;
+}
+
+Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOptions opt, int view,
+                       RerenderMetric metric, RenderStats& stats) {
   Rerender r;
-  if (!debiased) {
+  if (metric == RerenderMetric::Plain) {
     r.mean = pt.render(camera, opt, view, &stats);
     return r;
   }
-  // a keeps the plain render's seed; b gets another one, so every pixel's stream differs
-  // (PathTracer::render draws pixel streams from mix_seed(seed, view, pixel)): independent noises.
-  const int spp = opt.spp, na = spp - spp / 2, nb = spp / 2;
-  opt.spp = na;
-  r.a = pt.render(camera, opt, view, &stats);
-  opt.spp = nb;
-  opt.seed = mix_seed(opt.seed, 0xb5eedull);
-  r.b = pt.render(camera, opt, view, &stats);
-  r.mean = r.a;
-  for (size_t i = 0; i < r.mean.data.size(); ++i)
-    r.mean.data[i] = (float(na) * r.a.data[i] + float(nb) * r.b.data[i]) / float(spp);
+  // The first part keeps the plain render's seed; every other part gets its own, so every
+  // pixel's stream differs (PathTracer::render draws pixel streams from mix_seed(seed, view,
+  // pixel)): independent noises.
+  const int spp = opt.spp, parts = metric == RerenderMetric::Jackknife ? 4 : 2;
+  const uint64_t seed = opt.seed;
+  std::vector<int> counts;
+  for (int k = 0; k < parts; ++k) {
+    opt.spp = parts == 2 ? (k == 0 ? spp - spp / 2 : spp / 2) : spp / 4;
+    opt.seed = k == 0 ? seed : k == 1 ? mix_seed(seed, 0xb5eedull) : mix_seed(seed, 0xb5eedull, uint64_t(k));
+    r.parts.push_back(pt.render(camera, opt, view, &stats));
+    counts.push_back(opt.spp);
+  }
+  std::vector<const Image*> all;
+  for (const Image& p : r.parts) all.push_back(&p);
+  r.mean = weighted_mean(all, counts);
   return r;
 }
 
 // Scores of a re-render, as `compared` maps radiance to the compared image, against `truth`.
 ImageScores rerender_scores(const Rerender& r, const std::function<Image(const Image&)>& compared, const Image& truth) {
-  if (r.a.empty()) return score(compared(r.mean), truth);
-  return score_debiased(compared(r.a), compared(r.b), truth);
+  if (r.parts.empty()) return score(compared(r.mean), truth);
+  if (r.parts.size() == 2) return score_debiased(compared(r.parts[0]), compared(r.parts[1]), truth);
+  // Jackknife: each half (quarters 0+1, 2+3) gives an estimate of the compared image with its
+  // first-order bias removed; the two are independent, so their product scores the limit.
+  auto half = [&](size_t k) {
+    const Image m = weighted_mean({&r.parts[k], &r.parts[k + 1]}, {1, 1});
+    return jackknife_corrected(compared(m), compared(r.parts[k]), compared(r.parts[k + 1]));
+  };
+  return score_debiased_estimates(half(0), half(2), truth);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-enum class RerenderMetric { Debiased, Plain };
-
 // Each parameter once (iif/param_binding.h): its default is the field's.
 struct RenderMetricsOptions {
-  int spp = 256;  // the debiased metric is within 0.1 dB of 2048 samples' (docs/evaluation.md)
-  RerenderMetric metric = RerenderMetric::Debiased;
+  // The jackknife at 128 samples is as close to the converged scores as the two-halves metric at
+  // 256 (docs/evaluation.md, "The jackknife"): half the re-render's cost.
+  int spp = 128;
+  RerenderMetric metric = RerenderMetric::Jackknife;
+  PathTracerOptions::Sampler sampler = PathTracerOptions::Sampler::Random;
   int max_depth = 16;
   size_t view_stride = 8;
   size_t max_views = 4;  // the demo's 32 views at stride 8 are 4: unchanged there
@@ -127,9 +157,18 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
   static const auto params =
       ParamBinder<O>()
           .param_int("spp", &O::spp, 1, 1 << 16, "path-traced samples per pixel of the re-renders")
-          .param_enum("metric", &O::metric, {{"debiased", RerenderMetric::Debiased}, {"plain", RerenderMetric::Plain}},
+          .param_enum("metric", &O::metric,
+                      {{"debiased", RerenderMetric::Debiased},
+                       {"jackknife", RerenderMetric::Jackknife},
+                       {"plain", RerenderMetric::Plain}},
                       "debiased: the noise-free re-render's PSNR/SSIM, estimated from two independent spp/2 renders; "
+                      "jackknife: the same from four spp/4 renders, with the tone curve's bias on a noisy mean "
+                      "removed to first order (spp a multiple of 4); "
                       "plain: the scores of the spp-sample image, Monte-Carlo noise included")
+          .param_enum("sampler", &O::sampler,
+                      {{"random", PathTracerOptions::Sampler::Random}, {"sobol", PathTracerOptions::Sampler::Sobol}},
+                      "the re-render's per-pixel numbers: independent (random) or Owen-scrambled Sobol, stratified "
+                      "within each pixel (render/path_sampler.h)")
           .param_int("max_depth", &O::max_depth, 1, 64,
                      "bounces of the re-render path tracer (Russian roulette from 3; at least the input's)")
           .param_int("view_stride", &O::view_stride, 1, 100000, "re-render every n-th training view")
@@ -143,7 +182,7 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 5,
+  NodeSchema s("eval.render_metrics", 6,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   add_subpixel_params(s, "emission_");
   s.input("scene", "Scene")
@@ -161,10 +200,12 @@ NodeDef make_render_metrics() {
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
     const SubpixelSampling emission_sampling = subpixel_sampling_params(ctx, "emission_");
     const RenderMetricsOptions o = render_metrics_params().fill(ctx);
-    const bool debiased = o.metric == RerenderMetric::Debiased;
-    if (debiased && o.spp < 2)
+    if (o.metric == RerenderMetric::Debiased && o.spp < 2)
       throw NodeError("param 'spp' = " + std::to_string(o.spp) +
                       ": the debiased metric renders two independent halves; give spp >= 2 or metric \"plain\"");
+    if (o.metric == RerenderMetric::Jackknife && o.spp % 4 != 0)
+      throw NodeError("param 'spp' = " + std::to_string(o.spp) +
+                      ": the jackknife metric renders four equal quarters; give a multiple of 4");
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     const auto ray_scene = ray_scene_for_node(scene->mesh);
@@ -221,6 +262,7 @@ NodeDef make_render_metrics() {
     PathTracerOptions opt;
     opt.spp = o.spp;
     opt.max_depth = o.max_depth;
+    opt.sampler = o.sampler;
     opt.seed = ctx.seed();
     const std::string& hdr_dir = o.hdr_dir;
     double ldr_psnr = 0, ldr_ssim = 0, hdr_psnr = 0, hdr_ssim = 0;
@@ -231,7 +273,7 @@ NodeDef make_render_metrics() {
       ctx.progress(0.1 + 0.9 * double(i) / double(selected.size()), "re-rendering " + scene->views[v].name);
       const View& view = scene->views[v];
       t0 = Clock::now();
-      const Rerender rr = rerender_view(pt, view.camera, opt, int(v), debiased, rerender_rays);
+      const Rerender rr = rerender_view(pt, view.camera, opt, int(v), o.metric, rerender_rays);
       const Image& L = rr.mean;
       seconds_rerender += seconds_since(t0);
       t0 = Clock::now();

@@ -209,6 +209,58 @@ TEST(RenderDebiasedMetric, SizeMismatchThrows) {
   EXPECT_THROW(ssim_debiased(a, t, a), std::invalid_argument);
 }
 
+TEST(RenderJackknifeMetric, RemovesTheToneCurvesBiasThatTheDebiasedMetricKeeps) {
+  // Radiance quarters q_k = mu + noise, compared through a gamma curve g (concave: a noisy mean
+  // reads darker, E g(h) = g(mu) + g''(mu) var / 2). The truth is g(mu) + 0.05 everywhere, so the
+  // curve's bias on the prediction enters the MSE through the cross term. From the same four
+  // quarters, the two-halves estimate keeps that bias and the jackknife's removes it.
+  const int w = 256, h = 256;
+  const double d = 0.05, sigma = 0.08;  // per quarter
+  auto g = [](double x) { return std::pow(std::clamp(x, 0.0, 1.0), 1 / 2.2); };
+  auto map = [&](const Image& radiance) {
+    Image out = radiance;
+    for (float& v : out.data) v = float(g(v));
+    return out;
+  };
+  auto mean = [](const Image& a, const Image& b) {
+    Image m = a;
+    for (size_t i = 0; i < m.data.size(); ++i) m.data[i] = 0.5f * (a.data[i] + b.data[i]);
+    return m;
+  };
+  double halves_bias = 0, jack_bias = 0;
+  const int seeds = 4;
+  for (int seed = 0; seed < seeds; ++seed) {
+    std::mt19937 rng(17 + seed);
+    std::normal_distribution<double> noise(0.0, sigma);
+    Image truth(w, h, 3), noise_free(w, h, 3);
+    std::vector<Image> q(4, Image(w, h, 3));
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const double mu = 0.35 + 0.15 * std::sin(0.3 * x + 0.7 * c) * std::cos(0.2 * y);
+          noise_free.at(x, y, c) = float(g(mu));
+          truth.at(x, y, c) = float(g(mu) + d);
+          for (Image& part : q) part.at(x, y, c) = float(mu + noise(rng));
+        }
+    const Image h0 = mean(q[0], q[1]), h1 = mean(q[2], q[3]);
+    const double target = mse(noise_free, truth);  // d^2
+    const double halves = mse_debiased(map(h0), map(h1), truth);
+    const Image j0 = jackknife_corrected(map(h0), map(q[0]), map(q[1]));
+    const Image j1 = jackknife_corrected(map(h1), map(q[2]), map(q[3]));
+    const double jack = mse_debiased(j0, j1, truth);
+    std::printf("seed %d: noise-free MSE %.4e, two halves %.4e, jackknife %.4e\n", seed, target, halves, jack);
+    halves_bias += (halves - target) / seeds;
+    jack_bias += (jack - target) / seeds;
+  }
+  // Measured: the halves 2.4e-4 above d^2 = 2.5e-3 (the curve's bias on the prediction, times
+  // 2d), the jackknife 2.4e-5 below it: a tenth, what is left being the O(1/k^2) term the
+  // jackknife does not cancel (this noise, 0.08 per quarter, is far above a render's).
+  EXPECT_GT(halves_bias, 1.5e-4);
+  EXPECT_LT(std::abs(jack_bias), 0.2 * halves_bias);
+  const Image any(8, 8, 3);
+  EXPECT_THROW(jackknife_corrected(any, Image(4, 4, 3), any), std::invalid_argument);
+}
+
 TEST(RerenderViews, StrideThenAtMostMaxViewsSpreadEvenly) {
   using V = std::vector<size_t>;
   EXPECT_EQ(rerender_views(32, 8, 4), (V{0, 8, 16, 24}));  // the demo: the cap changes nothing

@@ -8,7 +8,7 @@ target_link_libraries(iif_render PUBLIC iif_scene embree TBB::tbb PRIVATE iif_wa
 target_link_libraries(iif_nodes PUBLIC iif_render)
 
 if(IIF_BUILD_TESTS)
-  foreach(t ray_scene gbuffer triangle_footprint brdf path_tracer crf)
+  foreach(t ray_scene gbuffer triangle_footprint brdf path_sampler path_tracer crf)
     iif_add_test(render_${t}_test SOURCES ${t}_test.cpp LIBS iif_render)
   endforeach()
 endif()

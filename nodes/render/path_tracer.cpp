@@ -82,7 +82,8 @@ Vec3f PathTracer::sample_emitter(const Vec3f& origin, float u_pick, float u1, fl
   return emitters_.radiance[e];
 }
 
-Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, Pcg32& rng, RenderStats& stats) const {
+Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, PathSampleStream& numbers,
+                        RenderStats& stats) const {
   using Strategy = PathTracerOptions::Strategy;
   const bool use_nee = opt.strategy != Strategy::BrdfOnly && emitter_total_ > 0;
   const bool emitter_hits_count = opt.strategy != Strategy::NeeOnly || !use_nee;
@@ -125,8 +126,9 @@ Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, Pcg32&
     if (use_nee) {
       Vec3f wi;
       float dist = 0, pdf_light = 0;
-      float u_pick = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
-      Vec3f Le = sample_emitter(origin, u_pick, u1, u2, wi, dist, pdf_light);
+      const float u_pick = numbers.next1d();
+      const Vec2f u = numbers.next2d();
+      Vec3f Le = sample_emitter(origin, u_pick, u.x, u.y, wi, dist, pdf_light);
       float nl = dot(n, wi);
       if (pdf_light > 0 && nl > 0) {
         float pdf_brdf = 0;
@@ -142,15 +144,16 @@ Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, Pcg32&
     }
 
     BrdfSample bs;
-    float u1 = rng.uniform(), u2 = rng.uniform(), ul = rng.uniform();
-    if (!brdf_sample(mat, n, wo, u1, u2, ul, bs)) break;
+    const Vec2f u = numbers.next2d();
+    const float u_lobe = numbers.next1d();
+    if (!brdf_sample(mat, n, wo, u.x, u.y, u_lobe, bs)) break;
     beta *= bs.weight;
     prev_pdf = bs.pdf;
     if (!(max_component(beta) > 0)) break;
 
     if (bounce + 1 >= opt.rr_depth) {
       float q = std::min(0.95f, max_component(beta));
-      if (rng.uniform() >= q) break;
+      if (numbers.next1d() >= q) break;
       beta = beta / q;
     }
     ray = Ray{origin, bs.wi};
@@ -164,8 +167,9 @@ Vec3f PathTracer::trace(const Ray& primary, const PathTracerOptions& opt, Pcg32&
 
 Vec3f PathTracer::radiance(const Ray& ray, const PathTracerOptions& options, uint64_t stream) const {
   Pcg32 rng(mix_seed(options.seed, stream), stream);
+  RandomStream numbers(rng);
   RenderStats stats;
-  return trace(ray, options, rng, stats);
+  return trace(ray, options, numbers, stats);
 }
 
 Image PathTracer::render(const Camera& camera, const PathTracerOptions& opt, int view_index, RenderStats* stats) const {
@@ -182,12 +186,23 @@ Image PathTracer::render(const Camera& camera, const PathTracerOptions& opt, int
       int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
       for (int y = y0; y < std::min(H, y0 + kTile); ++y)
         for (int x = x0; x < std::min(W, x0 + kTile); ++x) {
-          uint64_t pixel = uint64_t(y) * uint64_t(W) + uint64_t(x);
-          Pcg32 rng(mix_seed(opt.seed, uint64_t(view_index), pixel), pixel);
+          const uint64_t pixel = uint64_t(y) * uint64_t(W) + uint64_t(x);
+          const uint64_t seed = mix_seed(opt.seed, uint64_t(view_index), pixel);
           Vec3f sum(0.0f);
-          for (int s = 0; s < opt.spp; ++s) {
-            float u = x + rng.uniform(), v = y + rng.uniform();
-            sum += trace(camera.ray(u, v), opt, rng, local);
+          if (opt.sampler == PathTracerOptions::Sampler::Sobol) {
+            SobolStream numbers(seed);
+            for (int s = 0; s < opt.spp; ++s) {
+              numbers.start(uint32_t(s));
+              const Vec2f jitter = numbers.next2d();
+              sum += trace(camera.ray(x + jitter.x, y + jitter.y), opt, numbers, local);
+            }
+          } else {
+            Pcg32 rng(seed, pixel);
+            RandomStream numbers(rng);
+            for (int s = 0; s < opt.spp; ++s) {
+              const Vec2f jitter = numbers.next2d();
+              sum += trace(camera.ray(x + jitter.x, y + jitter.y), opt, numbers, local);
+            }
           }
           set_rgb(img, x, y, sum / float(opt.spp));
         }

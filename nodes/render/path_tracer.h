@@ -10,6 +10,7 @@
 #include "core/rng.h"
 #include "render/brdf.h"
 #include "render/emitters.h"
+#include "render/path_sampler.h"
 #include "render/ray_scene.h"
 
 namespace iif {
@@ -31,6 +32,11 @@ struct PathTracerOptions {
   // Light-sampling strategy; Mis is the renderer, the others exist to test it (they must agree).
   enum class Strategy { Mis, NeeOnly, BrdfOnly };
   Strategy strategy = Strategy::Mis;
+  // Where render() draws each pixel's numbers (render/path_sampler.h). Random: independent PCG32
+  // numbers, the sequence the synthetic datasets were rendered with. Sobol: the same estimator
+  // with the samples of a pixel stratified (Owen-scrambled Sobol), less noise at the same spp.
+  enum class Sampler { Random, Sobol };
+  Sampler sampler = Sampler::Random;
 };
 
 // Rays traced by a render (closest-hit and shadow rays), for throughput measurements.
@@ -44,14 +50,15 @@ class PathTracer {
  public:
   PathTracer(const RayScene& rays, const MaterialSource& materials, const Emitters& emitters);
   // Linear HDR radiance image of one camera.
-  // Pixel (x, y) averages options.spp box-filtered sub-pixel samples drawn from its own PCG32
-  // stream mix_seed(seed, view_index, pixel): identical for any thread count.
+  // Pixel (x, y) averages options.spp box-filtered sub-pixel samples drawn from its own stream,
+  // seeded by mix_seed(seed, view_index, pixel) (a PCG32 stream or a Sobol scramble, per
+  // options.sampler): identical for any thread count.
   Image render(const Camera& camera, const PathTracerOptions& options, int view_index = 0,
                RenderStats* stats = nullptr) const;
   // Radiance along one primary ray (for tests and custom integrators).
   Vec3f radiance(const Ray& ray, const PathTracerOptions& options, uint64_t stream) const;
-  // One path sample with the caller's generator; counts the rays it traces into stats.
-  Vec3f trace(const Ray& ray, const PathTracerOptions& options, Pcg32& rng, RenderStats& stats) const;
+  // One path sample with the caller's numbers; counts the rays it traces into stats.
+  Vec3f trace(const Ray& ray, const PathTracerOptions& options, PathSampleStream& numbers, RenderStats& stats) const;
 
  private:
   const RayScene& rays_;

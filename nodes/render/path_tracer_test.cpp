@@ -200,6 +200,56 @@ TEST(PathTracer, DeterministicForASeedRegardlessOfThreads) {
   EXPECT_GT(sum, 0);
 }
 
+TEST(PathTracer, SobolSamplerIsUnbiasedAndLessNoisyThanRandom) {
+  // A lit glossy room: every pixel's Sobol estimate converges to the same image as the random
+  // one (unbiased), and at equal spp it lies closer to a converged reference.
+  Mesh m = test_meshes::make_room(4);
+  RayScene rs(m);
+  Emitters em;
+  em.triangles = {12, 13};  // the ceiling panel
+  em.radiance = {Vec3f(10.0f), Vec3f(10.0f)};
+  ConstantMaterial mat(BrdfParams{Vec3f(0.6f), 0.4f, 0.1f});
+  PathTracer pt(rs, mat, em);
+  Camera cam = test_meshes::look_at({0, 0.5f, -3.5f}, {0, 0.5f, 0}, {0, -1, 0}, 24, 16, 1.2f);
+  PathTracerOptions opt;
+  opt.max_depth = 4;
+  opt.spp = 4096;
+  opt.seed = 1000;
+  const Image reference = pt.render(cam, opt);
+  opt.spp = 32;
+  double mse_random = 0, mse_sobol = 0, sum_random = 0, sum_sobol = 0, sum_ref = 0;
+  const int seeds = 8;
+  for (int seed = 0; seed < seeds; ++seed) {
+    opt.seed = uint64_t(seed);
+    opt.sampler = PathTracerOptions::Sampler::Random;
+    const Image r = pt.render(cam, opt);
+    opt.sampler = PathTracerOptions::Sampler::Sobol;
+    const Image s = pt.render(cam, opt);
+    for (size_t i = 0; i < reference.data.size(); ++i) {
+      mse_random += (r.data[i] - reference.data[i]) * (r.data[i] - reference.data[i]);
+      mse_sobol += (s.data[i] - reference.data[i]) * (s.data[i] - reference.data[i]);
+      sum_random += r.data[i];
+      sum_sobol += s.data[i];
+      sum_ref += reference.data[i];
+    }
+  }
+  const double n = double(reference.data.size()) * seeds;
+  std::printf("room at 32 spp: MSE random %.4e, sobol %.4e (ratio %.3f); mean random %.4f sobol %.4f ref %.4f\n",
+              mse_random / n, mse_sobol / n, mse_sobol / mse_random, sum_random / n, sum_sobol / n, sum_ref / n);
+  EXPECT_LT(mse_sobol, 0.8 * mse_random);
+  // The image means: the per-pixel errors are independent across pixels and seeds, so the mean's
+  // standard error is sqrt(MSE / n); both must sit within 4 of those from the reference.
+  EXPECT_NEAR(sum_sobol / n, sum_ref / n, 4 * std::sqrt(mse_sobol / n / n) + 1e-3 * sum_ref / n);
+  EXPECT_NEAR(sum_random / n, sum_ref / n, 4 * std::sqrt(mse_random / n / n) + 1e-3 * sum_ref / n);
+  // Deterministic for a seed whatever the thread count, like the random sampler.
+  opt.seed = 5;
+  const Image a = pt.render(cam, opt);
+  Image b;
+  tbb::task_arena one(1);
+  one.execute([&] { b = pt.render(cam, opt); });
+  EXPECT_EQ(a.data, b.data);
+}
+
 TEST(PathTracer, RejectsInconsistentEmitters) {
   Mesh m;
   test_meshes::add_quad(m, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0);

@@ -20,31 +20,33 @@ void check_same(const Image& a, const Image& b, const char* what) {
                                 std::to_string(b.channels) + ")");
 }
 
-// scipy.ndimage 'reflect' (half-sample symmetric: d c b a | a b c d | d c b a).
-int reflect(int i, int n) {
-  if (n == 1) return 0;
-  const int period = 2 * n;
-  i %= period;
-  if (i < 0) i += period;
-  return i < n ? i : period - 1 - i;
-}
-
-// Separable Gaussian filter of one channel plane, scipy.ndimage.gaussian_filter semantics.
+// Separable Gaussian filter of one channel plane (scipy.ndimage.gaussian_filter's sums), computed
+// only where the window of radius r lies inside the image: x in [r, w - r), y in [r, h - r); the
+// other entries of the result are 0. SSIM averages exactly those pixels (scikit-image crops the
+// border), and there scipy's 'reflect' border mode never applies, so each value is the same sum
+// in the same order as the full filter's. The vertical pass runs along rows (x innermost) so it
+// vectorises; per output value the taps still add in order j = -r .. r.
 std::vector<double> gaussian_filter(const std::vector<double>& in, int w, int h, const std::vector<double>& k) {
   const int r = int(k.size() / 2);
-  std::vector<double> tmp(in.size()), out(in.size());
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
+  std::vector<double> tmp(in.size(), 0.0), out(in.size(), 0.0);
+  if (w <= 2 * r || h <= 2 * r) return out;
+  for (int y = 0; y < h; ++y) {
+    const double* row = in.data() + size_t(y) * w;
+    double* t = tmp.data() + size_t(y) * w;
+    for (int x = r; x < w - r; ++x) {
       double s = 0;
-      for (int j = -r; j <= r; ++j) s += k[j + r] * in[size_t(y) * w + reflect(x + j, w)];
-      tmp[size_t(y) * w + x] = s;
+      for (int j = -r; j <= r; ++j) s += k[j + r] * row[x + j];
+      t[x] = s;
     }
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      double s = 0;
-      for (int j = -r; j <= r; ++j) s += k[j + r] * tmp[size_t(reflect(y + j, h)) * w + x];
-      out[size_t(y) * w + x] = s;
+  }
+  for (int y = r; y < h - r; ++y) {
+    double* o = out.data() + size_t(y) * w;
+    for (int j = -r; j <= r; ++j) {
+      const double kj = k[j + r];
+      const double* t = tmp.data() + size_t(y + j) * w;
+      for (int x = r; x < w - r; ++x) o[x] += kj * t[x];
     }
+  }
   return out;
 }
 

@@ -36,9 +36,9 @@ RESOLUTION = {"tiny": (64, 48), "demo": (160, 120), "large": (640, 320)}  # synt
 STAGES = [
     ("G-buffers, candidates, segments, alignment", ["gbuffer", "candidates", "segments", "align"]),
     ("fusion (NGP distribution matching)", ["fuse"]),
-    ("camera-response pass", ["crf_slf", "crf_lighting", "crf_cache", "crf_fit"]),
-    ("final pass", ["slf", "lighting", "cache", "fit", "resolve_slf", "resolve_lighting"]),
-    ("material maps", ["fused_maps", "final_maps"]),
+    ("camera-response pass", ["crf_slf", "crf_lighting", "crf_complete_slf", "crf_cache", "crf_fit"]),
+    ("final pass", ["slf", "lighting", "complete_slf", "cache", "fit", "resolve_slf", "resolve_lighting"]),
+    ("material maps", ["final_maps"]),  # both map sets from one pass (fusion.render_maps' base_maps)
     ("evaluation", ["fused_eval", "eval", "render_eval", "emitter_eval"]),
     ("export and relight", ["export_json", "export_maps", "export_gltf", "relight"]),
 ]

@@ -166,15 +166,21 @@ TEST(PathTracer, StrategiesAgreeOnAGlossyScene) {
   EXPECT_LT(mis.stderr_, std::max(nee.stderr_, brdf.stderr_ * std::sqrt(200000.0 / 40000.0)));
 }
 
+// test_meshes::make_room(4) lit by its ceiling panel, one glossy grey material everywhere.
+struct LitRoom {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays{mesh};
+  Emitters emitters{{12, 13}, {Vec3f(10.0f), Vec3f(10.0f)}};  // the ceiling panel
+  ConstantMaterial material{BrdfParams{Vec3f(0.6f), 0.4f, 0.1f}};
+  PathTracer tracer{rays, material, emitters};
+  // From the front wall toward the back, w x h pixels.
+  static Camera camera(int w, int h) { return test_meshes::look_at({0, 0.5f, -3.5f}, {0, 0.5f, 0}, {0, -1, 0}, w, h, 1.2f); }
+};
+
 TEST(PathTracer, DeterministicForASeedRegardlessOfThreads) {
-  Mesh m = test_meshes::make_room(4);
-  RayScene rs(m);
-  Emitters em;
-  em.triangles = {12, 13};  // the ceiling panel
-  em.radiance = {Vec3f(10.0f), Vec3f(10.0f)};
-  ConstantMaterial mat(BrdfParams{Vec3f(0.6f), 0.4f, 0.1f});
-  PathTracer pt(rs, mat, em);
-  Camera cam = test_meshes::look_at({0, 0.5f, -3.5f}, {0, 0.5f, 0}, {0, -1, 0}, 37, 21, 1.2f);
+  LitRoom room;
+  const PathTracer& pt = room.tracer;
+  const Camera cam = LitRoom::camera(37, 21);
   PathTracerOptions opt;
   opt.spp = 4;
   opt.seed = 42;
@@ -203,14 +209,9 @@ TEST(PathTracer, DeterministicForASeedRegardlessOfThreads) {
 TEST(PathTracer, SobolSamplerIsUnbiasedAndLessNoisyThanRandom) {
   // A lit glossy room: every pixel's Sobol estimate converges to the same image as the random
   // one (unbiased), and at equal spp it lies closer to a converged reference.
-  Mesh m = test_meshes::make_room(4);
-  RayScene rs(m);
-  Emitters em;
-  em.triangles = {12, 13};  // the ceiling panel
-  em.radiance = {Vec3f(10.0f), Vec3f(10.0f)};
-  ConstantMaterial mat(BrdfParams{Vec3f(0.6f), 0.4f, 0.1f});
-  PathTracer pt(rs, mat, em);
-  Camera cam = test_meshes::look_at({0, 0.5f, -3.5f}, {0, 0.5f, 0}, {0, -1, 0}, 24, 16, 1.2f);
+  LitRoom room;
+  const PathTracer& pt = room.tracer;
+  const Camera cam = LitRoom::camera(24, 16);
   PathTracerOptions opt;
   opt.max_depth = 4;
   opt.spp = 4096;

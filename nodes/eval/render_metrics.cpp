@@ -88,4 +88,24 @@ std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views
 }
 
 
+ImageScores score_render_parts(const std::vector<Image>& parts, const std::function<Image(const Image&)>& compared,
+                               const Image& truth) {
+  if (parts.size() == 1) return score(compared(parts[0]), truth);
+  if (parts.size() == 2) return score_debiased(compared(parts[0]), compared(parts[1]), truth);
+  if (parts.size() != 4)
+    throw std::invalid_argument("score_render_parts: " + std::to_string(parts.size()) +
+                                " parts (expected 1, 2 or 4 independent renders)");
+  // Each half: the jackknife of its mean and its two quarters (equal sample counts, so the
+  // half is their plain mean); the two halves are independent, so their product scores the limit.
+  auto half = [&](size_t k) {
+    const Image& p = parts[k];
+    const Image& q = parts[k + 1];
+    if (!p.same_size(q)) throw std::invalid_argument("score_render_parts: parts of different sizes");
+    Image mean = p;
+    for (size_t i = 0; i < mean.data.size(); ++i) mean.data[i] = 0.5f * (p.data[i] + q.data[i]);
+    return jackknife_corrected(compared(mean), compared(p), compared(q));
+  };
+  return score_debiased_estimates(half(0), half(2), truth);
+}
+
 }  // namespace iif

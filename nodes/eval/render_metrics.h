@@ -11,9 +11,11 @@
 //  - crf_l2 (render/crf.h) is the mean squared difference of the two curves sampled at 1024
 //    points of [0, 1], over the three channels.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "core/image.h"
+#include "eval/material_metrics.h"
 #include "render/crf.h"
 #include "scene/scene.h"
 
@@ -67,4 +69,16 @@ std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views
 // Re-renders are scored with eval/material_metrics.h's score() (8-bit quantisation, Wang SSIM as
 // scikit-image computes it; docs/method.md §11.2) or score_debiased(), so that material and
 // re-render numbers are measured the same way.
+
+// The scores of a Monte-Carlo render given as independent renders (`parts`, different seeds;
+// the four of the jackknife with equal sample counts), each mapped to the compared image by `compared` (response, clip,
+// 8 bits) and scored against `truth` (docs/evaluation.md, "The re-render metric"):
+//   1 part    score(): the plain metric, noise included;
+//   2 parts   score_debiased(): the noise-free render's scores, to first order in the curve;
+//   4 parts   the jackknife: each half (parts 0+1, 2+3) as jackknife_corrected() of its mean and
+//             its two parts, then score_debiased_estimates() of the two halves.
+// eval.render_metrics (its `metric`) and relight.compare_input (the ceiling) both score so.
+// Throws std::invalid_argument for another number of parts or mismatched sizes.
+ImageScores score_render_parts(const std::vector<Image>& parts, const std::function<Image(const Image&)>& compared,
+                               const Image& truth);
 }  // namespace iif

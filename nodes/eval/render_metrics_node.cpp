@@ -120,19 +120,6 @@ Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOpt
   return r;
 }
 
-// Scores of a re-render, as `compared` maps radiance to the compared image, against `truth`.
-ImageScores rerender_scores(const Rerender& r, const std::function<Image(const Image&)>& compared, const Image& truth) {
-  if (r.parts.empty()) return score(compared(r.mean), truth);
-  if (r.parts.size() == 2) return score_debiased(compared(r.parts[0]), compared(r.parts[1]), truth);
-  // Jackknife: each half (quarters 0+1, 2+3) gives an estimate of the compared image with its
-  // first-order bias removed; the two are independent, so their product scores the limit.
-  auto half = [&](size_t k) {
-    const Image m = weighted_mean({&r.parts[k], &r.parts[k + 1]}, {1, 1});
-    return jackknife_corrected(compared(m), compared(r.parts[k]), compared(r.parts[k + 1]));
-  };
-  return score_debiased_estimates(half(0), half(2), truth);
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -283,7 +270,7 @@ NodeDef make_render_metrics() {
       if (scene->ldr) {
         auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, view.exposure, fitted); };
         files.push_back({"rerender/" + view.name + ".png", encode_png(ldr(L))});
-        const ImageScores sc = rerender_scores(rr, ldr, view.image);
+        const ImageScores sc = score_render_parts(rr.parts.empty() ? std::vector<Image>{L} : rr.parts, ldr, view.image);
         ldr_psnr += sc.psnr;
         ldr_ssim += sc.ssim;
         ++n_ldr;
@@ -297,7 +284,7 @@ NodeDef make_render_metrics() {
       if (!hdr_truth.empty()) {
         if (!hdr_truth.same_size(L)) throw NodeError("HDR truth for view " + view.name + " has another resolution");
         auto hdr = [&](const Image& radiance) { return hdr_for_comparison(radiance, view.exposure); };
-        const ImageScores sc = rerender_scores(rr, hdr, hdr(hdr_truth));
+        const ImageScores sc = score_render_parts(rr.parts.empty() ? std::vector<Image>{L} : rr.parts, hdr, hdr(hdr_truth));
         hdr_psnr += sc.psnr;
         hdr_ssim += sc.ssim;
         ++n_hdr;

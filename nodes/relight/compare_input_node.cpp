@@ -8,12 +8,14 @@
 // reconstruction scores at that sample count: the ceiling of rgb_ldr_psnr on a synthetic scene,
 // which the input's own Monte-Carlo noise sets (graphs/rerender_floor.json).
 // With `frames_b`, a second render of the same views with independent noise (another seed), the
-// scores are the debiased ones of eval.render_metrics' default metric (score_debiased,
-// eval/material_metrics.h): those of the noise-free render, so that a ceiling measured with two
-// renders of spp/2 samples is measured the same way as the re-render it bounds.
+// scores are those of the noise-free render (score_debiased, eval/material_metrics.h: version 5's
+// metric of eval.render_metrics); with `frames_b`, `frames_c` and `frames_d`, four independent
+// renders of equal samples, they are the jackknife's (eval.render_metrics' default since v6):
+// score_render_parts (eval/render_metrics.h). So a ceiling is measured the same way as the
+// re-render it bounds.
 //
-// Inputs: scene (LDR), frames, optional frames_b, optional crf (default: the scene's true
-// response, crf.npy).
+// Inputs: scene (LDR), frames, optional frames_b / frames_c / frames_d, optional crf (default:
+// the scene's true response, crf.npy).
 // Parameters: views (the renderer's). Metrics: rgb_ldr_psnr, rgb_ldr_ssim.
 #include "eval/material_metrics.h"
 #include "eval/render_metrics.h"
@@ -25,11 +27,13 @@ namespace iif {
 namespace {
 
 NodeDef make_compare_input() {
-  NodeSchema s("relight.compare_input", 1, "LDR PSNR/SSIM of rendered frames against the input views, through a response");
+  NodeSchema s("relight.compare_input", 2, "LDR PSNR/SSIM of rendered frames against the input views, through a response");
   s.input("scene", "Scene", "an LDR scene: its input views and exposures")
       .input("frames", "Tensor", "[N, H, W, 3] radiance rendered from the cameras of `views` (relight.truth, relight.render)")
       .optional_input("frames_b", "Tensor",
                       "a second [N, H, W, 3] render of the same views with independent noise: debiased scores")
+      .optional_input("frames_c", "Tensor", "with frames_d: a third and a fourth such render: the jackknife's scores")
+      .optional_input("frames_d", "Tensor", "the fourth render (with frames_b and frames_c)")
       .optional_input("crf", "CameraResponse", "the response to apply; default the scene's true one (crf.npy)")
       .output("metrics", "Json", "rgb_ldr_psnr, rgb_ldr_ssim")
       .param_json("views", nlohmann::json::array({0}), "the views the frames were rendered from (as the renderer's)");
@@ -37,7 +41,12 @@ NodeDef make_compare_input() {
   def.run = [](NodeContext& ctx) {
     auto scene = ctx.require<Scene>("scene");
     auto frames = ctx.require<Tensor>("frames");
-    auto frames_b = ctx.input_as<Tensor>("frames_b");
+    // The independent renders, in order; 1, 2 or 4 of them (score_render_parts).
+    std::vector<std::shared_ptr<const Tensor>> renders{frames};
+    for (const char* name : {"frames_b", "frames_c", "frames_d"})
+      if (auto t = ctx.input_as<Tensor>(name)) renders.push_back(t);
+    if (renders.size() == 3 || (renders.size() >= 2 && !ctx.input_as<Tensor>("frames_b")))
+      throw NodeError("connect frames_b alone (two renders) or frames_b, frames_c and frames_d (four)");
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
     if (!scene->ldr) throw NodeError("scene input is HDR: there is no LDR input to compare against");
     if (!crf_value && scene->truth_crf.empty())
@@ -46,7 +55,8 @@ NodeDef make_compare_input() {
     auto views = selected_views(ctx, *scene);
     if (frames->shape.size() != 4 || size_t(frames->shape[0]) != views.size() || frames->shape[3] != 3)
       throw NodeError("frames must be an [" + std::to_string(views.size()) + ", H, W, 3] stack (one per view of `views`)");
-    if (frames_b && frames_b->shape != frames->shape) throw NodeError("frames_b must have the shape of frames");
+    for (size_t r = 1; r < renders.size(); ++r)
+      if (renders[r]->shape != frames->shape) throw NodeError("frames_b/c/d must have the shape of frames");
     double psnr = 0, ssim = 0;
     for (size_t k = 0; k < views.size(); ++k) {
       const View& v = scene->views[views[k]];
@@ -54,9 +64,10 @@ NodeDef make_compare_input() {
       if (!L.same_size(v.image))
         throw NodeError("frame " + std::to_string(k) + " is " + std::to_string(L.width) + "x" + std::to_string(L.height) +
                         ", view " + v.name + " is " + std::to_string(v.image.width) + "x" + std::to_string(v.image.height));
-      const Image ldr = ldr_from_radiance(L, v.exposure, crf);
-      const ImageScores sc = frames_b ? score_debiased(ldr, ldr_from_radiance(frame_of(*frames_b, int64_t(k)), v.exposure, crf), v.image)
-                                      : score(ldr, v.image);
+      std::vector<Image> parts{std::move(L)};
+      for (size_t r = 1; r < renders.size(); ++r) parts.push_back(frame_of(*renders[r], int64_t(k)));
+      const auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, v.exposure, crf); };
+      const ImageScores sc = score_render_parts(parts, ldr, v.image);
       psnr += sc.psnr;
       ssim += sc.ssim;
     }

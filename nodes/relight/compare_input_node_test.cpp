@@ -82,6 +82,50 @@ TEST(CompareInput, TwoIndependentRendersGiveTheDebiasedScores) {
                NodeError);
 }
 
+TEST(CompareInput, FourIndependentRendersGiveTheJackknifeScores) {
+  const Image truth = ramp(1.0f);
+  auto scene = one_view_scene(truth);
+  const NodeDef& node = testing::builtin_node("relight.compare_input");
+  std::vector<Image> parts(4, ramp(1.05f));
+  for (size_t k = 0; k < parts.size(); ++k)
+    for (size_t i = 0; i < parts[k].data.size(); ++i) parts[k].data[i] += 0.02f * float(int((i * 7 + k * 3) % 5) - 2);
+  auto run = testing::run_node(node, {{"views", {0}}},
+                               {{"scene", scene}, {"frames", stack(parts[0])}, {"frames_b", stack(parts[1])},
+                                {"frames_c", stack(parts[2])}, {"frames_d", stack(parts[3])}});
+  const CrfTable& crf = scene->truth_crf;
+  const auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, 2.0f, crf); };
+  const ImageScores expect = score_render_parts(parts, ldr, scene->views[0].image);
+  EXPECT_NEAR(run.metrics.at("rgb_ldr_psnr"), expect.psnr, 1e-9);
+  EXPECT_NEAR(run.metrics.at("rgb_ldr_ssim"), expect.ssim, 1e-9);
+  // Not the two-halves score of the same renders: the curve's bias is corrected.
+  EXPECT_NE(expect.psnr, score_debiased(ldr(parts[0]), ldr(parts[2]), scene->views[0].image).psnr);
+  // Three renders, or c and d without b, are not a set the scores are defined for.
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}},
+                                 {{"scene", scene}, {"frames", stack(parts[0])}, {"frames_b", stack(parts[1])},
+                                  {"frames_c", stack(parts[2])}}),
+               NodeError);
+  EXPECT_THROW(testing::run_node(node, {{"views", {0}}},
+                                 {{"scene", scene}, {"frames", stack(parts[0])}, {"frames_c", stack(parts[2])},
+                                  {"frames_d", stack(parts[3])}}),
+               NodeError);
+}
+
+TEST(ScoreRenderParts, OneTwoOrFourParts) {
+  const Image truth = ramp(1.0f);
+  const auto same = [](const Image& im) { return im; };
+  const Image a = ramp(1.1f), b = ramp(0.95f);
+  EXPECT_DOUBLE_EQ(score_render_parts({a}, same, truth).psnr, score(a, truth).psnr);
+  EXPECT_DOUBLE_EQ(score_render_parts({a, b}, same, truth).psnr, score_debiased(a, b, truth).psnr);
+  // With the identity as the compared map the jackknife changes nothing: 2 m - (p + q)/2 = m.
+  const Image m = [&] {
+    Image out = a;
+    for (size_t i = 0; i < out.data.size(); ++i) out.data[i] = 0.5f * (a.data[i] + b.data[i]);
+    return out;
+  }();
+  EXPECT_NEAR(score_render_parts({a, b, b, a}, same, truth).l2, score_debiased_estimates(m, m, truth).l2, 1e-9);
+  EXPECT_THROW(score_render_parts({a, b, a}, same, truth), std::invalid_argument);
+}
+
 TEST(CompareInput, WrongStackOrNoResponseIsANodeError) {
   auto scene = one_view_scene(ramp(1.0f));
   const NodeDef& node = testing::builtin_node("relight.compare_input");

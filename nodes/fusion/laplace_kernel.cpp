@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "fusion/candidates.h"
 
@@ -59,23 +60,51 @@ float softmax_tempered(const float* z, int stride, int K, float inv_tau, float* 
 }
 
 namespace {
+// The lower-middle median of K deviations d with its candidate: what std::nth_element selects on
+// the (deviation, candidate) pairs, ties to the lower candidate — the one pair with exactly `mid`
+// pairs ordered before it. For K up to 32 (the trainer's is 16) counting each pair's rank, K²
+// compares without a branch, is cheaper than nth_element's data-dependent branches (a profiled
+// part of every training ray's reference); the same pair is selected, so results are bit for bit
+// nth_element's. No rank hits `mid` only when a NaN breaks the order: then nth_element decides.
+inline std::pair<float, int> lower_median(const float* d, int K, int mid, std::pair<float, int>* scratch) {
+  if (K <= 32) {
+    for (int k = 0; k < K; ++k) {
+      const float dk = d[k];
+      int before = 0;
+      for (int j = 0; j < k; ++j) before += d[j] <= dk ? 1 : 0;  // an equal deviation of a lower candidate
+      for (int j = k + 1; j < K; ++j) before += d[j] < dk ? 1 : 0;
+      if (before == mid) return {dk, k};
+    }
+  }
+  for (int k = 0; k < K; ++k) scratch[k] = {d[k], k};
+  std::nth_element(scratch, scratch + mid, scratch + K);
+  return scratch[mid];
+}
+
 // Inlined into both overloads, so the stack-buffered one (the trainer's) costs no extra call.
 inline void reference_forward_impl(const float* xbar, const float* logits, int K, float tau_logit, float* w,
                                    ReferenceLaplace& ref, std::pair<float, int>* dev) {
   const float inv_tau = 1.0f / floored_temperature(tau_logit);
   for (int g = 0; g < kGroups; ++g) ref.lse[g] = softmax_tempered(logits + g, kGroups, K, inv_tau, w + g, kGroups);
   const int mid = (K - 1) / 2;  // lower middle for even K (torch.median)
+  float stack[kMaxCandidates];
+  std::vector<float> heap;  // only for K above the trainer's bound
+  float* deviation = stack;
+  if (K > kMaxCandidates) {
+    heap.resize(size_t(K));
+    deviation = heap.data();
+  }
   for (int c = 0; c < kChannels; ++c) {
     const int g = group_of(c);
     float mu = 0;
     for (int k = 0; k < K; ++k) mu += w[k * kGroups + g] * xbar[k * kChannels + c];
     ref.mu[c] = mu;
-    // (deviation, candidate) pairs: ties resolve to the lower candidate index, deterministically.
-    for (int k = 0; k < K; ++k) dev[k] = {std::fabs(xbar[k * kChannels + c] - mu), k};
-    std::nth_element(dev, dev + mid, dev + K);
-    ref.median_k[c] = dev[mid].second;
-    ref.floored[c] = !(dev[mid].first >= kScaleFloor);
-    ref.b[c] = ref.floored[c] ? kScaleFloor : dev[mid].first;
+    // Deviations; their median pair breaks ties to the lower candidate index, deterministically.
+    for (int k = 0; k < K; ++k) deviation[k] = std::fabs(xbar[k * kChannels + c] - mu);
+    const std::pair<float, int> median = lower_median(deviation, K, mid, dev);
+    ref.median_k[c] = median.second;
+    ref.floored[c] = !(median.first >= kScaleFloor);
+    ref.b[c] = ref.floored[c] ? kScaleFloor : median.first;
   }
 }
 }  // namespace

@@ -159,6 +159,31 @@ TEST(LaplaceKernel, MedianOfOddKAndOneCandidate) {
   }
 }
 
+TEST(LaplaceKernel, TheMedianIsNthElementsPairWithTiesToTheLowerCandidate) {
+  // The rank-counting selection (K <= 32) and nth_element (above) against nth_element on the
+  // (deviation, candidate) pairs, for odd and even K, on candidates quantised to a few levels
+  // so that equal deviations are common.
+  Pcg32 rng(2024, 7);
+  for (int K : {1, 2, 3, 4, 15, 16, 17, 32, 33, 48}) {
+    std::vector<float> x(size_t(K) * kChannels), z(size_t(K) * kGroups, 0.0f), w(size_t(K) * kGroups);
+    std::vector<std::pair<float, int>> scratch{size_t(K)};
+    for (int trial = 0; trial < 200; ++trial) {
+      for (float& v : x) v = float(rng.below(5)) * 0.25f;
+      for (float& v : z) v = trial % 2 ? rng.uniform() : 0.0f;  // uniform weights half the time
+      ReferenceLaplace ref;
+      reference_forward(x.data(), z.data(), K, 1.0f, w.data(), ref, scratch.data());
+      const int mid = (K - 1) / 2;
+      for (int c = 0; c < kChannels; ++c) {
+        std::vector<std::pair<float, int>> dev;
+        for (int k = 0; k < K; ++k) dev.push_back({std::fabs(x[size_t(k) * kChannels + c] - ref.mu[c]), k});
+        std::nth_element(dev.begin(), dev.begin() + mid, dev.end());
+        ASSERT_EQ(ref.median_k[c], dev[mid].second) << "K " << K << " trial " << trial << " channel " << c;
+        ASSERT_EQ(ref.b[c], std::max(dev[mid].first, kScaleFloor));
+      }
+    }
+  }
+}
+
 TEST(LaplaceKernel, TransformsClampAndReportWhere) {
   const float T[12] = {2, 0, 0, 0, 0, 1, 0, -0.5f, 0, 0, 1, 0.25f};
   const float r[2] = {1.0f, -0.5f}, m[2] = {0.5f, 0.1f};

@@ -75,11 +75,12 @@ Hash128 hdr_dir_fingerprint(const nlohmann::json& params) {
 
 enum class RerenderMetric { Debiased, Jackknife, Plain };
 
-// One view's re-render: the spp-sample image and, for the debiased metrics, the independent
-// parts it is the mean of (two halves; for the jackknife, four quarters: halves of each half).
+// One view's re-render: the independent renders score_render_parts scores (one for the plain
+// metric, two halves for the debiased one, four quarters for the jackknife) and the spp-sample
+// image they make together (the files).
 struct Rerender {
+  std::vector<Image> parts;
   Image mean;
-  std::vector<Image> parts;  // empty for the plain metric
 };
 
 // The mean of images of equal size weighted by their sample counts (in float, in part order).
@@ -99,7 +100,8 @@ Rerender rerender_view(const PathTracer& pt, const Camera& camera, PathTracerOpt
                        RerenderMetric metric, RenderStats& stats) {
   Rerender r;
   if (metric == RerenderMetric::Plain) {
-    r.mean = pt.render(camera, opt, view, &stats);
+    r.parts.push_back(pt.render(camera, opt, view, &stats));
+    r.mean = r.parts[0];
     return r;
   }
   // The first part keeps the plain render's seed; every other part gets its own, so every
@@ -270,7 +272,7 @@ NodeDef make_render_metrics() {
       if (scene->ldr) {
         auto ldr = [&](const Image& radiance) { return ldr_from_radiance(radiance, view.exposure, fitted); };
         files.push_back({"rerender/" + view.name + ".png", encode_png(ldr(L))});
-        const ImageScores sc = score_render_parts(rr.parts.empty() ? std::vector<Image>{L} : rr.parts, ldr, view.image);
+        const ImageScores sc = score_render_parts(rr.parts, ldr, view.image);
         ldr_psnr += sc.psnr;
         ldr_ssim += sc.ssim;
         ++n_ldr;
@@ -284,7 +286,7 @@ NodeDef make_render_metrics() {
       if (!hdr_truth.empty()) {
         if (!hdr_truth.same_size(L)) throw NodeError("HDR truth for view " + view.name + " has another resolution");
         auto hdr = [&](const Image& radiance) { return hdr_for_comparison(radiance, view.exposure); };
-        const ImageScores sc = score_render_parts(rr.parts.empty() ? std::vector<Image>{L} : rr.parts, hdr, hdr(hdr_truth));
+        const ImageScores sc = score_render_parts(rr.parts, hdr, hdr(hdr_truth));
         hdr_psnr += sc.psnr;
         hdr_ssim += sc.ssim;
         ++n_hdr;

@@ -6,13 +6,13 @@
 //  - RandomStream: independent PCG32 numbers. The synthetic datasets are rendered with it, so it
 //    keeps the exact sequence the renderer always drew.
 //  - SobolStream: within one pixel, the spp samples of every dimension pair (of the first ten
-//    draws; the deeper ones are PCG32) are the points of an
-//    Owen-scrambled Sobol (0,2)-sequence, and each pair gets its own scramble and its own random
-//    order of the samples ("padding", Kollig & Keller 2002), so pairs do not correlate. Owen
-//    scrambling is a randomisation: every single number is still uniform on [0, 1), so every
-//    sample is unbiased and two streams with different seeds are independent — but within a
-//    pixel the points are stratified, which lowers the noise of the smooth part of the
-//    integrand (the pixel footprint, the direct light). The scramble is the hash-based nested
+//    draws; the deeper ones are PCG32) are the points of an Owen-scrambled Sobol (0,2)-sequence,
+//    and each pair gets its own scramble and its own random order of the samples ("padding",
+//    Kollig & Keller 2002), so pairs do not correlate. Owen scrambling is a randomisation:
+//    every single number is still uniform on [0, 1), so every sample is unbiased and two streams
+//    with different seeds are independent — but within a pixel the points are stratified, which
+//    lowers the noise of the smooth part of the integrand (the pixel footprint, the direct
+//    light). The scramble is the hash-based nested
 //    uniform scramble of Burley (2020), "Practical Hash-based Owen Scrambling": a bijection on
 //    32-bit integers in which output bit k depends only on input bits at or below k (in reversed
 //    bit order: the digits above it), which is what Owen scrambling requires.

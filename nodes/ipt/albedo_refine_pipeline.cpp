@@ -27,7 +27,7 @@ size_t candidate_pixels(const GBuffers& gbuffers, const TransportCache& cache, c
   const std::vector<uint8_t>* used = o.view_used.empty() ? nullptr : &o.view_used;
   if (o.all_pixels) return count_valid_hits(gbuffers, used);
   size_t n = 0;
-  for (const TrainingPixel& p : cache.pixels) n += !used || (p.view < used->size() && (*used)[p.view]) ? 1 : 0;
+  for (const TrainingPixel& p : cache.pixels) n += view_on(used, p.view) ? 1 : 0;
   return n;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/image.h"
 #include "core/rng.h"
+#include "ipt/training_pixels.h"
 
 namespace iif::ipt {
 
@@ -142,7 +143,7 @@ std::vector<RefineObservation> gather_observations(const Scene& scene, const GBu
   std::vector<std::vector<RefineObservation>> per_view(V);
   std::vector<ObservationCounts> per_count(V);
   tbb::parallel_for(size_t(0), V, [&](size_t v) {
-    if (!o.view_used.empty() && v < o.view_used.size() && !o.view_used[v]) return;
+    if (!view_on(o.view_used.empty() ? nullptr : &o.view_used, v)) return;
     const GBuffer& g = gbuffers.views[v];
     const View& view = scene.views[v];
     size_t end = first[v];

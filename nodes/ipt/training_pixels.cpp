@@ -5,11 +5,9 @@
 
 namespace iif::ipt {
 
-namespace {
 bool view_on(const std::vector<uint8_t>* view_enabled, size_t v) {
   return !view_enabled || v >= view_enabled->size() || (*view_enabled)[v];
 }
-}  // namespace
 
 size_t count_valid_hits(const GBuffers& gb, const std::vector<uint8_t>* view_enabled) {
   size_t n = 0;

@@ -23,8 +23,12 @@ struct PixelSelection {
   std::vector<TrainingPixel> pixels;  // view-major, then row-major
 };
 
-// The valid pixel-centre hits of the views; view_enabled (optional, one flag per view; views past
-// its end count as on): views switched off contribute nothing.
+// Whether view v is on under view_enabled (optional, one flag per view; null, or views past its
+// end, count as on): the one reading of such flags for every pixel selection of the fit and the
+// refinement.
+bool view_on(const std::vector<uint8_t>* view_enabled, size_t v);
+
+// The valid pixel-centre hits of the views (view_on): views switched off contribute nothing.
 size_t count_valid_hits(const GBuffers& gbuffers, const std::vector<uint8_t>* view_enabled = nullptr);
 
 // view_enabled as for count_valid_hits.

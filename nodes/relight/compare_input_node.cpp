@@ -43,10 +43,12 @@ NodeDef make_compare_input() {
     auto frames = ctx.require<Tensor>("frames");
     // The independent renders, in order; 1, 2 or 4 of them (score_render_parts).
     std::vector<std::shared_ptr<const Tensor>> renders{frames};
-    for (const char* name : {"frames_b", "frames_c", "frames_d"})
-      if (auto t = ctx.input_as<Tensor>(name)) renders.push_back(t);
-    if (renders.size() == 3 || (renders.size() >= 2 && !ctx.input_as<Tensor>("frames_b")))
+    const auto b = ctx.input_as<Tensor>("frames_b"), c = ctx.input_as<Tensor>("frames_c"),
+               d = ctx.input_as<Tensor>("frames_d");
+    if ((c || d) && !(b && c && d))
       throw NodeError("connect frames_b alone (two renders) or frames_b, frames_c and frames_d (four)");
+    for (const auto& t : {b, c, d})
+      if (t) renders.push_back(t);
     auto crf_value = ctx.input_as<ipt::CameraResponse>("crf");
     if (!scene->ldr) throw NodeError("scene input is HDR: there is no LDR input to compare against");
     if (!crf_value && scene->truth_crf.empty())

@@ -21,6 +21,7 @@ add_library(iif_ipt STATIC
   parameter_fit.cpp
   parameter_fit_pipeline.cpp
   fit_guard.cpp
+  baked_shading.cpp
   emitter_tint.cpp
   per_object_field.cpp
   albedo_refine.cpp
@@ -57,6 +58,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_emitter_reflection_test SOURCES emitter_reflection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_fit_guard_test SOURCES fit_guard_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_baked_shading_test SOURCES baked_shading_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_emitter_tint_test SOURCES emitter_tint_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_render_maps_base_test SOURCES render_maps_base_test.cpp LIBS iif::nodes_whole)

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
-#include <utility>
+#include <tuple>
 
 namespace iif::ipt {
 
@@ -13,25 +13,68 @@ Vec3f emitter_gain(double log_r, double log_b) {
   return g / luminance(g);
 }
 
+Vec3f irradiance_chroma(const Vec3f& E) {
+  const float lum = luminance(E);
+  if (!(lum > 1e-12f) || !std::isfinite(lum)) return Vec3f(1.0f);
+  Vec3f c;
+  for (int k = 0; k < 3; ++k) c[k] = std::clamp(E[k] / lum, 0.2f, 5.0f);
+  return c;
+}
+
 namespace {
 
-// out.D, S0, S1 = d's moved by the gain on their emitters' part; out is otherwise a copy of d (only
-// those three arrays are written, so a search reuses one copy for every gain it tries).
-void move_by_emitter_gain(const FitData& d, const Vec3f& gain, FitData& out) {
-  if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
-    throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
-  const Vec3f extra = gain - Vec3f(1.0f);
-  for (size_t i = 0; i < d.D.size(); ++i) out.D[i] = d.D[i] + extra * d.D_e[i];
-  for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] = d.S0[i] + extra * d.S0_e[i];
-  for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] = d.S1[i] + extra * d.S1_e[i];
+Vec3f debake_factor(const Vec3f& D, double bake) {
+  const Vec3f c = irradiance_chroma(D);
+  Vec3f f;
+  for (int k = 0; k < 3; ++k) f[k] = float(std::pow(double(c[k]), -bake));
+  return f;
+}
+
+// out.D, S0, S1 = d's moved by the gain on their emitters' part, and out.albedo = d's divided by
+// the baked shading colour under that gain; out is otherwise a copy of d (only those four arrays
+// are written, so a search reuses one copy for every trial).
+// At gain 1 the emitters' part is not needed (the debake alone, ipt/baked_shading.h).
+void move_by_emitter_tint(const FitData& d, const Vec3f& gain, double bake, FitData& out) {
+  if (gain == Vec3f(1.0f)) {
+    out.D = d.D;
+    out.S0 = d.S0;
+    out.S1 = d.S1;
+  } else {
+    if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
+      throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
+    const Vec3f extra = gain - Vec3f(1.0f);
+    for (size_t i = 0; i < d.D.size(); ++i) out.D[i] = d.D[i] + extra * d.D_e[i];
+    for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] = d.S0[i] + extra * d.S0_e[i];
+    for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] = d.S1[i] + extra * d.S1_e[i];
+  }
+  for (size_t i = 0; i < d.albedo.size(); ++i)
+    out.albedo[i] = bake == 0 ? d.albedo[i] : d.albedo[i] * debake_factor(out.D[i], bake);
 }
 
 }  // namespace
 
-FitData with_emitter_gain(const FitData& d, const Vec3f& gain) {
+FitData with_emitter_gain(const FitData& d, const Vec3f& gain) { return with_emitter_tint(d, gain, 0); }
+
+FitData with_emitter_tint(const FitData& d, const Vec3f& gain, double bake) {
   FitData out = d;
-  move_by_emitter_gain(d, gain, out);
+  move_by_emitter_tint(d, gain, bake, out);
   return out;
+}
+
+std::vector<Vec3f> object_debake(const FitData& tinted, double bake) {
+  std::vector<Vec3f> log_sum(tinted.objects, Vec3f(0.0f));
+  std::vector<size_t> count(tinted.objects, 0);
+  if (bake != 0)
+    for (size_t i = 0; i < tinted.size(); ++i) {
+      const Vec3f c = irradiance_chroma(tinted.D[i]);
+      for (int k = 0; k < 3; ++k) log_sum[tinted.object[i]][k] += std::log(c[k]);
+      ++count[tinted.object[i]];
+    }
+  std::vector<Vec3f> m(tinted.objects, Vec3f(1.0f));
+  for (size_t ob = 0; ob < tinted.objects; ++ob)
+    if (count[ob] > 0)
+      for (int k = 0; k < 3; ++k) m[ob][k] = float(std::exp(-bake * log_sum[ob][k] / double(count[ob])));
+  return m;
 }
 
 namespace {
@@ -45,15 +88,15 @@ class TintLoss {
     fit_.fit_crf = false;  // the response would take up the colour (header comment)
     if (o.search_epochs > 0) fit_.epochs = o.search_epochs;
   }
-  double operator()(double log_r, double log_b) {
-    const auto key = std::make_pair(std::lround(log_r * 1e6), std::lround(log_b * 1e6));
+  double operator()(double log_r, double log_b, double bake) {
+    const auto key = std::make_tuple(std::lround(log_r * 1e6), std::lround(log_b * 1e6), std::lround(bake * 1e6));
     if (auto it = memo_.find(key); it != memo_.end()) return it->second;
-    move_by_emitter_gain(d_, emitter_gain(log_r, log_b), work_);
+    move_by_emitter_tint(d_, emitter_gain(log_r, log_b), bake, work_);
     FitReport rep;
     const FitParams p = fit_parameters(work_, init_, fit_, rep, &split_.train);
     const double loss = fit_loss(work_, p, init_.crf.params(), split_.held_out, fit_, nullptr, nullptr).data;
     memo_[key] = loss;
-    trials_.push_back({log_r, log_b, loss});
+    trials_.push_back({log_r, log_b, bake, loss});
     return loss;
   }
   std::vector<EmitterTintTrial> trials() const { return trials_; }
@@ -64,21 +107,21 @@ class TintLoss {
   const HoldoutSplit& split_;
   const FitParams& init_;
   FitOptions fit_;
-  std::map<std::pair<long, long>, double> memo_;
+  std::map<std::tuple<long, long, long>, double> memo_;
   std::vector<EmitterTintTrial> trials_;
 };
 
 // One axis of the search from x (loss fx): steps of `step` toward the side that descends until the
-// loss rises or the bound is reached, then the vertex of the parabola through the last three
-// equally spaced points. f(t) is the loss at offset t along the axis.
+// loss rises or a bound of [lo, hi] is reached, then the vertex of the parabola through the last
+// three equally spaced points. f(t) is the loss at t along the axis.
 template <class F>
-double line_search(F&& f, double x, double fx, double step, double bound, double& f_best) {
-  double fp = x + step <= bound ? f(x + step) : fx, fm = x - step >= -bound ? f(x - step) : fx;
+double line_search(F&& f, double x, double fx, double step, double lo, double hi, double& f_best) {
+  double fp = x + step <= hi + 1e-9 ? f(x + step) : fx, fm = x - step >= lo - 1e-9 ? f(x - step) : fx;
   f_best = fx;
   if (fp >= fx && fm >= fx) {  // bracketed around x
     const double den = fp - 2 * fx + fm;
     if (!(den > 0)) return x;
-    const double t = std::clamp(x + 0.5 * step * (fm - fp) / den, x - step, x + step);
+    const double t = std::clamp(x + 0.5 * step * (fm - fp) / den, std::max(x - step, lo), std::min(x + step, hi));
     const double ft = f(t);
     if (ft < fx) f_best = ft;
     return ft < fx ? t : x;
@@ -87,7 +130,7 @@ double line_search(F&& f, double x, double fx, double step, double bound, double
   double prev = fx, cur = x + dir * step, fcur = std::min(fp, fm);
   for (;;) {
     const double next = cur + dir * step;
-    if (std::abs(next) > bound + 1e-9) break;
+    if (next > hi + 1e-9 || next < lo - 1e-9) break;
     const double fnext = f(next);
     if (fnext >= fcur) {
       const double den = prev - 2 * fcur + fnext;
@@ -123,16 +166,45 @@ EmitterTint search_emitter_tint(const FitData& d, const HoldoutSplit& split, con
     return result;
   }
   TintLoss loss(d, split, init, fit, o);
-  double r = 0, b = 0, f = loss(0, 0);
-  result.loss_without = f;
-  double step = o.step;
-  for (int round = 0; round < o.rounds; ++round, step *= 0.5) {
-    double fr = f;
-    r = line_search([&](double t) { return loss(t, b); }, r, f, step, o.max_log, fr);
-    f = fr;
-    double fb = f;
-    b = line_search([&](double t) { return loss(r, t); }, b, f, step, o.max_log, fb);
-    f = fb;
+  // The gain's coordinate search at a fixed exponent, from (r, b): `rounds` passes over the two
+  // axes with halving steps. Returns the loss at the (r, b) it leaves.
+  auto search_gain = [&](double bake, double& r, double& b) {
+    double f = loss(r, b, bake), step = o.step;
+    for (int round = 0; round < o.rounds; ++round, step *= 0.5) {
+      double fr = f;
+      r = line_search([&](double t) { return loss(t, b, bake); }, r, f, step, -o.max_log, o.max_log, fr);
+      f = fr;
+      double fb = f;
+      b = line_search([&](double t) { return loss(r, t, bake); }, b, f, step, -o.max_log, o.max_log, fb);
+      f = fb;
+    }
+    return f;
+  };
+  result.loss_without = loss(0, 0, 0);
+  double r = 0, b = 0, bake = 0, f = 0;
+  if (o.max_bake <= 0) {
+    f = search_gain(0, r, b);
+  } else {
+    // The exponent and the gain trade along a curved valley (a bluer light takes a larger bake),
+    // so coordinate steps on the three axes stall in it; the exponent is searched on the profile
+    // min over the gain of the loss instead, each gain search starting from the best one so far.
+    std::map<long, std::pair<double, double>> gain_at;  // bake (x 1e6) -> its best (r, b)
+    double best_f = result.loss_without, best_r = 0, best_b = 0;
+    auto profile = [&](double k) {
+      double rk = best_r, bk = best_b;
+      const double fk = search_gain(k, rk, bk);
+      gain_at[std::lround(k * 1e6)] = {rk, bk};
+      if (fk < best_f) {
+        best_f = fk;
+        best_r = rk;
+        best_b = bk;
+      }
+      return fk;
+    };
+    double fk = profile(0);
+    bake = line_search(profile, 0.0, fk, o.bake_step, 0.0, o.max_bake, fk);
+    std::tie(r, b) = gain_at.at(std::lround(bake * 1e6));
+    f = fk;
   }
   result.trials = loss.trials();
   result.loss_with = f;
@@ -143,6 +215,7 @@ EmitterTint search_emitter_tint(const FitData& d, const HoldoutSplit& split, con
     return result;
   }
   result.gain = emitter_gain(r, b);
+  result.bake = bake;
   result.applied = true;
   return result;
 }

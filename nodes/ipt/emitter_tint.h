@@ -19,6 +19,15 @@
 // Off by default (ipt.parameter_fit's emitter_tint): on the tune scenes the loss's minimum is not
 // the emitters' true colour, because the priors' baked shading colour varies with the light within
 // each object too — the very signal the search reads (measured in docs/inverse-rendering.md).
+//
+// The baked colour can be searched with the gain (max_bake > 0). A predictor that leaves a share
+// b of the illumination's colour in its albedo gives a0 = a * chroma(E)^b, E the irradiance; each
+// trial then also divides the base albedo by chroma(D)^b, D the cache's irradiance under the
+// trial's gain, so that the colour which follows the light inside an object is taken out before
+// the per-object transforms are fitted. Under the true (g, b) the transforms are the identity
+// again; under b = 0 and a wrong g they are not. The per-pixel division exists only in the fit's
+// data: the output field applies its transforms to the raw fused albedo, so the fit folds each
+// object's mean division (object_debake) into its albedo matrix.
 #pragma once
 #include <string>
 #include <vector>
@@ -35,15 +44,19 @@ struct EmitterTintOptions {
   int rounds = 2;           // passes over the two axes
   double margin = 0.02;     // relative drop of the held-out loss a gain must bring (the guard's)
   int search_epochs = 0;    // epochs of each search fit (0: the fit's own)
+  double max_bake = 0;      // the baked shading colour's exponent b is searched in [0, max_bake] (0: b = 0)
+  double bake_step = 0.2;   // first step of b
 };
 
 struct EmitterTintTrial {
   double log_r = 0, log_b = 0;  // ln(g_R / g_G), ln(g_B / g_G)
+  double bake = 0;              // b
   double held_out_loss = 0;
 };
 
 struct EmitterTint {
   Vec3f gain{1, 1, 1};  // applied to the emitters' part of the cache
+  double bake = 0;      // the baked shading colour's exponent taken out of the base albedo
   bool applied = false;
   std::string why;      // when not applied
   double loss_without = 0, loss_with = 0;  // held-out data loss at gain 1 and at `gain`
@@ -55,6 +68,19 @@ Vec3f emitter_gain(double log_r, double log_b);
 
 // d with its D, S0, S1 moved by the gain on their emitters' part (d.D_e etc. must be filled).
 FitData with_emitter_gain(const FitData& d, const Vec3f& gain);
+
+// The chromaticity E / luminance(E) of an irradiance, each channel clamped to [0.2, 5] (the range
+// the prior simulator bakes); (1, 1, 1) where E is black or not finite.
+Vec3f irradiance_chroma(const Vec3f& E);
+
+// with_emitter_gain, and the base albedo divided by irradiance_chroma(D)^bake under that gain
+// (at gain (1, 1, 1) d need not carry the emitters' part).
+FitData with_emitter_tint(const FitData& d, const Vec3f& gain, double bake);
+
+// Per object of `tinted` (with_emitter_tint's output), the geometric mean over its pixels of
+// irradiance_chroma(D)^-bake: the division its fitted albedo matrix must carry to act on the raw
+// fused albedo (A' = A diag(m)). (1, 1, 1) for an object without pixels or at bake 0.
+std::vector<Vec3f> object_debake(const FitData& tinted, double bake);
 
 // The search (header comment). d must carry the emitters' part (d.D_e non-empty) and the split
 // held-out pixels; init is the fit's start (identity transforms, the initial response).

@@ -33,6 +33,37 @@ FitData tinted_data(const Vec3f& true_gain, uint64_t seed) {
   return d;
 }
 
+// Fit data whose emitters' light is warm and whose surface-light-field light is cool, in a share
+// in [0.2, 0.9] per pixel, so the irradiance's colour varies inside every object; the
+// observations are rendered under the emitters' part times true_gain with the true albedo, and
+// the fit's base albedo is that albedo times the true irradiance's chroma^true_bake (a predictor
+// that left that share of the light's colour in its albedo).
+FitData baked_data(const Vec3f& true_gain, double true_bake, uint64_t seed) {
+  FitData d = testdata::make_fit_data(6000, 6, seed);
+  Pcg32 rng(seed, 1);
+  const size_t L = d.levels.size();
+  const Vec3f warm(1.25f, 1.0f, 0.7f), cool(0.8f, 1.0f, 1.3f);
+  for (size_t i = 0; i < d.size(); ++i) {
+    const float share = 0.2f + 0.7f * rng.uniform();
+    const float D = d.D[i].y;
+    d.view.push_back(uint32_t(i % 24));
+    d.D_e.push_back(share * D * warm);
+    d.D[i] = d.D_e[i] + (1 - share) * D * cool;
+    for (size_t l = 0; l < L; ++l) {
+      d.S0_e.push_back(d.S0[i * L + l] * share);
+      d.S1_e.push_back(d.S1[i * L + l] * share);
+    }
+  }
+  FitData truth = with_emitter_gain(d, true_gain);
+  testdata::render_observations(truth, FitParams::identity(d.objects, MonotoneCrf::gamma(2.2f)), true);
+  d.observed = truth.observed;
+  for (size_t i = 0; i < d.size(); ++i) {
+    const Vec3f c = irradiance_chroma(truth.D[i]);
+    for (int k = 0; k < 3; ++k) d.albedo[i][k] *= float(std::pow(double(c[k]), true_bake));
+  }
+  return d;
+}
+
 FitOptions search_fit() {
   FitOptions o;
   o.fit_crf = false;
@@ -107,4 +138,74 @@ TEST(EmitterTint, KeepsTheSolvedColourWhenNothingIsBetter) {
   HoldoutSplit none = split;
   none.held_out.clear();
   EXPECT_NE(search_emitter_tint(d, none, init, search_fit(), {}).why.find("no held-out pixels"), std::string::npos);
+}
+
+TEST(EmitterTint, IrradianceChromaIsScaleFreeClampedAndNeutralOnBlack) {
+  const Vec3f c = irradiance_chroma(Vec3f(2.0f, 1.0f, 0.5f));
+  EXPECT_NEAR(luminance(c), 1.0f, 1e-6f);
+  const Vec3f c10 = irradiance_chroma(Vec3f(20.0f, 10.0f, 5.0f));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], c10[k], 1e-6f);
+  EXPECT_NEAR(c.x / c.y, 2.0f, 1e-5f);
+  EXPECT_EQ(irradiance_chroma(Vec3f(0.0f)).x, 1.0f);
+  EXPECT_EQ(irradiance_chroma(Vec3f(1.0f, 0.0f, 0.0f)).y, 0.2f);  // clamped like the simulator's
+}
+
+// object_debake is the geometric mean of chroma(D)^-bake over each object's pixels, and
+// with_emitter_tint divides each pixel's albedo by its own chroma^bake.
+TEST(EmitterTint, DebakeDividesEachPixelAndAveragesGeometricallyPerObject) {
+  FitData d = baked_data(Vec3f(1), 0.0, 5);
+  const double bake = 0.6;
+  const FitData t = with_emitter_tint(d, Vec3f(1), bake);
+  const std::vector<Vec3f> m = object_debake(t, bake);
+  ASSERT_EQ(m.size(), d.objects);
+  std::vector<Vec3f> log_sum(d.objects, Vec3f(0.0f));
+  std::vector<int> n(d.objects, 0);
+  for (size_t i = 0; i < d.size(); ++i) {
+    const Vec3f c = irradiance_chroma(d.D[i]);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(t.albedo[i][k], d.albedo[i][k] * std::pow(c[k], -bake), 1e-5f);
+      log_sum[d.object[i]][k] += std::log(c[k]);
+    }
+    ++n[d.object[i]];
+  }
+  for (size_t ob = 0; ob < d.objects; ++ob)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m[ob][k], std::exp(-bake * log_sum[ob][k] / n[ob]), 1e-4f);
+  for (const Vec3f& one : object_debake(t, 0.0)) EXPECT_EQ(one.x, 1.0f);
+}
+
+// A predictor that baked 0.7 of the light's colour into the albedo and emitters solved too blue:
+// searched with the gain, the exponent and the gain come back and the held-out loss collapses;
+// the gain alone (the shipped search) settles elsewhere and explains far less.
+TEST(EmitterTint, FindsTheBakedShadingColourWithTheGain) {
+  const double true_r = 0.2, true_b = -0.25, true_bake = 0.7;
+  FitData d = baked_data(emitter_gain(true_r, true_b), true_bake, 11);
+  const HoldoutSplit split = split_holdout(d, HoldoutOptions{});
+  const FitParams init = FitParams::identity(d.objects, MonotoneCrf::gamma(2.2f));
+  EmitterTintOptions o;
+  o.max_bake = 1.5;
+  o.rounds = 3;
+  const EmitterTint t = search_emitter_tint(d, split, init, search_fit(), o);
+  ASSERT_TRUE(t.applied) << t.why;
+  EXPECT_NEAR(t.bake, true_bake, 0.1);
+  EXPECT_NEAR(std::log(t.gain.x / t.gain.y), true_r, 0.07);
+  EXPECT_NEAR(std::log(t.gain.z / t.gain.y), true_b, 0.07);
+  const EmitterTint gain_only = search_emitter_tint(d, split, init, search_fit(), EmitterTintOptions{});
+  EXPECT_EQ(gain_only.bake, 0.0);
+  EXPECT_LT(t.loss_with, 0.5 * gain_only.loss_with);
+}
+
+// No baked colour in the albedo: the exponent stays near 0 and the gain is still found.
+TEST(EmitterTint, FindsNoBakeWhereThePredictorLeftNone) {
+  const double true_r = 0.2, true_b = -0.25;
+  FitData d = baked_data(emitter_gain(true_r, true_b), 0.0, 13);
+  const HoldoutSplit split = split_holdout(d, HoldoutOptions{});
+  EmitterTintOptions o;
+  o.max_bake = 1.5;
+  o.rounds = 3;
+  const EmitterTint t =
+      search_emitter_tint(d, split, FitParams::identity(d.objects, MonotoneCrf::gamma(2.2f)), search_fit(), o);
+  ASSERT_TRUE(t.applied) << t.why;
+  EXPECT_LT(t.bake, 0.1);
+  EXPECT_NEAR(std::log(t.gain.x / t.gain.y), true_r, 0.07);
+  EXPECT_NEAR(std::log(t.gain.z / t.gain.y), true_b, 0.07);
 }

@@ -61,6 +61,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
   const auto fit = [](auto member) { return field_path(&O::fit, member); };
   const auto guard = [](auto member) { return field_path(&O::guard, member); };
   const auto tint = [](auto member) { return field_path(&O::tint, member); };
+  const auto baked = [](auto member) { return field_path(&O::baked, member); };
   static const auto params =
       ParamBinder<O>()
           .param_enum("optimizer", fit(&FitOptions::optimizer), {"sgd", "adam"}, "published: SGD")
@@ -100,7 +101,21 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
           .param_float("tint_margin", tint(&EmitterTintOptions::margin), 0, 1,
                        "take a gain only where it lowers the held-out loss by this fraction")
           .param_int("tint_search_epochs", tint(&EmitterTintOptions::search_epochs), 0, 1000,
-                     "epochs of each search fit (0: epochs)");
+                     "epochs of each search fit (0: epochs)")
+          .param_float("tint_max_bake", tint(&EmitterTintOptions::max_bake), 0, 3,
+                       "also search the exponent b of the light's colour the priors baked into the albedo "
+                       "(a0 = a chroma(E)^b) in [0, tint_max_bake]; 0: b = 0")
+          .param_float("tint_bake_step", tint(&EmitterTintOptions::bake_step), 1e-3, 1, "first step of b")
+          .param_bool("debake", &O::debake,
+                      "take the light's colour the priors baked into the albedo out before the fit, its exponent "
+                      "from the within-object regression of the albedo's chroma on the predicted irradiance's")
+          .param_float("debake_max", baked(&BakedShadingOptions::max_bake), 0, 3, "the exponent at most")
+          .param_float("debake_min_spread", baked(&BakedShadingOptions::min_spread), 0, 1,
+                       "rms within-object ln chroma of the irradiance below which the exponent is undetermined")
+          .param_int("debake_min_object_pixels", baked(&BakedShadingOptions::min_object_pixels), 1, 1LL << 30,
+                     "objects with fewer fit pixels are left out of the regression")
+          .param_float("debake_max_rel_error", baked(&BakedShadingOptions::max_rel_error), 0, 10,
+                       "undetermined where the slope's error (the objects' spread) exceeds this share of it");
   return params;
 }
 

@@ -1,5 +1,6 @@
 #include "ipt/parameter_fit_pipeline.h"
 
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -84,6 +85,26 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   HoldoutSplit split;
   if (holdout) split = split_holdout(d, ho);
 
+  // The baked shading colour by regression, before the emitter-colour search; each division's
+  // per-object mean is folded into the output's albedo matrices below (object_debake).
+  BakedShading baked;
+  std::vector<Vec3f> debake(n_obj, Vec3f(1.0f));
+  if (options.debake) {
+    baked = estimate_baked_shading(d, options.baked);
+    std::ostringstream s;
+    if (baked.bake > 0) {
+      d = with_emitter_tint(d, Vec3f(1.0f), baked.bake);
+      debake = object_debake(d, baked.bake);
+      s << "baked shading colour: exponent " << baked.bake << " (slope " << baked.slope << " +- " << baked.slope_error
+        << " over " << baked.objects << " objects) taken out of the albedo";
+    } else if (baked.determined) {
+      s << "baked shading colour: none found (slope " << baked.slope << " +- " << baked.slope_error << ")";
+    } else {
+      s << "baked shading colour not determined, none taken out: " << baked.why;
+    }
+    result.infos.push_back(s.str());
+  }
+
   EmitterTint tint;
   if (!options.emitter_tint)
     tint.why = "off (emitter_tint = false)";
@@ -92,11 +113,12 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   else
     tint = search_emitter_tint(d, split, FitParams::identity(n_obj, crf0), o, options.tint);
   if (tint.applied) {
-    d = with_emitter_gain(d, tint.gain);
+    d = with_emitter_tint(d, tint.gain, tint.bake);
     std::ostringstream s;
-    s << "emitters' colour: gain (" << tint.gain.x << ", " << tint.gain.y << ", " << tint.gain.z
-      << ") on their light lowers the held-out loss " << tint.loss_without << " -> " << tint.loss_with << " ("
-      << tint.trials.size() << " fits)";
+    s << "emitters' colour: gain (" << tint.gain.x << ", " << tint.gain.y << ", " << tint.gain.z << ")";
+    if (tint.bake > 0) s << " with the baked shading colour's exponent " << tint.bake << " taken out of the albedo";
+    s << " lowers the held-out loss " << tint.loss_without << " -> " << tint.loss_with << " (" << tint.trials.size()
+      << " fits)";
     result.infos.push_back(s.str());
   } else if (options.emitter_tint) {
     result.infos.push_back("emitters' colour kept as solved: " + tint.why);
@@ -157,6 +179,16 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr);
   warnings.insert(warnings.end(), implausible.begin(), implausible.end());
 
+  // What the output holds. The output field applies the transforms to the raw fused albedo; with
+  // the baked colour taken out, the fit's data had it divided per pixel, so each object's mean
+  // division goes into its albedo matrix (a reverted object keeps the division alone).
+  result.params = p;
+  const std::vector<Vec3f> tint_debake = object_debake(d, tint.applied ? tint.bake : 0.0);
+  for (size_t ob = 0; ob < n_obj; ++ob) debake[ob] *= tint_debake[ob];
+  for (size_t ob = 0; ob < n_obj; ++ob)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) result.params.object[ob * kObjectParams + 3 * r + c] *= double(debake[ob][c]);
+
   nlohmann::json& report = result.report;
   report["pixels"] = d.size();
   report["dropped_emitter_pixels"] = dropped;
@@ -183,7 +215,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
                           {"metallic_affine", {t[14], t[15]}}};
   };
   for (size_t ob = 0; ob < n_obj; ++ob) {
-    nlohmann::json j = affines(&p.object[ob * kObjectParams]);  // what the output holds
+    nlohmann::json j = affines(&result.params.object[ob * kObjectParams]);  // what the output holds
     j["object"] = ob;
     j["name"] = ob < names.size() ? names[ob] : "";
     j["pixels"] = rep.object_pixels.size() > ob ? rep.object_pixels[ob] : 0;
@@ -205,14 +237,18 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     objs.push_back(std::move(j));
   }
   report["objects"] = objs;
+  nlohmann::json debake_json = nlohmann::json::array();
+  for (const Vec3f& f : debake) debake_json.push_back({f.x, f.y, f.z});
   nlohmann::json trials = nlohmann::json::array();
-  for (const EmitterTintTrial& t : tint.trials) trials.push_back({t.log_r, t.log_b, t.held_out_loss});
+  for (const EmitterTintTrial& t : tint.trials) trials.push_back({t.log_r, t.log_b, t.bake, t.held_out_loss});
   report["emitter_tint"] = {{"applied", tint.applied},
                             {"gain", {tint.gain.x, tint.gain.y, tint.gain.z}},
+                            {"bake", tint.bake},
+                            {"object_debake", debake_json},
                             {"held_out_loss_without", tint.loss_without},
                             {"held_out_loss_with", tint.loss_with},
                             {"why", tint.why},
-                            {"trials_log_r_log_b_loss", trials}};
+                            {"trials_log_r_log_b_bake_loss", trials}};
 
   auto& metrics = result.metrics;
   metrics["pixels"] = double(d.size());
@@ -235,7 +271,17 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     metrics["holdout_loss_fitted"] = loss_fitted;
     metrics["holdout_loss_final"] = loss_final;
   }
-  result.params = p;
+  metrics["shading_bake"] = baked.bake + (tint.applied ? tint.bake : 0.0);
+  if (options.debake) {
+    metrics["shading_bake_slope"] = baked.slope;
+    metrics["shading_bake_error"] = baked.slope_error;
+    metrics["shading_bake_spread"] = baked.spread;
+    nlohmann::json slopes = nlohmann::json::array();
+    for (double b : baked.object_slope) slopes.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json());
+    report["baked_shading"] = {{"bake", baked.bake},   {"determined", baked.determined}, {"why", baked.why},
+                               {"slope", baked.slope}, {"slope_error", baked.slope_error}, {"spread", baked.spread},
+                               {"pixels", baked.pixels}, {"objects", baked.objects}, {"object_slope", slopes}};
+  }
   result.crf_fitted = o.fit_crf;
   return result;
 }

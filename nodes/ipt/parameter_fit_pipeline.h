@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fusion/material_field.h"
+#include "ipt/baked_shading.h"
 #include "ipt/emitter_tint.h"
 #include "ipt/fit_guard.h"
 #include "ipt/parameter_fit.h"
@@ -40,6 +41,11 @@ struct ParameterFitOptions {
   // colour follows the light within each object; docs/inverse-rendering.md).
   bool emitter_tint = false;
   EmitterTintOptions tint;
+  // Take the light's colour the priors baked into the albedo out of it before the fit, with the
+  // exponent estimated by regression (ipt/baked_shading.h). Runs before the emitter-colour search;
+  // use one or the other's tint.max_bake, not both.
+  bool debake = false;
+  BakedShadingOptions baked;
 };
 
 // What the node publishes.
@@ -49,7 +55,9 @@ struct ParameterFitResult {
   nlohmann::json report;     // per-object transforms, the guard's verdicts, losses, warnings
   // pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, warnings, and with
   // the holdout holdout_pixels, reverted_objects, holdout_loss_fused / _fitted / _final; with the
-  // emitter-colour search emitter_tint_applied, emitter_gain_r / _g / _b.
+  // emitter-colour search emitter_tint_applied, emitter_gain_r / _g / _b; shading_bake (the baked
+  // shading colour's exponent taken out of the albedo: debake's regression or tint.max_bake's search,
+  // 0 unless one found it) and, with debake, shading_bake_slope / _error / _spread.
   std::map<std::string, double> metrics;
   std::vector<std::string> infos, warnings;  // in order, the infos first
 };

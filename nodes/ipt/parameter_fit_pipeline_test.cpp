@@ -98,9 +98,9 @@ TEST(ParameterFitPipeline, TheEmitterColourSearchKeepsAColourTheDataDoNotDetermi
   EXPECT_EQ(r.metrics.at("emitter_tint_applied"), 0.0) << t.dump();
   EXPECT_EQ(t["applied"], false);
   EXPECT_EQ(t["gain"][0], 1.0);
-  EXPECT_GE(t["trials_log_r_log_b_loss"].size(), 5u);  // it searched
+  EXPECT_GE(t["trials_log_r_log_b_bake_loss"].size(), 5u);  // it searched
   const double without = t["held_out_loss_without"];
-  for (const auto& trial : t["trials_log_r_log_b_loss"]) EXPECT_GT(trial[2].get<double>(), 0.98 * without);
+  for (const auto& trial : t["trials_log_r_log_b_bake_loss"]) EXPECT_GT(trial[3].get<double>(), 0.98 * without);
   bool said = false;
   for (const auto& m : r.infos) said |= m.rfind("emitters' colour kept as solved: no emitter colour lowers", 0) == 0;
   EXPECT_TRUE(said);
@@ -116,5 +116,43 @@ TEST(ParameterFitPipeline, TheEmitterColourSearchKeepsAColourTheDataDoNotDetermi
   o.emitter_tint = false;  // the default: no search, no trials
   auto off = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
   EXPECT_EQ(off.report["emitter_tint"]["why"], "off (emitter_tint = false)");
-  EXPECT_TRUE(off.report["emitter_tint"]["trials_log_r_log_b_loss"].empty());
+  EXPECT_TRUE(off.report["emitter_tint"]["trials_log_r_log_b_bake_loss"].empty());
+
+  // With the baked colour searched too: one light, one colour everywhere, so no exponent helps
+  // either; nothing is applied and the output is the plain fit's, bit for bit.
+  o.emitter_tint = true;
+  o.tint.max_bake = 1.5;
+  auto baked = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
+  const auto& tb = baked.report["emitter_tint"];
+  EXPECT_EQ(tb["applied"], false) << tb.dump();
+  EXPECT_EQ(baked.metrics.at("shading_bake"), 0.0);
+  bool baked_tried = false;
+  for (const auto& trial : tb["trials_log_r_log_b_bake_loss"]) baked_tried |= trial[2].get<double>() > 0;
+  EXPECT_TRUE(baked_tried);
+  EXPECT_EQ(baked.params.object, r.params.object);
+}
+
+// The debake's regression in the pipeline: a constant base albedo does not follow the light, so
+// the slope is exactly 0, nothing is taken out, and the output is the plain fit's bit for bit;
+// the report and an info line say what the regression saw.
+TEST(ParameterFitPipeline, TheDebakeTakesNothingOutOfAnAlbedoThatDoesNotFollowTheLight) {
+  const test_support::LitRoom room;
+  const MaterialSample truth = test_support::kRoomMaterial;
+  const test_support::ConstantField base(test_support::constant_sample(truth.albedo, truth.roughness, truth.metallic));
+  auto cache = room_cache(room, room.truth);
+  ParameterFitOptions o = adam_fit(60);
+  auto plain = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
+  EXPECT_FALSE(plain.report.contains("baked_shading"));
+  o.debake = true;
+  auto r = fit_with_cache(room.scene, *cache.cache, base, MonotoneCrf(32), nullptr, o);
+  const auto& b = r.report["baked_shading"];
+  EXPECT_EQ(b["bake"], 0.0) << b.dump();
+  EXPECT_NEAR(b["slope"].get<double>(), 0.0, 1e-9);
+  EXPECT_GT(b["pixels"].get<size_t>(), 0u);
+  EXPECT_EQ(r.metrics.at("shading_bake"), 0.0);
+  EXPECT_TRUE(r.metrics.count("shading_bake_spread"));
+  bool said = false;
+  for (const auto& m : r.infos) said |= m.rfind("baked shading colour", 0) == 0;
+  EXPECT_TRUE(said);
+  EXPECT_EQ(r.params.object, plain.params.object);
 }

@@ -44,7 +44,7 @@ BakedShading estimate_baked_shading(const FitData& d, const BakedShadingOptions&
   }
   for (size_t ob = 0; ob < d.objects; ++ob)
     for (int k = 0; k < 4; ++k) mean[4 * ob + k] /= std::max(n_obj[ob], 1.0);
-  std::vector<double> obj_Sxx(d.objects, 0), obj_Sxy(d.objects, 0);
+  std::vector<double> obj_Sxx(d.objects, 0), obj_Sxy(d.objects, 0), obj_Syy(d.objects, 0);
   for (size_t i = 0; i < d.size(); ++i) {
     if (!valid[i]) continue;
     const size_t ob = size_t(d.object[i]);
@@ -52,17 +52,24 @@ BakedShading estimate_baked_shading(const FitData& d, const BakedShadingOptions&
       const double dx = lc[i].x[c] - mean[4 * ob + c], dy = lc[i].y[c] - mean[4 * ob + 2 + c];
       obj_Sxx[ob] += dx * dx;
       obj_Sxy[ob] += dx * dy;
+      obj_Syy[ob] += dy * dy;
     }
   }
+  // Each object's slope weighed by its inverse variance, Sxx / sigma^2 with sigma^2 the residual
+  // variance of its albedo's log chroma about its line: a textured object's own colour spread is
+  // noise here, and would otherwise outweigh the plain walls that carry the signal.
   out.object_slope.assign(d.objects, std::numeric_limits<double>::quiet_NaN());
-  double Sxx = 0, Sxy = 0, n = 0;
+  double Sxx = 0, n = 0, w = 0, wb = 0;
   std::vector<std::pair<double, double>> slope_weight;  // per object used
   for (size_t ob = 0; ob < d.objects; ++ob) {
     if (n_obj[ob] < double(o.min_object_pixels) || !(obj_Sxx[ob] > 0)) continue;
-    out.object_slope[ob] = obj_Sxy[ob] / obj_Sxx[ob];
-    slope_weight.push_back({out.object_slope[ob], obj_Sxx[ob]});
+    const double b = obj_Sxy[ob] / obj_Sxx[ob];
+    const double sigma2 = std::max((obj_Syy[ob] - b * obj_Sxy[ob]) / (2 * n_obj[ob]), 1e-6);
+    out.object_slope[ob] = b;
+    slope_weight.push_back({b, obj_Sxx[ob] / sigma2});
+    w += obj_Sxx[ob] / sigma2;
+    wb += b * obj_Sxx[ob] / sigma2;
     Sxx += obj_Sxx[ob];
-    Sxy += obj_Sxy[ob];
     n += n_obj[ob];
   }
   out.objects = slope_weight.size();
@@ -70,16 +77,19 @@ BakedShading estimate_baked_shading(const FitData& d, const BakedShadingOptions&
   out.spread = n > 0 ? std::sqrt(Sxx / (2 * n)) : 0;
   auto undetermined = [&](const std::string& why) {
     out.why = why;
+    if (o.fixed > 0) {
+      out.determined = true;
+      out.bake = o.fixed;
+    }
     return out;
   };
   if (out.objects < 2)
     return undetermined("fewer than two objects with " + std::to_string(o.min_object_pixels) + " fit pixels");
-  out.slope = Sxy / Sxx;
+  out.slope = wb / w;
   // The per-object slopes' spread about the pooled one, weighted as the pooled slope weighs them,
   // over the effective number of objects: pixels inside one object are not independent samples.
-  double w = 0, w2 = 0, var = 0;
+  double w2 = 0, var = 0;
   for (const auto& [b, wt] : slope_weight) {
-    w += wt;
     w2 += wt * wt;
     var += wt * (b - out.slope) * (b - out.slope);
   }
@@ -96,7 +106,7 @@ BakedShading estimate_baked_shading(const FitData& d, const BakedShadingOptions&
     return undetermined(s.str());
   }
   out.determined = true;
-  out.bake = std::clamp(out.slope, 0.0, o.max_bake);
+  out.bake = o.fixed > 0 ? o.fixed : std::clamp(out.slope, 0.0, o.max_bake);
   return out;
 }
 

@@ -27,6 +27,8 @@ struct BakedShadingOptions {
   double min_spread = 0.03;      // rms within-object ln chroma of the irradiance needed (else undetermined)
   size_t min_object_pixels = 64; // objects with fewer fit pixels are left out of the regression
   double max_rel_error = 0.35;   // the slope's error (spread of the per-object slopes) / slope at most this
+  double fixed = 0;              // > 0: take this exponent (a predictor's known bake, or an ablation); the
+                                 // regression is still reported
 };
 
 struct BakedShading {

@@ -72,6 +72,18 @@ TEST(BakedShading, SaysSoWhereTheLightsColourDoesNotVaryInsideObjects) {
   EXPECT_NE(b.why.find("hardly varies"), std::string::npos) << b.why;
 }
 
+TEST(BakedShading, TakesAFixedExponentAndStillReportsTheRegression) {
+  BakedShadingOptions o;
+  o.fixed = 0.5;
+  const BakedShading flat = estimate_baked_shading(two_light_room(0.7, 1.0, 0.02, 4), o);
+  EXPECT_TRUE(flat.determined);
+  EXPECT_EQ(flat.bake, 0.5);
+  EXPECT_NE(flat.why.find("hardly varies"), std::string::npos) << flat.why;  // what the regression saw
+  const BakedShading varied = estimate_baked_shading(two_light_room(0.7, 1.0, 1.0, 1), o);
+  EXPECT_EQ(varied.bake, 0.5);
+  EXPECT_NEAR(varied.slope, 0.7, 0.05);
+}
+
 TEST(BakedShading, SaysSoWithFewerThanTwoObjects) {
   FitData d = two_light_room(0.7, 1.0, 1.0, 5);
   for (int32_t& ob : d.object) ob = 0;

@@ -115,7 +115,9 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
           .param_int("debake_min_object_pixels", baked(&BakedShadingOptions::min_object_pixels), 1, 1LL << 30,
                      "objects with fewer fit pixels are left out of the regression")
           .param_float("debake_max_rel_error", baked(&BakedShadingOptions::max_rel_error), 0, 10,
-                       "undetermined where the slope's error (the objects' spread) exceeds this share of it");
+                       "undetermined where the slope's error (the objects' spread) exceeds this share of it")
+          .param_float("debake_fixed", baked(&BakedShadingOptions::fixed), 0, 3,
+                       "> 0: take out this exponent instead of the regression's (still reported)");
   return params;
 }
 

@@ -30,6 +30,7 @@ add_library(iif_ipt STATIC
   refine_observations.cpp
   refined_albedo_field.cpp
   shading_points.cpp
+  spread_limit.cpp
   slf_completion.cpp
   exposure_response.cpp)
 target_include_directories(iif_ipt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -58,6 +59,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_emitter_reflection_test SOURCES emitter_reflection_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_test SOURCES parameter_fit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_fit_guard_test SOURCES fit_guard_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_spread_limit_test SOURCES spread_limit_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_baked_shading_test SOURCES baked_shading_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_emitter_tint_test SOURCES emitter_tint_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_per_object_field_test SOURCES per_object_field_test.cpp LIBS iif_ipt)

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ipt/spread_limit.h"
+
 namespace iif::ipt {
 
 namespace {
@@ -161,10 +163,12 @@ std::string object_label(size_t object, const std::vector<std::string>& names) {
 std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams& fitted, const CandidateSpread* spread,
                                                const std::vector<std::string>& names,
                                                const std::vector<ObjectVerdict>* verdicts,
-                                               const PlausibilityOptions& po) {
+                                               const PlausibilityOptions& po, const FitParams* limited) {
   const size_t n_obj = d.objects;
   std::vector<size_t> count(n_obj, 0), outside(n_obj, 0);
-  std::vector<double> lo(n_obj, 1e30), hi(n_obj, -1e30), dr(n_obj, 0), dm(n_obj, 0);
+  std::vector<double> lo(n_obj, 1e30), hi(n_obj, -1e30), dr, dm, dr_limited, dm_limited;
+  mean_material_change(d, fitted, dr, dm);
+  if (limited) mean_material_change(d, *limited, dr_limited, dm_limited);
   for (size_t i = 0; i < d.size(); ++i) {
     const size_t ob = size_t(d.object[i]);
     const double* t = &fitted.object[ob * kObjectParams];
@@ -177,14 +181,6 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
     }
     outside[ob] += out_of_range;
     count[ob]++;
-    Vec3f a;
-    float r, m;
-    apply_object_transform(t, a0, d.roughness[i], d.metallic[i], a, r, m);
-    const bool spec = d.object_specular.empty() || d.object_specular[ob];
-    if (spec) {  // the fit moves r and m only there (as fit_loss)
-      dr[ob] += double(r) - d.roughness[i];
-      dm[ob] += double(m) - d.metallic[i];
-    }
   }
   std::vector<std::string> w;
   for (size_t ob = 0; ob < n_obj; ++ob) {
@@ -201,7 +197,7 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
       w.push_back(s.str());
     }
     if (!spread || ob >= spread->known.size() || !spread->known[ob]) continue;
-    const double mean_dr = dr[ob] / double(count[ob]), mean_dm = dm[ob] / double(count[ob]);
+    const double mean_dr = dr[ob], mean_dm = dm[ob];
     const double sr = std::max(double(spread->roughness[ob]), double(po.spread_floor));
     const double sm = std::max(double(spread->metallic[ob]), double(po.spread_floor));
     // A kept transform may still have had its roughness / metallic set back by the group tests.
@@ -209,18 +205,27 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
       if (!verdicts || ob >= verdicts->size() || !((*verdicts)[ob].*tested) || (*verdicts)[ob].*kept) return verdict;
       return std::string(" (fit kept, its ") + what + " set back to the fused values)";
     };
+    // Where the spread limit shrank the group, what the output holds.
+    auto limit_note = [&](const std::vector<double>& after, double before) {
+      if (!limited || !(std::abs(after[ob]) < std::abs(before) - 1e-9)) return std::string();
+      std::ostringstream s;
+      s << "; limited to the candidates' spread: its mean changes by " << after[ob];
+      return s.str();
+    };
     if (std::abs(mean_dr) > sr) {
       std::ostringstream s;
       s << label << ": the fit moves its mean roughness by " << mean_dr << ", more than the spread of its candidates ("
         << spread->roughness[ob] << ")"
-        << group_verdict(&ObjectVerdict::roughness_tested, &ObjectVerdict::roughness_kept, "roughness");
+        << group_verdict(&ObjectVerdict::roughness_tested, &ObjectVerdict::roughness_kept, "roughness")
+        << limit_note(dr_limited, mean_dr);
       w.push_back(s.str());
     }
     if (std::abs(mean_dm) > sm) {
       std::ostringstream s;
       s << label << ": the fit moves its mean metallic by " << mean_dm << ", more than the spread of its candidates ("
         << spread->metallic[ob] << ")"
-        << group_verdict(&ObjectVerdict::metallic_tested, &ObjectVerdict::metallic_kept, "metallic");
+        << group_verdict(&ObjectVerdict::metallic_tested, &ObjectVerdict::metallic_kept, "metallic")
+        << limit_note(dm_limited, mean_dm);
       w.push_back(s.str());
     }
   }

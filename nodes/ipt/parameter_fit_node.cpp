@@ -62,6 +62,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
   const auto guard = [](auto member) { return field_path(&O::guard, member); };
   const auto tint = [](auto member) { return field_path(&O::tint, member); };
   const auto baked = [](auto member) { return field_path(&O::baked, member); };
+  const auto limit = [](auto member) { return field_path(&O::spread_limit, member); };
   static const auto params =
       ParamBinder<O>()
           .param_enum("optimizer", fit(&FitOptions::optimizer), {"sgd", "adam"}, "published: SGD")
@@ -93,6 +94,12 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
                       "keep an object's fitted roughness only where it lowers the held-out error by the margin")
           .param_bool("holdout_metallic", guard(&HoldoutOptions::guard_metallic),
                       "keep an object's fitted metallic only where it lowers the held-out error by the margin")
+          .param_bool("spread_limit_roughness", limit(&SpreadLimitOptions::roughness),
+                      "shrink a fitted roughness whose mean change exceeds the candidates' spread to that spread")
+          .param_bool("spread_limit_metallic", limit(&SpreadLimitOptions::metallic),
+                      "shrink a fitted metallic whose mean change exceeds the candidates' spread to that spread")
+          .param_float("spread_floor", limit(&SpreadLimitOptions::spread_floor), 0, 1,
+                       "spreads below this count as this, for the limit and the warning")
           .param_bool("emitter_tint", &O::emitter_tint,
                       "choose a colour gain on the emitters' light by the held-out loss before the fit (needs holdout)")
           .param_float("tint_step", tint(&EmitterTintOptions::step), 1e-3, 1, "first step of the search, ln gain")
@@ -122,7 +129,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
 }
 
 NodeDef make_parameter_fit_node() {
-  NodeSchema s("ipt.parameter_fit", 5, "fits per-object material transforms and the camera response with the cache");
+  NodeSchema s("ipt.parameter_fit", 6, "fits per-object material transforms and the camera response with the cache");
   s.input("scene", "Scene")
       .input("cache", "TransportCache")
       .input("materials", "MaterialField", "frozen base field")

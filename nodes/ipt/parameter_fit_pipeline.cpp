@@ -127,7 +127,9 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   FitReport rep;
   const FitParams fitted = fit_parameters(d, FitParams::identity(n_obj, crf0), o, rep, holdout ? &split.train : nullptr);
   std::vector<ObjectVerdict> verdicts;
-  const FitParams p = holdout ? guard_fit(d, fitted, split, o, ho, verdicts) : fitted;
+  const FitParams guarded = holdout ? guard_fit(d, fitted, split, o, ho, verdicts) : fitted;
+  SpreadLimitCount limited;
+  const FitParams p = spread ? limit_to_candidate_spread(d, guarded, *spread, options.spread_limit, &limited) : guarded;
   const auto& names = scene.mesh.object_names;
 
   auto& warnings = result.warnings;
@@ -176,7 +178,9 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     loss_final /= double(verified_pixels);
   }
   if (!spread) result.infos.push_back("no candidates/segments connected: the roughness/metallic spread check is skipped");
-  auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr);
+  PlausibilityOptions plausible;
+  plausible.spread_floor = options.spread_limit.spread_floor;  // one floor for the warning and the limit
+  auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr, plausible, &p);
   warnings.insert(warnings.end(), implausible.begin(), implausible.end());
 
   // What the output holds. The output field applies the transforms to the raw fused albedo; with
@@ -269,8 +273,10 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     metrics["reverted_metallic"] = double(reverted_metallic);
     metrics["holdout_loss_fused"] = loss_fused;
     metrics["holdout_loss_fitted"] = loss_fitted;
-    metrics["holdout_loss_final"] = loss_final;
+    metrics["holdout_loss_final"] = loss_final;  // the guard's, before the spread limit
   }
+  metrics["spread_limited_roughness"] = double(limited.roughness);
+  metrics["spread_limited_metallic"] = double(limited.metallic);
   metrics["shading_bake"] = baked.bake + (tint.applied ? tint.bake : 0.0);
   if (options.debake) {
     metrics["shading_bake_slope"] = baked.slope;

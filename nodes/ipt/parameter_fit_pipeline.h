@@ -17,6 +17,7 @@
 #include "ipt/emitter_tint.h"
 #include "ipt/fit_guard.h"
 #include "ipt/parameter_fit.h"
+#include "ipt/spread_limit.h"
 #include "ipt/transport_cache.h"
 #include "scene/scene.h"
 
@@ -35,6 +36,9 @@ struct ParameterFitOptions {
   }();
   bool holdout = true;  // hold out views (or pixels) and keep an object's fit only where it helps there
   HoldoutOptions guard;
+  // After the guard: roughness / metallic moves larger than the candidates' spread are shrunk to it
+  // (ipt/spread_limit.h; needs the candidates and segments, else skipped with the spread check).
+  SpreadLimitOptions spread_limit;
   // Choose a colour gain on the emitters' part of the cache by the held-out loss before the fit
   // (ipt/emitter_tint.h; needs the holdout and a cache with the emitters' part). Off: on the
   // tune scenes the loss's minimum is not the emitters' true colour (the priors' baked shading
@@ -53,7 +57,8 @@ struct ParameterFitResult {
   FitParams params;          // after the guard: what the output field and camera response hold
   bool crf_fitted = false;   // the response was fitted (LDR input with fit.fit_crf)
   nlohmann::json report;     // per-object transforms, the guard's verdicts, losses, warnings
-  // pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, warnings, and with
+  // pixels, dropped_emitter_pixels, loss_initial, loss_final, data_loss, steps, warnings,
+  // spread_limited_roughness / _metallic (objects whose group the spread limit shrank), and with
   // the holdout holdout_pixels, reverted_objects, holdout_loss_fused / _fitted / _final; with the
   // emitter-colour search emitter_tint_applied, emitter_gain_r / _g / _b; shading_bake (the baked
   // shading colour's exponent taken out of the albedo: debake's regression or tint.max_bake's search,

@@ -1,0 +1,39 @@
+// The fit's roughness and metallic held to what the candidates disagree on (docs/inverse-rendering.md,
+// "The candidates' spread as a limit").
+//
+// The held-out guard (ipt/fit_guard.h) keeps a fit that lowers the held-out views' error, and a
+// lighting error that is the same in every view lowers it in all of them alike: a floor made
+// glossier to stand in for light the solve put in the wrong place passes the guard. The K
+// candidates are independent of the lighting; where the fit moves an object's mean roughness
+// (metallic) by more than their spread (max - min of the candidates' per-object means), every
+// predictor disagrees with it, and the move is shrunk toward the fused values until its mean change
+// is that spread: the affine (s, t) of the group becomes (1 + l (s - 1), l t), l in [0, 1] the
+// largest at which |mean change| <= spread (bisection; the per-pixel clamp of r to [0.02, 1] and m
+// to [0, 1] is applied as in the fit).
+#pragma once
+#include <vector>
+
+#include "ipt/fit_guard.h"
+#include "ipt/parameter_fit.h"
+
+namespace iif::ipt {
+
+// Per object, the mean over its pixels of (transformed - base) roughness and metallic under p; 0
+// for objects whose r, m the fit does not move (FitData::object_specular) or without pixels.
+void mean_material_change(const FitData& d, const FitParams& p, std::vector<double>& dr, std::vector<double>& dm);
+
+struct SpreadLimitOptions {
+  bool roughness = true, metallic = true;
+  float spread_floor = 0.01f;  // spreads below this count as this (identical candidates)
+};
+
+struct SpreadLimitCount {
+  size_t roughness = 0, metallic = 0;  // objects whose group was shrunk
+};
+
+// p with each group shrunk where its mean change exceeds the spread (objects the spread does not
+// know are left as they are).
+FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const CandidateSpread& spread,
+                                    const SpreadLimitOptions& o, SpreadLimitCount* count = nullptr);
+
+}  // namespace iif::ipt

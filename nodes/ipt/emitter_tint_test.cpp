@@ -11,52 +11,56 @@ using namespace iif::ipt;
 
 namespace {
 
-// Fit data whose light is part emitter (a share in [0.2, 0.9] per pixel), part SLF, with the
-// observations rendered (LDR, x^(1/2.2), identity transforms) under the emitters' part times
-// true_gain: the cache's emitters have the wrong colour unless true_gain is 1.
-FitData tinted_data(const Vec3f& true_gain, uint64_t seed) {
-  FitData d = testdata::make_fit_data(6000, 6, seed);
-  Pcg32 rng(seed, 1);
-  const size_t L = d.levels.size();
-  for (size_t i = 0; i < d.size(); ++i) {
-    const float share = 0.2f + 0.7f * rng.uniform();
-    d.view.push_back(uint32_t(i % 24));
-    d.D_e.push_back(d.D[i] * share);
-    for (size_t l = 0; l < L; ++l) {
-      d.S0_e.push_back(d.S0[i * L + l] * share);
-      d.S1_e.push_back(d.S1[i * L + l] * share);
-    }
-  }
-  FitData truth = with_emitter_gain(d, true_gain);
-  testdata::render_observations(truth, FitParams::identity(d.objects, MonotoneCrf::gamma(2.2f)), true);
-  d.observed = truth.observed;
-  return d;
-}
-
-// Fit data whose emitters' light is warm and whose surface-light-field light is cool, in a share
-// in [0.2, 0.9] per pixel, so the irradiance's colour varies inside every object; the
-// observations are rendered under the emitters' part times true_gain with the true albedo, and
-// the fit's base albedo is that albedo times the true irradiance's chroma^true_bake (a predictor
-// that left that share of the light's colour in its albedo).
-FitData baked_data(const Vec3f& true_gain, double true_bake, uint64_t seed) {
+// testdata fit data with a share in [0.2, 0.9] per pixel of its light from the emitters (D_e,
+// S0_e, S1_e). coloured: the emitters' share warm and the rest cool (D rewritten), so the
+// irradiance's colour varies inside every object.
+FitData with_emitter_share(uint64_t seed, bool coloured) {
   FitData d = testdata::make_fit_data(6000, 6, seed);
   Pcg32 rng(seed, 1);
   const size_t L = d.levels.size();
   const Vec3f warm(1.25f, 1.0f, 0.7f), cool(0.8f, 1.0f, 1.3f);
   for (size_t i = 0; i < d.size(); ++i) {
     const float share = 0.2f + 0.7f * rng.uniform();
-    const float D = d.D[i].y;
     d.view.push_back(uint32_t(i % 24));
-    d.D_e.push_back(share * D * warm);
-    d.D[i] = d.D_e[i] + (1 - share) * D * cool;
+    if (coloured) {
+      const float D = d.D[i].y;
+      d.D_e.push_back(share * D * warm);
+      d.D[i] = d.D_e[i] + (1 - share) * D * cool;
+    } else {
+      d.D_e.push_back(d.D[i] * share);
+    }
     for (size_t l = 0; l < L; ++l) {
       d.S0_e.push_back(d.S0[i * L + l] * share);
       d.S1_e.push_back(d.S1[i * L + l] * share);
     }
   }
+  return d;
+}
+
+// d's observations rendered (LDR, x^(1/2.2), identity transforms) under the emitters' part times
+// true_gain; returns the data under that gain.
+FitData observe_under_gain(FitData& d, const Vec3f& true_gain) {
   FitData truth = with_emitter_gain(d, true_gain);
   testdata::render_observations(truth, FitParams::identity(d.objects, MonotoneCrf::gamma(2.2f)), true);
   d.observed = truth.observed;
+  return truth;
+}
+
+// Fit data whose light is part emitter (a share in [0.2, 0.9] per pixel), part SLF, with the
+// observations rendered (LDR, x^(1/2.2), identity transforms) under the emitters' part times
+// true_gain: the cache's emitters have the wrong colour unless true_gain is 1.
+FitData tinted_data(const Vec3f& true_gain, uint64_t seed) {
+  FitData d = with_emitter_share(seed, false);
+  observe_under_gain(d, true_gain);
+  return d;
+}
+
+// with_emitter_share's coloured light, observed under true_gain with the true albedo; the fit's
+// base albedo is that albedo times the true irradiance's chroma^true_bake (a predictor that left
+// that share of the light's colour in its albedo).
+FitData baked_data(const Vec3f& true_gain, double true_bake, uint64_t seed) {
+  FitData d = with_emitter_share(seed, true);
+  const FitData truth = observe_under_gain(d, true_gain);
   for (size_t i = 0; i < d.size(); ++i) {
     const Vec3f c = irradiance_chroma(truth.D[i]);
     for (int k = 0; k < 3; ++k) d.albedo[i][k] *= float(std::pow(double(c[k]), true_bake));

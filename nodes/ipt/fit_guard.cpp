@@ -163,12 +163,11 @@ std::string object_label(size_t object, const std::vector<std::string>& names) {
 std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams& fitted, const CandidateSpread* spread,
                                                const std::vector<std::string>& names,
                                                const std::vector<ObjectVerdict>* verdicts,
-                                               const PlausibilityOptions& po, const FitParams* limited) {
+                                               const PlausibilityOptions& po, const SpreadLimited* limited) {
   const size_t n_obj = d.objects;
   std::vector<size_t> count(n_obj, 0), outside(n_obj, 0);
-  std::vector<double> lo(n_obj, 1e30), hi(n_obj, -1e30), dr, dm, dr_limited, dm_limited;
+  std::vector<double> lo(n_obj, 1e30), hi(n_obj, -1e30), dr, dm;
   mean_material_change(d, fitted, dr, dm);
-  if (limited) mean_material_change(d, *limited, dr_limited, dm_limited);
   for (size_t i = 0; i < d.size(); ++i) {
     const size_t ob = size_t(d.object[i]);
     const double* t = &fitted.object[ob * kObjectParams];
@@ -205,19 +204,16 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
       if (!verdicts || ob >= verdicts->size() || !((*verdicts)[ob].*tested) || (*verdicts)[ob].*kept) return verdict;
       return std::string(" (fit kept, its ") + what + " set back to the fused values)";
     };
-    // Where the spread limit shrank the group, what the output holds.
-    auto limit_note = [&](const std::vector<double>& after, double before) {
-      if (!limited || !(std::abs(after[ob]) < std::abs(before) - 1e-9)) return std::string();
-      std::ostringstream s;
-      s << "; limited to the candidates' spread: its mean changes by " << after[ob];
-      return s.str();
+    auto limit_note = [&](const std::vector<uint8_t> SpreadLimited::*group) {
+      const bool shrunk = limited && ob < ((*limited).*group).size() && ((*limited).*group)[ob];
+      return std::string(shrunk ? "; limited to the candidates' spread" : "");
     };
     if (std::abs(mean_dr) > sr) {
       std::ostringstream s;
       s << label << ": the fit moves its mean roughness by " << mean_dr << ", more than the spread of its candidates ("
         << spread->roughness[ob] << ")"
         << group_verdict(&ObjectVerdict::roughness_tested, &ObjectVerdict::roughness_kept, "roughness")
-        << limit_note(dr_limited, mean_dr);
+        << limit_note(&SpreadLimited::roughness);
       w.push_back(s.str());
     }
     if (std::abs(mean_dm) > sm) {
@@ -225,7 +221,7 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
       s << label << ": the fit moves its mean metallic by " << mean_dm << ", more than the spread of its candidates ("
         << spread->metallic[ob] << ")"
         << group_verdict(&ObjectVerdict::metallic_tested, &ObjectVerdict::metallic_kept, "metallic")
-        << limit_note(dm_limited, mean_dm);
+        << limit_note(&SpreadLimited::metallic);
       w.push_back(s.str());
     }
   }

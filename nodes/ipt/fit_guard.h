@@ -109,11 +109,12 @@ struct PlausibilityOptions {
 // Warnings naming the objects whose fitted transform (before any revert) sends an albedo outside
 // [0, 1] before the clamp, or moves the mean roughness / metallic over its pixels by more than the
 // candidates' spread (spread may be null: that check is skipped). verdicts (optional, per object)
-// adds whether the guard kept or reverted the transform; limited (optional: the parameters after
-// the spread limit, ipt/spread_limit.h) adds the mean change the output holds where it was limited.
+// adds whether the guard kept or reverted the transform; limited (optional, ipt/spread_limit.h)
+// adds where the spread limit shrank the group to the spread.
+struct SpreadLimited;
 std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams& fitted, const CandidateSpread* spread,
                                                const std::vector<std::string>& names,
                                                const std::vector<ObjectVerdict>* verdicts = nullptr,
-                                               const PlausibilityOptions& o = {}, const FitParams* limited = nullptr);
+                                               const PlausibilityOptions& o = {}, const SpreadLimited* limited = nullptr);
 
 }  // namespace iif::ipt

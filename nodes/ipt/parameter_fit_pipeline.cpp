@@ -128,7 +128,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   const FitParams fitted = fit_parameters(d, FitParams::identity(n_obj, crf0), o, rep, holdout ? &split.train : nullptr);
   std::vector<ObjectVerdict> verdicts;
   const FitParams guarded = holdout ? guard_fit(d, fitted, split, o, ho, verdicts) : fitted;
-  SpreadLimitCount limited;
+  SpreadLimited limited;
   const FitParams p = spread ? limit_to_candidate_spread(d, guarded, *spread, options.spread_limit, &limited) : guarded;
   const auto& names = scene.mesh.object_names;
 
@@ -180,7 +180,7 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   if (!spread) result.infos.push_back("no candidates/segments connected: the roughness/metallic spread check is skipped");
   PlausibilityOptions plausible;
   plausible.spread_floor = options.spread_limit.spread_floor;  // one floor for the warning and the limit
-  auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr, plausible, &p);
+  auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr, plausible, &limited);
   warnings.insert(warnings.end(), implausible.begin(), implausible.end());
 
   // What the output holds. The output field applies the transforms to the raw fused albedo; with
@@ -275,8 +275,8 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     metrics["holdout_loss_fitted"] = loss_fitted;
     metrics["holdout_loss_final"] = loss_final;  // the guard's, before the spread limit
   }
-  metrics["spread_limited_roughness"] = double(limited.roughness);
-  metrics["spread_limited_metallic"] = double(limited.metallic);
+  metrics["spread_limited_roughness"] = double(limited.roughness_objects());
+  metrics["spread_limited_metallic"] = double(limited.metallic_objects());
   metrics["shading_bake"] = baked.bake + (tint.applied ? tint.bake : 0.0);
   if (options.debake) {
     metrics["shading_bake_slope"] = baked.slope;

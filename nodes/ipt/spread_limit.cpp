@@ -45,9 +45,15 @@ void mean_material_change(const FitData& d, const FitParams& p, std::vector<doub
     }
 }
 
+size_t SpreadLimited::roughness_objects() const { return size_t(std::count(roughness.begin(), roughness.end(), 1)); }
+size_t SpreadLimited::metallic_objects() const { return size_t(std::count(metallic.begin(), metallic.end(), 1)); }
+
 FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const CandidateSpread& spread,
-                                    const SpreadLimitOptions& o, SpreadLimitCount* count) {
+                                    const SpreadLimitOptions& o, SpreadLimited* limited) {
   FitParams out = p;
+  SpreadLimited flags;
+  flags.roughness.assign(d.objects, 0);
+  flags.metallic.assign(d.objects, 0);
   std::vector<double> dr, dm;
   mean_material_change(d, p, dr, dm);
   std::vector<std::vector<uint32_t>> pixels(d.objects);
@@ -55,9 +61,9 @@ FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const 
   for (size_t ob = 0; ob < d.objects; ++ob) {
     if (ob >= spread.known.size() || !spread.known[ob] || !moves_material(d, ob)) continue;
     double* t = &out.object[ob * kObjectParams];
-    for (const auto& [on, offset, change, group_spread, counter] :
-         {std::make_tuple(o.roughness, 12, dr[ob], spread.roughness[ob], count ? &count->roughness : nullptr),
-          std::make_tuple(o.metallic, 14, dm[ob], spread.metallic[ob], count ? &count->metallic : nullptr)}) {
+    for (const auto& [on, offset, change, group_spread, flag] :
+         {std::make_tuple(o.roughness, 12, dr[ob], spread.roughness[ob], &flags.roughness[ob]),
+          std::make_tuple(o.metallic, 14, dm[ob], spread.metallic[ob], &flags.metallic[ob])}) {
       const double limit = std::max(double(group_spread), double(o.spread_floor));
       if (!on || !(std::abs(change) > limit)) continue;
       double lo = 0, hi = 1;  // |mean change| <= limit at lo (0 at l = 0), > limit at hi
@@ -67,9 +73,10 @@ FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const 
       }
       t[offset] = 1 + lo * (t[offset] - 1);
       t[offset + 1] = lo * t[offset + 1];
-      if (counter) ++*counter;
+      *flag = 1;
     }
   }
+  if (limited) *limited = std::move(flags);
   return out;
 }
 

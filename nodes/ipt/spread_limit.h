@@ -27,13 +27,15 @@ struct SpreadLimitOptions {
   float spread_floor = 0.01f;  // spreads below this count as this (identical candidates)
 };
 
-struct SpreadLimitCount {
-  size_t roughness = 0, metallic = 0;  // objects whose group was shrunk
+struct SpreadLimited {
+  std::vector<uint8_t> roughness, metallic;  // per object: 1 where that group was shrunk to the spread
+  size_t roughness_objects() const;
+  size_t metallic_objects() const;
 };
 
 // p with each group shrunk where its mean change exceeds the spread (objects the spread does not
-// know are left as they are).
+// know are left as they are); limited (optional) receives which.
 FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const CandidateSpread& spread,
-                                    const SpreadLimitOptions& o, SpreadLimitCount* count = nullptr);
+                                    const SpreadLimitOptions& o, SpreadLimited* limited = nullptr);
 
 }  // namespace iif::ipt

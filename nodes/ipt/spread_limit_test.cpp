@@ -53,10 +53,10 @@ TEST(SpreadLimit, ShrinksAMoveBeyondTheSpreadToItAndLeavesTheRest) {
   group(p, 0)[13] = 0.05;                      // within the spread 0.1: untouched
   group(p, 1)[12] = 0.5, group(p, 1)[13] = -0.1;  // 0.5 r - 0.1: mean change -0.35, r clamped at 0.02 low
   group(p, 2)[15] = 0.3;                       // metallic + 0.3 beyond the spread 0.1
-  SpreadLimitCount count;
-  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), {}, &count);
-  EXPECT_EQ(count.roughness, 1u);
-  EXPECT_EQ(count.metallic, 1u);
+  SpreadLimited limited;
+  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), {}, &limited);
+  EXPECT_EQ(limited.roughness_objects(), 1u);
+  EXPECT_EQ(limited.metallic_objects(), 1u);
   for (int k = 0; k < kObjectParams; ++k) EXPECT_EQ(out.object[k], p.object[k]) << k;  // object 0 as it was
   std::vector<double> dr, dm;
   mean_material_change(d, out, dr, dm);
@@ -78,9 +78,9 @@ TEST(SpreadLimit, LeavesObjectsTheSpreadDoesNotKnowAndDiffuseOnes) {
   for (size_t ob = 0; ob < 3; ++ob) group(p, ob)[13] = 0.3;
   CandidateSpread s = spread_of(0.1f, 0.1f);
   s.known[2] = 0;
-  SpreadLimitCount count;
-  const FitParams out = limit_to_candidate_spread(d, p, s, {}, &count);
-  EXPECT_EQ(count.roughness, 1u);  // object 0 only
+  SpreadLimited limited;
+  const FitParams out = limit_to_candidate_spread(d, p, s, {}, &limited);
+  EXPECT_EQ(limited.roughness_objects(), 1u);  // object 0 only
   EXPECT_EQ(out.object[kObjectParams + 13], 0.3);
   EXPECT_EQ(out.object[2 * kObjectParams + 13], 0.3);
   EXPECT_LT(out.object[13], 0.3);
@@ -94,10 +94,10 @@ TEST(SpreadLimit, TheFloorAndTheSwitches) {
   SpreadLimitOptions o;
   o.spread_floor = 0.05f;
   o.metallic = false;
-  SpreadLimitCount count;
-  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.0f, 0.0f), o, &count);
-  EXPECT_EQ(count.roughness, 0u);
-  EXPECT_EQ(count.metallic, 0u);
+  SpreadLimited limited;
+  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.0f, 0.0f), o, &limited);
+  EXPECT_EQ(limited.roughness_objects(), 0u);
+  EXPECT_EQ(limited.metallic_objects(), 0u);
   EXPECT_EQ(out.object, p.object);
 }
 
@@ -106,11 +106,13 @@ TEST(SpreadLimit, ThePlausibilityWarningSaysWhatTheOutputHolds) {
   FitParams p = FitParams::identity(3, MonotoneCrf(4));
   group(p, 1)[13] = 0.15;  // r + 0.15 <= 0.95: no clamp
   const CandidateSpread s = spread_of(0.1f, 0.1f);
-  const FitParams out = limit_to_candidate_spread(d, p, s, {});
-  const auto w = plausibility_warnings(d, p, &s, {"a", "floor", "c"}, nullptr, {}, &out);
+  SpreadLimited limited;
+  limit_to_candidate_spread(d, p, s, {}, &limited);
+  EXPECT_EQ(limited.roughness, (std::vector<uint8_t>{0, 1, 0}));
+  const auto w = plausibility_warnings(d, p, &s, {"a", "floor", "c"}, nullptr, {}, &limited);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("object 1 (floor): the fit moves its mean roughness by 0.15"), std::string::npos) << w[0];
-  EXPECT_NE(w[0].find("limited to the candidates' spread: its mean changes by 0.1"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("; limited to the candidates' spread"), std::string::npos) << w[0];
   const auto unlimited = plausibility_warnings(d, p, &s, {"a", "floor", "c"});
   ASSERT_EQ(unlimited.size(), 1u);
   EXPECT_EQ(unlimited[0].find("limited"), std::string::npos);

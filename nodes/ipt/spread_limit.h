@@ -23,7 +23,11 @@ namespace iif::ipt {
 void mean_material_change(const FitData& d, const FitParams& p, std::vector<double>& dr, std::vector<double>& dm);
 
 struct SpreadLimitOptions {
-  bool roughness = true, metallic = true;
+  bool roughness = true;
+  // Off: on the demo's hard rung (tune) it costs metallic_l2 0.0054 -> 0.0136. There the
+  // candidates' glossy/metal flips leave every candidate wrong on some objects, and the fit's
+  // metallic prior (w_metallic) is what sets them right (docs/inverse-rendering.md).
+  bool metallic = false;
   float spread_floor = 0.01f;  // spreads below this count as this (identical candidates)
 };
 

@@ -53,8 +53,10 @@ TEST(SpreadLimit, ShrinksAMoveBeyondTheSpreadToItAndLeavesTheRest) {
   group(p, 0)[13] = 0.05;                      // within the spread 0.1: untouched
   group(p, 1)[12] = 0.5, group(p, 1)[13] = -0.1;  // 0.5 r - 0.1: mean change -0.35, r clamped at 0.02 low
   group(p, 2)[15] = 0.3;                       // metallic + 0.3 beyond the spread 0.1
+  SpreadLimitOptions o;
+  o.metallic = true;  // off by default
   SpreadLimited limited;
-  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), {}, &limited);
+  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), o, &limited);
   EXPECT_EQ(limited.roughness_objects(), 1u);
   EXPECT_EQ(limited.metallic_objects(), 1u);
   for (int k = 0; k < kObjectParams; ++k) EXPECT_EQ(out.object[k], p.object[k]) << k;  // object 0 as it was
@@ -93,7 +95,7 @@ TEST(SpreadLimit, TheFloorAndTheSwitches) {
   group(p, 1)[15] = 0.2;
   SpreadLimitOptions o;
   o.spread_floor = 0.05f;
-  o.metallic = false;
+  EXPECT_FALSE(o.metallic);  // the default
   SpreadLimited limited;
   const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.0f, 0.0f), o, &limited);
   EXPECT_EQ(limited.roughness_objects(), 0u);

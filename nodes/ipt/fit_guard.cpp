@@ -205,7 +205,7 @@ std::vector<std::string> plausibility_warnings(const FitData& d, const FitParams
       return std::string(" (fit kept, its ") + what + " set back to the fused values)";
     };
     auto limit_note = [&](const std::vector<uint8_t> SpreadLimited::*group) {
-      const bool shrunk = limited && ob < ((*limited).*group).size() && ((*limited).*group)[ob];
+      const bool shrunk = limited && ob < (limited->*group).size() && (limited->*group)[ob];
       return std::string(shrunk ? "; limited to the candidates' spread" : "");
     };
     if (std::abs(mean_dr) > sr) {

@@ -253,6 +253,13 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
                             {"held_out_loss_with", tint.loss_with},
                             {"why", tint.why},
                             {"trials_log_r_log_b_bake_loss", trials}};
+  if (options.debake) {
+    nlohmann::json slopes = nlohmann::json::array();
+    for (double b : baked.object_slope) slopes.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json());
+    report["baked_shading"] = {{"bake", baked.bake},   {"determined", baked.determined}, {"why", baked.why},
+                               {"slope", baked.slope}, {"slope_error", baked.slope_error}, {"spread", baked.spread},
+                               {"pixels", baked.pixels}, {"objects", baked.objects}, {"object_slope", slopes}};
+  }
 
   auto& metrics = result.metrics;
   metrics["pixels"] = double(d.size());
@@ -282,11 +289,6 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     metrics["shading_bake_slope"] = baked.slope;
     metrics["shading_bake_error"] = baked.slope_error;
     metrics["shading_bake_spread"] = baked.spread;
-    nlohmann::json slopes = nlohmann::json::array();
-    for (double b : baked.object_slope) slopes.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json());
-    report["baked_shading"] = {{"bake", baked.bake},   {"determined", baked.determined}, {"why", baked.why},
-                               {"slope", baked.slope}, {"slope_error", baked.slope_error}, {"spread", baked.spread},
-                               {"pixels", baked.pixels}, {"objects", baked.objects}, {"object_slope", slopes}};
   }
   result.crf_fitted = o.fit_crf;
   return result;

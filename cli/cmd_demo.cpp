@@ -16,6 +16,7 @@
 #include "core/image_io.h"
 #include "fusion/material_maps.h"
 #include "iif/cache.h"
+#include "iif/values.h"
 #include "run_graph_file.h"
 #include "synth/dataset.h"
 
@@ -136,6 +137,34 @@ void write_lighting_section(std::ostringstream& h, const RunResult& result) {
   h << "</table>\n";
 }
 
+// The parameter fit's own account (graph output fit_report, the final pass's report): which objects
+// the held-out guard set back and the warnings that name an object (albedo outside [0, 1], moves
+// beyond the candidates' spread and where the spread limit held them).
+void write_fit_section(std::ostringstream& h, const RunResult& result) {
+  auto it = result.outputs.find("fit_report");
+  if (it == result.outputs.end()) return;
+  auto report = std::dynamic_pointer_cast<const Json>(it->second);
+  if (!report || !report->value.is_object()) return;
+  const nlohmann::json& r = report->value;
+  auto metric = [&](const std::string& k) {
+    auto m = result.metrics.find("fit." + k);
+    return m == result.metrics.end() ? std::string("–") : std::to_string(int(m->second));
+  };
+  h << "<h2>Parameter fit: what it kept and what it warns about</h2><p>Objects set back to the fused "
+       "values by the held-out guard: "
+    << metric("reverted_objects") << " whole, " << metric("reverted_roughness") << " roughness; held to the "
+    << "candidates' spread: " << metric("spread_limited_roughness") << " roughness, "
+    << metric("spread_limited_metallic") << " metallic (node <code>fit</code>; the whole report: fit_report.json).</p>\n";
+  const auto warnings = r.value("warnings", nlohmann::json::array());
+  if (warnings.empty()) {
+    h << "<p>No warnings.</p>\n";
+    return;
+  }
+  h << "<ul>\n";
+  for (const auto& w : warnings) h << "<li>" << html_escape(w.is_string() ? w.get<std::string>() : w.dump()) << "</li>\n";
+  h << "</ul>\n";
+}
+
 void write_report_html(const fs::path& out, const fs::path& scene_dir, const RunResult& result) {
   fs::create_directories(out / "report");
   auto fused = result.outputs.count("fused_maps_data")
@@ -252,6 +281,7 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
   image_row("Evaluation side by side", "compare", "eval_images", "input | raw candidate | ours | ground truth | error.");
 
   write_lighting_section(h, result);
+  write_fit_section(h, result);
   h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
   for (const auto& [name, value] : result.metrics) h << "<tr><td>" << html_escape(name) << "</td><td>" << value << "</td></tr>\n";
   h << "</table>\n<h2>Time per node</h2><table><tr><th>node</th><th>type</th><th>status</th><th>seconds "

@@ -34,10 +34,13 @@ print(f"loaded: layout {ld['layout']}, {ld['views']} views, {ld['objects']} obje
 fails = []
 if pe["images_registered"] < 0.8 * pe["images_exact"]:
     fails.append("COLMAP registered fewer than 80% of the views")
-# Bounds 2-5x what the 36-view scene gives (docs/results.md), so they catch a broken
-# convention (degrees to tens of degrees off) and not COLMAP's run-to-run jitter.
-if pe["rotation_deg"]["median"] > 3.0:
-    fails.append(f"median rotation error {pe['rotation_deg']['median']:.3f} deg > 3")
+# Bounds above COLMAP's run-to-run jitter on this scene (docs/results.md), so they catch a broken
+# convention (tens of degrees off) and not the jitter: the median rotation error was 0.93-1.45 deg
+# in earlier sessions and 1.0, 1.1, 1.7 and 3.3 deg (35/36 views, max 4.2) in four runs of one
+# session (2026-12-24) on the same photos; COLMAP's threaded steps are not deterministic (one
+# matching thread did not make them so).
+if pe["rotation_deg"]["median"] > 5.0:
+    fails.append(f"median rotation error {pe['rotation_deg']['median']:.3f} deg > 5")
 if pe["translation_cm"]["median"] > 15.0:
     fails.append(f"median camera-centre error {pe['translation_cm']['median']:.2f} cm > 15")
 if ld["layout"] != "colmap" or ld["views"] != pe["images_registered"] or not ld["has_truth"]:

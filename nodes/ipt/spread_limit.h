@@ -1,5 +1,5 @@
-// The fit's roughness and metallic held to what the candidates disagree on (docs/inverse-rendering.md,
-// "The candidates' spread as a limit").
+// The fit's roughness and metallic held to what the candidates disagree on (docs/method.md §8.4;
+// docs/inverse-rendering.md, "The candidates' spread as a limit").
 //
 // The held-out guard (ipt/fit_guard.h) keeps a fit that lowers the held-out views' error, and a
 // lighting error that is the same in every view lowers it in all of them alike: a floor made

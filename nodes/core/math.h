@@ -45,6 +45,16 @@ inline Vec3f vmin(const Vec3f& a, const Vec3f& b) { return {std::min(a.x, b.x), 
 inline Vec3f vmax(const Vec3f& a, const Vec3f& b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
 inline float max_component(const Vec3f& v) { return std::max(v.x, std::max(v.y, v.z)); }
 inline float luminance(const Vec3f& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
+// Chromaticity c / luminance(c), each channel clamped to [0.2, 5]: the prior simulator bakes the
+// shading's colour in this form and the inverse side reads it back the same way. (1, 1, 1) where the
+// luminance is not above 1e-8 or not finite (black or broken).
+inline Vec3f clamped_chroma(const Vec3f& c) {
+  const float lum = luminance(c);
+  if (!(lum > 1e-8f) || !std::isfinite(lum)) return Vec3f(1.0f);
+  Vec3f out;
+  for (int k = 0; k < 3; ++k) out[k] = std::clamp(c[k] / lum, 0.2f, 5.0f);
+  return out;
+}
 inline bool is_finite(const Vec3f& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // Orthonormal basis around a unit normal (Duff et al. 2017, branchless).

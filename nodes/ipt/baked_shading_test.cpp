@@ -26,7 +26,7 @@ FitData two_light_room(double bake, double solved_power, double mix_range, uint6
       const float t = 0.5f + float(mix_range) * (u(rng) - 0.5f);
       const Vec3f E = (warm * (1 - t) + cool * t) * (0.5f + u(rng));
       const Vec3f a = base * Vec3f(0.9f + 0.2f * u(rng), 0.9f + 0.2f * u(rng), 0.9f + 0.2f * u(rng));
-      const Vec3f c = irradiance_chroma(E);
+      const Vec3f c = clamped_chroma(E);
       Vec3f baked, solved;
       for (int k = 0; k < 3; ++k) {
         baked[k] = a[k] * float(std::pow(c[k], bake));

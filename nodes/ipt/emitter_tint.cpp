@@ -13,51 +13,44 @@ Vec3f emitter_gain(double log_r, double log_b) {
   return g / luminance(g);
 }
 
-Vec3f irradiance_chroma(const Vec3f& E) {
-  const float lum = luminance(E);
-  if (!(lum > 1e-12f) || !std::isfinite(lum)) return Vec3f(1.0f);
-  Vec3f c;
-  for (int k = 0; k < 3; ++k) c[k] = std::clamp(E[k] / lum, 0.2f, 5.0f);
-  return c;
-}
-
 namespace {
 
-Vec3f debake_factor(const Vec3f& D, double bake) {
-  const Vec3f c = irradiance_chroma(D);
-  Vec3f f;
-  for (int k = 0; k < 3; ++k) f[k] = float(std::pow(double(c[k]), -bake));
-  return f;
+// out.D, S0, S1 = d's moved by the gain on their emitters' part; out is otherwise a copy of d (only
+// those three arrays are written, so a search reuses one copy for every trial).
+void move_by_emitter_gain(const FitData& d, const Vec3f& gain, FitData& out) {
+  if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
+    throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
+  const Vec3f extra = gain - Vec3f(1.0f);
+  for (size_t i = 0; i < d.D.size(); ++i) out.D[i] = d.D[i] + extra * d.D_e[i];
+  for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] = d.S0[i] + extra * d.S0_e[i];
+  for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] = d.S1[i] + extra * d.S1_e[i];
 }
 
-// out.D, S0, S1 = d's moved by the gain on their emitters' part, and out.albedo = d's divided by
-// the baked shading colour under that gain; out is otherwise a copy of d (only those four arrays
-// are written, so a search reuses one copy for every trial).
-// At gain 1 the emitters' part is not needed (the debake alone, ipt/baked_shading.h).
-void move_by_emitter_tint(const FitData& d, const Vec3f& gain, double bake, FitData& out) {
-  if (gain == Vec3f(1.0f)) {
-    out.D = d.D;
-    out.S0 = d.S0;
-    out.S1 = d.S1;
-  } else {
-    if (d.D_e.size() != d.D.size() || d.S0_e.size() != d.S0.size() || d.S1_e.size() != d.S1.size())
-      throw std::invalid_argument("with_emitter_gain: the fit data carry no emitters' part");
-    const Vec3f extra = gain - Vec3f(1.0f);
-    for (size_t i = 0; i < d.D.size(); ++i) out.D[i] = d.D[i] + extra * d.D_e[i];
-    for (size_t i = 0; i < d.S0.size(); ++i) out.S0[i] = d.S0[i] + extra * d.S0_e[i];
-    for (size_t i = 0; i < d.S1.size(); ++i) out.S1[i] = d.S1[i] + extra * d.S1_e[i];
+// out.albedo = d's divided by the baked shading colour under out.D (that is, under the gain
+// out.D was moved by).
+void divide_by_baked_shading(const FitData& d, double bake, FitData& out) {
+  for (size_t i = 0; i < d.albedo.size(); ++i) {
+    if (bake == 0) {
+      out.albedo[i] = d.albedo[i];
+      continue;
+    }
+    const Vec3f c = clamped_chroma(out.D[i]);
+    for (int k = 0; k < 3; ++k) out.albedo[i][k] = d.albedo[i][k] * float(std::pow(double(c[k]), -bake));
   }
-  for (size_t i = 0; i < d.albedo.size(); ++i)
-    out.albedo[i] = bake == 0 ? d.albedo[i] : d.albedo[i] * debake_factor(out.D[i], bake);
 }
 
 }  // namespace
 
-FitData with_emitter_gain(const FitData& d, const Vec3f& gain) { return with_emitter_tint(d, gain, 0); }
+FitData with_emitter_gain(const FitData& d, const Vec3f& gain) {
+  FitData out = d;
+  move_by_emitter_gain(d, gain, out);
+  return out;
+}
 
 FitData with_emitter_tint(const FitData& d, const Vec3f& gain, double bake) {
   FitData out = d;
-  move_by_emitter_tint(d, gain, bake, out);
+  if (gain != Vec3f(1.0f)) move_by_emitter_gain(d, gain, out);  // at gain 1 out.D is d's already
+  divide_by_baked_shading(d, bake, out);
   return out;
 }
 
@@ -66,7 +59,7 @@ std::vector<Vec3f> object_debake(const FitData& tinted, double bake) {
   std::vector<size_t> count(tinted.objects, 0);
   if (bake != 0)
     for (size_t i = 0; i < tinted.size(); ++i) {
-      const Vec3f c = irradiance_chroma(tinted.D[i]);
+      const Vec3f c = clamped_chroma(tinted.D[i]);
       for (int k = 0; k < 3; ++k) log_sum[tinted.object[i]][k] += std::log(c[k]);
       ++count[tinted.object[i]];
     }
@@ -91,7 +84,8 @@ class TintLoss {
   double operator()(double log_r, double log_b, double bake) {
     const auto key = std::make_tuple(std::lround(log_r * 1e6), std::lround(log_b * 1e6), std::lround(bake * 1e6));
     if (auto it = memo_.find(key); it != memo_.end()) return it->second;
-    move_by_emitter_tint(d_, emitter_gain(log_r, log_b), bake, work_);
+    move_by_emitter_gain(d_, emitter_gain(log_r, log_b), work_);
+    divide_by_baked_shading(d_, bake, work_);
     FitReport rep;
     const FitParams p = fit_parameters(work_, init_, fit_, rep, &split_.train);
     const double loss = fit_loss(work_, p, init_.crf.params(), split_.held_out, fit_, nullptr, nullptr).data;

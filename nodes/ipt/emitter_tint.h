@@ -69,16 +69,12 @@ Vec3f emitter_gain(double log_r, double log_b);
 // d with its D, S0, S1 moved by the gain on their emitters' part (d.D_e etc. must be filled).
 FitData with_emitter_gain(const FitData& d, const Vec3f& gain);
 
-// The chromaticity E / luminance(E) of an irradiance, each channel clamped to [0.2, 5] (the range
-// the prior simulator bakes); (1, 1, 1) where E is black or not finite.
-Vec3f irradiance_chroma(const Vec3f& E);
-
-// with_emitter_gain, and the base albedo divided by irradiance_chroma(D)^bake under that gain
-// (at gain (1, 1, 1) d need not carry the emitters' part).
+// with_emitter_gain, and the base albedo divided by clamped_chroma(D)^bake (core/math.h) under
+// that gain (at gain (1, 1, 1) d need not carry the emitters' part).
 FitData with_emitter_tint(const FitData& d, const Vec3f& gain, double bake);
 
 // Per object of `tinted` (with_emitter_tint's output), the geometric mean over its pixels of
-// irradiance_chroma(D)^-bake: the division its fitted albedo matrix must carry to act on the raw
+// clamped_chroma(D)^-bake: the division its fitted albedo matrix must carry to act on the raw
 // fused albedo (A' = A diag(m)). (1, 1, 1) for an object without pixels or at bake 0.
 std::vector<Vec3f> object_debake(const FitData& tinted, double bake);
 

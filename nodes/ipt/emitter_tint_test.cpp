@@ -62,7 +62,7 @@ FitData baked_data(const Vec3f& true_gain, double true_bake, uint64_t seed) {
   FitData d = with_emitter_share(seed, true);
   const FitData truth = observe_under_gain(d, true_gain);
   for (size_t i = 0; i < d.size(); ++i) {
-    const Vec3f c = irradiance_chroma(truth.D[i]);
+    const Vec3f c = clamped_chroma(truth.D[i]);
     for (int k = 0; k < 3; ++k) d.albedo[i][k] *= float(std::pow(double(c[k]), true_bake));
   }
   return d;
@@ -145,13 +145,13 @@ TEST(EmitterTint, KeepsTheSolvedColourWhenNothingIsBetter) {
 }
 
 TEST(EmitterTint, IrradianceChromaIsScaleFreeClampedAndNeutralOnBlack) {
-  const Vec3f c = irradiance_chroma(Vec3f(2.0f, 1.0f, 0.5f));
+  const Vec3f c = clamped_chroma(Vec3f(2.0f, 1.0f, 0.5f));
   EXPECT_NEAR(luminance(c), 1.0f, 1e-6f);
-  const Vec3f c10 = irradiance_chroma(Vec3f(20.0f, 10.0f, 5.0f));
+  const Vec3f c10 = clamped_chroma(Vec3f(20.0f, 10.0f, 5.0f));
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], c10[k], 1e-6f);
   EXPECT_NEAR(c.x / c.y, 2.0f, 1e-5f);
-  EXPECT_EQ(irradiance_chroma(Vec3f(0.0f)).x, 1.0f);
-  EXPECT_EQ(irradiance_chroma(Vec3f(1.0f, 0.0f, 0.0f)).y, 0.2f);  // clamped like the simulator's
+  EXPECT_EQ(clamped_chroma(Vec3f(0.0f)).x, 1.0f);
+  EXPECT_EQ(clamped_chroma(Vec3f(1.0f, 0.0f, 0.0f)).y, 0.2f);  // clamped like the simulator's
 }
 
 // object_debake is the geometric mean of chroma(D)^-bake over each object's pixels, and
@@ -165,7 +165,7 @@ TEST(EmitterTint, DebakeDividesEachPixelAndAveragesGeometricallyPerObject) {
   std::vector<Vec3f> log_sum(d.objects, Vec3f(0.0f));
   std::vector<int> n(d.objects, 0);
   for (size_t i = 0; i < d.size(); ++i) {
-    const Vec3f c = irradiance_chroma(d.D[i]);
+    const Vec3f c = clamped_chroma(d.D[i]);
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(t.albedo[i][k], d.albedo[i][k] * std::pow(c[k], -bake), 1e-5f);
       log_sum[d.object[i]][k] += std::log(c[k]);

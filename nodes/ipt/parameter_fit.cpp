@@ -26,7 +26,7 @@ FitParams FitParams::identity(size_t objects, const MonotoneCrf& crf) {
 void apply_object_transform(const double* t, const Vec3f& a0, float r0, float m0, Vec3f& a, float& r, float& m) {
   for (int c = 0; c < 3; ++c)
     a[c] = float(std::clamp(t[3 * c] * a0.x + t[3 * c + 1] * a0.y + t[3 * c + 2] * a0.z + t[9 + c], 0.0, 1.0));
-  r = float(std::clamp(t[12] * r0 + t[13], 0.02, 1.0));
+  r = float(std::clamp(t[12] * r0 + t[13], kMinRoughness, 1.0));
   m = float(std::clamp(t[14] * m0 + t[15], 0.0, 1.0));
 }
 
@@ -70,8 +70,8 @@ void accumulate(const FitData& d, const FitParams& p, const FitOptions& o, const
     }
     const bool spec = d.object_specular.empty() || d.object_specular[size_t(obj)];
     double rz = spec ? t[12] * r0 + t[13] : r0, mz = spec ? t[14] * m0 + t[15] : m0;
-    const bool r_live = spec && rz > 0.02 && rz < 1, m_live = spec && mz > 0 && mz < 1;
-    const double r = std::clamp(rz, 0.02, 1.0), m = std::clamp(mz, 0.0, 1.0);
+    const bool r_live = spec && rz > kMinRoughness && rz < 1, m_live = spec && mz > 0 && mz < 1;
+    const double r = std::clamp(rz, kMinRoughness, 1.0), m = std::clamp(mz, 0.0, 1.0);
     int l;
     double u, inv_span;
     level_of(d.levels, r, l, u, inv_span);

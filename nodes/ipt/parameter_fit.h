@@ -24,6 +24,7 @@
 namespace iif::ipt {
 
 constexpr int kObjectParams = 16;  // A (9, row-major), t (3), ar, br, am, bm
+constexpr double kMinRoughness = 0.02;  // the transformed roughness is clamped to [kMinRoughness, 1]
 
 struct FitData {
   std::vector<float> levels;  // roughness of the cache levels, increasing

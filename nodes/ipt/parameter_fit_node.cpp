@@ -98,7 +98,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
                       "shrink a fitted roughness whose mean change exceeds the candidates' spread to that spread")
           .param_bool("spread_limit_metallic", limit(&SpreadLimitOptions::metallic),
                       "shrink a fitted metallic whose mean change exceeds the candidates' spread to that spread")
-          .param_float("spread_floor", limit(&SpreadLimitOptions::spread_floor), 0, 1,
+          .param_float("spread_floor", field_path(&O::plausibility, &PlausibilityOptions::spread_floor), 0, 1,
                        "spreads below this count as this, for the limit and the warning")
           .param_bool("emitter_tint", &O::emitter_tint,
                       "choose a colour gain on the emitters' light by the held-out loss before the fit (needs holdout)")

@@ -129,7 +129,8 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
   std::vector<ObjectVerdict> verdicts;
   const FitParams guarded = holdout ? guard_fit(d, fitted, split, o, ho, verdicts) : fitted;
   SpreadLimited limited;
-  const FitParams p = spread ? limit_to_candidate_spread(d, guarded, *spread, options.spread_limit, &limited) : guarded;
+  const FitParams p = spread ? limit_to_candidate_spread(d, guarded, *spread, options.spread_limit,
+                                                             options.plausibility.spread_floor, &limited) : guarded;
   const auto& names = scene.mesh.object_names;
 
   auto& warnings = result.warnings;
@@ -178,9 +179,8 @@ ParameterFitResult fit_with_cache(const Scene& scene, const TransportCache& cach
     loss_final /= double(verified_pixels);
   }
   if (!spread) result.infos.push_back("no candidates/segments connected: the roughness/metallic spread check is skipped");
-  PlausibilityOptions plausible;
-  plausible.spread_floor = options.spread_limit.spread_floor;  // one floor for the warning and the limit
-  auto implausible = plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr, plausible, &limited);
+  auto implausible =
+      plausibility_warnings(d, fitted, spread, names, holdout ? &verdicts : nullptr, options.plausibility, &limited);
   warnings.insert(warnings.end(), implausible.begin(), implausible.end());
 
   // What the output holds. The output field applies the transforms to the raw fused albedo; with

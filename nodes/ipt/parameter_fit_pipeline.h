@@ -39,6 +39,7 @@ struct ParameterFitOptions {
   // After the guard: roughness / metallic moves larger than the candidates' spread are shrunk to it
   // (ipt/spread_limit.h; needs the candidates and segments, else skipped with the spread check).
   SpreadLimitOptions spread_limit;
+  PlausibilityOptions plausibility;  // the warnings' thresholds; its spread_floor is the limit's too
   // Choose a colour gain on the emitters' part of the cache by the held-out loss before the fit
   // (ipt/emitter_tint.h; needs the holdout and a cache with the emitters' part). Off: on the
   // tune scenes the loss's minimum is not the emitters' true colour (the priors' baked shading

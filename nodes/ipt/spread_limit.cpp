@@ -13,7 +13,7 @@ bool moves_material(const FitData& d, size_t ob) { return d.object_specular.empt
 // group's affine is (1 + l (s - 1), l t).
 double mean_change(const FitData& d, const std::vector<uint32_t>& pixels, const double* t, int offset, double l) {
   const double s = 1 + l * (t[offset] - 1), b = l * t[offset + 1];
-  const double lo = offset == 12 ? 0.02 : 0.0;
+  const double lo = offset == 12 ? kMinRoughness : 0.0;  // the fit's clamps (apply_object_transform)
   double sum = 0;
   for (uint32_t i : pixels) {
     const double x0 = offset == 12 ? d.roughness[i] : d.metallic[i];
@@ -49,7 +49,7 @@ size_t SpreadLimited::roughness_objects() const { return size_t(std::count(rough
 size_t SpreadLimited::metallic_objects() const { return size_t(std::count(metallic.begin(), metallic.end(), 1)); }
 
 FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const CandidateSpread& spread,
-                                    const SpreadLimitOptions& o, SpreadLimited* limited) {
+                                    const SpreadLimitOptions& o, float spread_floor, SpreadLimited* limited) {
   FitParams out = p;
   SpreadLimited flags;
   flags.roughness.assign(d.objects, 0);
@@ -64,7 +64,7 @@ FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const 
     for (const auto& [on, offset, change, group_spread, flag] :
          {std::make_tuple(o.roughness, 12, dr[ob], spread.roughness[ob], &flags.roughness[ob]),
           std::make_tuple(o.metallic, 14, dm[ob], spread.metallic[ob], &flags.metallic[ob])}) {
-      const double limit = std::max(double(group_spread), double(o.spread_floor));
+      const double limit = std::max(double(group_spread), double(spread_floor));
       if (!on || !(std::abs(change) > limit)) continue;
       double lo = 0, hi = 1;  // |mean change| <= limit at lo (0 at l = 0), > limit at hi
       for (int it = 0; it < 40; ++it) {

@@ -28,7 +28,6 @@ struct SpreadLimitOptions {
   // candidates' glossy/metal flips leave every candidate wrong on some objects, and the fit's
   // metallic prior (w_metallic) is what sets them right (docs/inverse-rendering.md).
   bool metallic = false;
-  float spread_floor = 0.01f;  // spreads below this count as this (identical candidates)
 };
 
 struct SpreadLimited {
@@ -37,9 +36,11 @@ struct SpreadLimited {
   size_t metallic_objects() const;
 };
 
-// p with each group shrunk where its mean change exceeds the spread (objects the spread does not
-// know are left as they are); limited (optional) receives which.
+// p with each group shrunk where its mean change exceeds the spread, floored at spread_floor (the
+// plausibility warning's, PlausibilityOptions: the limit acts exactly where the warning fires);
+// objects the spread does not know are left as they are; limited (optional) receives which.
 FitParams limit_to_candidate_spread(const FitData& d, const FitParams& p, const CandidateSpread& spread,
-                                    const SpreadLimitOptions& o, SpreadLimited* limited = nullptr);
+                                    const SpreadLimitOptions& o, float spread_floor,
+                                    SpreadLimited* limited = nullptr);
 
 }  // namespace iif::ipt

@@ -29,6 +29,8 @@ CandidateSpread spread_of(float r, float m) {
   return s;
 }
 
+constexpr float kFloor = PlausibilityOptions{}.spread_floor;  // the node's default
+
 double* group(FitParams& p, size_t ob) { return &p.object[ob * kObjectParams]; }
 
 TEST(SpreadLimit, MeanChangeIsTheTransformedMinusTheBaseOverAnObjectsPixels) {
@@ -56,7 +58,7 @@ TEST(SpreadLimit, ShrinksAMoveBeyondTheSpreadToItAndLeavesTheRest) {
   SpreadLimitOptions o;
   o.metallic = true;  // off by default
   SpreadLimited limited;
-  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), o, &limited);
+  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.1f, 0.1f), o, kFloor, &limited);
   EXPECT_EQ(limited.roughness_objects(), 1u);
   EXPECT_EQ(limited.metallic_objects(), 1u);
   for (int k = 0; k < kObjectParams; ++k) EXPECT_EQ(out.object[k], p.object[k]) << k;  // object 0 as it was
@@ -81,7 +83,7 @@ TEST(SpreadLimit, LeavesObjectsTheSpreadDoesNotKnowAndDiffuseOnes) {
   CandidateSpread s = spread_of(0.1f, 0.1f);
   s.known[2] = 0;
   SpreadLimited limited;
-  const FitParams out = limit_to_candidate_spread(d, p, s, {}, &limited);
+  const FitParams out = limit_to_candidate_spread(d, p, s, {}, kFloor, &limited);
   EXPECT_EQ(limited.roughness_objects(), 1u);  // object 0 only
   EXPECT_EQ(out.object[kObjectParams + 13], 0.3);
   EXPECT_EQ(out.object[2 * kObjectParams + 13], 0.3);
@@ -94,10 +96,9 @@ TEST(SpreadLimit, TheFloorAndTheSwitches) {
   group(p, 0)[13] = 0.02;  // beyond a spread of 0 but under the floor 0.05
   group(p, 1)[15] = 0.2;
   SpreadLimitOptions o;
-  o.spread_floor = 0.05f;
   EXPECT_FALSE(o.metallic);  // the default
   SpreadLimited limited;
-  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.0f, 0.0f), o, &limited);
+  const FitParams out = limit_to_candidate_spread(d, p, spread_of(0.0f, 0.0f), o, /*spread_floor=*/0.05f, &limited);
   EXPECT_EQ(limited.roughness_objects(), 0u);
   EXPECT_EQ(limited.metallic_objects(), 0u);
   EXPECT_EQ(out.object, p.object);
@@ -109,7 +110,7 @@ TEST(SpreadLimit, ThePlausibilityWarningSaysWhatTheOutputHolds) {
   group(p, 1)[13] = 0.15;  // r + 0.15 <= 0.95: no clamp
   const CandidateSpread s = spread_of(0.1f, 0.1f);
   SpreadLimited limited;
-  limit_to_candidate_spread(d, p, s, {}, &limited);
+  limit_to_candidate_spread(d, p, s, {}, kFloor, &limited);
   EXPECT_EQ(limited.roughness, (std::vector<uint8_t>{0, 1, 0}));
   const auto w = plausibility_warnings(d, p, &s, {"a", "floor", "c"}, nullptr, {}, &limited);
   ASSERT_EQ(w.size(), 1u);

@@ -59,11 +59,7 @@ Image shading_chroma_from_hdr(const Image& hdr, const Image& albedo, const std::
       if (exclude && (*exclude)[i]) continue;
       Vec3f a = rgb_at(albedo, x, y), L = rgb_at(hdr, x, y), ratio;
       for (int c = 0; c < 3; ++c) ratio[c] = std::max(L[c], 0.0f) / std::max(a[c], 0.02f);
-      const float lum = luminance(ratio);
-      if (!(lum > 1e-8f) || !std::isfinite(lum)) continue;  // black or broken pixel: neutral
-      Vec3f chroma;
-      for (int c = 0; c < 3; ++c) chroma[c] = std::clamp(ratio[c] / lum, 0.2f, 5.0f);
-      set_rgb(s, x, y, chroma);
+      set_rgb(s, x, y, clamped_chroma(ratio));  // black or broken pixel: neutral
     }
   if (!object_index || radius <= 0) return s;
   if (object_index->size() != s.pixels()) throw std::invalid_argument("shading_chroma_from_hdr: object ids size differs");

@@ -75,9 +75,15 @@ typedef float F4v __attribute__((vector_size(16), aligned(4), may_alias));
 }
 
 typedef float F8v __attribute__((vector_size(32), aligned(4), may_alias));
-typedef int32_t I8v __attribute__((vector_size(32)));
-// g[i][0..64) += a[b][i] * d[b][0..64) for rays b = 0..nb in order, skipping a[b][i] == 0, for
-// rows i < rows: backward_reference's per-ray `g[j] += a_i * d[j]` (same expression, so the same
+// Why the weight-gradient sums below need no test for a zero activation although the reference
+// skips them: a skipped term is a_i * d = ±0, and g + ±0 == g bit for bit unless g is -0 (or d is
+// not finite). A round-to-nearest sum is -0 only when both addends are, so an accumulator that
+// starts at +0 (the trainer zeroes its gradients) or at any nonzero value never becomes -0; and a
+// non-finite d is a diverged step whose other rows are inf/NaN already. The select this replaces
+// cost as much as the FMA it guarded.
+//
+// g[i][0..64) += a[b][i] * d[b][0..64) for rays b = 0..nb in order, for rows i < rows:
+// backward_reference's per-ray `if (a_i != 0) g[j] += a_i * d[j]` (same expression, so the same
 // fusing into FMA in each clone), with the rows' accumulators held in registers across rays.
 [[gnu::always_inline]] inline void accumulate_outer(float* __restrict g, int rows, const float* __restrict a,
                                                     int a_stride, const float (*__restrict d)[H], int nb) {
@@ -93,9 +99,8 @@ typedef int32_t I8v __attribute__((vector_size(32)));
         for (int r = 0; r < 4; ++r) {
           const float h = a[size_t(b) * a_stride + i + r];
           const F8v hv = {h, h, h, h, h, h, h, h};
-          const I8v use = hv != 0.0f;
-          acc[r][0] = use ? acc[r][0] + hv * d0 : acc[r][0];
-          acc[r][1] = use ? acc[r][1] + hv * d1 : acc[r][1];
+          acc[r][0] = acc[r][0] + hv * d0;
+          acc[r][1] = acc[r][1] + hv * d1;
         }
       }
       for (int r = 0; r < 4; ++r) store(g + size_t(i + r) * H + j, acc[r][0]), store(g + size_t(i + r) * H + j + 8, acc[r][1]);
@@ -105,7 +110,6 @@ typedef int32_t I8v __attribute__((vector_size(32)));
     for (int q = 0; q < H / 8; ++q) acc[q] = load(g + size_t(i) * H + 8 * q);
     for (int b = 0; b < nb; ++b) {
       const float h = a[size_t(b) * a_stride + i];
-      if (h == 0.0f) continue;
       const F8v hv = {h, h, h, h, h, h, h, h};
       for (int q = 0; q < H / 8; ++q) acc[q] = acc[q] + hv * load(d[b] + 8 * q);
     }
@@ -115,7 +119,7 @@ typedef int32_t I8v __attribute__((vector_size(32)));
 #undef store
 }
 
-// g3[j][o] += h2[b][j] * dout[b][o] for rays b = 0..nb in order, skipping h2[b][j] == 0:
+// g3[j][o] += h2[b][j] * dout[b][o] for rays b = 0..nb in order (zero h2 need no test: above):
 // backward_reference's per-ray `if (hj != 0) g[o] += hj * db[o]`, computed on the transposed
 // layout (8 hidden units per vector, two outputs at a time) with the accumulators in registers.
 static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pairs, hidden units in 32s");
@@ -132,9 +136,8 @@ static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pai
         const F8v d0 = {e0, e0, e0, e0, e0, e0, e0, e0}, d1 = {e1, e1, e1, e1, e1, e1, e1, e1};
         for (int v = 0; v < 4; ++v) {
           const F8v h = *reinterpret_cast<const F8v*>(h2 + size_t(b) * H + j0 + 8 * v);
-          const I8v use = h != 0.0f;
-          acc[0][v] = use ? acc[0][v] + h * d0 : acc[0][v];
-          acc[1][v] = use ? acc[1][v] + h * d1 : acc[1][v];
+          acc[0][v] = acc[0][v] + h * d0;
+          acc[1][v] = acc[1][v] + h * d1;
         }
       }
       for (int q = 0; q < 2; ++q)
@@ -146,18 +149,30 @@ static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pai
 // y[0..n) = Σ_k d[k] · rows[k][0..n), k in order from +0, skipping d[k] == 0 when kSkipZero:
 // the reference loops' `y[i] = 0; for k: [if (d != 0)] y[i] += d * row_k[i]` (same expression per
 // entry, so the same FMA fusing in each clone), with y held in registers across k instead of
-// in memory.
+// in memory. The terms kept are listed first without a branch: behind a ReLU about half of d is
+// zero in no pattern a branch predictor can learn, and a test per k per output block cost a
+// misprediction every other k. With kSkipZero, K <= Mlp::kHidden (d is dout, dh2 or dh1).
 template <bool kSkipZero>
 [[gnu::always_inline]] inline void matvec(const float* __restrict d, int K, const float* __restrict rows,
-                                                    int row_stride, float* __restrict y, int n) {
+                                          int row_stride, float* __restrict y, int n) {
 #define load(p) (*reinterpret_cast<const F8v*>(p))
 #define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
+  int keep[kSkipZero ? H : 1];
+  int m = K;
+  if (kSkipZero) {
+    m = 0;
+    for (int k = 0; k < K; ++k) {
+      keep[m] = k;
+      m += int(d[k] != 0.0f);
+    }
+  }
+  auto term = [&](int q) { return kSkipZero ? keep[q] : q; };
   int i0 = 0;
   for (; i0 + 32 <= n; i0 += 32) {
     F8v a0 = {}, a1 = {}, a2 = {}, a3 = {};
-    for (int k = 0; k < K; ++k) {
+    for (int q = 0; q < m; ++q) {
+      const int k = term(q);
       const float dk = d[k];
-      if (kSkipZero && dk == 0.0f) continue;
       const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
       const float* r = rows + size_t(k) * row_stride + i0;
       a0 = a0 + dv * load(r);
@@ -169,9 +184,9 @@ template <bool kSkipZero>
   }
   for (; i0 + 8 <= n; i0 += 8) {
     F8v a = {};
-    for (int k = 0; k < K; ++k) {
+    for (int q = 0; q < m; ++q) {
+      const int k = term(q);
       const float dk = d[k];
-      if (kSkipZero && dk == 0.0f) continue;
       const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
       a = a + dv * load(rows + size_t(k) * row_stride + i0);
     }
@@ -179,11 +194,7 @@ template <bool kSkipZero>
   }
   for (; i0 < n; ++i0) {
     float a = 0.0f;
-    for (int k = 0; k < K; ++k) {
-      const float dk = d[k];
-      if (kSkipZero && dk == 0.0f) continue;
-      a += dk * rows[size_t(k) * row_stride + i0];
-    }
+    for (int q = 0; q < m; ++q) a += d[term(q)] * rows[size_t(term(q)) * row_stride + i0];
     y[i0] = a;
   }
 #undef load

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 
 #include "core/rng.h"
 
@@ -32,6 +33,25 @@ uint32_t morton(const Vec3f& x) {
   return spread10(q(x.x)) | (spread10(q(x.y)) << 1) | (spread10(q(x.z)) << 2);
 }
 }  // namespace
+
+std::vector<uint32_t> stable_order_by_key(const std::vector<uint32_t>& keys) {
+  // LSD radix sort, three passes of 11 bits: a serial std::sort of (key, index) pairs was half
+  // of a published-configuration step's batch preparation, which no other thread overlaps.
+  constexpr int kBits = 11, kBuckets = 1 << kBits;
+  const size_t n = keys.size();
+  std::vector<uint32_t> order(n), next(n);
+  for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
+  std::vector<size_t> start(kBuckets);
+  for (int shift = 0; shift < 32; shift += kBits) {
+    std::fill(start.begin(), start.end(), 0);
+    for (uint32_t k : keys) ++start[(k >> shift) & (kBuckets - 1)];
+    size_t sum = 0;
+    for (size_t& c : start) sum += std::exchange(c, sum);
+    for (uint32_t i : order) next[start[(keys[i] >> shift) & (kBuckets - 1)]++] = i;
+    order.swap(next);
+  }
+  return order;
+}
 
 struct NgpTrainer::Slot {
   std::vector<float> mlp;            // dL/d MLP weights of this slot's rays
@@ -397,7 +417,7 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
   }
   if (config_.sort_batch) {
     // Sort whole groups by the Morton code of their first valid sub-ray.
-    std::vector<std::pair<uint32_t, uint32_t>> keys(n);
+    std::vector<uint32_t> keys(n);
     for (size_t i = 0; i < n; ++i) {
       uint32_t key = 0xffffffffu;
       for (int j = 0; j < F; ++j) {
@@ -407,12 +427,12 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
           break;
         }
       }
-      keys[i] = {key, uint32_t(i)};
+      keys[i] = key;
     }
-    std::sort(keys.begin(), keys.end());
+    const std::vector<uint32_t> order = stable_order_by_key(keys);
     std::vector<TrainingRay> sorted(N);
     for (size_t i = 0; i < n; ++i)
-      std::copy_n(out.begin() + ptrdiff_t(size_t(keys[i].second) * F), F, sorted.begin() + ptrdiff_t(i * F));
+      std::copy_n(out.begin() + ptrdiff_t(size_t(order[i]) * F), F, sorted.begin() + ptrdiff_t(i * F));
     out.swap(sorted);
   }
 }

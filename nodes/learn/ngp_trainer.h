@@ -199,4 +199,8 @@ class NgpTrainer {
   ~NgpTrainer();
 };
 
+// The permutation that orders `keys` ascending, equal keys in index order (what std::sort of
+// (key, index) pairs gives): how sample_batch puts a batch in Morton order.
+std::vector<uint32_t> stable_order_by_key(const std::vector<uint32_t>& keys);
+
 }  // namespace iif

@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "core/rng.h"
@@ -409,6 +411,26 @@ TEST(NgpTrainer, DeterministicForFixedSeedAndSlots) {
   EXPECT_EQ(a.alignment().albedo, b.alignment().albedo);
   EXPECT_EQ(a.alignment().logits, b.alignment().logits);
   EXPECT_EQ(a.steps_taken(), 2 * int64_t((4 * 24 * 24 + 511) / 512));
+}
+
+// The batch's Morton order: the radix sort against std::sort of (key, index) pairs, with
+// repeated keys (ties keep index order), the invalid-ray key 0xffffffff and keys in every
+// 11-bit digit.
+TEST(NgpTrainer, StableOrderByKeyMatchesSortingKeyIndexPairs) {
+  Pcg32 rng(9, 3);
+  for (size_t n : {size_t(0), size_t(1), size_t(7), size_t(5000)}) {
+    std::vector<uint32_t> keys(n);
+    for (uint32_t& k : keys) {
+      const uint32_t r = rng.next_u32();
+      k = (r & 3) == 0 ? 0xffffffffu : (r & 3) == 1 ? (r >> 28) : r >> 2;
+    }
+    std::vector<std::pair<uint32_t, uint32_t>> pairs(n);
+    for (size_t i = 0; i < n; ++i) pairs[i] = {keys[i], uint32_t(i)};
+    std::sort(pairs.begin(), pairs.end());
+    const std::vector<uint32_t> order = stable_order_by_key(keys);
+    ASSERT_EQ(order.size(), n);
+    for (size_t i = 0; i < n; ++i) ASSERT_EQ(order[i], pairs[i].second) << "n " << n << ", position " << i;
+  }
 }
 
 TEST(NgpTrainer, ScheduleHalvesLrAndAnnealsTemperatureToTheFloor) {

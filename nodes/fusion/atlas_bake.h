@@ -15,6 +15,11 @@ struct AtlasBake {
   std::vector<MaterialSample> texels;   // row-major within each tile
 };
 
-AtlasBake bake_atlas(const Mesh& mesh, const TriangleAtlas& atlas, const MaterialField& field);
+// Which texels a bake queries: every one (textures for viewers), or only those a bilinear
+// lookup on the triangle can read (tile_texel_reachable; the others stay MaterialSample{}).
+enum class BakeTexels { all, reachable };
+
+AtlasBake bake_atlas(const Mesh& mesh, const TriangleAtlas& atlas, const MaterialField& field,
+                     BakeTexels which = BakeTexels::all);
 
 }  // namespace iif

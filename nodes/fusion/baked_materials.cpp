@@ -1,7 +1,5 @@
 #include "fusion/baked_materials.h"
 
-#include "fusion/atlas_bake.h"
-
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -40,16 +38,18 @@ void BakedMaterials::allocate(const Mesh& mesh, const AtlasOptions& atlas) {
   }
 }
 
-BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialField& field, const AtlasOptions& atlas) {
+BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialField& field, const AtlasOptions& atlas,
+                               BakeTexels which) {
   allocate(mesh, atlas);
-  AtlasBake b = bake_atlas(mesh, atlas_, field);
+  AtlasBake b = bake_atlas(mesh, atlas_, field, which);
   for (size_t k = 0; k < b.texels.size(); ++k) {
     const MaterialSample& m = b.texels[k];
     texels_[k] = {m.albedo.x, m.albedo.y, m.albedo.z, m.roughness, m.metallic};
   }
 }
 
-BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialSource& source, const AtlasOptions& atlas) {
+BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialSource& source, const AtlasOptions& atlas,
+                               BakeTexels which) {
   allocate(mesh, atlas);
   size_t n = mesh.triangles.size();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
@@ -58,6 +58,7 @@ BakedMaterials::BakedMaterials(const Mesh& mesh, const MaterialSource& source, c
       int32_t o = mesh.object_id.empty() ? -1 : mesh.object_id[t];
       for (int j = 0; j < s; ++j)
         for (int i = 0; i < s; ++i) {
+          if (which == BakeTexels::reachable && !tile_texel_reachable(s, i, j)) continue;
           Vec2f ab = tile_texel_barycentric(s, i, j);
           BrdfParams b = source.at(p0_[t] + e1_[t] * ab.x + e2_[t] * ab.y, uint32_t(t), o);
           texels_[tile_offset_[t] + size_t(j) * s + i] = {b.albedo.x, b.albedo.y, b.albedo.z, b.roughness, b.metallic};

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fusion/atlas_bake.h"
 #include "fusion/material_field.h"
 #include "fusion/triangle_atlas.h"
 #include "render/path_tracer.h"
@@ -20,10 +21,13 @@ namespace iif {
 
 class BakedMaterials final : public MaterialSource {
  public:
-  // Bakes field over `mesh` (view -1). Keeps a copy of the triangle geometry it needs.
-  BakedMaterials(const Mesh& mesh, const MaterialField& field, const AtlasOptions& atlas = {});
+  // Bakes field over `mesh` (view -1). Keeps a copy of the triangle geometry it needs. Only the
+  // texels a lookup can read are baked by default (tile_texel_reachable; `all` is for tests).
+  BakedMaterials(const Mesh& mesh, const MaterialField& field, const AtlasOptions& atlas = {},
+                 BakeTexels which = BakeTexels::reachable);
   // From any MaterialSource (e.g. the synthetic generator's true materials), for symmetric tests.
-  BakedMaterials(const Mesh& mesh, const MaterialSource& source, const AtlasOptions& atlas = {});
+  BakedMaterials(const Mesh& mesh, const MaterialSource& source, const AtlasOptions& atlas = {},
+                 BakeTexels which = BakeTexels::reachable);
 
   BrdfParams at(const Vec3f& position, uint32_t prim, int32_t object) const override;
 

@@ -40,6 +40,16 @@ TriangleAtlas pack_triangle_atlas(const Mesh& mesh, const AtlasOptions& options 
 // p = p0 + a (p1 - p0) + b (p2 - p0), clamped onto the triangle (the gutter rule above).
 Vec2f tile_texel_barycentric(int size, int i, int j);
 
+// Whether a bilinear lookup of a point on the triangle can read texel (i, j) of its tile.
+// A point at (a, b), a, b >= 0, a + b <= 1, sits at the continuous texel coordinate
+// (x, y) = (a (size - 2) + 0.5, b (size - 2) + 0.5) with x + y <= size - 1; its taps are
+// (floor x + {0, 1}, floor y + {0, 1}), so the taps with a nonzero weight have i + j <= size and
+// the zero-weight ones i + j <= size + 1. Texels beyond that (about 40 % of a large tile) are
+// never read by the path tracer's lookups (fusion/baked_materials.h), so its bake need not query
+// them; one more diagonal is kept for hits a rounding error outside the triangle. A texture
+// filter that reads more (mip-mapping in a glTF viewer) needs every texel.
+inline bool tile_texel_reachable(int size, int i, int j) { return i + j <= size + 2; }
+
 // UVs (in [0, 1], origin top-left) of the triangle's three corners in its tile.
 void tile_corner_uvs(const TriangleAtlas& atlas, const AtlasTile& tile, Vec2f uv[3]);
 

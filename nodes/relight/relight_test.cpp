@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <vector>
 
+#include "core/rng.h"
 #include "fusion/analytic_field_test_util.h"
 #include "fusion/baked_materials.h"
 #include "relight/emitter_edit.h"
@@ -270,6 +273,64 @@ TEST(BakedMaterials, ReproducesASmoothFieldAndBlackensAddedGeometry) {
   EXPECT_NEAR(baked.at({1.5f, 0.2f, 0}, 2, 1).metallic, 1.0f, 1e-6f);
   BrdfParams added = baked.at({0, 0, 5}, 99, 7);
   EXPECT_EQ(added.albedo, Vec3f(0.0f));
+}
+
+// A field whose every texel differs from its neighbours, so that a lookup reading a texel the
+// reachable-only bake left out (MaterialSample{}) would change the answer.
+class SpeckledField final : public MaterialField {
+ public:
+  void query(int, const Vec3f* points, const int32_t*, size_t n, MaterialSample* out) const override {
+    queried += n;
+    for (size_t i = 0; i < n; ++i) {
+      const float h = std::sin(12.9898f * points[i].x + 78.233f * points[i].y + 37.719f * points[i].z) * 43758.547f;
+      const float f = h - std::floor(h);
+      out[i].albedo = {0.2f + 0.7f * f, 0.9f - 0.6f * f, 0.5f};
+      out[i].roughness = 0.1f + 0.8f * f;
+      out[i].metallic = f;
+    }
+  }
+  std::string kind() const override { return "test_speckled"; }
+  void serialize(Writer& w) const override { w.str(kind()); }
+  mutable std::atomic<size_t> queried{0};
+};
+
+TEST(BakedMaterials, BakingOnlyTheReachableTexelsChangesNoLookup) {
+  Mesh m = testing_util::two_squares();
+  m.positions.push_back({0.3f, 2.0f, 0.4f});  // a sliver and a tilted triangle
+  m.positions.push_back({3.0f, 0.1f, 0.0f});
+  m.triangles.push_back({3, 6, 2});
+  m.triangles.push_back({4, 7, 5});
+  m.object_id.insert(m.object_id.end(), {0, 1});
+  SpeckledField field;
+  AtlasOptions o;
+  o.texel_budget = 20000;
+  const BakedMaterials all(m, field, o, BakeTexels::all);
+  const size_t all_queries = field.queried.exchange(0);
+  const BakedMaterials reachable(m, field, o, BakeTexels::reachable);
+  EXPECT_EQ(all_queries, size_t(all.texels()));
+  EXPECT_LT(field.queried.load(), all_queries * 7 / 10);  // the large tiles lose ~40 %
+  Pcg32 rng(3, 7);
+  int compared = 0;
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    const Vec3f p0 = m.positions[m.triangles[t][0]], p1 = m.positions[m.triangles[t][1]],
+                p2 = m.positions[m.triangles[t][2]];
+    std::vector<Vec3f> pts = {p0, p1, p2, (p1 + p2) * 0.5f, p1 + (p2 - p1) * 1e-3f, p2 + (p1 - p2) * 1e-3f,
+                              p1 + (p2 - p1) * 1.000001f};  // corners, the hypotenuse, just beyond it
+    for (int k = 0; k < 400; ++k) {
+      float a = rng.uniform(), b = rng.uniform();
+      if (a + b > 1.0f) a = 1.0f - a, b = 1.0f - b;
+      if (k % 4 == 0) b = 1.0f - a;  // on the hypotenuse, as rounding puts it
+      pts.push_back(p0 + (p1 - p0) * a + (p2 - p0) * b);
+    }
+    for (const Vec3f& p : pts) {
+      const BrdfParams x = all.at(p, t, m.object_id[t]), y = reachable.at(p, t, m.object_id[t]);
+      ASSERT_EQ(x.albedo, y.albedo) << "triangle " << t;
+      ASSERT_EQ(x.roughness, y.roughness) << "triangle " << t;
+      ASSERT_EQ(x.metallic, y.metallic) << "triangle " << t;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 6 * 407);
 }
 
 }  // namespace

@@ -168,6 +168,19 @@ template <bool kSkipZero>
   }
   auto term = [&](int q) { return kSkipZero ? keep[q] : q; };
   int i0 = 0;
+  // 64 outputs at a time where there are that many: eight independent accumulator chains keep
+  // both FMA pipes busy (four chains wait on the FMA latency half of the time).
+  for (; i0 + 64 <= n; i0 += 64) {
+    F8v a[8] = {};
+    for (int q = 0; q < m; ++q) {
+      const int k = term(q);
+      const float dk = d[k];
+      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+      const float* r = rows + size_t(k) * row_stride + i0;
+      for (int v = 0; v < 8; ++v) a[v] = a[v] + dv * load(r + 8 * v);
+    }
+    for (int v = 0; v < 8; ++v) store(y + i0 + 8 * v, a[v]);
+  }
   for (; i0 + 32 <= n; i0 += 32) {
     F8v a0 = {}, a1 = {}, a2 = {}, a3 = {};
     for (int q = 0; q < m; ++q) {

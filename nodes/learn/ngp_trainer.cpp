@@ -383,7 +383,8 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
   for (int m = 1; m * m <= F; ++m)
     if (m * m == F) strata = m;
   const size_t N = n * size_t(F);
-  std::vector<RayRequest> req(N);
+  std::vector<RayRequest>& req = batch_requests_;
+  req.resize(N);
   Pcg32 rng(mix_seed(config_.seed, uint64_t(epoch) + 1), uint64_t(step));
   for (size_t i = 0; i < n; ++i) {
     const auto& px = pixels[i];
@@ -399,7 +400,8 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
       q.v = float(px.pixel / uint32_t(W)) + sv;
     }
   }
-  std::vector<RayHit> hits(N);
+  std::vector<RayHit>& hits = batch_hits_;
+  hits.assign(N, RayHit{});  // a sampler need not write the misses' fields
   problem_.sampler(req.data(), N, hits.data());
   out.resize(N);
   for (size_t i = 0; i < N; ++i) {
@@ -417,7 +419,8 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
   }
   if (config_.sort_batch) {
     // Sort whole groups by the Morton code of their first valid sub-ray.
-    std::vector<uint32_t> keys(n);
+    std::vector<uint32_t>& keys = batch_keys_;
+    keys.resize(n);
     for (size_t i = 0; i < n; ++i) {
       uint32_t key = 0xffffffffu;
       for (int j = 0; j < F; ++j) {
@@ -430,7 +433,8 @@ void NgpTrainer::sample_batch(const NgpProblem::Pixel* pixels, size_t n, int epo
       keys[i] = key;
     }
     const std::vector<uint32_t> order = stable_order_by_key(keys);
-    std::vector<TrainingRay> sorted(N);
+    std::vector<TrainingRay>& sorted = batch_sorted_;
+    sorted.resize(N);
     for (size_t i = 0; i < n; ++i)
       std::copy_n(out.begin() + ptrdiff_t(size_t(order[i]) * F), F, sorted.begin() + ptrdiff_t(i * F));
     out.swap(sorted);

@@ -187,6 +187,12 @@ class NgpTrainer {
   std::vector<Slot> slots_;
   std::vector<float> dfeat_;  // [batch][grid dim]
   std::vector<Vec3f> xnorm_;
+  // sample_batch's buffers, kept across steps: allocated afresh, a batch's megabytes were
+  // zeroed and page-faulted again every step, on one thread.
+  std::vector<RayRequest> batch_requests_;
+  std::vector<RayHit> batch_hits_;
+  std::vector<uint32_t> batch_keys_;
+  std::vector<TrainingRay> batch_sorted_;
   std::vector<int32_t> seg_total_;  // per segment, valid rays of the batch (zero between steps)
   int64_t t_ = 0;
   int footprint_ = 1;

@@ -1,6 +1,7 @@
 #include "learn/mlp.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -159,6 +160,7 @@ template <bool kSkipZero>
 #define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
   int keep[kSkipZero ? H : 1];
   int m = K;
+  assert(!kSkipZero || K <= H);
   if (kSkipZero) {
     m = 0;
     for (int k = 0; k < K; ++k) {

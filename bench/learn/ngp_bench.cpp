@@ -19,7 +19,6 @@
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
 #include <chrono>
 #include <cmath>
@@ -116,37 +115,25 @@ struct Throughput {
   double rays_per_second, rays_per_cpu_second, ms_rays, ms_reduce, ms_grid, ms_adam, ms_sample;
 };
 
-// Steps of `batch` rays after one warm-up step; sampling + sort included in the rate. As in
-// NgpTrainer::train, the next batch is sampled while the current one steps (c.overlap_sampling);
-// "ms sampling" is the sampling's own time either way.
+// Steps of `batch` rays after one warm-up step; sampling + sort included in the rate.
 Throughput measure(const Synthetic& syn, NgpTrainConfig c, int steps) {
   NgpTrainer tr(syn.problem, c, *syn.init);
-  std::vector<TrainingRay> rays, next;
+  std::vector<TrainingRay> rays;
   const size_t P = syn.problem.pixels.size();
   Pcg32 rng(1, 2);
   std::vector<NgpProblem::Pixel> px(size_t(c.batch));
-  double sample = 0;
-  auto sample_next = [&](int s) {
+  auto one = [&](int s, double& sample_time) {
     for (auto& p : px) p = syn.problem.pixels[rng.below(uint32_t(P))];
     const double t0 = now();
-    tr.sample_batch(px.data(), px.size(), 0, s, next);
-    sample += now() - t0;
-  };
-  auto one = [&](int s) {  // steps `rays` while batch s + 1 is sampled into `next`
-    tbb::task_group ahead;
-    if (c.overlap_sampling) ahead.run([&] { sample_next(s + 1); });
+    tr.sample_batch(px.data(), px.size(), 0, s, rays);
+    sample_time += now() - t0;
     tr.step(rays.data(), rays.size(), c.lr, 1.0f, 1.0f);
-    ahead.wait();
-    if (!c.overlap_sampling) sample_next(s + 1);
-    rays.swap(next);
   };
-  sample_next(0);
-  rays.swap(next);
-  one(0);  // warm-up
-  sample = 0;
+  double ignored = 0, sample = 0;
+  one(0, ignored);
   const auto before = tr.timing();
   const double t0 = now(), c0 = cpu_now();
-  for (int s = 1; s <= steps; ++s) one(s);
+  for (int s = 1; s <= steps; ++s) one(s, sample);
   const double dt = now() - t0, dc = cpu_now() - c0;
   const auto& t = tr.timing();
   const double k = 1000.0 / steps;

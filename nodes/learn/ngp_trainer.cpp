@@ -2,7 +2,6 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -449,7 +448,7 @@ void NgpTrainer::train(const std::function<void(const EpochReport&)>& on_epoch,
   size_t rays_done = 0;
   std::vector<uint32_t> perm(P);
   std::vector<NgpProblem::Pixel> batch_pixels;
-  std::vector<TrainingRay> rays, next_rays;
+  std::vector<TrainingRay> rays;
   for (int epoch = 0; epoch < config_.epochs; ++epoch) {
     std::iota(perm.begin(), perm.end(), 0u);
     Pcg32 rng(mix_seed(config_.seed, 0x73687566ull, uint64_t(epoch)));  // "shuf"
@@ -458,42 +457,15 @@ void NgpTrainer::train(const std::function<void(const EpochReport&)>& on_epoch,
     LossTerms sum;
     int steps = 0;
     float tl = 0, te = 0;
-    const size_t B = size_t(config_.batch);
-    const auto batch_of = [&](size_t b0) {
-      const size_t nb = std::min(P - b0, B);
+    for (size_t b0 = 0; b0 < P; b0 += size_t(config_.batch)) {
+      if (should_stop && should_stop()) return;
+      const size_t nb = std::min(P - b0, size_t(config_.batch));
       batch_pixels.resize(nb);
       for (size_t i = 0; i < nb; ++i) batch_pixels[i] = problem_.pixels[perm[b0 + i]];
-      return nb;
-    };
-    // batch_of resizes batch_pixels, so it runs before batch_pixels.data() is taken.
-    const auto sample_batch_at = [&](size_t b0, int64_t step_index, std::vector<TrainingRay>& out) {
-      const size_t nb = batch_of(b0);
-      sample_batch(batch_pixels.data(), nb, epoch, step_index, out);
-    };
-    if (P > 0) sample_batch_at(0, t_, rays);
-    for (size_t b0 = 0; b0 < P; b0 += B) {
-      if (should_stop && should_stop()) return;
-      const size_t nb = std::min(P - b0, B);
+      sample_batch(batch_pixels.data(), nb, epoch, t_, rays);
       tl = temperature(config_, config_.tau_logit, t_);
       te = temperature(config_, config_.tau_err, t_);
-      // The next batch is sampled while this one steps: its rays depend on the permutation and
-      // the step index only, never on the model (the serial sampling held the other threads
-      // idle between steps). It is drawn for step t_ + 1; a step that finds no valid ray does
-      // not count, and then the batch is drawn again for the index it gets.
-      const bool more = b0 + B < P, overlap = more && config_.overlap_sampling;
-      const int64_t next_step = t_ + 1;
-      tbb::task_group sampling;
-      if (overlap) sampling.run([&, next_step] { sample_batch_at(b0 + B, next_step, next_rays); });
-      LossTerms l;
-      try {
-        l = step(rays.data(), rays.size(), lr, tl, te);
-      } catch (...) {
-        sampling.wait();
-        throw;
-      }
-      sampling.wait();
-      if (more && (!overlap || t_ != next_step)) sample_batch_at(b0 + B, t_, next_rays);
-      rays.swap(next_rays);
+      const LossTerms l = step(rays.data(), rays.size(), lr, tl, te);
       masked_total_ += l.masked;
       rays_done += nb;
       sum.total += l.total;

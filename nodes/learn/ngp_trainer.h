@@ -59,9 +59,6 @@ struct NgpTrainConfig {
   bool reg_to_init = false;
   bool lazy_grid_adam = false;  // SparseAdam semantics on the hash table (docs: measured vs dense)
   bool sort_batch = true;       // Morton-order each batch (cache locality; the loss is a mean)
-  // train() samples the next batch while the current one steps (the same rays either way; false
-  // samples between steps, the loop the overlap is tested against).
-  bool overlap_sampling = true;
   // Sub-pixel rays per training pixel (docs/fusion-training.md, "Footprint-averaged prediction").
   // 1 = docs/method.md §5.2: one jittered ray, the loss at its hit point. F > 1: F stratified
   // jittered rays, the pixel's prediction is the mean of their heads (what an evaluation render

@@ -433,33 +433,6 @@ TEST(NgpTrainer, StableOrderByKeyMatchesSortingKeyIndexPairs) {
   }
 }
 
-// train() samples the next batch while the current one steps; it must train exactly what the
-// serial loop trains, also when whole batches have no valid ray (such a step does not count,
-// and the batch sampled ahead for the next index is drawn again).
-TEST(NgpTrainer, SamplingAheadTrainsWhatTheSerialLoopTrains) {
-  Toy toy;
-  toy.build(5);
-  for (auto& view : toy.seg)  // most pixels outside every segment: many all-invalid batches
-    for (size_t i = 0; i < view.size(); ++i)
-      if (i % 16 != 0) view[i] = -1;
-  NgpTrainConfig c = small_config();
-  c.batch = 4;
-  c.epochs = 1;
-  NgpTrainConfig serial = c;
-  serial.overlap_sampling = false;
-  NgpTrainer a(toy.problem, c, *toy.init), b(toy.problem, serial, *toy.init);
-  a.train();
-  b.train();
-  const int64_t batches = int64_t(toy.problem.pixels.size() / 4);
-  EXPECT_LT(a.steps_taken(), batches * 3 / 4);  // the case happened (a quarter of the batches at most count)
-  EXPECT_GT(a.steps_taken(), 0);
-  EXPECT_EQ(a.steps_taken(), b.steps_taken());
-  EXPECT_EQ(a.model().grid.params(), b.model().grid.params());
-  EXPECT_EQ(a.model().mlp.params(), b.model().mlp.params());
-  EXPECT_EQ(a.alignment().albedo, b.alignment().albedo);
-  EXPECT_EQ(a.alignment().logits, b.alignment().logits);
-}
-
 TEST(NgpTrainer, ScheduleHalvesLrAndAnnealsTemperatureToTheFloor) {
   NgpTrainConfig c;
   EXPECT_FLOAT_EQ(NgpTrainer::learning_rate(c, 0), 1e-2f);

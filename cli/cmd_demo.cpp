@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "command.h"
@@ -94,6 +95,13 @@ Image display(const Image& im) {
   return o;
 }
 
+// A run metric by its full name (node.metric), if the run has it.
+std::optional<double> find_metric(const RunResult& result, const std::string& name) {
+  auto it = result.metrics.find(name);
+  if (it == result.metrics.end()) return std::nullopt;
+  return it->second;
+}
+
 // How well the lighting whose emitters the outputs use explains the images: graphs/iif.json's
 // re-solve with the fitted materials (node `resolve_lighting`), else the final pass's solve with
 // the fused materials (node `lighting`, in graphs without the re-solve). Its per-object relative
@@ -103,10 +111,7 @@ void write_lighting_section(std::ostringstream& h, const RunResult& result) {
   const bool resolved = result.metrics.count("resolve_lighting.residual") > 0;
   const std::string node = resolved ? "resolve_lighting." : "lighting.";
   const std::string residual = node + "residual.", power = node + "unobserved_power.";
-  auto metric = [&](const std::string& k, double fallback) {
-    auto it = result.metrics.find(node + k);
-    return it == result.metrics.end() ? fallback : it->second;
-  };
+  auto metric = [&](const std::string& k, double fallback) { return find_metric(result, node + k).value_or(fallback); };
   std::vector<std::pair<double, std::string>> rows;
   for (const auto& [name, value] : result.metrics)
     if (name.rfind(residual, 0) == 0) rows.emplace_back(value, name.substr(residual.size()));
@@ -147,8 +152,8 @@ void write_fit_section(std::ostringstream& h, const RunResult& result) {
   if (!report || !report->value.is_object()) return;
   const nlohmann::json& r = report->value;
   auto metric = [&](const std::string& k) {
-    auto m = result.metrics.find("fit." + k);
-    return m == result.metrics.end() ? std::string("–") : std::to_string(int(m->second));
+    const std::optional<double> v = find_metric(result, "fit." + k);
+    return v ? std::to_string(int(*v)) : std::string("–");
   };
   h << "<h2>Parameter fit: what it kept and what it warns about</h2><p>Objects set back to the fused "
        "values by the held-out guard: "

@@ -29,11 +29,11 @@ void move_by_emitter_gain(const FitData& d, const Vec3f& gain, FitData& out) {
 // out.albedo = d's divided by the baked shading colour under out.D (that is, under the gain
 // out.D was moved by).
 void divide_by_baked_shading(const FitData& d, double bake, FitData& out) {
+  if (bake == 0) {
+    out.albedo = d.albedo;
+    return;
+  }
   for (size_t i = 0; i < d.albedo.size(); ++i) {
-    if (bake == 0) {
-      out.albedo[i] = d.albedo[i];
-      continue;
-    }
     const Vec3f c = clamped_chroma(out.D[i]);
     for (int k = 0; k < 3; ++k) out.albedo[i][k] = d.albedo[i][k] * float(std::pow(double(c[k]), -bake));
   }

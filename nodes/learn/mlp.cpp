@@ -147,17 +147,34 @@ static_assert(O % 2 == 0 && H % 32 == 0, "accumulate_layer3 takes outputs in pai
     }
 }
 
+// y[i0 .. i0 + 8V) of matvec below: V independent eight-float accumulator chains over the m
+// terms kept (the k listed in keep, or every k < m without kSkipZero).
+template <int V, bool kSkipZero>
+[[gnu::always_inline]] inline void matvec_block(const float* __restrict d, const int* keep, int m,
+                                                const float* __restrict rows, int row_stride, int i0,
+                                                float* __restrict y) {
+  F8v a[V] = {};
+  for (int q = 0; q < m; ++q) {
+    const int k = kSkipZero ? keep[q] : q;
+    const float dk = d[k];
+    const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
+    const float* r = rows + size_t(k) * row_stride + i0;
+    for (int v = 0; v < V; ++v) a[v] = a[v] + dv * *reinterpret_cast<const F8v*>(r + 8 * v);
+  }
+  for (int v = 0; v < V; ++v) *reinterpret_cast<F8v*>(y + i0 + 8 * v) = a[v];
+}
+
 // y[0..n) = Σ_k d[k] · rows[k][0..n), k in order from +0, skipping d[k] == 0 when kSkipZero:
 // the reference loops' `y[i] = 0; for k: [if (d != 0)] y[i] += d * row_k[i]` (same expression per
 // entry, so the same FMA fusing in each clone), with y held in registers across k instead of
 // in memory. The terms kept are listed first without a branch: behind a ReLU about half of d is
 // zero in no pattern a branch predictor can learn, and a test per k per output block cost a
 // misprediction every other k. With kSkipZero, K <= Mlp::kHidden (d is dout, dh2 or dh1).
+// Outputs go 64 at a time where there are that many: eight chains keep both FMA pipes busy
+// (four wait on the FMA latency half of the time).
 template <bool kSkipZero>
 [[gnu::always_inline]] inline void matvec(const float* __restrict d, int K, const float* __restrict rows,
                                           int row_stride, float* __restrict y, int n) {
-#define load(p) (*reinterpret_cast<const F8v*>(p))
-#define store(p, v) (*reinterpret_cast<F8v*>(p) = (v))
   int keep[kSkipZero ? H : 1];
   int m = K;
   assert(!kSkipZero || K <= H);
@@ -168,52 +185,18 @@ template <bool kSkipZero>
       m += int(d[k] != 0.0f);
     }
   }
-  auto term = [&](int q) { return kSkipZero ? keep[q] : q; };
   int i0 = 0;
-  // 64 outputs at a time where there are that many: eight independent accumulator chains keep
-  // both FMA pipes busy (four chains wait on the FMA latency half of the time).
-  for (; i0 + 64 <= n; i0 += 64) {
-    F8v a[8] = {};
-    for (int q = 0; q < m; ++q) {
-      const int k = term(q);
-      const float dk = d[k];
-      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
-      const float* r = rows + size_t(k) * row_stride + i0;
-      for (int v = 0; v < 8; ++v) a[v] = a[v] + dv * load(r + 8 * v);
-    }
-    for (int v = 0; v < 8; ++v) store(y + i0 + 8 * v, a[v]);
-  }
-  for (; i0 + 32 <= n; i0 += 32) {
-    F8v a0 = {}, a1 = {}, a2 = {}, a3 = {};
-    for (int q = 0; q < m; ++q) {
-      const int k = term(q);
-      const float dk = d[k];
-      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
-      const float* r = rows + size_t(k) * row_stride + i0;
-      a0 = a0 + dv * load(r);
-      a1 = a1 + dv * load(r + 8);
-      a2 = a2 + dv * load(r + 16);
-      a3 = a3 + dv * load(r + 24);
-    }
-    store(y + i0, a0), store(y + i0 + 8, a1), store(y + i0 + 16, a2), store(y + i0 + 24, a3);
-  }
-  for (; i0 + 8 <= n; i0 += 8) {
-    F8v a = {};
-    for (int q = 0; q < m; ++q) {
-      const int k = term(q);
-      const float dk = d[k];
-      const F8v dv = {dk, dk, dk, dk, dk, dk, dk, dk};
-      a = a + dv * load(rows + size_t(k) * row_stride + i0);
-    }
-    store(y + i0, a);
-  }
+  for (; i0 + 64 <= n; i0 += 64) matvec_block<8, kSkipZero>(d, keep, m, rows, row_stride, i0, y);
+  for (; i0 + 32 <= n; i0 += 32) matvec_block<4, kSkipZero>(d, keep, m, rows, row_stride, i0, y);
+  for (; i0 + 8 <= n; i0 += 8) matvec_block<1, kSkipZero>(d, keep, m, rows, row_stride, i0, y);
   for (; i0 < n; ++i0) {
     float a = 0.0f;
-    for (int q = 0; q < m; ++q) a += d[term(q)] * rows[size_t(term(q)) * row_stride + i0];
+    for (int q = 0; q < m; ++q) {
+      const int k = kSkipZero ? keep[q] : q;
+      a += d[k] * rows[size_t(k) * row_stride + i0];
+    }
     y[i0] = a;
   }
-#undef load
-#undef store
 }
 }  // namespace
 

@@ -105,6 +105,12 @@ TEST(FusionNodes, BaselinesRunInTheSlot) {
   } catch (const NodeError& e) {
     EXPECT_NE(std::string(e.what()).find("'spp' = 8"), std::string::npos) << e.what();
   }
+  try {  // and so do its probes
+    testing::run_node(node("fusion.render_maps"), {{"probe_spp", 3}}, {{"field", raw}, {"scene", f.scene}});
+    ADD_FAILURE() << "probe_spp 3 with the stratified pattern was accepted";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("'probe_spp' = 3"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(testing::run_node(node("fusion.raw_candidate"), {{"index", 3}}, in), NodeError);
 }
 

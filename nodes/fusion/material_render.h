@@ -20,9 +20,28 @@ namespace iif {
 // Scale heads: kept (the six images of ViewMaps) or left empty, which halves the maps' memory
 // (10 -> 5 floats a pixel: 1.6 GB per map set at 200 views of 640 x 320).
 enum class MapScales { Keep, Drop };
+struct MapRenderOptions {
+  MapScales scales = MapScales::Keep;
+  // Adaptive sampling (docs/evaluation.md, "Adaptive sub-pixel samples"): 0 (or >= spp) gives every
+  // pixel sampling.spp samples. Otherwise every pixel is first traced with probe_spp samples (a
+  // square for the stratified pattern, drawn from their own stream); a pixel whose probes, and its
+  // four neighbours' probes, all saw one object (or all missed), and whose probes' answers agree
+  // within probe_tolerance in every channel (albedo, roughness, metallic), is the field's mean over
+  // its probes; every other pixel (object boundaries, silhouettes, texture) gets the sampling.spp
+  // samples of the non-adaptive render, bit for bit.
+  int probe_spp = 0;
+  float probe_tolerance = 0.05f;
+};
+struct MapRenderCounts {
+  size_t pixels = 0;       // of every view
+  size_t full_pixels = 0;  // those rendered at sampling.spp (all of them without probes)
+};
+// The probes' sampling: probe_spp samples of sampling's pattern from a stream of their own, so an
+// interior pixel of the adaptive render is, bit for bit, its pixel in a render with this sampling.
+SubpixelSampling probe_sampling(const SubpixelSampling& sampling, int probe_spp);
 MaterialMaps render_material_maps(const MaterialField& field, const Scene& scene, const RayScene& rays,
                                   const SubpixelSampling& sampling, MaterialMaps* base_maps = nullptr,
-                                  MapScales scales = MapScales::Keep);
+                                  const MapRenderOptions& options = {}, MapRenderCounts* counts = nullptr);
 // The same average over precomputed samples (render.gbuffer).
 MaterialMaps render_material_maps(const MaterialField& field, const GBuffers& gbuffers);
 

@@ -27,6 +27,14 @@
 // rendered on its own, from the same positions. Without `base`, base_maps holds no views.
 // The maps hold the Laplace scale heads only with `scales` (v5; before, always): nothing in the
 // shipped graphs reads them, and they are half of the maps' memory.
+// Adaptive samples (v6, `probe_spp` 4, `probe_tolerance` 0.05): every pixel is first traced with
+// 4 probes; a pixel away from object boundaries and silhouettes whose probes agree within 0.05 in
+// every channel is their mean, every other pixel gets the `spp` samples, bit for bit those of a
+// non-adaptive render (fusion/material_render.h). Chosen on the tune scenes: gt_affine and
+// albedo_psnr within 0.005 dB, SSIM within 0.001 of 64 samples everywhere (16 everywhere: 0.009
+// dB, 0.0004), with 41 % (demo) and 20 % (studio) of the pixels at `spp`; final_maps 27 % and
+// 51 % faster (docs/evaluation.md, "Adaptive sub-pixel samples"). probe_spp 0 renders as v5.
+// Metric full_spp_fraction: the share of pixels at `spp`.
 #include "fusion/material_render.h"
 #include "iif/param_binding.h"
 #include "iif/registry.h"
@@ -43,6 +51,8 @@ bool same_field(const MaterialField& a, const MaterialField& b) { return &a == &
 // The node's own parameters (the sub-pixel sampling ones are render/subpixel_params.h's).
 struct RenderMapsOptions {
   bool scales = false;
+  int64_t probe_spp = 4;
+  double probe_tolerance = 0.05;
   std::string folder = "maps";
 };
 
@@ -52,12 +62,18 @@ const ParamBinder<RenderMapsOptions>& render_maps_params() {
   static const auto params = ParamBinder<O>()
                                  .param_bool("scales", &O::scales,
                                              "also keep the Laplace scale heads (uncertainty) in the maps and write them as EXR")
+                                 .param_int("probe_spp", &O::probe_spp, 0, 4096,
+                                            "adaptive sampling: every pixel first gets this many samples, and only pixels "
+                                            "at an object boundary or whose probes disagree get `spp` (0: all pixels get `spp`)")
+                                 .param_float("probe_tolerance", &O::probe_tolerance, 0.0, std::nullopt,
+                                               "with probes: the largest difference between a pixel's probes, in any "
+                                               "channel, that keeps the pixel at its probes' mean")
                                  .param_string("folder", &O::folder, "output subfolder of the files");
   return params;
 }
 
 NodeDef make_render_maps() {
-  NodeSchema s("fusion.render_maps", 5, "renders a MaterialField into per-view albedo/roughness/metallic maps");
+  NodeSchema s("fusion.render_maps", 6, "renders a MaterialField into per-view albedo/roughness/metallic maps");
   add_subpixel_params(s, "", 16);
   s.input("field", "MaterialField")
       .optional_input("base", "MaterialField",
@@ -79,13 +95,26 @@ NodeDef make_render_maps() {
     auto base_field = ctx.input_as<MaterialField>("base");
     auto base = std::make_shared<MaterialMaps>();  // filled by the one-pass render, or replaced below
     const bool one_pass = base_field && field->transform_base() && same_field(*field->transform_base(), *base_field);
-    const MapScales scales = o.scales ? MapScales::Keep : MapScales::Drop;
+    MapRenderOptions render;
+    render.scales = o.scales ? MapScales::Keep : MapScales::Drop;
+    render.probe_spp = int(o.probe_spp);
+    render.probe_tolerance = float(o.probe_tolerance);
+    if (render.probe_spp > 0 && sampling.pattern == SubpixelPattern::Stratified && render.probe_spp < sampling.spp) {
+      try {
+        stratified_side(render.probe_spp);
+      } catch (const std::invalid_argument&) {
+        throw NodeError("param 'probe_spp' = " + std::to_string(render.probe_spp) +
+                        ": the stratified pattern needs a square number of samples (4, 9, 16, ...)");
+      }
+    }
+    MapRenderCounts counts;
     auto maps = std::make_shared<MaterialMaps>(
-        render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr, scales));
+        render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr, render, &counts));
     if (base_field && !one_pass) {
       ctx.info("input 'base' is not the field 'field' transforms: rendered on its own");
-      base = std::make_shared<MaterialMaps>(render_material_maps(*base_field, *scene, *rays, sampling, nullptr, scales));
+      base = std::make_shared<MaterialMaps>(render_material_maps(*base_field, *scene, *rays, sampling, nullptr, render));
     }
+    ctx.metric("full_spp_fraction", counts.pixels ? double(counts.full_pixels) / double(counts.pixels) : 0.0);
     std::vector<std::string> names;
     for (const auto& v : scene->views) names.push_back(v.name);
     ctx.output("files", std::make_shared<FileSet>(material_map_files(*maps, names, o.scales, o.folder + "/")));

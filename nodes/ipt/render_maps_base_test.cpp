@@ -71,10 +71,11 @@ SubpixelSampling sixteen_samples(uint64_t seed) {
 
 // field's maps and its transform_base()'s from one pass; both must equal separate renders.
 MaterialMaps one_pass(const MaterialField& field, const Scene& scene, const RayScene& rays,
-                      const SubpixelSampling& sampling, MaterialMaps& base_maps) {
-  MaterialMaps maps = render_material_maps(field, scene, rays, sampling, &base_maps);
-  expect_same(maps, render_material_maps(field, scene, rays, sampling), "the transformed field's maps");
-  expect_same(base_maps, render_material_maps(*field.transform_base(), scene, rays, sampling), "the base's maps");
+                      const SubpixelSampling& sampling, MaterialMaps& base_maps, const MapRenderOptions& o = {}) {
+  MaterialMaps maps = render_material_maps(field, scene, rays, sampling, &base_maps, o);
+  expect_same(maps, render_material_maps(field, scene, rays, sampling, nullptr, o), "the transformed field's maps");
+  expect_same(base_maps, render_material_maps(*field.transform_base(), scene, rays, sampling, nullptr, o),
+              "the base's maps");
   return maps;
 }
 
@@ -93,6 +94,22 @@ TEST(RenderMapsBase, OnePassEqualsTwoRendersFromTheSameSamples) {
   other.seed = 8;
   EXPECT_NE(render_material_maps(*base, *scene, rays, other).views[0].albedo.data, base_maps.views[0].albedo.data);
   EXPECT_THROW(render_material_maps(*base, *scene, rays, sampling, &base_maps), std::invalid_argument);
+}
+
+// With adaptive sampling (probes inside objects, the full samples at the seam and where the probes
+// disagree; judged on the base's answers, so the transform and its base mark the same pixels) the
+// one pass still equals two renders, and it differs from the non-adaptive maps (the probes did act).
+TEST(RenderMapsBase, OnePassWithProbesEqualsTwoRenders) {
+  auto scene = plane_scene();
+  RayScene rays(scene->mesh);
+  auto base = std::make_shared<StripesField>();
+  auto fit = fitted_over(base);
+  MapRenderOptions o;
+  o.probe_spp = 4;
+  o.probe_tolerance = 0.15f;  // some of the stripes' pixels are judged on their probes, some not
+  MaterialMaps base_maps;
+  const MaterialMaps maps = one_pass(*fit, *scene, rays, sixteen_samples(7), base_maps, o);
+  EXPECT_NE(maps.views[0].albedo.data, render_material_maps(*fit, *scene, rays, sixteen_samples(7)).views[0].albedo.data);
 }
 
 // graphs/iif_texel_refine.json's chain: per-cell corrections (two levels) over the fit over the

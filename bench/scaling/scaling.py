@@ -5,10 +5,13 @@ the log-log slope of each node's seconds against the scene's pixel count, a tabl
 
     /usr/bin/python3 bench/scaling/scaling.py [--iif build/bin/iif] [--out out/scaling]
         [--rungs demo:8,demo:16,demo:32,large:8,large:24] [--threads 2] [--graph graphs/iif.json]
+        [--make-spp N]
 
 A rung is PRESET:VIEWS (`iif scene make --preset PRESET --views VIEWS`: demo is 160x120, large
 640x320; large:200 is the method's own scene size, the top rung of the issue's ladder). Scenes
-are made once under OUT/scenes/ and kept; every run gets a fresh cache (cold: each node
+are made once under OUT/scenes/ and kept (`--make-spp N` renders their images at N samples instead
+of the preset's 64: large:200 takes ~100 min at 64 and ~45 at 16, and 16 is the fewest that
+still make images a camera records, docs/synthetic-data.md); every run gets a fresh cache (cold: each node
 computes), so re-running the benchmark re-runs the pipeline but not the scene generation.
 Writes OUT/scaling.json, OUT/scaling.md (docs/benchmarks.md, "Scaling with the scene") and
 OUT/scaling.png (seconds against pixels per stage, log-log; needs python3-matplotlib).
@@ -65,14 +68,14 @@ def run_logged(cmd, log_path):
     return rc, wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def make_scene(iif, rung, scenes_dir):
+def make_scene(iif, rung, scenes_dir, spp=None):
     folder = os.path.join(scenes_dir, rung["name"].replace(":", "-"))
     if os.path.exists(os.path.join(folder, "scene.obj")):
         return folder, None
     tmp = folder + ".partial"
     shutil.rmtree(tmp, ignore_errors=True)
-    rc, wall, _ = run_logged([iif, "scene", "make", "--out", tmp, "--preset", rung["preset"],
-                                 "--views", str(rung["views"]), "--quiet"], folder + ".make.log")
+    cmd = [iif, "scene", "make", "--out", tmp, "--preset", rung["preset"], "--views", str(rung["views"]), "--quiet"]
+    rc, wall, _ = run_logged(cmd + (["--spp", str(spp)] if spp else []), folder + ".make.log")
     if rc != 0:
         sys.exit(f"scaling.py: making {rung['name']} failed (exit {rc}); see {folder}.make.log")
     os.replace(tmp, folder)  # a scene folder exists only once it is complete
@@ -177,12 +180,14 @@ def main():
     ap.add_argument("--rungs", default="demo:8,demo:16,demo:32,large:8,large:24")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--graph", default=os.path.join(ROOT, "graphs", "iif.json"))
+    ap.add_argument("--make-spp", type=int, default=None,
+                    help="samples per pixel of the scenes' images when they are made (default: the preset's)")
     args = ap.parse_args()
     rungs = sorted((parse_rung(t) for t in args.rungs.split(",")), key=lambda r: r["pixels"])
     os.makedirs(os.path.join(args.out, "scenes"), exist_ok=True)
     rows = []
     for rung in rungs:
-        scene, make_wall = make_scene(args.iif, rung, os.path.join(args.out, "scenes"))
+        scene, make_wall = make_scene(args.iif, rung, os.path.join(args.out, "scenes"), args.make_spp)
         run = run_pipeline(args, rung, scene)
         rows.append({"rung": rung, "scene": scene, "make_seconds": make_wall, "run": run})
         print(f"{rung['name']:>10}  {rung['pixels'] / 1e6:6.2f} M px  {run['status']:>6}  wall {run['wall_seconds']:7.1f} s  "

@@ -44,13 +44,13 @@ void accumulate(const MaterialSample& r, int x, int y, float inv, ViewMaps& m) {
   m.metallic_scale.at(x, y) += r.metallic_scale * inv;
 }
 
-// Adds the mean of the field over each pixel's spp samples of row y (samples[x * spp + s]),
-// skipping the pixels x with skip[x] set (skip may be null). With `base` (the maps of
-// field.transform_base()), the base is queried once and both are filled: the same sums in the
-// same order as two renders from these samples, so both are bit for bit theirs.
-void shade_row(const MaterialField& field, int view, const GSample* samples, int width, int spp, int y,
-               ViewMaps& m, ViewMaps* base, RowScratch& k, const uint8_t* skip = nullptr) {
-  k.points.clear(), k.objects.clear(), k.where.clear();
+// Lists the valid samples of row y's pixels (samples[x * spp + s]) in k, skipping the pixels x
+// with skip[x] set (skip may be null), and queries the field there: k.res holds its answers, and
+// with `root_too` and a field that transforms another, k.root holds that base's answers (the
+// network queried once for both: field.query is the base's query transformed, bit for bit).
+void query_row(const MaterialField& field, int view, const GSample* samples, int width, int spp,
+               const uint8_t* skip, bool root_too, RowScratch& k) {
+  k.points.clear(), k.objects.clear(), k.where.clear(), k.root.clear();
   for (int x = 0; x < width; ++x) {
     if (skip && skip[x]) continue;
     for (int s = 0; s < spp; ++s) {
@@ -63,14 +63,26 @@ void shade_row(const MaterialField& field, int view, const GSample* samples, int
   }
   k.res.resize(k.points.size());
   if (k.points.empty()) return;
-  const float inv = 1.0f / float(spp);
-  if (base) {
-    field.transform_base()->query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
-    for (size_t i = 0; i < k.res.size(); ++i) accumulate(k.res[i], k.where[i], y, inv, *base);  // fixed order
-    field.transform_samples(k.points.data(), k.objects.data(), k.res.size(), k.res.data());
-  } else {
+  const MaterialField* root = root_too ? field.transform_base() : nullptr;
+  if (!root) {
     field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
+    return;
   }
+  root->query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
+  k.root.assign(k.res.begin(), k.res.end());
+  field.transform_samples(k.points.data(), k.objects.data(), k.res.size(), k.res.data());
+}
+
+// Adds the mean of the field over each pixel's spp samples of row y (samples[x * spp + s]),
+// skipping the pixels x with skip[x] set (skip may be null). With `base` (the maps of
+// field.transform_base()) both are filled from one query: the same sums in the same order as
+// two renders from these samples, so both are bit for bit theirs.
+void shade_row(const MaterialField& field, int view, const GSample* samples, int width, int spp, int y,
+               ViewMaps& m, ViewMaps* base, RowScratch& k, const uint8_t* skip = nullptr) {
+  query_row(field, view, samples, width, spp, skip, base != nullptr, k);
+  const float inv = 1.0f / float(spp);
+  if (base)
+    for (size_t i = 0; i < k.root.size(); ++i) accumulate(k.root[i], k.where[i], y, inv, *base);  // fixed order
   for (size_t i = 0; i < k.res.size(); ++i) accumulate(k.res[i], k.where[i], y, inv, m);  // fixed order: deterministic sums
 }
 
@@ -125,28 +137,8 @@ float spread(const MaterialSample* r, size_t i0, size_t i1) {
 // and its base mark the same pixels and the one-pass render stays that of two renders.
 void shade_probes(const MaterialField& field, int view, const GSample* probes, int width, int n, int y,
                   float tolerance, ViewMaps& m, ViewMaps* base, RowScratch& k, uint8_t* full) {
-  k.points.clear(), k.objects.clear(), k.where.clear();
-  for (int x = 0; x < width; ++x) {
-    if (full[x]) continue;
-    for (int s = 0; s < n; ++s) {
-      const GSample& smp = probes[size_t(x) * n + s];
-      if (!smp.valid()) continue;
-      k.points.push_back(smp.position);
-      k.objects.push_back(smp.object);
-      k.where.push_back(x);
-    }
-  }
-  k.res.resize(k.points.size());
-  if (k.points.empty()) return;
-  const MaterialField* root = field.transform_base();
-  if (root) {
-    root->query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
-    k.root.assign(k.res.begin(), k.res.end());
-    field.transform_samples(k.points.data(), k.objects.data(), k.res.size(), k.res.data());
-  } else {
-    field.query(view, k.points.data(), k.objects.data(), k.points.size(), k.res.data());
-  }
-  const MaterialSample* judged = root ? k.root.data() : k.res.data();
+  query_row(field, view, probes, width, n, full, /*root_too=*/true, k);
+  const MaterialSample* judged = k.root.empty() ? k.res.data() : k.root.data();
   const float inv = 1.0f / float(n);
   for (size_t i0 = 0; i0 < k.res.size();) {  // one pixel's probes at a time
     size_t i1 = i0 + 1;

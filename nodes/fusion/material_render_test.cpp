@@ -9,42 +9,16 @@
 #include <functional>
 
 #include "core/rng.h"
+#include "fusion/analytic_field_test_util.h"
 #include "fusion/material_render.h"
 #include "render/ray_scene.h"
-#include "render/test_meshes.h"
 #include "scene/scene.h"
 
 namespace iif {
 namespace {
 
-// Varies within every pixel, so renders from different sub-pixel samples differ everywhere.
-class StripesField final : public MaterialField {
- public:
-  void query(int, const Vec3f* p, const int32_t* object, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      const float s = 0.5f + 0.4f * std::sin(9.0f * p[i].x) * std::cos(7.0f * p[i].y);
-      out[i].albedo = Vec3f(s, 1.0f - s, 0.5f * s);
-      out[i].roughness = object[i] == 0 ? 0.3f : 0.8f;
-      out[i].metallic = s * s;
-    }
-  }
-  std::string kind() const override { return "fusion_test_stripes"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-};
-
-// A 12 x 8 view looking down +z at the plane z = 3 (pixel column u = 6 + 2 X): object 0 for
-// X in [-4, seam), object 1 for [seam, right); beyond `right` the rays miss.
-std::shared_ptr<Scene> plane_scene(float seam, float right) {
-  auto scene = std::make_shared<Scene>();
-  View v;
-  v.name = "000_0001";
-  v.camera.width = 12, v.camera.height = 8, v.camera.fx = v.camera.fy = 6, v.camera.cx = 6, v.camera.cy = 4;
-  scene->views.push_back(v);
-  scene->mesh.object_names = {"a", "b"};
-  test_meshes::add_quad(scene->mesh, {-4, -2, 3}, {seam + 4, 0, 0}, {0, 4, 0}, 0);
-  test_meshes::add_quad(scene->mesh, {seam, -2, 3}, {right - seam, 0, 0}, {0, 4, 0}, 1);
-  return scene;
-}
+using testing_util::plane_scene;
+using testing_util::StripesField;
 
 SubpixelSampling sixteen_samples() {
   SubpixelSampling s;

@@ -3,8 +3,7 @@
 // renders from the same sub-pixel samples give; an unrelated base is rendered on its own.
 #include <gtest/gtest.h>
 
-#include <cmath>
-
+#include "fusion/analytic_field_test_util.h"
 #include "fusion/material_maps.h"
 #include "fusion/material_render.h"
 #include "iif/testing.h"
@@ -12,37 +11,13 @@
 #include "ipt/per_object_field.h"
 #include "ipt/refined_albedo_field.h"
 #include "render/ray_scene.h"
-#include "render/test_meshes.h"
 #include "scene/scene.h"
 
 namespace iif::ipt {
 namespace {
 
-// A field that varies within every pixel, so maps from different sub-pixel samples differ.
-class StripesField final : public MaterialField {
- public:
-  void query(int, const Vec3f* p, const int32_t*, size_t n, MaterialSample* out) const override {
-    for (size_t i = 0; i < n; ++i) {
-      const float s = 0.5f + 0.4f * std::sin(9.0f * p[i].x) * std::cos(7.0f * p[i].y);
-      out[i] = test_support::constant_sample(Vec3f(s, 1.0f - s, 0.5f * s), 0.3f + 0.5f * s, s * s);
-    }
-  }
-  std::string kind() const override { return "ipt_test_stripes"; }
-  void serialize(Writer& w) const override { w.str(kind()); }
-};
-
-// A 12 x 8 view looking down +z at the plane z = 3: left half object 0, right half object 1.
-std::shared_ptr<Scene> plane_scene() {
-  auto scene = std::make_shared<Scene>();
-  View v;
-  v.name = "000_0001";
-  v.camera.width = 12, v.camera.height = 8, v.camera.fx = v.camera.fy = 6, v.camera.cx = 6, v.camera.cy = 4;
-  scene->views.push_back(v);
-  scene->mesh.object_names = {"a", "b"};
-  test_meshes::add_quad(scene->mesh, {-4, -2, 3}, {4, 0, 0}, {0, 4, 0}, 0);
-  test_meshes::add_quad(scene->mesh, {0, -2, 3}, {4, 0, 0}, {0, 4, 0}, 1);
-  return scene;
-}
+using testing_util::plane_scene;  // 12 x 8 pixels: object 0 left of the seam at column 6, object 1 right of it
+using testing_util::StripesField;
 
 std::shared_ptr<const PerObjectFitField> fitted_over(std::shared_ptr<const MaterialField> base) {
   std::vector<double> t = FitParams::identity(2, MonotoneCrf()).object;

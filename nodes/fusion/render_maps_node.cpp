@@ -99,14 +99,8 @@ NodeDef make_render_maps() {
     render.scales = o.scales ? MapScales::Keep : MapScales::Drop;
     render.probe_spp = int(o.probe_spp);
     render.probe_tolerance = float(o.probe_tolerance);
-    if (render.probe_spp > 0 && sampling.pattern == SubpixelPattern::Stratified && render.probe_spp < sampling.spp) {
-      try {
-        stratified_side(render.probe_spp);
-      } catch (const std::invalid_argument&) {
-        throw NodeError("param 'probe_spp' = " + std::to_string(render.probe_spp) +
-                        ": the stratified pattern needs a square number of samples (4, 9, 16, ...)");
-      }
-    }
+    if (render.probe_spp > 0 && render.probe_spp < sampling.spp)
+      require_square_spp(sampling.pattern, render.probe_spp, "probe_spp");
     MapRenderCounts counts;
     auto maps = std::make_shared<MaterialMaps>(
         render_material_maps(*field, *scene, *rays, sampling, one_pass ? base.get() : nullptr, render, &counts));

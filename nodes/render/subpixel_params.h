@@ -22,20 +22,25 @@ inline NodeSchema& add_subpixel_params(NodeSchema& s, const std::string& prefix 
                   "where the sub-pixel rays go (stratified: as the synthetic ground truth)");
 }
 
+// A NodeError naming the parameter when the stratified pattern is given a sample count that is
+// not a square.
+inline void require_square_spp(SubpixelPattern pattern, int spp, const std::string& param) {
+  if (pattern != SubpixelPattern::Stratified) return;
+  try {
+    stratified_side(spp);
+  } catch (const std::invalid_argument&) {
+    throw NodeError("param '" + param + "' = " + std::to_string(spp) +
+                    ": the stratified pattern needs a square number of samples (4, 9, 16, 64, ...)");
+  }
+}
+
 // Reads the parameters of add_subpixel_params; the seed is the node's.
 inline SubpixelSampling subpixel_sampling_params(NodeContext& ctx, const std::string& prefix = "") {
   SubpixelSampling s;
   s.spp = int(ctx.param<int64_t>(prefix + "spp"));
   s.pattern = parse_subpixel_pattern(ctx.param<std::string>(prefix + "pattern"));
   s.seed = ctx.seed();
-  if (s.pattern == SubpixelPattern::Stratified) {
-    try {
-      stratified_side(s.spp);
-    } catch (const std::invalid_argument&) {
-      throw NodeError("param '" + prefix + "spp' = " + std::to_string(s.spp) +
-                      ": the stratified pattern needs a square number of samples (16, 64, 256, ...)");
-    }
-  }
+  require_square_spp(s.pattern, s.spp, prefix + "spp");
   return s;
 }
 

@@ -1,12 +1,14 @@
 // NGP distribution matching benchmark (prints Markdown tables; numbers go to docs/benchmarks.md).
 //
 //   build-learn/bench/learn_ngp_bench [--threads N] [--quick] [--torch] [--no-scaling] [--no-demo]
-//                                     [--demo-set-only [--steps N]]
+//                                     [--demo-set-only [--steps N]] [--paper-size]
 //
 // 1. Throughput (rays/s of forward + backward + Adam, batch sampling and sorting included) at the
 //    published configuration (L 32, 2^19 entries, batch 65536, K 16), and, with --torch, the same
 //    configuration in bench/learn/torch_reference.py under /usr/bin/python3, same thread count;
-//    prints the ratio.
+//    prints the ratio. With --paper-size, the same configuration again on a problem of the
+//    published scene's size (200 views of 640 x 320: 41 M pixels, 3.3 GB of 8-bit candidates
+//    against the default problem's 0.9 M and 74 MB), to show what memory costs a real scene.
 // 2. Scaling with levels, table size and batch size, with a time breakdown per step.
 // 3. Demo-scale end-to-end runs (published defaults vs defaults scaled to the scene).
 // 3b. Per-step throughput at graphs/sets/demo.json's configuration (L 16 at scale 1.35, 2^19,
@@ -219,7 +221,7 @@ void demo_set_table(const Synthetic& syn, int steps) {
 
 int main(int argc, char** argv) {
   int threads = 2;
-  bool quick = false, torch = false, scaling = true, demo = true, demo_set_only = false;
+  bool quick = false, torch = false, scaling = true, demo = true, demo_set_only = false, paper_size = false;
   int demo_set_steps = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
@@ -228,6 +230,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-scaling")) scaling = false;
     else if (!std::strcmp(argv[i], "--no-demo")) demo = false;
     else if (!std::strcmp(argv[i], "--demo-set-only")) demo_set_only = true;
+    else if (!std::strcmp(argv[i], "--paper-size")) paper_size = true;
     else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) demo_set_steps = std::atoi(argv[++i]);
   }
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, size_t(threads));
@@ -246,6 +249,10 @@ int main(int argc, char** argv) {
   print_header("published config (L 32, 2^19, batch 65536, K 16)");
   const Throughput ours = measure(syn, base, steps);
   print_row("ours", ours);
+  if (paper_size) {
+    const Synthetic paper(200, 640, 320, K);
+    print_row("ours, 200 x 640x320 problem", measure(paper, base, steps));
+  }
   if (torch) {
     const TorchResult t = run_torch(base, K, S, threads, quick ? 1 : 2);
     std::printf("\ntorch reference (same config, %d threads): %.0f rays/s wall, %.0f rays per CPU-s; "

@@ -115,18 +115,20 @@ PixelMask boundary_pixels(const std::vector<GSample>& probes, int width, int hei
   return mask;
 }
 
-// The largest difference between two of the samples [i0, i1) in any channel.
+// The largest difference between two of the samples [i0, i1) (i1 > i0) in any channel.
 float spread(const MaterialSample* r, size_t i0, size_t i1) {
-  float lo[5], hi[5];
-  for (size_t i = i0; i < i1; ++i) {
-    const float v[5] = {r[i].albedo[0], r[i].albedo[1], r[i].albedo[2], r[i].roughness, r[i].metallic};
-    for (int c = 0; c < 5; ++c) {
-      lo[c] = i == i0 ? v[c] : std::min(lo[c], v[c]);
-      hi[c] = i == i0 ? v[c] : std::max(hi[c], v[c]);
-    }
+  auto channels = [&](size_t i, float v[5]) {
+    v[0] = r[i].albedo[0], v[1] = r[i].albedo[1], v[2] = r[i].albedo[2], v[3] = r[i].roughness, v[4] = r[i].metallic;
+  };
+  float lo[5], hi[5], v[5];
+  channels(i0, lo);
+  channels(i0, hi);
+  for (size_t i = i0 + 1; i < i1; ++i) {
+    channels(i, v);
+    for (int c = 0; c < 5; ++c) lo[c] = std::min(lo[c], v[c]), hi[c] = std::max(hi[c], v[c]);
   }
   float d = 0;
-  for (int c = 0; c < 5 && i1 > i0; ++c) d = std::max(d, hi[c] - lo[c]);
+  for (int c = 0; c < 5; ++c) d = std::max(d, hi[c] - lo[c]);
   return d;
 }
 
@@ -169,7 +171,6 @@ size_t shade_view_adaptive(const MaterialField& field, const Camera& cam, const 
     std::copy(row, row + size_t(W) * probe_spp, &probes[size_t(y) * W * probe_spp]);
   });
   PixelMask full = boundary_pixels(probes, W, H, probe_spp);
-  const uint64_t seed = mix_seed(sampling.seed, v);  // trace_view_rows' seed of view v
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
     FtzDazScope ftz;
     RowScratch k;
@@ -178,19 +179,7 @@ size_t shade_view_adaptive(const MaterialField& field, const Camera& cam, const 
     for (int y = rows.begin(); y < rows.end(); ++y) {
       uint8_t* on = &full.on[size_t(y) * W];
       shade_probes(field, int(v), &probes[size_t(y) * W * probe_spp], W, probe_spp, y, tolerance, m, b, k, on);
-      bool any = false;
-      for (int x0 = 0; x0 < W;) {  // trace the runs of full pixels into their slots of the row
-        if (!on[x0]) {
-          ++x0;
-          continue;
-        }
-        int x1 = x0 + 1;
-        while (x1 < W && on[x1]) ++x1;
-        trace_gbuffer_span(rays, cam, y, x0, x1, sampling.spp, sampling.pattern, seed, &row[size_t(x0) * sampling.spp]);
-        any = true;
-        x0 = x1;
-      }
-      if (!any) continue;
+      if (!trace_view_row_masked(rays, cam, sampling, v, y, on, row.data())) continue;
       for (int x = 0; x < W; ++x) others[x] = !on[x];
       shade_row(field, int(v), row.data(), W, sampling.spp, y, m, b, k, others.data());
     }

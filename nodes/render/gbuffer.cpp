@@ -138,6 +138,25 @@ size_t PixelMask::pixels() const {
   return n;
 }
 
+namespace {
+
+// Calls f(x0, x1) for each run [x0, x1) of consecutive set bytes of on[0 .. width), in order.
+template <class F>
+void for_each_run(const uint8_t* on, int width, F&& f) {
+  for (int x0 = 0; x0 < width;) {
+    if (!on[x0]) {
+      ++x0;
+      continue;
+    }
+    int x1 = x0 + 1;
+    while (x1 < width && on[x1]) ++x1;
+    f(x0, x1);
+    x0 = x1;
+  }
+}
+
+}  // namespace
+
 void trace_view_runs(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
                      const PixelMask& mask, const std::function<void(int y, int x0, int x1, const GSample* row)>& shade) {
   check_sampling(camera, sampling.spp, sampling.pattern);
@@ -147,22 +166,24 @@ void trace_view_runs(const RayScene& rays, const Camera& camera, const SubpixelS
   tbb::parallel_for(tbb::blocked_range<int>(0, camera.height), [&](const tbb::blocked_range<int>& range) {
     FtzDazScope ftz;
     std::vector<GSample> row;
-    for (int y = range.begin(); y < range.end(); ++y) {
-      const uint8_t* on = &mask.on[size_t(y) * size_t(mask.width)];
-      for (int x0 = 0; x0 < mask.width;) {
-        if (!on[x0]) {
-          ++x0;
-          continue;
-        }
-        int x1 = x0 + 1;
-        while (x1 < mask.width && on[x1]) ++x1;
+    for (int y = range.begin(); y < range.end(); ++y)
+      for_each_run(&mask.on[size_t(y) * size_t(mask.width)], mask.width, [&](int x0, int x1) {
         row.resize(size_t(x1 - x0) * size_t(sampling.spp));
         trace_gbuffer_span(rays, camera, y, x0, x1, sampling.spp, sampling.pattern, seed, row.data());
         shade(y, x0, x1, row.data());
-        x0 = x1;
-      }
-    }
+      });
   });
+}
+
+bool trace_view_row_masked(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                           int y, const uint8_t* on, GSample* out) {
+  const uint64_t seed = mix_seed(sampling.seed, view);
+  bool any = false;
+  for_each_run(on, camera.width, [&](int x0, int x1) {
+    trace_gbuffer_span(rays, camera, y, x0, x1, sampling.spp, sampling.pattern, seed, out + size_t(x0) * sampling.spp);
+    any = true;
+  });
+  return any;
 }
 
 GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed) {

@@ -81,6 +81,11 @@ struct PixelMask {
 // trace_view_rows gives those pixels. Rows without pixels are skipped.
 void trace_view_runs(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
                      const PixelMask& mask, const std::function<void(int y, int x0, int x1, const GSample* row)>& shade);
+// Row y of a view with only the pixels x where on[x] is set traced, each into its slot of a whole
+// row (out[x * spp + s], width * spp entries; the other slots are left as they are): the samples
+// trace_view_rows gives those pixels. Returns whether any pixel was set. Call inside an FtzDazScope.
+bool trace_view_row_masked(const RayScene& rays, const Camera& camera, const SubpixelSampling& sampling, size_t view,
+                           int y, const uint8_t* on, GSample* out);
 // spp == 1 and jitter == false: one ray through each pixel centre. Otherwise spp rays per pixel at
 // uniformly jittered positions, seeded by (seed, view index, pixel). Object id from the mesh.
 GBuffer render_gbuffer(const RayScene& rays, const Camera& camera, int spp, bool jitter, uint64_t seed);

@@ -246,6 +246,7 @@ int main(int argc, char** argv) {
   }
 
   NgpTrainConfig base;  // the published configuration
+  base.learn_scalar_transforms = true;
   print_header("published config (L 32, 2^19, batch 65536, K 16)");
   const Throughput ours = measure(syn, base, steps);
   print_row("ours", ours);

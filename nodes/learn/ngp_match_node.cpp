@@ -92,6 +92,9 @@ const ParamBinder<NgpMatchOptions>& ngp_match_params() {
                       "optimise transforms and logits (false: keep the input alignment)")
           .param_bool("learn_transforms", train(&C::learn_transforms),
                       "with learn_alignment: optimise the transforms too (false: keep the input transforms, learn the logits)")
+          .param_bool("learn_scalar_transforms", train(&C::learn_scalar_transforms),
+                      "with learn_transforms: optimise the roughness and metallic transforms too (published: true; false keeps "
+                      "their input values, docs/method.md §5.6)")
           .param_enum("reg_target", train(&C::reg_to_init), {{"identity", false}, {"init", true}},
                       "what w_reg pulls the transforms toward: identity (docs/method.md §3.2) or the input alignment")
           .param_enum("grid_optimizer", train(&C::lazy_grid_adam), {{"adam", false}, {"lazy_adam", true}},
@@ -182,7 +185,7 @@ void run_ngp_match(NodeContext& ctx) {
 }
 
 NodeDef make_ngp_match() {
-  NodeSchema s("fusion.ngp_match", 3,
+  NodeSchema s("fusion.ngp_match", 4,
                "NGP distribution matching: hash-grid field + transforms + logits trained by Laplace KL "
                "(docs/method.md §4-5)");
   s.input("scene", "Scene", "mesh and cameras (jittered training rays)")

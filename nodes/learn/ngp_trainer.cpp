@@ -366,8 +366,10 @@ LossTerms NgpTrainer::step(const TrainingRay* rays, size_t n, float lr, float ta
     const float la = lr * config_.alignment_lr_ratio;
     if (config_.learn_transforms) {
       adam_update(align_.albedo.data(), grads_.albedo.data(), adam_albedo_, align_.albedo.size(), la, t_, a);
-      adam_update(align_.roughness.data(), grads_.roughness.data(), adam_rough_, align_.roughness.size(), la, t_, a);
-      adam_update(align_.metallic.data(), grads_.metallic.data(), adam_metal_, align_.metallic.size(), la, t_, a);
+      if (config_.learn_scalar_transforms) {
+        adam_update(align_.roughness.data(), grads_.roughness.data(), adam_rough_, align_.roughness.size(), la, t_, a);
+        adam_update(align_.metallic.data(), grads_.metallic.data(), adam_metal_, align_.metallic.size(), la, t_, a);
+      }
     }
     adam_update(align_.logits.data(), grads_.logits.data(), adam_logits_, align_.logits.size(), la, t_, a);
   }

@@ -54,6 +54,12 @@ struct NgpTrainConfig {
   // false: the transforms stay at their initial values (a closed-form consensus init, say) while
   // the logits still learn; only meaningful with learn_alignment.
   bool learn_transforms = true;
+  // true (published): the roughness and metallic transforms learn with the albedo's. Our default
+  // false keeps them at their initial values (the consensus init): learned, they push candidates
+  // that reach the [0.02, 1] clamp onto it, where a clamped candidate is noise-free and wins the
+  // label term, and rough surfaces fuse at ~1 (docs/method.md §5.6; docs/fusion-training.md,
+  // "Scalar transforms and the clamp").
+  bool learn_scalar_transforms = false;
   // What the regulariser R pulls the transforms toward: false = identity (docs/method.md §3.2);
   // true = their initial values (e.g. the closed-form consensus init), i.e. R of T - T0 + identity.
   bool reg_to_init = false;

@@ -97,6 +97,7 @@ NgpTrainConfig small_config() {
   c.batch = 512;
   c.epochs = 2;
   c.slots = 3;
+  c.learn_scalar_transforms = true;  // the published semantics: every group's transforms learn
   return c;
 }
 
@@ -367,6 +368,35 @@ TEST(NgpTrainer, FrozenTransformsKeepTheInitWhileTheLogitsLearn) {
   tr2.train();
   EXPECT_EQ(tr.model().grid.params(), tr2.model().grid.params());
   EXPECT_EQ(tr.alignment().logits, tr2.alignment().logits);
+}
+
+// learn_scalar_transforms false: the roughness and metallic transforms keep the init while the
+// albedo's and the logits learn; a step's gradients do not depend on the flag, so after one step
+// the albedo transforms equal those of the run that learns every group.
+TEST(NgpTrainer, FrozenScalarTransformsKeepTheInitWhileTheAlbedoLearns) {
+  Toy toy;
+  toy.build(3);
+  NgpTrainConfig c = small_config();
+  c.learn_scalar_transforms = false;
+  NgpTrainer tr(toy.problem, c, *toy.init);
+  tr.train();
+  EXPECT_EQ(tr.alignment().roughness, toy.init->roughness);
+  EXPECT_EQ(tr.alignment().metallic, toy.init->metallic);
+  EXPECT_NE(tr.alignment().albedo, toy.init->albedo);
+  EXPECT_NE(tr.alignment().logits, toy.init->logits);
+
+  c.epochs = 1;
+  c.batch = 1 << 20;  // one step
+  NgpTrainConfig all = c;
+  all.learn_scalar_transforms = true;
+  NgpTrainer one_frozen(toy.problem, c, *toy.init), one_learned(toy.problem, all, *toy.init);
+  one_frozen.train();
+  one_learned.train();
+  ASSERT_EQ(one_frozen.steps_taken(), 1);
+  EXPECT_EQ(one_frozen.alignment().albedo, one_learned.alignment().albedo);
+  EXPECT_EQ(one_frozen.alignment().logits, one_learned.alignment().logits);
+  EXPECT_NE(one_learned.alignment().roughness, toy.init->roughness);
+  EXPECT_EQ(one_frozen.alignment().roughness, toy.init->roughness);
 }
 
 TEST(NgpTrainer, RegulariserPullsTowardIdentityOrTowardTheInit) {

@@ -189,9 +189,19 @@ double albedo_error(const Synthetic& syn, const NgpTrainer& tr) {
   return e / (3.0 * pts.size());
 }
 
+// The published configuration (docs/method.md §5.5; graphs/sets/published.json): the trainer's
+// defaults with the roughness and metallic transforms learned, which our default freezes (§5.6).
+// Every configuration here starts from it, as the PyTorch reference and the numbers in
+// docs/benchmarks.md do.
+NgpTrainConfig published_config() {
+  NgpTrainConfig c;
+  c.learn_scalar_transforms = true;
+  return c;
+}
+
 // graphs/sets/demo.json's fuse settings (what `iif demo` trains with).
 NgpTrainConfig demo_set_config() {
-  NgpTrainConfig c;
+  NgpTrainConfig c = published_config();
   c.batch = 4096;
   c.tau_interval = 20;
   c.epochs = 6;
@@ -245,8 +255,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  NgpTrainConfig base;  // the published configuration
-  base.learn_scalar_transforms = true;
+  const NgpTrainConfig base = published_config();
   print_header("published config (L 32, 2^19, batch 65536, K 16)");
   const Throughput ours = measure(syn, base, steps);
   print_row("ours", ours);
@@ -301,8 +310,8 @@ int main(int argc, char** argv) {
       NgpTrainConfig c;
     };
     std::vector<Variant> variants;
-    variants.push_back({"published defaults (10 epochs, batch 65536, 2^19, L 32)", NgpTrainConfig{}});
-    NgpTrainConfig a;
+    variants.push_back({"published defaults (10 epochs, batch 65536, 2^19, L 32)", published_config()});
+    NgpTrainConfig a = published_config();
     a.epochs = 6;
     a.batch = 16384;
     a.grid.log2_table = 17;
@@ -325,7 +334,7 @@ int main(int argc, char** argv) {
   std::printf("\n| hash-table optimiser | albedo L1 vs truth | CPU seconds |\n|---|---|---|\n");
   Synthetic small(24, 80, 60, 8);
   for (bool lz : {false, true}) {
-    NgpTrainConfig c;
+    NgpTrainConfig c = published_config();
     c.grid.log2_table = 17;
     c.batch = 8192;
     c.epochs = quick ? 3 : 6;

@@ -162,7 +162,7 @@ def main():
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
     ap.add_argument("--graph", default=os.path.join(ROOT, "graphs", "iif.json"),
                     help="the graph every main run uses instead of graphs/iif.json (a variant under study, e.g. "
-                         "graphs/iif_texel_refine.json: it must publish the same outputs)")
+                         "graphs/ablations/iif_refined_poses.json: it must publish the same outputs)")
     ap.add_argument("--no-own-ceiling", dest="own_ceiling", action="store_false",
                     help="skip the Cycles rooms' ceiling through our renderer (an ideal-candidate fusion per room, ~6 min)")
     a = ap.parse_args()

@@ -29,6 +29,7 @@ add_library(iif_ipt STATIC
   refine_guard.cpp
   refine_observations.cpp
   refined_albedo_field.cpp
+  clipped_emitters.cpp
   shading_points.cpp
   spread_limit.cpp
   slf_completion.cpp
@@ -74,6 +75,7 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_transport_cache_build_test SOURCES transport_cache_build_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_pipeline_test SOURCES parameter_fit_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_albedo_refine_pipeline_test SOURCES albedo_refine_pipeline_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_clipped_emitters_test SOURCES clipped_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

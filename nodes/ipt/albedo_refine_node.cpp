@@ -23,6 +23,12 @@
 // training pixels); views listed in `exclude_views` (e.g. the views a re-render metric compares
 // against, to measure generalisation rather than fit).
 //
+// Skip (`skip_clipped_lighting`, default on; v3): with emitters connected, when an emitter's LDR
+// pixels are mostly clipped (ipt/clipped_emitters.h) the lighting is bounded, not measured, and a
+// per-cell correction would absorb its error (docs/method.md §8.5): the node then passes its
+// input field through, says why (status skipped) and names the emitters in its report (metric
+// clipped_emitters). HDR input is never skipped.
+//
 // Guard (`holdout`, default on; ipt/refine_guard.h): the views (or, per object with fewer than
 // `holdout_min_pixels` observations there, a seeded pixel subset) that the parameter fit holds
 // out are kept out of the refinement too; an object keeps its corrections only where they lower
@@ -86,12 +92,14 @@ const ParamBinder<AlbedoRefineNodeOptions>& albedo_refine_params() {
           .param_float("holdout_margin", guard(&HoldoutOptions::margin), 0, 1,
                        "keep corrections only below (1 - margin) x the input's held-out loss")
           .param_int("holdout_min_pixels", guard(&HoldoutOptions::min_pixels), 1, 1LL << 30,
-                     "an object with fewer observations in the held-out views holds out a pixel subset instead");
+                     "an object with fewer observations in the held-out views holds out a pixel subset instead")
+          .param_bool("skip_clipped_lighting", &O::skip_clipped_lighting,
+                      "pass the input through when an emitter's LDR pixels are mostly clipped (its radiance is then only bounded below)");
   return params;
 }
 
 NodeDef make_albedo_refine_node() {
-  NodeSchema s("ipt.albedo_refine", 2, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
+  NodeSchema s("ipt.albedo_refine", 3, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (the cache's G-buffers)")
       .input("cache", "TransportCache")
@@ -125,6 +133,14 @@ NodeDef make_albedo_refine_node() {
       r = refine_albedo_with_cache(*scene, *gb, *cache, *field, crf, emitters.get(), o);
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());  // an exclude_views entry that is no view of the scene, a cell size too small
+    }
+    if (!r.skipped.empty()) {
+      // The input itself, not an empty correction of it: downstream is then the graph without this node.
+      ctx.skip(r.skipped);
+      for (const auto& [name, value] : r.metrics) ctx.metric(name, value);
+      ctx.output("materials", field);
+      ctx.output("report", std::make_shared<Json>(std::move(r.report)));
+      return;
     }
     for (const auto& w : r.warnings) ctx.warn(w);
     for (const auto& m : r.infos) ctx.info(m);

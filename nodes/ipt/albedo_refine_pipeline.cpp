@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "ipt/clipped_emitters.h"
 #include "ipt/refine_guard.h"
 #include "ipt/refine_observations.h"
 #include "ipt/training_pixels.h"
@@ -78,6 +79,24 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
                                             const MaterialField& field, const MonotoneCrf& crf,
                                             const EmitterSet* emitters, const AlbedoRefineOptions& options) {
   AlbedoRefineResult out;
+  if (emitters && options.skip_clipped_lighting) {
+    const auto clipped = clipped_emitters(scene, gbuffers, *emitters);
+    if (!clipped.empty()) {
+      std::string names;
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto& e : clipped) {
+        names += (names.empty() ? "" : ", ") + e.name;
+        list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}});
+      }
+      out.skipped = "the lighting is not measured: the LDR pixels of " + names +
+                    " are clipped, so their radiance is bounded only from below and per-cell corrections would "
+                    "turn the solved lighting's error into albedo; the input field is kept "
+                    "(skip_clipped_lighting false refines anyway; docs/method.md §8.5)";
+      out.report = {{"skipped", out.skipped}, {"clipped_emitters", list}};
+      out.metrics["clipped_emitters"] = double(clipped.size());
+      return out;
+    }
+  }
   ObservationOptions oo;
   oo.all_pixels = options.all_pixels;
   oo.pixel_fraction = options.pixel_fraction;

@@ -51,6 +51,10 @@ struct AlbedoRefineOptions {
   // input reports "identity (HDR)" whatever this says).
   std::string response_name = "gamma guess";
   std::function<void()> check_cancelled;  // optional; throws to abort (after the observations)
+  // With emitters given: skip the refinement (the result's `skipped` says why) when an emitter's
+  // LDR pixels are mostly clipped (ipt/clipped_emitters.h): its radiance is then known only
+  // through the albedo this stage corrects.
+  bool skip_clipped_lighting = true;
 };
 
 // What the node publishes.
@@ -69,6 +73,8 @@ struct AlbedoRefineResult {
   // The node publishes the warnings (one per object the guard reverted) before the infos, the
   // order it always logged them in.
   std::vector<std::string> warnings, infos;
+  // Non-empty: nothing was refined (no cells), for this reason; the node passes its input through.
+  std::string skipped;
 };
 
 // crf: the response the LDR pixels are read through (identity for HDR); emitters (optional):

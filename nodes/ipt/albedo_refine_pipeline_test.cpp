@@ -75,6 +75,36 @@ TEST(AlbedoRefinePipeline, LeavesTheEmitterObjectAtTheInputValue) {
   EXPECT_EQ(without.report["pixels_skipped"]["emitter_objects"], 0);
 }
 
+// Read as LDR at an exposure that clips the panel, the panel's radiance is only bounded below:
+// the refinement keeps its input and says which emitter is why; skip_clipped_lighting false
+// refines anyway. (The gate reads the images and the emitters only: the HDR cache serves.)
+TEST(AlbedoRefinePipeline, SkipsWhenAnEmittersPixelsAreClipped) {
+  const RefineRoom& f = refine_room();
+  Scene ldr;  // a Scene is not copyable: the parts the gate and the refinement read
+  ldr.mesh = f.room.scene.mesh;
+  ldr.views = f.room.scene.views;
+  ldr.ldr = true;
+  for (auto& v : ldr.views)
+    for (float& x : v.image.data) x = std::clamp(x, 0.0f, 1.0f);
+  AlbedoRefineOptions o = coarse();
+  o.holdout = false;
+  const AlbedoRefineResult r =
+      refine_albedo_with_cache(ldr, f.room.gbuffers, *f.cache, f.half, MonotoneCrf(), &f.room.truth, o);
+  EXPECT_NE(r.skipped.find("object1"), std::string::npos) << r.skipped;
+  EXPECT_TRUE(r.cells.empty());
+  EXPECT_EQ(r.metrics.at("clipped_emitters"), 1);
+  ASSERT_EQ(r.report["clipped_emitters"].size(), 1u);
+  EXPECT_EQ(r.report["clipped_emitters"][0]["object"], "object1");
+
+  o.skip_clipped_lighting = false;
+  const AlbedoRefineResult forced =
+      refine_albedo_with_cache(ldr, f.room.gbuffers, *f.cache, f.half, MonotoneCrf(), &f.room.truth, o);
+  EXPECT_TRUE(forced.skipped.empty());
+  EXPECT_FALSE(forced.cells.empty());
+  // HDR input (the room as rendered) is never skipped.
+  EXPECT_TRUE(f.refine(coarse()).skipped.empty());
+}
+
 TEST(AlbedoRefinePipeline, ExcludeViewsNamesTheEntryAndTheValidRange) {
   const RefineRoom& f = refine_room();
   auto message = [&](nlohmann::json exclude) -> std::string {

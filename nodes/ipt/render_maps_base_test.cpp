@@ -87,7 +87,7 @@ TEST(RenderMapsBase, OnePassWithProbesEqualsTwoRenders) {
   EXPECT_NE(maps.views[0].albedo.data, render_material_maps(*fit, *scene, rays, sixteen_samples(7)).views[0].albedo.data);
 }
 
-// graphs/iif_texel_refine.json's chain: per-cell corrections (two levels) over the fit over the
+// graphs/iif.json's chain where the refinement runs: per-cell corrections (two levels) over the fit over the
 // fused field. Its transform_base() is the chain's root, so its maps and the root's come from one
 // pass, bit for bit those of separate renders; each level of the chain did act.
 TEST(RenderMapsBase, OnePassOverAChainOfTransforms) {

@@ -94,10 +94,6 @@ if(NOT IIF_ENGINE_ONLY)
     COMMAND iif validate ${IIF_SHIPPED_GRAPHS} --set scene=/nonexistent/scene)
   add_test(NAME engine.shipped_make_scene_validates COMMAND iif validate ${CMAKE_SOURCE_DIR}/graphs/make_scene.json)
   # A graph written as a variant of iif.json stays one (tests/engine/graph_variant_check.py).
-  add_test(NAME engine.texel_refine_graph_is_iif_plus_refine
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
-            ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/iif_texel_refine.json)
-  set_tests_properties(engine.texel_refine_graph_is_iif_plus_refine PROPERTIES LABELS engine)
   add_test(NAME engine.refined_poses_graph_is_iif_plus_poses
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/graph_variant_check.py --iif $<TARGET_FILE:iif>
             ${CMAKE_SOURCE_DIR}/graphs/iif.json ${CMAKE_SOURCE_DIR}/graphs/ablations/iif_refined_poses.json)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A graph written as a variant of another (graphs/iif_texel_refine.json of graphs/iif.json)
+"""A graph written as a variant of another (graphs/ablations/iif_refined_poses.json of graphs/iif.json)
 must stay one: every node of the base is in the variant with the same type and parameters, and
 an input or a graph output may differ only by reading one of the variant's own new nodes. Copies drift apart
 silently otherwise (the COLMAP change moved iif.json to scene.load and not the copy, so the two

@@ -1,0 +1,68 @@
+// clipped_emitters (ipt/clipped_emitters.h) on the lit room of ipt/lit_room_testing.h, whose view 0
+// looks up at the ceiling panel (radiance 3, 2.5, 2): read as LDR at an exposure that clips the
+// panel it is listed, at one that does not it is not, and HDR input lists nothing.
+#include "ipt/clipped_emitters.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "ipt/lit_room_testing.h"
+
+using namespace iif;
+using namespace iif::ipt;
+
+namespace {
+
+const test_support::LitRoom& room() {
+  static const test_support::LitRoom r;
+  return r;
+}
+
+// The room's images as LDR at exposure e: clamp(e L, 0, 1). (A Scene is not copyable.)
+std::shared_ptr<Scene> ldr_room(float exposure) {
+  auto s = std::make_shared<Scene>();
+  s->mesh = room().scene.mesh;
+  s->views = room().scene.views;
+  s->ldr = true;
+  for (auto& v : s->views)
+    for (float& x : v.image.data) x = std::clamp(x * exposure, 0.0f, 1.0f);
+  return s;
+}
+const Scene& as_ldr(float exposure) {
+  static std::vector<std::shared_ptr<Scene>> keep;  // the tests take references
+  keep.push_back(ldr_room(exposure));
+  return *keep.back();
+}
+
+}  // namespace
+
+TEST(ClippedEmitters, ListsAPanelWhosePixelsClip) {
+  const auto c = clipped_emitters(as_ldr(1.0f), room().gbuffers, room().truth);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].object, test_support::kPanel);
+  EXPECT_GT(c[0].pixels, 20u);  // view 0 sees the panel over many pixels
+  EXPECT_EQ(c[0].clipped, c[0].pixels);
+  EXPECT_FALSE(c[0].name.empty());
+}
+
+TEST(ClippedEmitters, NothingWhereTheExposureKeepsThePanelBelowTheClip) {
+  // 0.25 x 3 = 0.75 < kSaturatedPixel: the panel's radiance is read, not bounded.
+  EXPECT_TRUE(clipped_emitters(as_ldr(0.25f), room().gbuffers, room().truth).empty());
+}
+
+TEST(ClippedEmitters, TheFractionDecides) {
+  // At 0.34 the brightest channel (3 x 0.34 = 1.02) clips on every panel pixel the path tracer
+  // does not render darker; a threshold above the clipped share drops it.
+  const auto all = clipped_emitters(as_ldr(0.34f), room().gbuffers, room().truth, 0.0);
+  ASSERT_EQ(all.size(), 1u);
+  const double share = double(all[0].clipped) / double(all[0].pixels);
+  EXPECT_GT(share, 0.0);
+  EXPECT_TRUE(clipped_emitters(as_ldr(0.34f), room().gbuffers, room().truth, std::min(share + 1e-9, 1.0)).empty());
+}
+
+TEST(ClippedEmitters, HdrInputHasNoClip) {
+  EXPECT_TRUE(clipped_emitters(room().scene, room().gbuffers, room().truth, 0.0).empty());
+}

@@ -25,9 +25,11 @@ struct ClippedEmitter {
 };
 
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
-// than `min_fraction` of the cases, by object id. Emitters no view sees are not listed (no pixel
-// bounds them either way). Empty for HDR input.
+// than `min_fraction` of the cases, by object id, unless one view reads the object with at least
+// `min_view_pixels` pixels, no more than that fraction of them clipped: a shorter exposure of
+// the light (auto-exposure, a bracket) measures it, and the lighting solve reads those pixels.
+// Emitters no view sees are not listed (no pixel bounds them either way). Empty for HDR input.
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const EmitterSet& emitters,
-                                             double min_fraction = 0.5);
+                                             double min_fraction = 0.5, uint64_t min_view_pixels = 8);
 
 }  // namespace iif::ipt

@@ -170,6 +170,30 @@ void write_fit_section(std::ostringstream& h, const RunResult& result) {
   h << "</ul>\n";
 }
 
+// The per-cell albedo refinements (nodes of type ipt.albedo_refine, graphs/iif.json's refine_coarse
+// and refine): whether each ran, and if not why (it passes the fit's materials through where an
+// emitter's LDR pixels clip, docs/method.md §8.5); cells changed and objects its guard set back.
+void write_refine_section(std::ostringstream& h, const RunResult& result) {
+  std::vector<const NodeRecord*> nodes;
+  for (const auto& n : result.nodes)
+    if (n.type == "ipt.albedo_refine") nodes.push_back(&n);
+  if (nodes.empty()) return;
+  h << "<h2>Per-cell albedo refinement</h2><p>After the fit, one albedo correction per surface cell under the "
+       "fitted lighting, kept per object only where it lowers the held-out views' error; it runs only where the "
+       "lights are measured (an emitter whose LDR pixels clip is known only through the albedo this stage "
+       "corrects).</p>\n<table><tr><th>node</th><th>status</th><th>cells changed</th><th>objects set back</th></tr>\n";
+  for (const NodeRecord* n : nodes) {
+    auto metric = [&](const char* k) {
+      const std::optional<double> v = find_metric(result, n->id + "." + k);
+      return v ? std::to_string(int64_t(*v)) : std::string("–");
+    };
+    h << "<tr><td>" << html_escape(n->id) << "</td><td class='" << to_string(n->status) << "'>" << to_string(n->status)
+      << (n->reason.empty() ? "" : ": " + html_escape(n->reason)) << "</td><td>" << metric("cells_changed")
+      << "</td><td>" << metric("reverted_objects") << "</td></tr>\n";
+  }
+  h << "</table>\n";
+}
+
 void write_report_html(const fs::path& out, const fs::path& scene_dir, const RunResult& result) {
   fs::create_directories(out / "report");
   auto fused = result.outputs.count("fused_maps_data")
@@ -223,7 +247,7 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
   // Material panels for a few views: rows albedo / roughness / metallic; columns input (or its
   // LDR image), raw candidate 0, fused, final, ground truth.
   h << "<h2>Materials</h2><p>Columns: input view | raw candidate 0 | fused (stage 4) | final (after the "
-       "parameter fit) | ground truth. Rows: albedo, roughness, metallic. Values are shown with gamma "
+       "parameter fit and, where it ran, the per-cell refinement) | ground truth. Rows: albedo, roughness, metallic. Values are shown with gamma "
        "2.2.</p>\n";
   for (size_t k = 0; k < views.size() && k < 32; k += std::max<size_t>(1, views.size() / 4)) {
     const std::string& v = views[k];
@@ -287,6 +311,7 @@ void write_report_html(const fs::path& out, const fs::path& scene_dir, const Run
 
   write_lighting_section(h, result);
   write_fit_section(h, result);
+  write_refine_section(h, result);
   h << "<h2>Metrics</h2><table><tr><th>metric</th><th>value</th></tr>\n";
   for (const auto& [name, value] : result.metrics) h << "<tr><td>" << html_escape(name) << "</td><td>" << value << "</td></tr>\n";
   h << "</table>\n<h2>Time per node</h2><table><tr><th>node</th><th>type</th><th>status</th><th>seconds "

@@ -3,7 +3,7 @@
 
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
-                                               [--inputs ldr,hdr] [--set-file graphs/sets/X.json]...
+                                               [--inputs ldr,hdr,ldr-bracket] [--set-file graphs/sets/X.json]...
                                                [--graph graphs/iif.json] [--no-own-ceiling]
 
 Scenes (docs/results.md, "Held-out protocol"):
@@ -14,7 +14,9 @@ Scenes (docs/results.md, "Held-out protocol"):
 For every scene and prior rung (easy / medium / hard, `iif scene priors --difficulty`), the main
 graph runs exactly as a user runs it, with only the scene and the candidate version set:
     iif run graphs/iif.json --set scene=DIR --set candidates.version=RUNG
-(HDR input, `--inputs hdr`: plus `--set scene.images=hdr`, which reads the scene's train/ImageHDR/),
+(HDR input, `--inputs hdr`: plus `--set scene.images=hdr`, which reads the scene's train/ImageHDR/;
+`--inputs ldr-bracket`: the LDR with every 4th view from view 1 six stops darker, a capture with
+exposure brackets, derived by bench/family/bracket.py into OUT/scenes/),
 plus the scene's re-render ceiling (graphs/rerender_floor.json for generator scenes,
 graphs/rerender_ceiling.json for Cycles rooms: a second, independently seeded Cycles render),
 and for the Cycles rooms the ceiling through our own evaluation ("own ceiling": a perfect
@@ -157,7 +159,9 @@ def main():
     ap.add_argument("--split", default="held-out", choices=["held-out", "tune", "all"])
     ap.add_argument("--scenes", default="", help="comma-separated scene names instead of the split")
     ap.add_argument("--threads", default="2")
-    ap.add_argument("--inputs", default="ldr", help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr)")
+    ap.add_argument("--inputs", default="ldr",
+                    help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr), ldr-bracket (the LDR "
+                         "with every 4th view from view 1 six stops darker: bench/family/bracket.py)")
     ap.add_argument("--set-file", action="append", default=[],
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
     ap.add_argument("--graph", default=os.path.join(ROOT, "graphs", "iif.json"),
@@ -173,8 +177,8 @@ def main():
             raise SystemExit("--rungs: unknown rung '%s' (easy, medium, hard)" % r)
     inputs = [i for i in a.inputs.split(",") if i]
     for i in inputs:
-        if i not in ("ldr", "hdr"):
-            raise SystemExit("--inputs: unknown input '%s' (ldr, hdr)" % i)
+        if i not in ("ldr", "hdr", "ldr-bracket"):
+            raise SystemExit("--inputs: unknown input '%s' (ldr, hdr, ldr-bracket)" % i)
     # One run per (input, rung); the table's rung column is the rung, plus " hdr" for HDR input.
     runs = [(i, r, r + ("" if i == "ldr" else " " + i)) for i in inputs for r in rungs]
     scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
@@ -195,7 +199,14 @@ def main():
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
-                rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + scene,
+                run_scene = scene
+                if inp == "ldr-bracket":  # derived once per protocol folder: hard links and the dark views' PNGs
+                    run_scene = os.path.join(a.out, "scenes", tag + "-bracket")
+                    if not os.path.exists(os.path.join(run_scene, ".bracketed")):
+                        import bracket  # bench/family/bracket.py (numpy, OpenImageIO) only when asked for
+                        bracket.bracket(scene, run_scene)
+                        open(os.path.join(run_scene, ".bracketed"), "w").close()
+                rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + run_scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +
                          sum([["--set-file", f] for f in a.set_file], []), log)

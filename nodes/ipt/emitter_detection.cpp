@@ -7,20 +7,41 @@
 
 namespace iif::ipt {
 
+namespace {
+
+// The median exposure of the scene's views (1 for none).
+float median_exposure(const Scene& scene) {
+  std::vector<float> e;
+  for (const auto& v : scene.views) e.push_back(v.exposure);
+  if (e.empty()) return 1.0f;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
+}  // namespace
+
 TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf) {
   const size_t T = scene.mesh.triangles.size();
   std::vector<double> px(3 * T, 0.0), rad(3 * T, 0.0);
   TriangleObservations o;
   o.count.assign(T, 0);
+  const float e_median = median_exposure(scene);
   for (size_t v = 0; v < gb.views.size() && v < scene.views.size(); ++v) {
     const auto& g = gb.views[v];
     const auto& view = scene.views[v];
     if (view.image.width != g.width || view.image.height != g.height) continue;
+    // A bracket: a view kBracketStops or more under the median exposure. There a channel reads as
+    // clipped when its radiance would clip at the median exposure, so that its unclipped reading
+    // of a light does not pull the light's mean pixel under the detection threshold.
+    const bool bracket = scene.ldr && view.exposure * kBracketRatio <= e_median;
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
         const GSample& s = g.at(x, y);
         if (!s.valid() || size_t(s.prim) >= T) continue;
         Vec3f p = rgb_at(view.image, x, y), r = observed_radiance(scene, view, x, y, crf);
+        if (bracket)
+          for (int c = 0; c < 3; ++c)
+            if (r[c] * e_median >= 1.0f) p[c] = 1.0f;
         for (int c = 0; c < 3; ++c) {
           px[3 * s.prim + c] += p[c];
           rad[3 * s.prim + c] += r[c];

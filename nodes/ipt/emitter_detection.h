@@ -1,6 +1,9 @@
 // Emitter detection (docs/method.md §6.2): per triangle, the mean of the pixels whose centre ray
 // hits it. LDR: a triangle emits when the maximum channel of its mean pixel value exceeds 0.99
-// (saturated). HDR: when the maximum channel of its mean radiance exceeds a threshold.
+// (saturated); a view 3 or more stops under the median exposure (a bracket, kBracketRatio) reads a
+// light below the clip, so there a channel counts as saturated where its radiance would clip at
+// the median exposure (without it, one dark frame in four pulled every light's mean under 0.99).
+// HDR: when the maximum channel of its mean radiance exceeds a threshold.
 // Growing (grow_unobserved): a triangle no training view sees at a pixel centre cannot be
 // detected from its pixels, yet it may emit: the top cap and the wall-facing sides of the demo's
 // floor-lamp shade (27 of its 64 triangles) light the ceiling and the wall. The unobserved
@@ -20,8 +23,14 @@
 
 namespace iif::ipt {
 
+// LDR views at least this factor (3 stops) under the scene's median exposure are brackets: their
+// pixels count as clipped in mean_pixel where the radiance would clip at the median exposure.
+constexpr float kBracketRatio = 8.0f;
+
 struct TriangleObservations {
-  std::vector<Vec3f> mean_pixel;     // mean image value (LDR bytes / 255, or HDR)
+  // Mean image value (LDR bytes / 255, or HDR); in a bracket view (kBracketRatio), a channel whose
+  // radiance would clip at the median exposure counts as 1, as it would read in the other views.
+  std::vector<Vec3f> mean_pixel;
   std::vector<Vec3f> mean_radiance;  // mean linear radiance (inverse CRF / exposure for LDR)
   std::vector<uint32_t> count;
   // Over every valid pixel of every view: how many, and how many LDR pixels have a channel at or

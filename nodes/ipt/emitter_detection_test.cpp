@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 using namespace iif;
 using namespace iif::ipt;
 
@@ -44,6 +47,40 @@ TEST(EmitterDetection, SaturatedLdrTrianglesOnly) {
   ASSERT_EQ(d.triangles.size(), 1u);
   EXPECT_EQ(d.triangles[0], 0u);
   EXPECT_NEAR(d.initial_radiance[0].x, 1.0f, 1e-6f);  // inverse CRF(1) / exposure 1
+}
+
+// Three views at exposure 1 see triangle 0 clipped (a light) and triangle 1 at 0.8; a fourth,
+// 6 stops darker (a bracket), reads the light below the clip. Averaged as read, the light's mean
+// pixel falls under 0.99; read as the normal exposures would (its radiance clips at the median
+// exposure), it stays detected, and the lit triangle (radiance 0.8^2.2 at exposure 1/64: far
+// under the median's clip) does not become one.
+TEST(EmitterDetection, ABracketViewDoesNotHideALight) {
+  const MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
+  auto with_bracket = [&](float stops) {
+    Fixture f(true, 1.0f, 0.8f);
+    for (int i = 0; i < 2; ++i) {
+      f.scene.views.push_back(f.scene.views[0]);
+      f.gb.views.push_back(f.gb.views[0]);
+    }
+    View dark = f.scene.views[0];
+    dark.exposure = std::pow(2.0f, -stops);
+    const float light = 4.0f;  // the light's radiance: clipped at exposure 1, 4 / 64 at 6 stops under
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 3; ++c)
+        dark.image.at(x, 0, c) = crf.apply(c, std::min(1.0f, dark.exposure * (x < 2 ? light : crf.inverse(c, 0.8f))));
+    f.scene.views.push_back(dark);
+    f.gb.views.push_back(f.gb.views[0]);
+    const auto obs = observe_triangles(f.scene, f.gb, crf);
+    EXPECT_FLOAT_EQ(obs.mean_pixel[0].x, 1.0f);  // as read: (3 + crf(4 / 64) = 0.28) / 4 = 0.82
+    EXPECT_LT(obs.mean_pixel[1].x, 0.8f);
+    return detect_emitters(f.scene, obs, DetectionOptions{});
+  };
+  const auto d = with_bracket(6.0f);
+  ASSERT_EQ(d.triangles.size(), 1u);
+  EXPECT_EQ(d.triangles[0], 0u);
+  // 2 stops under is no bracket (auto-exposure varies that much): read as is, the light's dark
+  // pixels (crf(4/4) = 1) are clipped anyway; at 2 stops the rule is not needed and not applied.
+  EXPECT_EQ(with_bracket(2.0f).triangles.size(), 1u);
 }
 
 // Stress: emitters too dim to saturate are not detected (the lighting node then warns and skips).

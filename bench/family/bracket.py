@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""A bracketed LDR variant of a scene that records its HDR images and camera response.
+
+    /usr/bin/python3 bench/family/bracket.py SCENE OUT [--every 4] [--first 1] [--stops 6]
+
+Every `every`-th view from `first` is re-exposed `stops` EV darker: its PNG becomes
+round(255 * crf(clip(exposure * 2^-stops * HDR, 0, 1))) from train/ImageHDR/<view>.exr through
+the scene's own response (train/Image/cam/crf.npy), and train/Image/cam/exposure.npy says so;
+the scene's LDR PNGs are that formula at the recorded exposure (to the byte on the Cycles rooms,
+within one step on the generator's scenes). A shorter exposure among the frames is what a capture with
+auto-exposure or exposure brackets has, and it reads the lights below the clip, which the normal
+frames cannot (docs/results.md, "The refinement where the lighting is measured"). Everything else
+is hard-linked from SCENE (candidates, truth, mesh), so OUT costs only the re-exposed PNGs.
+The defaults keep views 0, 8, 16 (the re-render evaluation's) and 4, 12, 20 (the fit's held-out
+views) at their exposure: views 1, 5, 9, ... are the dark ones.
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import OpenImageIO as oiio
+
+
+def read(path, fmt=oiio.FLOAT):
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise SystemExit("bracket.py: cannot read %s: %s" % (path, oiio.geterror()))
+    x = np.asarray(inp.read_image(format=fmt))
+    inp.close()
+    return x
+
+
+def write_png(path, rgb):
+    out = oiio.ImageOutput.create(path)
+    if out is None or not out.open(path, oiio.ImageSpec(rgb.shape[1], rgb.shape[0], 3, oiio.UINT8)):
+        raise SystemExit("bracket.py: cannot write %s: %s" % (path, oiio.geterror()))
+    out.write_image(rgb)
+    out.close()
+
+
+def ldr(hdr, exposure, crf):
+    """The scene's LDR formula: bytes of crf(clip(exposure * HDR, 0, 1)), crf as 3 x N samples on [0, 1]."""
+    x = np.clip(hdr[..., :3] * exposure, 0.0, 1.0)
+    xs = np.linspace(0.0, 1.0, crf.shape[1])
+    y = np.stack([np.interp(x[..., c], xs, crf[c]) for c in range(3)], -1)
+    return np.clip(np.round(y * 255.0), 0, 255).astype(np.uint8)
+
+
+def bracket(scene, out, every=4, first=1, stops=6):
+    train = os.path.join(scene, "train")
+    cam = os.path.join(train, "Image", "cam")
+    for f in (os.path.join(cam, "crf.npy"), os.path.join(cam, "exposure.npy"), os.path.join(train, "ImageHDR")):
+        if not os.path.exists(f):
+            raise SystemExit("bracket.py: %s has no %s (a bracketed variant needs the HDR images and the response)"
+                             % (scene, os.path.relpath(f, scene)))
+    if os.path.exists(out):
+        shutil.rmtree(out)
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    subprocess.run(["cp", "-al", scene, out], check=True)  # hard links: nothing of SCENE is written below
+    crf = np.load(os.path.join(cam, "crf.npy"))
+    exposure = np.load(os.path.join(cam, "exposure.npy")).astype(np.float32)
+    views = sorted(f[:-4] for f in os.listdir(os.path.join(train, "ImageHDR")) if f.endswith(".exr"))
+    if len(views) != len(exposure):
+        raise SystemExit("bracket.py: %d HDR views but %d exposures in %s" % (len(views), len(exposure), cam))
+    dark = list(range(first, len(views), every))
+    for v in dark:
+        exposure[v] *= 2.0 ** -stops
+        png = os.path.join(out, "train", "Image", views[v] + ".png")
+        os.unlink(png)  # the hard link, not SCENE's file
+        write_png(png, ldr(read(os.path.join(train, "ImageHDR", views[v] + ".exr")), exposure[v], crf))
+    npy = os.path.join(out, "train", "Image", "cam", "exposure.npy")
+    os.unlink(npy)
+    np.save(npy, exposure)
+    return dark
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scene")
+    ap.add_argument("out")
+    ap.add_argument("--every", type=int, default=4)
+    ap.add_argument("--first", type=int, default=1)
+    ap.add_argument("--stops", type=float, default=6.0)
+    a = ap.parse_args()
+    dark = bracket(a.scene, a.out, a.every, a.first, a.stops)
+    print("%s: views %s re-exposed %g EV darker" % (a.out, dark, a.stops))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

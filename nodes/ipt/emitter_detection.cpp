@@ -30,7 +30,7 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
     const auto& g = gb.views[v];
     const auto& view = scene.views[v];
     if (view.image.width != g.width || view.image.height != g.height) continue;
-    // A bracket: a view kBracketStops or more under the median exposure. There a channel reads as
+    // A bracket: a view kBracketRatio (3 stops) or more under the median exposure. There a channel reads as
     // clipped when its radiance would clip at the median exposure, so that its unclipped reading
     // of a light does not pull the light's mean pixel under the detection threshold.
     const bool bracket = scene.ldr && view.exposure * kBracketRatio <= e_median;
@@ -38,17 +38,14 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
       for (int x = 0; x < g.width; ++x) {
         const GSample& s = g.at(x, y);
         if (!s.valid() || size_t(s.prim) >= T) continue;
-        Vec3f p = rgb_at(view.image, x, y), r = observed_radiance(scene, view, x, y, crf);
-        if (bracket)
-          for (int c = 0; c < 3; ++c)
-            if (r[c] * e_median >= 1.0f) p[c] = 1.0f;
+        const Vec3f p = rgb_at(view.image, x, y), r = observed_radiance(scene, view, x, y, crf);
         for (int c = 0; c < 3; ++c) {
-          px[3 * s.prim + c] += p[c];
+          px[3 * s.prim + c] += bracket && r[c] * e_median >= 1.0f ? 1.0f : p[c];
           rad[3 * s.prim + c] += r[c];
         }
         o.count[s.prim]++;
         o.pixels++;
-        o.saturated += scene.ldr && max_component(p) >= kSaturatedPixel;
+        o.saturated += scene.ldr && max_component(p) >= kSaturatedPixel;  // as read: what the input lost
       }
   }
   o.mean_pixel.assign(T, Vec3f(0));

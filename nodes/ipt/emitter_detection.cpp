@@ -22,7 +22,10 @@ float median_exposure(const Scene& scene) {
 
 TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf) {
   const size_t T = scene.mesh.triangles.size();
-  std::vector<double> px(3 * T, 0.0), rad(3 * T, 0.0);
+  // Pixel sums over the normal views and over the brackets apart (the brackets' channels read as
+  // the median exposure would clip them); radiance over every view.
+  std::vector<double> px(3 * T, 0.0), px_bracket(3 * T, 0.0), rad(3 * T, 0.0);
+  std::vector<uint32_t> normal(T, 0);
   TriangleObservations o;
   o.count.assign(T, 0);
   const float e_median = median_exposure(scene);
@@ -30,9 +33,6 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
     const auto& g = gb.views[v];
     const auto& view = scene.views[v];
     if (view.image.width != g.width || view.image.height != g.height) continue;
-    // A bracket: a view kBracketRatio (3 stops) or more under the median exposure. There a channel reads as
-    // clipped when its radiance would clip at the median exposure, so that its unclipped reading
-    // of a light does not pull the light's mean pixel under the detection threshold.
     const bool bracket = scene.ldr && view.exposure * kBracketRatio <= e_median;
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
@@ -40,9 +40,13 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
         if (!s.valid() || size_t(s.prim) >= T) continue;
         const Vec3f p = rgb_at(view.image, x, y), r = observed_radiance(scene, view, x, y, crf);
         for (int c = 0; c < 3; ++c) {
-          px[3 * s.prim + c] += bracket && r[c] * e_median >= 1.0f ? 1.0f : p[c];
+          if (bracket)
+            px_bracket[3 * s.prim + c] += r[c] * e_median >= 1.0f ? 1.0f : p[c];
+          else
+            px[3 * s.prim + c] += p[c];
           rad[3 * s.prim + c] += r[c];
         }
+        normal[s.prim] += !bracket;
         o.count[s.prim]++;
         o.pixels++;
         o.saturated += scene.ldr && max_component(p) >= kSaturatedPixel;  // as read: what the input lost
@@ -52,8 +56,13 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
   o.mean_radiance.assign(T, Vec3f(0));
   for (size_t t = 0; t < T; ++t) {
     if (!o.count[t]) continue;
-    double n = o.count[t];
-    o.mean_pixel[t] = Vec3f(float(px[3 * t] / n), float(px[3 * t + 1] / n), float(px[3 * t + 2] / n));
+    const double n = o.count[t];
+    // The normal views decide where they see the triangle; only a triangle that brackets alone
+    // see is judged by the brackets' reading.
+    const bool by_normal = normal[t] > 0;
+    const double m = by_normal ? normal[t] : n - normal[t];
+    const std::vector<double>& sum = by_normal ? px : px_bracket;
+    o.mean_pixel[t] = Vec3f(float(sum[3 * t] / m), float(sum[3 * t + 1] / m), float(sum[3 * t + 2] / m));
     o.mean_radiance[t] = Vec3f(float(rad[3 * t] / n), float(rad[3 * t + 1] / n), float(rad[3 * t + 2] / n));
   }
   return o;

@@ -1,9 +1,12 @@
 // Emitter detection (docs/method.md §6.2): per triangle, the mean of the pixels whose centre ray
 // hits it. LDR: a triangle emits when the maximum channel of its mean pixel value exceeds 0.99
-// (saturated); a view 3 or more stops under the median exposure (a bracket, kBracketRatio) reads a
-// light below the clip, so there a channel counts as saturated where its radiance would clip at
-// the median exposure (without it, one dark frame in four pulled every light's mean under 0.99).
-// HDR: when the maximum channel of its mean radiance exceeds a threshold.
+// (saturated). A view 3 or more stops under the median exposure (a bracket, kBracketRatio) reads
+// a light below the clip: the mean is over the other views (one dark frame in four had pulled
+// every light's mean under 0.99), and only a triangle that brackets alone see is judged by them,
+// a channel counting as saturated where its radiance would clip at the median exposure (judging
+// every triangle so made the gallery's spot-lit pedestals lights: auto-exposure keeps them under
+// the clip in the views that see them). HDR: when the maximum channel of its mean radiance
+// exceeds a threshold.
 // Growing (grow_unobserved): a triangle no training view sees at a pixel centre cannot be
 // detected from its pixels, yet it may emit: the top cap and the wall-facing sides of the demo's
 // floor-lamp shade (27 of its 64 triangles) light the ceiling and the wall. The unobserved
@@ -23,13 +26,14 @@
 
 namespace iif::ipt {
 
-// LDR views at least this factor (3 stops) under the scene's median exposure are brackets: their
-// pixels count as clipped in mean_pixel where the radiance would clip at the median exposure.
+// LDR views at least this factor (3 stops) under the scene's median exposure are brackets: mean_pixel
+// leaves them out where other views see the triangle (see above).
 constexpr float kBracketRatio = 8.0f;
 
 struct TriangleObservations {
-  // Mean image value (LDR bytes / 255, or HDR); in a bracket view (kBracketRatio), a channel whose
-  // radiance would clip at the median exposure counts as 1, as it would read in the other views.
+  // Mean image value (LDR bytes / 255, or HDR) over the views that are no bracket (kBracketRatio);
+  // of a triangle only brackets see, over them, a channel whose radiance would clip at the median
+  // exposure counting as 1.
   std::vector<Vec3f> mean_pixel;
   std::vector<Vec3f> mean_radiance;  // mean linear radiance (inverse CRF / exposure for LDR)
   std::vector<uint32_t> count;

@@ -50,10 +50,8 @@ TEST(EmitterDetection, SaturatedLdrTrianglesOnly) {
 }
 
 // Three views at exposure 1 see triangle 0 clipped (a light) and triangle 1 at 0.8; a fourth,
-// 6 stops darker (a bracket), reads the light below the clip. Averaged as read, the light's mean
-// pixel falls under 0.99; read as the normal exposures would (its radiance clips at the median
-// exposure), it stays detected, and the lit triangle (radiance 0.8^2.2 at exposure 1/64: far
-// under the median's clip) does not become one.
+// 6 stops darker (a bracket), reads the light below the clip. Averaged with it, the light's mean
+// pixel falls under 0.99; the normal views decide, so it stays detected.
 TEST(EmitterDetection, ABracketViewDoesNotHideALight) {
   const MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
   auto with_bracket = [&](float stops) {
@@ -71,8 +69,10 @@ TEST(EmitterDetection, ABracketViewDoesNotHideALight) {
     f.scene.views.push_back(dark);
     f.gb.views.push_back(f.gb.views[0]);
     const auto obs = observe_triangles(f.scene, f.gb, crf);
-    EXPECT_FLOAT_EQ(obs.mean_pixel[0].x, 1.0f);  // as read: (3 + crf(4 / 64) = 0.28) / 4 = 0.82
-    EXPECT_LT(obs.mean_pixel[1].x, 0.8f);
+    if (stops >= 3) {  // a bracket: left out of the mean where the normal views see the triangle
+      EXPECT_FLOAT_EQ(obs.mean_pixel[0].x, 1.0f);  // with it: (3 + crf(4 / 64) = 0.28) / 4 = 0.82
+      EXPECT_FLOAT_EQ(obs.mean_pixel[1].x, 0.8f);
+    }
     return detect_emitters(f.scene, obs, DetectionOptions{});
   };
   const auto d = with_bracket(6.0f);
@@ -81,6 +81,39 @@ TEST(EmitterDetection, ABracketViewDoesNotHideALight) {
   // 2 stops under is no bracket (auto-exposure varies that much): read as is, the light's dark
   // pixels (crf(4/4) = 1) are clipped anyway; at 2 stops the rule is not needed and not applied.
   EXPECT_EQ(with_bracket(2.0f).triangles.size(), 1u);
+}
+
+// Brackets alone judge only what no normal view sees. Triangle 1 (radiance 0.75) is seen unclipped
+// by one view at exposure 1 (2 stops under the median, 4: no bracket) and by 20 brackets, in which
+// it would clip at the median exposure: the normal view decides, no emitter (a spot-lit object
+// that auto-exposure keeps under the clip). Triangle 0, a light only the brackets see, is judged
+// by them: detected.
+TEST(EmitterDetection, BracketsJudgeOnlyWhatNoNormalViewSees) {
+  const MonotoneCrf crf = MonotoneCrf::gamma(2.2f);
+  Fixture f(true, 0.0f, 0.0f);
+  const GBuffer both = f.gb.views[0];
+  auto add = [&](float exposure, bool see0, bool see1) {
+    View v = f.scene.views[0];
+    v.exposure = exposure;
+    GBuffer g = both;
+    for (int x = 0; x < 4; ++x) {
+      const bool light = x < 2;
+      if (!(light ? see0 : see1)) g.samples[size_t(x)].prim = -1;
+      for (int c = 0; c < 3; ++c) v.image.at(x, 0, c) = crf.apply(c, std::min(1.0f, exposure * (light ? 8.0f : 0.75f)));
+    }
+    f.scene.views.push_back(v);
+    f.gb.views.push_back(g);
+  };
+  f.scene.views.clear();
+  f.gb.views.clear();
+  for (int i = 0; i < 25; ++i) add(4.0f, false, false);  // the median exposure: 4
+  add(1.0f, false, true);
+  for (int i = 0; i < 20; ++i) add(4.0f / 64, true, true);
+  const auto obs = observe_triangles(f.scene, f.gb, crf);
+  EXPECT_NEAR(obs.mean_pixel[1].x, crf.apply(0, 0.75f), 1e-6f);
+  const auto d = detect_emitters(f.scene, obs, DetectionOptions{});
+  ASSERT_EQ(d.triangles.size(), 1u);
+  EXPECT_EQ(d.triangles[0], 0u);
 }
 
 // Stress: emitters too dim to saturate are not detected (the lighting node then warns and skips).

@@ -115,7 +115,7 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
 }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 13, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 14, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

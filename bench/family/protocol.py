@@ -179,7 +179,7 @@ def main():
     for i in inputs:
         if i not in ("ldr", "hdr", "ldr-bracket"):
             raise SystemExit("--inputs: unknown input '%s' (ldr, hdr, ldr-bracket)" % i)
-    # One run per (input, rung); the table's rung column is the rung, plus " hdr" for HDR input.
+    # One run per (input, rung); the table's rung column is the rung, plus " hdr" / " ldr-bracket".
     runs = [(i, r, r + ("" if i == "ldr" else " " + i)) for i in inputs for r in rungs]
     scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
     os.makedirs(a.out, exist_ok=True)
@@ -200,12 +200,14 @@ def main():
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
                 run_scene = scene
-                if inp == "ldr-bracket":  # derived once per protocol folder: hard links and the dark views' PNGs
+                if inp == "ldr-bracket":  # derived once per protocol folder and source scene (hard links)
                     run_scene = os.path.join(a.out, "scenes", tag + "-bracket")
-                    if not os.path.exists(os.path.join(run_scene, ".bracketed")):
+                    marker = os.path.join(run_scene, ".bracketed")
+                    if not os.path.exists(marker) or open(marker).read() != scene:
                         import bracket  # bench/family/bracket.py (numpy, OpenImageIO) only when asked for
                         bracket.bracket(scene, run_scene)
-                        open(os.path.join(run_scene, ".bracketed"), "w").close()
+                        with open(marker, "w") as f:
+                            f.write(scene)
                 rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + run_scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +

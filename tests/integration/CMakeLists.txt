@@ -9,3 +9,8 @@ if(IIF_BUILD_BENCH)  # the test drives bench/scene/colmap_pose_study
             ${CMAKE_BINARY_DIR}/colmap_sfm_test)
   set_tests_properties(colmap.sfm_poses PROPERTIES LABELS "integration;colmap" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+# bench/family/bracket.py (the protocol's --inputs ldr-bracket) on a tiny generator scene.
+add_test(NAME bench.bracket_rederives_the_scenes_ldr
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bracket_test.py $<TARGET_FILE:iif> ${CMAKE_BINARY_DIR}/bracket_test)
+set_tests_properties(bench.bracket_rederives_the_scenes_ldr PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                     ENVIRONMENT "IIF_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

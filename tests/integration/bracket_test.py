@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""bench/family/bracket.py on a tiny generator scene: re-exposed at 0 stops every view's PNG is
+its own LDR within one step (the formula is the scene's), at 6 stops the chosen views' exposures
+are 1/64 and their PNGs darker, the others and the source scene untouched (hard links are not
+written through).
+
+    bracket_test.py IIF WORKDIR      (exit 77: numpy or OpenImageIO missing)
+"""
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+
+try:
+    import numpy as np
+    import OpenImageIO  # noqa: F401 (bracket.py needs it)
+except ImportError:
+    sys.exit(77)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench", "family"))
+import bracket  # noqa: E402
+
+
+def digest(folder):
+    h = hashlib.sha256()
+    for root, _, files in sorted(os.walk(folder)):
+        for f in sorted(files):
+            with open(os.path.join(root, f), "rb") as fh:
+                h.update(fh.read())
+    return h.hexdigest()
+
+
+def main(iif, work):
+    shutil.rmtree(work, ignore_errors=True)
+    scene = os.path.join(work, "tiny")
+    subprocess.run([iif, "scene", "make", "--preset", "tiny", "--out", scene, "--quiet"], check=True)
+    before = digest(os.path.join(scene, "train"))
+    pngs = lambda d: sorted(f for f in os.listdir(os.path.join(d, "train", "Image")) if f.endswith(".png"))
+    same = os.path.join(work, "same")
+    bracket.bracket(scene, same, every=1, first=0, stops=0)
+    for f in pngs(scene):
+        a = bracket.read(os.path.join(scene, "train", "Image", f), bracket.oiio.UINT8)[..., :3].astype(int)
+        b = bracket.read(os.path.join(same, "train", "Image", f), bracket.oiio.UINT8)[..., :3].astype(int)
+        assert np.abs(a - b).max() <= 1, "%s: the re-derived LDR differs from the scene's by %d" % (f, np.abs(a - b).max())
+    dark = os.path.join(work, "dark")
+    views = bracket.bracket(scene, dark, every=2, first=1, stops=6)
+    e0 = np.load(os.path.join(scene, "train", "Image", "cam", "exposure.npy"))
+    e1 = np.load(os.path.join(dark, "train", "Image", "cam", "exposure.npy"))
+    assert views == list(range(1, len(e0), 2)), views
+    for v in range(len(e0)):
+        want = e0[v] / 64 if v in views else e0[v]
+        assert abs(e1[v] - want) <= 1e-6 * want, "view %d: exposure %g, expected %g" % (v, e1[v], want)
+    names = pngs(scene)
+    a = bracket.read(os.path.join(scene, "train", "Image", names[1]), bracket.oiio.UINT8).astype(float)
+    b = bracket.read(os.path.join(dark, "train", "Image", names[1]), bracket.oiio.UINT8).astype(float)
+    assert b.mean() < 0.5 * a.mean(), "the 6-stop view is not darker (%.1f vs %.1f)" % (b.mean(), a.mean())
+    assert digest(os.path.join(scene, "train")) == before, "the source scene was written to"
+    print("bracket_test: ok (%d views, %d re-exposed)" % (len(e0), len(views)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2]))

@@ -7,7 +7,7 @@
 namespace iif::ipt {
 
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const EmitterSet& emitters,
-                                             double min_fraction, uint64_t min_view_pixels) {
+                                             double min_fraction) {
   std::vector<ClippedEmitter> out;
   if (!scene.ldr) return out;
   const Mesh& mesh = scene.mesh;
@@ -15,29 +15,21 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   for (uint32_t t : emitters.emitters.triangles)
     if (t < emitting.size()) emitting[t] = 1;
   std::map<int32_t, ClippedEmitter> by_object;
-  std::map<int32_t, bool> read_below_clip;  // some view reads the object mostly below the clip
   for (size_t v = 0; v < gbuffers.views.size() && v < scene.views.size(); ++v) {
     const GBuffer& g = gbuffers.views[v];
     const Image& image = scene.views[v].image;
     if (image.width != g.width || image.height != g.height) continue;
-    std::map<int32_t, std::pair<uint64_t, uint64_t>> in_view;  // object: pixels, clipped
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
         const GSample& s = g.at(x, y);
         if (!s.valid() || size_t(s.prim) >= emitting.size() || !emitting[size_t(s.prim)]) continue;
-        auto& c = in_view[mesh.object_id[size_t(s.prim)]];
-        ++c.first;
-        c.second += max_component(rgb_at(image, x, y)) >= kSaturatedPixel;
+        ClippedEmitter& e = by_object[mesh.object_id[size_t(s.prim)]];
+        ++e.pixels;
+        e.clipped += max_component(rgb_at(image, x, y)) >= kSaturatedPixel;
       }
-    for (const auto& [object, c] : in_view) {
-      ClippedEmitter& e = by_object[object];
-      e.pixels += c.first;
-      e.clipped += c.second;
-      if (c.first >= min_view_pixels && !(double(c.second) > min_fraction * double(c.first))) read_below_clip[object] = true;
-    }
   }
   for (auto& [object, e] : by_object) {
-    if (read_below_clip[object] || !(double(e.clipped) > min_fraction * double(e.pixels))) continue;
+    if (!(double(e.clipped) > min_fraction * double(e.pixels))) continue;
     e.object = object;
     e.name = object >= 0 && size_t(object) < mesh.object_names.size() ? mesh.object_names[size_t(object)]
                                                                         : "object " + std::to_string(object);

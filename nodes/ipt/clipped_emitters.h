@@ -25,11 +25,13 @@ struct ClippedEmitter {
 };
 
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
-// than `min_fraction` of the cases, by object id, unless one view reads the object with at least
-// `min_view_pixels` pixels, no more than that fraction of them clipped: a shorter exposure of
-// the light (auto-exposure, a bracket) measures it, and the lighting solve reads those pixels.
-// Emitters no view sees are not listed (no pixel bounds them either way). Empty for HDR input.
+// than `min_fraction` of the cases, by object id. Emitters no view sees are not listed (no pixel
+// bounds them either way). Empty for HDR input. A light that a few short frames (brackets) read
+// below the clip is still listed when most of its pixels clip: the lighting solve weighs those
+// readings like any LDR pixel, by (exposure CRF')^2, and does not get the light right from them
+// (docs/results.md, "Short frames among the LDR ones"; a per-view rule let the refinement run on
+// the bracketed held-out rooms and it cost albedo there).
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const EmitterSet& emitters,
-                                             double min_fraction = 0.5, uint64_t min_view_pixels = 8);
+                                             double min_fraction = 0.5);
 
 }  // namespace iif::ipt

@@ -1,7 +1,7 @@
 // clipped_emitters (ipt/clipped_emitters.h) on the lit room of ipt/lit_room_testing.h, whose view 0
 // looks up at the ceiling panel (radiance 3, 2.5, 2): read as LDR at an exposure that clips the
-// panel it is listed, at one that does not it is not, a shorter exposure of one view measures it,
-// and HDR input lists nothing.
+// panel it is listed, at one that does not it is not, a bracket among clipped views does not
+// change that, and HDR input lists nothing.
 #include "ipt/clipped_emitters.h"
 
 #include <gtest/gtest.h>
@@ -64,10 +64,10 @@ TEST(ClippedEmitters, TheFractionDecides) {
   EXPECT_TRUE(clipped_emitters(as_ldr(0.34f), room().gbuffers, room().truth, std::min(share + 1e-9, 1.0)).empty());
 }
 
-// A second exposure of view 0 at a quarter (a bracket): that view reads the panel below the clip,
-// so the panel is measured although most of its pixels over both views are clipped... and with a
-// bracket too small to count (min_view_pixels above its pixels) it is listed again.
-TEST(ClippedEmitters, OneViewBelowTheClipMeasuresTheLight) {
+// A second exposure of view 0 at a quarter (a bracket) reads the panel below the clip; most of
+// the panel's pixels over the three views still clip, so it is listed (the solve does not get a
+// light right from a few short frames: clipped_emitters.h).
+TEST(ClippedEmitters, AFewShortFramesDoNotMeasureALight) {
   static Scene bracketed;
   static GBuffers gb;
   if (bracketed.views.empty()) {
@@ -80,13 +80,9 @@ TEST(ClippedEmitters, OneViewBelowTheClipMeasuresTheLight) {
     }
     gb.views = {room().gbuffers.views[0], room().gbuffers.views[0], room().gbuffers.views[0]};
   }
-  const auto all = clipped_emitters(bracketed, gb, room().truth);
-  EXPECT_TRUE(all.empty());
-  const uint64_t panel_pixels = clipped_emitters(as_ldr(1.0f), room().gbuffers, room().truth)[0].pixels;
-  const auto strict = clipped_emitters(bracketed, gb, room().truth, 0.5, panel_pixels + 1);
-  ASSERT_EQ(strict.size(), 1u);
-  EXPECT_EQ(strict[0].pixels, 3 * panel_pixels);
-  EXPECT_EQ(strict[0].clipped, 2 * panel_pixels);
+  const auto c = clipped_emitters(bracketed, gb, room().truth);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].clipped * 3, c[0].pixels * 2);  // the two exposure-1 views clip, the bracket does not
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {

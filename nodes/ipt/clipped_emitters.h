@@ -29,8 +29,8 @@ struct ClippedEmitter {
 // bounds them either way). Empty for HDR input. A light that a few short frames (brackets) read
 // below the clip is still listed when most of its pixels clip: the lighting solve weighs those
 // readings like any LDR pixel, by (exposure CRF')^2, and does not get the light right from them
-// (docs/results.md, "Short frames among the LDR ones"; a per-view rule let the refinement run on
-// the bracketed held-out rooms and it cost albedo there).
+// (docs/results.md, "Short frames among the LDR ones": a per-view rule let the refinement run
+// under the lighting the solve had got wrong on the bracketed held-out rooms).
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const EmitterSet& emitters,
                                              double min_fraction = 0.5);
 

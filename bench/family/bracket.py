@@ -23,6 +23,9 @@ import sys
 import numpy as np
 import OpenImageIO as oiio
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cycles"))
+import to_iif  # noqa: E402  (the rooms' response and PNG writer: bench/cycles/to_iif.py)
+
 
 def read(path, fmt=oiio.FLOAT):
     inp = oiio.ImageInput.open(path)
@@ -33,20 +36,9 @@ def read(path, fmt=oiio.FLOAT):
     return x
 
 
-def write_png(path, rgb):
-    out = oiio.ImageOutput.create(path)
-    if out is None or not out.open(path, oiio.ImageSpec(rgb.shape[1], rgb.shape[0], 3, oiio.UINT8)):
-        raise SystemExit("bracket.py: cannot write %s: %s" % (path, oiio.geterror()))
-    out.write_image(rgb)
-    out.close()
-
-
 def ldr(hdr, exposure, crf):
-    """The scene's LDR formula: bytes of crf(clip(exposure * HDR, 0, 1)), crf as 3 x N samples on [0, 1]."""
-    x = np.clip(hdr[..., :3] * exposure, 0.0, 1.0)
-    xs = np.linspace(0.0, 1.0, crf.shape[1])
-    y = np.stack([np.interp(x[..., c], xs, crf[c]) for c in range(3)], -1)
-    return np.clip(np.round(y * 255.0), 0, 255).astype(np.uint8)
+    """The LDR bytes as bench/cycles/to_iif.py writes them: round(255 crf(clip(exposure HDR, 0, 1)))."""
+    return np.floor(to_iif.apply_crf(crf, exposure * hdr[..., :3].astype(np.float64)) * 255 + 0.5).astype(np.uint8)
 
 
 def bracket(scene, out, every=4, first=1, stops=6):
@@ -70,7 +62,7 @@ def bracket(scene, out, every=4, first=1, stops=6):
         exposure[v] *= 2.0 ** -stops
         png = os.path.join(out, "train", "Image", views[v] + ".png")
         os.unlink(png)  # the hard link, not SCENE's file
-        write_png(png, ldr(read(os.path.join(train, "ImageHDR", views[v] + ".exr")), exposure[v], crf))
+        to_iif.write_png(png, ldr(read(os.path.join(train, "ImageHDR", views[v] + ".exr")), exposure[v], crf))
     npy = os.path.join(out, "train", "Image", "cam", "exposure.npy")
     os.unlink(npy)
     np.save(npy, exposure)

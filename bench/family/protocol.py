@@ -107,6 +107,17 @@ def ensure_priors(scene, under, version, iif, options):
     capture(cmd)
 
 
+def bracketed(scene, folder):
+    """The bracketed variant of `scene` in `folder` (bench/family/bracket.py), made once per source scene."""
+    marker = os.path.join(folder, ".bracketed")
+    if not os.path.exists(marker) or open(marker).read() != scene:
+        import bracket  # numpy and OpenImageIO, only when asked for
+        bracket.bracket(scene, folder)
+        with open(marker, "w") as f:
+            f.write(scene)
+    return folder
+
+
 def view_count(scene):
     with open(os.path.join(scene, "train", "transforms.json")) as f:
         return len(json.load(f)["frames"])
@@ -199,15 +210,7 @@ def main():
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
-                run_scene = scene
-                if inp == "ldr-bracket":  # derived once per protocol folder and source scene (hard links)
-                    run_scene = os.path.join(a.out, "scenes", tag + "-bracket")
-                    marker = os.path.join(run_scene, ".bracketed")
-                    if not os.path.exists(marker) or open(marker).read() != scene:
-                        import bracket  # bench/family/bracket.py (numpy, OpenImageIO) only when asked for
-                        bracket.bracket(scene, run_scene)
-                        with open(marker, "w") as f:
-                            f.write(scene)
+                run_scene = bracketed(scene, os.path.join(a.out, "scenes", tag + "-bracket")) if inp == "ldr-bracket" else scene
                 rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + run_scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +

@@ -135,19 +135,15 @@ NodeDef make_albedo_refine_node() {
     } catch (const std::invalid_argument& e) {
       throw NodeError(e.what());  // an exclude_views entry that is no view of the scene, a cell size too small
     }
-    if (!r.skipped.empty()) {
-      // The input itself, not an empty correction of it: downstream is then the graph without this node.
-      ctx.skip(r.skipped);
-      for (const auto& [name, value] : r.metrics) ctx.metric(name, value);
-      ctx.output("materials", field);
-      ctx.output("report", std::make_shared<Json>(std::move(r.report)));
-      return;
-    }
+    const bool skipped = !r.skipped.empty();
+    if (skipped) ctx.skip(r.skipped);
     for (const auto& w : r.warnings) ctx.warn(w);
     for (const auto& m : r.infos) ctx.info(m);
     for (const auto& [name, value] : r.metrics) ctx.metric(name, value);
-    ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ctx.output("materials", std::make_shared<RefinedAlbedoField>(field, r.grid, std::move(r.cells), std::move(r.delta)));
+    if (!skipped) ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    // Skipped: the input itself, not an empty correction of it, so downstream is the graph without this node.
+    ctx.output("materials", skipped ? field
+                                    : std::make_shared<RefinedAlbedoField>(field, r.grid, std::move(r.cells), std::move(r.delta)));
     ctx.output("report", std::make_shared<Json>(std::move(r.report)));
   };
   return def;

@@ -80,7 +80,7 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
                                             const EmitterSet* emitters, const AlbedoRefineOptions& options) {
   AlbedoRefineResult out;
   if (emitters && options.skip_clipped_lighting) {
-    const auto clipped = clipped_emitters(scene, gbuffers, *emitters);
+    const auto clipped = clipped_emitters(scene.mesh, observe_triangles(scene, gbuffers, crf), *emitters);
     if (!clipped.empty()) {
       std::string names;
       nlohmann::json list = nlohmann::json::array();

@@ -80,12 +80,8 @@ TEST(AlbedoRefinePipeline, LeavesTheEmitterObjectAtTheInputValue) {
 // refines anyway. (The gate reads the images and the emitters only: the HDR cache serves.)
 TEST(AlbedoRefinePipeline, SkipsWhenAnEmittersPixelsAreClipped) {
   const RefineRoom& f = refine_room();
-  Scene ldr;  // a Scene is not copyable: the parts the gate and the refinement read
-  ldr.mesh = f.room.scene.mesh;
-  ldr.views = f.room.scene.views;
-  ldr.ldr = true;
-  for (auto& v : ldr.views)
-    for (float& x : v.image.data) x = std::clamp(x, 0.0f, 1.0f);
+  const auto ldr_scene = test_support::ldr_copy(f.room);
+  const Scene& ldr = *ldr_scene;
   AlbedoRefineOptions o = coarse();
   o.holdout = false;
   const AlbedoRefineResult r =

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "ipt/emitter_detection.h"
 #include "ipt/values.h"
-#include "render/gbuffer.h"
 #include "scene/scene.h"
 
 namespace iif::ipt {
@@ -31,7 +31,8 @@ struct ClippedEmitter {
 // readings like any LDR pixel, by (exposure CRF')^2, and does not get the light right from them
 // (docs/results.md, "Short frames among the LDR ones": a per-view rule let the refinement run
 // under the lighting the solve had got wrong on the bracketed held-out rooms).
-std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const EmitterSet& emitters,
+// `obs`: observe_triangles of the scene's views (its per-triangle pixel and clipped counts).
+std::vector<ClippedEmitter> clipped_emitters(const Mesh& mesh, const TriangleObservations& obs, const EmitterSet& emitters,
                                              double min_fraction = 0.5);
 
 }  // namespace iif::ipt

@@ -22,26 +22,22 @@ const test_support::LitRoom& room() {
   return r;
 }
 
-// The room's images as LDR at exposure e: clamp(e L, 0, 1). (A Scene is not copyable.)
-std::shared_ptr<Scene> ldr_room(float exposure) {
-  auto s = std::make_shared<Scene>();
-  s->mesh = room().scene.mesh;
-  s->views = room().scene.views;
-  s->ldr = true;
-  for (auto& v : s->views)
-    for (float& x : v.image.data) x = std::clamp(x * exposure, 0.0f, 1.0f);
-  return s;
-}
+// The room's images as LDR at exposure e (kept: the tests take references).
 const Scene& as_ldr(float exposure) {
-  static std::vector<std::shared_ptr<Scene>> keep;  // the tests take references
-  keep.push_back(ldr_room(exposure));
+  static std::vector<std::unique_ptr<Scene>> keep;
+  keep.push_back(test_support::ldr_copy(room(), exposure));
   return *keep.back();
+}
+
+// What the refinement's gate asks: the clipped emitters from the views' observations.
+std::vector<ClippedEmitter> clipped(const Scene& scene, const GBuffers& gb, double min_fraction = 0.5) {
+  return clipped_emitters(scene.mesh, observe_triangles(scene, gb, MonotoneCrf()), room().truth, min_fraction);
 }
 
 }  // namespace
 
 TEST(ClippedEmitters, ListsAPanelWhosePixelsClip) {
-  const auto c = clipped_emitters(as_ldr(1.0f), room().gbuffers, room().truth);
+  const auto c = clipped(as_ldr(1.0f), room().gbuffers);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].object, test_support::kPanel);
   EXPECT_GT(c[0].pixels, 20u);  // view 0 sees the panel over many pixels
@@ -51,17 +47,17 @@ TEST(ClippedEmitters, ListsAPanelWhosePixelsClip) {
 
 TEST(ClippedEmitters, NothingWhereTheExposureKeepsThePanelBelowTheClip) {
   // 0.25 x 3 = 0.75 < kSaturatedPixel: the panel's radiance is read, not bounded.
-  EXPECT_TRUE(clipped_emitters(as_ldr(0.25f), room().gbuffers, room().truth).empty());
+  EXPECT_TRUE(clipped(as_ldr(0.25f), room().gbuffers).empty());
 }
 
 TEST(ClippedEmitters, TheFractionDecides) {
   // At 0.34 the brightest channel (3 x 0.34 = 1.02) clips on every panel pixel the path tracer
   // does not render darker; a threshold above the clipped share drops it.
-  const auto all = clipped_emitters(as_ldr(0.34f), room().gbuffers, room().truth, 0.0);
+  const auto all = clipped(as_ldr(0.34f), room().gbuffers, 0.0);
   ASSERT_EQ(all.size(), 1u);
   const double share = double(all[0].clipped) / double(all[0].pixels);
   EXPECT_GT(share, 0.0);
-  EXPECT_TRUE(clipped_emitters(as_ldr(0.34f), room().gbuffers, room().truth, std::min(share + 1e-9, 1.0)).empty());
+  EXPECT_TRUE(clipped(as_ldr(0.34f), room().gbuffers, std::min(share + 1e-9, 1.0)).empty());
 }
 
 // A second exposure of view 0 at a quarter (a bracket) reads the panel below the clip; most of
@@ -80,11 +76,11 @@ TEST(ClippedEmitters, AFewShortFramesDoNotMeasureALight) {
     }
     gb.views = {room().gbuffers.views[0], room().gbuffers.views[0], room().gbuffers.views[0]};
   }
-  const auto c = clipped_emitters(bracketed, gb, room().truth);
+  const auto c = clipped(bracketed, gb);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].clipped * 3, c[0].pixels * 2);  // the two exposure-1 views clip, the bracket does not
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {
-  EXPECT_TRUE(clipped_emitters(room().scene, room().gbuffers, room().truth, 0.0).empty());
+  EXPECT_TRUE(clipped(room().scene, room().gbuffers, 0.0).empty());
 }

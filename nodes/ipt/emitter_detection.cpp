@@ -28,6 +28,7 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
   std::vector<uint32_t> normal(T, 0);
   TriangleObservations o;
   o.count.assign(T, 0);
+  o.clipped.assign(T, 0);
   const float e_median = median_exposure(scene);
   for (size_t v = 0; v < gb.views.size() && v < scene.views.size(); ++v) {
     const auto& g = gb.views[v];
@@ -47,9 +48,11 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
           rad[3 * s.prim + c] += r[c];
         }
         normal[s.prim] += !bracket;
+        const bool clipped = scene.ldr && max_component(p) >= kSaturatedPixel;  // as read: what the input lost
         o.count[s.prim]++;
+        o.clipped[s.prim] += clipped;
         o.pixels++;
-        o.saturated += scene.ldr && max_component(p) >= kSaturatedPixel;  // as read: what the input lost
+        o.saturated += clipped;
       }
   }
   o.mean_pixel.assign(T, Vec3f(0));

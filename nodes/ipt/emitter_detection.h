@@ -37,6 +37,9 @@ struct TriangleObservations {
   std::vector<Vec3f> mean_pixel;
   std::vector<Vec3f> mean_radiance;  // mean linear radiance (inverse CRF / exposure for LDR)
   std::vector<uint32_t> count;
+  // Per triangle: of its LDR pixels, those with a channel at or above kSaturatedPixel, as read (0 for
+  // HDR input): how much of an emitter is only bounded below (ipt/clipped_emitters.h).
+  std::vector<uint32_t> clipped;
   // Over every valid pixel of every view: how many, and how many LDR pixels have a channel at or
   // above kSaturatedPixel (0 for HDR input). Most of them saturated means the exposure is lost:
   // emission cannot be told from lit surfaces (the lighting node warns).

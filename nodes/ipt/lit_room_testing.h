@@ -9,6 +9,7 @@
 // pixel centres, as the G-buffer's rays: a pixel at the panel's edge is the panel's or the
 // ceiling's, not a mix (the pipelines model one surface per pixel).
 #pragma once
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <utility>
@@ -77,5 +78,17 @@ struct LitRoom {
     }
   }
 };
+
+// The room's views read as LDR at `exposure`: clamp(exposure L, 0, 1), no response (a Scene is not
+// copyable: mesh, views and the LDR flag, what the ipt pipelines read).
+inline std::unique_ptr<Scene> ldr_copy(const LitRoom& room, float exposure = 1.0f) {
+  auto s = std::make_unique<Scene>();
+  s->mesh = room.scene.mesh;
+  s->views = room.scene.views;
+  s->ldr = true;
+  for (auto& v : s->views)
+    for (float& x : v.image.data) x = std::clamp(x * exposure, 0.0f, 1.0f);
+  return s;
+}
 
 }  // namespace iif::ipt::test_support

@@ -30,6 +30,7 @@ add_library(iif_ipt STATIC
   refine_observations.cpp
   refined_albedo_field.cpp
   clipped_emitters.cpp
+  brackets.cpp
   shading_points.cpp
   spread_limit.cpp
   slf_completion.cpp
@@ -71,11 +72,14 @@ if(IIF_BUILD_TESTS)
   iif_add_test(ipt_refine_observations_test SOURCES refine_observations_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_true_response_node_test SOURCES true_response_node_test.cpp LIBS iif::nodes_whole)
   iif_add_test(ipt_complete_slf_node_test SOURCES complete_slf_node_test.cpp LIBS iif::nodes_whole)
+  iif_add_test(ipt_parameter_fit_node_test SOURCES parameter_fit_node_test.cpp LIBS iif::nodes_whole)
+  iif_add_test(ipt_exposure_response_node_test SOURCES exposure_response_node_test.cpp LIBS iif::nodes_whole)
   iif_add_test(ipt_lighting_pipeline_test SOURCES lighting_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_transport_cache_build_test SOURCES transport_cache_build_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_parameter_fit_pipeline_test SOURCES parameter_fit_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_albedo_refine_pipeline_test SOURCES albedo_refine_pipeline_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_clipped_emitters_test SOURCES clipped_emitters_test.cpp LIBS iif_ipt)
+  iif_add_test(ipt_brackets_test SOURCES brackets_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_unobserved_emitters_test SOURCES unobserved_emitters_test.cpp LIBS iif_ipt)
   iif_add_test(ipt_lighting_node_test SOURCES lighting_node_test.cpp LIBS iif::nodes_whole iif_synth LABELS stress)
 endif()

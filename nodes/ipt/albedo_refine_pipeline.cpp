@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "ipt/brackets.h"
 #include "ipt/clipped_emitters.h"
 #include "ipt/refine_guard.h"
 #include "ipt/refine_observations.h"
@@ -80,18 +81,25 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
                                             const EmitterSet* emitters, const AlbedoRefineOptions& options) {
   AlbedoRefineResult out;
   if (emitters && options.skip_clipped_lighting) {
-    const auto clipped = clipped_emitters(scene.mesh, observe_triangles(scene, gbuffers, crf), *emitters);
+    const auto clipped = clipped_emitters(scene, gbuffers, observe_triangles(scene, gbuffers, crf), *emitters);
     if (!clipped.empty()) {
-      std::string names;
+      std::string clipped_names, unseen_names;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& e : clipped) {
+        std::string& names = e.unseen ? unseen_names : clipped_names;
         names += (names.empty() ? "" : ", ") + e.name;
-        list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}});
+        list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}, {"bracket_readings", e.readings},
+                        {"unseen", e.unseen}});
       }
-      out.skipped = "the lighting is not measured: the LDR pixels of " + names +
-                    " are clipped, so their radiance is bounded only from below and per-cell corrections would "
-                    "turn the solved lighting's error into albedo; the input field is kept "
-                    "(skip_clipped_lighting false refines anyway; docs/method.md §8.5)";
+      std::string why;
+      if (!clipped_names.empty())
+        why = "the LDR pixels of " + clipped_names + " are clipped (and no exposure bracket reads them below the clip)";
+      if (!unseen_names.empty())
+        why += (why.empty() ? "" : "; ") + std::string("no view sees ") + unseen_names +
+               ", whose light only the surfaces it lights say, and those clip next to it";
+      out.skipped = "the lighting is not measured: " + why +
+                    ", so those lights are bounded, not read, and per-cell corrections would turn the solved lighting's "
+                    "error into albedo; the input field is kept (skip_clipped_lighting false refines anyway; docs/method.md §8.5)";
       out.report = {{"skipped", out.skipped}, {"clipped_emitters", list}};
       out.metrics["clipped_emitters"] = double(clipped.size());
       return out;
@@ -102,7 +110,7 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
   oo.pixel_fraction = options.pixel_fraction;
   oo.seed = options.seed;
   oo.max_metallic = options.max_metallic;
-  oo.view_used = views_used(options.exclude_views, scene.views.size());
+  oo.view_used = without_brackets(scene, views_used(options.exclude_views, scene.views.size()));  // ipt/brackets.h
   const size_t candidates = candidate_pixels(gbuffers, cache, oo);
   if (options.max_observations > 0 && double(candidates) * oo.pixel_fraction > double(options.max_observations)) {
     oo.pixel_fraction = double(options.max_observations) / double(candidates);

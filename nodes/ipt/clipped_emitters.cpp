@@ -2,20 +2,36 @@
 
 #include <map>
 
+#include "ipt/brackets.h"
+#include "ipt/camera_response.h"
+
 namespace iif::ipt {
 
-std::vector<ClippedEmitter> clipped_emitters(const Mesh& mesh, const TriangleObservations& obs, const EmitterSet& emitters,
-                                             double min_fraction) {
+std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const TriangleObservations& obs,
+                                             const EmitterSet& emitters, double min_fraction) {
+  if (!scene.ldr) return {};
+  const Mesh& mesh = scene.mesh;
   std::map<int32_t, ClippedEmitter> by_object;
+  std::vector<uint8_t> emits(mesh.triangles.size(), 0);
   for (uint32_t t : emitters.emitters.triangles) {
-    if (t >= obs.count.size() || t >= mesh.object_id.size() || !obs.count[t]) continue;
+    if (t >= obs.count.size() || t >= mesh.object_id.size()) continue;
     ClippedEmitter& e = by_object[mesh.object_id[t]];
+    if (!obs.count[t]) continue;
+    emits[t] = 1;
     e.pixels += obs.count[t];
     e.clipped += obs.clipped[t];
   }
+  const PixelSelection readings = emitter_readings(scene, gbuffers, emits, 1);
+  for (const TrainingPixel& p : readings.pixels) {
+    const int32_t prim = gbuffers.views[p.view].at(p.x, p.y).prim;
+    if (max_component(rgb_at(scene.views[p.view].image, p.x, p.y)) < kSaturatedPixel)
+      by_object[mesh.object_id[size_t(prim)]].readings++;
+  }
   std::vector<ClippedEmitter> out;
   for (auto& [object, e] : by_object) {
-    if (!(double(e.clipped) > min_fraction * double(e.pixels))) continue;
+    e.unseen = e.pixels == 0;
+    const bool bounded = double(e.clipped) > min_fraction * double(e.pixels) && e.readings < kMinReadings;
+    if (!e.unseen && !bounded) continue;
     e.object = object;
     e.name = object >= 0 && size_t(object) < mesh.object_names.size() ? mesh.object_names[size_t(object)]
                                                                         : "object " + std::to_string(object);

@@ -22,17 +22,26 @@ struct ClippedEmitter {
   std::string name;            // the object's name ("object N" when the mesh has none)
   uint64_t pixels = 0;         // pixel-centre hits on the object's emitting triangles, every view
   uint64_t clipped = 0;        // of them, with a channel at the clip
+  uint64_t readings = 0;       // brackets' interior pixels on them below the clip (ipt/brackets.h)
+  bool unseen = false;         // no view sees any of its emitting triangles (pixels = 0)
 };
 
+// Bracket readings below the clip that make a light measured: the lighting solve weighs them as
+// read at the median exposure (ipt/brackets.h), and a few dozen pin a light's colour.
+constexpr uint64_t kMinReadings = 16;
+
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
-// than `min_fraction` of the cases, by object id. Emitters no view sees are not listed (no pixel
-// bounds them either way). Empty for HDR input. A light that a few short frames (brackets) read
-// below the clip is still listed when most of its pixels clip: the lighting solve weighs those
-// readings like any LDR pixel, by (exposure CRF')^2, and does not get the light right from them
-// (docs/results.md, "Short frames among the LDR ones": a per-view rule let the refinement run
-// under the lighting the solve had got wrong on the bracketed held-out rooms).
+// than `min_fraction` of the cases, by object id, unless brackets read the object's light below
+// the clip at kMinReadings or more interior pixels (emitter_readings at stride 1): the solve
+// measures it from them. An emitting object no view sees (`unseen`) is listed too: its light is
+// known only through the surfaces it lights, and in LDR the brightest of those, next to it, clip.
+// Empty for HDR input, which measures every surface. What this cannot see: a light whose seen
+// parts read dim and unclipped while an unseen part, which the solve did not make an emitter,
+// holds its light (office's uplight from bracketed LDR: x0.2-0.8 of its power, not listed;
+// docs/results.md, "Brackets as readings of the lights"). A short frame that is no bracket (under 3 stops below the median) measures
+// nothing: the solve weighs its pixels like any LDR pixel, by (exposure CRF')^2.
 // `obs`: observe_triangles of the scene's views (its per-triangle pixel and clipped counts).
-std::vector<ClippedEmitter> clipped_emitters(const Mesh& mesh, const TriangleObservations& obs, const EmitterSet& emitters,
-                                             double min_fraction = 0.5);
+std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const TriangleObservations& obs,
+                                             const EmitterSet& emitters, double min_fraction = 0.5);
 
 }  // namespace iif::ipt

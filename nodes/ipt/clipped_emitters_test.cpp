@@ -1,7 +1,8 @@
 // clipped_emitters (ipt/clipped_emitters.h) on the lit room of ipt/lit_room_testing.h, whose view 0
 // looks up at the ceiling panel (radiance 3, 2.5, 2): read as LDR at an exposure that clips the
-// panel it is listed, at one that does not it is not, a bracket among clipped views does not
-// change that, and HDR input lists nothing.
+// panel it is listed, at one that does not it is not, a short frame among clipped views does not
+// change that unless it is a bracket that reads the panel (ipt/brackets.h), and HDR input lists
+// nothing.
 #include "ipt/clipped_emitters.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "ipt/brackets.h"
 #include "ipt/lit_room_testing.h"
 
 using namespace iif;
@@ -31,7 +33,7 @@ const Scene& as_ldr(float exposure) {
 
 // What the refinement's gate asks: the clipped emitters from the views' observations.
 std::vector<ClippedEmitter> clipped(const Scene& scene, const GBuffers& gb, double min_fraction = 0.5) {
-  return clipped_emitters(scene.mesh, observe_triangles(scene, gb, MonotoneCrf()), room().truth, min_fraction);
+  return clipped_emitters(scene, gb, observe_triangles(scene, gb, MonotoneCrf()), room().truth, min_fraction);
 }
 
 }  // namespace
@@ -60,25 +62,76 @@ TEST(ClippedEmitters, TheFractionDecides) {
   EXPECT_TRUE(clipped(as_ldr(0.34f), room().gbuffers, std::min(share + 1e-9, 1.0)).empty());
 }
 
-// A second exposure of view 0 at a quarter (a bracket) reads the panel below the clip; most of
-// the panel's pixels over the three views still clip, so it is listed (the solve does not get a
-// light right from a few short frames: clipped_emitters.h).
-TEST(ClippedEmitters, AFewShortFramesDoNotMeasureALight) {
-  static Scene bracketed;
-  static GBuffers gb;
-  if (bracketed.views.empty()) {
-    bracketed.mesh = room().scene.mesh;
-    bracketed.ldr = true;
-    for (float e : {1.0f, 1.0f, 0.25f}) {  // view 0 twice at exposure 1, then its bracket
+// View 0 of the room once per exposure, its image scaled by it (kept: the tests take references).
+struct Exposures {
+  Scene scene;
+  GBuffers gbuffers;
+  explicit Exposures(std::initializer_list<float> exposures) {
+    scene.mesh = room().scene.mesh;
+    scene.ldr = true;
+    for (float e : exposures) {
       View v = room().scene.views[0];
+      v.exposure = e;
       for (float& x : v.image.data) x = std::clamp(x * e, 0.0f, 1.0f);
-      bracketed.views.push_back(std::move(v));
+      scene.views.push_back(std::move(v));
+      gbuffers.views.push_back(room().gbuffers.views[0]);
     }
-    gb.views = {room().gbuffers.views[0], room().gbuffers.views[0], room().gbuffers.views[0]};
   }
-  const auto c = clipped(bracketed, gb);
+};
+
+// A second exposure of view 0 at a quarter reads the panel below the clip, but two stops short
+// is no bracket (ipt/brackets.h): most of the panel's pixels over the three views still clip, so
+// it is listed (the solve weighs such a frame like any other: clipped_emitters.h).
+TEST(ClippedEmitters, AShortFrameThatIsNoBracketMeasuresNothing) {
+  static const Exposures x({1.0f, 1.0f, 0.25f});
+  const auto c = clipped(x.scene, x.gbuffers);
   ASSERT_EQ(c.size(), 1u);
-  EXPECT_EQ(c[0].clipped * 3, c[0].pixels * 2);  // the two exposure-1 views clip, the bracket does not
+  EXPECT_EQ(c[0].clipped * 3, c[0].pixels * 2);  // the two exposure-1 views clip, the short frame does not
+  EXPECT_EQ(c[0].readings, 0u);
+}
+
+// Three views clip the panel and two brackets, four stops short, read it: 60 % of its pixels
+// clip, yet the brackets' interior pixels measure it (the lighting solve weighs them as read at
+// the median exposure), so it is not listed.
+TEST(ClippedEmitters, BracketsThatReadTheLightMeasureIt) {
+  static const Exposures x({1.0f, 1.0f, 1.0f, 1.0f / 16, 1.0f / 16});
+  std::vector<uint8_t> panel(room().scene.mesh.triangles.size(), 0);
+  for (uint32_t t : room().panel) panel[t] = 1;
+  ASSERT_GE(emitter_readings(x.scene, x.gbuffers, panel, 1).pixels.size(), kMinReadings)
+      << "premise: the brackets hold enough interior panel pixels";
+  const auto all = clipped(x.scene, x.gbuffers, 0.0);
+  EXPECT_TRUE(all.empty()) << "measured at any clipped fraction";
+  // The same views with the brackets at two stops (no bracket) leave it bounded, and listed.
+  static const Exposures short_frames({1.0f, 1.0f, 1.0f, 0.25f, 0.25f});
+  const auto c = clipped(short_frames.scene, short_frames.gbuffers);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].readings, 0u);
+}
+
+// An emitter no view sees is known only through the surfaces it lights, which clip next to it in
+// LDR: listed (unseen) where the panel, read below the clip, is not. HDR lists nothing.
+TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
+  const Scene& scene = as_ldr(0.25f);
+  const auto obs = observe_triangles(scene, room().gbuffers, MonotoneCrf());
+  EmitterSet emitters;
+  emitters.emitters = room().truth.emitters;
+  int32_t hidden_object = -1;
+  for (uint32_t t = 0; t < obs.count.size() && hidden_object < 0; ++t)
+    if (!obs.count[t] && scene.mesh.object_id[t] != test_support::kPanel) hidden_object = scene.mesh.object_id[t];
+  ASSERT_GE(hidden_object, 0) << "premise: the room has a surface no view sees";
+  for (uint32_t t = 0; t < obs.count.size(); ++t)  // its triangles no view sees emit (the seen ones, if any, do not)
+    if (scene.mesh.object_id[t] == hidden_object && !obs.count[t]) {
+      emitters.emitters.triangles.push_back(t);
+      emitters.emitters.radiance.push_back(Vec3f(1.0f));
+    }
+  const auto c = clipped_emitters(scene, room().gbuffers, obs, emitters);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].object, hidden_object);
+  EXPECT_TRUE(c[0].unseen);
+  EXPECT_EQ(c[0].pixels, 0u);
+  EXPECT_TRUE(clipped_emitters(room().scene, room().gbuffers, observe_triangles(room().scene, room().gbuffers, MonotoneCrf()),
+                               emitters)
+                  .empty());
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {

@@ -7,19 +7,6 @@
 
 namespace iif::ipt {
 
-namespace {
-
-// The median exposure of the scene's views (1 for none).
-float median_exposure(const Scene& scene) {
-  std::vector<float> e;
-  for (const auto& v : scene.views) e.push_back(v.exposure);
-  if (e.empty()) return 1.0f;
-  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
-  return e[e.size() / 2];
-}
-
-}  // namespace
-
 TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, const MonotoneCrf& crf) {
   const size_t T = scene.mesh.triangles.size();
   // Pixel sums over the normal views and over the brackets apart (the brackets' channels read as
@@ -30,11 +17,12 @@ TriangleObservations observe_triangles(const Scene& scene, const GBuffers& gb, c
   o.count.assign(T, 0);
   o.clipped.assign(T, 0);
   const float e_median = median_exposure(scene);
+  const std::vector<uint8_t> normal_view = normal_views(scene);
   for (size_t v = 0; v < gb.views.size() && v < scene.views.size(); ++v) {
     const auto& g = gb.views[v];
     const auto& view = scene.views[v];
     if (view.image.width != g.width || view.image.height != g.height) continue;
-    const bool bracket = scene.ldr && view.exposure * kBracketRatio <= e_median;
+    const bool bracket = !view_on(&normal_view, v);
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
         const GSample& s = g.at(x, y);

@@ -20,15 +20,12 @@
 #include <cstdint>
 #include <vector>
 
+#include "ipt/brackets.h"
 #include "ipt/camera_response.h"
 #include "render/gbuffer.h"
 #include "scene/scene.h"
 
 namespace iif::ipt {
-
-// LDR views at least this factor (3 stops) under the scene's median exposure are brackets: mean_pixel
-// leaves them out where other views see the triangle (see above).
-constexpr float kBracketRatio = 8.0f;
 
 struct TriangleObservations {
   // Mean image value (LDR bytes / 255, or HDR) over the views that are no bracket (kBracketRatio);

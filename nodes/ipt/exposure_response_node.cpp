@@ -6,13 +6,18 @@
 // radiance X per point. Solved per channel in the pixel domain by joint Levenberg-Marquardt over
 // the curve and the radiances, with a power-law smoothness prior and the gauge f(1) = 1
 // (ipt/exposure_response.h). Connected to an inverse pass's camera_response, that pass reads the
-// LDR through it and its fit starts from it, in place of the x^(1/2.2) guess; graphs/iif.json does
-// not connect it (measured on the tune scenes: the demo's materials got worse).
+// LDR through it and its fit holds it (ipt.parameter_fit's hold_measured_response), in place of
+// the x^(1/2.2) guess. graphs/iif.json connects it with `only_with_brackets` (node `exposures`),
+// so that it decides only for captures with exposure brackets (ipt/brackets.h), whose readings
+// of the lights it converts; otherwise it outputs the guess (measured on the tune scenes: without
+// brackets the demo's materials got worse with the exposures' response; with brackets both tune
+// scenes gained). v2: only_with_brackets.
 // docs/inverse-rendering.md, "The response from the exposures".
 //
 // When the views' exposures barely differ, or too few correspondences survive, the response is
-// not determined: the node outputs the x^(1/gamma) guess and says why (the run goes on as it did
-// without it). HDR input: the identity (nothing reads it).
+// not determined: the node outputs the x^(1/gamma) guess and warns why. With `only_with_brackets`
+// a capture without brackets is a normal one: the guess, with an info line. HDR input: the
+// identity (nothing reads it).
 // Parameters: docs/nodes.md; defaults are ExposureResponseOptions'. Metrics: determined (0/1),
 //   readings_r/g/b, log_exposure_spread, residual_rms (mean over channels, of the pixel values), and with a
 //   true response in the scene folder (evaluation only) truth_crf_l2 and guess_crf_l2.
@@ -20,6 +25,7 @@
 
 #include "iif/param_binding.h"
 #include "iif/registry.h"
+#include "ipt/brackets.h"
 #include "ipt/exposure_response.h"
 #include "ipt/node_common.h"
 #include "render/crf.h"
@@ -31,6 +37,7 @@ struct ExposureResponseNodeOptions {
   ExposureResponseOptions solve;
   int intervals = 32;
   double gamma = 2.2;
+  bool only_with_brackets = false;
 };
 
 const ParamBinder<ExposureResponseNodeOptions>& exposure_response_params() {
@@ -48,12 +55,15 @@ const ParamBinder<ExposureResponseNodeOptions>& exposure_response_params() {
           .param_float("min_roughness", field_path(&O::solve, &S::min_roughness), 0, 1, "with materials: points at least this rough")
           .param_float("max_metallic", field_path(&O::solve, &S::max_metallic), 0, 1, "with materials: points at most this metallic")
           .param_int("intervals", &O::intervals, 2, 1024, "pieces of the monotone response per channel (as ipt.parameter_fit's)")
-          .param_float("gamma", &O::gamma, 0.5, 5.0, "the guess x^(1/gamma) output when the exposures determine nothing");
+          .param_float("gamma", &O::gamma, 0.5, 5.0, "the guess x^(1/gamma) output when the exposures determine nothing")
+          .param_bool("only_with_brackets", &O::only_with_brackets,
+                      "decide only for a capture with exposure brackets (a view 3 stops or more under the median "
+                      "exposure, ipt/brackets.h); else output the guess, as a normal capture");
   return params;
 }
 
 NodeDef make_exposure_response_node() {
-  NodeSchema s("ipt.exposure_response", 1, "the camera response from correspondences between differently exposed views");
+  NodeSchema s("ipt.exposure_response", 2, "the camera response from correspondences between differently exposed views");
   s.input("scene", "Scene", "LDR views with their exposures")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .optional_input("materials", "MaterialField", "the fused field: keeps only rough, non-metallic points")
@@ -66,6 +76,15 @@ NodeDef make_exposure_response_node() {
     if (!scene->ldr) {
       ctx.info("HDR input: no camera response to estimate (identity)");
       ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(p.intervals), false, "identity (HDR)"));
+      return;
+    }
+    if (p.only_with_brackets && normal_views(*scene).empty()) {
+      ctx.info("no exposure bracket among the views (none 3 stops or more under the median exposure): the x^(1/" +
+               std::to_string(p.gamma) + ") guess stands in (only_with_brackets)");
+      ctx.metric("determined", 0.0);
+      ctx.metric("log_exposure_spread", log_exposure_spread(*scene));
+      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf::gamma(float(p.gamma), p.intervals), false,
+                                                                     "gamma guess"));
       return;
     }
     auto g = ctx.require<GBuffers>("gbuffers");
@@ -94,7 +113,7 @@ NodeDef make_exposure_response_node() {
       ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), false, "gamma guess"));
       return;
     }
-    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, "exposures"));
+    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, kExposuresSource));
   };
   return def;
 }

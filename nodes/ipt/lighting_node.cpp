@@ -40,6 +40,11 @@
 // the emitters and the SLF under the frozen field, one more bounce, instead of 0 (the 0 was
 // light the solve could explain only with brighter emitters; ipt/lighting_solve.h
 // build_transport). Metric indirect_unseen_fraction: the share of those rays.
+// Exposure brackets (v15; ipt/brackets.h): an LDR view 3 or more stops under the median
+// exposure reads the lights, not the surfaces. Its pixels are left out of the training pixels,
+// except its interior pixels on a detected light (on the training grid), which join as readings
+// of that light's radiance weighed as read at the median exposure (metrics bracket_views,
+// bracket_readings).
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -52,7 +57,8 @@
 //   seconds_transport, seconds_solve (and linear_/iterative_ loss/seconds with compare), saturated_fraction,
 //   emitters_grouped_by_object, unobserved_candidates / _kept / _rejected / _power (+ unobserved_power.<object>),
 //   nnls_sweeps, solve_converged, residual, residual.<object>, residual_worst, objects_unexplained,
-//   indirect_unseen_fraction (of the BRDF rays that hit a non-emitter: those on a surface no view saw).
+//   indirect_unseen_fraction (of the BRDF rays that hit a non-emitter: those on a surface no view saw),
+//   bracket_views, bracket_readings (scenes with exposure brackets).
 #include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "ipt/lighting_pipeline.h"
@@ -115,7 +121,7 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
 }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 14, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 15, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cstdio>
 #include <iterator>
+#include <map>
 
+#include "ipt/brackets.h"
 #include "ipt/emitter_columns.h"
 #include "ipt/lighting_solve.h"
 #include "ipt/shading_points.h"
@@ -59,6 +61,49 @@ void report_residuals(Publisher& out, const Mesh& mesh, const TransportMatrix& T
   if (count)
     out.warn("the solved lighting leaves the light of " + std::to_string(count) + " object(s) unexplained (relative residual above " +
              std::to_string(threshold).substr(0, 4) + "): " + unexplained);
+}
+
+// What the brackets read of each light against what the solve made of it (ipt/brackets.h): per
+// object with readings, their count (metric bracket_readings.<object>) and an info line with the
+// mean radiance read, the solved radiance at those pixels, and the area-weighted mean of the
+// object's solved emitters (a light's triangles the brackets do not see are solved from their
+// clipped pixels and the surfaces they light). pts from `first` on are the readings.
+void report_readings(Publisher& out, const Mesh& mesh, const TransportMatrix& T, const std::vector<ShadingPoint>& pts,
+                     size_t first, const std::vector<Vec3f>& le, const LightingOptions& lo, const Emitters& emitters) {
+  struct Sum {
+    Vec3f read{0}, solved{0};
+    int n = 0;
+    double area = 0;
+    Vec3f area_le{0};
+  };
+  std::map<int32_t, Sum> by_object;
+  for (size_t p = first; p < pts.size() && p < T.rows(); ++p) {
+    if (p >= T.sees_emitter.size() || !T.sees_emitter[p] || pts[p].prim < 0) continue;
+    Sum& s = by_object[mesh.object_id[size_t(pts[p].prim)]];
+    for (int c = 0; c < 3; ++c) s.read[c] += lo.crf.inverse(c, std::min(pts[p].observed[c], 1.0f)) / pts[p].exposure;
+    s.solved += T.radiance(p, le);
+    s.n++;
+  }
+  for (size_t i = 0; i < emitters.triangles.size(); ++i) {
+    auto it = by_object.find(mesh.object_id[emitters.triangles[i]]);
+    if (it == by_object.end()) continue;
+    const double a = triangle_area(mesh, emitters.triangles[i]);
+    it->second.area += a;
+    it->second.area_le += emitters.radiance[i] * float(a);
+  }
+  for (const auto& [obj, s] : by_object) {
+    const std::string name = obj >= 0 && size_t(obj) < mesh.object_names.size() ? mesh.object_names[size_t(obj)] : "(no object)";
+    out.metric("bracket_readings." + name, double(s.n));
+    const Vec3f read = s.read / float(s.n), solved = s.solved / float(s.n);
+    const Vec3f mean = s.area > 0 ? s.area_le / float(s.area) : Vec3f(0);
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "%s: %d bracket readings, radiance (%.3g, %.3g, %.3g) read, (%.3g, %.3g, %.3g) solved there; its "
+                  "emitters' area-weighted mean (%.3g, %.3g, %.3g)",
+                  name.c_str(), s.n, double(read.x), double(read.y), double(read.z), double(solved.x), double(solved.y),
+                  double(solved.z), double(mean.x), double(mean.y), double(mean.z));
+    out.info(msg);
+  }
 }
 
 // One round's candidates and what the solve made of them.
@@ -235,8 +280,28 @@ LightingResult solve_lighting(const Scene& scene, const GBuffers& gbuffers, cons
   }
   if (det.triangles.empty()) out.info("no emitter detected: solving for emission on the never-observed surfaces only");
 
-  auto sel = select_training_pixels(gbuffers, opt.pixel_stride, opt.max_pixels);
+  // The normal views' pixels, and the brackets' readings of the detected lights (ipt/brackets.h).
+  const std::vector<uint8_t> normal = normal_views(scene);
+  auto sel = select_training_pixels(gbuffers, opt.pixel_stride, opt.max_pixels, &normal);
   auto pts = make_shading_points(scene, gbuffers, sel, &materials);
+  const size_t first_reading = pts.size();
+  if (!normal.empty()) {
+    std::vector<uint8_t> detected(mesh.triangles.size(), 0);
+    for (uint32_t t : det.triangles) detected[t] = 1;
+    const auto readings = emitter_readings(scene, gbuffers, detected, sel.stride);
+    const float median = median_exposure(scene);
+    for (ShadingPoint p : make_shading_points(scene, gbuffers, readings, nullptr)) {
+      p.reading_weight = reading_weight(median, p.exposure);
+      pts.push_back(p);
+    }
+    const size_t brackets = size_t(std::count(normal.begin(), normal.end(), uint8_t(0)));
+    out.metric("bracket_views", double(brackets));
+    out.metric("bracket_readings", double(readings.pixels.size()));
+    out.info(std::to_string(brackets) + " bracket view(s) (" + std::to_string(int(kBracketRatio)) +
+             "x or more under the median exposure): " + std::to_string(readings.pixels.size()) + " of their " +
+             std::to_string(readings.valid_hits) +
+             " pixels on detected lights are read as the lights' radiance (interior pixels, on the training grid); their other pixels are left out");
+  }
   Pipeline rounds(scene, slf, materials, opt, lo, pts, out);
 
   Round r = rounds.run(make_columns(mesh, det.triangles, det.initial_radiance, by_object, groups, {}), groups, opt.compare);
@@ -356,6 +421,7 @@ LightingResult solve_lighting(const Scene& scene, const GBuffers& gbuffers, cons
   else if (!rounds.all_stats.converged)
     out.warn("the linear solve reached its sweep cap before converging: the emission is the last iterate");
   report_residuals(out, mesh, r.T, pts, r.le, lo, opt.unexplained_threshold);
+  if (pts.size() > first_reading) report_readings(out, mesh, r.T, pts, first_reading, r.le, lo, es.emitters);
   return result;
 }
 

@@ -145,3 +145,45 @@ TEST(LightingPipeline, IterativeMethodWarnsAboutUnobservedCandidates) {
   EXPECT_EQ(r.metrics.at("unobserved_candidates"), 0.0);
   EXPECT_TRUE(r.emitters->unobserved.empty());
 }
+
+namespace {
+
+// The mean solved radiance of the room's panel triangles (0 where none was kept).
+Vec3f panel_radiance(const Room& room, const EmitterSet& es) {
+  Vec3f sum(0);
+  int n = 0;
+  for (size_t i = 0; i < es.emitters.triangles.size(); ++i)
+    if (std::count(room.panel.begin(), room.panel.end(), es.emitters.triangles[i])) {
+      sum += es.emitters.radiance[i];
+      ++n;
+    }
+  return n ? sum / float(n) : Vec3f(0);
+}
+
+}  // namespace
+
+// A prior whose albedo took 30 % of blue from the light (as the simulated and real priors do,
+// docs/inverse-rendering.md "The emitters' colour"), and LDR views in which the panel clips: the
+// panel is known only through the surfaces, and its blue comes out 1/1.3 of the truth. A bracket
+// of one view reads the panel below the clip; its interior pixels are the panel's radiance,
+// weighed as read at the median exposure, and the colour comes back. The bracket's other pixels
+// are left out of the solve (the training pixels are the three normal views').
+TEST(LightingPipeline, ABracketMeasuresALightTheOtherViewsClip) {
+  const Room room;
+  const test_support::ConstantField tinted(test_support::constant_sample(test_support::kRoomMaterial.albedo * Vec3f(1, 1, 1.3f), 0.7f, 0.0f));
+  const auto clipped = test_support::ldr_copy(room, 1.0f);
+  const LightingResult without = solve_lighting(*clipped, room.gbuffers, *room.slf, tinted, MonotoneCrf(), small_options());
+  ASSERT_TRUE(without.skipped.empty()) << without.skipped;
+  const Vec3f biased = panel_radiance(room, *without.emitters);
+  EXPECT_LT(biased.z, 0.85f * kTruth.z) << "premise: the surfaces alone take the prior's tint out of the light";
+  EXPECT_FALSE(without.metrics.count("bracket_readings"));
+
+  const test_support::BracketedRoom bracketed(room);
+  const LightingResult with = solve_lighting(*bracketed.scene, bracketed.gbuffers, *room.slf, tinted, MonotoneCrf(), small_options());
+  ASSERT_TRUE(with.skipped.empty()) << with.skipped;
+  EXPECT_EQ(with.metrics.at("bracket_views"), 1.0);
+  EXPECT_GE(with.metrics.at("bracket_readings"), 5.0);
+  EXPECT_EQ(with.metrics.at("pixels"), without.metrics.at("pixels") + with.metrics.at("bracket_readings"));
+  const Vec3f le = panel_radiance(room, *with.emitters);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(le[c] / kTruth[c], 1.0, 0.05) << "channel " << c;
+}

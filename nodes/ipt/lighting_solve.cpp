@@ -54,6 +54,7 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
   };
   std::vector<std::vector<std::pair<uint32_t, Vec3f>>> rows(n);
   std::vector<Vec3f> indirect(n, Vec3f(0));
+  std::vector<uint8_t> sees_emitter(n, 0);
   const float eps = rays.scene_epsilon();
   std::atomic<size_t> indirect_rays{0}, unseen_rays{0};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& range) {
@@ -66,12 +67,14 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
       auto& row = rows[p];
       int own = sp.prim >= 0 ? em.of_prim(uint32_t(sp.prim)) : -1;
       if (own >= 0) {
+        sees_emitter[p] = 1;
         Vec3f ind(0);
         add_emitter(row, ind, own, dot(rays.triangle_normal(uint32_t(sp.prim)), sp.wo) >= 0 ? 0 : 1, Vec3f(1));
         indirect[p] = ind;
         std::sort(row.begin(), row.end(), [](auto& a, auto& b) { return a.first < b.first; });
         continue;
       }
+      if (sp.reading_weight > 0) continue;  // a bracket's reading of what is no emitter here: left out
       Pcg32 rng(seed, p);
       const Vec3f origin = sp.position + sp.normal * eps;
       Vec3f ind(0);
@@ -137,6 +140,7 @@ TransportMatrix build_transport(const RayScene& rays, const EmitterGeometry& em,
     T.emitter_object.push_back(tri < mesh.object_id.size() ? mesh.object_id[tri] : -1);
   }
   T.indirect = std::move(indirect);
+  T.sees_emitter = std::move(sees_emitter);
   T.indirect_rays = indirect_rays;
   T.indirect_unseen_rays = unseen_rays;
   T.unseen_modelled = unseen_materials != nullptr;
@@ -171,12 +175,23 @@ void add_group_smoothing(std::vector<double>& A, int n, const std::vector<int>& 
   }
 }
 
+// A row's factor on its weight: 1, or a bracket reading's reading_weight where its own triangle
+// is an emitter of T (0 where it is not: the row is left out).
+double row_factor(const TransportMatrix& T, const std::vector<ShadingPoint>& points, size_t p) {
+  const float r = points[p].reading_weight;
+  if (r <= 0) return 1.0;
+  return p < T.sees_emitter.size() && T.sees_emitter[p] ? double(r) : 0.0;
+}
+
 }  // namespace
 
 double lighting_loss(const TransportMatrix& T, const std::vector<ShadingPoint>& points, const std::vector<Vec3f>& le,
                      const LightingOptions& o) {
-  double sum = 0;
+  double sum = 0, rows = 0;
   for (size_t p = 0; p < T.rows(); ++p) {
+    const double f = row_factor(T, points, p);
+    if (f == 0) continue;
+    rows += f;
     Vec3f L = T.radiance(p, le);
     for (int c = 0; c < 3; ++c) {
       double d;
@@ -186,10 +201,10 @@ double lighting_loss(const TransportMatrix& T, const std::vector<ShadingPoint>& 
       } else {
         d = channel(L, c) - channel(points[p].observed, c);
       }
-      sum += d * d;
+      sum += f * d * d;
     }
   }
-  return T.rows() ? sum / double(3 * T.rows()) : 0.0;
+  return rows > 0 ? sum / (3 * rows) : 0.0;
 }
 
 size_t prune_dim_emitters(const std::vector<Vec3f>& le, const std::vector<int32_t>& column_group, float fraction,
@@ -227,6 +242,7 @@ TransportMatrix merge_columns(const TransportMatrix& T, const std::vector<uint32
   M.emitters = column_object.size();
   M.emitter_object = column_object;
   M.indirect = T.indirect;
+  M.sees_emitter = T.sees_emitter;
   M.indirect_rays = T.indirect_rays;
   M.indirect_unseen_rays = T.indirect_unseen_rays;
   M.unseen_modelled = T.unseen_modelled;
@@ -255,7 +271,8 @@ std::vector<double> relative_residual_by_object(const TransportMatrix& T, const 
   std::vector<uint8_t> seen(objects, 0);
   for (size_t p = 0; p < T.rows() && p < object_of_point.size(); ++p) {
     const int32_t obj = object_of_point[p];
-    if (obj < 0 || size_t(obj) >= objects) continue;
+    const double f = row_factor(T, points, p);
+    if (obj < 0 || size_t(obj) >= objects || f == 0) continue;
     Vec3f L = T.radiance(p, le);
     for (int c = 0; c < 3; ++c) {
       double pred, y;
@@ -266,8 +283,8 @@ std::vector<double> relative_residual_by_object(const TransportMatrix& T, const 
         pred = L[c];
         y = points[p].observed[c];
       }
-      err[size_t(obj)] += (pred - y) * (pred - y);
-      energy[size_t(obj)] += y * y;
+      err[size_t(obj)] += f * (pred - y) * (pred - y);
+      energy[size_t(obj)] += f * y * y;
     }
     seen[size_t(obj)] = 1;
   }
@@ -314,6 +331,8 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
       double data_energy = 0;  // sum w (y - indirect)^2 over the rows in the system
       for (size_t p = 0; p < T.rows(); ++p) {
+        const double factor = row_factor(T, points, p);
+        if (factor == 0) continue;
         float obs = channel(points[p].observed, c);
         double y, w;
         if (o.ldr) {
@@ -325,10 +344,10 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           // bias the emission low; re-weighting at the prediction is Gauss-Newton on the LDR loss.
           double at = pred[p] >= 0 ? std::min(pred[p], y * 4.0) : y;
           double slope = o.crf.derivative(c, std::min(1.0f, ex * float(at))) * ex;
-          w = slope * slope;
+          w = slope * slope * factor;
         } else {
           y = obs;
-          w = 1;
+          w = factor;
         }
         double r = y - channel(T.indirect[p], c);
         data_energy += w * r * r;
@@ -367,6 +386,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       bool changed = false;
       double moved = 0, size = 0;
       for (size_t p = 0; p < T.rows(); ++p) {
+        if (row_factor(T, points, p) == 0) continue;
         double q = channel(T.indirect[p], c);
         for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i)
           if (idx[T.col[i]] >= 0) q += channel(T.val[i], c) * x[size_t(idx[T.col[i]])];
@@ -440,6 +460,8 @@ std::vector<Vec3f> solve_iterative(const TransportMatrix& T, const std::vector<S
     std::fill(g.begin(), g.end(), 0.0);
     double loss = 0;
     for (size_t p = 0; p < T.rows(); ++p) {
+      const double f = row_factor(T, points, p);
+      if (f == 0) continue;
       Vec3f L = T.radiance(p, le);
       float dL[3];
       for (int c = 0; c < 3; ++c) {
@@ -454,8 +476,8 @@ std::vector<Vec3f> solve_iterative(const TransportMatrix& T, const std::vector<S
           d = channel(L, c) - channel(points[p].observed, c);
           dd = 2 * d;
         }
-        loss += d * d;
-        dL[c] = float(dd * norm);
+        loss += f * d * d;
+        dL[c] = float(f * dd * norm);
       }
       for (uint64_t k = T.row_ptr[p]; k < T.row_ptr[p + 1]; ++k)
         for (int c = 0; c < 3; ++c) g[3 * T.col[k] + c] += double(dL[c]) * channel(T.val[k], c);

@@ -36,6 +36,9 @@ struct ShadingPoint {
   int32_t prim = -1;
   Vec3f observed;       // LDR pixel in [0, 1], or HDR radiance
   float exposure = 1;
+  // > 0: a bracket's reading of an emitter (ipt/brackets.h): its row counts only where its own
+  // triangle is an emitter of the transport (else it is left out), with this factor on its weight.
+  float reading_weight = 0;
 };
 
 struct TransportMatrix {
@@ -45,6 +48,7 @@ struct TransportMatrix {
   std::vector<uint32_t> col;
   std::vector<Vec3f> val;
   std::vector<Vec3f> indirect;
+  std::vector<uint8_t> sees_emitter;  // per row: the pixel's own triangle is an emitter (row {e: 1})
   // BRDF rays of build_transport that hit a non-emitter, and those of them whose surface no view
   // saw (the SLF returns 0 there: indirect light the solve cannot count, which it can only
   // explain as brighter emitters).

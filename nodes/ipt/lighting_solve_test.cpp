@@ -168,6 +168,66 @@ TEST(LightingSolve, LinearAndIterativeRecoverEmission) {
   for (double s : sig) EXPECT_GT(s, 0);
 }
 
+// Floor pixels whose blue reads 30 % high (a prior albedo tinted by the light, as the solve sees
+// it) pull the panel's blue up by that much. A bracket six stops short reads the panel itself
+// below the clip: weighed by its own (exposure CRF')^2 alone those few readings would count ~4000x
+// less than the floor; with reading_weight = (median / exposure)^2 they are the measurement they
+// are, and the panel's colour comes back within 5 %. A reading whose triangle is no emitter of the
+// transport (a floor point flagged as one) is left out: its row is empty and moves nothing.
+TEST(LightingSolve, ABracketsReadingOfAnEmitterIsAMeasurement) {
+  Mesh mesh = test_meshes::make_room(4);
+  RayScene rays(mesh);
+  auto tris = light_triangles(mesh);
+  EmitterGeometry em(mesh, tris);
+  const std::vector<Vec3f> truth(tris.size(), Vec3f(3, 2.5f, 2));
+  auto slf = SurfaceLightField::from_points({}, {}, 4, Vec3f(-4), 8);
+  auto pts = floor_points(rays, BrdfParams{Vec3f(0.5f), 0.8f, 0.0f}, 60);
+  const size_t floor = pts.size();
+  const float bracket = 1.0f / 64;
+  for (int rep = 0; rep < 4; ++rep)  // the panel's own pixels, from below, in the bracket
+    for (uint32_t t : tris) {
+      const auto& tri = mesh.triangles[t];
+      ShadingPoint sp;
+      sp.position = (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) / 3.0f;
+      sp.wo = normalize(kEye - sp.position);
+      sp.normal = dot(rays.triangle_normal(t), sp.wo) >= 0 ? rays.triangle_normal(t) : -rays.triangle_normal(t);
+      sp.prim = int32_t(t);
+      sp.exposure = bracket;
+      sp.reading_weight = 4096;  // reading_weight(1, 1/64)
+      pts.push_back(sp);
+    }
+  ShadingPoint stray = pts[0];  // a floor pixel flagged as a reading, with an absurd value
+  stray.reading_weight = 4096;
+  pts.push_back(stray);
+  TransportMatrix T = build_transport(rays, em, *slf, pts, 64, 3);
+  LightingOptions o;
+  o.ldr = true;
+  for (size_t p = 0; p < pts.size(); ++p) {
+    const Vec3f L = T.radiance(p, truth);
+    const Vec3f tint = p < floor ? Vec3f(1, 1, 1.3f) : Vec3f(1);
+    for (int c = 0; c < 3; ++c) pts[p].observed[c] = o.crf.apply(c, std::min(1.0f, pts[p].exposure * L[c] * tint[c]));
+  }
+  pts.back().observed = Vec3f(0.0f);
+  ASSERT_TRUE(T.sees_emitter[floor]);
+  ASSERT_FALSE(T.sees_emitter[0]);
+  EXPECT_EQ(T.row_ptr[pts.size()], T.row_ptr[pts.size() - 1]) << "the stray reading's row is empty";
+  std::vector<uint8_t> active(tris.size(), 1);
+  const std::vector<ShadingPoint> floor_only(pts.begin(), pts.begin() + long(floor));
+  const TransportMatrix Tf = build_transport(rays, em, *slf, floor_only, 64, 3);
+  const auto biased = solve_linear(Tf, floor_only, o, active);
+  EXPECT_GT(biased[0].z, 1.2f * truth[0].z) << "premise: the floor alone takes the tint into the light";
+  const auto solved = solve_linear(T, pts, o, active);
+  for (size_t e = 0; e < tris.size(); ++e)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(solved[e][c], truth[e][c], 0.05f * truth[e][c]) << "emitter " << e << " ch " << c;
+  // Unweighted (reading_weight 1 would still flag them as readings; 0 makes them plain rows) the
+  // bracket's rows are lost among the floor's.
+  auto plain = pts;
+  for (auto& p : plain) p.reading_weight = 0;
+  plain.pop_back();
+  const TransportMatrix Tp = build_transport(rays, em, *slf, plain, 64, 3);
+  EXPECT_GT(solve_linear(Tp, plain, o, active)[0].z, 1.15f * truth[0].z);
+}
+
 // Noisy LDR observations of which about half are clamped: leaving the clamped pixels out keeps
 // only those whose noise happened to be negative and biases the emission low; the linear
 // solve's active set over the clamped pixels (they bind while the prediction is below the clamp)

@@ -10,6 +10,7 @@
 // ceiling's, not a mix (the pipelines model one surface per pixel).
 #pragma once
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
@@ -90,5 +91,26 @@ inline std::unique_ptr<Scene> ldr_copy(const LitRoom& room, float exposure = 1.0
     for (float& x : v.image.data) x = std::clamp(x * exposure, 0.0f, 1.0f);
   return s;
 }
+
+// The room as LDR at exposure 1 (every panel pixel clips) with `brackets` more views: view 0
+// again, `stops` stops short (exposure 2^-stops: a bracket, ipt/brackets.h, from 3 stops on; at
+// 4 the panel reads (0.19, 0.16, 0.13)).
+struct BracketedRoom {
+  std::unique_ptr<Scene> scene;
+  GBuffers gbuffers;
+  explicit BracketedRoom(const LitRoom& room, int stops = 4, int brackets = 1)
+      : scene(ldr_copy(room, 1.0f)) {
+    gbuffers.views = room.gbuffers.views;
+    const float e = std::ldexp(1.0f, -stops);
+    for (int b = 0; b < brackets; ++b) {
+      View bracket = room.scene.views[0];
+      bracket.name = "view0_bracket" + std::to_string(b);
+      bracket.exposure = e;
+      for (float& x : bracket.image.data) x = std::clamp(x * e, 0.0f, 1.0f);
+      scene->views.push_back(std::move(bracket));
+      gbuffers.views.push_back(room.gbuffers.views[0]);
+    }
+  }
+};
 
 }  // namespace iif::ipt::test_support

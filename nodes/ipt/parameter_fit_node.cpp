@@ -23,6 +23,14 @@
 // the clamp, or whose mean roughness / metallic moves by more than the spread of their K
 // candidates (optional inputs candidates + segments).
 //
+// Held response (`hold_measured_response`, default on; v7): a connected camera_response measured
+// from the exposures (source "exposures": ipt.exposure_response, which graphs/iif.json lets decide
+// only with exposure brackets) is held as it is, not fitted, and passed on with that source, so
+// the next pass holds it too. The fit's pixels are the normal views' only (ipt/brackets.h); the
+// dark end of the response, through which the brackets' readings of the lights are read, is
+// where they say least: on the bracketed tune scenes the fitted response read the lights up to
+// 30 % too bright in blue (docs/inverse-rendering.md, "Exposure brackets").
+//
 // Skip: HDR input needs no camera response (identity, not fitted; reported); with `pass:
 // "camera_response"` the whole node skips for HDR input (ipt/node_common.h). Objects the cache
 // marked diffuse keep their roughness/metallic.
@@ -53,6 +61,7 @@ namespace {
 struct ParameterFitNodeOptions : ParameterFitOptions {
   int crf_intervals = 32;  // pieces of the monotone response per channel
   double gamma = 2.2;      // initial response x^(1/gamma) without a camera_response input
+  bool hold_measured_response = true;  // a connected response from the exposures is held (v7)
 };
 
 // Each parameter once: its default is the field's (ParameterFitOptions, FitOptions, HoldoutOptions).
@@ -76,6 +85,9 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
           .param_float("decay", fit(&FitOptions::decay), 0, 1, "lr multiplier after each epoch but the last")
           .param_bool("fit_crf", fit(&FitOptions::fit_crf), "fit the camera response (LDR input)")
           .param_int("crf_intervals", &O::crf_intervals, 2, 1024, "pieces of the monotone response per channel")
+          .param_bool("hold_measured_response", &O::hold_measured_response,
+                      "a connected camera_response measured from the exposures (source \"exposures\", "
+                      "ipt.exposure_response) is held as it is, not fitted")
           .param_float("gamma", &O::gamma, 0.5, 5.0, "initial response x^(1/gamma) without camera_response")
           .param_float("w_roughness", fit(&FitOptions::w_roughness), 0, 1e3,
                        "weight of mean|r - 1| (published 1e-3; 0 by default, see docs/inverse-rendering.md)")
@@ -129,7 +141,7 @@ const ParamBinder<ParameterFitNodeOptions>& parameter_fit_params() {
 }
 
 NodeDef make_parameter_fit_node() {
-  NodeSchema s("ipt.parameter_fit", 6, "fits per-object material transforms and the camera response with the cache");
+  NodeSchema s("ipt.parameter_fit", 7, "fits per-object material transforms and the camera response with the cache");
   s.input("scene", "Scene")
       .input("cache", "TransportCache")
       .input("materials", "MaterialField", "frozen base field")
@@ -163,9 +175,19 @@ NodeDef make_parameter_fit_node() {
       throw NodeError("inputs 'candidates' and 'segments' go together (the spread needs both); connect both or neither");
     const size_t n_obj = scene->mesh.num_objects();
     const int K = po.crf_intervals;
-    MonotoneCrf crf0 = !scene->ldr ? MonotoneCrf(K)
-                       : crf_in    ? MonotoneCrf::from_table(crf_in->table(), K)
-                                   : MonotoneCrf::gamma(float(po.gamma), K);
+    // A response the exposures measured (brackets: readings from 3 stops under the median up)
+    // knows the dark end that the fit's pixels, the normal views' only, barely reach: held.
+    const bool held = scene->ldr && crf_in && crf_in->source == kExposuresSource && po.hold_measured_response;
+    if (held) {
+      po.fit.fit_crf = false;
+      ctx.info("the camera response was measured from the exposures: held as it is, not fitted (hold_measured_response)");
+    }
+    // The connected curve as it is where it has the fit's pieces (v7; before, always re-fitted from
+    // its table, a needless approximation), else re-fitted to them.
+    MonotoneCrf crf0 = !scene->ldr                        ? MonotoneCrf(K)
+                       : crf_in && crf_in->crf.intervals() == K ? crf_in->crf
+                       : crf_in                               ? MonotoneCrf::from_table(crf_in->table(), K)
+                                                              : MonotoneCrf::gamma(float(po.gamma), K);
     std::unique_ptr<CandidateSpread> spread;
     if (candidates) {
       try {
@@ -186,8 +208,8 @@ NodeDef make_parameter_fit_node() {
     for (const auto& [name, value] : fit.metrics) ctx.metric(name, value);
     ctx.metric("seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     ctx.output("materials", std::make_shared<PerObjectFitField>(field, fit.params.object));
-    ctx.output("camera_response", std::make_shared<CameraResponse>(fit.params.crf, fit.crf_fitted,
-                                                                   !scene->ldr ? "identity (HDR)" : fit.crf_fitted ? "fit" : "initial"));
+    const std::string source = !scene->ldr ? "identity (HDR)" : held ? kExposuresSource : fit.crf_fitted ? "fit" : "initial";
+    ctx.output("camera_response", std::make_shared<CameraResponse>(fit.params.crf, fit.crf_fitted || held, source));
     ctx.output("report", std::make_shared<Json>(std::move(fit.report)));
   };
   return def;

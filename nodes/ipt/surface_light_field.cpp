@@ -1,5 +1,6 @@
 #include "ipt/surface_light_field.h"
 
+#include "ipt/brackets.h"
 #include "ipt/transport_cache.h"  // half conversion
 
 #include <Imath/half.h>
@@ -93,11 +94,13 @@ std::shared_ptr<SurfaceLightField> SurfaceLightField::build(const Scene& scene, 
   std::vector<Vec3f> pts, rad;
   std::vector<uint8_t> clipped;
   Vec3f lo(1e30f), hi(-1e30f);
+  const std::vector<uint8_t> normal = normal_views(scene);  // brackets read the lights, not the surfaces
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const auto& g = gb.views[v];
     const auto& view = scene.views[v];
     if (view.image.width != g.width || view.image.height != g.height)
       throw std::invalid_argument("SurfaceLightField: view " + view.name + " image and G-buffer sizes differ");
+    if (!view_on(&normal, v)) continue;
     for (int y = 0; y < g.height; ++y)
       for (int x = 0; x < g.width; ++x) {
         const GSample& s = g.at(x, y);

@@ -44,7 +44,9 @@ class SurfaceLightField final : public TypedValue<SurfaceLightField> {
   static constexpr const char* kTypeDoc = "sparse voxel grid of mean observed linear radiance (indirect light)";
 
   SurfaceLightField() = default;
-  // Cube = scalar min/max of all hit points, padded by 1% (the docs/method.md §5.1 cube).
+  // From the views that are no bracket (ipt/brackets.h: short frames read the lights, their
+  // surfaces a byte or two). Cube = scalar min/max of their hit points, padded by 1% (the
+  // docs/method.md §5.1 cube).
   static std::shared_ptr<SurfaceLightField> build(const Scene& scene, const GBuffers& gbuffers, const MonotoneCrf& crf,
                                  int resolution = 256, SlfBuildStats* stats = nullptr);
   // From explicit points and radiance (tests, custom sources); clipped: one clipped_channels()

@@ -1,6 +1,6 @@
 // ipt.surface_light_field — mean observed radiance on a sparse voxel grid (docs/method.md §6.1)
 // -----------------------------------------------------------------------------------------
-// Every pixel-centre hit of every view contributes its linear radiance to the voxel of a
+// Every pixel-centre hit of every view that is no exposure bracket contributes its linear radiance to the voxel of a
 // resolution^3 grid over the scene cube (scalar min/max of the hit points, padded by 1%) that
 // holds it; each occupied voxel keeps the mean. HDR pixels are radiance as is; LDR pixels are
 // inverted through the camera response (the connected `camera_response`, else x^(1/gamma) with
@@ -15,7 +15,8 @@
 //   gamma       initial camera-response guess for LDR input without a camera_response (2.2)
 // Metrics: voxels (occupied), clipped_reading_fraction (of the pixel channels),
 //   clipped_only_fraction (of the voxel channels: no unclipped reading, a lower bound), seconds.
-// Version 2: saturated readings no longer enter the means (HDR output unchanged).
+// Version 2: saturated readings no longer enter the means (HDR output unchanged). Version 3: the
+// views that are exposure brackets (ipt/brackets.h) are left out: they read the lights.
 #include <chrono>
 
 #include "iif/param_binding.h"
@@ -44,7 +45,7 @@ const ParamBinder<SurfaceLightFieldNodeOptions>& surface_light_field_params() {
 }
 
 NodeDef make_surface_light_field_node() {
-  NodeSchema s("ipt.surface_light_field", 2, "sparse voxel grid of the mean observed linear radiance of the views");
+  NodeSchema s("ipt.surface_light_field", 3, "sparse voxel grid of the mean observed linear radiance of the views");
   s.input("scene", "Scene", "mesh, views, images, exposures")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .optional_input("camera_response", "CameraResponse", "LDR inverse response; default x^(1/gamma)")

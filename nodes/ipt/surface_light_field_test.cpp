@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ipt/lit_room_testing.h"
+
 using namespace iif;
 using namespace iif::ipt;
 
@@ -84,4 +86,27 @@ TEST(ObservedRadiance, LdrInvertsCrfAndExposure) {
   EXPECT_NEAR(r.x, crf.inverse(0, 0.5f) / 2, 1e-6f);
   s.ldr = false;
   EXPECT_FLOAT_EQ(observed_radiance(s, v, 0, 0, crf).x, 0.5f);
+}
+
+// A bracket (ipt/brackets.h) reads the lights, not the surfaces: the grid built with one equals
+// the grid built without it.
+TEST(SurfaceLightField, LeavesTheBracketsOut) {
+  const test_support::LitRoom room;
+  const test_support::BracketedRoom bracketed(room);
+  const auto normal = test_support::ldr_copy(room, 1.0f);
+  SlfBuildStats with_stats, without_stats;
+  const auto with = SurfaceLightField::build(*bracketed.scene, bracketed.gbuffers, MonotoneCrf(), 32, &with_stats);
+  const auto without = SurfaceLightField::build(*normal, room.gbuffers, MonotoneCrf(), 32, &without_stats);
+  EXPECT_EQ(with_stats.readings, without_stats.readings);
+  const GBuffer& g = room.gbuffers.views[0];
+  size_t compared = 0;
+  for (const GSample& s : g.samples) {
+    if (!s.valid()) continue;
+    bool seen_a = false, seen_b = false;
+    const Vec3f a = with->lookup(s.position, seen_a), b = without->lookup(s.position, seen_b);
+    EXPECT_EQ(seen_a, seen_b);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(a[c], b[c]);
+    ++compared;
+  }
+  EXPECT_GT(compared, 100u);
 }

@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 
+#include "ipt/brackets.h"
 #include "ipt/emitter_reflection.h"
 #include "ipt/shading_points.h"
 
@@ -15,7 +16,8 @@ TransportCacheBuild build_transport_cache(const Scene& scene, const GBuffers& g,
   TransportCacheBuild result;
   const CacheOptions& o = opt.sampling;
   const int L = int(o.levels.size());
-  auto sel = select_training_pixels(g, opt.pixel_stride, opt.max_pixels);
+  const std::vector<uint8_t> normal = normal_views(scene);  // the fit reads surfaces: no bracket (ipt/brackets.h)
+  auto sel = select_training_pixels(g, opt.pixel_stride, opt.max_pixels, &normal);
   if (sel.stride > 1)
     result.log.push_back("training pixels: " + std::to_string(sel.pixels.size()) + " of " + std::to_string(sel.valid_hits) +
                          " hits (grid stride " + std::to_string(sel.stride) + ")");

@@ -96,3 +96,17 @@ TEST(TransportCacheBuild, DiffuseObjectsSkipTheirSpecularLevels) {
   ASSERT_EQ(coarse.log.size(), 1u);
   EXPECT_EQ(coarse.log[0].rfind("training pixels: ", 0), 0u) << coarse.log[0];
 }
+
+// The parameter fit reads surfaces: the cache's training pixels leave the brackets out
+// (ipt/brackets.h), and are the normal views' pixels, the same as without the bracket.
+TEST(TransportCacheBuild, LeavesTheBracketsOut) {
+  const LitRoom room;
+  const test_support::BracketedRoom bracketed(room);
+  auto o = small_options();
+  o.sampling.diffuse_spp = 4;
+  o.sampling.level_spp = {2, 2, 2, 2, 2, 2};
+  const auto b = build_transport_cache(*bracketed.scene, bracketed.gbuffers, *room.slf, room.truth, nullptr, nullptr, o);
+  const auto n = build_transport_cache(*test_support::ldr_copy(room), room.gbuffers, *room.slf, room.truth, nullptr, nullptr, o);
+  ASSERT_EQ(b.cache->size(), n.cache->size());
+  for (const TrainingPixel& p : b.cache->pixels) EXPECT_LT(p.view, 3u) << "a bracket pixel in the cache";
+}

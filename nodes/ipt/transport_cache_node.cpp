@@ -9,6 +9,8 @@
 // L = kd D + ks S0(r) + S1(r) + Le without tracing rays. v7: with `emitter_part` the cache also
 // keeps the part of D, S0, S1 that emitters gave (TransportCache::emitter_data), so that a colour
 // gain on the emitters is D + (g - 1) D_emitters without a ray (ipt.parameter_fit's `emitter_tint`).
+// v8: the training pixels leave out the views that are exposure brackets (ipt/brackets.h), so
+// the parameter fit reads the surfaces from the normal views only.
 //
 // Skip: with `materials` connected and `skip_diffuse` on, objects whose mean base roughness is
 // above `diffuse_roughness` and mean metallic below `diffuse_metallic` get only the roughness-1
@@ -75,7 +77,7 @@ const ParamBinder<TransportCacheNodeOptions>& transport_cache_params() {
 }
 
 NodeDef make_transport_cache_node() {
-  NodeSchema s("ipt.transport_cache", 7, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
+  NodeSchema s("ipt.transport_cache", 8, "per-pixel diffuse and specular incident light pre-integrated (half floats)");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

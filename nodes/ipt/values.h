@@ -50,6 +50,9 @@ class EmitterSet final : public TypedValue<EmitterSet> {
   }
 };
 
+// CameraResponse::source of a response measured from differently exposed views (ipt.exposure_response).
+inline constexpr const char* kExposuresSource = "exposures";
+
 class CameraResponse final : public TypedValue<CameraResponse> {
  public:
   static constexpr const char* kTypeName = "CameraResponse";

@@ -180,8 +180,8 @@ void write_refine_section(std::ostringstream& h, const RunResult& result) {
   if (nodes.empty()) return;
   h << "<h2>Per-cell albedo refinement</h2><p>After the fit, one albedo correction per surface cell under the "
        "fitted lighting, kept per object only where it lowers the held-out views' error; it runs only where the "
-       "lights are measured (an emitter whose LDR pixels clip is known only through the albedo this stage "
-       "corrects).</p>\n<table><tr><th>node</th><th>status</th><th>cells changed</th><th>objects set back</th></tr>\n";
+       "lights are measured (an emitter whose LDR pixels clip, unless exposure brackets read it, or that no view "
+       "sees is known only through the albedo this stage corrects).</p>\n<table><tr><th>node</th><th>status</th><th>cells changed</th><th>objects set back</th></tr>\n";
   for (const NodeRecord* n : nodes) {
     auto metric = [&](const char* k) {
       const std::optional<double> v = find_metric(result, n->id + "." + k);

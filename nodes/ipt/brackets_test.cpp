@@ -14,10 +14,7 @@ using namespace iif::ipt;
 
 namespace {
 
-const test_support::LitRoom& room() {
-  static const test_support::LitRoom r;
-  return r;
-}
+const test_support::LitRoom& room() { return test_support::shared_lit_room(); }
 
 // A scene of LDR views at the given exposures (no images: only the exposures matter).
 std::unique_ptr<Scene> at_exposures(std::initializer_list<float> exposures, bool ldr = true) {
@@ -29,12 +26,6 @@ std::unique_ptr<Scene> at_exposures(std::initializer_list<float> exposures, bool
     s->views.push_back(std::move(v));
   }
   return s;
-}
-
-std::vector<uint8_t> panel_flags() {
-  std::vector<uint8_t> f(room().scene.mesh.triangles.size(), 0);
-  for (uint32_t t : room().panel) f[t] = 1;
-  return f;
 }
 
 }  // namespace
@@ -57,7 +48,7 @@ TEST(Brackets, NoBracketMeansEveryViewIsOn) {
 
 TEST(Brackets, ReadingsAreTheBracketsInteriorPixelsOfTheLight) {
   const test_support::BracketedRoom b(room());
-  const auto flags = panel_flags();
+  const auto flags = test_support::panel_flags(room());
   const PixelSelection r = emitter_readings(*b.scene, b.gbuffers, flags, 1);
   ASSERT_FALSE(r.pixels.empty());
   EXPECT_LT(r.pixels.size(), r.valid_hits);  // the panel's edge pixels are not readings

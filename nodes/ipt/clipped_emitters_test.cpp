@@ -19,10 +19,7 @@ using namespace iif::ipt;
 
 namespace {
 
-const test_support::LitRoom& room() {
-  static const test_support::LitRoom r;
-  return r;
-}
+const test_support::LitRoom& room() { return test_support::shared_lit_room(); }
 
 // The room's images as LDR at exposure e (kept: the tests take references).
 const Scene& as_ldr(float exposure) {
@@ -95,9 +92,7 @@ TEST(ClippedEmitters, AShortFrameThatIsNoBracketMeasuresNothing) {
 // the median exposure), so it is not listed.
 TEST(ClippedEmitters, BracketsThatReadTheLightMeasureIt) {
   static const Exposures x({1.0f, 1.0f, 1.0f, 1.0f / 16, 1.0f / 16});
-  std::vector<uint8_t> panel(room().scene.mesh.triangles.size(), 0);
-  for (uint32_t t : room().panel) panel[t] = 1;
-  ASSERT_GE(emitter_readings(x.scene, x.gbuffers, panel, 1).pixels.size(), kMinReadings)
+  ASSERT_GE(emitter_readings(x.scene, x.gbuffers, test_support::panel_flags(room()), 1).pixels.size(), kMinReadings)
       << "premise: the brackets hold enough interior panel pixels";
   const auto all = clipped(x.scene, x.gbuffers, 0.0);
   EXPECT_TRUE(all.empty()) << "measured at any clipped fraction";

@@ -80,6 +80,19 @@ struct LitRoom {
   }
 };
 
+// One room per test program, built on first use (path-tracing it takes ~0.1 s).
+inline const LitRoom& shared_lit_room() {
+  static const LitRoom r;
+  return r;
+}
+
+// One flag per mesh triangle, 1 on the room's panel (the emitter flags of ipt/brackets.h).
+inline std::vector<uint8_t> panel_flags(const LitRoom& room) {
+  std::vector<uint8_t> f(room.scene.mesh.triangles.size(), 0);
+  for (uint32_t t : room.panel) f[t] = 1;
+  return f;
+}
+
 // The room's views read as LDR at `exposure`: clamp(exposure L, 0, 1), no response (a Scene is not
 // copyable: mesh, views and the LDR flag, what the ipt pipelines read).
 inline std::unique_ptr<Scene> ldr_copy(const LitRoom& room, float exposure = 1.0f) {

@@ -1,5 +1,5 @@
-// Exposure brackets among LDR views (docs/method.md §6.2, §6.4): short frames whose job is to read
-// the lights below the clip.
+// Exposure brackets among LDR views (docs/method.md §6.7): short frames whose job is to read the
+// lights below the clip.
 //
 // A bracket is an LDR view kBracketRatio (3 stops) or more under the scene's median exposure. Its
 // lit surfaces read a byte or two of quantised radiance and its lights read below the clip, so

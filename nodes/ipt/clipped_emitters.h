@@ -38,8 +38,9 @@ constexpr uint64_t kMinReadings = 16;
 // Empty for HDR input, which measures every surface. What this cannot see: a light whose seen
 // parts read dim and unclipped while an unseen part, which the solve did not make an emitter,
 // holds its light (office's uplight from bracketed LDR: x0.2-0.8 of its power, not listed;
-// docs/results.md, "Brackets as readings of the lights"). A short frame that is no bracket (under 3 stops below the median) measures
-// nothing: the solve weighs its pixels like any LDR pixel, by (exposure CRF')^2.
+// docs/results.md, "Brackets as readings of the lights"). A short frame that is no bracket (under
+// 3 stops below the median) measures nothing: the solve weighs its pixels like any LDR pixel, by
+// (exposure CRF')^2.
 // `obs`: observe_triangles of the scene's views (its per-triangle pixel and clipped counts).
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const TriangleObservations& obs,
                                              const EmitterSet& emitters, double min_fraction = 0.5);

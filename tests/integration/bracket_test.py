@@ -2,11 +2,13 @@
 """bench/family/bracket.py on a tiny generator scene: re-exposed at 0 stops every view's PNG is
 its own LDR within one step (the formula is the scene's), at 6 stops the chosen views' exposures
 are 1/64 and their PNGs darker, the others and the source scene untouched (hard links are not
-written through).
+written through); the main graph then runs on that scene, and its lighting passes count the
+brackets and read the lights from them.
 
     bracket_test.py IIF WORKDIR      (exit 77: numpy or OpenImageIO missing)
 """
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -55,7 +57,24 @@ def main(iif, work):
     b = bracket.read(os.path.join(dark, "train", "Image", names[1]), bracket.oiio.UINT8).astype(float)
     assert b.mean() < 0.5 * a.mean(), "the 6-stop view is not darker (%.1f vs %.1f)" % (b.mean(), a.mean())
     assert digest(os.path.join(scene, "train")) == before, "the source scene was written to"
-    print("bracket_test: ok (%d views, %d re-exposed)" % (len(e0), len(views)))
+
+    # The main graph on the bracketed scene (docs/method.md §6.7): the lighting passes see the
+    # brackets and read the lights from them, the exposures node looks for the response.
+    report = os.path.join(work, "report.json")
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+    subprocess.run([iif, "run", os.path.join(src, "graphs", "iif.json"), "--set", "scene=" + dark,
+                    "--output", "emitter_metrics", "--cache", os.path.join(work, "cache"), "--report", report, "--quiet"],
+                   check=True)
+    with open(report) as f:
+        m = json.load(f)["metrics"]
+    for node in ("crf_lighting", "lighting", "resolve_lighting"):
+        assert m.get(node + ".bracket_views") == len(views), "%s: bracket_views %s, expected %d" % (
+            node, m.get(node + ".bracket_views"), len(views))
+        assert m.get(node + ".bracket_readings", 0) > 0, "%s: no bracket reads a light" % node  # 40 when written
+    assert m["exposures.log_exposure_spread"] > 4.0, m["exposures.log_exposure_spread"]  # ln 64 = 4.16
+    print("bracket_test: ok (%d views, %d re-exposed; %d readings, response %s)" % (
+        len(e0), len(views), m["lighting.bracket_readings"],
+        "measured" if m["exposures.determined"] else "not determined"))
     return 0
 
 

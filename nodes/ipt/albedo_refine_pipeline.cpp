@@ -86,10 +86,10 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
       std::string clipped_names, unseen_names;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& e : clipped) {
-        std::string& names = e.unseen ? unseen_names : clipped_names;
+        std::string& names = e.unseen() ? unseen_names : clipped_names;
         names += (names.empty() ? "" : ", ") + e.name;
         list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}, {"bracket_readings", e.readings},
-                        {"unseen", e.unseen}});
+                        {"unseen", e.unseen()}});
       }
       std::string why;
       if (!clipped_names.empty())

@@ -22,12 +22,11 @@ std::vector<uint8_t> normal_views(const Scene& scene) { return without_brackets(
 
 std::vector<uint8_t> without_brackets(const Scene& scene, std::vector<uint8_t> flags) {
   const float median = median_exposure(scene);
-  bool any = false;
-  for (size_t v = 0; v < scene.views.size(); ++v) any = any || bracket_at(scene, v, median);
-  if (!any) return flags;
-  flags.resize(std::max(flags.size(), scene.views.size()), 1);
-  for (size_t v = 0; v < scene.views.size(); ++v)
-    if (bracket_at(scene, v, median)) flags[v] = 0;
+  for (size_t v = 0; v < scene.views.size(); ++v) {
+    if (!bracket_at(scene, v, median)) continue;
+    if (flags.size() < scene.views.size()) flags.resize(scene.views.size(), 1);  // only where a bracket is
+    flags[v] = 0;
+  }
   return flags;
 }
 

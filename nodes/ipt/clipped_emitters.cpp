@@ -29,9 +29,8 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   }
   std::vector<ClippedEmitter> out;
   for (auto& [object, e] : by_object) {
-    e.unseen = e.pixels == 0;
     const bool bounded = double(e.clipped) > min_fraction * double(e.pixels) && e.readings < kMinReadings;
-    if (!e.unseen && !bounded) continue;
+    if (!e.unseen() && !bounded) continue;
     e.object = object;
     e.name = object >= 0 && size_t(object) < mesh.object_names.size() ? mesh.object_names[size_t(object)]
                                                                         : "object " + std::to_string(object);

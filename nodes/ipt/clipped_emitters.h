@@ -23,7 +23,7 @@ struct ClippedEmitter {
   uint64_t pixels = 0;         // pixel-centre hits on the object's emitting triangles, every view
   uint64_t clipped = 0;        // of them, with a channel at the clip
   uint64_t readings = 0;       // brackets' interior pixels on them below the clip (ipt/brackets.h)
-  bool unseen = false;         // no view sees any of its emitting triangles (pixels = 0)
+  bool unseen() const { return pixels == 0; }  // no view sees any of its emitting triangles
 };
 
 // Bracket readings below the clip that make a light measured: the lighting solve weighs them as
@@ -33,7 +33,7 @@ constexpr uint64_t kMinReadings = 16;
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
 // than `min_fraction` of the cases, by object id, unless brackets read the object's light below
 // the clip at kMinReadings or more interior pixels (emitter_readings at stride 1): the solve
-// measures it from them. An emitting object no view sees (`unseen`) is listed too: its light is
+// measures it from them. An emitting object no view sees (`unseen()`) is listed too: its light is
 // known only through the surfaces it lights, and in LDR the brightest of those, next to it, clip.
 // Empty for HDR input, which measures every surface. What this cannot see: a light whose seen
 // parts read dim and unclipped while an unseen part, which the solve did not make an emitter,

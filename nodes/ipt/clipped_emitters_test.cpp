@@ -67,10 +67,7 @@ struct Exposures {
     scene.mesh = room().scene.mesh;
     scene.ldr = true;
     for (float e : exposures) {
-      View v = room().scene.views[0];
-      v.exposure = e;
-      for (float& x : v.image.data) x = std::clamp(x * e, 0.0f, 1.0f);
-      scene.views.push_back(std::move(v));
+      scene.views.push_back(test_support::exposed_view(room().scene.views[0], e));
       gbuffers.views.push_back(room().gbuffers.views[0]);
     }
   }
@@ -122,7 +119,7 @@ TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
   const auto c = clipped_emitters(scene, room().gbuffers, obs, emitters);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].object, hidden_object);
-  EXPECT_TRUE(c[0].unseen);
+  EXPECT_TRUE(c[0].unseen());
   EXPECT_EQ(c[0].pixels, 0u);
   EXPECT_TRUE(clipped_emitters(room().scene, room().gbuffers, observe_triangles(room().scene, room().gbuffers, MonotoneCrf()),
                                emitters)

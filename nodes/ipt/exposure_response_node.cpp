@@ -78,13 +78,16 @@ NodeDef make_exposure_response_node() {
       ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf(p.intervals), false, "identity (HDR)"));
       return;
     }
+    const MonotoneCrf guess = MonotoneCrf::gamma(float(p.gamma), p.intervals);
+    const std::string stands_in = ": the x^(1/" + std::to_string(p.gamma) + ") guess stands in";
+    auto output_guess = [&] { ctx.output("camera_response", std::make_shared<CameraResponse>(guess, false, "gamma guess")); };
+    const double spread = log_exposure_spread(*scene);
     if (p.only_with_brackets && normal_views(*scene).empty()) {
-      ctx.info("no exposure bracket among the views (none 3 stops or more under the median exposure): the x^(1/" +
-               std::to_string(p.gamma) + ") guess stands in (only_with_brackets)");
+      ctx.info("no exposure bracket among the views (none 3 stops or more under the median exposure)" + stands_in +
+               " (only_with_brackets)");
       ctx.metric("determined", 0.0);
-      ctx.metric("log_exposure_spread", log_exposure_spread(*scene));
-      ctx.output("camera_response", std::make_shared<CameraResponse>(MonotoneCrf::gamma(float(p.gamma), p.intervals), false,
-                                                                     "gamma guess"));
+      ctx.metric("log_exposure_spread", spread);
+      output_guess();
       return;
     }
     auto g = ctx.require<GBuffers>("gbuffers");
@@ -92,7 +95,6 @@ NodeDef make_exposure_response_node() {
     auto materials = ctx.input_as<MaterialField>("materials");
     ExposureResponseOptions o = p.solve;
     o.seed = ctx.seed();
-    const double spread = log_exposure_spread(*scene);
     ctx.progress(0.1, "matching pixels between differently exposed views");
     const auto groups = exposure_groups(*scene, *g, materials.get(), o);
     ExposureResponse r = solve_exposure_response(groups, spread, o, p.intervals);
@@ -102,18 +104,16 @@ NodeDef make_exposure_response_node() {
     ctx.metric("readings_b", double(r.readings[2]));
     ctx.metric("log_exposure_spread", spread);
     ctx.metric("residual_rms", (r.residual_rms[0] + r.residual_rms[1] + r.residual_rms[2]) / 3);
-    MonotoneCrf crf = r.determined ? r.crf : MonotoneCrf::gamma(float(p.gamma), p.intervals);
     if (!scene->truth_crf.empty()) {  // evaluation only: how far the estimate and the guess are from the truth
-      ctx.metric("truth_crf_l2", crf_l2(crf.table(), scene->truth_crf));
-      ctx.metric("guess_crf_l2", crf_l2(MonotoneCrf::gamma(float(p.gamma), p.intervals).table(), scene->truth_crf));
+      ctx.metric("truth_crf_l2", crf_l2((r.determined ? r.crf : guess).table(), scene->truth_crf));
+      ctx.metric("guess_crf_l2", crf_l2(guess.table(), scene->truth_crf));
     }
     if (!r.determined) {
-      ctx.warn("the camera response is not determined by the exposures (" + r.why + "): the x^(1/" +
-               std::to_string(p.gamma) + ") guess stands in");
-      ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), false, "gamma guess"));
+      ctx.warn("the camera response is not determined by the exposures (" + r.why + ")" + stands_in);
+      output_guess();
       return;
     }
-    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(crf), true, kExposuresSource));
+    ctx.output("camera_response", std::make_shared<CameraResponse>(std::move(r.crf), true, kExposuresSource));
   };
   return def;
 }

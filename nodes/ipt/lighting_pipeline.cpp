@@ -80,7 +80,7 @@ void report_readings(Publisher& out, const Mesh& mesh, const TransportMatrix& T,
   for (size_t p = first; p < pts.size() && p < T.rows(); ++p) {
     if (p >= T.sees_emitter.size() || !T.sees_emitter[p] || pts[p].prim < 0) continue;
     Sum& s = by_object[mesh.object_id[size_t(pts[p].prim)]];
-    for (int c = 0; c < 3; ++c) s.read[c] += lo.crf.inverse(c, std::min(pts[p].observed[c], 1.0f)) / pts[p].exposure;
+    s.read += ldr_radiance(pts[p].observed, pts[p].exposure, lo.crf);
     s.solved += T.radiance(p, le);
     s.n++;
   }

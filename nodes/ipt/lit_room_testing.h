@@ -105,6 +105,14 @@ inline std::unique_ptr<Scene> ldr_copy(const LitRoom& room, float exposure = 1.0
   return s;
 }
 
+// A copy of an (HDR) view taken at exposure e: its exposure e, its image clamp(e L, 0, 1), no response.
+inline View exposed_view(const View& view, float e) {
+  View v = view;
+  v.exposure = e;
+  for (float& x : v.image.data) x = std::clamp(x * e, 0.0f, 1.0f);
+  return v;
+}
+
 // The room as LDR at exposure 1 (every panel pixel clips) with `brackets` more views: view 0
 // again, `stops` stops short (exposure 2^-stops: a bracket, ipt/brackets.h, from 3 stops on; at
 // 4 the panel reads (0.19, 0.16, 0.13)).
@@ -116,10 +124,8 @@ struct BracketedRoom {
     gbuffers.views = room.gbuffers.views;
     const float e = std::ldexp(1.0f, -stops);
     for (int b = 0; b < brackets; ++b) {
-      View bracket = room.scene.views[0];
+      View bracket = exposed_view(room.scene.views[0], e);
       bracket.name = "view0_bracket" + std::to_string(b);
-      bracket.exposure = e;
-      for (float& x : bracket.image.data) x = std::clamp(x * e, 0.0f, 1.0f);
       scene->views.push_back(std::move(bracket));
       gbuffers.views.push_back(room.gbuffers.views[0]);
     }

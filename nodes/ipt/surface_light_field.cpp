@@ -12,11 +12,14 @@
 
 namespace iif::ipt {
 
-Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf) {
-  Vec3f c = rgb_at(view.image, x, y);
-  if (!scene.ldr) return c;
-  float e = view.exposure > 0 ? view.exposure : 1.0f;
+Vec3f ldr_radiance(const Vec3f& c, float exposure, const MonotoneCrf& crf) {
+  const float e = exposure > 0 ? exposure : 1.0f;
   return Vec3f(crf.inverse(0, c.x), crf.inverse(1, c.y), crf.inverse(2, c.z)) / e;
+}
+
+Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf) {
+  const Vec3f c = rgb_at(view.image, x, y);
+  return scene.ldr ? ldr_radiance(c, view.exposure, crf) : c;
 }
 
 uint8_t clipped_channels(const Vec3f& ldr) {

@@ -25,7 +25,9 @@
 
 namespace iif::ipt {
 
-// Linear radiance of a view's pixel: HDR as is, LDR = inverse CRF(pixel) / exposure.
+// Linear radiance of an LDR pixel value read at `exposure` (<= 0: 1): inverse CRF(pixel) / exposure.
+Vec3f ldr_radiance(const Vec3f& pixel, float exposure, const MonotoneCrf& crf);
+// Linear radiance of a view's pixel: HDR as is, LDR as ldr_radiance.
 Vec3f observed_radiance(const Scene& scene, const View& view, int x, int y, const MonotoneCrf& crf);
 // Bit c set: LDR channel c is saturated (>= kSaturatedPixel), so its radiance is a lower bound.
 uint8_t clipped_channels(const Vec3f& ldr);

@@ -44,7 +44,9 @@
 // exposure reads the lights, not the surfaces. Its pixels are left out of the training pixels,
 // except its interior pixels on a detected light (on the training grid), which join as readings
 // of that light's radiance weighed as read at the median exposure (metrics bracket_views,
-// bracket_readings).
+// bracket_readings). v16: the readings no longer set the scale of the sparsity prior, the
+// ridge and the smoothing (the images' rows do; ipt/lighting_solve.h LightingOptions): counted
+// there, a few dozen readings switched off every never-observed piece.
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -121,7 +123,7 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
 }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 15, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 16, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

@@ -329,10 +329,17 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
     for (int pass = 0; pass < kClampPasses; ++pass) {
       if (pass > 0 && st.timed_out) break;  // keep the last pass's solution
       std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
-      double data_energy = 0;  // sum w (y - indirect)^2 over the rows in the system
+      // The scales of the sparsity prior, the ridge and the smoothing: the energy, sum w (y -
+      // indirect)^2, and the diagonal of the image rows in the system. A bracket's readings are
+      // left out of both: weighed as measurements of the lights, a few dozen of them outweigh the
+      // whole image, and counted here they would switch off every never-observed piece and
+      // stiffen the ridge of every emitter they do not read.
+      double data_energy = 0;
+      std::vector<double> reading_diagonal(n, 0.0);
       for (size_t p = 0; p < T.rows(); ++p) {
         const double factor = row_factor(T, points, p);
         if (factor == 0) continue;
+        const bool image_row = points[p].reading_weight <= 0;
         float obs = channel(points[p].observed, c);
         double y, w;
         if (o.ldr) {
@@ -350,7 +357,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           w = factor;
         }
         double r = y - channel(T.indirect[p], c);
-        data_energy += w * r * r;
+        if (image_row) data_energy += w * r * r;
         for (uint64_t i = T.row_ptr[p]; i < T.row_ptr[p + 1]; ++i) {
           int a = idx[T.col[i]];
           if (a < 0) continue;
@@ -358,12 +365,19 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           b[a] += w * ta * r;
           for (uint64_t j = T.row_ptr[p]; j < T.row_ptr[p + 1]; ++j) {
             int bb = idx[T.col[j]];
-            if (bb >= 0) A[size_t(a) * n + bb] += w * ta * channel(T.val[j], c);
+            if (bb < 0) continue;
+            const double v = w * ta * channel(T.val[j], c);
+            A[size_t(a) * n + bb] += v;
+            if (!image_row && bb == a) reading_diagonal[size_t(a)] += v;
           }
         }
       }
-      double diag = 0;
-      for (int i = 0; i < n; ++i) diag += A[size_t(i) * n + i];
+      double diag = 0, readings = 0;
+      for (int i = 0; i < n; ++i) {
+        diag += A[size_t(i) * n + i] - reading_diagonal[size_t(i)];
+        readings += reading_diagonal[size_t(i)];
+      }
+      if (!(diag > 0)) diag = readings;  // readings only: their own diagonal
       diag /= n;
       if (penalise)  // the sparsity prior, at the data's own A_gg (before the ridge)
         for (int e = 0; e < E; ++e)

@@ -92,7 +92,9 @@ struct LightingOptions {
   // and E the weighted energy of the data left after the indirect light (sum w (y - indirect)^2):
   // at the optimum a penalised column stays at 0 unless emitting from it alone would lower the
   // weighted squared residual by more than kappa^2 of E (its KKT condition, normalised). kappa =
-  // sqrt(sparsity). Scale-free: it does not depend on exposure, units or pixel count.
+  // sqrt(sparsity). Scale-free: it does not depend on exposure, units or pixel count. E, and the
+  // mean diagonal of the ridge and the smoothing, are the image rows' only: a bracket's readings
+  // (ShadingPoint::reading_weight) measure the lights and would outweigh the images there.
   std::vector<uint8_t> penalised;
   double sparsity = 0;
   // Bounds of each NNLS (ipt/nnls.h): sweeps, and wall-clock seconds for the whole solve_linear

@@ -228,6 +228,59 @@ TEST(LightingSolve, ABracketsReadingOfAnEmitterIsAMeasurement) {
   EXPECT_GT(solve_linear(Tp, plain, o, active)[0].z, 1.15f * truth[0].z);
 }
 
+// A bracket's readings of a light are weighed as measurements (thousands of times an image
+// pixel) and carry its radiance, so counted into the sparsity prior's energy they would outweigh
+// every image row and switch off a never-observed piece the images need. The prior, the ridge and
+// the smoothing are therefore at the images' scale: the penalised column of the closed-form test
+// above, beside a second, read emitter, comes out as it does alone.
+TEST(LightingSolve, ReadingsLeaveThePriorAtTheImagesScale) {
+  TransportMatrix T;
+  T.emitters = 2;
+  std::vector<ShadingPoint> pts;
+  Pcg32 rng(9);
+  double A = 0, b = 0, E = 0;
+  for (int p = 0; p < 50; ++p) {  // image rows: column 0 explains most of them
+    float t = 0.2f + rng.uniform();
+    ShadingPoint sp;
+    sp.observed = Vec3f(t * 2.0f + 0.5f * (rng.uniform() - 0.5f));
+    pts.push_back(sp);
+    T.col.push_back(0);
+    T.val.push_back(Vec3f(t));
+    T.row_ptr.push_back(T.col.size());
+    T.indirect.push_back(Vec3f(0));
+    T.sees_emitter.push_back(0);
+    A += double(t) * t;
+    b += double(t) * sp.observed.x;
+    E += double(sp.observed.x) * sp.observed.x;
+  }
+  for (int p = 0; p < 20; ++p) {  // readings of emitter 1 at radiance 40
+    ShadingPoint sp;
+    sp.observed = Vec3f(40.0f);
+    sp.reading_weight = 4096;
+    pts.push_back(sp);
+    T.col.push_back(1);
+    T.val.push_back(Vec3f(1));
+    T.row_ptr.push_back(T.col.size());
+    T.indirect.push_back(Vec3f(0));
+    T.sees_emitter.push_back(1);
+  }
+  LightingOptions o;
+  o.ldr = false;
+  o.penalised = {1, 0};
+  o.sparsity = 0.04;
+  // The ridge is ridge x the images' mean diagonal over the two columns: A / 2.
+  const double expected = (b - 0.2 * std::sqrt(A * E)) / (A * (1 + o.ridge / 2));
+  ASSERT_GT(expected, 0);
+  std::vector<uint8_t> active{1, 1};
+  auto x = solve_linear(T, pts, o, active);
+  EXPECT_NEAR(x[0].x, expected, 1e-6 * expected);
+  EXPECT_NEAR(x[1].x, 40.0, 1e-3);
+  size_t off = 9;
+  auto relaxed = solve_linear_relaxed(T, pts, o, active, &off);
+  EXPECT_EQ(off, 0u) << "the readings must not switch the images' piece off";
+  EXPECT_NEAR(relaxed[0].x, b / (A * (1 + o.ridge / 2)), 1e-6 * b / A);
+}
+
 // Noisy LDR observations of which about half are clamped: leaving the clamped pixels out keeps
 // only those whose noise happened to be negative and biases the emission low; the linear
 // solve's active set over the clamped pixels (they bind while the prediction is below the clamp)

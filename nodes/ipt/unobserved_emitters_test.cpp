@@ -33,12 +33,18 @@ std::vector<uint32_t> object_triangles(const Mesh& m, int32_t object) {
   return t;
 }
 
-// Pixels of a camera at `eye` on a grid of targets over the plane y = target_y, with their
-// radiance path-traced (one bounce, `n` samples) under the true panel: what a view would observe.
-void add_view(const RayScene& rays, const Mesh& mesh, const ConstantMaterial& mat, const Vec3f& eye, float target_y,
-              int grid, std::vector<ShadingPoint>& pts, std::vector<uint32_t>& seen, float half_x = 2.8f, float half_z = 3.8f) {
+Emitters true_panel(const Mesh& mesh) {
   auto panel = object_triangles(mesh, kPanel);
-  Emitters truth{panel, std::vector<Vec3f>(panel.size(), kTruth)};
+  return Emitters{panel, std::vector<Vec3f>(panel.size(), kTruth)};
+}
+
+// Pixels of a camera at `eye` on a grid of targets over the plane y = target_y, with their
+// radiance path-traced (one bounce, `n` samples) under the true lights (default: the panel):
+// what a view would observe.
+void add_view(const RayScene& rays, const Mesh& mesh, const ConstantMaterial& mat, const Vec3f& eye, float target_y,
+              int grid, std::vector<ShadingPoint>& pts, std::vector<uint32_t>& seen, float half_x = 2.8f, float half_z = 3.8f,
+              const Emitters* lights = nullptr) {
+  const Emitters truth = lights ? *lights : true_panel(mesh);
   PathTracer pt(rays, mat, truth);
   PathTracerOptions opt;
   opt.spp = 1;
@@ -188,6 +194,62 @@ TEST(UnobservedEmitters, HiddenPanelIsFoundWithItsPower) {
   // The same data without the never-observed candidates has nothing to solve for: the published
   // solve (docs/method.md §6.5) sees no emitter at all, so everything the floor receives is
   // unexplained.
+}
+
+// The room of the test above, beside a second light that the views see and a bracket reads: a
+// box face next to the floor. The readings are weighed as measurements (ShadingPoint::
+// reading_weight), thousands of times an image pixel; they must pin their own light and leave the
+// hidden panel to be found as before (issue 13's room: a wall panel seen, the main light not).
+TEST(UnobservedEmitters, HiddenPanelIsFoundBesideALightABracketReads) {
+  Mesh mesh = test_meshes::make_room(6);
+  RayScene rays(mesh);
+  ConstantMaterial mat;
+  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.7f, 0.0f};
+  std::vector<ShadingPoint> pts;
+  std::vector<uint32_t> seen(mesh.triangles.size(), 0);
+  const Vec3f eye0{0.3f, -1.3f, -3.5f}, eye1{-0.5f, -1.3f, 3.5f};
+  add_view(rays, mesh, mat, eye0, 1.5f, 14, pts, seen);  // which box faces the views see
+  uint32_t lamp = 0;
+  for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    if (mesh.object_id[t] == 2 && rays.triangle_normal(t).y == 0 && seen[t] > seen[lamp]) lamp = t;
+  ASSERT_GT(seen[lamp], 0u) << "a side face of box 2 must be seen";
+  const Vec3f lamp_le(1.5f, 1.2f, 1.0f);
+  Emitters lights = true_panel(mesh);
+  lights.triangles.push_back(lamp);
+  lights.radiance.push_back(lamp_le);
+  pts.clear();
+  std::fill(seen.begin(), seen.end(), 0u);
+  add_view(rays, mesh, mat, eye0, 1.5f, 14, pts, seen, 2.8f, 3.8f, &lights);
+  add_view(rays, mesh, mat, eye1, 1.5f, 14, pts, seen, 2.8f, 3.8f, &lights);
+  for (uint32_t t : object_triangles(mesh, kPanel)) ASSERT_EQ(seen[t], 0u) << "the panel must be hidden";
+  const auto& tri = mesh.triangles[lamp];
+  for (int k = 0; k < 16; ++k) {  // a bracket's interior pixels on the lamp
+    ShadingPoint sp;
+    const float a = 0.2f + 0.03f * float(k % 4), b = 0.2f + 0.03f * float(k / 4);
+    sp.position = mesh.positions[tri[0]] * (1 - a - b) + mesh.positions[tri[1]] * a + mesh.positions[tri[2]] * b;
+    sp.wo = normalize(eye0 - sp.position);
+    sp.normal = rays.triangle_normal(lamp);
+    sp.prim = int32_t(lamp);
+    sp.observed = lamp_le;
+    sp.reading_weight = 4096;
+    pts.push_back(sp);
+  }
+  Solved s = solve_room(mesh, rays, pts, seen, {lamp}, true);
+  double panel_power = 0;
+  Vec3f lamp_solved(0);
+  for (size_t c = 0; c < s.cols.columns(); ++c) {
+    if (s.cols.column_group[c] < 0) {
+      lamp_solved = s.le[c];
+      continue;
+    }
+    const UnobservedGroup& g = s.groups[size_t(s.cols.column_group[c])];
+    if (g.object == kPanel) panel_power += mean(s.le[c]) * g.area;
+  }
+  const double truth = mean(kTruth) * panel_area(mesh);
+  std::printf("hidden panel: power %.3f of %.3f; read lamp (%.3f, %.3f, %.3f)\n", panel_power, truth,
+              double(lamp_solved.x), double(lamp_solved.y), double(lamp_solved.z));
+  EXPECT_NEAR(panel_power / truth, 1.0, 0.2);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(lamp_solved[c], lamp_le[c], 0.05f * lamp_le[c]) << "channel " << c;
 }
 
 // The panel in view (a third camera looks up at it): the seen emitter explains the light, the

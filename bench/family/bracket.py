@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A bracketed LDR variant of a scene that records its HDR images and camera response.
 
-    /usr/bin/python3 bench/family/bracket.py SCENE OUT [--every 4] [--first 1] [--stops 6]
+    /usr/bin/python3 bench/family/bracket.py SCENE OUT [--every 4] [--first 1] [--stops 6] [--add]
 
 Every `every`-th view from `first` is re-exposed `stops` EV darker: its PNG becomes
 round(255 * crf(clip(exposure * 2^-stops * HDR, 0, 1))) from train/ImageHDR/<view>.exr through
@@ -13,8 +13,16 @@ frames cannot (docs/results.md, "The refinement where the lighting is measured")
 is hard-linked from SCENE (candidates, truth, mesh), so OUT costs only the re-exposed PNGs.
 The defaults keep views 0, 8, 16 (the re-render evaluation's) and 4, 12, 20 (the fit's held-out
 views) at their exposure: views 1, 5, 9, ... are the dark ones.
+
+With --add the dark frames are *added* as new views after the last one, at the poses of views
+1, 5, 9, ..., which keep their normal exposure: what a capture with exposure brackets (several
+exposures at each pose) has, so every light a normal view sees is read. A new view takes every
+per-view file of its pose (ground truth, object ids, and the candidates, as a user would run
+the single-view priors on the normal frame of each pose) under its own name, a frame in
+transforms.json and a line in IndexMA/object_ids.txt.
 """
 import argparse
+import json
 import os
 import shutil
 import subprocess
@@ -41,7 +49,7 @@ def ldr(hdr, exposure, crf):
     return np.floor(to_iif.apply_crf(crf, exposure * hdr[..., :3].astype(np.float64)) * 255 + 0.5).astype(np.uint8)
 
 
-def bracket(scene, out, every=4, first=1, stops=6):
+def bracket(scene, out, every=4, first=1, stops=6, add=False):
     train = os.path.join(scene, "train")
     cam = os.path.join(train, "Image", "cam")
     for f in (os.path.join(cam, "crf.npy"), os.path.join(cam, "exposure.npy"), os.path.join(train, "ImageHDR")):
@@ -58,15 +66,45 @@ def bracket(scene, out, every=4, first=1, stops=6):
     if len(views) != len(exposure):
         raise SystemExit("bracket.py: %d HDR views but %d exposures in %s" % (len(views), len(exposure), cam))
     dark = list(range(first, len(views), every))
-    for v in dark:
-        exposure[v] *= 2.0 ** -stops
-        png = os.path.join(out, "train", "Image", views[v] + ".png")
-        os.unlink(png)  # the hard link, not SCENE's file
-        to_iif.write_png(png, ldr(read(os.path.join(train, "ImageHDR", views[v] + ".exr")), exposure[v], crf))
+    if add:
+        exposure = np.concatenate([exposure, exposure[dark]])
+        for i, v in enumerate(dark):
+            add_view(out, views[v], "%03d_0001" % (len(views) + i))
+    for i, v in enumerate(dark):
+        target = len(views) + i if add else v
+        exposure[target] *= 2.0 ** -stops
+        png = os.path.join(out, "train", "Image", "%03d_0001.png" % target)
+        if os.path.exists(png):
+            os.unlink(png)  # the hard link, not SCENE's file
+        to_iif.write_png(png, ldr(read(os.path.join(train, "ImageHDR", views[v] + ".exr")), exposure[target], crf))
     npy = os.path.join(out, "train", "Image", "cam", "exposure.npy")
     os.unlink(npy)
     np.save(npy, exposure)
     return dark
+
+
+def add_view(out, source, name):
+    """View `name` at the pose of view `source`: its frame, object ids line and per-view files (hard links)."""
+    train = os.path.join(out, "train")
+    tf_path = os.path.join(train, "transforms.json")
+    with open(tf_path) as f:
+        tf = json.load(f)
+    frame = next(fr for fr in tf["frames"] if os.path.basename(fr["file_path"]) == source)
+    tf["frames"].append(dict(frame, file_path=os.path.join(os.path.dirname(frame["file_path"]), name)))
+    os.unlink(tf_path)  # the hard link
+    with open(tf_path, "w") as f:
+        json.dump(tf, f, indent=1)
+    ids = os.path.join(train, "IndexMA", "object_ids.txt")
+    if os.path.exists(ids):
+        with open(ids) as f:
+            lines = f.read().splitlines()
+        os.unlink(ids)
+        with open(ids, "w") as f:
+            f.write("\n".join(lines + [lines[int(source[:3])]]) + "\n")
+    for root, _, files in os.walk(out):
+        for fname in files:
+            if fname.startswith(source) and root != os.path.join(train, "Image"):
+                os.link(os.path.join(root, fname), os.path.join(root, name + fname[len(source):]))
 
 
 def main():
@@ -76,9 +114,10 @@ def main():
     ap.add_argument("--every", type=int, default=4)
     ap.add_argument("--first", type=int, default=1)
     ap.add_argument("--stops", type=float, default=6.0)
+    ap.add_argument("--add", action="store_true", help="add the dark frames as new views at those poses")
     a = ap.parse_args()
-    dark = bracket(a.scene, a.out, a.every, a.first, a.stops)
-    print("%s: views %s re-exposed %g EV darker" % (a.out, dark, a.stops))
+    dark = bracket(a.scene, a.out, a.every, a.first, a.stops, a.add)
+    print("%s: views %s %s %g EV darker" % (a.out, dark, "bracketed by new views" if a.add else "re-exposed", a.stops))
     return 0
 
 

@@ -3,7 +3,7 @@
 
     /usr/bin/python3 bench/family/protocol.py [--iif build/bin/iif] [--out OUT] [--rungs medium]
                                                [--split held-out|tune|all] [--scenes a,b] [--threads 2]
-                                               [--inputs ldr,hdr,ldr-bracket] [--set-file graphs/sets/X.json]...
+                                               [--inputs ldr,hdr,ldr-bracket,ldr-aeb] [--set-file graphs/sets/X.json]...
                                                [--graph graphs/iif.json] [--no-own-ceiling]
 
 Scenes (docs/results.md, "Held-out protocol"):
@@ -16,7 +16,9 @@ graph runs exactly as a user runs it, with only the scene and the candidate vers
     iif run graphs/iif.json --set scene=DIR --set candidates.version=RUNG
 (HDR input, `--inputs hdr`: plus `--set scene.images=hdr`, which reads the scene's train/ImageHDR/;
 `--inputs ldr-bracket`: the LDR with every 4th view from view 1 six stops darker, a capture with
-exposure brackets, derived by bench/family/bracket.py into OUT/scenes/),
+exposure brackets, derived by bench/family/bracket.py into OUT/scenes/; `--inputs ldr-aeb`: the
+LDR plus a frame six stops darker at every view's pose, added as new views, bracket.py --every 1
+--first 0 --add),
 plus the scene's re-render ceiling (graphs/rerender_floor.json for generator scenes,
 graphs/rerender_ceiling.json for Cycles rooms: a second, independently seeded Cycles render),
 and for the Cycles rooms the ceiling through our own evaluation ("own ceiling": a perfect
@@ -107,14 +109,16 @@ def ensure_priors(scene, under, version, iif, options):
     capture(cmd)
 
 
-def bracketed(scene, folder):
-    """The bracketed variant of `scene` in `folder` (bench/family/bracket.py), made once per source scene."""
+def bracketed(scene, folder, every=4, first=1, add=False):
+    """The bracketed variant of `scene` in `folder` (bench/family/bracket.py; `add`: brackets as new
+    views beside the normal ones), made once per source scene."""
     marker = os.path.join(folder, ".bracketed")
-    if not os.path.exists(marker) or open(marker).read() != scene:
+    made_from = scene if (every, first, add) == (4, 1, False) else "%s every=%d first=%d add=%s" % (scene, every, first, add)
+    if not os.path.exists(marker) or open(marker).read() != made_from:
         import bracket  # numpy and OpenImageIO, only when asked for
-        bracket.bracket(scene, folder)
+        bracket.bracket(scene, folder, every, first, add=add)
         with open(marker, "w") as f:
-            f.write(scene)
+            f.write(made_from)
     return folder
 
 
@@ -172,7 +176,8 @@ def main():
     ap.add_argument("--threads", default="2")
     ap.add_argument("--inputs", default="ldr",
                     help="comma-separated: ldr (train/Image/*.png), hdr (train/ImageHDR/*.exr), ldr-bracket (the LDR "
-                         "with every 4th view from view 1 six stops darker: bench/family/bracket.py)")
+                         "with every 4th view from view 1 six stops darker: bench/family/bracket.py), ldr-aeb (the "
+                         "LDR plus, at every view's pose, a frame six stops darker: bracket.py --every 1 --first 0 --add)")
     ap.add_argument("--set-file", action="append", default=[],
                     help="a set file every main-graph run applies (a configuration under study; the default is none)")
     ap.add_argument("--graph", default=os.path.join(ROOT, "graphs", "iif.json"),
@@ -188,8 +193,8 @@ def main():
             raise SystemExit("--rungs: unknown rung '%s' (easy, medium, hard)" % r)
     inputs = [i for i in a.inputs.split(",") if i]
     for i in inputs:
-        if i not in ("ldr", "hdr", "ldr-bracket"):
-            raise SystemExit("--inputs: unknown input '%s' (ldr, hdr, ldr-bracket)" % i)
+        if i not in ("ldr", "hdr", "ldr-bracket", "ldr-aeb"):
+            raise SystemExit("--inputs: unknown input '%s' (ldr, hdr, ldr-bracket, ldr-aeb)" % i)
     # One run per (input, rung); the table's rung column is the rung, plus " hdr" / " ldr-bracket".
     runs = [(i, r, r + ("" if i == "ldr" else " " + i)) for i in inputs for r in rungs]
     scenes = a.scenes.split(",") if a.scenes else {"held-out": HELD_OUT, "tune": TUNE, "all": TUNE + HELD_OUT}[a.split]
@@ -210,7 +215,11 @@ def main():
                 out = os.path.join(a.out, tag, label.replace(" ", "-"))
                 report = os.path.join(out, "report.json")
                 t0 = time.time()
-                run_scene = bracketed(scene, os.path.join(a.out, "scenes", tag + "-bracket")) if inp == "ldr-bracket" else scene
+                run_scene = scene
+                if inp == "ldr-bracket":
+                    run_scene = bracketed(scene, os.path.join(a.out, "scenes", tag + "-bracket"))
+                elif inp == "ldr-aeb":
+                    run_scene = bracketed(scene, os.path.join(a.out, "scenes", tag + "-aeb"), every=1, first=0, add=True)
                 rc = run([iif, "run", os.path.abspath(a.graph), "--set", "scene=" + run_scene,
                           "--set", "candidates.version=" + rung, "--cache", cache, "--out", out, "--report", report,
                           "--threads", a.threads, "--quiet"] + (["--set", "scene.images=hdr"] if inp == "hdr" else []) +

@@ -88,6 +88,19 @@ std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views
 }
 
 
+std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t views, size_t stride, size_t max_views) {
+  if (enabled.empty()) return rerender_views(views, stride, max_views);
+  if (enabled.size() != views)
+    throw std::invalid_argument("rerender_views: " + std::to_string(enabled.size()) + " flags for " +
+                                std::to_string(views) + " views");
+  std::vector<size_t> index;  // the enabled views
+  for (size_t v = 0; v < views; ++v)
+    if (enabled[v]) index.push_back(v);
+  std::vector<size_t> out;
+  for (size_t i : rerender_views(index.size(), stride, max_views)) out.push_back(index[i]);
+  return out;
+}
+
 ImageScores score_render_parts(const std::vector<Image>& parts, const std::function<Image(const Image&)>& compared,
                                const Image& truth) {
   if (parts.size() == 1) return score(compared(parts[0]), truth);

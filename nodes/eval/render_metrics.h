@@ -65,6 +65,9 @@ namespace iif {
 // more than max_views of those, max_views spread evenly over them (the i-th is the
 // floor(i n / max_views)-th of the n), so the cost stops growing with the views of a large scene.
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views);
+// The same among the views flagged in `enabled` (one flag per view; empty = every view): the
+// stride and the cap count the enabled views, and the indices returned are the views'.
+std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t views, size_t stride, size_t max_views);
 
 // Re-renders are scored with eval/material_metrics.h's score() (8-bit quantisation, Wang SSIM as
 // scikit-image computes it; docs/method.md §11.2) or score_debiased(), so that material and

@@ -47,6 +47,7 @@
 #include "iif/param_binding.h"
 #include "iif/registry.h"
 #include "iif/values.h"
+#include "ipt/brackets.h"
 #include "ipt/values.h"
 #include "render/gbuffer.h"
 #include "render/path_tracer.h"
@@ -171,7 +172,7 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 6,
+  NodeSchema s("eval.render_metrics", 7,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   add_subpixel_params(s, "emission_");
   s.input("scene", "Scene")
@@ -205,7 +206,10 @@ NodeDef make_render_metrics() {
 
     // Emission, over every view, pooled view by view (no view's maps kept but the re-rendered
     // views', whose emission/<view>.exr the files hold).
-    const std::vector<size_t> selected = rerender_views(scene->views.size(), o.view_stride, o.max_views);
+    // Chosen among the normal views (v7): a bracket (ipt/brackets.h) reads the lights and is
+    // mostly black elsewhere, so it would score the re-render on its few bright pixels.
+    const std::vector<size_t> selected =
+        rerender_views(ipt::normal_views(*scene), scene->views.size(), o.view_stride, o.max_views);
     bool every_truth = !scene->views.empty();
     for (const View& view : scene->views) every_truth = every_truth && !view.truth.emission.empty();
     EmissionScoreSums emission_sums;

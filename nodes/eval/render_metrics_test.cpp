@@ -272,6 +272,16 @@ TEST(RerenderViews, StrideThenAtMostMaxViewsSpreadEvenly) {
   EXPECT_TRUE(rerender_views(0, 8, 4).empty());
   EXPECT_THROW(rerender_views(10, 0, 4), std::invalid_argument);
   EXPECT_THROW(rerender_views(10, 1, 0), std::invalid_argument);
+  // Among enabled views (the normal ones: brackets off): 30 views, 24 to 29 off, are the 24's.
+  std::vector<uint8_t> normal(30, 1);
+  std::fill(normal.begin() + 24, normal.end(), uint8_t(0));
+  EXPECT_EQ(rerender_views(30, 8, 4), (V{0, 8, 16, 24}));
+  EXPECT_EQ(rerender_views(normal, 30, 8, 4), (V{0, 8, 16}));
+  std::vector<uint8_t> odd(10, 0);  // views 1, 3, 5, 7, 9 on: every other of them, 1, 5, 9
+  for (size_t v = 1; v < 10; v += 2) odd[v] = 1;
+  EXPECT_EQ(rerender_views(odd, 10, 2, 4), (V{1, 5, 9}));
+  EXPECT_EQ(rerender_views({}, 24, 8, 4), rerender_views(24, 8, 4));
+  EXPECT_THROW(rerender_views(odd, 9, 2, 4), std::invalid_argument);
 }
 
 }  // namespace

@@ -89,7 +89,7 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
         std::string& names = e.unseen() ? unseen_names : clipped_names;
         names += (names.empty() ? "" : ", ") + e.name;
         list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}, {"bracket_readings", e.readings},
-                        {"unseen", e.unseen()}});
+                        {"unseen", e.unseen()}, {"power_share", e.power_share}});
       }
       std::string why;
       if (!clipped_names.empty())

@@ -13,9 +13,15 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   const Mesh& mesh = scene.mesh;
   std::map<int32_t, ClippedEmitter> by_object;
   std::vector<uint8_t> emits(mesh.triangles.size(), 0);
-  for (uint32_t t : emitters.emitters.triangles) {
+  double total_power = 0;
+  for (size_t i = 0; i < emitters.emitters.triangles.size(); ++i) {
+    const uint32_t t = emitters.emitters.triangles[i];
     if (t >= obs.count.size() || t >= mesh.object_id.size()) continue;
     ClippedEmitter& e = by_object[mesh.object_id[t]];
+    const Vec3f le = i < emitters.emitters.radiance.size() ? emitters.emitters.radiance[i] : Vec3f(0);
+    const double power = double(triangle_area(mesh, t)) * (double(le.x) + le.y + le.z) / 3.0;
+    e.power_share += power;  // the power itself until divided below
+    total_power += power;
     if (!obs.count[t]) continue;
     emits[t] = 1;
     e.pixels += obs.count[t];
@@ -29,8 +35,10 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   }
   std::vector<ClippedEmitter> out;
   for (auto& [object, e] : by_object) {
+    e.power_share = total_power > 0 ? e.power_share / total_power : 0.0;
     const bool bounded = double(e.clipped) > min_fraction * double(e.pixels) && e.readings < kMinReadings;
-    if (!e.unseen() && !bounded) continue;
+    const bool unseen = e.unseen() && e.power_share >= kMinUnseenPowerShare;
+    if (!unseen && !bounded) continue;
     e.object = object;
     e.name = object >= 0 && size_t(object) < mesh.object_names.size() ? mesh.object_names[size_t(object)]
                                                                         : "object " + std::to_string(object);

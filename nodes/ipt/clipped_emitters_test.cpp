@@ -101,7 +101,8 @@ TEST(ClippedEmitters, BracketsThatReadTheLightMeasureIt) {
 }
 
 // An emitter no view sees is known only through the surfaces it lights, which clip next to it in
-// LDR: listed (unseen) where the panel, read below the clip, is not. HDR lists nothing.
+// LDR: listed (unseen) where the panel, read below the clip, is not, unless it holds under
+// kMinUnseenPowerShare of the power. HDR lists nothing.
 TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
   const Scene& scene = as_ldr(0.25f);
   const auto obs = observe_triangles(scene, room().gbuffers, MonotoneCrf());
@@ -116,14 +117,35 @@ TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
       emitters.emitters.triangles.push_back(t);
       emitters.emitters.radiance.push_back(Vec3f(1.0f));
     }
+  auto power = [&](const Emitters& e, int32_t object) {  // area x mean radiance, one object's
+    double p = 0;
+    for (size_t i = 0; i < e.triangles.size(); ++i)
+      if (scene.mesh.object_id[e.triangles[i]] == object)
+        p += double(triangle_area(scene.mesh, e.triangles[i])) * (e.radiance[i].x + e.radiance[i].y + e.radiance[i].z) / 3.0;
+    return p;
+  };
+  const double share =
+      power(emitters.emitters, hidden_object) / (power(emitters.emitters, hidden_object) + power(emitters.emitters, test_support::kPanel));
+  ASSERT_GE(share, kMinUnseenPowerShare) << "premise: the hidden light holds a real share of the power";
   const auto c = clipped_emitters(scene, room().gbuffers, obs, emitters);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].object, hidden_object);
   EXPECT_TRUE(c[0].unseen());
   EXPECT_EQ(c[0].pixels, 0u);
+  EXPECT_NEAR(c[0].power_share, share, 1e-6);
   EXPECT_TRUE(clipped_emitters(room().scene, room().gbuffers, observe_triangles(room().scene, room().gbuffers, MonotoneCrf()),
                                emitters)
                   .empty());
+  // The same piece, dim enough to hold just under kMinUnseenPowerShare (a never-observed piece
+  // under a table): it lights only its corner, and is not listed.
+  EmitterSet dim;
+  dim.emitters = emitters.emitters;
+  const double panel = power(dim.emitters, test_support::kPanel);
+  const double target = 0.9 * kMinUnseenPowerShare / (1 - 0.9 * kMinUnseenPowerShare) * panel;
+  const float scale = float(target / power(dim.emitters, hidden_object));
+  for (size_t i = 0; i < dim.emitters.triangles.size(); ++i)
+    if (scene.mesh.object_id[dim.emitters.triangles[i]] == hidden_object) dim.emitters.radiance[i] *= scale;
+  EXPECT_TRUE(clipped_emitters(scene, room().gbuffers, obs, dim).empty());
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {

@@ -93,11 +93,12 @@ std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t v
   if (enabled.size() != views)
     throw std::invalid_argument("rerender_views: " + std::to_string(enabled.size()) + " flags for " +
                                 std::to_string(views) + " views");
-  std::vector<size_t> index;  // the enabled views
-  for (size_t v = 0; v < views; ++v)
-    if (enabled[v]) index.push_back(v);
+  if (stride == 0 || max_views == 0) throw std::invalid_argument("rerender_views: stride and max_views must be >= 1");
+  std::vector<size_t> strided;  // every stride-th view, the disabled ones left out
+  for (size_t v = 0; v < views; v += stride)
+    if (enabled[v]) strided.push_back(v);
   std::vector<size_t> out;
-  for (size_t i : rerender_views(index.size(), stride, max_views)) out.push_back(index[i]);
+  for (size_t i : rerender_views(strided.size(), 1, max_views)) out.push_back(strided[i]);
   return out;
 }
 

@@ -65,8 +65,9 @@ namespace iif {
 // more than max_views of those, max_views spread evenly over them (the i-th is the
 // floor(i n / max_views)-th of the n), so the cost stops growing with the views of a large scene.
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views);
-// The same among the views flagged in `enabled` (one flag per view; empty = every view): the
-// stride and the cap count the enabled views, and the indices returned are the views'.
+// The same with the views not flagged in `enabled` (one flag per view; empty = every view) left
+// out of the strided ones before the cap: the enabled views keep the indices they have without
+// the others.
 std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t views, size_t stride, size_t max_views);
 
 // Re-renders are scored with eval/material_metrics.h's score() (8-bit quantisation, Wang SSIM as

@@ -172,7 +172,7 @@ const ParamBinder<RenderMetricsOptions>& render_metrics_params() {
 }
 
 NodeDef make_render_metrics() {
-  NodeSchema s("eval.render_metrics", 7,
+  NodeSchema s("eval.render_metrics", 8,
                "emission IoU / log-L2, re-rendered LDR/HDR PSNR+SSIM and CRF error of a reconstruction");
   add_subpixel_params(s, "emission_");
   s.input("scene", "Scene")
@@ -206,8 +206,9 @@ NodeDef make_render_metrics() {
 
     // Emission, over every view, pooled view by view (no view's maps kept but the re-rendered
     // views', whose emission/<view>.exr the files hold).
-    // Chosen among the normal views (v7): a bracket (ipt/brackets.h) reads the lights and is
-    // mostly black elsewhere, so it would score the re-render on its few bright pixels.
+    // The brackets left out of the strided views (v8): a bracket (ipt/brackets.h) reads the
+    // lights and is mostly black elsewhere, so it would score the re-render on its few bright
+    // pixels.
     const std::vector<size_t> selected =
         rerender_views(ipt::normal_views(*scene), scene->views.size(), o.view_stride, o.max_views);
     bool every_truth = !scene->views.empty();

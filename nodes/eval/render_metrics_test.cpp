@@ -272,14 +272,19 @@ TEST(RerenderViews, StrideThenAtMostMaxViewsSpreadEvenly) {
   EXPECT_TRUE(rerender_views(0, 8, 4).empty());
   EXPECT_THROW(rerender_views(10, 0, 4), std::invalid_argument);
   EXPECT_THROW(rerender_views(10, 1, 0), std::invalid_argument);
-  // Among enabled views (the normal ones: brackets off): 30 views, 24 to 29 off, are the 24's.
-  std::vector<uint8_t> normal(30, 1);
+  // With views off (the brackets): 24 views and 24 brackets after them score the 24's views; one
+  // bracket in four among 32 views (1, 5, 9, ...) leaves 0, 8, 16, 24 as they were.
+  std::vector<uint8_t> normal(48, 1);
   std::fill(normal.begin() + 24, normal.end(), uint8_t(0));
-  EXPECT_EQ(rerender_views(30, 8, 4), (V{0, 8, 16, 24}));
-  EXPECT_EQ(rerender_views(normal, 30, 8, 4), (V{0, 8, 16}));
-  std::vector<uint8_t> odd(10, 0);  // views 1, 3, 5, 7, 9 on: every other of them, 1, 5, 9
+  EXPECT_EQ(rerender_views(48, 8, 4), (V{0, 8, 24, 32}));
+  EXPECT_EQ(rerender_views(normal, 48, 8, 4), (V{0, 8, 16}));
+  std::vector<uint8_t> every_fourth(32, 1);
+  for (size_t v = 1; v < 32; v += 4) every_fourth[v] = 0;
+  EXPECT_EQ(rerender_views(every_fourth, 32, 8, 4), (V{0, 8, 16, 24}));
+  std::vector<uint8_t> odd(10, 0);  // views 1, 3, 5, 7, 9 on; the strided 0, 2, 4, 6, 8 are off
   for (size_t v = 1; v < 10; v += 2) odd[v] = 1;
-  EXPECT_EQ(rerender_views(odd, 10, 2, 4), (V{1, 5, 9}));
+  EXPECT_TRUE(rerender_views(odd, 10, 2, 4).empty());
+  EXPECT_EQ(rerender_views(odd, 10, 1, 3), (V{1, 3, 7}));  // of 1 3 5 7 9 the floor(i 5 / 3)-th: 0, 1, 3
   EXPECT_EQ(rerender_views({}, 24, 8, 4), rerender_views(24, 8, 4));
   EXPECT_THROW(rerender_views(odd, 9, 2, 4), std::invalid_argument);
 }

@@ -46,7 +46,9 @@
 // of that light's radiance weighed as read at the median exposure (metrics bracket_views,
 // bracket_readings). v16: the readings no longer set the scale of the sparsity prior, the
 // ridge and the smoothing (the images' rows do; ipt/lighting_solve.h LightingOptions): counted
-// there, a few dozen readings switched off every never-observed piece.
+// there, a few dozen readings switched off every never-observed piece. v17: the object
+// smoothing of a light the brackets read is at its readings' scale, so its unread triangles
+// follow the read ones.
 // Residual report (v9): per object the relative residual of the training pixels under the
 // solved lighting (metrics residual.<object>), a warning naming those above
 // `unexplained_threshold`.
@@ -123,7 +125,7 @@ const ParamBinder<LightingNodeOptions>& lighting_params() {
 }
 
 NodeDef make_lighting_node() {
-  NodeSchema s("ipt.lighting", 16, "detects emitting triangles and solves their RGB emission with materials frozen");
+  NodeSchema s("ipt.lighting", 17, "detects emitting triangles and solves their RGB emission with materials frozen");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (render.gbuffer, spp 1)")
       .input("slf", "SurfaceLightField", "indirect light")

@@ -158,17 +158,22 @@ namespace {
 
 float channel(const Vec3f& v, int c) { return v[c]; }
 
-// The normal equations of lambda * sum over groups of sum_{e in g} (x_e - mean_g)^2: per group of
-// m active members, lambda * (I - 11^T / m) on its block (positive semi-definite, zero on the
-// group mean, so the mean stays the data's).
+// The normal equations of lambda_g * sum over groups of sum_{e in g} (x_e - mean_g)^2: per group
+// of m active members, lambda_g * (I - 11^T / m) on its block (positive semi-definite, zero on
+// the group mean, so the mean stays the data's). lambda_g = smoothing x the larger of `diag` and
+// the mean of the group's reading diagonal (a bracket's readings of its members): the triangles of
+// a light the brackets read follow the readings as firmly as those pin the read ones, instead of
+// taking on their own the error the images' surfaces carry (ipt.lighting v17).
 void add_group_smoothing(std::vector<double>& A, int n, const std::vector<int>& idx, const std::vector<int32_t>& group,
-                         double smoothing, double diag) {
+                         double smoothing, double diag, const std::vector<double>& reading_diagonal) {
   if (smoothing <= 0 || group.size() != idx.size()) return;
   std::map<int32_t, std::vector<int>> members;
   for (size_t e = 0; e < idx.size(); ++e)
     if (idx[e] >= 0) members[group[e]].push_back(idx[e]);
-  const double lambda = smoothing * diag;
   for (const auto& [g, m] : members) {
+    double read = 0;
+    for (int a : m) read += reading_diagonal[size_t(a)];
+    const double lambda = smoothing * std::max(diag, read / double(m.size()));
     const double inv = 1.0 / double(m.size());
     for (int a : m)
       for (int b : m) A[size_t(a) * n + b] += lambda * ((a == b ? 1.0 : 0.0) - inv);
@@ -387,7 +392,7 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           }
       for (int i = 0; i < n; ++i)
         if (A[size_t(i) * n + i] > 0) A[size_t(i) * n + i] += o.ridge * diag;
-      add_group_smoothing(A, n, idx, T.emitter_object, o.group_smoothing, diag);
+      add_group_smoothing(A, n, idx, T.emitter_object, o.group_smoothing, diag, reading_diagonal);
       NnlsResult nr = nnls_normal_equations(A, b, n, o.max_sweeps, 1e-9, remaining());
       x = std::move(nr.x);
       st.nnls_calls++;

@@ -281,6 +281,42 @@ TEST(LightingSolve, ReadingsLeaveThePriorAtTheImagesScale) {
   EXPECT_NEAR(relaxed[0].x, b / (A * (1 + o.ridge / 2)), 1e-6 * b / A);
 }
 
+// Two triangles of one light, the surfaces' image rows of both 30 % too bright (the tint the
+// priors' albedo gives them), the first read by a bracket at the truth: the object smoothing at
+// the readings' scale makes the unread triangle follow the read one (v17), where at the image
+// rows' scale it kept the images' error (x 1.29).
+TEST(LightingSolve, AReadLightsUnreadTrianglesFollowItsReadings) {
+  TransportMatrix T;
+  T.emitters = 2;
+  T.emitter_object = {5, 5};
+  std::vector<ShadingPoint> pts;
+  auto add_row = [&](uint32_t column, float observed, float reading_weight) {
+    ShadingPoint sp;
+    sp.observed = Vec3f(observed);
+    sp.reading_weight = reading_weight;
+    pts.push_back(sp);
+    T.col.push_back(column);
+    T.val.push_back(Vec3f(1));
+    T.row_ptr.push_back(T.col.size());
+    T.indirect.push_back(Vec3f(0));
+    T.sees_emitter.push_back(reading_weight > 0);
+  };
+  for (uint32_t c = 0; c < 2; ++c)
+    for (int p = 0; p < 50; ++p) add_row(c, 2.6f, 0);
+  for (int p = 0; p < 20; ++p) add_row(0, 2.0f, 4096);
+  LightingOptions o;
+  o.ldr = false;
+  o.group_smoothing = 0.1;
+  std::vector<uint8_t> active{1, 1};
+  const auto x = solve_linear(T, pts, o, active);
+  EXPECT_NEAR(x[0].x, 2.0, 0.01);
+  EXPECT_NEAR(x[1].x, 2.0, 0.05) << "the unread triangle follows the readings";
+  // Unread, the same light keeps the images' level: the smoothing charges only the spread.
+  T.emitter_object = {5, 6};
+  const auto apart = solve_linear(T, pts, o, active);
+  EXPECT_NEAR(apart[1].x, 2.6, 0.01);
+}
+
 // Noisy LDR observations of which about half are clamped: leaving the clamped pixels out keeps
 // only those whose noise happened to be negative and biases the emission low; the linear
 // solve's active set over the clamped pixels (they bind while the prediction is below the clamp)

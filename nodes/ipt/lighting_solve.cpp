@@ -335,10 +335,11 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
       if (pass > 0 && st.timed_out) break;  // keep the last pass's solution
       std::vector<double> A(size_t(n) * n, 0.0), b(n, 0.0);
       // The scales of the sparsity prior, the ridge and the smoothing: the energy, sum w (y -
-      // indirect)^2, and the diagonal of the image rows in the system. A bracket's readings are
-      // left out of both: weighed as measurements of the lights, a few dozen of them outweigh the
-      // whole image, and counted here they would switch off every never-observed piece and
-      // stiffen the ridge of every emitter they do not read.
+      // indirect)^2, and the mean diagonal of the image rows in the system. A bracket's readings
+      // are left out of both: weighed as measurements of the lights, a few dozen of them outweigh
+      // the whole image, and counted here they would switch off every never-observed piece and
+      // stiffen the ridge of every emitter they do not read. Their own diagonal scales only the
+      // smoothing of the lights they read (add_group_smoothing).
       double data_energy = 0;
       std::vector<double> reading_diagonal(n, 0.0);
       for (size_t p = 0; p < T.rows(); ++p) {

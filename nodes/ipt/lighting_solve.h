@@ -94,7 +94,8 @@ struct LightingOptions {
   // weighted squared residual by more than kappa^2 of E (its KKT condition, normalised). kappa =
   // sqrt(sparsity). Scale-free: it does not depend on exposure, units or pixel count. E, and the
   // mean diagonal of the ridge and the smoothing, are the image rows' only: a bracket's readings
-  // (ShadingPoint::reading_weight) measure the lights and would outweigh the images there.
+  // (ShadingPoint::reading_weight) measure the lights and would outweigh the images there. The
+  // smoothing of a light the readings read is at their scale instead (its unread triangles follow).
   std::vector<uint8_t> penalised;
   double sparsity = 0;
   // Bounds of each NNLS (ipt/nnls.h): sweeps, and wall-clock seconds for the whole solve_linear

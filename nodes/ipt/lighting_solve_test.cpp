@@ -95,6 +95,31 @@ TEST(LightingSolve, DimPruneIsRelativeToTheSeenEmittersOnly) {
   EXPECT_THROW(prune_dim_emitters(le, group, 0.05f, short_active), std::invalid_argument);
 }
 
+// The image rows of the closed-form tests: 50 HDR rows on column 0, y = 2 t plus noise (the
+// column explains most of y); returns A = t.t, b = t.y and E = y.y.
+struct ClosedFormSums {
+  double A = 0, b = 0, E = 0;
+};
+ClosedFormSums add_closed_form_rows(TransportMatrix& T, std::vector<ShadingPoint>& pts) {
+  ClosedFormSums s;
+  Pcg32 rng(9);
+  for (int p = 0; p < 50; ++p) {
+    float t = 0.2f + rng.uniform();
+    ShadingPoint sp;
+    sp.observed = Vec3f(t * 2.0f + 0.5f * (rng.uniform() - 0.5f));
+    pts.push_back(sp);
+    T.col.push_back(0);
+    T.val.push_back(Vec3f(t));
+    T.row_ptr.push_back(T.col.size());
+    T.indirect.push_back(Vec3f(0));
+    T.sees_emitter.push_back(0);
+    s.A += double(t) * t;
+    s.b += double(t) * sp.observed.x;
+    s.E += double(sp.observed.x) * sp.observed.x;
+  }
+  return s;
+}
+
 }  // namespace
 
 // With an empty SLF, T * Le is the direct light at the point; the render module's path tracer
@@ -237,22 +262,7 @@ TEST(LightingSolve, ReadingsLeaveThePriorAtTheImagesScale) {
   TransportMatrix T;
   T.emitters = 2;
   std::vector<ShadingPoint> pts;
-  Pcg32 rng(9);
-  double A = 0, b = 0, E = 0;
-  for (int p = 0; p < 50; ++p) {  // image rows: column 0 explains most of them
-    float t = 0.2f + rng.uniform();
-    ShadingPoint sp;
-    sp.observed = Vec3f(t * 2.0f + 0.5f * (rng.uniform() - 0.5f));
-    pts.push_back(sp);
-    T.col.push_back(0);
-    T.val.push_back(Vec3f(t));
-    T.row_ptr.push_back(T.col.size());
-    T.indirect.push_back(Vec3f(0));
-    T.sees_emitter.push_back(0);
-    A += double(t) * t;
-    b += double(t) * sp.observed.x;
-    E += double(sp.observed.x) * sp.observed.x;
-  }
+  const auto [A, b, E] = add_closed_form_rows(T, pts);
   for (int p = 0; p < 20; ++p) {  // readings of emitter 1 at radiance 40
     ShadingPoint sp;
     sp.observed = Vec3f(40.0f);
@@ -411,21 +421,7 @@ TEST(LightingSolve, SparsityPriorMatchesItsClosedFormAndRelaxes) {
   TransportMatrix T;
   T.emitters = 1;
   std::vector<ShadingPoint> pts;
-  Pcg32 rng(9);
-  double A = 0, b = 0, E = 0;
-  for (int p = 0; p < 50; ++p) {
-    float t = 0.2f + rng.uniform();
-    ShadingPoint sp;
-    sp.observed = Vec3f(t * 2.0f + 0.5f * (rng.uniform() - 0.5f));  // the column explains most of y
-    pts.push_back(sp);
-    T.col.push_back(0);
-    T.val.push_back(Vec3f(t));
-    T.row_ptr.push_back(T.col.size());
-    T.indirect.push_back(Vec3f(0));
-    A += double(t) * t;
-    b += double(t) * sp.observed.x;
-    E += double(sp.observed.x) * sp.observed.x;
-  }
+  const auto [A, b, E] = add_closed_form_rows(T, pts);
   LightingOptions o;
   o.ldr = false;
   o.penalised = {1};

@@ -71,6 +71,20 @@ void add_view(const RayScene& rays, const Mesh& mesh, const ConstantMaterial& ma
     }
 }
 
+// make_room(6) with one grey material, and what its views observe (add_view): the room of the
+// tests below.
+struct BoxRoom {
+  Mesh mesh = test_meshes::make_room(6);
+  RayScene rays{mesh};
+  ConstantMaterial mat = [] {
+    ConstantMaterial m;
+    m.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.7f, 0.0f};
+    return m;
+  }();
+  std::vector<ShadingPoint> pts;
+  std::vector<uint32_t> seen = std::vector<uint32_t>(mesh.triangles.size(), 0);
+};
+
 struct Solved {
   std::vector<Vec3f> le;  // per column
   SolveColumns cols;
@@ -171,12 +185,8 @@ TEST(UnobservedEmitters, GroupsArePiecesOfOneObject) {
 // the light, its power within 20 % of the truth, and the other never-observed surfaces (the
 // shell's ceiling and walls, the boxes' unseen faces) next to none of it.
 TEST(UnobservedEmitters, HiddenPanelIsFoundWithItsPower) {
-  Mesh mesh = test_meshes::make_room(6);
-  RayScene rays(mesh);
-  ConstantMaterial mat;
-  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.7f, 0.0f};
-  std::vector<ShadingPoint> pts;
-  std::vector<uint32_t> seen(mesh.triangles.size(), 0);
+  BoxRoom room;
+  auto& [mesh, rays, mat, pts, seen] = room;
   add_view(rays, mesh, mat, {0.3f, -1.3f, -3.5f}, 1.5f, 14, pts, seen);
   add_view(rays, mesh, mat, {-0.5f, -1.3f, 3.5f}, 1.5f, 14, pts, seen);
   for (uint32_t t : object_triangles(mesh, kPanel)) ASSERT_EQ(seen[t], 0u) << "the panel must be hidden";
@@ -201,12 +211,8 @@ TEST(UnobservedEmitters, HiddenPanelIsFoundWithItsPower) {
 // reading_weight), thousands of times an image pixel; they must pin their own light and leave the
 // hidden panel to be found as before (issue 13's room: a wall panel seen, the main light not).
 TEST(UnobservedEmitters, HiddenPanelIsFoundBesideALightABracketReads) {
-  Mesh mesh = test_meshes::make_room(6);
-  RayScene rays(mesh);
-  ConstantMaterial mat;
-  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.7f, 0.0f};
-  std::vector<ShadingPoint> pts;
-  std::vector<uint32_t> seen(mesh.triangles.size(), 0);
+  BoxRoom room;
+  auto& [mesh, rays, mat, pts, seen] = room;
   const Vec3f eye0{0.3f, -1.3f, -3.5f}, eye1{-0.5f, -1.3f, 3.5f};
   add_view(rays, mesh, mat, eye0, 1.5f, 14, pts, seen);  // which box faces the views see
   uint32_t lamp = 0;
@@ -256,12 +262,8 @@ TEST(UnobservedEmitters, HiddenPanelIsFoundBesideALightABracketReads) {
 // never-observed candidates get next to no power and the panel's solved emission is the one
 // solved without them, up to the transport's noise.
 TEST(UnobservedEmitters, SeenPanelLeavesNothingToTheUnseen) {
-  Mesh mesh = test_meshes::make_room(6);
-  RayScene rays(mesh);
-  ConstantMaterial mat;
-  mat.p = BrdfParams{Vec3f(0.6f, 0.5f, 0.4f), 0.7f, 0.0f};
-  std::vector<ShadingPoint> pts;
-  std::vector<uint32_t> seen(mesh.triangles.size(), 0);
+  BoxRoom room;
+  auto& [mesh, rays, mat, pts, seen] = room;
   add_view(rays, mesh, mat, {0.3f, -1.3f, -3.5f}, 1.5f, 14, pts, seen);
   add_view(rays, mesh, mat, {0.2f, 1.3f, 0.1f}, -1.5f, 8, pts, seen, 1.5f, 1.5f);  // sees the panel and the ceiling
   auto panel = object_triangles(mesh, kPanel);

@@ -86,10 +86,14 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
       std::string clipped_names, unseen_names;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& e : clipped) {
-        std::string& names = e.unseen() ? unseen_names : clipped_names;
-        names += (names.empty() ? "" : ", ") + e.name;
+        const bool unseen_part = e.unseen_share >= kMinUnseenPowerShare;
+        std::string& names = unseen_part ? unseen_names : clipped_names;
+        names += (names.empty() ? "" : ", ") +
+                 (unseen_part && !e.unseen() ? "the part of " + e.name + " that emits " +
+                                                   std::to_string(int(100 * e.unseen_share + 0.5)) + " % of the light"
+                                             : e.name);
         list.push_back({{"object", e.name}, {"pixels", e.pixels}, {"clipped", e.clipped}, {"bracket_readings", e.readings},
-                        {"unseen", e.unseen()}, {"power_share", e.power_share}});
+                        {"unseen", e.unseen()}, {"power_share", e.power_share}, {"unseen_share", e.unseen_share}});
       }
       std::string why;
       if (!clipped_names.empty())

@@ -20,9 +20,12 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
     ClippedEmitter& e = by_object[mesh.object_id[t]];
     const Vec3f le = i < emitters.emitters.radiance.size() ? emitters.emitters.radiance[i] : Vec3f(0);
     const double power = double(triangle_area(mesh, t)) * (double(le.x) + le.y + le.z) / 3.0;
-    e.power_share += power;  // the power itself until divided below
+    e.power_share += power;  // the powers themselves until divided below
     total_power += power;
-    if (!obs.count[t]) continue;
+    if (!obs.count[t]) {
+      e.unseen_share += power;
+      continue;
+    }
     emits[t] = 1;
     e.pixels += obs.count[t];
     e.clipped += obs.clipped[t];
@@ -36,9 +39,9 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   std::vector<ClippedEmitter> out;
   for (auto& [object, e] : by_object) {
     e.power_share = total_power > 0 ? e.power_share / total_power : 0.0;
+    e.unseen_share = total_power > 0 ? e.unseen_share / total_power : 0.0;
     const bool bounded = double(e.clipped) > min_fraction * double(e.pixels) && e.readings < kMinReadings;
-    const bool unseen = e.unseen() && e.power_share >= kMinUnseenPowerShare;
-    if (!unseen && !bounded) continue;
+    if (e.unseen_share < kMinUnseenPowerShare && !bounded) continue;
     e.object = object;
     e.name = object >= 0 && size_t(object) < mesh.object_names.size() ? mesh.object_names[size_t(object)]
                                                                         : "object " + std::to_string(object);

@@ -24,6 +24,7 @@ struct ClippedEmitter {
   uint64_t clipped = 0;        // of them, with a channel at the clip
   uint64_t readings = 0;       // brackets' interior pixels on them below the clip (ipt/brackets.h)
   double power_share = 0;      // its emitting triangles' share of the solved power (area x mean radiance)
+  double unseen_share = 0;     // of that, the share its emitting triangles no view sees hold
   bool unseen() const { return pixels == 0; }  // no view sees any of its emitting triangles
 };
 
@@ -31,10 +32,10 @@ struct ClippedEmitter {
 // read at the median exposure (ipt/brackets.h), and a few dozen pin a light's colour.
 constexpr uint64_t kMinReadings = 16;
 
-// An emitting object no view sees that holds less than this share of the solved power is not
-// listed: such a piece (the solve's never-observed pieces under tables, 2 % of the power on the
-// tune demo) lights only its own corner, whose surfaces read unclipped, and its error there is
-// the refinement's guard's to catch. Chosen on the tune demo with brackets at every pose: all three
+// Emitting triangles no view sees that hold less than this share of the solved power do not make
+// their object unmeasured: such a piece (the solve's never-observed pieces under tables, 2 % of
+// the power on the tune demo) lights only its own corner, whose surfaces read unclipped, and its
+// error there is the refinement's guard's to catch. Chosen on the tune demo with brackets at every pose: all three
 // lights read within x1.05, the refinement skipped for its table piece alone (21.87 dB) or run
 // (22.96 dB); docs/results.md, "Brackets at every pose".
 constexpr double kMinUnseenPowerShare = 0.05;
@@ -42,13 +43,12 @@ constexpr double kMinUnseenPowerShare = 0.05;
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
 // than `min_fraction` of the cases, by object id, unless brackets read the object's light below
 // the clip at kMinReadings or more interior pixels (emitter_readings at stride 1): the solve
-// measures it from them. An emitting object no view sees (`unseen()`) is listed too, when it holds
-// kMinUnseenPowerShare of the solved power or more: its light is known only through the surfaces
-// it lights, and in LDR the brightest of those, next to it, clip.
-// Empty for HDR input, which measures every surface. What this cannot see: a light whose seen
-// parts read dim and unclipped while an unseen part holds its light (office's uplight from
-// bracketed LDR, not listed: its seen sides count as its pixels; docs/results.md, "Brackets as
-// readings of the lights"). A short frame that is no bracket (under
+// measures it from them. An emitting object whose emitting triangles that no view sees hold
+// kMinUnseenPowerShare of the solved power or more (`unseen_share`) is listed too, whether or not
+// its other emitting triangles are seen (`unseen()`: none is): that light is known only through
+// the surfaces it lights, and in LDR the brightest of those, next to it, clip. (Office's uplight
+// emits from a top no view sees, its seen sides read dim: docs/results.md, "Brackets at every
+// pose".) Empty for HDR input, which measures every surface. A short frame that is no bracket (under
 // 3 stops below the median) measures nothing: the solve weighs its pixels like any LDR pixel, by
 // (exposure CRF')^2.
 // `obs`: observe_triangles of the scene's views (its per-triangle pixel and clipped counts).

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -146,6 +147,35 @@ TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
   for (size_t i = 0; i < dim.emitters.triangles.size(); ++i)
     if (scene.mesh.object_id[dim.emitters.triangles[i]] == hidden_object) dim.emitters.radiance[i] *= scale;
   EXPECT_TRUE(clipped_emitters(scene, room().gbuffers, obs, dim).empty());
+}
+
+// A light whose seen triangles read dim and unclipped while triangles no view sees hold much of
+// its light (office's uplight, which emits from its top): it is listed for that unseen part.
+TEST(ClippedEmitters, ALightWhoseUnseenPartHoldsItsLightIsListed) {
+  const Scene& scene = as_ldr(0.25f);
+  const auto obs = observe_triangles(scene, room().gbuffers, MonotoneCrf());
+  std::map<int32_t, std::pair<int, int>> seen_unseen;  // per object: seen, unseen triangles
+  for (uint32_t t = 0; t < obs.count.size(); ++t)
+    (obs.count[t] ? seen_unseen[scene.mesh.object_id[t]].first : seen_unseen[scene.mesh.object_id[t]].second)++;
+  int32_t lamp = -1;
+  for (const auto& [object, n] : seen_unseen)
+    if (object != test_support::kPanel && n.first > 0 && n.second > 0) lamp = object;
+  ASSERT_GE(lamp, 0) << "premise: an object with seen and unseen triangles";
+  EmitterSet emitters;
+  emitters.emitters = room().truth.emitters;
+  for (uint32_t t = 0; t < obs.count.size(); ++t)
+    if (scene.mesh.object_id[t] == lamp) {
+      emitters.emitters.triangles.push_back(t);
+      emitters.emitters.radiance.push_back(Vec3f(obs.count[t] ? 0.05f : 2.0f));  // seen sides dim, unseen top bright
+    }
+  const auto c = clipped_emitters(scene, room().gbuffers, obs, emitters);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].object, lamp);
+  EXPECT_FALSE(c[0].unseen()) << "its sides are seen";
+  EXPECT_GT(c[0].pixels, 0u);
+  EXPECT_LT(c[0].clipped, c[0].pixels / 2) << "the seen sides read below the clip";
+  EXPECT_GE(c[0].unseen_share, kMinUnseenPowerShare);
+  EXPECT_LE(c[0].unseen_share, c[0].power_share);
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {

@@ -27,8 +27,8 @@
 // reads below the clip; v7: exposure brackets that read it below the clip, at kMinReadings
 // interior pixels or more, measure it, since ipt.lighting v15 weighs those readings as
 // measurements, and an LDR emitter no view sees is not measured; v8: unless it holds under
-// kMinUnseenPowerShare of the solved power; v9: an emitter's unseen triangles count so whether
-// or not its other triangles are seen): with emitters connected, when
+// kMinUnseenPowerShare of the solved power; v10: an emitter's unseen triangles count so also
+// beside seen ones, where they emit over kUnseenRadianceFactor x those): with emitters connected, when
 // an emitter's LDR pixels are mostly clipped, or no view sees it (ipt/clipped_emitters.h), the
 // lighting is bounded, not measured, and a per-cell correction would
 // absorb its error (docs/method.md §8.5): the node then passes its input field through, says why
@@ -105,7 +105,7 @@ const ParamBinder<AlbedoRefineNodeOptions>& albedo_refine_params() {
 }
 
 NodeDef make_albedo_refine_node() {
-  NodeSchema s("ipt.albedo_refine", 9, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
+  NodeSchema s("ipt.albedo_refine", 10, "per-cell albedo correction under the fitted lighting, regularised toward the input field");
   s.input("scene", "Scene")
       .input("gbuffers", "GBuffers", "pixel-centre hits (the cache's G-buffers)")
       .input("cache", "TransportCache")

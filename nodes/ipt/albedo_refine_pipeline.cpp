@@ -86,7 +86,7 @@ AlbedoRefineResult refine_albedo_with_cache(const Scene& scene, const GBuffers& 
       std::string clipped_names, unseen_names;
       nlohmann::json list = nlohmann::json::array();
       for (const auto& e : clipped) {
-        const bool unseen_part = e.unseen_share >= kMinUnseenPowerShare;
+        const bool unseen_part = e.holds_unseen_light();
         std::string& names = unseen_part ? unseen_names : clipped_names;
         names += (names.empty() ? "" : ", ") +
                  (unseen_part && !e.unseen() ? "the part of " + e.name + " that emits " +

@@ -17,6 +17,24 @@
 
 namespace iif::ipt {
 
+// Bracket readings below the clip that make a light measured: the lighting solve weighs them as
+// read at the median exposure (ipt/brackets.h), and a few dozen pin a light's colour.
+constexpr uint64_t kMinReadings = 16;
+
+// Emitting triangles no view sees that hold less than this share of the solved power do not make
+// their object unmeasured: such a piece (the solve's never-observed pieces under tables, 2 % of
+// the power on the tune demo) lights only its own corner, whose surfaces read unclipped, and its
+// error there is the refinement's guard's to catch. Chosen on the tune demo with brackets at
+// every pose: all three lights read within x1.05, the refinement skipped for its table piece
+// alone (21.87 dB) or run (22.96 dB); docs/results.md, "Brackets at every pose".
+constexpr double kMinUnseenPowerShare = 0.05;
+
+// An object's unseen emitting triangles are its own light, not its seen triangles' continuation,
+// when they emit more than this factor times the seen ones' mean radiance (office's uplight: a
+// bright top no view sees over dim sides). Below it they follow the seen part, which the views
+// read (a lamp shade's hidden inside; the solve's smoothing ties them).
+constexpr double kUnseenRadianceFactor = 2.0;
+
 struct ClippedEmitter {
   int32_t object = -1;
   std::string name;            // the object's name ("object N" when the mesh has none)
@@ -25,32 +43,26 @@ struct ClippedEmitter {
   uint64_t readings = 0;       // brackets' interior pixels on them below the clip (ipt/brackets.h)
   double power_share = 0;      // its emitting triangles' share of the solved power (area x mean radiance)
   double unseen_share = 0;     // of that, the share its emitting triangles no view sees hold
+  double unseen_radiance = 0;  // mean radiance (area-weighted) of those triangles
+  double seen_radiance = 0;    // and of its seen emitting triangles (0: none)
   bool unseen() const { return pixels == 0; }  // no view sees any of its emitting triangles
+  // Its triangles no view sees hold a light of their own: kMinUnseenPowerShare of the power or
+  // more, and either nothing of it is seen or they emit over kUnseenRadianceFactor x the seen ones.
+  bool holds_unseen_light() const {
+    return unseen_share >= kMinUnseenPowerShare && (unseen() || unseen_radiance > kUnseenRadianceFactor * seen_radiance);
+  }
 };
-
-// Bracket readings below the clip that make a light measured: the lighting solve weighs them as
-// read at the median exposure (ipt/brackets.h), and a few dozen pin a light's colour.
-constexpr uint64_t kMinReadings = 16;
-
-// Emitting triangles no view sees that hold less than this share of the solved power do not make
-// their object unmeasured: such a piece (the solve's never-observed pieces under tables, 2 % of
-// the power on the tune demo) lights only its own corner, whose surfaces read unclipped, and its
-// error there is the refinement's guard's to catch. Chosen on the tune demo with brackets at every pose: all three
-// lights read within x1.05, the refinement skipped for its table piece alone (21.87 dB) or run
-// (22.96 dB); docs/results.md, "Brackets at every pose".
-constexpr double kMinUnseenPowerShare = 0.05;
 
 // The objects holding an emitting triangle of `emitters` whose observed pixels are clipped in more
 // than `min_fraction` of the cases, by object id, unless brackets read the object's light below
 // the clip at kMinReadings or more interior pixels (emitter_readings at stride 1): the solve
 // measures it from them. An emitting object whose emitting triangles that no view sees hold
-// kMinUnseenPowerShare of the solved power or more (`unseen_share`) is listed too, whether or not
-// its other emitting triangles are seen (`unseen()`: none is): that light is known only through
-// the surfaces it lights, and in LDR the brightest of those, next to it, clip. (Office's uplight
-// emits from a top no view sees, its seen sides read dim: docs/results.md, "Brackets at every
-// pose".) Empty for HDR input, which measures every surface. A short frame that is no bracket (under
-// 3 stops below the median) measures nothing: the solve weighs its pixels like any LDR pixel, by
-// (exposure CRF')^2.
+// kMinUnseenPowerShare of the solved power or more (`unseen_share`) is listed too, when none of its
+// emitting triangles is seen (`unseen()`) or the unseen ones emit over kUnseenRadianceFactor times
+// the seen ones (`holds_unseen_light`): that light is known only through the surfaces it lights,
+// and in LDR the brightest of those, next to it, clip. Empty for HDR input, which measures every
+// surface. A short frame that is no bracket (under 3 stops below the median) measures nothing:
+// the solve weighs its pixels like any LDR pixel, by (exposure CRF')^2.
 // `obs`: observe_triangles of the scene's views (its per-triangle pixel and clipped counts).
 std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers& gbuffers, const TriangleObservations& obs,
                                              const EmitterSet& emitters, double min_fraction = 0.5);

@@ -150,7 +150,8 @@ TEST(ClippedEmitters, AnLdrEmitterNoViewSeesIsListed) {
 }
 
 // A light whose seen triangles read dim and unclipped while triangles no view sees hold much of
-// its light (office's uplight, which emits from its top): it is listed for that unseen part.
+// its light (office's uplight, which emits from its top): it is listed for that unseen part, and
+// not where the unseen triangles emit as the seen ones do.
 TEST(ClippedEmitters, ALightWhoseUnseenPartHoldsItsLightIsListed) {
   const Scene& scene = as_ldr(0.25f);
   const auto obs = observe_triangles(scene, room().gbuffers, MonotoneCrf());
@@ -176,6 +177,14 @@ TEST(ClippedEmitters, ALightWhoseUnseenPartHoldsItsLightIsListed) {
   EXPECT_LT(c[0].clipped, c[0].pixels / 2) << "the seen sides read below the clip";
   EXPECT_GE(c[0].unseen_share, kMinUnseenPowerShare);
   EXPECT_LE(c[0].unseen_share, c[0].power_share);
+  EXPECT_NEAR(c[0].unseen_radiance / c[0].seen_radiance, 40.0, 1e-3);
+  // Its unseen triangles emitting as its seen ones do (a shade's hidden inside, which the solve
+  // ties to the seen part): the views read that light, nothing is listed.
+  EmitterSet even;
+  even.emitters = emitters.emitters;
+  for (size_t i = 0; i < even.emitters.triangles.size(); ++i)
+    if (scene.mesh.object_id[even.emitters.triangles[i]] == lamp) even.emitters.radiance[i] = Vec3f(2.0f);
+  EXPECT_TRUE(clipped_emitters(scene, room().gbuffers, obs, even).empty());
 }
 
 TEST(ClippedEmitters, HdrInputHasNoClip) {

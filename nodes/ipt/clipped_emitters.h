@@ -30,9 +30,10 @@ constexpr uint64_t kMinReadings = 16;
 constexpr double kMinUnseenPowerShare = 0.05;
 
 // An object's unseen emitting triangles are its own light, not its seen triangles' continuation,
-// when they emit more than this factor times the seen ones' mean radiance (office's uplight: a
-// bright top no view sees over dim sides). Below it they follow the seen part, which the views
-// read (a lamp shade's hidden inside; the solve's smoothing ties them).
+// when they emit more than this factor times the seen ones' mean radiance (a bright top no view
+// sees over dim sides). Below it they follow the seen part, which the views read (a lamp shade's
+// hidden inside). Office's uplight is such a light, yet is not caught: the solve's smoothing ties
+// its hidden top to its dim sides (docs/results.md, "The readings out of the solve's scales").
 constexpr double kUnseenRadianceFactor = 2.0;
 
 struct ClippedEmitter {

@@ -14,9 +14,9 @@ is hard-linked from SCENE (candidates, truth, mesh), so OUT costs only the re-ex
 The defaults keep views 0, 8, 16 (the re-render evaluation's) and 4, 12, 20 (the fit's held-out
 views) at their exposure: views 1, 5, 9, ... are the dark ones.
 
-With --add the dark frames are *added* as new views after the last one, at the poses of views
-1, 5, 9, ..., which keep their normal exposure: what a capture with exposure brackets (several
-exposures at each pose) has, so every light a normal view sees is read. A new view takes every
+With --add the dark frames are *added* as new views after the last one, at the poses of the
+chosen views, which keep their normal exposure. With --every 1 --first 0 (protocol.py's
+`ldr-aeb`) every pose has both, as a capture with exposure bracketing has. A new view takes every
 per-view file of its pose (ground truth, object ids, and the candidates, as a user would run
 the single-view priors on the normal frame of each pose) under its own name, a frame in
 transforms.json and a line in IndexMA/object_ids.txt.

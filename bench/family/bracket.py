@@ -68,8 +68,7 @@ def bracket(scene, out, every=4, first=1, stops=6, add=False):
     dark = list(range(first, len(views), every))
     if add:
         exposure = np.concatenate([exposure, exposure[dark]])
-        for i, v in enumerate(dark):
-            add_view(out, views[v], "%03d_0001" % (len(views) + i))
+        add_views(out, {views[v]: "%03d_0001" % (len(views) + i) for i, v in enumerate(dark)})
     for i, v in enumerate(dark):
         target = len(views) + i if add else v
         exposure[target] *= 2.0 ** -stops
@@ -83,14 +82,18 @@ def bracket(scene, out, every=4, first=1, stops=6, add=False):
     return dark
 
 
-def add_view(out, source, name):
-    """View `name` at the pose of view `source`: its frame, object ids line and per-view files (hard links)."""
+def add_views(out, names):
+    """A new view per `names` entry (source view -> new view name) at its source's pose: a frame in
+    transforms.json and a line in IndexMA/object_ids.txt (both in the sources' order after the
+    last view), and hard links to every per-view file of the source but its image."""
     train = os.path.join(out, "train")
     tf_path = os.path.join(train, "transforms.json")
     with open(tf_path) as f:
         tf = json.load(f)
-    frame = next(fr for fr in tf["frames"] if os.path.basename(fr["file_path"]) == source)
-    tf["frames"].append(dict(frame, file_path=os.path.join(os.path.dirname(frame["file_path"]), name)))
+    frames = {os.path.basename(fr["file_path"]): fr for fr in tf["frames"]}
+    for source, name in names.items():
+        frame = frames[source]
+        tf["frames"].append(dict(frame, file_path=os.path.join(os.path.dirname(frame["file_path"]), name)))
     os.unlink(tf_path)  # the hard link
     with open(tf_path, "w") as f:
         json.dump(tf, f, indent=1)
@@ -100,11 +103,16 @@ def add_view(out, source, name):
             lines = f.read().splitlines()
         os.unlink(ids)
         with open(ids, "w") as f:
-            f.write("\n".join(lines + [lines[int(source[:3])]]) + "\n")
+            f.write("\n".join(lines + [lines[int(source[:3])] for source in names]) + "\n")
+    image_dir = os.path.join(train, "Image")
     for root, _, files in os.walk(out):
+        if root == image_dir:
+            continue
         for fname in files:
-            if fname.startswith(source) and root != os.path.join(train, "Image"):
-                os.link(os.path.join(root, fname), os.path.join(root, name + fname[len(source):]))
+            end = fname.find("_0001") + len("_0001")  # the view name: NNN_0001
+            source = fname[:end] if end >= len("_0001") else None
+            if source in names:
+                os.link(os.path.join(root, fname), os.path.join(root, names[source] + fname[end:]))
 
 
 def main():

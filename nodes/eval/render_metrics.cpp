@@ -78,27 +78,20 @@ Image hdr_for_comparison(const Image& radiance, float exposure) {
 namespace iif {
 
 std::vector<size_t> rerender_views(size_t views, size_t stride, size_t max_views) {
+  return rerender_views({}, views, stride, max_views);
+}
+
+std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t views, size_t stride, size_t max_views) {
   if (stride == 0 || max_views == 0) throw std::invalid_argument("rerender_views: stride and max_views must be >= 1");
-  std::vector<size_t> strided;
-  for (size_t v = 0; v < views; v += stride) strided.push_back(v);
+  if (!enabled.empty() && enabled.size() != views)
+    throw std::invalid_argument("rerender_views: " + std::to_string(enabled.size()) + " flags for " +
+                                std::to_string(views) + " views");
+  std::vector<size_t> strided;  // every stride-th view, the disabled ones left out
+  for (size_t v = 0; v < views; v += stride)
+    if (enabled.empty() || enabled[v]) strided.push_back(v);
   if (strided.size() <= max_views) return strided;
   std::vector<size_t> out;
   for (size_t i = 0; i < max_views; ++i) out.push_back(strided[i * strided.size() / max_views]);
-  return out;
-}
-
-
-std::vector<size_t> rerender_views(const std::vector<uint8_t>& enabled, size_t views, size_t stride, size_t max_views) {
-  if (enabled.empty()) return rerender_views(views, stride, max_views);
-  if (enabled.size() != views)
-    throw std::invalid_argument("rerender_views: " + std::to_string(enabled.size()) + " flags for " +
-                                std::to_string(views) + " views");
-  if (stride == 0 || max_views == 0) throw std::invalid_argument("rerender_views: stride and max_views must be >= 1");
-  std::vector<size_t> strided;  // every stride-th view, the disabled ones left out
-  for (size_t v = 0; v < views; v += stride)
-    if (enabled[v]) strided.push_back(v);
-  std::vector<size_t> out;
-  for (size_t i : rerender_views(strided.size(), 1, max_views)) out.push_back(strided[i]);
   return out;
 }
 

@@ -12,24 +12,30 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   if (!scene.ldr) return {};
   const Mesh& mesh = scene.mesh;
   std::map<int32_t, ClippedEmitter> by_object;
-  std::vector<uint8_t> emits(mesh.triangles.size(), 0);
+  struct Light {  // one object's emitting triangles: power (area x mean radiance) and area, seen or not
+    double power = 0, seen_power = 0, unseen_power = 0, seen_area = 0, unseen_area = 0;
+  };
+  std::map<int32_t, Light> lights;
   double total_power = 0;
-  std::map<int32_t, double> seen_area, unseen_area;
+  std::vector<uint8_t> emits(mesh.triangles.size(), 0);
   for (size_t i = 0; i < emitters.emitters.triangles.size(); ++i) {
     const uint32_t t = emitters.emitters.triangles[i];
     if (t >= obs.count.size() || t >= mesh.object_id.size()) continue;
-    ClippedEmitter& e = by_object[mesh.object_id[t]];
-    e.object = mesh.object_id[t];
+    const int32_t object = mesh.object_id[t];
     const Vec3f le = i < emitters.emitters.radiance.size() ? emitters.emitters.radiance[i] : Vec3f(0);
-    const double power = double(triangle_area(mesh, t)) * (double(le.x) + le.y + le.z) / 3.0;
-    e.power_share += power;  // the powers and areas themselves until divided below
+    const double area = double(triangle_area(mesh, t));
+    const double power = area * (double(le.x) + le.y + le.z) / 3.0;
+    Light& l = lights[object];
+    l.power += power;
     total_power += power;
-    (obs.count[t] ? e.seen_radiance : e.unseen_radiance) += power;
-    (obs.count[t] ? seen_area[e.object] : unseen_area[e.object]) += double(triangle_area(mesh, t));
+    ClippedEmitter& e = by_object[object];
     if (!obs.count[t]) {
-      e.unseen_share += power;
+      l.unseen_power += power;
+      l.unseen_area += area;
       continue;
     }
+    l.seen_power += power;
+    l.seen_area += area;
     emits[t] = 1;
     e.pixels += obs.count[t];
     e.clipped += obs.clipped[t];
@@ -42,10 +48,11 @@ std::vector<ClippedEmitter> clipped_emitters(const Scene& scene, const GBuffers&
   }
   std::vector<ClippedEmitter> out;
   for (auto& [object, e] : by_object) {
-    e.power_share = total_power > 0 ? e.power_share / total_power : 0.0;
-    e.unseen_share = total_power > 0 ? e.unseen_share / total_power : 0.0;
-    e.seen_radiance = seen_area[object] > 0 ? e.seen_radiance / seen_area[object] : 0.0;
-    e.unseen_radiance = unseen_area[object] > 0 ? e.unseen_radiance / unseen_area[object] : 0.0;
+    const Light& l = lights[object];
+    e.power_share = total_power > 0 ? l.power / total_power : 0.0;
+    e.unseen_share = total_power > 0 ? l.unseen_power / total_power : 0.0;
+    e.seen_radiance = l.seen_area > 0 ? l.seen_power / l.seen_area : 0.0;
+    e.unseen_radiance = l.unseen_area > 0 ? l.unseen_power / l.unseen_area : 0.0;
     const bool bounded = double(e.clipped) > min_fraction * double(e.pixels) && e.readings < kMinReadings;
     if (!e.holds_unseen_light() && !bounded) continue;
     e.object = object;

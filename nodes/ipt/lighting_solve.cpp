@@ -369,12 +369,10 @@ std::vector<Vec3f> solve_linear(const TransportMatrix& T, const std::vector<Shad
           if (a < 0) continue;
           double ta = channel(T.val[i], c);
           b[a] += w * ta * r;
+          if (!image_row) reading_diagonal[size_t(a)] += w * ta * ta;  // A_aa's part: a row holds a column once
           for (uint64_t j = T.row_ptr[p]; j < T.row_ptr[p + 1]; ++j) {
             int bb = idx[T.col[j]];
-            if (bb < 0) continue;
-            const double v = w * ta * channel(T.val[j], c);
-            A[size_t(a) * n + bb] += v;
-            if (!image_row && bb == a) reading_diagonal[size_t(a)] += v;
+            if (bb >= 0) A[size_t(a) * n + bb] += w * ta * channel(T.val[j], c);
           }
         }
       }

@@ -45,7 +45,7 @@ struct TransportMatrix {
   size_t emitters = 0;
   std::vector<int32_t> emitter_object;  // per column: the object its triangle belongs to (-1: none)
   std::vector<uint64_t> row_ptr{0};
-  std::vector<uint32_t> col;
+  std::vector<uint32_t> col;  // within a row, each column once (build_transport and merge_columns sum repeats)
   std::vector<Vec3f> val;
   std::vector<Vec3f> indirect;
   std::vector<uint8_t> sees_emitter;  // per row: the pixel's own triangle is an emitter (row {e: 1})

@@ -32,15 +32,7 @@ std::vector<std::vector<int>> segments_of_views(const Segments& s, size_t views)
   return out;
 }
 
-void check_shapes(const Candidates& c, const Segments& s) {
-  if (c.views.size() != s.pixel_segment.size())
-    throw std::invalid_argument("alignment init: " + std::to_string(c.views.size()) + " candidate views but " +
-                                std::to_string(s.pixel_segment.size()) + " segment views");
-  for (size_t v = 0; v < c.views.size(); ++v)
-    if (s.pixel_segment[v].size() != size_t(c.views[v].width) * c.views[v].height)
-      throw std::invalid_argument("alignment init: view " + std::to_string(v) +
-                                  " segment map does not match the candidate resolution");
-}
+void check_shapes(const Candidates& c, const Segments& s) { check_segment_maps(c, s, "alignment init"); }
 
 }  // namespace
 

@@ -57,6 +57,7 @@ void PerViewMapsField::query(int view, const Vec3f* points, const int32_t*, size
   for (size_t i = 0; i < n; ++i) {
     out[i] = MaterialSample{};
     auto lookup = [&](size_t v, bool depth_test) {
+      if (maps.views[v].albedo.width == 0) return false;  // no candidates in this view
       const Camera& cam = cameras[v];
       Vec2f uv;
       if (!cam.project(points[i], uv)) return false;
@@ -74,7 +75,7 @@ void PerViewMapsField::query(int view, const Vec3f* points, const int32_t*, size
       out[i] = sample_from_maps(maps.views[v], cx, cy);
       return true;
     };
-    if (view >= 0 && size_t(view) < cameras.size()) {
+    if (view >= 0 && size_t(view) < cameras.size() && maps.views[size_t(view)].albedo.width > 0) {
       lookup(size_t(view), false);
       continue;
     }
@@ -109,7 +110,8 @@ std::shared_ptr<const MaterialField> PerViewMapsField::load(Reader& r) {
   f->maps.views = maps->views;
   if (f->maps.views.size() != n) throw FormatError("per_view_maps: map count does not match cameras");
   for (size_t v = 0; v < n; ++v)
-    if (f->maps.views[v].albedo.width != f->cameras[v].width || f->maps.views[v].albedo.height != f->cameras[v].height ||
+    if (f->maps.views[v].albedo.width == 0) continue;  // a view without candidates
+    else if (f->maps.views[v].albedo.width != f->cameras[v].width || f->maps.views[v].albedo.height != f->cameras[v].height ||
         !f->depth[v].same_size(f->maps.views[v].albedo))
       throw FormatError("per_view_maps: map size does not match camera");
   return f;
@@ -256,7 +258,7 @@ MaterialMaps raw_candidate_maps(const Candidates& c, int k) {
 }
 
 ObjectMeans per_object_mean(const Candidates& c, const Segments& s, int num_objects) {
-  if (c.views.size() != s.pixel_segment.size()) throw std::invalid_argument("per_object_mean: view count mismatch");
+  check_segment_maps(c, s, "per_object_mean");
   std::vector<double> sums(size_t(num_objects) * C5, 0.0), counts(num_objects, 0.0);
   for (size_t v = 0; v < c.views.size(); ++v) {  // serial, fixed order: deterministic sums
     const int W = c.views[v].width;
@@ -309,6 +311,7 @@ std::shared_ptr<VoxelMeanField> voxel_mean(const Candidates& c, const Segments& 
   std::vector<std::vector<std::pair<uint64_t, Acc>>> per_view(g.views.size());
   tbb::parallel_for(size_t(0), g.views.size(), [&](size_t v) {
     const GBuffer& gb = g.views[v];
+    if (!c.has_view(v)) return;  // no candidates (an exposure bracket): nothing to average
     if (gb.width != c.views[v].width || gb.height != c.views[v].height)
       throw std::invalid_argument("voxel_mean: view " + std::to_string(v) + " G-buffer and candidates differ in size");
     std::unordered_map<uint64_t, Acc> acc;

@@ -26,8 +26,9 @@ class PerViewMapsField final : public MaterialField {
   std::string label;             // what the maps are, e.g. "raw candidate 0", "parametric"
   std::vector<Camera> cameras;   // one per view
   std::vector<Image> depth;      // per view camera-space z of the pixel's first hit; +inf = none
-  MaterialMaps maps;
+  MaterialMaps maps;             // a view's maps are empty (0 x 0) where it had no candidates (a bracket)
 
+  // A view with empty maps answers from the others, as a point no requested view covers does.
   void query(int view, const Vec3f* points, const int32_t* objects, size_t n, MaterialSample* out) const override;
   std::string kind() const override { return "per_view_maps"; }
   void serialize(Writer& w) const override;

@@ -106,8 +106,10 @@ std::shared_ptr<Candidates> import_candidates(const fs::path& scene_dir, const s
   // File lists first (serially) so that a missing file is reported before any decoding.
   std::vector<std::array<std::vector<fs::path>, 3>> files(views.size());
   for (size_t v = 0; v < views.size(); ++v)
-    for (int g = 0; g < 3; ++g) files[v][g] = candidate_files(root / kChannelFolders[g], views[v].name, K);
+    if (!views[v].skip)
+      for (int g = 0; g < 3; ++g) files[v][g] = candidate_files(root / kChannelFolders[g], views[v].name, K);
   for (size_t v = 0; v < views.size(); ++v) {
+    if (views[v].skip) continue;  // an empty entry: no candidates
     out->views[v].width = views[v].width;
     out->views[v].height = views[v].height;
     out->views[v].data.assign(size_t(K) * views[v].width * views[v].height * kCandidateChannels, 0);
@@ -116,6 +118,7 @@ std::shared_ptr<Candidates> import_candidates(const fs::path& scene_dir, const s
   tbb::parallel_for(size_t(0), views.size() * size_t(K), [&](size_t job) {
     const size_t v = job / K;
     const int k = int(job % K);
+    if (views[v].skip) return;
     const int W = views[v].width, H = views[v].height;
     auto& pv = out->views[v];
     ImageU8 albedo = load_channels(files[v][0][k], W, H, 3);

@@ -57,6 +57,26 @@ TEST(CandidateImport, ReadsFirstKInSortedOrder) {
             std::vector<uint8_t>(import_candidates(t.dir, "rgbx", {{"000_0001", 6, 4}}, 1)->views[0].data));
 }
 
+// A skipped view (an exposure bracket) reads no file, so it needs none, and gets an empty entry.
+TEST(CandidateImport, ASkippedViewNeedsNoFilesAndHasNoCandidates) {
+  TempScene t;
+  for (int k = 0; k < 2; ++k) t.write("rgbx", "000_0001", k, 6, 4);
+  auto c = import_candidates(t.dir, "rgbx", {{"000_0001", 6, 4}, {"001_0001", 6, 4, /*skip=*/true}}, 2);
+  ASSERT_EQ(c->views.size(), 2u);
+  EXPECT_TRUE(c->has_view(0));
+  EXPECT_FALSE(c->has_view(1));
+  EXPECT_EQ(c->views[1].width, 0);
+  EXPECT_TRUE(c->views[1].data.empty());
+  EXPECT_EQ(c->pixel(0, 1, 5, 3)[0], 1);
+  // Not skipped, the same missing files are an error naming the view.
+  try {
+    import_candidates(t.dir, "rgbx", {{"000_0001", 6, 4}, {"001_0001", 6, 4}}, 2);
+    FAIL() << "a view without files was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("001_0001"), std::string::npos) << e.what();
+  }
+}
+
 // The published IIF pipeline writes its predictions under train/; FIPT-style scenes and our
 // generator at the scene root. Either is found; both at once is ambiguous.
 TEST(CandidateImport, FindsTheTrainLayoutAndRefusesTwoLayouts) {

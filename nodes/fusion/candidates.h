@@ -27,7 +27,12 @@ class Candidates final : public TypedValue<Candidates> {
   Candidates(Candidates&& o) noexcept : TypedValue<Candidates>(), K(o.K), views(std::move(o.views)) {}
 
   int K = 0;
+  // One entry per scene view. A view without candidates (an exposure bracket, which a single-view
+  // predictor cannot read: fusion.import_candidates) has an empty entry: width 0, no data; the
+  // segments give it no pixels (fusion.segments), so no stage reads it.
   std::vector<PerView> views;
+
+  bool has_view(size_t v) const { return v < views.size() && !views[v].data.empty(); }
 
   const uint8_t* pixel(size_t view, int k, int x, int y) const {
     const auto& v = views[view];

@@ -3,8 +3,12 @@
 // eval.materials skips a scene without ground truth, and import errors name the folder.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
+#include <unistd.h>
+
+#include "core/image_io.h"
 #include "fusion/alignment.h"
 #include "fusion/candidates.h"
 #include "fusion/material_field.h"
@@ -144,6 +148,82 @@ TEST(FusionNodes, EvalSkipsWithoutTruthAndScoresWithIt) {
   EXPECT_EQ(scored.metrics["albedo_psnr"], 100.0);
   EXPECT_EQ(scored.metrics["metallic_l2"], 0.0);
   EXPECT_EQ(scored.output_as<FileSet>("files")->files.size(), 1u);
+}
+
+// An LDR capture with an exposure bracket (view 1, 4 stops under view 0) whose single-view
+// predictions exist for view 0 only: by default the import skips the bracket, the segments give
+// it no pixels, and the fusion nodes run on view 0 alone; read like any view, its missing files
+// are an error naming it; segments built without the candidates make the alignment say what to
+// connect.
+TEST(FusionNodes, ABracketWithoutCandidatesIsLeftOutOfTheFusion) {
+  Fixture f;
+  f.scene->ldr = true;
+  View bracket = f.scene->views[0];
+  bracket.name = "001_0001";
+  bracket.exposure = 1.0f / 16;
+  f.scene->views.push_back(bracket);
+  f.g->views.push_back(f.g->views[0]);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("iif_fusion_bracket_" + std::to_string(::getpid()));
+  for (int k = 0; k < 3; ++k) {
+    char suffix[16];
+    std::snprintf(suffix, sizeof suffix, "_%03d.png", k);
+    const std::filesystem::path base = dir / "1_single_view_prediction" / "v";
+    ImageU8 al(4, 2, 3, uint8_t(60 + 20 * k)), one(4, 2, 1, uint8_t(100));
+    write_image_u8(base / "albedo" / (std::string("000_0001") + suffix), al);
+    write_image_u8(base / "roughness" / (std::string("000_0001") + suffix), one);
+    write_image_u8(base / "metallic" / (std::string("000_0001") + suffix), one);
+  }
+  auto imported = testing::run_node(node("fusion.import_candidates"), {{"path", dir.string()}, {"K", 3}},
+                                    {{"scene", f.scene}});
+  auto c = imported.output_as<Candidates>("candidates");
+  EXPECT_EQ(imported.metrics["bracket_views_skipped"], 1.0);
+  ASSERT_EQ(c->views.size(), 2u);
+  EXPECT_TRUE(c->has_view(0));
+  EXPECT_FALSE(c->has_view(1));
+  try {
+    testing::run_node(node("fusion.import_candidates"), {{"path", dir.string()}, {"K", 3}, {"brackets", "read"}},
+                      {{"scene", f.scene}});
+    ADD_FAILURE() << "brackets read without their files was accepted";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("001_0001"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+
+  auto seg_run = testing::run_node(node("fusion.segments"), {}, {{"scene", f.scene}, {"gbuffers", f.g}, {"candidates", c}});
+  auto seg = seg_run.output_as<Segments>("segments");
+  EXPECT_EQ(seg_run.metrics["views_without_candidates"], 1.0);
+  EXPECT_EQ(seg->size(), 2u) << "view 0's two objects only";
+  ASSERT_EQ(seg->pixel_segment.size(), 2u);
+  EXPECT_TRUE(seg->pixel_segment[1].empty());
+  for (const auto& s : seg->segments) EXPECT_EQ(s.view, 0);
+  auto align = testing::run_node(node("fusion.affine_align"), {}, {{"candidates", c}, {"segments", seg}})
+                   .output_as<Alignment>("alignment");
+  std::map<std::string, ValuePtr> in = {
+      {"scene", f.scene}, {"gbuffers", f.g}, {"candidates", c}, {"segments", seg}, {"alignment", align}};
+  for (const char* id : {"fusion.raw_candidate", "fusion.per_object_mean", "fusion.per_texel_mean",
+                         "fusion.parametric_only"}) {
+    auto field = testing::run_node(node(id), {}, in).output_as<MaterialField>("field");
+    auto m = testing::run_node(node("fusion.render_maps"), {}, {{"field", field}, {"scene", f.scene}})
+                 .output_as<MaterialMaps>("maps");
+    ASSERT_EQ(m->views.size(), 2u) << id << ": the bracket's view is still rendered";
+    // Every candidate of view 0 has albedo 60, 80 or 100 / 255: the fused value lies among them.
+    for (float v : m->views[0].albedo.data) {
+      EXPECT_GT(v, 0.2f) << id;
+      EXPECT_LT(v, 0.42f) << id;
+    }
+  }
+  auto fused = testing::run_node(node("fusion.ngp_match"), {{"epochs", 2}, {"levels", 4}, {"log2_table", 8}}, in);
+  EXPECT_TRUE(fused.output_as<MaterialField>("field"));
+
+  auto unaware = testing::run_node(node("fusion.segments"), {}, {{"scene", f.scene}, {"gbuffers", f.g}})
+                     .output_as<Segments>("segments");
+  try {
+    testing::run_node(node("fusion.affine_align"), {}, {{"candidates", c}, {"segments", unaware}});
+    ADD_FAILURE() << "segments of a view without candidates were accepted";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("connect the candidates"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FusionNodes, ImportNamesTheMissingFolder) {

@@ -9,11 +9,16 @@
 // Roughness and metallic use channel 0. Memory: views x W x H x K x 5 bytes (docs/evaluation.md).
 //
 // Parameters: path (scene folder; "" = the folder the scene was loaded from), version ("auto":
-// the only version subfolder; several are an error listing them), K (default 16).
+// the only version subfolder; several are an error listing them), K (default 16), brackets
+// ("skip": an exposure bracket (scene/brackets.h) gets no candidates and its files need not
+// exist: a frame 3 or more stops short is too dark for a single-view predictor to read, and the
+// fusion weighs what it sees once, through the normal view of the same pose; "read": read them
+// like any view's).
 // Fingerprint: names, sizes and mtimes of every candidate file, so edits invalidate the cache.
 #include "fusion/candidate_import.h"
 #include "iif/param_binding.h"
 #include "iif/registry.h"
+#include "scene/brackets.h"
 #include "scene/scene.h"
 
 namespace iif {
@@ -23,6 +28,7 @@ struct ImportCandidatesOptions {
   std::string path;  // "": the scene's root
   std::string version = "auto";
   int K = 16;
+  bool read_brackets = false;
 };
 
 // Each parameter once (iif/param_binding.h): its default is the field's.
@@ -32,12 +38,15 @@ const ParamBinder<ImportCandidatesOptions>& import_candidates_params() {
       ParamBinder<O>()
           .param_string("path", &O::path, "scene folder holding 1_single_view_prediction/ or train/1_single_view_prediction/ (\"\": the scene's root)")
           .param_string("version", &O::version, "version subfolder (\"auto\": the only one; several are an error)")
-          .param_int("K", &O::K, 1, 1024, "candidates per view (the first K in sorted order)");
+          .param_int("K", &O::K, 1, 1024, "candidates per view (the first K in sorted order)")
+          .param_enum("brackets", &O::read_brackets, {{"skip", false}, {"read", true}},
+                      "exposure brackets (views 3 stops or more under the median exposure, scene/brackets.h): "
+                      "skip (no candidates; their files need not exist) or read them like any view");
   return params;
 }
 
 NodeDef make_import_candidates() {
-  NodeSchema s("fusion.import_candidates", 2,
+  NodeSchema s("fusion.import_candidates", 3,
                "K single-view albedo/roughness/metallic candidates per view from "
                "<scene>/[train/]1_single_view_prediction/<version>/, 8-bit");
   s.input("scene", "Scene", "the posed views (names and resolutions)")
@@ -50,8 +59,15 @@ NodeDef make_import_candidates() {
     std::filesystem::path dir = o.path;
     if (dir.empty()) dir = scene->root;
     if (dir.empty()) throw NodeError("parameter 'path' is empty and the scene has no root folder");
+    const std::vector<uint8_t> brackets = o.read_brackets ? std::vector<uint8_t>{} : bracket_views(*scene);
     std::vector<CandidateViewSpec> views;
-    for (const auto& v : scene->views) views.push_back({v.name, v.camera.width, v.camera.height});
+    size_t skipped = 0;
+    for (size_t v = 0; v < scene->views.size(); ++v) {
+      const View& view = scene->views[v];
+      const bool skip = v < brackets.size() && brackets[v];
+      skipped += skip;
+      views.push_back({view.name, view.camera.width, view.camera.height, skip});
+    }
     const int K = o.K;
     std::shared_ptr<Candidates> c;
     try {
@@ -64,8 +80,10 @@ NodeDef make_import_candidates() {
     size_t bytes = 0;
     for (const auto& v : c->views) bytes += v.data.size();
     ctx.metric("bytes", double(bytes));
-    ctx.info("loaded " + std::to_string(K) + " candidates for " + std::to_string(views.size()) + " views (" +
-             std::to_string(bytes >> 20) + " MiB)");
+    ctx.metric("bracket_views_skipped", double(skipped));
+    ctx.info("loaded " + std::to_string(K) + " candidates for " + std::to_string(views.size() - skipped) + " views (" +
+             std::to_string(bytes >> 20) + " MiB)" +
+             (skipped ? "; none for the " + std::to_string(skipped) + " exposure bracket(s)" : ""));
     ctx.output("candidates", c);
   };
   def.fingerprint = [](const nlohmann::json& p) {

@@ -29,9 +29,7 @@ void transformed_candidates(const Candidates& c, const Alignment& a, size_t view
 }
 
 MaterialMaps laplace_reference_maps(const Candidates& c, const Segments& s, const Alignment& a, float temperature) {
-  if (c.views.size() != s.pixel_segment.size())
-    throw std::invalid_argument("laplace_reference_maps: " + std::to_string(c.views.size()) + " candidate views but " +
-                                std::to_string(s.pixel_segment.size()) + " segment views");
+  check_segment_maps(c, s, "laplace_reference_maps");
   if (a.S != int(s.size()) || a.K != c.K)
     throw std::invalid_argument("laplace_reference_maps: alignment is " + std::to_string(a.S) + " x " +
                                 std::to_string(a.K) + ", expected " + std::to_string(s.size()) + " segments x " +
@@ -40,9 +38,6 @@ MaterialMaps laplace_reference_maps(const Candidates& c, const Segments& s, cons
   const int K = c.K;
   for (size_t v = 0; v < c.views.size(); ++v) {
     const int W = c.views[v].width, H = c.views[v].height;
-    if (s.pixel_segment[v].size() != size_t(W) * H)
-      throw std::invalid_argument("laplace_reference_maps: view " + std::to_string(v) +
-                                  " segment map does not match the candidate resolution");
     maps.views.push_back(ViewMaps::zeros(W, H));
     ViewMaps& out = maps.views.back();
     tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {

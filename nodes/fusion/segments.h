@@ -2,6 +2,7 @@
 // transforms and assignment logits are indexed by segment.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -26,11 +27,19 @@ class Segments final : public TypedValue<Segments> {
       : TypedValue<Segments>(), segments(std::move(o.segments)), pixel_segment(std::move(o.pixel_segment)) {}
 
   std::vector<Segment> segments;
-  std::vector<std::vector<int32_t>> pixel_segment;  // per view, H*W, -1 = background
+  std::vector<std::vector<int32_t>> pixel_segment;  // per view, H*W, -1 = background; empty: a view without candidates
   size_t size() const { return segments.size(); }
 
   void serialize(Writer& w) const override;
   static std::shared_ptr<const Segments> deserialize(Reader& r);
 };
+
+class Candidates;
+
+// Throws std::invalid_argument, prefixed by `who`, unless `s` holds one segment map per
+// candidate view, each of that view's resolution (both empty for a view without candidates). A
+// bracket without candidates whose view still has segments means fusion.segments was not given
+// the candidates; the message says so.
+void check_segment_maps(const Candidates& c, const Segments& s, const std::string& who);
 
 }  // namespace iif

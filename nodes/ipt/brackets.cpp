@@ -4,26 +4,12 @@
 
 namespace iif::ipt {
 
-float median_exposure(const Scene& scene) {
-  std::vector<float> e;
-  for (const auto& v : scene.views) e.push_back(v.exposure);
-  if (e.empty()) return 1.0f;
-  std::nth_element(e.begin(), e.begin() + long(e.size() / 2), e.end());
-  return e[e.size() / 2];
-}
-
-namespace {
-bool bracket_at(const Scene& scene, size_t v, float median) {
-  return scene.ldr && v < scene.views.size() && scene.views[v].exposure * kBracketRatio <= median;
-}
-}  // namespace
-
 std::vector<uint8_t> normal_views(const Scene& scene) { return without_brackets(scene, {}); }
 
 std::vector<uint8_t> without_brackets(const Scene& scene, std::vector<uint8_t> flags) {
   const float median = median_exposure(scene);
   for (size_t v = 0; v < scene.views.size(); ++v) {
-    if (!bracket_at(scene, v, median)) continue;
+    if (!is_bracket(scene, v, median)) continue;
     if (flags.size() < scene.views.size()) flags.resize(scene.views.size(), 1);  // only where a bracket is
     flags[v] = 0;
   }
@@ -41,7 +27,7 @@ PixelSelection emitter_readings(const Scene& scene, const GBuffers& gb, const st
     return s.valid() && size_t(s.prim) < emitter.size() && emitter[size_t(s.prim)];
   };
   for (size_t v = 0; v < gb.views.size() && v < scene.views.size(); ++v) {
-    if (!bracket_at(scene, v, median)) continue;
+    if (!is_bracket(scene, v, median)) continue;
     const GBuffer& g = gb.views[v];
     for (int y = margin; y + margin < g.height; ++y)
       for (int x = margin; x + margin < g.width; ++x) {

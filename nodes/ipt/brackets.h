@@ -16,16 +16,12 @@
 
 #include "ipt/training_pixels.h"
 #include "render/gbuffer.h"
+#include "scene/brackets.h"
 #include "scene/scene.h"
 
 namespace iif::ipt {
 
-// LDR views at least this factor (3 stops) under the scene's median exposure are brackets. No
-// view of the family's LDR scenes is (office's darkest is at 0.25 of its median).
-constexpr float kBracketRatio = 8.0f;
-
-// The median exposure of the scene's views (1 for none).
-float median_exposure(const Scene& scene);
+// Which views are brackets: scene/brackets.h (kBracketRatio, median_exposure, is_bracket).
 
 // One flag per view, 1 where the view is not a bracket: the view_enabled flags of
 // select_training_pixels for every stage that reads surfaces. Empty when the scene has no

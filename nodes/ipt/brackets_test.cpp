@@ -1,4 +1,4 @@
-// ipt/brackets.h: which views are exposure brackets, and which of their pixels read a light. On
+// ipt/brackets.h and scene/brackets.h: which views are exposure brackets, and which of their pixels read a light. On
 // the lit room of ipt/lit_room_testing.h with view 0 repeated four stops short.
 #include "ipt/brackets.h"
 
@@ -35,6 +35,10 @@ TEST(Brackets, AViewThreeStopsUnderTheMedianIsABracket) {
   const Scene& s = *scene;
   EXPECT_FLOAT_EQ(median_exposure(s), 1.0f);
   EXPECT_EQ(normal_views(s), (std::vector<uint8_t>{1, 1, 0, 1}));  // 1/4 is two stops: no bracket
+  EXPECT_EQ(bracket_views(s), (std::vector<uint8_t>{0, 0, 1, 0}));  // the fusion's flags (scene/brackets.h)
+  EXPECT_TRUE(is_bracket(s, 2, 1.0f));
+  EXPECT_FALSE(is_bracket(s, 3, 1.0f));
+  EXPECT_FALSE(is_bracket(s, 4, 1.0f));  // past the last view
   // The flags combine with others (a held-out view) and grow to the scene's views.
   EXPECT_EQ(without_brackets(s, {0, 1}), (std::vector<uint8_t>{0, 1, 0, 1}));
 }
@@ -42,6 +46,7 @@ TEST(Brackets, AViewThreeStopsUnderTheMedianIsABracket) {
 TEST(Brackets, NoBracketMeansEveryViewIsOn) {
   EXPECT_TRUE(normal_views(*at_exposures({1.0f, 0.5f, 0.2f})).empty());        // under 3 stops from the median 0.5
   EXPECT_TRUE(normal_views(*at_exposures({1.0f, 1.0f, 0.01f}, false)).empty());  // HDR has no clip to bracket
+  EXPECT_TRUE(bracket_views(*at_exposures({1.0f, 1.0f, 0.01f}, false)).empty());
   EXPECT_EQ(without_brackets(*at_exposures({1.0f}), {1, 0}), (std::vector<uint8_t>{1, 0}));
   EXPECT_FLOAT_EQ(median_exposure(Scene{}), 1.0f);
 }

@@ -107,9 +107,7 @@ FitParams guard_fit(const FitData& d, const FitParams& fitted, const HoldoutSpli
 }
 
 CandidateSpread candidate_spread(const Candidates& c, const Segments& s, size_t objects) {
-  if (c.views.size() != s.pixel_segment.size())
-    throw std::invalid_argument("candidates hold " + std::to_string(c.views.size()) + " views, the segments " +
-                                std::to_string(s.pixel_segment.size()));
+  check_segment_maps(c, s, "candidate spread");
   const size_t K = size_t(std::max(c.K, 0));
   // sums[(o * K + k) * 2 + {0: roughness, 1: metallic}], counts per object
   std::vector<double> sums(objects * K * 2, 0.0);
@@ -117,10 +115,6 @@ CandidateSpread candidate_spread(const Candidates& c, const Segments& s, size_t 
   for (size_t v = 0; v < c.views.size(); ++v) {
     const auto& cv = c.views[v];
     const auto& seg = s.pixel_segment[v];
-    if (seg.size() != size_t(cv.width) * size_t(cv.height))
-      throw std::invalid_argument("view " + std::to_string(v) + ": candidates are " + std::to_string(cv.width) + "x" +
-                                  std::to_string(cv.height) + ", the segment map has " + std::to_string(seg.size()) +
-                                  " pixels");
     for (int y = 0; y < cv.height; ++y)
       for (int x = 0; x < cv.width; ++x) {
         const int32_t si = seg[size_t(y) * cv.width + x];

@@ -56,6 +56,7 @@ NgpSceneProblem make_ngp_problem(const Scene& scene, const GBuffers& gbuffers, c
                                 std::to_string(gbuffers.views.size()) + ", candidates " +
                                 std::to_string(candidates.views.size()) + ", segments " +
                                 std::to_string(segments.pixel_segment.size()));
+  check_segment_maps(candidates, segments, "ngp problem");
   const int K = candidates.K;
   const int S = int(segments.size());
 
@@ -68,6 +69,10 @@ NgpSceneProblem make_ngp_problem(const Scene& scene, const GBuffers& gbuffers, c
     const GBuffer& g = gbuffers.views[v];
     const auto& cv = candidates.views[v];
     const size_t HW = size_t(cam.width) * cam.height;
+    if (!candidates.has_view(v) && segments.pixel_segment[v].empty()) {  // no candidates, no segments: no rays
+      problem.views.push_back({cam.width, cam.height, nullptr, nullptr});
+      continue;
+    }
     if (g.width != cam.width || g.height != cam.height || cv.width != cam.width || cv.height != cam.height ||
         segments.pixel_segment[v].size() != HW || cv.data.size() != size_t(K) * HW * kCandidateChannels)
       throw std::invalid_argument("view " + std::to_string(v) +

@@ -93,6 +93,34 @@ TEST(NgpProblem, SelectsValidPixelsInsideASegment) {
   EXPECT_EQ(p.cube.hi, want.hi);
 }
 
+// A view without candidates (an exposure bracket, fusion.import_candidates) and without a
+// segment map gives no training pixel; with a segment map it is an error saying what to connect.
+TEST(NgpProblem, AViewWithoutCandidatesGivesNoPixels) {
+  TinyCase c;
+  c.cands.views[1] = Candidates::PerView{};
+  c.segs.pixel_segment[1].clear();
+  const NgpSceneProblem made = make_ngp_problem(c.scene, c.gbufs, c.cands, c.segs, {false, true});
+  const NgpProblem& p = made.problem;
+  ASSERT_EQ(p.pixels.size(), 2u);
+  for (const auto& px : p.pixels) EXPECT_EQ(px.view, 0u);
+  ASSERT_EQ(p.views.size(), 2u);
+  EXPECT_EQ(p.views[1].width, 1);
+  EXPECT_EQ(p.views[1].segment, nullptr);
+  EXPECT_EQ(p.views[1].candidates, nullptr);
+  const SceneCube want = SceneCube::from_bounds(-1.0f, 4.0f);  // view 1's hit (z = 5) is not a training pixel
+  EXPECT_EQ(p.cube.lo, want.lo);
+  EXPECT_EQ(p.cube.hi, want.hi);
+
+  c.segs.pixel_segment[1] = {1};
+  try {
+    make_ngp_problem(c.scene, c.gbufs, c.cands, c.segs, {false, true});
+    ADD_FAILURE() << "segments of a view without candidates were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("view 1 has no candidates"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("connect the candidates"), std::string::npos) << e.what();
+  }
+}
+
 TEST(NgpProblem, WithoutTheObjectCheckNoSegmentHasAnObject) {
   TinyCase c;
   const NgpSceneProblem made = make_ngp_problem(c.scene, c.gbufs, c.cands, c.segs, {false, false});
@@ -150,7 +178,7 @@ TEST(NgpProblem, RejectsInputsThatDisagree) {
   {
     TinyCase c;
     c.segs.pixel_segment[0].push_back(0);
-    EXPECT_EQ(message(c), "view 0: gbuffer / candidates / segments resolution differs from the camera's 3x2");
+    EXPECT_EQ(message(c), "ngp problem: view 0: candidates are 3x2, the segment map has 7 pixels");
   }
   {
     TinyCase c;  // no mesh to cast jittered rays through

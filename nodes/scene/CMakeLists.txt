@@ -2,7 +2,7 @@ find_package(tinyobjloader REQUIRED)
 iif_find_openimageio()
 add_library(iif_scene STATIC scene.cpp load_common.cpp mesh_load.cpp fipt_loader.cpp nerfstudio_loader.cpp
             colmap_model.cpp colmap_camera.cpp colmap_loader.cpp mesh_components.cpp scene_layout.cpp
-            colmap_export.cpp)
+            colmap_export.cpp brackets.cpp)
 target_include_directories(iif_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(iif_scene PUBLIC iif_core iif_io nlohmann_json::nlohmann_json
                       PRIVATE tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO iif_warnings)

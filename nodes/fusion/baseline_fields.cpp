@@ -109,11 +109,12 @@ std::shared_ptr<const MaterialField> PerViewMapsField::load(Reader& r) {
   auto maps = MaterialMaps::deserialize(r);
   f->maps.views = maps->views;
   if (f->maps.views.size() != n) throw FormatError("per_view_maps: map count does not match cameras");
-  for (size_t v = 0; v < n; ++v)
-    if (f->maps.views[v].albedo.width == 0) continue;  // a view without candidates
-    else if (f->maps.views[v].albedo.width != f->cameras[v].width || f->maps.views[v].albedo.height != f->cameras[v].height ||
-        !f->depth[v].same_size(f->maps.views[v].albedo))
+  for (size_t v = 0; v < n; ++v) {
+    const Image& albedo = f->maps.views[v].albedo;
+    if (albedo.width == 0) continue;  // a view without candidates
+    if (albedo.width != f->cameras[v].width || albedo.height != f->cameras[v].height || !f->depth[v].same_size(albedo))
       throw FormatError("per_view_maps: map size does not match camera");
+  }
   return f;
 }
 

@@ -79,6 +79,18 @@ TEST(BaselineFields, RawCandidateLooksUpTheProjectedPixel) {
   MaterialSample again[3];
   back->query(0, pts, nullptr, 3, again);
   EXPECT_FLOAT_EQ(again[0].albedo.x, out[0].albedo.x);
+
+  // A second camera at the same pose without candidates (an exposure bracket: empty maps) answers
+  // from the first, and survives the round trip.
+  f.cameras.push_back(test_camera());
+  f.depth.push_back(f.depth[0]);
+  f.maps.views.push_back(ViewMaps{});
+  MaterialSample from_bracket[3];
+  f.query(1, pts, nullptr, 3, from_bracket);
+  EXPECT_FLOAT_EQ(from_bracket[0].albedo.x, out[0].albedo.x);
+  EXPECT_FLOAT_EQ(from_bracket[1].albedo.x, out[1].albedo.x);
+  round_trip(f)->query(1, pts, nullptr, 3, again);
+  EXPECT_FLOAT_EQ(again[0].albedo.x, out[0].albedo.x);
 }
 
 TEST(BaselineFields, PerObjectMeanAveragesAllCandidates) {

@@ -27,8 +27,8 @@ std::filesystem::path candidate_folder(const std::filesystem::path& scene_dir, c
 std::vector<std::filesystem::path> candidate_files(const std::filesystem::path& folder, const std::string& prefix,
                                                    int K);
 
-// Loads K candidates per view (none for a skipped view, whose files need not exist), resized (bilinear) to each view's resolution when they differ.
-// Albedo uses channels 0..2 (a grey file is replicated), roughness and metallic channel 0.
+// Loads K candidates per view (none for a skipped view, whose files need not exist), resized
+// (bilinear) to each view's resolution when they differ. Albedo uses channels 0..2 (a grey file is replicated), roughness and metallic channel 0.
 std::shared_ptr<Candidates> import_candidates(const std::filesystem::path& scene_dir, const std::string& version,
                                               const std::vector<CandidateViewSpec>& views, int K);
 

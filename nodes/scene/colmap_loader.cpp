@@ -175,6 +175,7 @@ std::shared_ptr<Scene> load_colmap(const fs::path& root, const LoadOptions& opt,
     Camera cam;
     bool undistort = false;
     fs::path file;
+    float exposure = 1;
   };
   std::vector<Pending> pending;
   int kind = -1;  // 0 HDR, 1 LDR
@@ -200,8 +201,12 @@ std::shared_ptr<Scene> load_colmap(const fs::path& root, const LoadOptions& opt,
     pending.push_back(std::move(p));
   }
   if (pending.empty()) fail(model.images_file, "no images to load");
-  if (kind == 1)
-    report.warn(img_dir.string() + ": LDR images; COLMAP folders carry no exposures, so every view gets exposure 1");
+  if (kind == 1) {  // COLMAP records no exposures: the photos' EXIF may
+    std::vector<fs::path> files;
+    for (const auto& p : pending) files.push_back(p.file);
+    const std::vector<float> e = ldr_exposures(files, opt.exif_exposures, img_dir.string(), report);
+    for (size_t n = 0; n < pending.size(); ++n) pending[n].exposure = e[n];
+  }
   bool have_truth[4] = {false, false, false, false};
   const fs::path truth_dir = root / "ground_truth";
   if (opt.load_truth)
@@ -219,6 +224,7 @@ std::shared_ptr<Scene> load_colmap(const fs::path& root, const LoadOptions& opt,
     Camera cam = pv.cam;
     const std::string stem = fs::path(pv.image->name).stem().string();
     view.name = stem;
+    view.exposure = pv.exposure;
     view.image = read_image_checked(pv.file, 3, opt.nan_policy, rep);
     check_resolution(pv.file, view.image.width, view.image.height, cam.width, cam.height,
                      "camera " + std::to_string(pv.camera->id) + " of " + model.cameras_file.string());

@@ -4,6 +4,7 @@
 #include "scene/colmap_loader.h"
 
 #include <gtest/gtest.h>
+#include <OpenImageIO/imageio.h>
 
 #include <cmath>
 
@@ -70,7 +71,52 @@ TEST(ColmapLoader, LoadsViewsByNameWithIntrinsicsAndLabelledObjects) {
   // PLY label values 3 and 1 are objects 3 and 1 (names object_<k>), as nerfstudio's PLY.
   EXPECT_EQ(s->mesh.num_objects(), 4u);
   EXPECT_EQ(s->mesh.object_id, (std::vector<int32_t>{3, 3, 1, 1}));
-  EXPECT_TRUE(has_warning(rep, "COLMAP folders carry no exposures"));
+  // PNG files without EXIF: no exposures to read, so every view gets 1, with a warning.
+  EXPECT_TRUE(has_warning(rep, "has no EXIF ExposureTime, so every LDR view gets exposure 1"));
+}
+
+// Photos as a camera writes them: JPEG with EXIF. An exposure-bracketed pose (view_0 at 1/400 s
+// against 1/100 s) reads 2 stops under, and ISO and aperture count; `exposures: unit`
+// (exif_exposures false) gives 1 everywhere.
+TEST(ColmapLoader, LdrExposuresComeFromTheImagesExif) {
+  ColmapFixture fx("exif");
+  fx.write_model();
+  fx.write_ply(true);
+  const struct {
+    float seconds, f_number;
+    int iso;
+  } settings[3] = {{1 / 400.0f, 4, 100}, {1 / 100.0f, 4, 100}, {1 / 100.0f, 2.8f, 400}};  // view_0, _1, _2
+  for (const auto& im : fx.model.images) {
+    const ColmapCamera* c = fx.model.camera(im.camera_id);
+    const int v = im.name[5] - '0';
+    OIIO::ImageSpec spec(int(c->width), int(c->height), 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("ExposureTime", settings[v].seconds);
+    spec.attribute("FNumber", settings[v].f_number);
+    spec.attribute("Exif:PhotographicSensitivity", settings[v].iso);
+    const std::vector<unsigned char> pixels(size_t(c->width) * c->height * 3, 100);
+    fs::path p = fx.root / "images" / im.name;
+    p.replace_extension(".jpg");
+    auto out = OIIO::ImageOutput::create(p.string());
+    ASSERT_TRUE(out && out->open(p.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+    out->close();
+  }
+  LoadReport rep;
+  auto s = load_colmap(fx.root, {}, rep);
+  ASSERT_EQ(s->views.size(), 3u);
+  EXPECT_TRUE(s->ldr);
+  // H = t ISO / N^2: view_1's 1/100 s at f/4 ISO 100 is the median. EXIF stores the time as a
+  // rational (1/100 reads back as 0.009999), hence the relative tolerance.
+  const float want[3] = {0.25f, 1.0f, 4.0f * (16.0f / (2.8f * 2.8f))};
+  for (int v = 0; v < 3; ++v) EXPECT_NEAR(s->views[v].exposure, want[v], 1e-3f * want[v]) << v;
+  EXPECT_FALSE(has_warning(rep, "exposure 1"));
+  ASSERT_FALSE(rep.notes.empty());
+  EXPECT_NE(rep.notes[0].find("EXIF"), std::string::npos) << rep.notes[0];
+
+  LoadOptions unit;
+  unit.exif_exposures = false;
+  LoadReport rep2;
+  auto u = load_colmap(fx.root, unit, rep2);
+  for (const auto& v : u->views) EXPECT_FLOAT_EQ(v.exposure, 1.0f);
 }
 
 TEST(ColmapLoader, CameraProjectsKnownPointsAsColmapsConventionSays) {

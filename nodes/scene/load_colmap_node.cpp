@@ -28,10 +28,11 @@ namespace iif {
 namespace {
 
 NodeDef make_load_colmap_node() {
-  NodeSchema s("scene.load_colmap", 1, "a COLMAP folder (sparse model .txt/.bin, images/) and a mesh in its frame");
+  NodeSchema s("scene.load_colmap", 2, "a COLMAP folder (sparse model .txt/.bin, images/) and a mesh in its frame");
   s.output("scene", "Scene", "mesh with object ids, posed views, images, optional ground truth");
   scene::add_common_load_params(s);
   scene::add_colmap_load_params(s);
+  scene::add_exposure_param(s);
   return scene::loader_node(std::move(s), &scene::load_colmap, &scene::colmap_input_files);
 }
 

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "core/image_io.h"
+#include "scene/exif_exposure.h"
 
 namespace fs = std::filesystem;
 
@@ -142,6 +143,28 @@ std::vector<int32_t> to_object_index(const IdMap& m, int offset, size_t num_obje
     }
   }
   return out;
+}
+
+std::vector<float> ldr_exposures(const std::vector<fs::path>& images, bool use_exif, const std::string& source,
+                                 LoadReport& report) {
+  std::vector<float> unit(images.size(), 1.0f);
+  if (!use_exif) {
+    report.notes.push_back(source + ": LDR exposures not read from EXIF (exposures: unit); every view gets 1");
+    return unit;
+  }
+  std::vector<ExifExposure> exif;
+  for (const auto& f : images) exif.push_back(read_exif_exposure(f));
+  std::string why, note;
+  auto rel = relative_exposures(exif, images, &why, &note);
+  if (!rel) {
+    report.warn(source + ": records no exposures and " + why + ", so every LDR view gets exposure 1");
+    return unit;
+  }
+  const auto [lo, hi] = std::minmax_element(rel->begin(), rel->end());
+  report.notes.push_back(source + ": LDR exposures from the images' EXIF (ExposureTime x ISO / FNumber^2, over the "
+                         "median): " + std::to_string(*lo) + " to " + std::to_string(*hi) +
+                         (note.empty() ? "" : "; " + note.substr(0, note.size() - 2)));
+  return *rel;
 }
 
 void check_resolution(const fs::path& file, int width, int height, int expect_w, int expect_h,

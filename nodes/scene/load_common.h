@@ -43,6 +43,9 @@ struct LoadOptions {
   // COLMAP only
   std::string sparse;            // model folder relative to the root; empty = sparse/0, then sparse
   bool components_when_unlabeled = true;  // a mesh without labels: objects = connected components (else one object)
+  // nerfstudio without per-frame 'exposure', COLMAP: LDR exposures from the images' EXIF
+  // (scene/exif_exposure.h); false: every view 1
+  bool exif_exposures = true;
 };
 
 struct LoadReport {
@@ -50,6 +53,7 @@ struct LoadReport {
   std::vector<std::filesystem::path> files;  // every file read, in reading order
   size_t degenerate_triangles = 0;  // dropped
   size_t sanitized_values = 0;      // NaN/Inf set to 0 (nan_policy = sanitize)
+  std::vector<std::string> notes;  // what the loader decided that is no problem (the node's info lines)
   void warn(std::string w) { warnings.push_back(std::move(w)); }
 };
 
@@ -88,6 +92,12 @@ std::vector<int32_t> to_object_index(const IdMap& m, int offset, size_t num_obje
                                      const std::filesystem::path& path);
 
 // Throws naming `file` unless `image` is width x height.
+// The exposures of LDR images whose layout records none: relative exposures from their EXIF
+// (scene/exif_exposure.h) when `use_exif` and every image has an ExposureTime, else 1 for all,
+// with a warning naming `source` (the folder or file that records none) and why.
+std::vector<float> ldr_exposures(const std::vector<std::filesystem::path>& images, bool use_exif,
+                                 const std::string& source, LoadReport& report);
+
 void check_resolution(const std::filesystem::path& file, int width, int height, int expect_w, int expect_h,
                       const std::string& against);
 

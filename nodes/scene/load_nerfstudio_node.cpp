@@ -27,7 +27,7 @@ namespace iif {
 namespace {
 
 NodeDef make_load_nerfstudio_node() {
-  NodeSchema s("scene.load_nerfstudio", 1, "a scene in the ScanNet++/nerfstudio layout: transforms.json, images, PLY mesh");
+  NodeSchema s("scene.load_nerfstudio", 2, "a scene in the ScanNet++/nerfstudio layout: transforms.json, images, PLY mesh");
   s.output("scene", "Scene", "mesh with object ids, posed views, images");
   scene::add_common_load_params(s)
       .param_string("transforms", "", "transforms.json relative to path (empty: search the usual places)")
@@ -35,6 +35,7 @@ NodeDef make_load_nerfstudio_node() {
       .param_string("mesh", "", "mesh file relative to path (empty: search the usual names)")
       .param_string("face_property", "", "PLY face property holding object ids (empty: object_id, label, ...)")
       .param_string("segmentation", "", "folder of per-view object id maps named <image stem>.png|.exr (empty: none)");
+  scene::add_exposure_param(s);
   return scene::loader_node(std::move(s), &scene::load_nerfstudio, &scene::nerfstudio_input_files);
 }
 

@@ -40,6 +40,14 @@ inline NodeSchema& add_colmap_load_params(NodeSchema& s, bool any_layout = false
       .param_bool("load_truth", true, "read ground_truth/{BaseCol,Roughness,Metallic,Emit} when present");
 }
 
+// The exposures of LDR views whose layout records none (COLMAP; nerfstudio without per-frame
+// 'exposure'): from the images' EXIF, or 1 everywhere.
+inline NodeSchema& add_exposure_param(NodeSchema& s) {
+  return s.param_enum("exposures", "exif", {"exif", "unit"},
+                      "LDR views whose layout records no exposure (COLMAP; nerfstudio without 'exposure'): relative "
+                      "exposures from the images' EXIF (ExposureTime x ISO / FNumber^2, over the median), or 1");
+}
+
 inline LoadOptions options_from_params(const nlohmann::json& p) {
   LoadOptions o;
   o.object_from = p.at("object_from").get<std::string>() == "material" ? ObjectFrom::Material : ObjectFrom::Group;
@@ -48,6 +56,7 @@ inline LoadOptions options_from_params(const nlohmann::json& p) {
   o.scale_down = int(p.at("scale_down").get<int64_t>());
   o.index_offset = int(p.at("index_offset").get<int64_t>());
   if (p.contains("load_truth")) o.load_truth = p.at("load_truth").get<bool>();
+  if (p.contains("exposures")) o.exif_exposures = p.at("exposures").get<std::string>() == "exif";
   if (p.contains("unlabeled_objects"))
     o.components_when_unlabeled = p.at("unlabeled_objects").get<std::string>() == "components";
   if (p.contains("images")) {
@@ -81,6 +90,7 @@ void run_loader(NodeContext& ctx, LoadFn&& load) {
     throw NodeError(root.string() + ": " + e.what());
   }
   for (const auto& w : report.warnings) ctx.warn(w);
+  for (const auto& n : report.notes) ctx.info(n);
   ctx.metric("views", double(scene->views.size()));
   ctx.metric("objects", double(scene->mesh.num_objects()));
   ctx.metric("triangles", double(scene->mesh.triangles.size()));

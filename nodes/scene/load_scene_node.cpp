@@ -68,7 +68,7 @@ scene::SceneLayout layout_of(const nlohmann::json& params, const scene::LoadOpti
 }
 
 NodeDef make_load_scene_node() {
-  NodeSchema s("scene.load", 1,
+  NodeSchema s("scene.load", 2,
                "a scene folder in the FIPT/IIF, nerfstudio or COLMAP layout, recognised by its camera files or named");
   s.output("scene", "Scene", "mesh with object ids, posed views, images, optional ground truth");
   scene::add_common_load_params(s)
@@ -78,6 +78,7 @@ NodeDef make_load_scene_node() {
       .param_string("transforms", "", "nerfstudio: transforms.json relative to path (empty: search the usual places)")
       .param_string("segmentation", "", "nerfstudio: folder of per-view object id maps <image stem>.png|.exr (empty: none)");
   scene::add_colmap_load_params(s, /*any_layout=*/true);
+  scene::add_exposure_param(s);
   NodeDef def{std::move(s), nullptr, nullptr};
   def.run = [](NodeContext& ctx) {
     scene::SceneLayout layout;

@@ -129,7 +129,8 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
   if (use.empty()) fail(tf_path, "no usable frames");
 
   // Pass 1, in frame order: poses, intrinsics, paths, kinds (cheap; errors in frame order).
-  bool distortion_warned = false, exposure_warned = false;
+  bool distortion_warned = false;
+  size_t without_exposure = 0;
   int kind = -1;  // 0 HDR, 1 LDR
   struct Pending {
     Camera cam;
@@ -183,10 +184,18 @@ std::shared_ptr<Scene> load_nerfstudio(const fs::path& root, const LoadOptions& 
           !std::isfinite(fr["exposure"].get<double>()))
         fail(tf_path, what + ": 'exposure' must be a finite number > 0");
       pending[n].exposure = fr["exposure"].get<float>();
-    } else if (this_kind == 1 && !exposure_warned) {
-      report.warn(tf_path.string() + ": no per-frame 'exposure'; every LDR view gets exposure 1");
-      exposure_warned = true;
+    } else {
+      ++without_exposure;
     }
+  }
+  if (kind == 1 && without_exposure == pending.size()) {  // no frame records one: the photos' EXIF may
+    std::vector<fs::path> files;
+    for (const auto& p : pending) files.push_back(p.image);
+    const std::vector<float> e = ldr_exposures(files, opt.exif_exposures, tf_path.string(), report);
+    for (size_t n = 0; n < pending.size(); ++n) pending[n].exposure = e[n];
+  } else if (kind == 1 && without_exposure > 0) {
+    report.warn(tf_path.string() + ": " + std::to_string(without_exposure) + " of " + std::to_string(pending.size()) +
+                " frames record no 'exposure'; they get exposure 1");
   }
 
   // Pass 2, in parallel: images and segmentation maps; reports merged in view order.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <OpenImageIO/imageio.h>
 
 #include <cmath>
 #include <fstream>
@@ -105,6 +106,42 @@ TEST(NerfstudioLoader, LoadsIntrinsicsPosesAndPlyObjectIds) {
   // One warning: LDR without exposure.
   ASSERT_EQ(rep.warnings.size(), 1u);
   EXPECT_HAS(rep.warnings[0], "exposure");
+}
+
+// Frames without 'exposure' whose JPEGs carry EXIF: the exposures come from it (relative to the
+// median); once one frame records an exposure, the others get 1, with a warning counting them.
+TEST(NerfstudioLoader, FramesWithoutExposureTakeTheirJpegsExif) {
+  NsFixture fx("exif");
+  fx.tf["frames"] = json::array();
+  const float seconds[3] = {1 / 50.0f, 1 / 200.0f, 1 / 100.0f};
+  for (int i = 0; i < 3; ++i) {
+    const std::string path = "images/frame_" + std::to_string(i) + ".jpg";
+    fx.add_frame(path, NsFixture::gl_pose(float(i)));
+    OIIO::ImageSpec spec(16, 10, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("ExposureTime", seconds[i]);
+    const std::vector<unsigned char> pixels(16 * 10 * 3, 90);
+    auto out = OIIO::ImageOutput::create((fx.root / path).string());
+    ASSERT_TRUE(out && out->open((fx.root / path).string(), spec) &&
+                out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+    out->close();
+  }
+  fx.write(/*images=*/false);
+  fx.write_mesh();
+  LoadReport rep;
+  auto s = load_nerfstudio(fx.root, {}, rep);
+  ASSERT_EQ(s->views.size(), 3u);
+  const float want[3] = {2.0f, 0.5f, 1.0f};  // over the median 1/100 s (EXIF rationals: relative tolerance)
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s->views[i].exposure, want[i], 1e-3f * want[i]) << i;
+  EXPECT_TRUE(rep.warnings.empty()) << rep.warnings[0];
+
+  fx.tf["frames"][1]["exposure"] = 0.7;
+  fx.write(/*images=*/false);
+  LoadReport mixed;
+  auto m = load_nerfstudio(fx.root, {}, mixed);
+  EXPECT_FLOAT_EQ(m->views[0].exposure, 1.0f);
+  EXPECT_FLOAT_EQ(m->views[1].exposure, 0.7f);
+  ASSERT_EQ(mixed.warnings.size(), 1u);
+  EXPECT_HAS(mixed.warnings[0], "2 of 3 frames record no 'exposure'");
 }
 
 TEST(NerfstudioLoader, AsciiPlyWithoutIdsIsOneObjectAndSegmentationMapsAreUsed) {

@@ -6,6 +6,7 @@
 #include <OpenImageIO/filesystem.h>
 
 #include <atomic>
+#include <cmath>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -25,7 +26,8 @@ fs::path temp_sibling(const fs::path& path) {
 }
 
 template <class T>
-void write_any(const fs::path& path, const ImageT<T>& image, OIIO::TypeDesc in_type) {
+void write_any(const fs::path& path, const ImageT<T>& image, OIIO::TypeDesc in_type,
+               const std::vector<ImageAttribute>& attributes = {}) {
   if (image.empty()) throw io_error(path, "refusing to write an empty image");
   if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
   std::string ext = path.extension().string();
@@ -43,6 +45,17 @@ void write_any(const fs::path& path, const ImageT<T>& image, OIIO::TypeDesc in_t
   if (ext == ".exr") {
     spec.attribute("compression", "zip");
     spec.attribute("DateTime", "");  // else OIIO stamps the write time: identical images would differ in bytes
+  }
+  if (ext == ".jpg" || ext == ".jpeg") {
+    spec.attribute("Compression", "jpeg:100");
+    spec.attribute("jpeg:subsampling", "4:4:4");  // full-resolution colour: LDR input, not a preview
+  }
+  for (const ImageAttribute& a : attributes) {
+    // OpenImageIO 2.4 stores EXIF rationals from floats, and turns an exact 1/2^n into inf
+    // (measured: 0.5, 0.25, 0.0625 read back as inf, 0.5000005 as 0.5): one ulp off avoids it.
+    int e = 0;
+    const bool half_power = a.value > 0 && a.value < 1 && std::frexp(a.value, &e) == 0.5f;
+    spec.attribute(a.name, half_power ? std::nextafter(a.value, 1.0f) : a.value);
   }
   if (!out->open(tmp_ext.string(), spec)) throw io_error(path, "cannot open for writing: " + out->geterror());
   bool ok;
@@ -114,6 +127,9 @@ ImageU8 read_image_u8(const fs::path& path) {
 }
 
 void write_image(const fs::path& path, const Image& image) { write_any(path, image, OIIO::TypeDesc::FLOAT); }
+void write_image(const fs::path& path, const Image& image, const std::vector<ImageAttribute>& attributes) {
+  write_any(path, image, OIIO::TypeDesc::FLOAT, attributes);
+}
 void write_image_u8(const fs::path& path, const ImageU8& image) { write_any(path, image, OIIO::TypeDesc::UINT8); }
 
 std::vector<unsigned char> encode_png(const Image& image) { return encode(image, ".png", OIIO::TypeDesc::FLOAT); }

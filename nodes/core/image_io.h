@@ -13,10 +13,18 @@ namespace iif {
 Image read_image(const std::filesystem::path& path);
 ImageU8 read_image_u8(const std::filesystem::path& path);  // 8-bit files only, bytes as stored
 
-// Writes by extension: .exr (half float), .png (8-bit, value clamped to [0,1], x255, rounded).
+// Writes by extension: .exr (half float), .png and .jpg (8-bit, value clamped to [0,1], x255, rounded).
 // Creates parent folders. Writes to a temporary name and renames, so readers never see a half file.
 void write_image(const std::filesystem::path& path, const Image& image);
 void write_image_u8(const std::filesystem::path& path, const ImageU8& image);
+
+// A metadata field to store with an image (e.g. "ExposureTime", which JPEG keeps as EXIF).
+struct ImageAttribute {
+  std::string name;
+  float value = 0;
+};
+// As write_image, with the fields; .jpg is written at quality 100.
+void write_image(const std::filesystem::path& path, const Image& image, const std::vector<ImageAttribute>& attributes);
 
 // In-memory PNG / EXR encodings (for FileSet outputs).
 std::vector<unsigned char> encode_png(const Image& image);

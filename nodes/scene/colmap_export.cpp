@@ -51,10 +51,15 @@ std::string mesh_to_obj(const Mesh& mesh) {
 }
 
 void write_colmap_folder(const Scene& s, const fs::path& out, const ColmapExportOptions& opt) {
-  const std::string ext = s.ldr ? ".png" : ".exr";
+  const bool jpeg = s.ldr && opt.exif_jpeg;
+  const std::string ext = !s.ldr ? ".exr" : jpeg ? ".jpg" : ".png";
   fs::create_directories(out / "images");
   write_colmap_model(out / "sparse" / "0", colmap_model_of(s, ext), opt.binary);
-  for (const View& v : s.views) write_image(out / "images" / (v.name + ext), v.image);
+  for (const View& v : s.views)
+    if (jpeg)
+      write_image(out / "images" / (v.name + ext), v.image, {{"ExposureTime", v.exposure}});
+    else
+      write_image(out / "images" / (v.name + ext), v.image);
   {
     std::ofstream f(out / "scene.obj");
     f << mesh_to_obj(s.mesh);

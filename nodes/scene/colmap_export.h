@@ -7,8 +7,11 @@
 //
 // EXR files are written as half floats (core/image_io.h), as the synthetic generator writes them,
 // so a scene read from such files round-trips bit for bit.
-// Not kept: exposures and the camera response (a COLMAP folder has no place for them; LDR views
-// with exposures other than 1 therefore do not round-trip).
+// Not kept: the camera response (a COLMAP folder has no place for it), and the exposures of LDR
+// views written as PNG. With `exif_jpeg` LDR views are JPEG files (quality 100) whose EXIF
+// ExposureTime is the view's exposure, as a camera writes its photos, so the loader recovers the
+// exposures relative to their median (scene/exif_exposure.h); the pixels then differ from the
+// scene's by JPEG's rounding (a step or two).
 #pragma once
 #include <filesystem>
 
@@ -21,6 +24,7 @@ struct ColmapExportOptions {
   bool binary = false;      // sparse model as .bin (else .txt)
   bool truth = true;        // ground_truth/ when the scene has it
   bool object_index = true; // ground_truth/IndexMA when the views carry per-pixel object ids
+  bool exif_jpeg = false;    // LDR views as JPEG with their exposure in EXIF (else PNG without)
 };
 
 // The sparse model of the scene's views (image ids 1.., name = view name + `image_ext`) and

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "scene/brackets.h"
 #include "scene/colmap_camera.h"
 #include "scene/colmap_export.h"
 #include "scene/colmap_fixture.h"
@@ -407,6 +409,44 @@ TEST(ColmapLoader, AFiptSceneExportedAsColmapLoadsAsTheSameScene) {
     EXPECT_EQ(col->mesh.object_id, fipt->mesh.object_id);
     EXPECT_EQ(col->mesh.object_names, fipt->mesh.object_names);
   }
+}
+
+// With exif_jpeg the LDR views are JPEG files carrying their exposures, as a camera's photos: a
+// bracketed capture exported so loads with its exposures (relative to the median) and its
+// brackets, the pixels within JPEG's rounding.
+TEST(ColmapLoader, AnLdrSceneExportedAsJpegKeepsItsExposuresInExif) {
+  FiptFixture fx("export_jpeg");
+  fx.ldr = true;
+  fx.write_all();
+  LoadReport rep;
+  auto fipt = load_fipt(fx.root, {}, rep);
+  ASSERT_TRUE(fipt->ldr);
+  ASSERT_GE(fipt->views.size(), 3u);
+  const float exposures[3] = {1.0f, 1.0f / 16, 2.0f};  // view 1: a bracket 4 stops under
+  for (size_t i = 0; i < fipt->views.size(); ++i) fipt->views[i].exposure = exposures[i % 3];
+  const fs::path out = fx.root.string() + "_colmap_jpeg";
+  ColmapExportOptions eo;
+  eo.exif_jpeg = true;
+  write_colmap_folder(*fipt, out, eo);
+  EXPECT_TRUE(fs::exists(out / "images" / (fipt->views[0].name + ".jpg")));
+  LoadReport rep2;
+  auto col = load_colmap(out, {}, rep2);
+  fs::remove_all(out);
+  ASSERT_EQ(col->views.size(), fipt->views.size());
+  std::vector<float> e;
+  for (const View& v : fipt->views) e.push_back(v.exposure);
+  std::nth_element(e.begin(), e.begin() + long(e.size() / 2), e.end());
+  const float median = e[e.size() / 2];
+  for (size_t i = 0; i < fipt->views.size(); ++i) {
+    const float want = fipt->views[i].exposure / median;
+    EXPECT_NEAR(col->views[i].exposure, want, 1e-3f * want) << i;
+    float worst = 0;
+    for (size_t k = 0; k < fipt->views[i].image.data.size(); ++k)
+      worst = std::max(worst, std::abs(col->views[i].image.data[k] - fipt->views[i].image.data[k]));
+    EXPECT_LE(worst, 3.0f / 255) << "JPEG at quality 100 on view " << i;
+  }
+  EXPECT_EQ(bracket_views(*col), bracket_views(*fipt));
+  EXPECT_FALSE(bracket_views(*col).empty());
 }
 
 TEST(ColmapExport, ModelHasOnePinholePerDistinctIntrinsicsAndTheMeshAsPoints) {

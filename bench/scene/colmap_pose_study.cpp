@@ -19,6 +19,12 @@
 //   colmap_pose_study load DIR
 //     loads DIR through scene.load's layout recognition; prints layout, views, objects and the
 //     loader's warnings as JSON (the SfM test checks a COLMAP folder loads).
+//   colmap_pose_study photos FIPT_DIR OUT
+//     an LDR scene written as a camera leaves it: OUT is a COLMAP folder with the exact poses,
+//     JPEG images whose EXIF holds each view's exposure (ColmapExportOptions::exif_jpeg), the
+//     ground truth, truth/emitters.json, and the candidates of the views that are no exposure
+//     bracket (scene/brackets.h: nobody runs a single-view predictor on a frame six stops short),
+//     hard-linked. The main graph then has to find the exposures and the brackets itself.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +34,7 @@
 #include <string>
 
 #include "core/image_io.h"
+#include "scene/brackets.h"
 #include "scene/colmap_export.h"
 #include "scene/colmap_model.h"
 #include "scene/fipt_loader.h"
@@ -148,6 +155,39 @@ int load(const fs::path& dir) {
 
 }  // namespace
 
+// See the header: `photos`.
+int photos(const fs::path& fipt, const fs::path& out) {
+  scene::LoadReport lr;
+  auto s = scene::load_fipt(fipt, {}, lr);
+  if (!s->ldr) throw std::runtime_error(fipt.string() + ": not an LDR scene");
+  scene::ColmapExportOptions eo;
+  eo.exif_jpeg = true;
+  scene::write_colmap_folder(*s, out, eo);
+  if (fs::exists(fipt / "truth"))
+    fs::copy(fipt / "truth", out / "truth", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::vector<uint8_t> brackets = bracket_views(*s);
+  size_t linked = 0;
+  const fs::path pred = fipt / "1_single_view_prediction";
+  for (const auto& e : fs::recursive_directory_iterator(pred)) {
+    if (!e.is_regular_file()) continue;
+    const std::string file = e.path().filename().string();
+    bool bracket = false;
+    for (size_t v = 0; v < s->views.size(); ++v)
+      if (v < brackets.size() && brackets[v] && file.rfind(s->views[v].name + "_", 0) == 0) bracket = true;
+    if (bracket) continue;
+    const fs::path to = out / fs::relative(e.path(), fipt);
+    fs::create_directories(to.parent_path());
+    fs::remove(to);
+    fs::create_hard_link(e.path(), to);
+    ++linked;
+  }
+  size_t n_brackets = 0;
+  for (uint8_t b : brackets) n_brackets += b;
+  std::cerr << "wrote " << s->views.size() << " views (" << n_brackets << " exposure brackets, no candidates) and "
+            << linked << " candidate files to " << out << "\n";
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
     if (argc >= 3 && std::string(argv[1]) == "prepare") {
@@ -157,12 +197,14 @@ int main(int argc, char** argv) {
     }
     if (argc == 4 && std::string(argv[1]) == "compare") return compare(argv[2], argv[3]);
     if (argc == 3 && std::string(argv[1]) == "load") return load(argv[2]);
+    if (argc == 4 && std::string(argv[1]) == "photos") return photos(argv[2], argv[3]);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
   std::cerr << "usage: colmap_pose_study prepare OUT [--preset P --views N --width W --height H --spp S --gt-spp G --seed K]\n"
                "       colmap_pose_study compare EXACT_SPARSE OTHER_SPARSE\n"
-               "       colmap_pose_study load DIR\n";
+               "       colmap_pose_study load DIR\n"
+               "       colmap_pose_study photos FIPT_DIR OUT\n";
   return 2;
 }

@@ -46,9 +46,8 @@ std::optional<std::vector<float>> relative_exposures(const std::vector<ExifExpos
     all_f = all_f && exif[i].f_number > 0;
   }
   if (note) {
-    note->clear();
-    if (!all_iso) *note += "ISO is missing in some files and taken as constant; ";
-    if (!all_f) *note += "FNumber is missing in some files and taken as constant; ";
+    const char* missing = !all_iso && !all_f ? "ISO and FNumber are" : !all_iso ? "ISO is" : !all_f ? "FNumber is" : "";
+    *note = *missing ? std::string(missing) + " missing in some files and taken as constant" : "";
   }
   std::vector<double> h(exif.size());
   for (size_t i = 0; i < exif.size(); ++i)

@@ -163,7 +163,7 @@ std::vector<float> ldr_exposures(const std::vector<fs::path>& images, bool use_e
   const auto [lo, hi] = std::minmax_element(rel->begin(), rel->end());
   report.notes.push_back(source + ": LDR exposures from the images' EXIF (ExposureTime x ISO / FNumber^2, over the "
                          "median): " + std::to_string(*lo) + " to " + std::to_string(*hi) +
-                         (note.empty() ? "" : "; " + note.substr(0, note.size() - 2)));
+                         (note.empty() ? "" : "; " + note));
   return *rel;
 }
 

@@ -9,8 +9,14 @@ if(IIF_BUILD_BENCH)  # the test drives bench/scene/colmap_pose_study
             ${CMAKE_BINARY_DIR}/colmap_sfm_test)
   set_tests_properties(colmap.sfm_poses PROPERTIES LABELS "integration;colmap" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
-# bench/family/bracket.py (the protocol's --inputs ldr-bracket) on a tiny generator scene.
+# bench/family/bracket.py (the protocol's --inputs ldr-bracket) on a tiny generator scene; where
+# benchmarks are built, the same capture also as JPEG photos in a COLMAP folder (colmap_pose_study photos).
+set(IIF_BRACKET_TEST_STUDY "")
+if(IIF_BUILD_BENCH)
+  set(IIF_BRACKET_TEST_STUDY $<TARGET_FILE:colmap_pose_study>)
+endif()
 add_test(NAME bench.bracket_rederives_the_scenes_ldr
-  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bracket_test.py $<TARGET_FILE:iif> ${CMAKE_BINARY_DIR}/bracket_test)
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bracket_test.py $<TARGET_FILE:iif> ${CMAKE_BINARY_DIR}/bracket_test
+          ${IIF_BRACKET_TEST_STUDY})
 set_tests_properties(bench.bracket_rederives_the_scenes_ldr PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                      ENVIRONMENT "IIF_SOURCE_DIR=${CMAKE_SOURCE_DIR}")

@@ -3,9 +3,10 @@
 its own LDR within one step (the formula is the scene's), at 6 stops the chosen views' exposures
 are 1/64 and their PNGs darker, the others and the source scene untouched (hard links are not
 written through); the main graph then runs on that scene, and its lighting passes count the
-brackets and read the lights from them.
+brackets and read the lights from them. With COLMAP_POSE_STUDY, the same capture once more as a
+camera leaves it (COLMAP folder, JPEG + EXIF, no candidates for the brackets).
 
-    bracket_test.py IIF WORKDIR      (exit 77: numpy or OpenImageIO missing)
+    bracket_test.py IIF WORKDIR [COLMAP_POSE_STUDY]      (exit 77: numpy or OpenImageIO missing)
 """
 import hashlib
 import json
@@ -32,7 +33,7 @@ def digest(folder):
     return h.hexdigest()
 
 
-def main(iif, work):
+def main(iif, work, study=None):
     shutil.rmtree(work, ignore_errors=True)
     scene = os.path.join(work, "tiny")
     subprocess.run([iif, "scene", "make", "--preset", "tiny", "--out", scene, "--quiet"], check=True)
@@ -75,8 +76,33 @@ def main(iif, work):
     print("bracket_test: ok (%d views, %d re-exposed; %d readings, response %s)" % (
         len(e0), len(views), m["lighting.bracket_readings"],
         "measured" if m["exposures.determined"] else "not determined"))
+    if study:
+        as_a_camera_leaves_it(iif, study, src, dark, work, len(views))
     return 0
 
 
+def as_a_camera_leaves_it(iif, study, src, dark, work, brackets):
+    """The same capture as a COLMAP folder of JPEG photos with their exposures in EXIF and no
+    candidates for the dark frames (colmap_pose_study photos): the main graph finds the
+    exposures, skips the brackets in the fusion and reads the lights from them."""
+    photos = os.path.join(work, "photos")
+    subprocess.run([study, "photos", dark, photos], check=True)
+    report = os.path.join(work, "photos-report.json")
+    subprocess.run([iif, "run", os.path.join(src, "graphs", "iif.json"), "--set", "scene=" + photos,
+                    "--output", "emitter_metrics", "--cache", os.path.join(work, "cache"), "--report", report, "--quiet"],
+                   check=True)
+    with open(report) as f:
+        m = json.load(f)["metrics"]
+    assert m.get("candidates.bracket_views_skipped") == brackets, m.get("candidates.bracket_views_skipped")
+    assert m.get("segments.views_without_candidates") == brackets, m.get("segments.views_without_candidates")
+    for node in ("crf_lighting", "lighting", "resolve_lighting"):
+        assert m.get(node + ".bracket_views") == brackets, "%s: bracket_views %s from EXIF, expected %d" % (
+            node, m.get(node + ".bracket_views"), brackets)
+        assert m.get(node + ".bracket_readings", 0) > 0, "%s: no bracket reads a light" % node
+    print("bracket_test: ok as JPEG photos (%d brackets from EXIF, no candidates for them; %d readings)" % (
+        brackets, m["lighting.bracket_readings"]))
+
+
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    study = sys.argv[3] if len(sys.argv) > 3 else None  # bench/scene/colmap_pose_study, where benchmarks are built
+    sys.exit(main(sys.argv[1], sys.argv[2], study))

@@ -30,6 +30,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -166,24 +167,22 @@ int photos(const fs::path& fipt, const fs::path& out) {
   if (fs::exists(fipt / "truth"))
     fs::copy(fipt / "truth", out / "truth", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   const std::vector<uint8_t> brackets = bracket_views(*s);
+  std::set<std::string> bracket_names;
+  for (size_t v = 0; v < brackets.size(); ++v)
+    if (brackets[v]) bracket_names.insert(s->views[v].name);
   size_t linked = 0;
   const fs::path pred = fipt / "1_single_view_prediction";
   for (const auto& e : fs::recursive_directory_iterator(pred)) {
     if (!e.is_regular_file()) continue;
-    const std::string file = e.path().filename().string();
-    bool bracket = false;
-    for (size_t v = 0; v < s->views.size(); ++v)
-      if (v < brackets.size() && brackets[v] && file.rfind(s->views[v].name + "_", 0) == 0) bracket = true;
-    if (bracket) continue;
+    const std::string file = e.path().filename().string();  // <view>_<k>.png
+    if (bracket_names.count(file.substr(0, file.rfind('_')))) continue;
     const fs::path to = out / fs::relative(e.path(), fipt);
     fs::create_directories(to.parent_path());
     fs::remove(to);
     fs::create_hard_link(e.path(), to);
     ++linked;
   }
-  size_t n_brackets = 0;
-  for (uint8_t b : brackets) n_brackets += b;
-  std::cerr << "wrote " << s->views.size() << " views (" << n_brackets << " exposure brackets, no candidates) and "
+  std::cerr << "wrote " << s->views.size() << " views (" << bracket_names.size() << " exposure brackets, no candidates) and "
             << linked << " candidate files to " << out << "\n";
   return 0;
 }

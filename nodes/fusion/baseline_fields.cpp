@@ -56,8 +56,9 @@ const Registrar registrar;
 void PerViewMapsField::query(int view, const Vec3f* points, const int32_t*, size_t n, MaterialSample* out) const {
   for (size_t i = 0; i < n; ++i) {
     out[i] = MaterialSample{};
+    auto has_maps = [&](size_t v) { return maps.views[v].albedo.width > 0; };  // else no candidates there
     auto lookup = [&](size_t v, bool depth_test) {
-      if (maps.views[v].albedo.width == 0) return false;  // no candidates in this view
+      if (!has_maps(v)) return false;
       const Camera& cam = cameras[v];
       Vec2f uv;
       if (!cam.project(points[i], uv)) return false;
@@ -75,7 +76,7 @@ void PerViewMapsField::query(int view, const Vec3f* points, const int32_t*, size
       out[i] = sample_from_maps(maps.views[v], cx, cy);
       return true;
     };
-    if (view >= 0 && size_t(view) < cameras.size() && maps.views[size_t(view)].albedo.width > 0) {
+    if (view >= 0 && size_t(view) < cameras.size() && has_maps(size_t(view))) {
       lookup(size_t(view), false);
       continue;
     }

@@ -7,12 +7,11 @@ namespace iif::ipt {
 std::vector<uint8_t> normal_views(const Scene& scene) { return without_brackets(scene, {}); }
 
 std::vector<uint8_t> without_brackets(const Scene& scene, std::vector<uint8_t> flags) {
-  const float median = median_exposure(scene);
-  for (size_t v = 0; v < scene.views.size(); ++v) {
-    if (!is_bracket(scene, v, median)) continue;
-    if (flags.size() < scene.views.size()) flags.resize(scene.views.size(), 1);  // only where a bracket is
-    flags[v] = 0;
-  }
+  const std::vector<uint8_t> brackets = bracket_views(scene);  // empty without a bracket
+  if (brackets.empty()) return flags;
+  if (flags.size() < brackets.size()) flags.resize(brackets.size(), 1);
+  for (size_t v = 0; v < brackets.size(); ++v)
+    if (brackets[v]) flags[v] = 0;
   return flags;
 }
 

@@ -4,12 +4,16 @@
 
 namespace iif {
 
+double upper_median(std::vector<double> values) {
+  if (values.empty()) return 1.0f;
+  std::nth_element(values.begin(), values.begin() + long(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
 float median_exposure(const Scene& scene) {
-  std::vector<float> e;
+  std::vector<double> e;
   for (const auto& v : scene.views) e.push_back(v.exposure);
-  if (e.empty()) return 1.0f;
-  std::nth_element(e.begin(), e.begin() + long(e.size() / 2), e.end());
-  return e[e.size() / 2];
+  return float(upper_median(std::move(e)));  // one of the floats: exact
 }
 
 bool is_bracket(const Scene& scene, size_t v, float median) {

@@ -16,7 +16,11 @@ namespace iif {
 // view of the family's plain LDR scenes is (office's darkest is at 0.25 of its median).
 constexpr float kBracketRatio = 8.0f;
 
-// The median exposure of the scene's views (1 for none).
+// The upper median of `values` (the element at index size/2 once sorted; 1 for none): the one
+// median every exposure ratio is taken against (here and scene/exif_exposure.h).
+double upper_median(std::vector<double> values);
+
+// The median exposure of the scene's views (upper_median; 1 for none).
 float median_exposure(const Scene& scene);
 
 // Whether view v is a bracket of a scene whose median exposure is `median`. HDR input has none.

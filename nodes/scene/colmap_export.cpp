@@ -56,10 +56,8 @@ void write_colmap_folder(const Scene& s, const fs::path& out, const ColmapExport
   fs::create_directories(out / "images");
   write_colmap_model(out / "sparse" / "0", colmap_model_of(s, ext), opt.binary);
   for (const View& v : s.views)
-    if (jpeg)
-      write_image(out / "images" / (v.name + ext), v.image, {{"ExposureTime", v.exposure}});
-    else
-      write_image(out / "images" / (v.name + ext), v.image);
+    write_image(out / "images" / (v.name + ext), v.image,
+                jpeg ? std::vector<ImageAttribute>{{"ExposureTime", v.exposure}} : std::vector<ImageAttribute>{});
   {
     std::ofstream f(out / "scene.obj");
     f << mesh_to_obj(s.mesh);

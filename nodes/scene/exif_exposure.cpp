@@ -2,8 +2,9 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include <algorithm>
 #include <cmath>
+
+#include "scene/brackets.h"
 
 namespace iif::scene {
 namespace {
@@ -52,9 +53,7 @@ std::optional<std::vector<float>> relative_exposures(const std::vector<ExifExpos
   std::vector<double> h(exif.size());
   for (size_t i = 0; i < exif.size(); ++i)
     h[i] = exif[i].seconds * (all_iso ? exif[i].iso : 1.0) / (all_f ? exif[i].f_number * exif[i].f_number : 1.0);
-  std::vector<double> sorted = h;
-  std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
-  const double median = sorted[sorted.size() / 2];  // the same element scene/brackets.h's median takes
+  const double median = upper_median(h);  // the median the brackets are judged against
   std::vector<float> out(h.size());
   for (size_t i = 0; i < h.size(); ++i) out[i] = float(h[i] / median);
   return out;

@@ -61,13 +61,7 @@ def main(iif, work, study=None):
 
     # The main graph on the bracketed scene (docs/method.md §6.7): the lighting passes see the
     # brackets and read the lights from them, the exposures node looks for the response.
-    report = os.path.join(work, "report.json")
-    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-    subprocess.run([iif, "run", os.path.join(src, "graphs", "iif.json"), "--set", "scene=" + dark,
-                    "--output", "emitter_metrics", "--cache", os.path.join(work, "cache"), "--report", report, "--quiet"],
-                   check=True)
-    with open(report) as f:
-        m = json.load(f)["metrics"]
+    m = main_graph_metrics(iif, dark, work, "report.json")
     for node in ("crf_lighting", "lighting", "resolve_lighting"):
         assert m.get(node + ".bracket_views") == len(views), "%s: bracket_views %s, expected %d" % (
             node, m.get(node + ".bracket_views"), len(views))
@@ -77,22 +71,28 @@ def main(iif, work, study=None):
         len(e0), len(views), m["lighting.bracket_readings"],
         "measured" if m["exposures.determined"] else "not determined"))
     if study:
-        as_a_camera_leaves_it(iif, study, src, dark, work, len(views))
+        as_a_camera_leaves_it(iif, study, dark, work, len(views))
     return 0
 
 
-def as_a_camera_leaves_it(iif, study, src, dark, work, brackets):
+def main_graph_metrics(iif, scene, work, report_name):
+    """Runs graphs/iif.json on `scene` (one cache under `work`) and returns its report's metrics."""
+    report = os.path.join(work, report_name)
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+    subprocess.run([iif, "run", os.path.join(src, "graphs", "iif.json"), "--set", "scene=" + scene,
+                    "--output", "emitter_metrics", "--cache", os.path.join(work, "cache"), "--report", report, "--quiet"],
+                   check=True)
+    with open(report) as f:
+        return json.load(f)["metrics"]
+
+
+def as_a_camera_leaves_it(iif, study, dark, work, brackets):
     """The same capture as a COLMAP folder of JPEG photos with their exposures in EXIF and no
     candidates for the dark frames (colmap_pose_study photos): the main graph finds the
     exposures, skips the brackets in the fusion and reads the lights from them."""
     photos = os.path.join(work, "photos")
     subprocess.run([study, "photos", dark, photos], check=True)
-    report = os.path.join(work, "photos-report.json")
-    subprocess.run([iif, "run", os.path.join(src, "graphs", "iif.json"), "--set", "scene=" + photos,
-                    "--output", "emitter_metrics", "--cache", os.path.join(work, "cache"), "--report", report, "--quiet"],
-                   check=True)
-    with open(report) as f:
-        m = json.load(f)["metrics"]
+    m = main_graph_metrics(iif, photos, work, "photos-report.json")
     assert m.get("candidates.bracket_views_skipped") == brackets, m.get("candidates.bracket_views_skipped")
     assert m.get("segments.views_without_candidates") == brackets, m.get("segments.views_without_candidates")
     for node in ("crf_lighting", "lighting", "resolve_lighting"):
